@@ -1,0 +1,1 @@
+# The CLI client (issue 5) is built here.

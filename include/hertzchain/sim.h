@@ -1,0 +1,182 @@
+/* hertzchain — the velocity-Verlet integrator and its sampling.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * A run is deterministic: the trajectory depends only on the spec (dt is
+ * derived from it), never on what is recorded, on the thread that runs it,
+ * or on where it was checkpointed and resumed.  Samples are taken at whole
+ * step indices (step k is t = k*dt), so the recorded streams are a pure
+ * function of the spec and the record plan.
+ *
+ * Samples stream out through an hc_sink as they are made; the engine keeps
+ * O(n) memory whatever the run's length.
+ */
+#ifndef HERTZCHAIN_SIM_H
+#define HERTZCHAIN_SIM_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hertzchain/error.h"
+#include "hertzchain/spec.h"
+#include "hertzchain/system.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Bumped whenever a change can alter any recorded number; part of the
+ * daemon's cache key and of every checkpoint. */
+#define HC_ENGINE_VERSION "hertzchain-engine-1"
+
+/* What the engine records, in µs of simulated time; 0 switches a stream
+ * off.  Built from the spec's "record" section (hc_record_plan_from_spec)
+ * and widened by what the requested analyses need. */
+typedef struct hc_record_plan {
+    double series_every_us;
+    double ke_density_every_us;
+    int n_grains;                           /* listed grains, 1-based */
+    int grains[HC_MAX_LISTED_GRAINS];
+    double grains_every_us;
+    double late_fraction;                   /* late window = last fraction */
+    double late_every_us;                   /* all velocities in the window */
+    double energies_every_us;               /* per-grain energies */
+} hc_record_plan;
+
+/* The plan the spec's own "record" section asks for. */
+void hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan);
+
+/* One row of the series.  Units: t in µs, energies in J (mg·mm²/µs²),
+ * speeds in mm/µs, forces in mg·mm/µs² (= kN), impulses in mg·mm/µs
+ * (= kN·µs = mN·s).  Forces are the magnitudes the walls exert. */
+typedef struct hc_sample {
+    int64_t step;
+    double t_us;
+    double kinetic_j;
+    double potential_j;
+    double total_j;
+    double vmax_mm_us;          /* |v| of the fastest grain */
+    int vmax_grain;             /* its number, 1-based */
+    int contacts_grain_grain;   /* overlaps delta > 0 between grains */
+    int contacts_grain_wall;    /* overlaps delta > 0 with the walls */
+    double force_left, force_right;
+    double impulse_left, impulse_right; /* Int_0^t F dt, summed every step */
+} hc_sample;
+
+/* Column names of hc_sample in order (without "step"), for CSV headers and
+ * database columns.  *count receives 12. */
+const char *const *hc_sample_columns(size_t *count);
+
+typedef enum hc_stream {
+    HC_STREAM_KE_DENSITY = 1,       /* n values: KE_i / E_total */
+    HC_STREAM_GRAIN_VELOCITIES = 2, /* plan.n_grains values, mm/µs */
+    HC_STREAM_LATE_VELOCITIES = 3,  /* n values, mm/µs */
+    HC_STREAM_GRAIN_ENERGIES = 4    /* n values, J: KE_i + half of the PE of
+                                       each contact the grain touches (wall
+                                       contacts count whole) */
+} hc_stream;
+
+typedef struct hc_progress {
+    int64_t step, steps_total;
+    double t_us;
+    double fraction;
+    double steps_per_second;        /* over the run so far */
+    double eta_seconds;
+    double energy_rel_error;        /* at the last energy check */
+    double max_rel_error;
+} hc_progress;
+
+struct hc_sim;
+
+/* Where samples go.  Every callback returns 0 to go on; a non-zero return
+ * from series/vector stops the run with HC_ESINK, from progress with
+ * HC_ECANCELLED.  Callbacks may be NULL.  progress is called every
+ * progress_every_steps steps (a fixed step count, so that call points are
+ * deterministic) and after the last step; inside it the sim is at a step
+ * boundary and may be checkpointed (hc_sim_checkpoint_save): everything up
+ * to and including that step has been sent to the sink. */
+typedef struct hc_sink {
+    void *ctx;
+    int (*series)(void *ctx, const hc_sample *s);
+    int (*vector)(void *ctx, hc_stream stream, int64_t step, double t_us,
+                  const double *values, size_t count);
+    int (*progress)(void *ctx, struct hc_sim *sim, const hc_progress *p);
+    int64_t progress_every_steps;   /* 0: the engine picks ~1e6 grain-steps */
+} hc_sink;
+
+/* Figures of a run, in results.json as dt_us, steps, energy.{initial_j,
+ * max_rel_error, final_rel_error}, wall_seconds, ns_per_grain_step. */
+typedef struct hc_run_summary {
+    double dt_us;
+    int64_t steps;               /* steps of the whole run */
+    int64_t steps_done;          /* steps integrated so far */
+    double t_end_us;             /* steps * dt */
+    double initial_energy_j;
+    double max_rel_error;        /* max |E - E0|/E0 over energy checks */
+    double final_rel_error;
+    double wall_seconds;         /* integration time in this process */
+    double ns_per_grain_step;
+    double tolerance;            /* the tolerance dt was chosen for, or 0 */
+    double energy_guard;         /* a run whose error exceeds this fails */
+    double t_contact_min_us;     /* natural time of the stiffest contact */
+    int stiffest_contact;        /* its index, see system.h */
+    char stiffest_contact_name[64];
+    /* Intervals actually used, whole multiples of dt (0 = off). */
+    double series_every_us, ke_density_every_us, grains_every_us,
+        late_every_us, energies_every_us;
+    double late_start_us;        /* first time of the late window */
+    bool resumed;                /* started from a checkpoint */
+} hc_run_summary;
+
+typedef struct hc_sim hc_sim;
+
+/* The rule that turns a tolerance into a time step (documented in the
+ * README and tested): dt = C * sqrt(tol) * t_c_min, with t_c_min the natural
+ * time of the stiffest contact at the largest kick speed, then shortened so
+ * that the series interval is a whole number of steps.  Returns the dt in
+ * µs; fills *t_c_min_us and *stiffest (either may be NULL). */
+double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
+                           double tolerance, double *t_c_min_us,
+                           int *stiffest);
+
+/* Create a run of a checked spec with a record plan.  Chooses dt, sets the
+ * initial state (grains at rest, barely touching, kicks applied).  Returns
+ * NULL with err filled on invalid input or allocation failure. */
+hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
+                   hc_error *err);
+
+/* Accepts NULL. */
+void hc_sim_free(hc_sim *sim);
+
+/* Integrate to the end (or from a loaded checkpoint to the end), sending
+ * samples to sink (which may be NULL).  Returns HC_OK, HC_ECANCELLED,
+ * HC_ESINK, or HC_EUNSTABLE when the energy error passed the guard or a
+ * value became non-finite; the message then names the stiffest contact and
+ * a dt that would work.  May be called again after HC_ECANCELLED to go on
+ * from where it stopped. */
+int hc_sim_run(hc_sim *sim, const hc_sink *sink, hc_error *err);
+
+/* Read-only views; valid until hc_sim_free. */
+const hc_system *hc_sim_system(const hc_sim *sim);
+const hc_run_summary *hc_sim_summary(const hc_sim *sim);
+const hc_record_plan *hc_sim_plan(const hc_sim *sim);
+
+/* Current state (0-based arrays of n): displacement from the initial
+ * position in mm and velocity in mm/µs, synchronised to the current step. */
+int hc_sim_state(const hc_sim *sim, double *u_mm, double *v_mm_us);
+
+/* Checkpoints hold the full integrator state (bit for bit) plus a hash of
+ * the spec and plan they belong to.  Resuming from one gives results
+ * bit-identical to a run never interrupted. */
+size_t hc_sim_checkpoint_size(const hc_sim *sim);
+int hc_sim_checkpoint_save(const hc_sim *sim, void *buf, size_t size);
+/* Restore into a sim created from the same spec and plan; HC_ECHECKPOINT
+ * when the checkpoint belongs to another run or is damaged. */
+int hc_sim_checkpoint_load(hc_sim *sim, const void *buf, size_t size,
+                           hc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

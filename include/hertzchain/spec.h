@@ -1,0 +1,168 @@
+/* hertzchain — the v1 job spec as a plain C struct.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * This is the engine-side form of schema/job-spec-v1.schema.json.  The JSON
+ * module (server/json/spec_json.c) fills it and validates every field with
+ * its JSON-pointer path; the engine re-checks the physical ranges it relies
+ * on (hc_spec_check) so that it is safe to call from C directly.
+ *
+ * Fixed-size arrays keep the struct free of ownership questions: a spec can
+ * be copied with `=` and stored on a job.  It is large (tens of KiB):
+ * allocate it, do not put many on a stack.
+ *
+ * Grains are numbered from 1 as in the paper and in the JSON spec.
+ */
+#ifndef HERTZCHAIN_SPEC_H
+#define HERTZCHAIN_SPEC_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "hertzchain/error.h"
+#include "hertzchain/material.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HC_SPEC_VERSION 1
+#define HC_MAX_GRAINS 100000
+#define HC_MAX_SEGMENTS 256
+#define HC_MAX_KICKS 256
+#define HC_MAX_LISTED_GRAINS 64
+#define HC_SPEC_NAME_MAX 128
+
+/* The paper's kick speed, mm/µs. */
+#define HC_PAPER_V0_MM_US 9.899e-5
+/* Default tolerance on the relative energy error when neither dt_us nor
+ * tolerance is given. */
+#define HC_DEFAULT_TOLERANCE 1e-8
+
+typedef struct hc_segment {
+    int first, last;            /* grain range, 1 <= first <= last <= n */
+    bool has_radius;
+    double radius_mm;
+    bool has_material;
+    hc_material material;
+} hc_segment;
+
+typedef enum hc_wall_kind {
+    HC_WALL_MATERIAL = 0,       /* D from Eq. (2) with the end grain */
+    HC_WALL_PREFACTOR = 1,      /* D_w given directly (paper's 0.0041 … 75) */
+    HC_WALL_ABSENT = 2          /* the end grain is free */
+} hc_wall_kind;
+
+typedef struct hc_wall {
+    hc_wall_kind kind;
+    hc_material material;       /* HC_WALL_MATERIAL */
+    double d_prefactor;         /* HC_WALL_PREFACTOR, mm·µs²/mg */
+} hc_wall;
+
+typedef struct hc_kick {
+    int grain;                  /* 1..n */
+    double velocity_mm_us;      /* signed: + points to the right wall */
+} hc_kick;
+
+/* The analyses of the paper, selected by name in the spec's "analyses"
+ * list.  One table gives the bit, the JSON key and the results section. */
+#define HC_ANALYSIS_TABLE(X)                                                  \
+    X(HC_ANALYSIS_ERFC_FIT, 0, "erfc_fit")                                    \
+    X(HC_ANALYSIS_KE_FLUCTUATION, 1, "ke_fluctuation")                        \
+    X(HC_ANALYSIS_ENERGY_PARTITION, 2, "energy_partition")                    \
+    X(HC_ANALYSIS_MAXWELL_BOLTZMANN, 3, "maxwell_boltzmann")                  \
+    X(HC_ANALYSIS_CONTACTS, 4, "contacts")                                    \
+    X(HC_ANALYSIS_WALL_IMPULSE, 5, "wall_impulse")                            \
+    X(HC_ANALYSIS_WALL_REBOUND, 6, "wall_rebound")                            \
+    X(HC_ANALYSIS_DCT, 7, "dct")                                              \
+    X(HC_ANALYSIS_ERGODICITY, 8, "ergodicity")
+
+typedef enum hc_analysis_id {
+#define HC__AENUM(name, bit, key) name = bit,
+    HC_ANALYSIS_TABLE(HC__AENUM)
+#undef HC__AENUM
+    HC_ANALYSIS_COUNT
+} hc_analysis_id;
+
+#define HC_ANALYSIS_BIT(id) (1u << (unsigned)(id))
+
+/* JSON key of an analysis ("erfc_fit"), or NULL when out of range. */
+const char *hc_analysis_name(int id);
+/* Inverse of hc_analysis_name; -1 when unknown. */
+int hc_analysis_from_name(const char *name);
+
+/* What to record and at which interval.  Intervals are in µs of simulated
+ * time and are rounded to whole steps once dt is known (the engine reports
+ * the intervals it actually used).  0 switches a stream off. */
+typedef struct hc_record {
+    double every_us;                 /* the series; default 1.0 */
+    double ke_density_every_us;      /* per-grain KE/E matrix; default off */
+    int n_grain_velocities;
+    int grain_velocities[HC_MAX_LISTED_GRAINS]; /* listed grains, 1-based */
+    double grain_velocities_every_us;/* default: every_us */
+    double late_fraction;            /* last fraction of the run; default 0.1 */
+    bool late_velocities;            /* all grain velocities over the late
+                                        window; default off (analyses that
+                                        need them switch it on) */
+} hc_record;
+
+/* Options of the analyses; every field has a default (hc_spec_init). */
+typedef struct hc_analysis_options {
+    double ke_interval_us;     /* tau of the KE fluctuation, default 100 */
+    double dct_window_us;      /* default 100000 (or the whole run) */
+    double dct_cut_hz;         /* components below are removed, default 200 */
+    int histogram_bins;        /* Maxwell–Boltzmann histogram, default 60 */
+    double rebound_fraction;   /* dwell = time the far-wall force exceeds this
+                                  fraction of its peak, default 0.1 */
+} hc_analysis_options;
+
+typedef struct hc_spec {
+    char name[HC_SPEC_NAME_MAX];
+
+    /* chain */
+    int n;                              /* 1 <= n <= HC_MAX_GRAINS */
+    double radius_mm;                   /* default 6.0 */
+    hc_material material;               /* default stainless_steel */
+    int n_segments;
+    hc_segment segments[HC_MAX_SEGMENTS];
+
+    hc_wall left, right;                /* default: the chain's material */
+
+    int n_kicks;                        /* default: grain 1 at +v0 */
+    hc_kick kicks[HC_MAX_KICKS];
+
+    double contact_exponent;            /* default 2.5 */
+
+    double t_end_us;                    /* > 0 */
+    double dt_us;                       /* > 0, or 0: chosen from tolerance */
+    double tolerance;                   /* > 0 when dt_us == 0 */
+
+    hc_record record;
+
+    bool analyses_given;                /* false: all that apply */
+    unsigned analyses;                  /* HC_ANALYSIS_BIT mask */
+    hc_analysis_options analysis_options;
+
+    bool cache;                         /* daemon result cache, default true */
+} hc_spec;
+
+/* Fill a spec with every default of the v1 schema: n = 38 steel grains of
+ * R = 6 mm, walls of the chain's material, one kick of v0 at grain 1,
+ * tolerance 1e-8, series every 1 µs, t_end_us = 0 (which the caller must
+ * set).  Does not allocate. */
+void hc_spec_init(hc_spec *spec);
+
+/* Check the physical ranges the engine relies on.  Returns HC_OK or
+ * HC_EINVAL with err->field naming the JSON path of the first bad value.
+ * The JSON module calls this after its own type checks. */
+int hc_spec_check(const hc_spec *spec, hc_error *err);
+
+/* The radius and material of grain i (1-based), segments applied (a later
+ * segment wins where segments overlap). */
+double hc_spec_grain_radius(const hc_spec *spec, int i);
+const hc_material *hc_spec_grain_material(const hc_spec *spec, int i);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

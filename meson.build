@@ -1,0 +1,49 @@
+# hertzchain — Hertzian granular chains on a shared simulation server.
+# Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+project('hertzchain', 'c',
+  version : '0.1.0',
+  license : 'GPL-3.0-or-later',
+  meson_version : '>=1.0',
+  default_options : [
+    'c_std=c11',
+    'warning_level=2',
+    'werror=true',
+    'buildtype=debugoptimized',
+  ])
+
+cc = meson.get_compiler('c')
+
+# C11 plus the POSIX.1-2008 interfaces the daemon uses (threads, clocks,
+# file locks).  No GNU extensions.
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+
+m_dep = cc.find_library('m', required : true)
+thread_dep = dependency('threads')
+gsl_dep = dependency('gsl')
+fftw_dep = dependency('fftw3')
+jansson_dep = dependency('jansson')
+sqlite_dep = dependency('sqlite3')
+mhd_dep = dependency('libmicrohttpd')
+curl_dep = dependency('libcurl')
+cmocka_dep = dependency('cmocka', required : get_option('tests'))
+
+inc = include_directories('include', 'server')
+
+conf = configuration_data()
+conf.set_quoted('HC_VERSION', meson.project_version())
+conf.set_quoted('HC_SOURCE_WEB_DIR', meson.project_source_root() / 'web')
+conf.set_quoted('HC_SOURCE_SCHEMA_DIR', meson.project_source_root() / 'schema')
+conf.set_quoted('HC_INSTALL_WEB_DIR', get_option('prefix') / get_option('datadir') / 'hertzchain' / 'web')
+conf.set_quoted('HC_INSTALL_SCHEMA_DIR', get_option('prefix') / get_option('datadir') / 'hertzchain' / 'schema')
+configure_file(output : 'hc_config.h', configuration : conf)
+config_inc = include_directories('.')
+
+subdir('server')
+subdir('client')
+if get_option('tests')
+  subdir('tests')
+endif
+
+install_subdir('web', install_dir : get_option('datadir') / 'hertzchain')
+install_subdir('schema', install_dir : get_option('datadir') / 'hertzchain')
+install_subdir('include/hertzchain', install_dir : get_option('includedir'))

@@ -1,0 +1,1 @@
+hc_http_dep = declare_dependency(dependencies : [mhd_dep])

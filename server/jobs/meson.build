@@ -1,0 +1,1 @@
+hc_jobs_dep = declare_dependency(dependencies : [thread_dep])

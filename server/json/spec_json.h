@@ -1,0 +1,47 @@
+/* hertzchain — the v1 job spec and results.json as JSON (jansson).
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * The only place where JSON meets the engine's structs.  Parsing is strict:
+ * unknown fields, wrong types and out-of-range values are errors whose
+ * err->field is the JSON pointer of the field ("/chain/segments/0/last")
+ * and whose message starts with it.
+ */
+#ifndef HC_SPEC_JSON_H
+#define HC_SPEC_JSON_H
+
+#include <jansson.h>
+
+#include "hertzchain/analysis.h"
+#include "hertzchain/error.h"
+#include "hertzchain/sim.h"
+#include "hertzchain/spec.h"
+
+/* Parse and validate a v1 spec.  Returns HC_OK, or HC_EINVAL with err
+ * naming the field.  out is fully initialised either way. */
+int hc_spec_from_json(const json_t *root, hc_spec *out, hc_error *err);
+
+/* Same, from text (a file's or a request body's bytes). */
+int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
+                      hc_error *err);
+
+/* The spec with every default filled in, keys in a fixed order: the form
+ * stored on a job and shown back to users.  New reference. */
+json_t *hc_spec_to_json(const hc_spec *spec);
+
+/* Canonical hash of a spec for the result cache: SHA-256 (hex, 64 chars +
+ * NUL) over the canonical JSON (sorted keys, numbers normalised by %.17g,
+ * "name" and "cache" left out) followed by HC_ENGINE_VERSION. */
+void hc_spec_canonical_hash(const hc_spec *spec, char hex[65]);
+
+/* results.json: the run figures of summary and sys, and, when analyses is
+ * not NULL, one section per computed analysis.  New reference. */
+json_t *hc_results_to_json(const hc_spec *spec, const hc_system *sys,
+                           const hc_run_summary *summary,
+                           const hc_analysis_results *analyses);
+
+/* A curve as {"name", "columns", "data"} (column-oriented, uPlot's form).
+ * New reference. */
+json_t *hc_curve_to_json(const hc_curve *curve);
+
+#endif

@@ -1,0 +1,1 @@
+hc_store_dep = declare_dependency(dependencies : [sqlite_dep])

@@ -1,0 +1,13 @@
+# Unit tests are cmocka programs speaking TAP; end-to-end tests start the
+# real daemon on a loopback port with a real SQLite file.
+cmocka_env = ['CMOCKA_MESSAGE_OUTPUT=TAP']
+python3 = find_program('/usr/bin/python3', 'python3', required : false)
+
+subdir('lib')        # small shared helpers for the C tests
+subdir('engine')
+subdir('spec')
+subdir('analysis')
+subdir('daemon')
+subdir('client')
+subdir('web')
+subdir('bench')

@@ -1,6 +1,7 @@
 # The pure library first (engine, then analyses: no HTTP, JSON or SQL in
 # them), then the modules around it, then the daemon that links them all.
 subdir('engine')     # hc_engine_dep
+subdir('common')     # hc_common_dep  (sha256, small helpers shared by daemon modules)
 subdir('analysis')   # hc_analysis_dep
 subdir('json')       # hc_json_dep    (jansson <-> C structs)
 subdir('store')      # hc_store_dep   (SQLite)
@@ -14,6 +15,6 @@ hertzchaind_sources = files(
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources,
   include_directories : [inc, config_inc],
-  dependencies : [hc_engine_dep, hc_analysis_dep, hc_json_dep, hc_store_dep,
+  dependencies : [hc_common_dep, hc_engine_dep, hc_analysis_dep, hc_json_dep, hc_store_dep,
                   hc_jobs_dep, hc_http_dep, thread_dep],
   install : true)

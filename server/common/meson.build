@@ -1,0 +1,1 @@
+hc_common_dep = declare_dependency(include_directories : inc)

@@ -1,0 +1,155 @@
+/* hertzchain — the daemon's job execution: a pool of worker threads with
+ * fair scheduling between users, cancellation, live progress, checkpoints,
+ * crash-resume and the result cache.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Ownership of state: the database (server/store/store.h) is the truth for
+ * every job; the pool keeps in memory only the queue of job ids per owner
+ * and the live progress of running jobs.  Every worker thread opens its own
+ * store connection.  The other calls below take the CALLER's connection
+ * (an HTTP handler thread's) for their database work, and are thread-safe.
+ *
+ * Scheduling: round-robin over the owners that have queued jobs (ordered by
+ * owner id, continuing after the owner served last), oldest job (lowest id)
+ * first within an owner.  So one user's 500-job batch delays another user's
+ * single job by at most one pick per worker.
+ *
+ * A job's life:
+ *   submit → cache hit?  yes: a new job, succeeded at once, cached_from set
+ *                        no:  queued (in the DB and in the owner's queue)
+ *   pick   → running: the engine runs with a sink that streams rows into
+ *            chunks (flushed when full), feeds an hc_collector, and every
+ *            checkpoint_every_s writes the pending rows and a checkpoint in
+ *            one transaction;
+ *   end    → analyses, results JSON and curves stored, succeeded; or failed
+ *            with the message; or cancelled (rows recorded so far kept).
+ * Start-up (hc_pool_new): jobs left 'running' by a crash or a stop are
+ * re-queued; when picked they resume from their checkpoint (rows after it
+ * deleted, stored rows replayed into a fresh collector), and their results
+ * are bit-identical to an uninterrupted run.
+ */
+#ifndef HC_JOBS_H
+#define HC_JOBS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hertzchain/error.h"
+#include "hertzchain/spec.h"
+#include "store/store.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes of the pool beyond hc_status and HC_STORE_E*.  The HTTP
+ * side maps ETOO_MANY → 429 too_many_jobs, ETOO_LARGE → 413 too_large,
+ * ESTOPPING → 503 unavailable.  Their messages state the limit. */
+#define HC_JOBS_ETOO_MANY 200    /* per-user queued-jobs limit reached */
+#define HC_JOBS_ETOO_LARGE 201   /* grains × steps above the limit */
+#define HC_JOBS_ESTOPPING 202    /* the pool is shutting down */
+
+typedef struct hc_pool_config {
+    const char *db_path;         /* required; the pool copies it */
+    int workers;                 /* >= 1; default: online CPUs */
+    int64_t max_queued_per_user; /* default 1000 */
+    double max_job_size;         /* grains × steps, default 1e11 */
+    double checkpoint_every_s;   /* wall seconds between checkpoints,
+                                    default 5 */
+    double progress_hz;          /* target progress callbacks per second
+                                    (live progress and cancel latency),
+                                    default 20 */
+    bool start_paused;           /* do not pick jobs until hc_pool_resume
+                                    (maintenance; lets tests queue a batch
+                                    before scheduling starts) */
+} hc_pool_config;
+
+/* Fill cfg with the defaults above (db_path NULL). */
+void hc_pool_config_init(hc_pool_config *cfg);
+
+typedef struct hc_pool hc_pool;
+
+/* Open the pool: re-queue jobs left 'running', load every queued job into
+ * the owners' queues, start the workers.  The caller holds the daemon lock
+ * (hc_store_lock_new) when this is the serving daemon.  NULL with err
+ * filled on failure (no thread left running). */
+hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err);
+
+/* Graceful stop: refuse new submissions (HC_JOBS_ESTOPPING), let every
+ * running job write its pending rows and a checkpoint at its next progress
+ * call (within ~1/progress_hz s), leave it 'running' in the database (the
+ * next start re-queues and resumes it), leave queued jobs queued, and join
+ * the workers.  Idempotent. */
+void hc_pool_stop(hc_pool *pool);
+
+/* Stop (if not stopped) and free.  Accepts NULL. */
+void hc_pool_free(hc_pool *pool);
+
+/* Pause / resume picking new jobs (running ones go on). */
+void hc_pool_pause(hc_pool *pool);
+void hc_pool_resume(hc_pool *pool);
+
+/* Submit a parsed, validated spec for user (db is the caller's
+ * connection).  Checks, in this order, without changing anything on
+ * failure: the spec (hc_spec_check, HC_EINVAL naming the field), the job
+ * size (HC_JOBS_ETOO_LARGE), then — unless spec->cache is false — the
+ * cache (a hit inserts a succeeded job with cached_from and skips the
+ * queue limit), then the user's queued jobs (HC_JOBS_ETOO_MANY).  On
+ * success *job_id receives the new id (read it back with
+ * hc_store_job_get). */
+int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
+                   const hc_spec *spec, int64_t *job_id, hc_error *err);
+
+/* Cancel a job (ownership is the caller's check).  A queued job becomes
+ * 'cancelled' at once and never starts; a running one is flagged and
+ * stops at its next progress call (well within a second), keeping the
+ * rows recorded so far; a finished one is left unchanged (HC_OK).
+ * HC_STORE_ENOTFOUND when no such job. */
+int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id,
+                   hc_error *err);
+
+/* Live view of a job the pool holds in memory (queued or running). */
+typedef struct hc_job_live {
+    int64_t job_id;
+    hc_job_state state;          /* queued or running; final states are
+                                    reported once, then the job leaves
+                                    the pool's memory */
+    hc_job_progress progress;
+    uint64_t version;            /* bumps on every progress or state change */
+} hc_job_live;
+
+/* Copy the live view of job_id into *out; false when the pool does not
+ * hold the job (finished, unknown): read the database instead. */
+bool hc_pool_live(hc_pool *pool, int64_t job_id, hc_job_live *out);
+
+/* For SSE: wait until job_id's version exceeds seen_version or timeout_ms
+ * passes, then fill *out and return true; return false at once when the
+ * pool does not hold the job (it finished: read its final state from the
+ * database and end the stream).  On timeout returns true with the
+ * unchanged view (out->version == seen_version). */
+bool hc_pool_wait(hc_pool *pool, int64_t job_id, uint64_t seen_version,
+                  int timeout_ms, hc_job_live *out);
+
+/* Figures for /v1/health and /metrics. */
+typedef struct hc_pool_stats {
+    int workers;
+    int running;
+    int64_t queued;
+    double steps_per_s;          /* summed over running jobs */
+    int64_t jobs_started, jobs_succeeded, jobs_failed, jobs_cancelled,
+        cache_hits;              /* since the pool started */
+    bool stopping, paused;
+} hc_pool_stats;
+void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out);
+
+/* Size of a job as the limit measures it: grains × steps, with the steps
+ * from the time step the engine would choose (hc_dt_for_tolerance when
+ * dt_us is 0).  HC_EINVAL / HC_ENOMEM with err filled. */
+int hc_job_size(const hc_spec *spec, double *size, hc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,464 @@
+/* hertzchain — the daemon's SQLite store: users and tokens, jobs, recorded
+ * streams (chunked BLOBs), curves and results.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Threading: an hc_store is ONE SQLite connection and must be used by one
+ * thread at a time.  Every worker and every HTTP handler thread opens its
+ * own (hc_store_open) or borrows one from an hc_store_pool.  The database
+ * runs in WAL mode with busy_timeout = 10 s and synchronous = FULL (every
+ * committed write, job-state changes included, is on disk when the call
+ * returns); every write is one BEGIN IMMEDIATE transaction, so a call
+ * either applies completely or leaves the database unchanged.
+ *
+ * Schema: the numbered files schema/migrations/NNNN_*.sql are embedded in
+ * the binary at build time (server/store/embed_sql.c generates a C table
+ * from them), so a binary can never run against SQL it was not built with.
+ * hc_store_open applies the missing ones, each in its own transaction, and
+ * records them in the table schema_migrations(version, name, applied_us).
+ * A database whose schema is newer than the binary is refused.
+ *
+ * Single daemon: hc_store_lock_new takes an exclusive POSIX record lock
+ * (fcntl F_SETLK) on "<db>.lock"; a second daemon on the same database gets
+ * HC_STORE_ELOCKED with a message naming the pid that holds it.  The
+ * command-line user tools do not take the lock: WAL lets them write while
+ * the daemon runs.
+ *
+ * Errors: every fallible call returns HC_OK or a status (hc_status from
+ * hertzchain/error.h or one of the HC_STORE_E* codes below) and fills err.
+ *
+ * Times are int64 microseconds since the Unix epoch (UTC), 0 meaning
+ * "not yet" (SQL NULL); hc_store_time_iso formats them for the API.
+ */
+#ifndef HC_STORE_H
+#define HC_STORE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hertzchain/error.h"
+#include "hertzchain/spec.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes of the store beyond hc_status.  The HTTP side maps them:
+ * ENOTFOUND → 404, ECONFLICT → 409, EUNAUTHORIZED → 401, ELOCKED → exit
+ * with the message, EBUSY → 503. */
+#define HC_STORE_ENOTFOUND 100     /* no such user, job, stream or curve */
+#define HC_STORE_ECONFLICT 101     /* name taken, or wrong state for this */
+#define HC_STORE_EUNAUTHORIZED 102 /* unknown, malformed or revoked token */
+#define HC_STORE_ELOCKED 103       /* another daemon holds the database */
+#define HC_STORE_EBUSY 104         /* SQLITE_BUSY past busy_timeout */
+#define HC_STORE_ESCHEMA 105       /* schema newer than this binary, or a
+                                      recorded migration differs */
+
+/* Name of a store status ("HC_STORE_ENOTFOUND"), falling back to
+ * hc_status_name for the hc_status codes; never NULL. */
+const char *hc_store_status_name(int code);
+
+/* ------------------------------------------------------------------ */
+/* Time                                                                */
+
+/* Now, in µs since the epoch (CLOCK_REALTIME). */
+int64_t hc_store_now_us(void);
+
+/* Format t_us as "2026-12-13T11:02:03Z" (whole seconds, UTC) into buf,
+ * which must hold at least HC_STORE_TIME_ISO_LEN bytes.  Returns buf. */
+#define HC_STORE_TIME_ISO_LEN 32
+char *hc_store_time_iso(int64_t t_us, char *buf);
+
+/* ------------------------------------------------------------------ */
+/* The single-daemon lock                                               */
+
+typedef struct hc_store_lock hc_store_lock;
+
+/* Take the exclusive lock on "<db_path>.lock" (created 0600 when missing)
+ * and write our pid into it.  Returns NULL with HC_STORE_ELOCKED and a
+ * message like "database ./hertzchain.db is in use by another hertzchaind
+ * (pid 1234); stop it first" when another process holds it, or HC_EIO.
+ * The lock lasts until hc_store_lock_free or the process ends (kill -9
+ * included: the kernel drops fcntl locks).  Note: POSIX record locks are
+ * per process, so a second call in the SAME process succeeds; tests check
+ * the refusal from a forked child. */
+hc_store_lock *hc_store_lock_new(const char *db_path, hc_error *err);
+
+/* Release the lock.  Accepts NULL. */
+void hc_store_lock_free(hc_store_lock *lock);
+
+/* ------------------------------------------------------------------ */
+/* Connections                                                          */
+
+typedef struct hc_store hc_store;
+
+/* Open a connection to the database at path (created when missing), set
+ * WAL, busy_timeout, synchronous = FULL and foreign_keys, and apply the
+ * embedded migrations that are missing (concurrent opens are safe: the
+ * migration check runs under BEGIN IMMEDIATE).  Returns NULL with err
+ * filled (HC_EIO, HC_STORE_ESCHEMA, HC_ENOMEM).  The caller owns the
+ * connection; free it with hc_store_close in the thread that used it. */
+hc_store *hc_store_open(const char *path, hc_error *err);
+
+/* Close a connection.  Accepts NULL. */
+void hc_store_close(hc_store *db);
+
+/* The path the connection was opened with; valid until hc_store_close. */
+const char *hc_store_path(const hc_store *db);
+
+/* Schema version of the database (highest applied migration), and the
+ * highest one embedded in this binary. */
+int hc_store_schema_version(hc_store *db, hc_error *err);
+int hc_store_schema_latest(void);
+
+/* A small pool of connections for the HTTP handler threads: get returns
+ * an idle connection or opens a new one (never blocks on other threads);
+ * put returns it (at most max_idle are kept open, the rest closed). */
+typedef struct hc_store_pool hc_store_pool;
+
+/* Returns NULL with err filled when the first connection cannot be
+ * opened (that open also applies the migrations). */
+hc_store_pool *hc_store_pool_new(const char *path, size_t max_idle,
+                                 hc_error *err);
+/* Closes every idle connection.  All borrowed ones must have been put
+ * back.  Accepts NULL. */
+void hc_store_pool_free(hc_store_pool *pool);
+/* Borrow a connection; NULL with err filled on failure.  Thread-safe. */
+hc_store *hc_store_pool_get(hc_store_pool *pool, hc_error *err);
+/* Give it back (NULL is ignored).  Thread-safe. */
+void hc_store_pool_put(hc_store_pool *pool, hc_store *db);
+
+/* ------------------------------------------------------------------ */
+/* Users and tokens                                                     */
+
+/* Names: 1–63 characters of [A-Za-z0-9_.-], not starting with '.' or '-'. */
+#define HC_USER_NAME_MAX 64
+/* Tokens are 32 random bytes (/dev/urandom) shown as 64 lowercase hex
+ * characters; only their SHA-256 is stored (tokens.hash, hex). */
+#define HC_TOKEN_HEX_LEN 64
+
+typedef struct hc_user {
+    int64_t id;
+    char name[HC_USER_NAME_MAX];
+    bool admin;
+    bool revoked;
+    int64_t created_us;
+} hc_user;
+
+/* Check a user name; HC_EINVAL naming field (e.g. "/name") when bad. */
+int hc_store_user_name_check(const char *name, const char *field,
+                             hc_error *err);
+
+/* Create a user and its first token.  token_out receives the token (NUL-
+ * terminated), the only time it exists outside the caller; user_out (may
+ * be NULL) the new row.  HC_EINVAL for a bad name (field "/name"),
+ * HC_STORE_ECONFLICT when the name exists. */
+int hc_store_user_add(hc_store *db, const char *name, bool admin,
+                      char token_out[HC_TOKEN_HEX_LEN + 1], hc_user *user_out,
+                      hc_error *err);
+
+/* Look a user up by name; HC_STORE_ENOTFOUND when missing. */
+int hc_store_user_get(hc_store *db, const char *name, hc_user *out,
+                      hc_error *err);
+
+/* Look a user up by id; HC_STORE_ENOTFOUND when missing. */
+int hc_store_user_get_by_id(hc_store *db, int64_t id, hc_user *out,
+                            hc_error *err);
+
+/* Every user, ordered by name.  *out is a malloc'ed array of *count users
+ * owned by the caller (free()); NULL when there are none. */
+int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
+                       hc_error *err);
+
+/* Revoke a user: the user is marked revoked and every token of it is
+ * deleted, so they stop working at once.  Its jobs stay (queued ones still
+ * run).  out (may be NULL) receives the updated row.  HC_STORE_ENOTFOUND
+ * when missing; revoking a revoked user is not an error. */
+int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
+                         hc_error *err);
+
+/* Issue another token for a user (the old ones keep working).
+ * HC_STORE_ENOTFOUND when missing, HC_STORE_ECONFLICT when revoked. */
+int hc_store_token_new(hc_store *db, const char *name,
+                       char token_out[HC_TOKEN_HEX_LEN + 1], hc_error *err);
+
+/* Who a bearer token belongs to.  HC_STORE_EUNAUTHORIZED (message "invalid
+ * token", nothing more revealed) for a malformed, unknown or revoked token.
+ * Compares hashes only; never stores or logs the token. */
+int hc_store_authenticate(hc_store *db, const char *token, hc_user *out,
+                          hc_error *err);
+
+/* First start: when the users table is empty, create user admin_name with
+ * the admin flag and a token, atomically (two daemons racing cannot both
+ * create one).  *created tells whether it happened; token_out then holds
+ * the token (the serve command prints it and writes the token file).
+ * When users exist nothing changes and *created is false. */
+int hc_store_bootstrap(hc_store *db, const char *admin_name, bool *created,
+                       char token_out[HC_TOKEN_HEX_LEN + 1], hc_user *user_out,
+                       hc_error *err);
+
+/* ------------------------------------------------------------------ */
+/* Jobs                                                                 */
+
+typedef enum hc_job_state {
+    HC_JOB_QUEUED = 0,
+    HC_JOB_RUNNING = 1,
+    HC_JOB_SUCCEEDED = 2,
+    HC_JOB_FAILED = 3,
+    HC_JOB_CANCELLED = 4
+} hc_job_state;
+#define HC_JOB_STATE_COUNT 5
+
+/* "queued", "running", … ; "unknown" out of range. */
+const char *hc_job_state_name(int state);
+/* Inverse of hc_job_state_name; -1 when unknown. */
+int hc_job_state_from_name(const char *name);
+/* True for succeeded, failed and cancelled. */
+bool hc_job_state_final(int state);
+
+/* Progress as last stored (at every checkpoint and at the end).  While a
+ * job runs the pool has fresher figures in memory (hc_pool_live). */
+typedef struct hc_job_progress {
+    int64_t steps, steps_total;
+    double fraction;            /* steps / steps_total, 0..1 */
+    double t_us;                /* simulated time reached */
+    double steps_per_s;
+    double eta_s;
+    double energy_rel_error;
+} hc_job_progress;
+
+/* A row of the jobs table (with the owner's name joined in). */
+typedef struct hc_job {
+    int64_t id;
+    int64_t owner_id;
+    char owner[HC_USER_NAME_MAX];
+    char name[HC_SPEC_NAME_MAX];
+    hc_job_state state;
+    int64_t created_us, started_us, finished_us;   /* 0 = not yet */
+    char spec_hash[65];         /* hc_spec_canonical_hash */
+    bool cache;                 /* the spec's "cache" flag */
+    double size;                /* grains × steps, as checked at submit */
+    int64_t cached_from;        /* 0, or the succeeded job reused */
+    int error_code;             /* hc status of a failed job, else 0 */
+    char *error;                /* malloc'ed message of a failed job, or
+                                   NULL */
+    char *spec_json;            /* malloc'ed canonical spec (hc_spec_to_json
+                                   dumped compact), or NULL when the call
+                                   was asked to leave it out */
+    hc_job_progress progress;
+    int64_t checkpoint_step;    /* step of the stored checkpoint, or -1 */
+} hc_job;
+
+/* Free the strings of a job and zero it.  Accepts NULL. */
+void hc_job_clear(hc_job *job);
+
+/* Insert a queued job.  spec_json is the canonical spec text, spec_hash its
+ * canonical hash, size grains × steps.  *id_out receives the new id.
+ * HC_STORE_ENOTFOUND when the owner does not exist, HC_STORE_ECONFLICT when
+ * it is revoked, HC_EINVAL on a NULL/empty argument (nothing inserted). */
+int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
+                        const char *spec_json, const char *spec_hash,
+                        bool cache, double size, int64_t *id_out,
+                        hc_error *err);
+
+/* Insert a job that succeeds at once from the cache: state succeeded,
+ * started = finished = now, cached_from = from_id, its results JSON copied
+ * from from_id (streams and curves are read through cached_from, not
+ * copied).  HC_STORE_ECONFLICT when from_id is not a succeeded job. */
+int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
+                               const char *name, const char *spec_json,
+                               const char *spec_hash, double size,
+                               int64_t from_id, int64_t *id_out,
+                               hc_error *err);
+
+/* The newest succeeded job with this canonical hash that is not itself a
+ * cache hit, or 0 when there is none (then HC_OK too). */
+int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
+                             int64_t *id_out, hc_error *err);
+
+/* Read a job.  with_spec: fill spec_json.  HC_STORE_ENOTFOUND when
+ * missing.  The caller clears *out with hc_job_clear. */
+int hc_store_job_get(hc_store *db, int64_t id, bool with_spec, hc_job *out,
+                     hc_error *err);
+
+/* A page of the job list, newest first (id descending). */
+typedef struct hc_job_filter {
+    int64_t owner_id;   /* 0: every owner (admins) */
+    int state;          /* an hc_job_state, or -1 for any */
+    size_t limit;       /* 1..200; 0 means 50 */
+    int64_t cursor;     /* 0: from the newest; else ids < cursor */
+} hc_job_filter;
+
+/* *out: malloc'ed array of *count jobs without spec_json (free each with
+ * hc_job_clear, then free the array; hc_job_list_free does both).
+ * *next_cursor: the cursor of the next page, 0 when this was the last. */
+int hc_store_job_list(hc_store *db, const hc_job_filter *filter,
+                      hc_job **out, size_t *count, int64_t *next_cursor,
+                      hc_error *err);
+void hc_job_list_free(hc_job *jobs, size_t count);
+
+/* Number of jobs in each state (counts[state]); owner_id 0 = everyone. */
+int hc_store_job_counts(hc_store *db, int64_t owner_id,
+                        int64_t counts[HC_JOB_STATE_COUNT], hc_error *err);
+
+/* Queued jobs of one owner (for the per-user queue limit). */
+int hc_store_job_queued_count(hc_store *db, int64_t owner_id,
+                              int64_t *count, hc_error *err);
+
+/* Ids of the jobs in a state, oldest first; *ids malloc'ed (free()). */
+int hc_store_job_ids_in_state(hc_store *db, hc_job_state state,
+                              int64_t **ids, int64_t **owners, size_t *count,
+                              hc_error *err);
+
+/* State transitions; each is one durable transaction that only applies
+ * from the state it names, else HC_STORE_ECONFLICT (nothing changed).
+ *   queued → running      (start: started_us = now unless already set by
+ *                          an earlier, interrupted attempt)
+ *   queued → cancelled    (cancel before it ran)
+ *   running → queued      (start-up recovery of a job a crash left running)
+ *   running → succeeded / failed / cancelled (finish)
+ * hc_store_job_finish stores results_json (succeeded only, may be NULL
+ * otherwise), the error code and message (failed only) and the progress,
+ * and deletes the checkpoint, all in one transaction. */
+int hc_store_job_start(hc_store *db, int64_t id, hc_error *err);
+int hc_store_job_cancel_queued(hc_store *db, int64_t id, hc_error *err);
+int hc_store_job_requeue(hc_store *db, int64_t id, hc_error *err);
+int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
+                        const char *results_json, int error_code,
+                        const char *error_message,
+                        const hc_job_progress *progress, hc_error *err);
+
+/* Store the curves of a finished analysis: name → JSON text
+ * (hc_curve_to_json dumped).  Replaces curves of the same name. */
+int hc_store_curve_put(hc_store *db, int64_t job_id, const char *name,
+                       const char *json, hc_error *err);
+
+/* ------------------------------------------------------------------ */
+/* Recorded streams                                                     */
+
+/* Stream ids: 0 is the series; the others are hc_stream values. */
+#define HC_STORE_STREAM_SERIES 0
+#define HC_STORE_STREAM_KE_DENSITY 1
+#define HC_STORE_STREAM_GRAIN_VELOCITIES 2
+#define HC_STORE_STREAM_LATE_VELOCITIES 3
+#define HC_STORE_STREAM_GRAIN_ENERGIES 4
+#define HC_STORE_STREAM_COUNT 5
+
+/* "series", "ke_density", "grain_velocities", "late_velocities",
+ * "grain_energies"; NULL out of range. */
+const char *hc_store_stream_name(int stream);
+/* Inverse; -1 when unknown. */
+int hc_store_stream_from_name(const char *name);
+
+/* A chunk as the pool writes it: nrows rows of ncols doubles, row-major,
+ * the first column t_us (series: t_us and the other 11 columns of
+ * hc_sample_columns, vmax_grain and the contact counts as doubles; vector
+ * streams: t_us then the values).  steps[] holds the step of each row.
+ * Stored as little-endian IEEE doubles / int64s: bit-exact. */
+typedef struct hc_store_chunk {
+    int stream;
+    size_t ncols;
+    size_t nrows;
+    const int64_t *steps;   /* [nrows] */
+    const double *data;     /* [nrows * ncols] */
+} hc_store_chunk;
+
+/* Declare a stream of a job with its column names (first "t_us"): done
+ * once before its first chunk; again with the same columns is a no-op.
+ * HC_STORE_ECONFLICT when the columns differ. */
+int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
+                            const char *const *columns, size_t ncols,
+                            hc_error *err);
+
+/* Append chunks and, when checkpoint != NULL, replace the job's
+ * checkpoint (step, bytes) and its stored progress — in ONE transaction,
+ * so the checkpoint is never ahead of or behind the stored rows.  Chunks
+ * with nrows == 0 are skipped.  Chunk sequence numbers are assigned here. */
+typedef struct hc_store_checkpoint {
+    int64_t step;           /* every stored row has step <= this */
+    const void *data;
+    size_t size;
+    const hc_job_progress *progress;    /* may be NULL */
+} hc_store_checkpoint;
+int hc_store_append(hc_store *db, int64_t job_id,
+                    const hc_store_chunk *chunks, size_t nchunks,
+                    const hc_store_checkpoint *checkpoint, hc_error *err);
+
+/* The job's checkpoint: *data malloc'ed (free()), NULL and *step = -1 when
+ * there is none. */
+int hc_store_checkpoint_get(hc_store *db, int64_t job_id, void **data,
+                            size_t *size, int64_t *step, hc_error *err);
+
+/* Resume preparation, one transaction: delete the rows stored after
+ * keep_step (every chunk whose first step is > keep_step; the store keeps
+ * the invariant that no chunk straddles a checkpoint step) and any curves
+ * and results.  keep_step = -1 deletes every row and the checkpoint (a run
+ * from scratch). */
+int hc_store_truncate(hc_store *db, int64_t job_id, int64_t keep_step,
+                      hc_error *err);
+
+/* Iterate over every stored row of one stream in step order, for replay
+ * into a fresh hc_collector.  The callback returns 0 to go on; a non-zero
+ * value stops the iteration and is returned.  Memory: one chunk at a time. */
+typedef int (*hc_store_row_fn)(void *ctx, int stream, int64_t step,
+                               const double *row, size_t ncols);
+int hc_store_stream_foreach(hc_store *db, int64_t job_id, int stream,
+                            hc_store_row_fn fn, void *ctx, hc_error *err);
+
+/* Rows of a stream in a time window, decimated. */
+typedef struct hc_store_rows {
+    int64_t job_id;         /* the job whose rows these are (cached_from
+                               followed) */
+    int stream;
+    size_t ncols;
+    char **columns;         /* [ncols] malloc'ed names */
+    size_t nrows;
+    double *data;           /* [nrows * ncols] row-major, malloc'ed */
+    size_t total_rows;      /* rows in the window before decimation */
+    bool decimated;
+} hc_store_rows;
+
+/* Read the rows of a job's stream with from_us <= t_us <= to_us (pass
+ * -INFINITY/INFINITY or any wider bounds for the whole run; from > to is
+ * HC_EINVAL naming "from_us").  A cached job's rows are those of the job it
+ * was served from.
+ * Decimation (max_points > 0 and more rows than that in the window): the
+ * window is split into B = max(1, max_points / (2 * (ncols - 1))) bins of
+ * equal time; each bin keeps, for every column but t_us, the row holding its
+ * minimum and the row holding its maximum (earliest on ties), each row once,
+ * in time order.  So the global minimum and maximum of every column survive,
+ * and nrows <= max_points always.  max_points = 0 returns every row.
+ * Memory: one chunk plus the output.  HC_STORE_ENOTFOUND when the job or
+ * the stream does not exist (a job that recorded no rows of a declared
+ * stream yields nrows = 0).  The caller frees *out with
+ * hc_store_rows_clear. */
+int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
+                       double from_us, double to_us, size_t max_points,
+                       hc_store_rows *out, hc_error *err);
+void hc_store_rows_clear(hc_store_rows *rows);   /* accepts NULL */
+
+/* ------------------------------------------------------------------ */
+/* Results and curves (reads follow cached_from)                       */
+
+/* The job's results.json text, malloc'ed (free()).  HC_STORE_ENOTFOUND
+ * when the job is missing, HC_STORE_ECONFLICT when it has no results
+ * (not succeeded). */
+int hc_store_results_get(hc_store *db, int64_t job_id, char **json,
+                         hc_error *err);
+
+/* Names of the job's curves, sorted; *names is a malloc'ed array of
+ * malloc'ed strings (hc_store_names_free). */
+int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
+                        size_t *count, hc_error *err);
+void hc_store_names_free(char **names, size_t count);
+
+/* One curve's JSON text, malloc'ed (free()); HC_STORE_ENOTFOUND when the
+ * job or the curve is missing. */
+int hc_store_curve_get(hc_store *db, int64_t job_id, const char *name,
+                       char **json, hc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

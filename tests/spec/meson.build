@@ -1,1 +1,5 @@
-# tests/spec
+# tests/spec — the job-spec module, SHA-256, and `hertzchaind run`.
+test_sha256 = executable('test_sha256', 'test_sha256.c',
+  include_directories : inc,
+  dependencies : [hc_common_dep, cmocka_dep])
+test('sha256', test_sha256, protocol : 'tap', env : cmocka_env, suite : 'spec')

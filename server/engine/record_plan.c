@@ -1,0 +1,38 @@
+/* hertzchain — the record plan a spec's own "record" section asks for.
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later. */
+#include "hertzchain/sim.h"
+
+#include <string.h>
+
+static const char *const sample_columns[] = {
+    "t_us",          "kinetic_j",    "potential_j",
+    "total_j",       "vmax_mm_us",   "vmax_grain",
+    "contacts_grain_grain", "contacts_grain_wall",
+    "force_left",    "force_right",  "impulse_left",
+    "impulse_right",
+};
+
+const char *const *hc_sample_columns(size_t *count)
+{
+    if (count)
+        *count = sizeof sample_columns / sizeof sample_columns[0];
+    return sample_columns;
+}
+
+void hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan)
+{
+    const hc_record *r = &spec->record;
+    memset(plan, 0, sizeof *plan);
+    plan->series_every_us = r->every_us;
+    plan->ke_density_every_us = r->ke_density_every_us;
+    plan->n_grains = r->n_grain_velocities;
+    memcpy(plan->grains, r->grain_velocities,
+           sizeof plan->grains[0] * (size_t)r->n_grain_velocities);
+    if (plan->n_grains > 0)
+        plan->grains_every_us = r->grain_velocities_every_us > 0
+                                    ? r->grain_velocities_every_us
+                                    : r->every_us;
+    plan->late_fraction = r->late_fraction;
+    plan->late_every_us = r->late_velocities ? r->every_us : 0;
+    plan->energies_every_us = 0;
+}

@@ -149,6 +149,13 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
 /* Accepts NULL. */
 void hc_sim_free(hc_sim *sim);
 
+/* Overlaps below relative * (largest collision overlap at the kick speed)
+ * count as no contact; the default is 1e-30, which keeps the solitary
+ * wave's precursor out of the subnormal range (see sim.c).  For benchmarks
+ * and tests: 0 switches the floor off.  Only before the first hc_sim_run;
+ * HC_EINVAL otherwise or for relative outside [0, 1e-6]. */
+int hc_sim_set_overlap_floor(hc_sim *sim, double relative);
+
 /* Integrate to the end (or from a loaded checkpoint to the end), sending
  * samples to sink (which may be NULL).  Returns HC_OK, HC_ECANCELLED,
  * HC_ESINK, or HC_EUNSTABLE when the energy error passed the guard or a

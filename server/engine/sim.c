@@ -36,7 +36,7 @@
  * of tests/engine/test_dt_rule.c (diamond, steel, silicone rubber, steel
  * with D_w = 75, toy model) so that the achieved maximum relative energy
  * error stays below the tolerance with a margin. */
-#define HC_DT_RULE_C 0.10
+#define HC_DT_RULE_C 0.40
 
 /* Overlap floor relative to the largest collision overlap. */
 #define OVERLAP_FLOOR_REL 1e-30
@@ -239,10 +239,26 @@ static uint64_t run_hash(const hc_sim *s)
 
 /* ------------------------------------------------------------------ */
 
+/* The hot loop is compiled for several instruction sets and the best one
+ * the processor has is picked at load time.  Every operation in it is an
+ * IEEE add, multiply or sqrt on independent elements (no reductions, no
+ * FMA: -ffp-contract=off), so every variant gives the same bits. */
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) &&           \
+    !defined(HC_NO_TARGET_CLONES)
+#define HC_HOT_CLONES __attribute__((target_clones("avx512f", "avx", "default")))
+#else
+#define HC_HOT_CLONES
+#endif
+#if defined(__GNUC__)
+#define HC_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define HC_ALWAYS_INLINE inline
+#endif
+
 /* Forces F_j = kc_j * delta_j^(p-1) for every contact from the current
  * displacements.  Invariant: f[j] >= 0 (contacts push, never pull) and
  * f[j] == 0 whenever delta_j <= overlap floor. */
-static void compute_forces(hc_sim *s)
+static HC_ALWAYS_INLINE void compute_forces(hc_sim *s)
 {
     const double *restrict ue = s->ue;
     const double *restrict kc = s->kc;
@@ -266,7 +282,7 @@ static void compute_forces(hc_sim *s)
 
 /* k full steps.  The hot loop of the whole project: two passes over the
  * grains per step, both vectorisable, no branches but the overlap clamp. */
-static void advance(hc_sim *s, int64_t k)
+HC_HOT_CLONES static void advance(hc_sim *s, int64_t k)
 {
     const int n = s->n;
     const double dt = s->dt;
@@ -509,6 +525,15 @@ void hc_sim_free(hc_sim *s)
     free(s->ue);
     hc_system_free(s->sys);
     free(s);
+}
+
+int hc_sim_set_overlap_floor(hc_sim *s, double relative)
+{
+    if (s->emitted_through >= 0 || !(relative >= 0) || relative > 1e-6)
+        return HC_EINVAL;
+    s->overlap_floor_mm = s->overlap_floor_mm / OVERLAP_FLOOR_REL * relative;
+    s->run_hash = run_hash(s);
+    return HC_OK;
 }
 
 const hc_system *hc_sim_system(const hc_sim *s) { return s->sys; }

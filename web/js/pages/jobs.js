@@ -1,0 +1,148 @@
+// The user's jobs, newest first, with live state and progress: running jobs
+// are followed through their event streams (at most MAX_STREAMS at once, as
+// a browser keeps only ~6 connections per server), and the list itself is
+// re-read every few seconds while any job is not final.  Filter by state;
+// cancel queued or running jobs.
+
+import * as api from '../api.js';
+import { el } from '../dom.js';
+import { fmt } from '../physics.js';
+
+const STATES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
+const MAX_STREAMS = 3;
+const REFRESH_MS = 3000;
+const isFinal = (s) => s === 'succeeded' || s === 'failed' || s === 'cancelled';
+
+// A state badge.
+export function badge(state) {
+  return el('span', { class: 'badge state-' + state, 'data-state': state }, state);
+}
+
+// A progress bar with its label (fraction, simulated time, ETA).
+export function progressBar(job) {
+  const p = job.progress || {};
+  const frac = isFinal(job.state) && job.state === 'succeeded' ? 1 : Math.max(0, Math.min(1, p.fraction || 0));
+  const label = job.state === 'running'
+    ? `${(frac * 100).toFixed(1)} %` + (p.eta_s != null ? `, ETA ${fmtSeconds(p.eta_s)}` : '')
+    : job.state === 'succeeded' ? '100 %' : job.state === 'queued' ? 'waiting' : `${(frac * 100).toFixed(1)} %`;
+  return el('div', { class: 'progress', title: p.t_us != null ? `t = ${fmt(p.t_us)} µs of the run` : '' },
+    el('div', { class: 'bar', style: `width:${(frac * 100).toFixed(2)}%` }),
+    el('span', { class: 'label' }, label));
+}
+
+// Seconds as "12 s", "3 min 5 s", "2 h 10 min".
+export function fmtSeconds(s) {
+  if (!(s >= 0)) return '—';
+  if (s < 60) return `${s.toFixed(s < 10 ? 1 : 0)} s`;
+  if (s < 3600) return `${Math.floor(s / 60)} min ${Math.round(s % 60)} s`;
+  return `${Math.floor(s / 3600)} h ${Math.round((s % 3600) / 60)} min`;
+}
+
+// Local date-time of an RFC 3339 stamp, short.
+export function fmtTime(iso) {
+  if (!iso) return '—';
+  const d = new Date(iso);
+  return Number.isNaN(d.getTime()) ? iso : d.toLocaleString(undefined, { dateStyle: 'short', timeStyle: 'medium' });
+}
+
+export async function jobsPage({ main, route }) {
+  const filter = el('select', { id: 'state-filter', name: 'state' },
+    STATES.map((s) => el('option', { value: s }, s || 'all states')));
+  filter.value = route.query.get('state') || '';
+  const tbody = el('tbody');
+  const more = el('button', { type: 'button', hidden: true }, 'Older jobs…');
+  const status = el('p', { class: 'notice', id: 'jobs-status' });
+  main.append(el('section', { class: 'card' },
+    el('div', { class: 'toolbar' }, el('h2', {}, 'Jobs'),
+      el('label', {}, 'Show ', filter),
+      el('a', { class: 'button primary', href: '#/new' }, 'New job')),
+    el('table', { class: 'jobs', id: 'jobs-table' },
+      el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'grains', 't_end (µs)', 'created', ''].map((h) => el('th', {}, h))))),
+      tbody),
+    status, more));
+
+  const rows = new Map();      // id → {tr, job}
+  const streams = new Map();   // id → stop()
+  let cursor = null;
+  let timer = 0;
+  let gone = false;
+
+  // One table row of job.
+  function render(job) {
+    const cancel = el('button', { class: 'small danger', type: 'button', 'data-cancel': job.id, hidden: isFinal(job.state) }, 'Cancel');
+    cancel.addEventListener('click', async () => {
+      cancel.disabled = true;
+      try { update(await api.post(`/v1/jobs/${job.id}/cancel`)); } catch (e) { alert(`Cancel: ${e.message}`); cancel.disabled = false; }
+    });
+    const spec = job.spec || {};
+    const n = job.n ?? spec.chain?.n ?? '';
+    const tEnd = job.t_end_us ?? spec.t_end_us ?? '';
+    return el('tr', { 'data-job': job.id, 'data-state': job.state },
+      el('td', {}, el('a', { href: `#/job/${job.id}` }, String(job.id))),
+      el('td', {}, el('a', { href: `#/job/${job.id}` }, job.name || `job ${job.id}`), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
+      el('td', {}, badge(job.state), job.error ? el('div', { class: 'err-small' }, job.error) : null),
+      el('td', {}, progressBar(job)),
+      el('td', { class: 'num' }, String(n)),
+      el('td', { class: 'num' }, tEnd === '' ? '' : fmt(tEnd)),
+      el('td', {}, fmtTime(job.created_at)),
+      el('td', {}, cancel));
+  }
+
+  // Replace the row of job (merging list fields the event data lacks).
+  function update(job) {
+    const old = rows.get(job.id);
+    if (!old) return;
+    const merged = Object.assign({}, old.job, job);
+    const tr = render(merged);
+    old.tr.replaceWith(tr);
+    rows.set(job.id, { tr, job: merged });
+    follow(merged);
+  }
+
+  // Stream the progress of a running job while streams are free.
+  function follow(job) {
+    if (isFinal(job.state)) {
+      const stop = streams.get(job.id);
+      if (stop) { stop(); streams.delete(job.id); }
+      return;
+    }
+    if (job.state !== 'running' || streams.has(job.id) || streams.size >= MAX_STREAMS) return;
+    streams.set(job.id, api.followJob(job.id, {
+      onProgress: (p) => { const r = rows.get(job.id); if (r) update(Object.assign({}, r.job, { state: p.state || r.job.state, progress: p })); },
+      onJob: (j) => update(j),
+    }));
+  }
+
+  // (Re)load the first page of the list, or append the next page.
+  async function load(append) {
+    const q = { state: filter.value, limit: 50, cursor: append ? cursor : null };
+    const reply = await api.get('/v1/jobs', q);
+    if (gone) return;
+    if (!append) { tbody.replaceChildren(); rows.clear(); }
+    for (const job of reply.jobs) {
+      const tr = render(job);
+      tbody.append(tr);
+      rows.set(job.id, { tr, job });
+      follow(job);
+    }
+    cursor = reply.next_cursor;
+    more.hidden = !cursor;
+    status.textContent = rows.size === 0
+      ? (filter.value ? `No ${filter.value} jobs.` : 'No jobs yet: start one with “New job”.') : '';
+    clearTimeout(timer);
+    if ([...rows.values()].some((r) => !isFinal(r.job.state))) timer = setTimeout(() => load(false).catch(() => {}), REFRESH_MS);
+  }
+
+  filter.addEventListener('change', () => {
+    history.replaceState(null, '', filter.value ? `#/jobs?state=${filter.value}` : '#/jobs');
+    load(false).catch((e) => { status.textContent = e.message; });
+  });
+  more.addEventListener('click', () => load(true).catch((e) => { status.textContent = e.message; }));
+  await load(false);
+
+  return () => {
+    gone = true;
+    clearTimeout(timer);
+    for (const stop of streams.values()) stop();
+  };
+}

@@ -1,0 +1,110 @@
+// New job: the spec form (or its JSON), the paper's systems as one-click
+// presets (web/presets/, copies of schema/examples/), and the server's
+// validation error shown at the field its JSON pointer names.
+
+import * as api from '../api.js';
+import { el } from '../dom.js';
+import { specForm, fieldFor } from '../spec_form.js';
+
+// The preset list: web/presets/index.json names the example files.
+async function loadPresets() {
+  try {
+    const r = await fetch('presets/index.json');
+    if (!r.ok) return [];
+    return (await r.json()).presets || [];
+  } catch { return []; }
+}
+
+// Mark the input of pointer ptr (or its closest enclosing group) as the one
+// the server rejected, with message beside it.  Returns the element marked.
+export function showFieldError(root, ptr, message) {
+  for (const e of root.querySelectorAll('.field-error[data-for]')) e.remove();
+  for (const e of root.querySelectorAll('.invalid')) e.classList.remove('invalid');
+  const target = fieldFor(root, ptr);
+  if (!target) return null;
+  target.classList.add('invalid');
+  const note = el('div', { class: 'field-error', 'data-for': ptr, role: 'alert' }, message);
+  target.insertAdjacentElement('afterend', note);
+  target.scrollIntoView({ block: 'center' });
+  if (typeof target.focus === 'function') target.focus({ preventScroll: true });
+  return target;
+}
+
+export async function newJobPage({ main, route }) {
+  const [mats, presets] = await Promise.all([api.get('/v1/materials'), loadPresets()]);
+  const materials = mats.materials || [];
+
+  const banner = el('div', { class: 'banner', id: 'form-banner', hidden: true });
+  const holder = el('div', { id: 'spec-form' });
+  const json = el('textarea', { id: 'spec-json', rows: 24, spellcheck: 'false', hidden: true, 'data-pointer': '' });
+  const submit = el('button', { type: 'submit', class: 'primary', id: 'submit-job' }, 'Submit job');
+  const modeBtn = el('button', { type: 'button', id: 'json-mode' }, 'Edit as JSON');
+  let form = null;
+  let jsonMode = false;
+
+  const setSpec = (spec) => {
+    form = specForm(spec, materials);
+    holder.replaceChildren(form.node);
+    json.value = JSON.stringify(form.spec(), null, 2);
+  };
+
+  const presetBar = el('div', { class: 'presets' }, el('span', { class: 'lab' }, 'The paper’s systems:'),
+    presets.length === 0 ? el('small', {}, 'no presets installed') : null,
+    presets.map((p) => {
+      const b = el('button', { type: 'button', class: 'preset', 'data-preset': p.file, title: p.description || '' }, p.title || p.file);
+      b.addEventListener('click', async () => {
+        const spec = await (await fetch('presets/' + p.file)).json();
+        setSpec(spec);
+        if (jsonMode) json.value = JSON.stringify(spec, null, 2);
+        banner.hidden = true;
+      });
+      return b;
+    }));
+
+  modeBtn.addEventListener('click', () => {
+    if (!jsonMode) {
+      json.value = JSON.stringify(form.spec(), null, 2);
+    } else {
+      try { setSpec(JSON.parse(json.value)); } catch (e) { banner.hidden = false; banner.textContent = `The JSON does not parse: ${e.message}`; return; }
+    }
+    jsonMode = !jsonMode;
+    json.hidden = !jsonMode;
+    holder.hidden = jsonMode;
+    modeBtn.textContent = jsonMode ? 'Back to the form' : 'Edit as JSON';
+  });
+
+  const f = el('form', { class: 'card', id: 'new-job', novalidate: true },
+    el('div', { class: 'toolbar' }, el('h2', {}, 'New job'), modeBtn),
+    presetBar, banner, holder, json,
+    el('div', { class: 'actions' }, submit));
+
+  f.addEventListener('submit', async (ev) => {
+    ev.preventDefault();
+    banner.hidden = true;
+    let body;
+    if (jsonMode) body = json.value;
+    else body = form.spec();
+    submit.disabled = true;
+    try {
+      const job = await api.post('/v1/jobs', body);
+      location.hash = `#/job/${job.id}`;
+    } catch (e) {
+      banner.hidden = false;
+      banner.className = 'banner error';
+      banner.textContent = e.field ? `The server rejected ${e.field}: ${e.message}` : `The server rejected the job: ${e.message}`;
+      if (e.field !== null && !jsonMode) showFieldError(holder, e.field, e.message);
+    } finally {
+      submit.disabled = false;
+    }
+  });
+
+  const from = route.query.get('from');
+  let initial = null;
+  if (from) {
+    try { initial = (await api.get(`/v1/jobs/${from}`)).spec; } catch { /* fall back to the defaults */ }
+  }
+  setSpec(initial || { chain: { n: 38, material: 'stainless_steel' }, t_end_us: 20000, tolerance: 1e-8,
+    record: { ke_density_every_us: 10 } });
+  main.append(f);
+  return null;
+}

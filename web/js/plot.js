@@ -1,0 +1,223 @@
+// A line plot card: uPlot with axis labels carrying units, a header with
+// the figure's name, a box of fitted parameters, and download buttons
+// (the API's CSV/JSON of the data behind the plot, PNG of the plot).
+// Long series are fetched decimated to about one point per pixel; zooming
+// (drag on the plot) fetches the finer data of the visible window, and a
+// double click goes back to the whole run.
+
+import uPlot from '../vendor/uplot/uPlot.esm.js';
+import * as api from './api.js';
+import { maxPointsFor } from './colormap.js';
+import { el, downloadBlob, downloadText, slug } from './dom.js';
+
+// Colours of the series, in order: readable on white and distinct for the
+// common forms of colour blindness (Okabe–Ito).
+export const PALETTE = ['#0072b2', '#d55e00', '#009e73', '#cc79a7', '#e69f00', '#56b4e9', '#000000', '#f0e442'];
+
+// A card element holding a plot: head (title, subtitle, buttons), body
+// (the plot or a message), foot (parameters).  Returns {card, body, params, buttons}.
+export function card(title, subtitle, id) {
+  const buttons = el('div', { class: 'card-buttons' });
+  const body = el('div', { class: 'card-body' });
+  const params = el('div', { class: 'card-params' });
+  const c = el('section', { class: 'card plot-card', id: id ? 'plot-' + id : undefined, 'data-plot': id || '' },
+    el('header', {}, el('div', {}, el('h3', {}, title), subtitle ? el('p', { class: 'sub' }, subtitle) : null), buttons),
+    body, params);
+  return { card: c, body, params, buttons };
+}
+
+// Put a "not computed" / "no data" note where a plot would be.
+export function notice(body, text) {
+  body.replaceChildren(el('p', { class: 'notice' }, text));
+}
+
+// Buttons that download the data behind a plot from the API (CSV and JSON
+// of the current window at full resolution) and a PNG of what is drawn.
+// route: API path or null; query(): the window; png(): a canvas or null.
+export function addDownloads(buttons, name, { route, query, png, json }) {
+  const btn = (label, title, fn) => {
+    const b = el('button', { class: 'small', type: 'button', title }, label);
+    b.addEventListener('click', async () => {
+      b.disabled = true;
+      try { await fn(); } catch (e) { alert(`${label}: ${e.message}`); } finally { b.disabled = false; }
+    });
+    buttons.append(b);
+  };
+  if (route) {
+    btn('CSV', 'data of the visible window, full resolution (format=csv)', async () => {
+      downloadText(await api.getText(route, Object.assign({ max_points: 0, format: 'csv' }, query ? query() : {})),
+        `${name}.csv`, 'text/csv');
+    });
+    btn('JSON', 'data of the visible window, full resolution', async () => {
+      const body = await api.get(route, Object.assign({ max_points: 0 }, query ? query() : {}));
+      downloadText(JSON.stringify(body), `${name}.json`, 'application/json');
+    });
+  } else if (json) {
+    btn('JSON', 'the data drawn', async () => downloadText(JSON.stringify(json()), `${name}.json`, 'application/json'));
+  }
+  if (png) {
+    btn('PNG', 'picture of the plot', async () => {
+      const c = png();
+      const blob = await new Promise((r) => c.toBlob(r, 'image/png'));
+      downloadBlob(blob, `${name}.png`);
+    });
+  }
+}
+
+// The column called name of a column-oriented API reply, or null.
+export function column(reply, name) {
+  const i = reply.columns.indexOf(name);
+  return i < 0 ? null : reply.data[i];
+}
+
+// A PNG-ready canvas of a uPlot: white background, the title, the plot
+// canvas (axes and labels are drawn on it) and a legend line of the series.
+export function plotImage(u, title) {
+  const src = u.ctx.canvas;
+  const pad = 34 * (src.width / u.width);
+  const out = document.createElement('canvas');
+  out.width = src.width;
+  out.height = src.height + pad * 1.6;
+  const g = out.getContext('2d');
+  const k = src.width / u.width;
+  g.fillStyle = '#fff';
+  g.fillRect(0, 0, out.width, out.height);
+  g.fillStyle = '#111';
+  g.font = `${14 * k}px system-ui, sans-serif`;
+  g.fillText(title, 10 * k, 20 * k);
+  g.drawImage(src, 0, pad);
+  // legend below the plot
+  let x = 10 * k;
+  const y = out.height - 10 * k;
+  g.font = `${12 * k}px system-ui, sans-serif`;
+  u.series.forEach((s, i) => {
+    if (i === 0 || !s.show) return;
+    const stroke = typeof s.stroke === 'function' ? s.stroke(u, i) : s.stroke;
+    g.fillStyle = stroke || '#000';
+    g.fillRect(x, y - 8 * k, 14 * k, 3 * k);
+    g.fillStyle = '#111';
+    g.fillText(s.label, x + 18 * k, y);
+    x += (24 + g.measureText(s.label).width / k) * k;
+  });
+  return out;
+}
+
+// Draw a line plot into body.
+//   opts.xlabel, opts.ylabel   axis labels with units
+//   opts.series                [{label, color?, width?, dash?, bars?, points?}]
+//   opts.load(window)          async (window = {from_us, to_us, max_points} or
+//                              {max_points}) → [x, y1, y2, …] arrays
+//   opts.zoomFetch             true: zooming refetches finer data
+//   opts.ylog, opts.xlog       log axes
+//   opts.yRange                fixed [min, max] of the y axis or null
+//   opts.height                CSS pixels, default 300
+//   opts.draw(u)               extra drawing on top (lines, labels)
+// Returns {u, window()} where window() is the visible x range as the API's
+// from_us/to_us (empty when zoomed out).
+export async function linePlot(body, opts) {
+  const width = Math.max(320, body.clientWidth || 800);
+  const height = opts.height || 300;
+  const full = await opts.load({ max_points: maxPointsFor(width, window.devicePixelRatio) });
+  if (!full || !full[0] || full[0].length === 0) {
+    notice(body, opts.emptyText || 'No data recorded for this plot.');
+    return null;
+  }
+  body.replaceChildren();
+  const state = { zoomed: null, loading: 0, timer: 0, ignoreNext: false };
+
+  const series = [{ label: opts.xlabel }].concat(opts.series.map((s, i) => {
+    const color = s.color || PALETTE[i % PALETTE.length];
+    const o = {
+      label: s.label, stroke: color, width: s.width || 1.25, dash: s.dash,
+      points: { show: !!s.points, size: 4, fill: color },
+      spanGaps: false,
+    };
+    if (s.bars) {
+      o.paths = uPlot.paths.bars({ size: [1, Infinity], align: 0 });
+      o.fill = color + '55';
+      o.width = 1;
+    }
+    if (s.points === 'only') { o.paths = () => null; o.points = { show: true, size: 5, fill: color }; }
+    return o;
+  }));
+
+  const axisFont = '12px system-ui, sans-serif';
+  const labelFont = '13px system-ui, sans-serif';
+  const uopts = {
+    width, height,
+    scales: {
+      x: { time: false, distr: opts.xlog ? 3 : 1 },
+      y: Object.assign({ distr: opts.ylog ? 3 : 1 }, opts.yRange ? { range: opts.yRange } : {}),
+    },
+    axes: [
+      { label: opts.xlabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' } },
+      { label: opts.ylabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
+        size: opts.ySize || 72, labelSize: 22 },
+    ],
+    series,
+    legend: { live: true },
+    cursor: { drag: { x: true, y: false }, bind: {} },
+    hooks: {
+      setScale: [(u, key) => { if (key === 'x' && opts.zoomFetch) onZoom(u); }],
+      draw: opts.draw ? [opts.draw] : [],
+    },
+  };
+  // A double click shows the whole run again (uPlot's own would only
+  // autoscale to the finer data of the zoomed window).
+  uopts.cursor.bind.dblclick = (u) => () => {
+    if (state.zoomed) {
+      state.zoomed = null;
+      u.setData(full, true);
+    } else {
+      u.setData(u.data, true);
+    }
+    return null;
+  };
+
+  const u = new uPlot(uopts, full, body);
+  body._uplot = u;
+  body.classList.add('hc-plot');
+
+  // Zoomed: fetch the visible window at one point per pixel, unless the full
+  // data already is that fine there.
+  function onZoom(uu) {
+    if (state.ignoreNext) { state.ignoreNext = false; return; }
+    const { min, max } = uu.scales.x;
+    if (min == null || max == null) return;
+    const x0 = full[0][0], x1 = full[0][full[0].length - 1];
+    if (min <= x0 && max >= x1) { state.zoomed = null; return; }
+    clearTimeout(state.timer);
+    state.timer = setTimeout(async () => {
+      const seq = ++state.loading;
+      body.classList.add('loading');
+      try {
+        const data = await opts.load({ from_us: min, to_us: max, max_points: maxPointsFor(uu.width, window.devicePixelRatio) });
+        if (seq !== state.loading || !data || !data[0].length) return;
+        state.zoomed = { min, max };
+        uu.batch(() => {
+          uu.setData(data, false);
+          state.ignoreNext = true;
+          uu.setScale('x', { min, max });
+        });
+      } catch (e) {
+        console.warn('zoom fetch failed', e);
+      } finally {
+        if (seq === state.loading) body.classList.remove('loading');
+      }
+    }, 200);
+  }
+
+  // Follow the card's width.
+  const ro = new ResizeObserver(() => {
+    const w = Math.max(320, body.clientWidth);
+    if (Math.abs(w - u.width) > 4) u.setSize({ width: w, height });
+  });
+  ro.observe(body);
+
+  return {
+    u,
+    window: () => (state.zoomed ? { from_us: state.zoomed.min, to_us: state.zoomed.max } : {}),
+  };
+}
+
+export { slug };

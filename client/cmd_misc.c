@@ -1,0 +1,111 @@
+/* hertzchain — `hertzchain materials` and `hertzchain health`.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * The materials table comes from the server (the engine's table of the
+ * paper's appendix), so the client carries no physics of its own.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include <jansson.h>
+
+#include "client.h"
+#include "http.h"
+#include "table.h"
+
+const char hc__usage_materials[] =
+    "usage: hertzchain materials [--json]\n"
+    "\n"
+    "List the materials the server knows by name (the paper's appendix\n"
+    "table): Young's modulus in GPa, Poisson ratio, density in mg/mm³ and\n"
+    "rho·D.  Use a name in a spec or with `submit --material`.\n";
+
+const char hc__usage_health[] =
+    "usage: hertzchain health [--json]\n"
+    "\n"
+    "Ask the server whether it is up (no token needed): status, version,\n"
+    "engine, workers, queued and running jobs.  Exit 0 when it answers\n"
+    "\"ok\", 3 otherwise.\n";
+
+/* Run a command that takes no arguments: GET path into *reply. */
+static int get_simple(hc__cli *cli, const char *command, const char *path,
+                      int argc, char **argv, json_t **reply)
+{
+    hc__args a;
+    int rc = hc__args_parse(cli, command, NULL, 0, argc, argv, &a);
+    if (rc)
+        return rc;
+    if (a.npos) {
+        rc = hc__usage(cli, "%s: unexpected argument '%s'", command, a.pos[0]);
+    } else {
+        hc__http *h = hc__cli_http(cli);
+        rc = h ? hc__http_get_json(h, path, reply, &cli->fail)
+               : cli->fail.exit_code;
+    }
+    hc__args_free(&a);
+    return rc;
+}
+
+int hc__cmd_materials(hc__cli *cli, int argc, char **argv)
+{
+    json_t *reply = NULL;
+    int rc = get_simple(cli, "materials", "/v1/materials", argc, argv, &reply);
+    if (rc)
+        return rc;
+    if (cli->json) {
+        if (hc__print_json(reply) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+        json_decref(reply);
+        return rc;
+    }
+    static const char *const head[] = {"NAME", "YOUNGS_MODULUS_GPA",
+                                       "POISSON_RATIO", "DENSITY_MG_MM3",
+                                       "RHO_D"};
+    hc__table *t = hc__table_new(5, head);
+    if (!t) {
+        json_decref(reply);
+        return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+    }
+    size_t i;
+    json_t *m;
+    json_array_foreach(json_object_get(reply, "materials"), i, m) {
+        char c[5][64];
+        static const char *const keys[] = {"name", "youngs_modulus_gpa",
+                                           "poisson_ratio", "density_mg_mm3",
+                                           "rho_d"};
+        for (int k = 0; k < 5; k++)
+            hc__fmt_scalar(json_object_get(m, keys[k]), c[k], sizeof c[k]);
+        const char *row[] = {c[0], c[1], c[2], c[3], c[4]};
+        if (hc__table_add(t, row) != 0) {
+            rc = hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+            break;
+        }
+    }
+    if (!rc)
+        hc__table_print(t, stdout);
+    hc__table_free(t);
+    json_decref(reply);
+    return rc;
+}
+
+int hc__cmd_health(hc__cli *cli, int argc, char **argv)
+{
+    json_t *reply = NULL;
+    int rc = get_simple(cli, "health", "/v1/health", argc, argv, &reply);
+    if (rc)
+        return rc;
+    if (cli->json) {
+        if (hc__print_json(reply) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+    } else {
+        printf("server:   %s\n", cli->server);
+        hc__print_readable(stdout, reply, NULL, 0);
+    }
+    const char *status = json_string_value(json_object_get(reply, "status"));
+    if (!rc && (!status || strcmp(status, "ok") != 0))
+        rc = hc__failf(cli, HC__EXIT_SERVER, "the server reports status '%s'",
+                       status ? status : "(none)");
+    json_decref(reply);
+    return rc;
+}

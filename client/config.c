@@ -1,0 +1,157 @@
+/* hertzchain — where the client finds its server and token.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Server: --server URL, then HERTZCHAIN_URL, then http://127.0.0.1:8080.
+ * Token: --token T, then HERTZCHAIN_TOKEN, then the file the daemon writes on
+ * first start ($XDG_CONFIG_HOME/hertzchain/token, else
+ * ~/.config/hertzchain/token).  The first one present wins.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "client.h"
+#include "http.h"
+
+/* A token is one line of printable ASCII; anything longer is not one. */
+#define HC__TOKEN_MAX 512
+
+char *hc__config_token_path(void)
+{
+    const char *xdg = getenv("XDG_CONFIG_HOME");
+    const char *home = getenv("HOME");
+    const char *base, *tail;
+    /* The XDG spec says a relative XDG_CONFIG_HOME is invalid and ignored. */
+    if (xdg && xdg[0] == '/') {
+        base = xdg;
+        tail = "/hertzchain/token";
+    } else if (home && home[0]) {
+        base = home;
+        tail = "/.config/hertzchain/token";
+    } else {
+        return NULL;
+    }
+    size_t n = strlen(base) + strlen(tail) + 1;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s%s", base, tail);
+    return p;
+}
+
+/* Copy s without leading/trailing whitespace; NULL on allocation failure. */
+static char *strip_dup(const char *s)
+{
+    while (*s && isspace((unsigned char)*s))
+        s++;
+    size_t n = strlen(s);
+    while (n && isspace((unsigned char)s[n - 1]))
+        n--;
+    char *d = malloc(n + 1);
+    if (d) {
+        memcpy(d, s, n);
+        d[n] = '\0';
+    }
+    return d;
+}
+
+/* Read the token file at path into *out (NULL when the file is absent).
+ * Returns 0 or an exit code with cli->fail set. */
+static int read_token_file(hc__cli *cli, const char *path, char **out)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        if (errno == ENOENT)
+            return 0;
+        return hc__failf(cli, HC__EXIT_AUTH, "cannot read the token file %s: %s",
+                         path, strerror(errno));
+    }
+    char buf[HC__TOKEN_MAX + 2];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    int err = ferror(f);
+    fclose(f);
+    if (err)
+        return hc__failf(cli, HC__EXIT_AUTH, "cannot read the token file %s",
+                         path);
+    if (n > HC__TOKEN_MAX)
+        return hc__failf(cli, HC__EXIT_AUTH,
+                         "the token file %s is longer than %d bytes: not a token",
+                         path, HC__TOKEN_MAX);
+    buf[n] = '\0';
+    if (!(*out = strip_dup(buf)))
+        return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+    if (!**out) {
+        free(*out);
+        *out = NULL;
+    }
+    return 0;
+}
+
+/* Whether s is a plausible base URL: http(s)://host… */
+static bool looks_like_url(const char *s)
+{
+    return strncmp(s, "http://", 7) == 0 || strncmp(s, "https://", 8) == 0;
+}
+
+int hc__config_resolve(hc__cli *cli)
+{
+    const char *server = cli->server_arg;
+    const char *server_from = "--server";
+    if (!server || !*server) {
+        server = getenv("HERTZCHAIN_URL");
+        server_from = "HERTZCHAIN_URL";
+    }
+    if (!server || !*server) {
+        server = HC__DEFAULT_SERVER;
+        server_from = "the default";
+    }
+    if (!looks_like_url(server))
+        return hc__usage(cli, "%s: '%s' is not an http:// or https:// URL",
+                         server_from, server);
+    free(cli->server);
+    if (!(cli->server = strip_dup(server)))
+        return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+    size_t n = strlen(cli->server);
+    while (n > 0 && cli->server[n - 1] == '/')
+        cli->server[--n] = '\0';
+
+    free(cli->token);
+    cli->token = NULL;
+    cli->token_source = NULL;
+    const char *tok = cli->token_arg;
+    if (tok && *tok) {
+        cli->token_source = "--token";
+    } else if ((tok = getenv("HERTZCHAIN_TOKEN")) && *tok) {
+        cli->token_source = "HERTZCHAIN_TOKEN";
+    } else {
+        tok = NULL;
+    }
+    if (tok) {
+        if (!(cli->token = strip_dup(tok)))
+            return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+        return 0;
+    }
+    char *path = hc__config_token_path();
+    if (!path)
+        return 0;
+    int rc = read_token_file(cli, path, &cli->token);
+    free(path);
+    if (!rc && cli->token)
+        cli->token_source = "the token file";
+    return rc;
+}
+
+hc__http *hc__cli_http(hc__cli *cli)
+{
+    if (cli->http)
+        return cli->http;
+    if (hc__config_resolve(cli) != 0)
+        return NULL;
+    cli->http = hc__http_new(cli->server, cli->token);
+    if (!cli->http)
+        hc__failf(cli, HC__EXIT_SERVER, "cannot start libcurl (out of memory?)");
+    return cli->http;
+}

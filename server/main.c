@@ -1,8 +1,11 @@
-/* hertzchaind — the hertzchain daemon and its one-shot commands.
+/* hertzchain — `hertzchaind`, the daemon binary: a dispatcher over its
+ * sub-commands.
+ *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * A small static table maps the first argument to a command; adding a
- * command is one line here and one declaration in commands.h. */
+ * Adding a command is one line in the table below (plus its function in
+ * commands.h).
+ */
 #include <stdio.h>
 #include <string.h>
 
@@ -10,45 +13,72 @@
 #include "hc_config.h"
 #include "hertzchain/sim.h"
 
-static int cmd_version(int argc, char **argv)
-{
-    (void)argc;
-    (void)argv;
-    printf("hertzchaind %s (%s)\n", HC_VERSION, HC_ENGINE_VERSION);
-    return 0;
-}
-
-static int cmd_help(int argc, char **argv);
-
-static const struct command {
+typedef struct command {
     const char *name;
     int (*run)(int argc, char **argv);
-    const char *summary;
-} commands[] = {
-    {"version", cmd_version, "print the version"},
-    {"help", cmd_help, "list the commands"},
+    const char *usage;   /* arguments, after the command name */
+    const char *summary; /* one line for `help` */
+} command;
+
+static int cmd_version(int argc, char **argv);
+static int cmd_help(int argc, char **argv);
+
+static const command commands[] = {
+    {"run", hc_cmd_run, "SPEC.json|- --out DIR [--quiet]",
+     "run a job spec in this process and write its results to DIR"},
+    {"version", cmd_version, "", "print the version and the engine version"},
+    {"help", cmd_help, "", "print this help"},
 };
+
+#define N_COMMANDS (sizeof commands / sizeof commands[0])
+
+/* Print the usage of every command to out. */
+static void print_usage(FILE *out)
+{
+    fprintf(out, "usage: hertzchaind COMMAND [ARGS]\n\ncommands:\n");
+    for (size_t i = 0; i < N_COMMANDS; i++)
+        fprintf(out, "  %-8s %s\n           %s\n", commands[i].name,
+                commands[i].usage, commands[i].summary);
+    fprintf(out, "\nexit status: 0 success, 1 I/O error, 2 invalid spec or "
+                 "usage, 3 failed run\n");
+}
+
+/* `hertzchaind version`: what built this binary and which engine it runs. */
+static int cmd_version(int argc, char **argv)
+{
+    (void)argv;
+    if (argc > 1) {
+        fprintf(stderr, "hertzchaind: version takes no arguments\n");
+        return HC_EXIT_USAGE;
+    }
+    printf("hertzchaind %s (%s)\n", HC_VERSION, HC_ENGINE_VERSION);
+    return HC_EXIT_OK;
+}
 
 static int cmd_help(int argc, char **argv)
 {
     (void)argc;
     (void)argv;
-    printf("usage: hertzchaind COMMAND [ARGS]\n\ncommands:\n");
-    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        printf("  %-10s %s\n", commands[i].name, commands[i].summary);
-    return 0;
+    print_usage(stdout);
+    return HC_EXIT_OK;
 }
 
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        cmd_help(argc, argv);
-        return 2;
+        print_usage(stderr);
+        return HC_EXIT_USAGE;
     }
-    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(argv[1], commands[i].name) == 0)
+    const char *name = argv[1];
+    if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0)
+        name = "help";
+    else if (strcmp(name, "--version") == 0)
+        name = "version";
+    for (size_t i = 0; i < N_COMMANDS; i++)
+        if (strcmp(name, commands[i].name) == 0)
             return commands[i].run(argc - 1, argv + 1);
-    fprintf(stderr, "hertzchaind: unknown command '%s' (try 'hertzchaind help')\n",
+    fprintf(stderr, "hertzchaind: unknown command \"%s\" (try "
+                    "\"hertzchaind help\")\n",
             argv[1]);
-    return 2;
+    return HC_EXIT_USAGE;
 }

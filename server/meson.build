@@ -10,6 +10,7 @@ subdir('http')       # hc_http_dep    (libmicrohttpd routing and handlers)
 
 hertzchaind_sources = files(
   'main.c',
+  'cmd_run.c',
 )
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources,

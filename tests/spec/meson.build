@@ -3,3 +3,8 @@ test_sha256 = executable('test_sha256', 'test_sha256.c',
   include_directories : inc,
   dependencies : [hc_common_dep, cmocka_dep])
 test('sha256', test_sha256, protocol : 'tap', env : cmocka_env, suite : 'spec')
+
+test_spec_json = executable('test_spec_json', 'test_spec_json.c',
+  include_directories : inc,
+  dependencies : [hc_json_dep, cmocka_dep])
+test('spec_json', test_spec_json, protocol : 'tap', env : cmocka_env, suite : 'spec')

@@ -1,0 +1,629 @@
+/* hertzchain — `hertzchaind run SPEC.json --out DIR [--quiet]`: one job
+ * spec run in this process, its streams written to DIR as they come.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Files: DIR/spec.json (the spec with every default filled in),
+ * DIR/series.csv, DIR/ke_density.csv and DIR/grain_velocities.csv (when
+ * those streams are recorded), DIR/curves/<name>.csv (analyses), and
+ * DIR/results.json, which is written last, through a temporary file and a
+ * rename: its presence means the run succeeded.  A results.json left from
+ * an earlier run is removed before anything else is written, so a failed
+ * run never leaves one behind.
+ *
+ * Exit codes (commands.h): 0 success, 1 I/O error writing DIR, 2 invalid
+ * spec or usage, 3 failed run.
+ */
+#include <errno.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "hertzchain/analysis.h"
+#include "hertzchain/sim.h"
+#include "hertzchain/spec.h"
+#include "json/spec_json.h"
+
+/* Specs are small; anything larger than this is not a spec. */
+#define SPEC_MAX_BYTES (16u << 20)
+#define PATH_LEN 4096
+
+/* Everything the sink callbacks write to; owned by hc_cmd_run. */
+typedef struct run_ctx {
+    const char *out_dir;
+    FILE *series;                   /* NULL when the stream is off */
+    FILE *ke_density;
+    FILE *grain_velocities;
+    hc_collector *collector;        /* NULL without analyses */
+    /* The first write error, reported after the run stops. */
+    int io_errno;
+    char io_path[PATH_LEN + 32];
+    /* Progress display. */
+    bool quiet, tty, progress_shown;
+    double last_progress_s;
+} run_ctx;
+
+static double monotonic_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Remember the first I/O failure (errno of the failed call) on path. */
+static void note_io_error(run_ctx *c, const char *path)
+{
+    if (c->io_errno)
+        return;
+    c->io_errno = errno ? errno : EIO;
+    snprintf(c->io_path, sizeof c->io_path, "%s", path);
+}
+
+/* Read all of a file (or stdin for "-") into a new NUL-terminated buffer
+ * that the caller frees.  NULL with errno set on failure. */
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap + 1);
+    while (buf) {
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
+        if (got == 0)
+            break;
+        if (n == cap) {
+            if (cap >= SPEC_MAX_BYTES) {
+                free(buf);
+                buf = NULL;
+                errno = EFBIG;
+                break;
+            }
+            cap *= 2;
+            char *bigger = realloc(buf, cap + 1);
+            if (!bigger) {
+                free(buf);
+                buf = NULL;
+            }
+            buf = bigger;
+        }
+    }
+    int failed = ferror(f);
+    if (f != stdin)
+        fclose(f);
+    if (buf && failed) {
+        free(buf);
+        errno = EIO;
+        return NULL;
+    }
+    if (buf) {
+        buf[n] = '\0';
+        *len = n;
+    }
+    return buf;
+}
+
+/* mkdir -p: create dir and its missing parents.  0 or -1 with errno. */
+static int make_dirs(const char *dir)
+{
+    char p[PATH_LEN];
+    if (snprintf(p, sizeof p, "%s", dir) >= (int)sizeof p) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    for (char *s = p + 1; *s; s++) {
+        if (*s != '/')
+            continue;
+        *s = '\0';
+        if (mkdir(p, 0777) != 0 && errno != EEXIST)
+            return -1;
+        *s = '/';
+    }
+    if (mkdir(p, 0777) != 0 && errno != EEXIST)
+        return -1;
+    struct stat st;
+    if (stat(p, &st) != 0)
+        return -1;
+    if (!S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        return -1;
+    }
+    return 0;
+}
+
+static void join(char out[PATH_LEN], const char *dir, const char *name)
+{
+    snprintf(out, PATH_LEN, "%s/%s", dir, name);
+}
+
+/* Open DIR/name for writing with a large buffer; NULL with the error noted. */
+static FILE *open_out(run_ctx *c, const char *name)
+{
+    char path[PATH_LEN];
+    join(path, c->out_dir, name);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        note_io_error(c, path);
+        return NULL;
+    }
+    setvbuf(f, NULL, _IOFBF, 1u << 20);
+    return f;
+}
+
+/* Flush and close one output; a failure is noted.  Accepts NULL. */
+static void close_out(run_ctx *c, FILE **f, const char *name)
+{
+    if (!*f)
+        return;
+    int bad = ferror(*f);
+    if (fclose(*f) != 0 || bad) {
+        char path[PATH_LEN];
+        join(path, c->out_dir, name);
+        note_io_error(c, path);
+    }
+    *f = NULL;
+}
+
+/* Write one series row; numbers as %.17g so that they read back exactly. */
+static int sink_series(void *ctx, const hc_sample *s)
+{
+    run_ctx *c = ctx;
+    if (c->series &&
+        fprintf(c->series,
+                "%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%.17g,%.17g,%.17g,"
+                "%.17g\n",
+                s->t_us, s->kinetic_j, s->potential_j, s->total_j,
+                s->vmax_mm_us, s->vmax_grain, s->contacts_grain_grain,
+                s->contacts_grain_wall, s->force_left, s->force_right,
+                s->impulse_left, s->impulse_right) < 0) {
+        char path[PATH_LEN];
+        join(path, c->out_dir, "series.csv");
+        note_io_error(c, path);
+        return 1;
+    }
+#ifdef HC_HAVE_ANALYSES
+    if (c->collector && hc_collector_series(c->collector, s) != 0)
+        return 1;
+#endif
+    return 0;
+}
+
+/* Write a row of t_us and count values. */
+static int write_vector_row(FILE *f, double t_us, const double *v,
+                            size_t count)
+{
+    if (fprintf(f, "%.17g", t_us) < 0)
+        return -1;
+    for (size_t i = 0; i < count; i++)
+        if (fprintf(f, ",%.17g", v[i]) < 0)
+            return -1;
+    return fputc('\n', f) == EOF ? -1 : 0;
+}
+
+static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
+                       const double *values, size_t count)
+{
+    run_ctx *c = ctx;
+    FILE *f = NULL;
+    const char *name = NULL;
+    if (stream == HC_STREAM_KE_DENSITY) {
+        f = c->ke_density;
+        name = "ke_density.csv";
+    } else if (stream == HC_STREAM_GRAIN_VELOCITIES) {
+        f = c->grain_velocities;
+        name = "grain_velocities.csv";
+    }
+    if (f && write_vector_row(f, t_us, values, count) != 0) {
+        char path[PATH_LEN];
+        join(path, c->out_dir, name);
+        note_io_error(c, path);
+        return 1;
+    }
+#ifdef HC_HAVE_ANALYSES
+    if (c->collector &&
+        hc_collector_vector(c->collector, stream, step, t_us, values, count))
+        return 1;
+#else
+    (void)step;
+#endif
+    return 0;
+}
+
+/* Progress on stderr: one updating line on a terminal (5 a second at
+ * most), plain lines elsewhere (one a second at most), nothing when quiet.
+ * The last call (the run's end) is always shown. */
+static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
+{
+    (void)sim;
+    run_ctx *c = ctx;
+    if (c->quiet)
+        return 0;
+    double now = monotonic_seconds();
+    bool last = p->step >= p->steps_total;
+    if (!last && now - c->last_progress_s < (c->tty ? 0.2 : 1.0))
+        return 0;
+    c->last_progress_s = now;
+    char line[256];
+    snprintf(line, sizeof line,
+             "hertzchaind: %5.1f%%  t = %.6g us  step %lld/%lld  %.3g "
+             "steps/s  eta %.1f s  energy error %.2e",
+             100.0 * p->fraction, p->t_us, (long long)p->step,
+             (long long)p->steps_total, p->steps_per_second, p->eta_seconds,
+             p->energy_rel_error);
+    if (c->tty)
+        fprintf(stderr, "\r%s\033[K", line);
+    else
+        fprintf(stderr, "%s\n", line);
+    fflush(stderr);
+    c->progress_shown = true;
+    return 0;
+}
+
+/* End the updating progress line before anything else goes to stderr. */
+static void end_progress_line(run_ctx *c)
+{
+    if (c->tty && c->progress_shown) {
+        fputc('\n', stderr);
+        c->progress_shown = false;
+    }
+}
+
+/* Header of a CSV from column names. */
+static int write_header(FILE *f, const char *const *cols, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (fprintf(f, "%s%s", i ? "," : "", cols[i]) < 0)
+            return -1;
+    return fputc('\n', f) == EOF ? -1 : 0;
+}
+
+/* Open the stream files the run's actual plan records and write their
+ * header rows.  0, or -1 with the error noted. */
+static int open_streams(run_ctx *c, const hc_sim *sim)
+{
+    const hc_record_plan *plan = hc_sim_plan(sim);
+    const hc_system *sys = hc_sim_system(sim);
+    if (plan->series_every_us > 0) {
+        size_t n;
+        const char *const *cols = hc_sample_columns(&n);
+        if (!(c->series = open_out(c, "series.csv")))
+            return -1;
+        if (write_header(c->series, cols, n))
+            goto failed;
+    }
+    if (plan->ke_density_every_us > 0) {
+        if (!(c->ke_density = open_out(c, "ke_density.csv")))
+            return -1;
+        if (fputs("t_us", c->ke_density) == EOF)
+            goto failed;
+        for (int i = 1; i <= sys->n; i++)
+            if (fprintf(c->ke_density, ",g%d", i) < 0)
+                goto failed;
+        if (fputc('\n', c->ke_density) == EOF)
+            goto failed;
+    }
+    if (plan->n_grains > 0 && plan->grains_every_us > 0) {
+        if (!(c->grain_velocities = open_out(c, "grain_velocities.csv")))
+            return -1;
+        if (fputs("t_us", c->grain_velocities) == EOF)
+            goto failed;
+        for (int i = 0; i < plan->n_grains; i++)
+            if (fprintf(c->grain_velocities, ",v%d_mm_us", plan->grains[i]) < 0)
+                goto failed;
+        if (fputc('\n', c->grain_velocities) == EOF)
+            goto failed;
+    }
+    return 0;
+failed:
+    note_io_error(c, c->out_dir);
+    return -1;
+}
+
+/* Write a JSON document to DIR/name atomically: a temporary file in DIR,
+ * flushed to disk, then renamed over name.  0 or -1 with the error noted. */
+static int write_json_atomic(run_ctx *c, const char *name, const json_t *doc)
+{
+    char path[PATH_LEN], tmp[PATH_LEN + 32];
+    join(path, c->out_dir, name);
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        note_io_error(c, tmp);
+        return -1;
+    }
+    int rc = json_dumpf(doc, f, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    if (rc == 0 && fputc('\n', f) == EOF)
+        rc = -1;
+    if (rc == 0 && fflush(f) != 0)
+        rc = -1;
+    if (rc == 0 && fsync(fileno(f)) != 0)
+        rc = -1;
+    if (rc != 0)
+        note_io_error(c, tmp);
+    if (fclose(f) != 0 && rc == 0) {
+        note_io_error(c, tmp);
+        rc = -1;
+    }
+    if (rc == 0 && rename(tmp, path) != 0) {
+        note_io_error(c, path);
+        rc = -1;
+    }
+    if (rc != 0)
+        unlink(tmp);
+    return rc;
+}
+
+/* A curve name as a file name: letters, digits, '_', '-', '.' kept. */
+static void curve_file_name(char *out, size_t len, const char *name)
+{
+    size_t n = 0;
+    for (const char *p = name; *p && n + 5 < len; p++) {
+        char ch = *p;
+        bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                  (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' ||
+                  (ch == '.' && n > 0);
+        out[n++] = ok ? ch : '_';
+    }
+    snprintf(out + n, len - n, ".csv");
+}
+
+/* DIR/curves/<name>.csv for every curve of the analyses. */
+static int write_curves(run_ctx *c, const hc_analysis_results *r)
+{
+    size_t count = hc_analysis_curve_count(r);
+    if (count == 0)
+        return 0;
+    char dir[PATH_LEN];
+    join(dir, c->out_dir, "curves");
+    if (make_dirs(dir) != 0) {
+        note_io_error(c, dir);
+        return -1;
+    }
+    for (size_t k = 0; k < count; k++) {
+        const hc_curve *cv = hc_analysis_curve(r, k);
+        char file[256], path[PATH_LEN];
+        curve_file_name(file, sizeof file, cv->name ? cv->name : "curve");
+        join(path, dir, file);
+        FILE *f = fopen(path, "w");
+        if (!f) {
+            note_io_error(c, path);
+            return -1;
+        }
+        int bad = write_header(f, cv->columns, cv->ncols);
+        for (size_t i = 0; !bad && i < cv->nrows; i++) {
+            for (size_t j = 0; !bad && j < cv->ncols; j++)
+                bad = fprintf(f, "%s%.17g", j ? "," : "",
+                              cv->data[i * cv->ncols + j]) < 0;
+            if (!bad)
+                bad = fputc('\n', f) == EOF;
+        }
+        if (ferror(f))
+            bad = 1;
+        if (fclose(f) != 0 || bad) {
+            note_io_error(c, path);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void run_usage(FILE *out)
+{
+    fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet]\n"
+                 "  SPEC.json  a v1 job spec (schema/job-spec-v1.schema.json)"
+                 "; - reads stdin\n"
+                 "  --out DIR  where results.json and the CSV streams go "
+                 "(created if missing)\n"
+                 "  --quiet    no progress or summary, only errors\n");
+}
+
+/* Report an I/O error noted in c and return the I/O exit code. */
+static int io_failure(run_ctx *c)
+{
+    end_progress_line(c);
+    fprintf(stderr, "hertzchaind: cannot write %s: %s\n",
+            c->io_path[0] ? c->io_path : c->out_dir,
+            strerror(c->io_errno ? c->io_errno : EIO));
+    return HC_EXIT_IO;
+}
+
+int hc_cmd_run(int argc, char **argv)
+{
+    const char *spec_path = NULL, *out_dir = NULL;
+    bool quiet = false;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--out") == 0 || strcmp(a, "-o") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "hertzchaind: run: --out needs a directory\n");
+                return HC_EXIT_USAGE;
+            }
+            out_dir = argv[++i];
+        } else if (strncmp(a, "--out=", 6) == 0) {
+            out_dir = a + 6;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            quiet = true;
+        } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            run_usage(stdout);
+            return HC_EXIT_OK;
+        } else if (a[0] == '-' && a[1] != '\0') {
+            fprintf(stderr, "hertzchaind: run: unknown option %s\n", a);
+            run_usage(stderr);
+            return HC_EXIT_USAGE;
+        } else if (!spec_path) {
+            spec_path = a;
+        } else {
+            fprintf(stderr, "hertzchaind: run: more than one spec (%s, %s)\n",
+                    spec_path, a);
+            return HC_EXIT_USAGE;
+        }
+    }
+    if (!spec_path || !out_dir || !out_dir[0]) {
+        fprintf(stderr, "hertzchaind: run: %s\n",
+                !spec_path ? "no spec given" : "--out DIR is required");
+        run_usage(stderr);
+        return HC_EXIT_USAGE;
+    }
+
+    int status = HC_EXIT_RUN_FAILED;
+    hc_error err;
+    hc_error_clear(&err);
+    run_ctx ctx;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.out_dir = out_dir;
+    ctx.quiet = quiet;
+    ctx.tty = isatty(STDERR_FILENO) == 1;
+    hc_spec *spec = NULL;
+    hc_sim *sim = NULL;
+    hc_analysis_results *analyses = NULL;
+    json_t *results = NULL;
+    char *text = NULL;
+    size_t len = 0;
+
+    /* 1. The spec: nothing is created in DIR unless it is valid. */
+    if (!(text = read_all(spec_path, &len))) {
+        fprintf(stderr, "hertzchaind: cannot read spec %s: %s\n", spec_path,
+                strerror(errno));
+        status = HC_EXIT_USAGE;
+        goto done;
+    }
+    if (!(spec = malloc(sizeof *spec))) {
+        fprintf(stderr, "hertzchaind: out of memory\n");
+        goto done;
+    }
+    if (hc_spec_from_text(text, len, spec, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind: invalid spec: %s\n", err.message);
+        status = HC_EXIT_USAGE;
+        goto done;
+    }
+
+    /* 2. The record plan (widened by what the analyses need) and the run. */
+    hc_record_plan plan;
+    hc_record_plan_from_spec(spec, &plan);
+#ifdef HC_HAVE_ANALYSES
+    hc_analysis_extend_plan(spec, &plan);
+#endif
+    if (!(sim = hc_sim_new(spec, &plan, &err))) {
+        fprintf(stderr, "hertzchaind: %s%s\n",
+                err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
+        status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_RUN_FAILED;
+        goto done;
+    }
+#ifdef HC_HAVE_ANALYSES
+    if (hc_analysis_selected(spec) != 0 &&
+        !(ctx.collector = hc_collector_new(spec, hc_sim_system(sim),
+                                           hc_sim_plan(sim), &err))) {
+        fprintf(stderr, "hertzchaind: %s\n", err.message);
+        goto done;
+    }
+#endif
+
+    /* 3. DIR: a stale results.json goes first, then the streams open. */
+    char path[PATH_LEN];
+    if (make_dirs(out_dir) != 0) {
+        note_io_error(&ctx, out_dir);
+        status = io_failure(&ctx);
+        goto done;
+    }
+    join(path, out_dir, "results.json");
+    if (unlink(path) != 0 && errno != ENOENT) {
+        note_io_error(&ctx, path);
+        status = io_failure(&ctx);
+        goto done;
+    }
+    json_t *canonical = hc_spec_to_json(spec);
+    int wrote = canonical ? write_json_atomic(&ctx, "spec.json", canonical) : -1;
+    json_decref(canonical);
+    if (wrote != 0 || open_streams(&ctx, sim) != 0) {
+        status = io_failure(&ctx);
+        goto done;
+    }
+
+    hc_sink sink = {
+        .ctx = &ctx,
+        .series = sink_series,
+        .vector = sink_vector,
+        .progress = sink_progress,
+        .progress_every_steps = 0,
+    };
+    int rc = hc_sim_run(sim, &sink, &err);
+    end_progress_line(&ctx);
+    close_out(&ctx, &ctx.series, "series.csv");
+    close_out(&ctx, &ctx.ke_density, "ke_density.csv");
+    close_out(&ctx, &ctx.grain_velocities, "grain_velocities.csv");
+    if (ctx.io_errno) {
+        status = io_failure(&ctx);
+        goto done;
+    }
+    if (rc != HC_OK) {
+        fprintf(stderr, "hertzchaind: run failed: %s\n", err.message);
+        status = HC_EXIT_RUN_FAILED;
+        goto done;
+    }
+    const hc_run_summary *sum = hc_sim_summary(sim);
+
+#ifdef HC_HAVE_ANALYSES
+    /* 4. Analyses, from what the collector kept. */
+    if (ctx.collector) {
+        if (hc_analysis_run(ctx.collector, sum, &analyses, &err) != HC_OK) {
+            fprintf(stderr, "hertzchaind: analyses failed: %s\n", err.message);
+            status = HC_EXIT_RUN_FAILED;
+            goto done;
+        }
+        if (write_curves(&ctx, analyses) != 0) {
+            status = io_failure(&ctx);
+            goto done;
+        }
+    }
+#else
+    (void)write_curves;
+#endif
+
+    /* 5. results.json last: its presence means success. */
+    if (!(results = hc_results_to_json(spec, hc_sim_system(sim), sum,
+                                       analyses))) {
+        fprintf(stderr, "hertzchaind: could not build results.json (out of "
+                        "memory)\n");
+        goto done;
+    }
+    if (write_json_atomic(&ctx, "results.json", results) != 0) {
+        status = io_failure(&ctx);
+        goto done;
+    }
+    if (!quiet)
+        printf("%s: n = %d, dt = %.6g us, %lld steps to t = %.6g us in "
+               "%.3g s (%.3g ns per grain-step); energy error max %.3g, "
+               "final %.3g; results in %s/results.json\n",
+               spec->name[0] ? spec->name : spec_path, spec->n, sum->dt_us,
+               (long long)sum->steps, sum->t_end_us, sum->wall_seconds,
+               sum->ns_per_grain_step, sum->max_rel_error,
+               sum->final_rel_error, out_dir);
+    status = HC_EXIT_OK;
+
+done:
+    /* Streams still open here belong to a run that did not finish. */
+    if (ctx.series)
+        fclose(ctx.series);
+    if (ctx.ke_density)
+        fclose(ctx.ke_density);
+    if (ctx.grain_velocities)
+        fclose(ctx.grain_velocities);
+    json_decref(results);
+#ifdef HC_HAVE_ANALYSES
+    hc_analysis_results_free(analyses);
+    hc_collector_free(ctx.collector);
+#else
+    (void)analyses;
+#endif
+    hc_sim_free(sim);
+    free(spec);
+    free(text);
+    return status;
+}

@@ -1,0 +1,839 @@
+/* hertzchain — the v1 job spec as JSON: strict parsing, the canonical
+ * form and its hash.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Parsing is in two passes: this file checks structure and types (unknown
+ * fields, wrong types, integers that are not integers, list lengths, the
+ * rules that only make sense on the JSON form such as "dt_us together with
+ * tolerance" or a wall with two kinds) and fills the struct; then
+ * hc_spec_check applies the physical ranges the engine relies on.  Every
+ * error names the JSON pointer of the field at fault, and the message
+ * starts with it.
+ */
+#include "json/spec_json.h"
+
+#include <float.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/sha256.h"
+
+#define PATH_MAX_LEN HC_ERROR_FIELD_MAX
+
+/* Fill err with HC_EINVAL at path; the message is "<path>: <text>" (or
+ * "(root): <text>" for the whole document).  Returns HC_EINVAL. */
+static int fail(hc_error *err, const char *path, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static int fail(hc_error *err, const char *path, const char *fmt, ...)
+{
+    char text[HC_ERROR_MESSAGE_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    return hc_error_set(err, HC_EINVAL, path, "%s: %s",
+                        path[0] ? path : "(root)", text);
+}
+
+/* path/key as a JSON pointer (RFC 6901: '~' -> "~0", '/' -> "~1"),
+ * truncated to the buffer. */
+static void child_key(char out[PATH_MAX_LEN], const char *parent,
+                      const char *key)
+{
+    size_t n = (size_t)snprintf(out, PATH_MAX_LEN, "%s/", parent);
+    for (const char *k = key; *k && n + 3 < PATH_MAX_LEN; k++) {
+        if (*k == '~') {
+            out[n++] = '~';
+            out[n++] = '0';
+        } else if (*k == '/') {
+            out[n++] = '~';
+            out[n++] = '1';
+        } else {
+            out[n++] = *k;
+        }
+    }
+    out[n < PATH_MAX_LEN ? n : PATH_MAX_LEN - 1] = '\0';
+}
+
+/* path/index as a JSON pointer. */
+static void child_index(char out[PATH_MAX_LEN], const char *parent, size_t i)
+{
+    snprintf(out, PATH_MAX_LEN, "%s/%zu", parent, i);
+}
+
+/* A JSON type as a user would call it. */
+static const char *type_name(const json_t *v)
+{
+    switch (json_typeof(v)) {
+    case JSON_OBJECT: return "an object";
+    case JSON_ARRAY: return "an array";
+    case JSON_STRING: return "a string";
+    case JSON_INTEGER:
+    case JSON_REAL: return "a number";
+    case JSON_TRUE:
+    case JSON_FALSE: return "a boolean";
+    case JSON_NULL: return "null";
+    }
+    return "an unknown value";
+}
+
+/* The same without the article, for "expected X, got Y" messages. */
+static const char *got_name(const json_t *v)
+{
+    const char *t = type_name(v);
+    if (strncmp(t, "an ", 3) == 0)
+        return t + 3;
+    if (strncmp(t, "a ", 2) == 0)
+        return t + 2;
+    return t;
+}
+
+/* Fail unless v is an object whose keys are all in allowed (NULL-ended);
+ * the message of an unknown key lists the allowed ones. */
+static int check_object(const json_t *v, const char *path,
+                        const char *const *allowed, hc_error *err)
+{
+    if (!json_is_object(v))
+        return fail(err, path, "expected an object, got %s", got_name(v));
+    const char *key;
+    json_t *value;
+    json_object_foreach((json_t *)v, key, value) {
+        bool known = false;
+        for (size_t i = 0; allowed[i]; i++)
+            if (strcmp(key, allowed[i]) == 0)
+                known = true;
+        if (!known) {
+            char p[PATH_MAX_LEN], list[256];
+            size_t n = 0;
+            list[0] = '\0';
+            for (size_t i = 0; allowed[i] && n < sizeof list; i++)
+                n += (size_t)snprintf(list + n, sizeof list - n, "%s%s",
+                                      i ? ", " : "", allowed[i]);
+            child_key(p, path, key);
+            return fail(err, p, "unknown field (known fields here: %s)",
+                        list);
+        }
+    }
+    return HC_OK;
+}
+
+/* Read a number; values too large for a double cannot occur (jansson
+ * rejects them), integers are converted exactly up to 2^53. */
+static int read_number(const json_t *v, const char *path, double *out,
+                       hc_error *err)
+{
+    if (!json_is_number(v))
+        return fail(err, path, "expected a number, got %s", got_name(v));
+    *out = json_number_value(v);
+    if (!isfinite(*out))
+        return fail(err, path, "must be a finite number");
+    return HC_OK;
+}
+
+/* Read an integer that fits an int.  A real with an integral value (38.0)
+ * is accepted: JSON does not distinguish them and "1.0 vs 1" must mean the
+ * same spec. */
+static int read_int(const json_t *v, const char *path, int *out,
+                    hc_error *err)
+{
+    if (json_is_integer(v)) {
+        json_int_t i = json_integer_value(v);
+        if (i < INT_MIN || i > INT_MAX)
+            return fail(err, path, "%" JSON_INTEGER_FORMAT " is out of range",
+                        i);
+        *out = (int)i;
+        return HC_OK;
+    }
+    if (json_is_real(v)) {
+        double d = json_real_value(v);
+        if (d != floor(d))
+            return fail(err, path, "expected an integer, got %.17g", d);
+        if (d < (double)INT_MIN || d > (double)INT_MAX)
+            return fail(err, path, "%.17g is out of range", d);
+        *out = (int)d;
+        return HC_OK;
+    }
+    return fail(err, path, "expected an integer, got %s", got_name(v));
+}
+
+static int read_bool(const json_t *v, const char *path, bool *out,
+                     hc_error *err)
+{
+    if (!json_is_boolean(v))
+        return fail(err, path, "expected a boolean, got %s", got_name(v));
+    *out = json_is_true(v);
+    return HC_OK;
+}
+
+/* Optional members: each returns HC_OK and leaves *out alone when the key
+ * is missing; *given (may be NULL) says whether it was there. */
+static int opt_number(const json_t *obj, const char *path, const char *key,
+                      double *out, bool *given, hc_error *err)
+{
+    const json_t *v = json_object_get(obj, key);
+    if (given)
+        *given = v != NULL;
+    if (!v)
+        return HC_OK;
+    char p[PATH_MAX_LEN];
+    child_key(p, path, key);
+    return read_number(v, p, out, err);
+}
+
+static int opt_int(const json_t *obj, const char *path, const char *key,
+                   int *out, bool *given, hc_error *err)
+{
+    const json_t *v = json_object_get(obj, key);
+    if (given)
+        *given = v != NULL;
+    if (!v)
+        return HC_OK;
+    char p[PATH_MAX_LEN];
+    child_key(p, path, key);
+    return read_int(v, p, out, err);
+}
+
+static int opt_bool(const json_t *obj, const char *path, const char *key,
+                    bool *out, hc_error *err)
+{
+    const json_t *v = json_object_get(obj, key);
+    if (!v)
+        return HC_OK;
+    char p[PATH_MAX_LEN];
+    child_key(p, path, key);
+    return read_bool(v, p, out, err);
+}
+
+/* Fail when a required key is missing. */
+static int require(const json_t *obj, const char *path, const char *key,
+                   hc_error *err)
+{
+    if (json_object_get(obj, key))
+        return HC_OK;
+    char p[PATH_MAX_LEN];
+    child_key(p, path, key);
+    return fail(err, p, "is required");
+}
+
+/* The table's names, comma-separated, for "unknown material" messages. */
+static void material_names(char *buf, size_t len)
+{
+    size_t count = 0, n = 0;
+    const hc_material *t = hc_material_table(&count);
+    buf[0] = '\0';
+    for (size_t i = 0; i < count && n < len; i++)
+        n += (size_t)snprintf(buf + n, len - n, "%s%s", i ? ", " : "",
+                              t[i].name);
+}
+
+/* A material: a table name, or {youngs_modulus_gpa, poisson_ratio,
+ * density_mg_mm3} (all three required; the ranges are hc_spec_check's). */
+static int parse_material(const json_t *v, const char *path, hc_material *out,
+                          hc_error *err)
+{
+    if (json_is_string(v)) {
+        const hc_material *m = hc_material_find(json_string_value(v));
+        if (!m) {
+            char names[400];
+            material_names(names, sizeof names);
+            return fail(err, path, "unknown material \"%.40s\"; valid names: %s",
+                        json_string_value(v), names);
+        }
+        *out = *m;
+        return HC_OK;
+    }
+    if (!json_is_object(v))
+        return fail(err, path,
+                    "expected a material name or an object, got %s",
+                    got_name(v));
+    static const char *const keys[] = {"youngs_modulus_gpa", "poisson_ratio",
+                                       "density_mg_mm3", NULL};
+    int rc = check_object(v, path, keys, err);
+    for (size_t i = 0; rc == HC_OK && keys[i]; i++)
+        rc = require(v, path, keys[i], err);
+    if (rc != HC_OK)
+        return rc;
+    hc_material m;
+    memset(&m, 0, sizeof m);
+    snprintf(m.name, sizeof m.name, "custom");
+    if ((rc = opt_number(v, path, "youngs_modulus_gpa", &m.youngs_modulus_gpa,
+                         NULL, err)) ||
+        (rc = opt_number(v, path, "poisson_ratio", &m.poisson_ratio, NULL,
+                         err)) ||
+        (rc = opt_number(v, path, "density_mg_mm3", &m.density_mg_mm3, NULL,
+                         err)))
+        return rc;
+    *out = m;
+    return HC_OK;
+}
+
+static int parse_segment(const json_t *v, const char *path, hc_segment *seg,
+                         hc_error *err)
+{
+    static const char *const keys[] = {"first", "last", "radius_mm",
+                                       "material", NULL};
+    int rc = check_object(v, path, keys, err);
+    if (rc || (rc = require(v, path, "first", err)) ||
+        (rc = require(v, path, "last", err)))
+        return rc;
+    memset(seg, 0, sizeof *seg);
+    if ((rc = opt_int(v, path, "first", &seg->first, NULL, err)) ||
+        (rc = opt_int(v, path, "last", &seg->last, NULL, err)) ||
+        (rc = opt_number(v, path, "radius_mm", &seg->radius_mm,
+                         &seg->has_radius, err)))
+        return rc;
+    const json_t *m = json_object_get(v, "material");
+    if (m) {
+        char p[PATH_MAX_LEN];
+        child_key(p, path, "material");
+        if ((rc = parse_material(m, p, &seg->material, err)))
+            return rc;
+        seg->has_material = true;
+    }
+    return HC_OK;
+}
+
+/* "chain": n (required), radius_mm, material, segments. */
+static int parse_chain(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/chain";
+    static const char *const keys[] = {"n", "radius_mm", "material",
+                                       "segments", NULL};
+    int rc = check_object(v, path, keys, err);
+    if (rc || (rc = require(v, path, "n", err)) ||
+        (rc = opt_int(v, path, "n", &s->n, NULL, err)) ||
+        (rc = opt_number(v, path, "radius_mm", &s->radius_mm, NULL, err)))
+        return rc;
+    const json_t *m = json_object_get(v, "material");
+    if (m && (rc = parse_material(m, "/chain/material", &s->material, err)))
+        return rc;
+    const json_t *segs = json_object_get(v, "segments");
+    if (!segs)
+        return HC_OK;
+    if (!json_is_array(segs))
+        return fail(err, "/chain/segments", "expected an array, got %s",
+                    got_name(segs));
+    if (json_array_size(segs) > HC_MAX_SEGMENTS)
+        return fail(err, "/chain/segments", "at most %d segments, got %zu",
+                    HC_MAX_SEGMENTS, json_array_size(segs));
+    s->n_segments = 0;
+    size_t i;
+    const json_t *seg;
+    json_array_foreach(segs, i, seg) {
+        char p[PATH_MAX_LEN];
+        child_index(p, "/chain/segments", i);
+        if ((rc = parse_segment(seg, p, &s->segments[i], err)))
+            return rc;
+        s->n_segments = (int)i + 1;
+    }
+    return HC_OK;
+}
+
+/* A wall: exactly one of {"material"}, {"d_prefactor"}, {"absent": true}. */
+static int parse_wall(const json_t *v, const char *path, hc_wall *w,
+                      hc_error *err)
+{
+    static const char *const keys[] = {"material", "d_prefactor", "absent",
+                                       NULL};
+    int rc = check_object(v, path, keys, err);
+    if (rc)
+        return rc;
+    if (json_object_size(v) != 1)
+        return fail(err, path,
+                    "give exactly one of \"material\", \"d_prefactor\" or "
+                    "\"absent\" (got %zu)",
+                    json_object_size(v));
+    char p[PATH_MAX_LEN];
+    const json_t *m = json_object_get(v, "material");
+    if (m) {
+        child_key(p, path, "material");
+        if ((rc = parse_material(m, p, &w->material, err)))
+            return rc;
+        w->kind = HC_WALL_MATERIAL;
+        w->d_prefactor = 0;
+        return HC_OK;
+    }
+    if (json_object_get(v, "d_prefactor")) {
+        if ((rc = opt_number(v, path, "d_prefactor", &w->d_prefactor, NULL,
+                             err)))
+            return rc;
+        w->kind = HC_WALL_PREFACTOR;
+        return HC_OK;
+    }
+    bool absent = false;
+    if ((rc = opt_bool(v, path, "absent", &absent, err)))
+        return rc;
+    if (!absent) {
+        child_key(p, path, "absent");
+        return fail(err, p,
+                    "must be true (leave the wall out for the default, a "
+                    "wall of the chain's material)");
+    }
+    w->kind = HC_WALL_ABSENT;
+    w->d_prefactor = 0;
+    return HC_OK;
+}
+
+/* "walls": left, right; a wall left out is of the chain's own material
+ * (the paper's homogeneous chain), so it is filled after the chain. */
+static int parse_walls(const json_t *v, hc_spec *s, hc_error *err)
+{
+    static const char *const keys[] = {"left", "right", NULL};
+    int rc = check_object(v, "/walls", keys, err);
+    if (rc)
+        return rc;
+    const json_t *l = json_object_get(v, "left");
+    const json_t *r = json_object_get(v, "right");
+    if (l && (rc = parse_wall(l, "/walls/left", &s->left, err)))
+        return rc;
+    if (r && (rc = parse_wall(r, "/walls/right", &s->right, err)))
+        return rc;
+    return HC_OK;
+}
+
+/* "kicks": [{grain, velocity_mm_us}], at most one kick per grain. */
+static int parse_kicks(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/kicks";
+    if (!json_is_array(v))
+        return fail(err, path, "expected an array, got %s", got_name(v));
+    if (json_array_size(v) > HC_MAX_KICKS)
+        return fail(err, path, "at most %d kicks, got %zu", HC_MAX_KICKS,
+                    json_array_size(v));
+    static const char *const keys[] = {"grain", "velocity_mm_us", NULL};
+    s->n_kicks = 0;
+    size_t i;
+    const json_t *k;
+    json_array_foreach(v, i, k) {
+        char p[PATH_MAX_LEN], pg[PATH_MAX_LEN];
+        child_index(p, path, i);
+        int rc = check_object(k, p, keys, err);
+        if (rc || (rc = require(k, p, "grain", err)) ||
+            (rc = require(k, p, "velocity_mm_us", err)))
+            return rc;
+        hc_kick kick;
+        if ((rc = opt_int(k, p, "grain", &kick.grain, NULL, err)) ||
+            (rc = opt_number(k, p, "velocity_mm_us", &kick.velocity_mm_us,
+                             NULL, err)))
+            return rc;
+        for (size_t j = 0; j < i; j++)
+            if (s->kicks[j].grain == kick.grain) {
+                child_key(pg, p, "grain");
+                return fail(err, pg,
+                            "grain %d is already kicked by /kicks/%zu "
+                            "(one kick per grain)",
+                            kick.grain, j);
+            }
+        s->kicks[i] = kick;
+        s->n_kicks = (int)i + 1;
+    }
+    return HC_OK;
+}
+
+/* "record": the streams and their intervals. */
+static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/record";
+    static const char *const keys[] = {
+        "every_us", "ke_density_every_us", "grain_velocities",
+        "grain_velocities_every_us", "late_fraction", "late_velocities",
+        NULL};
+    hc_record *r = &s->record;
+    bool gv_every_given = false;
+    int rc = check_object(v, path, keys, err);
+    if (rc || (rc = opt_number(v, path, "every_us", &r->every_us, NULL, err)) ||
+        (rc = opt_number(v, path, "ke_density_every_us",
+                         &r->ke_density_every_us, NULL, err)) ||
+        (rc = opt_number(v, path, "grain_velocities_every_us",
+                         &r->grain_velocities_every_us, &gv_every_given,
+                         err)) ||
+        (rc = opt_number(v, path, "late_fraction", &r->late_fraction, NULL,
+                         err)) ||
+        (rc = opt_bool(v, path, "late_velocities", &r->late_velocities, err)))
+        return rc;
+    /* The listed grains' interval defaults to the series interval (absent
+     * or 0 both mean that, as in hc_record_plan_from_spec); it is stored
+     * resolved so that the canonical form shows the interval used. */
+    if (!gv_every_given || r->grain_velocities_every_us == 0)
+        r->grain_velocities_every_us = r->every_us;
+    const json_t *g = json_object_get(v, "grain_velocities");
+    if (!g)
+        return HC_OK;
+    const char *gp = "/record/grain_velocities";
+    if (!json_is_array(g))
+        return fail(err, gp, "expected an array of grain numbers, got %s",
+                    got_name(g));
+    if (json_array_size(g) > HC_MAX_LISTED_GRAINS)
+        return fail(err, gp, "at most %d grains, got %zu",
+                    HC_MAX_LISTED_GRAINS, json_array_size(g));
+    r->n_grain_velocities = 0;
+    size_t i;
+    const json_t *e;
+    json_array_foreach(g, i, e) {
+        char p[PATH_MAX_LEN];
+        child_index(p, gp, i);
+        int grain;
+        if ((rc = read_int(e, p, &grain, err)))
+            return rc;
+        for (size_t j = 0; j < i; j++)
+            if (r->grain_velocities[j] == grain)
+                return fail(err, p, "grain %d is listed twice", grain);
+        r->grain_velocities[i] = grain;
+        r->n_grain_velocities = (int)i + 1;
+    }
+    return HC_OK;
+}
+
+/* "analyses": names from HC_ANALYSIS_TABLE, each at most once. */
+static int parse_analyses(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/analyses";
+    if (!json_is_array(v))
+        return fail(err, path, "expected an array of analysis names, got %s",
+                    got_name(v));
+    s->analyses_given = true;
+    s->analyses = 0;
+    size_t i;
+    const json_t *e;
+    json_array_foreach(v, i, e) {
+        char p[PATH_MAX_LEN];
+        child_index(p, path, i);
+        if (!json_is_string(e))
+            return fail(err, p, "expected an analysis name, got %s",
+                        got_name(e));
+        int id = hc_analysis_from_name(json_string_value(e));
+        if (id < 0) {
+            char names[256];
+            size_t n = 0;
+            names[0] = '\0';
+            for (int a = 0; a < HC_ANALYSIS_COUNT && n < sizeof names; a++)
+                n += (size_t)snprintf(names + n, sizeof names - n, "%s%s",
+                                      a ? ", " : "", hc_analysis_name(a));
+            return fail(err, p, "unknown analysis \"%.40s\"; valid names: %s",
+                        json_string_value(e), names);
+        }
+        if (s->analyses & HC_ANALYSIS_BIT(id))
+            return fail(err, p, "\"%s\" is listed twice",
+                        hc_analysis_name(id));
+        s->analyses |= HC_ANALYSIS_BIT(id);
+    }
+    return HC_OK;
+}
+
+static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/analysis_options";
+    static const char *const keys[] = {"ke_interval_us", "dct_window_us",
+                                       "dct_cut_hz", "histogram_bins",
+                                       "rebound_fraction", NULL};
+    hc_analysis_options *o = &s->analysis_options;
+    int rc = check_object(v, path, keys, err);
+    if (rc ||
+        (rc = opt_number(v, path, "ke_interval_us", &o->ke_interval_us, NULL,
+                         err)) ||
+        (rc = opt_number(v, path, "dct_window_us", &o->dct_window_us, NULL,
+                         err)) ||
+        (rc = opt_number(v, path, "dct_cut_hz", &o->dct_cut_hz, NULL, err)) ||
+        (rc = opt_int(v, path, "histogram_bins", &o->histogram_bins, NULL,
+                      err)) ||
+        (rc = opt_number(v, path, "rebound_fraction", &o->rebound_fraction,
+                         NULL, err)))
+        return rc;
+    return HC_OK;
+}
+
+/* Structure and types of the whole document, into s (already at its
+ * defaults).  The ranges come after, in hc_spec_check. */
+static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
+{
+    static const char *const keys[] = {
+        "name", "chain", "walls", "kicks", "contact_exponent", "t_end_us",
+        "dt_us", "tolerance", "record", "analyses", "analysis_options",
+        "cache", NULL};
+    if (!root)
+        return fail(err, "", "no document");
+    int rc = check_object(root, "", keys, err);
+    if (rc)
+        return rc;
+
+    const json_t *name = json_object_get(root, "name");
+    if (name) {
+        if (!json_is_string(name))
+            return fail(err, "/name", "expected a string, got %s",
+                        got_name(name));
+        if (json_string_length(name) >= HC_SPEC_NAME_MAX)
+            return fail(err, "/name", "at most %d bytes, got %zu",
+                        HC_SPEC_NAME_MAX - 1, json_string_length(name));
+        snprintf(s->name, sizeof s->name, "%s", json_string_value(name));
+    }
+
+    if ((rc = require(root, "", "chain", err)) ||
+        (rc = parse_chain(json_object_get(root, "chain"), s, err)))
+        return rc;
+    /* Default walls are of the chain's own material, whatever it is. */
+    s->left.kind = HC_WALL_MATERIAL;
+    s->left.material = s->material;
+    s->left.d_prefactor = 0;
+    s->right = s->left;
+    const json_t *walls = json_object_get(root, "walls");
+    if (walls && (rc = parse_walls(walls, s, err)))
+        return rc;
+    const json_t *kicks = json_object_get(root, "kicks");
+    if (kicks && (rc = parse_kicks(kicks, s, err)))
+        return rc;
+
+    if ((rc = opt_number(root, "", "contact_exponent", &s->contact_exponent,
+                         NULL, err)) ||
+        (rc = require(root, "", "t_end_us", err)) ||
+        (rc = opt_number(root, "", "t_end_us", &s->t_end_us, NULL, err)))
+        return rc;
+
+    bool dt_given = false, tol_given = false;
+    double dt = 0, tol = 0;
+    if ((rc = opt_number(root, "", "dt_us", &dt, &dt_given, err)) ||
+        (rc = opt_number(root, "", "tolerance", &tol, &tol_given, err)))
+        return rc;
+    if (dt_given && tol_given)
+        return fail(err, "/tolerance",
+                    "give either dt_us or tolerance, not both");
+    if (dt_given) {
+        /* A fixed step: there is no tolerance to choose it from. */
+        s->dt_us = dt;
+        s->tolerance = 0;
+        if (!(dt > 0))
+            return fail(err, "/dt_us", "must be > 0, got %.17g", dt);
+    } else if (tol_given) {
+        s->dt_us = 0;
+        s->tolerance = tol;
+        if (!(tol > 0))
+            return fail(err, "/tolerance", "must be > 0, got %.17g", tol);
+    }
+
+    const json_t *rec = json_object_get(root, "record");
+    if (rec)
+        rc = parse_record(rec, s, err);
+    else
+        s->record.grain_velocities_every_us = s->record.every_us;
+    if (rc)
+        return rc;
+    const json_t *an = json_object_get(root, "analyses");
+    if (an && (rc = parse_analyses(an, s, err)))
+        return rc;
+    const json_t *ao = json_object_get(root, "analysis_options");
+    if (ao && (rc = parse_analysis_options(ao, s, err)))
+        return rc;
+    return opt_bool(root, "", "cache", &s->cache, err);
+}
+
+/* Parse and validate; on failure out is reset to the defaults so that a
+ * half-parsed spec is never mistaken for a valid one. */
+int hc_spec_from_json(const json_t *root, hc_spec *out, hc_error *err)
+{
+    hc_error_clear(err);
+    hc_spec_init(out);
+    int rc = parse_root(root, out, err);
+    if (rc == HC_OK) {
+        hc_error local;
+        hc_error_clear(&local);
+        rc = hc_spec_check(out, &local);
+        if (rc != HC_OK) {
+            /* Keep the contract that the message starts with the field. */
+            size_t fl = strlen(local.field);
+            if (fl > 0 && strncmp(local.message, local.field, fl) != 0)
+                hc_error_set(err, rc, local.field, "%s: %s", local.field,
+                             local.message);
+            else if (err)
+                *err = local;
+        }
+    }
+    if (rc != HC_OK)
+        hc_spec_init(out);
+    return rc;
+}
+
+/* Parse text with duplicate keys rejected (a spec with two "n" is a
+ * mistake, not a choice).  Any JSON value is decoded so that a non-object
+ * document gets the same "expected an object" message as from
+ * hc_spec_from_json.  jansson bounds the nesting depth while parsing
+ * (2048 levels), so a hostile document cannot exhaust the stack. */
+int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
+                      hc_error *err)
+{
+    json_error_t jerr;
+    hc_spec_init(out);
+    json_t *root = json_loadb(text ? text : "", text ? len : 0,
+                              JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, &jerr);
+    if (!root)
+        return hc_error_set(err, HC_EINVAL, "",
+                            "(root): not valid JSON (line %d, column %d): %s",
+                            jerr.line, jerr.column, jerr.text);
+    int rc = hc_spec_from_json(root, out, err);
+    json_decref(root);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Output                                                              */
+
+/* json_real refuses non-finite values; those become null. */
+static json_t *real_or_null(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+/* A material as its table name when it is exactly that table entry, else
+ * as the object of its three constants. */
+static json_t *material_to_json(const hc_material *m)
+{
+    const hc_material *t = hc_material_find(m->name);
+    if (t && t->youngs_modulus_gpa == m->youngs_modulus_gpa &&
+        t->poisson_ratio == m->poisson_ratio &&
+        t->density_mg_mm3 == m->density_mg_mm3)
+        return json_string(t->name);
+    json_t *o = json_object();
+    json_object_set_new(o, "youngs_modulus_gpa",
+                        real_or_null(m->youngs_modulus_gpa));
+    json_object_set_new(o, "poisson_ratio", real_or_null(m->poisson_ratio));
+    json_object_set_new(o, "density_mg_mm3", real_or_null(m->density_mg_mm3));
+    return o;
+}
+
+static json_t *wall_to_json(const hc_wall *w)
+{
+    json_t *o = json_object();
+    switch (w->kind) {
+    case HC_WALL_MATERIAL:
+        json_object_set_new(o, "material", material_to_json(&w->material));
+        break;
+    case HC_WALL_PREFACTOR:
+        json_object_set_new(o, "d_prefactor", real_or_null(w->d_prefactor));
+        break;
+    case HC_WALL_ABSENT:
+        json_object_set_new(o, "absent", json_true());
+        break;
+    }
+    return o;
+}
+
+/* The full spec in the schema's key order.  "analyses" is written only
+ * when the spec lists them: its default ("all that apply") depends on the
+ * rest of the spec and on the analyses the server knows, so it is kept as
+ * a default rather than frozen into a list. */
+json_t *hc_spec_to_json(const hc_spec *s)
+{
+    json_t *root = json_object();
+    json_object_set_new(root, "name", json_string(s->name));
+
+    json_t *chain = json_object();
+    json_object_set_new(chain, "n", json_integer(s->n));
+    json_object_set_new(chain, "radius_mm", real_or_null(s->radius_mm));
+    json_object_set_new(chain, "material", material_to_json(&s->material));
+    json_t *segs = json_array();
+    for (int i = 0; i < s->n_segments; i++) {
+        const hc_segment *g = &s->segments[i];
+        json_t *o = json_object();
+        json_object_set_new(o, "first", json_integer(g->first));
+        json_object_set_new(o, "last", json_integer(g->last));
+        if (g->has_radius)
+            json_object_set_new(o, "radius_mm", real_or_null(g->radius_mm));
+        if (g->has_material)
+            json_object_set_new(o, "material", material_to_json(&g->material));
+        json_array_append_new(segs, o);
+    }
+    json_object_set_new(chain, "segments", segs);
+    json_object_set_new(root, "chain", chain);
+
+    json_t *walls = json_object();
+    json_object_set_new(walls, "left", wall_to_json(&s->left));
+    json_object_set_new(walls, "right", wall_to_json(&s->right));
+    json_object_set_new(root, "walls", walls);
+
+    json_t *kicks = json_array();
+    for (int i = 0; i < s->n_kicks; i++) {
+        json_t *o = json_object();
+        json_object_set_new(o, "grain", json_integer(s->kicks[i].grain));
+        json_object_set_new(o, "velocity_mm_us",
+                            real_or_null(s->kicks[i].velocity_mm_us));
+        json_array_append_new(kicks, o);
+    }
+    json_object_set_new(root, "kicks", kicks);
+
+    json_object_set_new(root, "contact_exponent",
+                        real_or_null(s->contact_exponent));
+    json_object_set_new(root, "t_end_us", real_or_null(s->t_end_us));
+    if (s->dt_us > 0)
+        json_object_set_new(root, "dt_us", real_or_null(s->dt_us));
+    else
+        json_object_set_new(root, "tolerance", real_or_null(s->tolerance));
+
+    const hc_record *r = &s->record;
+    json_t *rec = json_object();
+    json_object_set_new(rec, "every_us", real_or_null(r->every_us));
+    json_object_set_new(rec, "ke_density_every_us",
+                        real_or_null(r->ke_density_every_us));
+    json_t *gv = json_array();
+    for (int i = 0; i < r->n_grain_velocities; i++)
+        json_array_append_new(gv, json_integer(r->grain_velocities[i]));
+    json_object_set_new(rec, "grain_velocities", gv);
+    json_object_set_new(rec, "grain_velocities_every_us",
+                        real_or_null(r->grain_velocities_every_us > 0
+                                         ? r->grain_velocities_every_us
+                                         : r->every_us));
+    json_object_set_new(rec, "late_fraction", real_or_null(r->late_fraction));
+    json_object_set_new(rec, "late_velocities",
+                        json_boolean(r->late_velocities));
+    json_object_set_new(root, "record", rec);
+
+    if (s->analyses_given) {
+        json_t *an = json_array();
+        for (int id = 0; id < HC_ANALYSIS_COUNT; id++)
+            if (s->analyses & HC_ANALYSIS_BIT(id))
+                json_array_append_new(an, json_string(hc_analysis_name(id)));
+        json_object_set_new(root, "analyses", an);
+    }
+    const hc_analysis_options *o = &s->analysis_options;
+    json_t *ao = json_object();
+    json_object_set_new(ao, "ke_interval_us", real_or_null(o->ke_interval_us));
+    json_object_set_new(ao, "dct_window_us", real_or_null(o->dct_window_us));
+    json_object_set_new(ao, "dct_cut_hz", real_or_null(o->dct_cut_hz));
+    json_object_set_new(ao, "histogram_bins", json_integer(o->histogram_bins));
+    json_object_set_new(ao, "rebound_fraction",
+                        real_or_null(o->rebound_fraction));
+    json_object_set_new(root, "analysis_options", ao);
+
+    json_object_set_new(root, "cache", json_boolean(s->cache));
+    return root;
+}
+
+/* SHA-256 over the canonical text (sorted keys, compact, %.17g reals, no
+ * "name" or "cache": they change neither the physics nor the recorded
+ * numbers) followed by the engine version, so that an engine change never
+ * serves a stale cached result. */
+void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
+{
+    json_t *j = hc_spec_to_json(spec);
+    json_object_del(j, "name");
+    json_object_del(j, "cache");
+    char *text = json_dumps(j, JSON_SORT_KEYS | JSON_COMPACT |
+                                   JSON_REAL_PRECISION(17) |
+                                   JSON_ENSURE_ASCII);
+    json_decref(j);
+    hc_sha256_ctx ctx;
+    unsigned char digest[HC_SHA256_DIGEST_SIZE];
+    hc_sha256_init(&ctx);
+    if (text)
+        hc_sha256_update(&ctx, text, strlen(text));
+    hc_sha256_update(&ctx, HC_ENGINE_VERSION, strlen(HC_ENGINE_VERSION));
+    hc_sha256_final(&ctx, digest);
+    hc_sha256_hex(digest, hex);
+    free(text);
+}

@@ -1,0 +1,311 @@
+/* hertzchain — `hertzchaind serve`: the shared job server.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Start-up order: block SIGINT/SIGTERM (so that every thread created later
+ * inherits the mask and main alone receives them through sigwait — no
+ * signal handler, no global flag), take the single-daemon lock, open the
+ * database (migrations), create the first admin on an empty database, start
+ * the worker pool (which re-queues jobs a crash left running), then the
+ * HTTP server.  Shutdown runs the same list backwards: stop accepting
+ * requests, let the pool checkpoint running jobs, close, exit 0.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "cmd_paths.h"
+#include "commands.h"
+#include "hc_config.h"
+#include "http/http_server.h"
+#include "jobs/jobs.h"
+#include "store/store.h"
+
+typedef struct serve_args {
+    const char *listen;
+    const char *db;
+    const char *web;
+    int workers;                 /* 0: the pool's default (online CPUs) */
+    int64_t max_queued;          /* 0: default */
+    double max_job_size;         /* 0: default */
+    double checkpoint_every_s;   /* 0: default */
+} serve_args;
+
+static void serve_usage(FILE *out)
+{
+    fprintf(out,
+            "usage: hertzchaind serve [--listen HOST:PORT] [--db PATH] "
+            "[--workers N] [--web DIR]\n"
+            "                         [--max-queued N] [--max-job-size "
+            "GRAIN_STEPS] [--checkpoint-every S]\n"
+            "\n"
+            "  --listen HOST:PORT   numeric address to listen on (default "
+            "127.0.0.1:8080;\n"
+            "                       port 0 picks a free one); the URL is "
+            "printed as\n"
+            "                       \"listening on http://HOST:PORT\"\n"
+            "  --db PATH            the SQLite database (default "
+            "$XDG_DATA_HOME/hertzchain/hertzchain.db,\n"
+            "                       else "
+            "~/.local/share/hertzchain/hertzchain.db)\n"
+            "  --workers N          simulation threads (default: one per "
+            "core)\n"
+            "  --web DIR            static files served at / (default: the "
+            "source or installed web/)\n"
+            "  --max-queued N       queued jobs per user (default 1000; "
+            "more answer 429)\n"
+            "  --max-job-size X     grains x steps per job (default 1e11; "
+            "more answer 413)\n"
+            "  --checkpoint-every S wall seconds between checkpoints of a "
+            "running job (default 5)\n"
+            "\n"
+            "On an empty database an admin user is created; its token is "
+            "printed once and\n"
+            "written to $XDG_CONFIG_HOME/hertzchain/token (else "
+            "~/.config/hertzchain/token, mode 0600).\n"
+            "SIGTERM or SIGINT: stop accepting, checkpoint running jobs, "
+            "exit 0; the next\n"
+            "start resumes them.\n");
+}
+
+/* The value of option name at argv[*i] ("--name VALUE" or "--name=VALUE");
+ * NULL when argv[*i] is not that option.  *missing is set when the option
+ * is there but its value is not. */
+static const char *option_value(int argc, char **argv, int *i,
+                                const char *name, bool *missing)
+{
+    size_t n = strlen(name);
+    const char *a = argv[*i];
+    if (strncmp(a, name, n) != 0)
+        return NULL;
+    if (a[n] == '=')
+        return a + n + 1;
+    if (a[n] != '\0')
+        return NULL;
+    if (*i + 1 >= argc) {
+        *missing = true;
+        return NULL;
+    }
+    return argv[++*i];
+}
+
+/* Parse a positive number of a flag; false with a message. */
+static bool parse_positive(const char *flag, const char *v, double max,
+                           double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double x = strtod(v, &end);
+    if (v[0] == '\0' || *end != '\0' || errno == ERANGE || !(x > 0) ||
+        x > max) {
+        fprintf(stderr, "hertzchaind serve: %s: '%s' is not a number in "
+                        "(0, %g]\n",
+                flag, v, max);
+        return false;
+    }
+    *out = x;
+    return true;
+}
+
+/* Parse the arguments of serve; returns -1 to go on, else an exit code. */
+static int parse_args(int argc, char **argv, serve_args *a)
+{
+    for (int i = 1; i < argc; i++) {
+        bool missing = false;
+        const char *v;
+        double x;
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            serve_usage(stdout);
+            return HC_EXIT_OK;
+        } else if ((v = option_value(argc, argv, &i, "--listen", &missing))) {
+            a->listen = v;
+        } else if ((v = option_value(argc, argv, &i, "--db", &missing))) {
+            a->db = v;
+        } else if ((v = option_value(argc, argv, &i, "--web", &missing))) {
+            a->web = v;
+        } else if ((v = option_value(argc, argv, &i, "--workers",
+                                     &missing))) {
+            if (!parse_positive("--workers", v, 1024, &x))
+                return HC_EXIT_USAGE;
+            if (x != (int)x) {
+                fprintf(stderr, "hertzchaind serve: --workers: '%s' is not "
+                                "a whole number\n",
+                        v);
+                return HC_EXIT_USAGE;
+            }
+            a->workers = (int)x;
+        } else if ((v = option_value(argc, argv, &i, "--max-queued",
+                                     &missing))) {
+            if (!parse_positive("--max-queued", v, 1e9, &x))
+                return HC_EXIT_USAGE;
+            a->max_queued = (int64_t)x;
+        } else if ((v = option_value(argc, argv, &i, "--max-job-size",
+                                     &missing))) {
+            if (!parse_positive("--max-job-size", v, 1e18, &x))
+                return HC_EXIT_USAGE;
+            a->max_job_size = x;
+        } else if ((v = option_value(argc, argv, &i, "--checkpoint-every",
+                                     &missing))) {
+            if (!parse_positive("--checkpoint-every", v, 3600, &x))
+                return HC_EXIT_USAGE;
+            a->checkpoint_every_s = x;
+        } else if (missing) {
+            fprintf(stderr, "hertzchaind serve: %s needs a value\n",
+                    argv[i]);
+            return HC_EXIT_USAGE;
+        } else {
+            fprintf(stderr, "hertzchaind serve: unknown argument '%s' (see "
+                            "hertzchaind serve --help)\n",
+                    argv[i]);
+            return HC_EXIT_USAGE;
+        }
+    }
+    return -1;
+}
+
+/* Whether path is a folder. */
+static bool is_dir(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* First start: create the admin user, print its token once and write it to
+ * the token file.  False on a database error. */
+static bool bootstrap_admin(hc_store *db)
+{
+    char token[HC_TOKEN_HEX_LEN + 1];
+    bool created = false;
+    hc_user admin;
+    hc_error err;
+    hc_error_clear(&err);
+    if (hc_store_bootstrap(db, "admin", &created, token, &admin, &err) !=
+        HC_OK) {
+        fprintf(stderr, "hertzchaind serve: cannot create the first user: "
+                        "%s\n",
+                err.message);
+        return false;
+    }
+    if (!created)
+        return true;
+    printf("created user \"admin\" (administrator) on this new database\n"
+           "admin token: %s\n",
+           token);
+    char path[4096];
+    if (hc__token_file_path(path, sizeof path) &&
+        hc__write_token_file(path, token))
+        printf("token written to %s (mode 0600)\n", path);
+    else
+        printf("the token was NOT written to a file: keep the line above\n");
+    memset(token, 0, sizeof token);
+    fflush(stdout);
+    return true;
+}
+
+int hc_cmd_serve(int argc, char **argv)
+{
+    serve_args a = {.listen = "127.0.0.1:8080"};
+    int rc = parse_args(argc, argv, &a);
+    if (rc >= 0)
+        return rc;
+
+    char db_path[4096];
+    if (a.db) {
+        snprintf(db_path, sizeof db_path, "%s", a.db);
+    } else if (!hc__default_db_path(db_path, sizeof db_path)) {
+        return HC_EXIT_USAGE;
+    }
+    if (!hc__make_parent_dirs(db_path))
+        return HC_EXIT_IO;
+    const char *web = a.web;
+    if (!web)
+        web = is_dir(HC_SOURCE_WEB_DIR) ? HC_SOURCE_WEB_DIR
+                                        : HC_INSTALL_WEB_DIR;
+    if (!is_dir(web))
+        fprintf(stderr, "hertzchaind serve: warning: web folder %s does not "
+                        "exist; serving the API only\n",
+                web);
+
+    /* Every thread created from here on inherits this mask. */
+    sigset_t stop_signals;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    int exit_code = HC_EXIT_IO;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_store_lock *lock = hc_store_lock_new(db_path, &err);
+    if (!lock) {
+        fprintf(stderr, "hertzchaind serve: %s\n", err.message);
+        goto fail;
+    }
+    hc_store *db = hc_store_open(db_path, &err);
+    if (!db) {
+        fprintf(stderr, "hertzchaind serve: %s: %s\n", db_path, err.message);
+        goto fail_lock;
+    }
+    if (!bootstrap_admin(db))
+        goto fail_db;
+
+    hc_pool_config pc;
+    hc_pool_config_init(&pc);
+    pc.db_path = db_path;
+    if (a.workers)
+        pc.workers = a.workers;
+    if (a.max_queued)
+        pc.max_queued_per_user = a.max_queued;
+    if (a.max_job_size > 0)
+        pc.max_job_size = a.max_job_size;
+    if (a.checkpoint_every_s > 0)
+        pc.checkpoint_every_s = a.checkpoint_every_s;
+    hc_pool *pool = hc_pool_new(&pc, &err);
+    if (!pool) {
+        fprintf(stderr, "hertzchaind serve: cannot start the workers: %s\n",
+                err.message);
+        goto fail_db;
+    }
+
+    hc_http_config hc = {
+        .listen = a.listen,
+        .db_path = db_path,
+        .web_dir = is_dir(web) ? web : NULL,
+        .pool = pool,
+    };
+    hc_http_server *srv = hc_http_server_new(&hc, &err);
+    if (!srv) {
+        fprintf(stderr, "hertzchaind serve: %s\n", err.message);
+        exit_code = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
+        goto fail_pool;
+    }
+    hc_pool_stats st;
+    hc_pool_stats_get(pool, &st);
+    printf("hertzchaind %s: database %s, %d worker%s, web %s\n", HC_VERSION,
+           db_path, st.workers, st.workers == 1 ? "" : "s",
+           hc.web_dir ? hc.web_dir : "(none)");
+    printf("listening on %s\n", hc_http_server_url(srv));
+    fflush(stdout);
+
+    int sig = 0;
+    while (sigwait(&stop_signals, &sig) != 0)
+        ;
+    fprintf(stderr, "hertzchaind: %s received: stopping (running jobs are "
+                    "checkpointed and resume at the next start)\n",
+            sig == SIGINT ? "SIGINT" : "SIGTERM");
+    exit_code = HC_EXIT_OK;
+
+    hc_http_server_free(srv);
+fail_pool:
+    hc_pool_free(pool);
+fail_db:
+    hc_store_close(db);
+fail_lock:
+    hc_store_lock_free(lock);
+fail:
+    return exit_code;
+}

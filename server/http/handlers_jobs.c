@@ -1,0 +1,191 @@
+/* hertzchain — /v1/jobs: submit, list, get, cancel, results.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Each handler: parse, authorize (hc__job_load_visible: owners and admins
+ * only, 404 otherwise), act through the pool or the store, reply.  Nothing
+ * is written to the database before the request has been fully validated
+ * (the pool's submit checks spec, size, cache and quota in that order and
+ * changes nothing on failure).
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http/handlers.h"
+#include "http/job_json.h"
+#include "json/spec_json.h"
+
+/* The hc_user of the authenticated caller, as the pool wants it. */
+static void caller_as_user(const hc__request *rq, hc_user *u)
+{
+    memset(u, 0, sizeof *u);
+    u->id = rq->user.id;
+    snprintf(u->name, sizeof u->name, "%s", rq->user.name);
+    u->admin = rq->user.admin;
+}
+
+/* Reply with job id read back from the store (status 200 or 201). */
+static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
+                                 bool location)
+{
+    hc_job job;
+    hc_error err;
+    hc_error_clear(&err);
+    memset(&job, 0, sizeof job);
+    int rc = hc_store_job_get(rq->db, id, true, &job, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    hc__job_overlay_live(rq->srv, &job);
+    struct MHD_Response *resp = hc__json_response(hc__job_to_json(&job, true));
+    hc_job_clear(&job);
+    if (!resp)
+        return MHD_NO;
+    if (location) {
+        char path[64];
+        snprintf(path, sizeof path, "/v1/jobs/%lld", (long long)id);
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, path);
+    }
+    return hc__reply(rq, status, resp);
+}
+
+enum MHD_Result hc__handle_job_submit(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+
+    /* hc_spec is tens of KiB: on the heap, not the connection's stack. */
+    hc_spec *spec = malloc(sizeof *spec);
+    if (!spec)
+        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_spec_from_text(rq->body ? rq->body : "", rq->body_len, spec,
+                               &err);
+    if (rc != HC_OK) {
+        free(spec);
+        if (rc == HC_EINVAL)
+            return hc__reply_error(rq, 400,
+                                   err.field[0] ? "invalid_spec"
+                                                : "bad_request",
+                                   err.field, "%s", err.message);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+
+    hc_user me;
+    caller_as_user(rq, &me);
+    int64_t id = 0;
+    rc = hc_pool_submit(rq->srv->pool, rq->db, &me, spec, &id, &err);
+    free(spec);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return reply_job(rq, 201, id, true);
+}
+
+enum MHD_Result hc__handle_job_list(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const allowed[] = {"state", "limit", "cursor", NULL};
+    static const char *const states[] = {"queued", "running", "succeeded",
+                                         "failed", "cancelled", NULL};
+    int state;
+    int64_t limit, cursor;
+    if (!hc__query_only(rq, allowed, &ret) ||
+        !hc__query_choice(rq, "state", states, -1, &state, &ret) ||
+        !hc__query_int(rq, "limit", 50, 1, 200, &limit, &ret) ||
+        !hc__query_int(rq, "cursor", 0, 1, INT64_MAX, &cursor, &ret))
+        return ret;
+    /* The state list and the store's enum are the same order (checked by
+     * name, so a reordering of either cannot silently mismatch). */
+    if (state >= 0)
+        state = hc_job_state_from_name(states[state]);
+
+    hc_job_filter filter = {
+        .owner_id = rq->user.admin ? 0 : rq->user.id,
+        .state = state,
+        .limit = (size_t)limit,
+        .cursor = cursor,
+    };
+    hc_job *jobs = NULL;
+    size_t count = 0;
+    int64_t next = 0;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_job_list(rq->db, &filter, &jobs, &count, &next, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+
+    json_t *arr = json_array();
+    for (size_t i = 0; i < count; i++) {
+        hc__job_overlay_live(rq->srv, &jobs[i]);
+        json_array_append_new(arr, hc__job_to_json(&jobs[i], false));
+    }
+    hc_job_list_free(jobs, count);
+    json_t *doc = json_object();
+    json_object_set_new(doc, "jobs", arr);
+    if (next) {
+        char c[32];
+        snprintf(c, sizeof c, "%lld", (long long)next);
+        json_object_set_new(doc, "next_cursor", json_string(c));
+    } else {
+        json_object_set_new(doc, "next_cursor", json_null());
+    }
+    return hc__reply_json(rq, 200, doc);
+}
+
+enum MHD_Result hc__handle_job_get(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    hc_job job;
+    if (!hc__job_load_visible(rq, true, &job, &ret))
+        return ret;
+    json_t *doc = hc__job_to_json(&job, true);
+    hc_job_clear(&job);
+    return hc__reply_json(rq, 200, doc);
+}
+
+enum MHD_Result hc__handle_job_cancel(hc__request *rq)
+{
+    enum MHD_Result ret;
+    hc_job job;
+    if (!hc__job_load_visible(rq, false, &job, &ret))
+        return ret;
+    hc_job_clear(&job);
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_pool_cancel(rq->srv->pool, rq->db, rq->id, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return reply_job(rq, 200, rq->id, false);
+}
+
+enum MHD_Result hc__handle_job_results(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    hc_job job;
+    if (!hc__job_load_visible(rq, false, &job, &ret))
+        return ret;
+    hc_job_state state = job.state;
+    hc_job_clear(&job);
+
+    char *text = NULL;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_results_get(rq->db, rq->id, &text, &err);
+    if (rc == HC_STORE_ECONFLICT)
+        return hc__reply_error(rq, 409, "conflict", NULL,
+                               "job %lld has no results: it is %s (results "
+                               "exist once it succeeded)",
+                               (long long)rq->id, hc_job_state_name(state));
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_owned(rq, 200, "application/json", text, strlen(text));
+}

@@ -1,0 +1,100 @@
+/* hertzchain — /v1/health, /v1/materials and /metrics.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "hc_config.h"
+#include "hertzchain/material.h"
+#include "hertzchain/sim.h"
+#include "http/handlers.h"
+
+enum MHD_Result hc__handle_health(hc__request *rq)
+{
+    hc_pool_stats st;
+    hc_pool_stats_get(rq->srv->pool, &st);
+    return hc__reply_json(
+        rq, 200,
+        json_pack("{s:s, s:s, s:s, s:i, s:I, s:i, s:b}", "status",
+                  st.stopping ? "stopping" : "ok", "version", HC_VERSION,
+                  "engine", HC_ENGINE_VERSION, "workers", st.workers,
+                  "queued", (json_int_t)st.queued, "running", st.running,
+                  "paused", st.paused));
+}
+
+enum MHD_Result hc__handle_materials(hc__request *rq)
+{
+    size_t n;
+    const hc_material *t = hc_material_table(&n);
+    json_t *arr = json_array();
+    for (size_t i = 0; i < n; i++) {
+        /* rho*D of the paper's table: density times Eq. (2) for two bodies
+         * of the same material, in mg/mm³ · mm·µs²/mg. */
+        double rho_d = t[i].density_mg_mm3 * hc_contact_d(&t[i], &t[i]);
+        json_array_append_new(
+            arr, json_pack("{s:s, s:f, s:f, s:f, s:f}", "name", t[i].name,
+                           "youngs_modulus_gpa", t[i].youngs_modulus_gpa,
+                           "poisson_ratio", t[i].poisson_ratio,
+                           "density_mg_mm3", t[i].density_mg_mm3, "rho_d",
+                           rho_d));
+    }
+    return hc__reply_json(rq, 200, json_pack("{s:o}", "materials", arr));
+}
+
+enum MHD_Result hc__handle_metrics(hc__request *rq)
+{
+    hc_pool_stats st;
+    hc_pool_stats_get(rq->srv->pool, &st);
+    int64_t counts[HC_JOB_STATE_COUNT];
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_job_counts(rq->db, 0, counts, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+
+    hc__textbuf b;
+    hc__textbuf_init(&b, (size_t)4 << 20);
+    hc__textbuf_printf(&b, "# HELP hertzchain_jobs Jobs in the database, by "
+                           "state.\n# TYPE hertzchain_jobs gauge\n");
+    for (int s = 0; s < HC_JOB_STATE_COUNT; s++)
+        hc__textbuf_printf(&b, "hertzchain_jobs{state=\"%s\"} %lld\n",
+                           hc_job_state_name(s), (long long)counts[s]);
+    hc__textbuf_printf(
+        &b,
+        "# HELP hertzchain_queue_depth Jobs waiting for a worker.\n"
+        "# TYPE hertzchain_queue_depth gauge\n"
+        "hertzchain_queue_depth %lld\n"
+        "# HELP hertzchain_workers Worker threads.\n"
+        "# TYPE hertzchain_workers gauge\n"
+        "hertzchain_workers %d\n"
+        "# HELP hertzchain_jobs_running Jobs being integrated now.\n"
+        "# TYPE hertzchain_jobs_running gauge\n"
+        "hertzchain_jobs_running %d\n"
+        "# HELP hertzchain_simulated_steps_per_second Integration steps per "
+        "second, summed over running jobs.\n"
+        "# TYPE hertzchain_simulated_steps_per_second gauge\n"
+        "hertzchain_simulated_steps_per_second %.6g\n"
+        "# HELP hertzchain_pool_jobs_total Jobs the pool handled since it "
+        "started, by outcome.\n"
+        "# TYPE hertzchain_pool_jobs_total counter\n"
+        "hertzchain_pool_jobs_total{outcome=\"started\"} %lld\n"
+        "hertzchain_pool_jobs_total{outcome=\"succeeded\"} %lld\n"
+        "hertzchain_pool_jobs_total{outcome=\"failed\"} %lld\n"
+        "hertzchain_pool_jobs_total{outcome=\"cancelled\"} %lld\n"
+        "hertzchain_pool_jobs_total{outcome=\"cache_hit\"} %lld\n",
+        (long long)st.queued, st.workers, st.running, st.steps_per_s,
+        (long long)st.jobs_started, (long long)st.jobs_succeeded,
+        (long long)st.jobs_failed, (long long)st.jobs_cancelled,
+        (long long)st.cache_hits);
+    if (!hc__metrics_write(rq->srv->metrics, &b) || b.failed) {
+        hc__textbuf_finish(&b);
+        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
+    }
+    size_t len;
+    char *text = hc__textbuf_take(&b, &len);
+    if (!text)
+        return MHD_NO;
+    return hc__reply_owned(rq, 200, "text/plain; version=0.0.4; charset=utf-8",
+                           text, len);
+}

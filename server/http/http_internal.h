@@ -1,0 +1,269 @@
+/* hertzchain — what the files of server/http share: the per-request state,
+ * the routing table, replies, query parsing, auth, metrics.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * A request goes through one path (http_server.c): accumulate the body
+ * (capped before parsing), authenticate /v1 routes, route, run the handler,
+ * record metrics.  A handler reads like a sentence: parse, authorize, act,
+ * reply.  Every reply goes through reply.c so that the status is recorded and
+ * errors all have the {"error":{"code","message","field"}} shape.
+ */
+#ifndef HC_HTTP_INTERNAL_H
+#define HC_HTTP_INTERNAL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <pthread.h>
+
+#include <jansson.h>
+#include <microhttpd.h>
+
+#include "http/http_server.h"
+#include "jobs/jobs.h"
+#include "store/store.h"
+
+/* Request bodies above this are refused with 413 before any parsing. */
+#define HC_HTTP_BODY_MAX ((size_t)1 << 20)
+
+/* Longest {name} path segment accepted (user names). */
+#define HC_HTTP_NAME_MAX 64
+
+typedef struct hc__request hc__request;
+typedef struct hc__metrics hc__metrics;
+
+/* The server context: everything a handler may reach, none of it global. */
+struct hc_http_server {
+    struct MHD_Daemon *daemon;
+    int listen_fd;
+    unsigned port;
+    char url[384];
+    char *web_dir;                 /* NULL: no static files */
+    hc_store_pool *dbs;            /* connections for handler threads */
+    hc_pool *pool;                 /* borrowed */
+    hc__metrics *metrics;
+    size_t nroutes;
+    int stopping;                  /* set (under stop_lock) when closing */
+    pthread_mutex_t stop_lock;
+};
+
+/* Whether the server is shutting down (event streams end). */
+bool hc__server_stopping(hc_http_server *srv);
+
+/* What a handler returns: MHD_YES when a response was queued, MHD_NO to drop
+ * the connection (only when MHD itself failed). */
+typedef enum MHD_Result (*hc__handler)(hc__request *rq);
+
+/* One row of the static routing table.  Path patterns are literal segments
+ * and the placeholders {id} (a positive decimal job id) and {name} (a user
+ * name); a path that matches a pattern with another method answers 405. */
+typedef struct hc__route {
+    const char *method;
+    const char *pattern;
+    hc__handler handler;
+    bool auth;          /* needs a valid Bearer token */
+    bool json_body;     /* takes a JSON body: Content-Type must say so */
+    const char *label;  /* the route's name in /metrics */
+} hc__route;
+
+/* The routing table and its length (router.c); static and read-only. */
+const hc__route *hc__routes(size_t *count);
+
+typedef enum hc__route_match {
+    HC_ROUTE_FOUND = 0,
+    HC_ROUTE_NOT_FOUND = 1,
+    HC_ROUTE_WRONG_METHOD = 2
+} hc__route_match;
+
+/* Match method and path against the table.  On HC_ROUTE_FOUND, *route is
+ * the row and *id / name receive the placeholders' values.  On
+ * HC_ROUTE_WRONG_METHOD, allow (of size allow_len) receives the methods the
+ * path does accept ("GET, POST"). */
+hc__route_match hc__route_find(const char *method, const char *path,
+                               const hc__route **route, int64_t *id,
+                               char name[HC_HTTP_NAME_MAX], char *allow,
+                               size_t allow_len);
+
+/* The authenticated caller. */
+typedef struct hc__user {
+    int64_t id;
+    char name[HC_HTTP_NAME_MAX];
+    bool admin;
+} hc__user;
+
+/* Everything one request carries from its first to its last callback. */
+struct hc__request {
+    hc_http_server *srv;
+    struct MHD_Connection *conn;
+    const char *method;
+    const char *path;
+
+    /* The body, accumulated up to HC_HTTP_BODY_MAX (+1 byte to tell). */
+    char *body;
+    size_t body_len, body_cap;
+    bool body_too_large;
+
+    const hc__route *route;
+    int64_t id;                       /* {id} of the path, or 0 */
+    char name[HC_HTTP_NAME_MAX];      /* {name} of the path, or "" */
+    hc__user user;
+
+    hc_store *db;                     /* borrowed from the server's pool for
+                                         the handler's duration, or NULL */
+    int metric_route;                 /* index into the metrics' routes */
+    unsigned status;                  /* the status queued, for metrics */
+    double t_start;                   /* monotonic seconds */
+};
+
+/* ---- replies (reply.c) ------------------------------------------------ */
+
+/* Queue response with status; records the status on rq and destroys
+ * response (MHD keeps its own reference). */
+enum MHD_Result hc__reply(hc__request *rq, unsigned status,
+                          struct MHD_Response *response);
+
+/* A JSON response (Content-Type set) of doc, whose reference it steals;
+ * a canned "out of memory" error when doc is NULL or cannot be dumped.
+ * The caller queues it (hc__reply) after adding any headers. */
+struct MHD_Response *hc__json_response(json_t *doc);
+
+/* An error response {"error":{"code","message","field"?}}. */
+struct MHD_Response *hc__error_response(const char *code, const char *field,
+                                        const char *message);
+
+/* Reply with a JSON document; steals the reference to doc (NULL → 500). */
+enum MHD_Result hc__reply_json(hc__request *rq, unsigned status, json_t *doc);
+
+/* The one error reply: {"error":{"code","message","field"?}}, with the code
+ * string derived from status unless code is given.  field (NULL or "") is
+ * the JSON pointer or query parameter at fault. */
+enum MHD_Result hc__reply_error(hc__request *rq, unsigned status,
+                                const char *code, const char *field,
+                                const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+
+/* Reply with bytes of a given content type; the buffer is copied. */
+enum MHD_Result hc__reply_bytes(hc__request *rq, unsigned status,
+                                const char *content_type, const void *data,
+                                size_t len);
+
+/* Reply with a malloc'd buffer of a content type; takes ownership. */
+enum MHD_Result hc__reply_owned(hc__request *rq, unsigned status,
+                                const char *content_type, char *data,
+                                size_t len);
+
+/* Reply to a failed store or pool call: HC_EINVAL → 400 naming err->field,
+ * HC_STORE_ENOTFOUND → 404, ECONFLICT → 409, EUNAUTHORIZED → 401,
+ * EBUSY / HC_JOBS_ESTOPPING → 503, HC_JOBS_ETOO_MANY → 429,
+ * HC_JOBS_ETOO_LARGE → 413 (messages kept: they state the limits), anything
+ * else → 500 with the detail logged on stderr, not sent. */
+enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
+                                      const hc_error *err);
+
+/* The error code string of a status ("not_found" for 404). */
+const char *hc__error_code_for_status(unsigned status);
+
+/* ---- query strings (query.c) --------------------------------------- */
+
+/* Check that every query parameter is one of allowed (NULL-terminated);
+ * else reply 400 naming the first unknown one and return false. */
+bool hc__query_only(hc__request *rq, const char *const *allowed,
+                    enum MHD_Result *ret);
+
+/* Read an integer parameter into *out (def when absent), in [min, max];
+ * replies 400 naming it and returns false when malformed or out of range. */
+bool hc__query_int(hc__request *rq, const char *name, int64_t def,
+                   int64_t min, int64_t max, int64_t *out,
+                   enum MHD_Result *ret);
+
+/* Read a finite double parameter; *present tells whether it was given. */
+bool hc__query_double(hc__request *rq, const char *name, double *out,
+                      bool *present, enum MHD_Result *ret);
+
+/* Read a parameter that must be one of choices (NULL-terminated); *index
+ * receives its position, or def when absent. */
+bool hc__query_choice(hc__request *rq, const char *name,
+                      const char *const *choices, int def, int *index,
+                      enum MHD_Result *ret);
+
+/* ---- auth (auth.c) ------------------------------------------------ */
+
+/* Extract the token of an "Authorization: Bearer TOKEN" header value into
+ * token (of size len).  Returns false when the header is absent, uses
+ * another scheme, or the token is empty, too long or has bytes outside the
+ * base64url/hex alphabet. */
+bool hc__bearer_token(const char *header, char *token, size_t len);
+
+/* Authenticate rq (its Authorization header against the store); fills
+ * rq->user.  Returns true, or replies 401 and returns false. */
+bool hc__authenticate(hc__request *rq, enum MHD_Result *ret);
+
+/* ---- JSON bodies (body.c) -------------------------------------------- */
+
+/* Whether the request's Content-Type is application/json (parameters such
+ * as charset=utf-8 allowed). */
+bool hc__content_type_is_json(struct MHD_Connection *conn);
+
+/* Parse the body as a JSON object; replies 400 (with the position of a
+ * syntax error) and returns NULL otherwise.  New reference. */
+json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
+
+/* ---- time ------------------------------------------------------------ */
+
+/* Seconds on the monotonic clock. */
+double hc__now_monotonic(void);
+
+/* ---- static files (static_files.c) ---------------------------------- */
+
+/* The content type of a file name by extension, never NULL. */
+const char *hc__content_type_for(const char *path);
+
+/* Serve the file of web_dir that path names ("/" → index.html); 404 for
+ * anything missing, hidden, outside the folder or not a regular file. */
+enum MHD_Result hc__serve_static(hc__request *rq, const char *web_dir);
+
+/* ---- metrics (metrics.c) --------------------------------------------- */
+
+/* Route labels beyond the table's. */
+#define HC_METRIC_STATIC(nroutes) ((int)(nroutes))
+#define HC_METRIC_UNMATCHED(nroutes) ((int)(nroutes) + 1)
+
+/* Counters and latency histograms by route, created for nroutes table
+ * rows (+ static files + unmatched).  NULL on allocation failure. */
+hc__metrics *hc__metrics_new(const hc__route *routes, size_t nroutes);
+void hc__metrics_free(hc__metrics *m);   /* accepts NULL */
+
+/* Count one finished request of route index route with status and
+ * duration in seconds.  Thread-safe. */
+void hc__metrics_observe(hc__metrics *m, int route, unsigned status,
+                         double seconds);
+
+/* Append the request metrics in Prometheus text format to a growable
+ * buffer (see hc__textbuf).  Returns false on allocation failure. */
+struct hc__textbuf;
+bool hc__metrics_write(hc__metrics *m, struct hc__textbuf *out);
+
+/* A growable text buffer with a hard maximum (curl's dynbuf). */
+typedef struct hc__textbuf {
+    char *data;
+    size_t len, cap, max;
+    bool failed;        /* an append failed: out of memory or over max */
+} hc__textbuf;
+
+void hc__textbuf_init(hc__textbuf *b, size_t max);
+/* Append formatted text; on failure sets b->failed and returns false. */
+bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+bool hc__textbuf_append(hc__textbuf *b, const char *s, size_t len);
+/* Hand the buffer to the caller (who frees it) and reset b. */
+char *hc__textbuf_take(hc__textbuf *b, size_t *len);
+void hc__textbuf_finish(hc__textbuf *b);
+
+#endif

@@ -1,0 +1,431 @@
+/* hertzchain — the libmicrohttpd daemon: listening socket, the request
+ * life cycle (body cap, auth, routing, handler, metrics) and shutdown.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Threading: MHD_USE_THREAD_PER_CONNECTION.  An event stream's content
+ * callback may then wait for a job's next progress (hc_pool_wait) without
+ * holding up any other client, and keep-alive clients (the benchmark's 64
+ * connections) each get a thread that is not shared with anyone.  Each
+ * request borrows a SQLite connection of its own from the server's
+ * hc_store_pool for the handler's duration: no connection is ever used by
+ * two threads at once, and no state is global.
+ */
+#include <arpa/inet.h>
+#include <errno.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "http/handlers.h"
+
+/* A body that keeps coming after it passed the cap (chunked, no
+ * Content-Length) is read and dropped up to this much, then the connection
+ * is closed: enough for any honest client to see its 413. */
+#define HC_HTTP_DISCARD_MAX ((size_t)64 << 20)
+
+double hc__now_monotonic(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+bool hc__server_stopping(hc_http_server *srv)
+{
+    pthread_mutex_lock(&srv->stop_lock);
+    bool s = srv->stopping != 0;
+    pthread_mutex_unlock(&srv->stop_lock);
+    return s;
+}
+
+/* Parse "HOST:PORT" or "[V6HOST]:PORT" (numeric hosts only) into a bound,
+ * listening socket; returns the fd or -1 with err naming the address. */
+static int listen_on(const char *listen_addr, char *host_out, size_t host_len,
+                     hc_error *err)
+{
+    char host[256];
+    const char *port;
+    if (listen_addr[0] == '[') {
+        const char *close = strchr(listen_addr, ']');
+        if (!close || close[1] != ':' ||
+            (size_t)(close - listen_addr - 1) >= sizeof host) {
+            hc_error_set(err, HC_EINVAL, "--listen",
+                         "--listen %s: expected [IPv6]:PORT", listen_addr);
+            return -1;
+        }
+        memcpy(host, listen_addr + 1, (size_t)(close - listen_addr - 1));
+        host[close - listen_addr - 1] = '\0';
+        port = close + 2;
+    } else {
+        const char *colon = strrchr(listen_addr, ':');
+        if (!colon || (size_t)(colon - listen_addr) >= sizeof host ||
+            colon == listen_addr) {
+            hc_error_set(err, HC_EINVAL, "--listen",
+                         "--listen %s: expected HOST:PORT, e.g. "
+                         "127.0.0.1:8080",
+                         listen_addr);
+            return -1;
+        }
+        memcpy(host, listen_addr, (size_t)(colon - listen_addr));
+        host[colon - listen_addr] = '\0';
+        port = colon + 1;
+    }
+    char *end = NULL;
+    long p = strtol(port, &end, 10);
+    if (port[0] == '\0' || *end != '\0' || p < 0 || p > 65535) {
+        hc_error_set(err, HC_EINVAL, "--listen",
+                     "--listen %s: port '%s' is not a number in 0..65535",
+                     listen_addr, port);
+        return -1;
+    }
+
+    struct addrinfo hints = {0}, *ai = NULL;
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_NUMERICHOST | AI_NUMERICSERV | AI_PASSIVE;
+    int gai = getaddrinfo(host, port, &hints, &ai);
+    if (gai != 0) {
+        hc_error_set(err, HC_EINVAL, "--listen",
+                     "--listen %s: '%s' is not a numeric IP address (%s)",
+                     listen_addr, host, gai_strerror(gai));
+        return -1;
+    }
+    int fd = socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC,
+                    ai->ai_protocol);
+    if (fd < 0) {
+        hc_error_set(err, HC_EIO, "--listen", "socket: %s", strerror(errno));
+        goto fail_ai;
+    }
+    int one = 1;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    if (bind(fd, ai->ai_addr, ai->ai_addrlen) != 0) {
+        hc_error_set(err, HC_EIO, "--listen", "cannot listen on %s: %s",
+                     listen_addr, strerror(errno));
+        goto fail_fd;
+    }
+    if (listen(fd, 128) != 0) {
+        hc_error_set(err, HC_EIO, "--listen", "listen on %s: %s", listen_addr,
+                     strerror(errno));
+        goto fail_fd;
+    }
+    if (ai->ai_family == AF_INET6)
+        snprintf(host_out, host_len, "[%s]", host);
+    else
+        snprintf(host_out, host_len, "%s", host);
+    freeaddrinfo(ai);
+    return fd;
+fail_fd:
+    close(fd);
+fail_ai:
+    freeaddrinfo(ai);
+    return -1;
+}
+
+/* The port a bound socket listens on. */
+static unsigned bound_port(int fd)
+{
+    struct sockaddr_storage ss;
+    socklen_t len = sizeof ss;
+    if (getsockname(fd, (struct sockaddr *)&ss, &len) != 0)
+        return 0;
+    if (ss.ss_family == AF_INET)
+        return ntohs(((struct sockaddr_in *)&ss)->sin_port);
+    if (ss.ss_family == AF_INET6)
+        return ntohs(((struct sockaddr_in6 *)&ss)->sin6_port);
+    return 0;
+}
+
+/* Whether path is under /v1 (where every route but health needs a token). */
+static bool is_api_path(const char *path)
+{
+    return strncmp(path, "/v1", 3) == 0 && (path[3] == '\0' || path[3] == '/');
+}
+
+/* Route, authenticate and run the handler of a complete request. */
+static enum MHD_Result dispatch(hc__request *rq)
+{
+    hc_http_server *srv = rq->srv;
+    const hc__route *route = NULL;
+    char allow[64];
+    hc__route_match m = hc__route_find(rq->method, rq->path, &route, &rq->id,
+                                       rq->name, allow, sizeof allow);
+    size_t nroutes;
+    const hc__route *table = hc__routes(&nroutes);
+    rq->metric_route = m == HC_ROUTE_FOUND ? (int)(route - table)
+                                           : HC_METRIC_UNMATCHED(nroutes);
+
+    bool api = is_api_path(rq->path);
+    if (!api && m != HC_ROUTE_FOUND) {
+        /* Everything outside /v1 and /metrics is the web UI's files. */
+        if (strcmp(rq->method, "GET") != 0 && strcmp(rq->method, "HEAD") != 0) {
+            struct MHD_Response *resp = hc__error_response(
+                "method_not_allowed", NULL,
+                "only GET and HEAD are allowed on static files");
+            if (!resp)
+                return MHD_NO;
+            MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, "GET, HEAD");
+            return hc__reply(rq, 405, resp);
+        }
+        rq->metric_route = HC_METRIC_STATIC(nroutes);
+        return hc__serve_static(rq, srv->web_dir);
+    }
+
+    hc_error err;
+    hc_error_clear(&err);
+    rq->db = hc_store_pool_get(srv->dbs, &err);
+    if (!rq->db) {
+        fprintf(stderr, "hertzchaind: no database connection: %s\n",
+                err.message);
+        return hc__reply_error(rq, 503, "unavailable", NULL,
+                               "the database is unavailable; try again");
+    }
+
+    enum MHD_Result ret = MHD_NO;
+    /* Authenticate before telling found from not-found, so that without a
+     * token nothing about /v1 is revealed. */
+    bool needs_auth = api && strcmp(rq->path, "/v1/health") != 0;
+    if (m == HC_ROUTE_FOUND && !route->auth)
+        needs_auth = false;
+    if (needs_auth && !hc__authenticate(rq, &ret))
+        goto done;
+
+    if (m == HC_ROUTE_NOT_FOUND) {
+        ret = hc__reply_error(rq, 404, "not_found", NULL, "no route %s",
+                              rq->path);
+        goto done;
+    }
+    if (m == HC_ROUTE_WRONG_METHOD) {
+        char message[160];
+        snprintf(message, sizeof message,
+                 "%.16s is not allowed on this path (allowed: %s)",
+                 rq->method, allow);
+        struct MHD_Response *resp =
+            hc__error_response("method_not_allowed", NULL, message);
+        if (!resp) {
+            ret = MHD_NO;
+            goto done;
+        }
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_ALLOW, allow);
+        ret = hc__reply(rq, 405, resp);
+        goto done;
+    }
+    rq->route = route;
+    if (route->json_body && !hc__content_type_is_json(rq->conn)) {
+        const char *ct = MHD_lookup_connection_value(
+            rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE);
+        ret = hc__reply_error(rq, 415, "unsupported_media_type", NULL,
+                              "the body must be Content-Type: "
+                              "application/json (got %.100s)",
+                              ct ? ct : "none");
+        goto done;
+    }
+    ret = route->handler(rq);
+done:
+    hc_store_pool_put(srv->dbs, rq->db);
+    rq->db = NULL;
+    return ret;
+}
+
+/* Parse a Content-Length header value; false when absent or malformed. */
+static bool content_length(struct MHD_Connection *conn, unsigned long long *n)
+{
+    const char *cl = MHD_lookup_connection_value(conn, MHD_HEADER_KIND,
+                                                 MHD_HTTP_HEADER_CONTENT_LENGTH);
+    if (!cl)
+        return false;
+    char *end = NULL;
+    errno = 0;
+    *n = strtoull(cl, &end, 10);
+    return cl[0] != '\0' && *end == '\0' && errno == 0;
+}
+
+/* MHD's access handler: called once with the headers, once per body piece,
+ * and once more at the end of the body. */
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
+                                  const char *url, const char *method,
+                                  const char *version, const char *upload_data,
+                                  size_t *upload_data_size, void **con_cls)
+{
+    (void)version;
+    hc_http_server *srv = cls;
+    hc__request *rq = *con_cls;
+    if (!rq) {
+        rq = calloc(1, sizeof *rq);
+        if (!rq)
+            return MHD_NO;
+        rq->srv = srv;
+        rq->conn = conn;
+        rq->method = method;
+        rq->path = url;
+        rq->t_start = hc__now_monotonic();
+        size_t nroutes;
+        hc__routes(&nroutes);
+        rq->metric_route = HC_METRIC_UNMATCHED(nroutes);
+        *con_cls = rq;
+        /* The cap is checked before a single body byte is read. */
+        unsigned long long declared;
+        if (content_length(conn, &declared) && declared > HC_HTTP_BODY_MAX) {
+            rq->body_too_large = true;
+            return hc__reply_error(rq, 413, "too_large", NULL,
+                                   "the body has %llu bytes; the limit is "
+                                   "%zu bytes (1 MiB)",
+                                   declared, HC_HTTP_BODY_MAX);
+        }
+        return MHD_YES;
+    }
+
+    if (*upload_data_size) {
+        size_t n = *upload_data_size;
+        *upload_data_size = 0;
+        if (rq->body_too_large) {
+            rq->body_len += n;   /* counted, not kept */
+            return rq->body_len > HC_HTTP_DISCARD_MAX ? MHD_NO : MHD_YES;
+        }
+        if (rq->body_len + n > HC_HTTP_BODY_MAX) {
+            rq->body_too_large = true;
+            free(rq->body);
+            rq->body = NULL;
+            rq->body_len += n;
+            return MHD_YES;
+        }
+        if (rq->body_len + n + 1 > rq->body_cap) {
+            size_t cap = rq->body_cap ? rq->body_cap : 4096;
+            while (cap < rq->body_len + n + 1)
+                cap *= 2;
+            char *b = realloc(rq->body, cap);
+            if (!b)
+                return MHD_NO;
+            rq->body = b;
+            rq->body_cap = cap;
+        }
+        memcpy(rq->body + rq->body_len, upload_data, n);
+        rq->body_len += n;
+        rq->body[rq->body_len] = '\0';
+        return MHD_YES;
+    }
+
+    if (rq->body_too_large)
+        return hc__reply_error(rq, 413, "too_large", NULL,
+                               "the body is over the limit of %zu bytes "
+                               "(1 MiB)",
+                               HC_HTTP_BODY_MAX);
+    return dispatch(rq);
+}
+
+/* MHD's completion callback: count the request and free its state. */
+static void on_completed(void *cls, struct MHD_Connection *conn,
+                         void **con_cls, enum MHD_RequestTerminationCode toe)
+{
+    (void)conn;
+    (void)toe;
+    hc_http_server *srv = cls;
+    hc__request *rq = *con_cls;
+    if (!rq)
+        return;
+    hc__metrics_observe(srv->metrics, rq->metric_route,
+                        rq->status ? rq->status : 500,
+                        hc__now_monotonic() - rq->t_start);
+    free(rq->body);
+    free(rq);
+    *con_cls = NULL;
+}
+
+hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
+{
+    hc_http_server *srv = calloc(1, sizeof *srv);
+    if (!srv) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail;
+    }
+    srv->listen_fd = -1;
+    srv->pool = cfg->pool;
+    if (pthread_mutex_init(&srv->stop_lock, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "pthread_mutex_init failed");
+        goto fail_srv;
+    }
+    if (cfg->web_dir && !(srv->web_dir = strdup(cfg->web_dir))) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail_lock;
+    }
+    const hc__route *table = hc__routes(&srv->nroutes);
+    if (!(srv->metrics = hc__metrics_new(table, srv->nroutes))) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail_web;
+    }
+    unsigned max_conn = cfg->max_connections ? cfg->max_connections : 256;
+    /* Keep as many idle connections as a busy moment needs; more are
+     * opened on demand and closed when given back. */
+    if (!(srv->dbs = hc_store_pool_new(cfg->db_path, 128, err)))
+        goto fail_metrics;
+
+    char host[300];
+    srv->listen_fd = listen_on(cfg->listen, host, sizeof host, err);
+    if (srv->listen_fd < 0)
+        goto fail_dbs;
+    srv->port = bound_port(srv->listen_fd);
+    snprintf(srv->url, sizeof srv->url, "http://%s:%u", host, srv->port);
+
+    srv->daemon = MHD_start_daemon(
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION |
+            MHD_USE_AUTO | MHD_USE_ERROR_LOG,
+        0, NULL, NULL, on_request, srv, MHD_OPTION_LISTEN_SOCKET,
+        srv->listen_fd, MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv,
+        MHD_OPTION_CONNECTION_LIMIT, max_conn, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned)120, MHD_OPTION_END);
+    if (!srv->daemon) {
+        hc_error_set(err, HC_EIO, "--listen",
+                     "libmicrohttpd could not start on %s", cfg->listen);
+        goto fail_fd;
+    }
+    return srv;
+fail_fd:
+    close(srv->listen_fd);
+fail_dbs:
+    hc_store_pool_free(srv->dbs);
+fail_metrics:
+    hc__metrics_free(srv->metrics);
+fail_web:
+    free(srv->web_dir);
+fail_lock:
+    pthread_mutex_destroy(&srv->stop_lock);
+fail_srv:
+    free(srv);
+fail:
+    return NULL;
+}
+
+unsigned hc_http_server_port(const hc_http_server *srv)
+{
+    return srv->port;
+}
+
+const char *hc_http_server_url(const hc_http_server *srv)
+{
+    return srv->url;
+}
+
+void hc_http_server_free(hc_http_server *srv)
+{
+    if (!srv)
+        return;
+    /* Stop accepting first; then tell event streams to end, so that
+     * MHD_stop_daemon's join of the connection threads is quick. */
+    MHD_socket s = MHD_quiesce_daemon(srv->daemon);
+    pthread_mutex_lock(&srv->stop_lock);
+    srv->stopping = 1;
+    pthread_mutex_unlock(&srv->stop_lock);
+    MHD_stop_daemon(srv->daemon);
+    if (s != MHD_INVALID_SOCKET)
+        close(s);
+    hc_store_pool_free(srv->dbs);
+    hc__metrics_free(srv->metrics);
+    free(srv->web_dir);
+    pthread_mutex_destroy(&srv->stop_lock);
+    free(srv);
+}

@@ -1,0 +1,52 @@
+/* hertzchain — the HTTP front of the daemon (libmicrohttpd).
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * One libmicrohttpd daemon, one thread per connection (so that a
+ * server-sent-events stream may wait for progress without holding up other
+ * clients), each request borrowing its own SQLite connection from a small
+ * pool owned by the server.  schema/api-v1.md is the contract.
+ */
+#ifndef HC_HTTP_SERVER_H
+#define HC_HTTP_SERVER_H
+
+#include <stdint.h>
+
+#include "hertzchain/error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct hc_pool;   /* jobs/jobs.h; limits and worker count live there */
+
+typedef struct hc_http_config {
+    const char *listen;          /* "127.0.0.1:8080", "[::1]:0"; port 0 picks
+                                    an ephemeral port */
+    const char *db_path;         /* the database every request connects to */
+    const char *web_dir;         /* static files served at / (may be NULL) */
+    struct hc_pool *pool;        /* the worker pool (borrowed) */
+    unsigned max_connections;    /* concurrent connections; 0: 256 */
+} hc_http_config;
+
+typedef struct hc_http_server hc_http_server;
+
+/* Bind the listening socket and start serving.  Returns NULL with err filled
+ * (naming the address) when the address is invalid or taken, or on failure
+ * to start.  cfg's strings are copied; cfg->pool must outlive the server. */
+hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err);
+
+/* The port actually bound (useful after asking for port 0). */
+unsigned hc_http_server_port(const hc_http_server *srv);
+
+/* The URL of the server ("http://127.0.0.1:8080"); valid until free. */
+const char *hc_http_server_url(const hc_http_server *srv);
+
+/* Stop accepting, end open event streams and wait for the connection
+ * threads; then free.  Accepts NULL. */
+void hc_http_server_free(hc_http_server *srv);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

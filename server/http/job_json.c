@@ -1,0 +1,115 @@
+/* hertzchain — the job object of the API, built from the database row and
+ * the pool's live progress, and the "may this caller see it" check.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http/job_json.h"
+
+/* An ISO-8601 time, or null for "not yet". */
+static json_t *time_or_null(int64_t t_us)
+{
+    char buf[HC_STORE_TIME_ISO_LEN];
+    return t_us ? json_string(hc_store_time_iso(t_us, buf)) : json_null();
+}
+
+/* json_real refuses non-finite values (an ETA before the first estimate);
+ * those become null. */
+static json_t *real_or_null(double x)
+{
+    json_t *r = json_real(x);
+    return r ? r : json_null();
+}
+
+json_t *hc__progress_to_json(const hc_job_progress *p)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "fraction", real_or_null(p->fraction));
+    json_object_set_new(o, "t_us", real_or_null(p->t_us));
+    json_object_set_new(o, "steps", json_integer(p->steps));
+    json_object_set_new(o, "steps_total", json_integer(p->steps_total));
+    json_object_set_new(o, "steps_per_s", real_or_null(p->steps_per_s));
+    json_object_set_new(o, "eta_s", real_or_null(p->eta_s));
+    json_object_set_new(o, "energy_rel_error",
+                        real_or_null(p->energy_rel_error));
+    return o;
+}
+
+void hc__job_overlay_live(hc_http_server *srv, hc_job *job)
+{
+    hc_job_live live;
+    if (hc_job_state_final(job->state) || !srv->pool ||
+        !hc_pool_live(srv->pool, job->id, &live))
+        return;
+    /* The pool's view is fresher for queued and running jobs; the database
+     * is the truth for final states (checked above). */
+    if (!hc_job_state_final(live.state))
+        job->state = live.state;
+    if (live.state == HC_JOB_RUNNING)
+        job->progress = live.progress;
+}
+
+json_t *hc__job_to_json(const hc_job *job, bool with_spec)
+{
+    char path[64];
+    snprintf(path, sizeof path, "/v1/jobs/%lld", (long long)job->id);
+    json_t *links = json_object();
+    static const char *const rels[] = {"results", "series", "events",
+                                       "cancel"};
+    json_object_set_new(links, "self", json_string(path));
+    for (size_t i = 0; i < sizeof rels / sizeof rels[0]; i++) {
+        char l[96];
+        snprintf(l, sizeof l, "%s/%s", path, rels[i]);
+        json_object_set_new(links, rels[i], json_string(l));
+    }
+
+    json_t *doc = json_object();
+    json_object_set_new(doc, "id", json_integer(job->id));
+    json_object_set_new(doc, "name", json_string(job->name));
+    json_object_set_new(doc, "owner", json_string(job->owner));
+    json_object_set_new(doc, "state",
+                        json_string(hc_job_state_name(job->state)));
+    json_object_set_new(doc, "created_at", time_or_null(job->created_us));
+    json_object_set_new(doc, "started_at", time_or_null(job->started_us));
+    json_object_set_new(doc, "finished_at", time_or_null(job->finished_us));
+    json_object_set_new(doc, "cached", json_boolean(job->cached_from != 0));
+    if (job->cached_from)
+        json_object_set_new(doc, "cached_from",
+                            json_integer(job->cached_from));
+    json_object_set_new(doc, "error",
+                        job->error ? json_string(job->error) : json_null());
+    if (with_spec && job->spec_json) {
+        json_t *spec = json_loads(job->spec_json, 0, NULL);
+        json_object_set_new(doc, "spec", spec ? spec : json_null());
+    }
+    json_object_set_new(doc, "progress", hc__progress_to_json(&job->progress));
+    json_object_set_new(doc, "links", links);
+    return doc;
+}
+
+bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
+                          enum MHD_Result *ret)
+{
+    hc_error err;
+    hc_error_clear(&err);
+    memset(job, 0, sizeof *job);
+    int rc = hc_store_job_get(rq->db, rq->id, with_spec, job, &err);
+    /* Another user's job answers exactly like a missing one. */
+    if (rc == HC_STORE_ENOTFOUND ||
+        (rc == HC_OK && !rq->user.admin && job->owner_id != rq->user.id)) {
+        hc_job_clear(job);
+        *ret = hc__reply_error(rq, 404, "not_found", NULL, "no job %lld",
+                               (long long)rq->id);
+        return false;
+    }
+    if (rc != HC_OK) {
+        hc_job_clear(job);
+        *ret = hc__reply_store_error(rq, rc, &err);
+        return false;
+    }
+    hc__job_overlay_live(rq->srv, job);
+    return true;
+}

@@ -1,0 +1,27 @@
+/* hertzchain — the API's job object (schema/api-v1.md, "A job object").
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#ifndef HC_HTTP_JOB_JSON_H
+#define HC_HTTP_JOB_JSON_H
+
+#include "http/http_internal.h"
+
+/* The progress object {fraction, t_us, steps, …}.  New reference. */
+json_t *hc__progress_to_json(const hc_job_progress *p);
+
+/* Replace job's state and progress by the pool's live view when the pool
+ * holds the job and the database does not already say it finished. */
+void hc__job_overlay_live(hc_http_server *srv, hc_job *job);
+
+/* The job object; with_spec adds the stored canonical spec.  New
+ * reference (NULL only on allocation failure). */
+json_t *hc__job_to_json(const hc_job *job, bool with_spec);
+
+/* Read job rq->id into *job (live progress overlaid) when the caller may
+ * see it (its owner, or an admin); else reply 404 exactly as for a missing
+ * job and return false.  The caller clears *job with hc_job_clear. */
+bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
+                          enum MHD_Result *ret);
+
+#endif

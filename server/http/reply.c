@@ -1,0 +1,162 @@
+/* hertzchain — every HTTP reply of the daemon goes through here.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * One error shape for the whole API, {"error":{"code","message","field"?}}
+ * (schema/api-v1.md), and the status of each reply recorded on the request
+ * for /metrics.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http/http_internal.h"
+
+const char *hc__error_code_for_status(unsigned status)
+{
+    switch (status) {
+    case 400: return "bad_request";
+    case 401: return "unauthorized";
+    case 403: return "forbidden";
+    case 404: return "not_found";
+    case 405: return "method_not_allowed";
+    case 406: return "not_acceptable";
+    case 409: return "conflict";
+    case 413: return "too_large";
+    case 415: return "unsupported_media_type";
+    case 429: return "too_many_jobs";
+    case 503: return "unavailable";
+    default: return status >= 500 ? "internal" : "bad_request";
+    }
+}
+
+enum MHD_Result hc__reply(hc__request *rq, unsigned status,
+                          struct MHD_Response *response)
+{
+    if (!response)
+        return MHD_NO;
+    rq->status = status;
+    enum MHD_Result r = MHD_queue_response(rq->conn, status, response);
+    MHD_destroy_response(response);
+    return r;
+}
+
+enum MHD_Result hc__reply_owned(hc__request *rq, unsigned status,
+                                const char *content_type, char *data,
+                                size_t len)
+{
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
+    if (!resp) {
+        free(data);
+        return MHD_NO;
+    }
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+    return hc__reply(rq, status, resp);
+}
+
+enum MHD_Result hc__reply_bytes(hc__request *rq, unsigned status,
+                                const char *content_type, const void *data,
+                                size_t len)
+{
+    char *copy = malloc(len ? len : 1);
+    if (!copy)
+        return MHD_NO;
+    memcpy(copy, data, len);
+    return hc__reply_owned(rq, status, content_type, copy, len);
+}
+
+/* A last-resort body when even building the error document fails. */
+static const char oom_body[] =
+    "{\"error\":{\"code\":\"internal\",\"message\":\"out of memory\"}}";
+
+struct MHD_Response *hc__json_response(json_t *doc)
+{
+    char *text = doc ? json_dumps(doc, JSON_COMPACT | JSON_ENSURE_ASCII) : NULL;
+    json_decref(doc);
+    struct MHD_Response *resp;
+    if (text) {
+        resp = MHD_create_response_from_buffer(strlen(text), text,
+                                               MHD_RESPMEM_MUST_FREE);
+        if (!resp)
+            free(text);
+    } else {
+        resp = MHD_create_response_from_buffer(
+            sizeof oom_body - 1, (void *)oom_body, MHD_RESPMEM_PERSISTENT);
+    }
+    if (resp) {
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                                "application/json");
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL,
+                                "no-store");
+    }
+    return resp;
+}
+
+enum MHD_Result hc__reply_json(hc__request *rq, unsigned status, json_t *doc)
+{
+    if (!doc)
+        status = 500;
+    return hc__reply(rq, status, hc__json_response(doc));
+}
+
+struct MHD_Response *hc__error_response(const char *code, const char *field,
+                                        const char *message)
+{
+    json_t *err = json_pack("{s:s, s:s}", "code", code, "message", message);
+    if (err && field && field[0])
+        json_object_set_new(err, "field", json_string(field));
+    json_t *doc = err ? json_pack("{s:o}", "error", err) : NULL;
+    return hc__json_response(doc);
+}
+
+enum MHD_Result hc__reply_error(hc__request *rq, unsigned status,
+                                const char *code, const char *field,
+                                const char *fmt, ...)
+{
+    char message[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(message, sizeof message, fmt, ap);
+    va_end(ap);
+    return hc__reply(rq, status,
+                     hc__error_response(
+                         code ? code : hc__error_code_for_status(status),
+                         field, message));
+}
+
+enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
+                                      const hc_error *err)
+{
+    const char *msg = err->message[0] ? err->message : hc_status_message(rc);
+    switch (rc) {
+    case HC_EINVAL:
+        return hc__reply_error(rq, 400, err->field[0] ? "invalid_spec"
+                                                      : "bad_request",
+                               err->field, "%s", msg);
+    case HC_STORE_ENOTFOUND:
+        return hc__reply_error(rq, 404, "not_found", NULL, "%s", msg);
+    case HC_STORE_ECONFLICT:
+        return hc__reply_error(rq, 409, "conflict", err->field, "%s", msg);
+    case HC_STORE_EUNAUTHORIZED:
+        return hc__reply_error(rq, 401, "unauthorized", NULL,
+                               "a valid token is required");
+    case HC_STORE_EBUSY:
+        return hc__reply_error(rq, 503, "unavailable", NULL,
+                               "the database is busy; try again");
+    case HC_JOBS_ESTOPPING:
+        return hc__reply_error(rq, 503, "unavailable", NULL, "%s", msg);
+    case HC_JOBS_ETOO_MANY:
+        return hc__reply_error(rq, 429, "too_many_jobs", NULL, "%s", msg);
+    case HC_JOBS_ETOO_LARGE:
+        return hc__reply_error(rq, 413, "too_large", err->field, "%s", msg);
+    default:
+        fprintf(stderr, "hertzchaind: %s %s: %s: %s\n", rq->method, rq->path,
+                hc_store_status_name(rc), msg);
+        return hc__reply_error(rq, 500, "internal", NULL,
+                               "internal error (%s); see the daemon's log",
+                               hc_store_status_name(rc));
+    }
+}

@@ -406,6 +406,20 @@ typedef int (*hc_store_row_fn)(void *ctx, int stream, int64_t step,
 int hc_store_stream_foreach(hc_store *db, int64_t job_id, int stream,
                             hc_store_row_fn fn, void *ctx, hc_error *err);
 
+/* The same, pull-style, so that several streams can be merged by step
+ * (the pool replays all of a job's streams in the engine's own order).
+ * Several cursors may be open on one connection at once; free them before
+ * closing it.  hc_store_cursor_new: NULL with err filled (HC_STORE_ENOTFOUND
+ * when the stream was never declared).  hc_store_cursor_next: HC_OK with
+ * *row pointing at the next row (valid until the next call) or *row = NULL
+ * at the end; *step and *ncols filled with it. */
+typedef struct hc_store_cursor hc_store_cursor;
+hc_store_cursor *hc_store_cursor_new(hc_store *db, int64_t job_id, int stream,
+                                     hc_error *err);
+int hc_store_cursor_next(hc_store_cursor *c, int64_t *step,
+                         const double **row, size_t *ncols, hc_error *err);
+void hc_store_cursor_free(hc_store_cursor *c);   /* accepts NULL */
+
 /* Rows of a stream in a time window, decimated. */
 typedef struct hc_store_rows {
     int64_t job_id;         /* the job whose rows these are (cached_from
@@ -428,7 +442,12 @@ typedef struct hc_store_rows {
  * equal time; each bin keeps, for every column but t_us, the row holding its
  * minimum and the row holding its maximum (earliest on ties), each row once,
  * in time order.  So the global minimum and maximum of every column survive,
- * and nrows <= max_points always.  max_points = 0 returns every row.
+ * and nrows <= max_points always.  A stream too wide for that (2 * (ncols -
+ * 1) > max_points, e.g. ke_density of a long chain) uses max_points / 2 bins
+ * instead, each keeping the row that holds the bin's smallest value of any
+ * column and the row that holds its largest.  max_points = 0 returns every
+ * row.  The read runs in one read transaction (a consistent snapshot while
+ * the job goes on writing).
  * Memory: one chunk plus the output.  HC_STORE_ENOTFOUND when the job or
  * the stream does not exist (a job that recorded no rows of a declared
  * stream yields nrows = 0).  The caller frees *out with

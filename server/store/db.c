@@ -1,0 +1,576 @@
+/* hertzchain — store connections: open, pragmas, embedded migrations, the
+ * single-daemon lock, the statement cache and the connection pool.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "store/migrations.h"
+#include "store/store_internal.h"
+
+/* busy_timeout: long enough that a burst of writers (workers flushing
+ * chunks, HTTP submissions) never surfaces "database is locked". */
+#define HC__BUSY_TIMEOUT_MS 10000
+
+const char *hc_store_status_name(int code)
+{
+    switch (code) {
+    case HC_STORE_ENOTFOUND: return "HC_STORE_ENOTFOUND";
+    case HC_STORE_ECONFLICT: return "HC_STORE_ECONFLICT";
+    case HC_STORE_EUNAUTHORIZED: return "HC_STORE_EUNAUTHORIZED";
+    case HC_STORE_ELOCKED: return "HC_STORE_ELOCKED";
+    case HC_STORE_EBUSY: return "HC_STORE_EBUSY";
+    case HC_STORE_ESCHEMA: return "HC_STORE_ESCHEMA";
+    default: return hc_status_name(code);
+    }
+}
+
+/* Wall-clock time in µs since the epoch. */
+int64_t hc_store_now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+/* ISO 8601 UTC, whole seconds, into the caller's buffer. */
+char *hc_store_time_iso(int64_t t_us, char *buf)
+{
+    time_t secs = (time_t)(t_us >= 0 ? t_us / 1000000
+                                     : -((-t_us + 999999) / 1000000));
+    struct tm tm;
+    if (!gmtime_r(&secs, &tm)
+        || strftime(buf, HC_STORE_TIME_ISO_LEN, "%Y-%m-%dT%H:%M:%SZ", &tm) == 0)
+        snprintf(buf, HC_STORE_TIME_ISO_LEN, "1970-01-01T00:00:00Z");
+    return buf;
+}
+
+void hc__put_le64(unsigned char *p, uint64_t v)
+{
+    for (int i = 0; i < 8; i++)
+        p[i] = (unsigned char)(v >> (8 * i));
+}
+
+uint64_t hc__get_le64(const unsigned char *p)
+{
+    uint64_t v = 0;
+    for (int i = 0; i < 8; i++)
+        v |= (uint64_t)p[i] << (8 * i);
+    return v;
+}
+
+/* ------------------------------------------------------------------ */
+/* The lock                                                            */
+
+struct hc_store_lock {
+    int fd;
+    char *path;
+};
+
+/* Take an exclusive fcntl lock on "<db_path>.lock"; see store.h. */
+hc_store_lock *hc_store_lock_new(const char *db_path, hc_error *err)
+{
+    if (!db_path || !*db_path) {
+        hc_error_set(err, HC_EINVAL, "db_path", "db_path: must not be empty");
+        return NULL;
+    }
+    hc_store_lock *lock = calloc(1, sizeof *lock);
+    if (!lock) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    size_t len = strlen(db_path) + sizeof ".lock";
+    lock->path = malloc(len);
+    if (!lock->path) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail_lock;
+    }
+    snprintf(lock->path, len, "%s.lock", db_path);
+    lock->fd = open(lock->path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (lock->fd < 0) {
+        hc_error_set(err, HC_EIO, NULL, "cannot open lock file %s: %s",
+                     lock->path, strerror(errno));
+        goto fail_path;
+    }
+    struct flock fl = {0};
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (fcntl(lock->fd, F_SETLK, &fl) != 0) {
+        if (errno == EACCES || errno == EAGAIN) {
+            struct flock who = {0};
+            who.l_type = F_WRLCK;
+            who.l_whence = SEEK_SET;
+            long pid = 0;
+            if (fcntl(lock->fd, F_GETLK, &who) == 0 && who.l_type != F_UNLCK)
+                pid = (long)who.l_pid;
+            hc_error_set(err, HC_STORE_ELOCKED, NULL,
+                         "database %s is in use by another hertzchaind "
+                         "(pid %ld); stop it first or use another --db",
+                         db_path, pid);
+        } else {
+            hc_error_set(err, HC_EIO, NULL, "cannot lock %s: %s", lock->path,
+                         strerror(errno));
+        }
+        goto fail_fd;
+    }
+    /* The pid is informative only (the lock itself is the truth). */
+    char pid[32];
+    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(lock->fd, 0) != 0 || pwrite(lock->fd, pid, (size_t)n, 0) != n) {
+        hc_error_set(err, HC_EIO, NULL, "cannot write %s: %s", lock->path,
+                     strerror(errno));
+        goto fail_fd;
+    }
+    return lock;
+
+fail_fd:
+    close(lock->fd);
+fail_path:
+    free(lock->path);
+fail_lock:
+    free(lock);
+    return NULL;
+}
+
+/* Closing the descriptor drops the lock; the file stays (removing it would
+ * race with a daemon that just opened it). */
+void hc_store_lock_free(hc_store_lock *lock)
+{
+    if (!lock)
+        return;
+    close(lock->fd);
+    free(lock->path);
+    free(lock);
+}
+
+/* ------------------------------------------------------------------ */
+/* Helpers                                                              */
+
+int hc__sql_error(hc_store *db, const char *context, hc_error *err)
+{
+    int rc = db && db->db ? sqlite3_errcode(db->db) : SQLITE_ERROR;
+    const char *msg = db && db->db ? sqlite3_errmsg(db->db) : "no connection";
+    int code = HC_EIO;
+    if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED)
+        code = HC_STORE_EBUSY;
+    else if (rc == SQLITE_NOMEM)
+        code = HC_ENOMEM;
+    return hc_error_set(err, code, NULL, "database: %s: %s", context, msg);
+}
+
+sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err)
+{
+    int free_slot = -1;
+    for (int i = 0; i < HC__STMT_CACHE; i++) {
+        if (db->cache[i].sql == sql) {
+            sqlite3_reset(db->cache[i].stmt);
+            sqlite3_clear_bindings(db->cache[i].stmt);
+            return db->cache[i].stmt;
+        }
+        if (!db->cache[i].sql && free_slot < 0)
+            free_slot = i;
+    }
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v3(db->db, sql, -1, SQLITE_PREPARE_PERSISTENT, &st,
+                           NULL) != SQLITE_OK) {
+        hc__sql_error(db, "prepare", err);
+        return NULL;
+    }
+    if (free_slot >= 0) {
+        db->cache[free_slot].sql = sql;
+        db->cache[free_slot].stmt = st;
+        return st;
+    }
+    /* The cache is sized for every statement of the store; running out is
+     * a programming error, reported rather than leaked. */
+    sqlite3_finalize(st);
+    hc_error_set(err, HC_EINTERNAL, NULL, "database: statement cache full");
+    return NULL;
+}
+
+int hc__begin(hc_store *db, hc_error *err)
+{
+    static const char sql[] = "BEGIN IMMEDIATE";
+    sqlite3_stmt *st = hc__stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : HC_EIO;
+    return hc__exec_stmt(db, st, "begin", err);
+}
+
+int hc__commit(hc_store *db, hc_error *err)
+{
+    static const char sql[] = "COMMIT";
+    sqlite3_stmt *st = hc__stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : HC_EIO;
+    int rc = hc__exec_stmt(db, st, "commit", err);
+    if (rc != HC_OK)
+        hc__rollback(db);
+    return rc;
+}
+
+void hc__rollback(hc_store *db)
+{
+    if (!sqlite3_get_autocommit(db->db))
+        sqlite3_exec(db->db, "ROLLBACK", NULL, NULL, NULL);
+}
+
+int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
+                  hc_error *err)
+{
+    int rc;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW)
+        ;
+    int status = HC_OK;
+    if (rc != SQLITE_DONE)
+        status = hc__sql_error(db, context, err);
+    sqlite3_reset(st);
+    return status;
+}
+
+char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom)
+{
+    const unsigned char *text = sqlite3_column_text(st, i);
+    if (!text)
+        return NULL;
+    size_t len = (size_t)sqlite3_column_bytes(st, i);
+    char *copy = malloc(len + 1);
+    if (!copy) {
+        *oom = 1;
+        return NULL;
+    }
+    memcpy(copy, text, len);
+    copy[len] = '\0';
+    return copy;
+}
+
+/* ------------------------------------------------------------------ */
+/* Migrations                                                           */
+
+int hc_store_schema_latest(void)
+{
+    return hc__migration_count;
+}
+
+int hc_store_schema_version(hc_store *db, hc_error *err)
+{
+    static const char sql[] =
+        "SELECT coalesce(max(version), 0) FROM schema_migrations";
+    sqlite3_stmt *st = hc__stmt(db, sql, err);
+    if (!st)
+        return -1;
+    int version = -1;
+    if (sqlite3_step(st) == SQLITE_ROW)
+        version = sqlite3_column_int(st, 0);
+    else
+        hc__sql_error(db, "schema version", err);
+    sqlite3_reset(st);
+    return version;
+}
+
+/* True when every embedded migration is recorded, in order, under its
+ * name: the common case, checked without taking the write lock. */
+static int fully_migrated(hc_store *db)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(db->db,
+                           "SELECT version, name FROM schema_migrations "
+                           "ORDER BY version", -1, &st, NULL) != SQLITE_OK)
+        return 0;   /* no table yet */
+    int v = 0, ok = 1;
+    while (ok && sqlite3_step(st) == SQLITE_ROW) {
+        v++;
+        const char *name = (const char *)sqlite3_column_text(st, 1);
+        ok = sqlite3_column_int(st, 0) == v && v <= hc__migration_count
+             && name && strcmp(name, hc__migrations[v - 1].name) == 0;
+    }
+    sqlite3_finalize(st);
+    return ok && v == hc__migration_count;
+}
+
+/* Under BEGIN IMMEDIATE: check the recorded migrations against the
+ * embedded ones and apply the missing ones, all in this one transaction
+ * (a failure rolls everything back: the schema is never half-applied). */
+static int migrate(hc_store *db, hc_error *err)
+{
+    int rc = hc__begin(db, err);
+    if (rc != HC_OK)
+        return rc;
+    char *msg = NULL;
+    if (sqlite3_exec(db->db,
+                     "CREATE TABLE IF NOT EXISTS schema_migrations ("
+                     " version INTEGER PRIMARY KEY,"
+                     " name TEXT NOT NULL,"
+                     " applied_us INTEGER NOT NULL)",
+                     NULL, NULL, &msg) != SQLITE_OK) {
+        rc = hc_error_set(err, HC_EIO, NULL, "database: schema_migrations: %s",
+                          msg ? msg : "error");
+        goto fail;
+    }
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(db->db,
+                           "SELECT version, name FROM schema_migrations "
+                           "ORDER BY version", -1, &st, NULL) != SQLITE_OK) {
+        rc = hc__sql_error(db, "read schema_migrations", err);
+        goto fail;
+    }
+    int applied = 0;
+    int step;
+    while ((step = sqlite3_step(st)) == SQLITE_ROW) {
+        int version = sqlite3_column_int(st, 0);
+        const char *name = (const char *)sqlite3_column_text(st, 1);
+        if (version > hc__migration_count) {
+            rc = hc_error_set(err, HC_STORE_ESCHEMA, NULL,
+                              "database %s has schema version %d, newer than "
+                              "this hertzchaind (%d); use a newer build",
+                              db->path, version, hc__migration_count);
+            sqlite3_finalize(st);
+            goto fail;
+        }
+        if (version != applied + 1 || !name
+            || strcmp(name, hc__migrations[version - 1].name) != 0) {
+            rc = hc_error_set(err, HC_STORE_ESCHEMA, NULL,
+                              "database %s: recorded migration %d (%s) does "
+                              "not match this build's %s",
+                              db->path, version, name ? name : "?",
+                              version >= 1 && version <= hc__migration_count
+                                  ? hc__migrations[version - 1].name : "none");
+            sqlite3_finalize(st);
+            goto fail;
+        }
+        applied = version;
+    }
+    sqlite3_finalize(st);
+    if (step != SQLITE_DONE) {
+        rc = hc__sql_error(db, "read schema_migrations", err);
+        goto fail;
+    }
+    for (int v = applied + 1; v <= hc__migration_count; v++) {
+        const hc__migration *m = &hc__migrations[v - 1];
+        if (sqlite3_exec(db->db, m->sql, NULL, NULL, &msg) != SQLITE_OK) {
+            rc = hc_error_set(err, HC_STORE_ESCHEMA, NULL,
+                              "database: migration %s failed: %s", m->name,
+                              msg ? msg : "error");
+            goto fail;
+        }
+        sqlite3_stmt *ins = NULL;
+        if (sqlite3_prepare_v2(db->db,
+                               "INSERT INTO schema_migrations(version, name, "
+                               "applied_us) VALUES (?, ?, ?)",
+                               -1, &ins, NULL) != SQLITE_OK) {
+            rc = hc__sql_error(db, "record migration", err);
+            goto fail;
+        }
+        sqlite3_bind_int(ins, 1, m->version);
+        sqlite3_bind_text(ins, 2, m->name, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(ins, 3, hc_store_now_us());
+        int done = sqlite3_step(ins);
+        sqlite3_finalize(ins);
+        if (done != SQLITE_DONE) {
+            rc = hc__sql_error(db, "record migration", err);
+            goto fail;
+        }
+    }
+    return hc__commit(db, err);
+
+fail:
+    sqlite3_free(msg);
+    hc__rollback(db);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Connections                                                          */
+
+/* One statement of set-up, with its own error context. */
+static int pragma(hc_store *db, const char *sql, hc_error *err)
+{
+    char *msg = NULL;
+    if (sqlite3_exec(db->db, sql, NULL, NULL, &msg) != SQLITE_OK) {
+        int rc = hc_error_set(err, HC_EIO, NULL, "database %s: %s: %s",
+                              db->path, sql, msg ? msg : "error");
+        sqlite3_free(msg);
+        return rc;
+    }
+    return HC_OK;
+}
+
+hc_store *hc_store_open(const char *path, hc_error *err)
+{
+    if (!path || !*path) {
+        hc_error_set(err, HC_EINVAL, "db_path", "db_path: must not be empty");
+        return NULL;
+    }
+    hc_store *db = calloc(1, sizeof *db);
+    if (!db) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    db->path = malloc(strlen(path) + 1);
+    if (!db->path) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail;
+    }
+    strcpy(db->path, path);
+    int rc = sqlite3_open_v2(path, &db->db,
+                             SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                                 | SQLITE_OPEN_NOMUTEX,
+                             NULL);
+    if (rc != SQLITE_OK) {
+        hc_error_set(err, rc == SQLITE_NOMEM ? HC_ENOMEM : HC_EIO, NULL,
+                     "cannot open database %s: %s", path,
+                     db->db ? sqlite3_errmsg(db->db) : sqlite3_errstr(rc));
+        goto fail;
+    }
+    sqlite3_extended_result_codes(db->db, 0);
+    sqlite3_busy_timeout(db->db, HC__BUSY_TIMEOUT_MS);
+    /* synchronous = FULL on every connection: each commit (job states,
+     * users, chunk+checkpoint transactions) is fsynced before the call
+     * returns.  Writes are few and large (chunks of thousands of rows), so
+     * the cost is one fsync per transaction; see the store benchmark. */
+    if (pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
+        || pragma(db, "PRAGMA synchronous = FULL", err) != HC_OK
+        || pragma(db, "PRAGMA foreign_keys = ON", err) != HC_OK)
+        goto fail;
+    /* Make sure WAL really is on (a read-only or odd filesystem refuses). */
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(db->db, "PRAGMA journal_mode", -1, &st, NULL)
+            == SQLITE_OK
+        && sqlite3_step(st) == SQLITE_ROW) {
+        const char *mode = (const char *)sqlite3_column_text(st, 0);
+        if (!mode || strcmp(mode, "wal") != 0) {
+            hc_error_set(err, HC_EIO, NULL,
+                         "database %s: cannot switch to WAL mode (got %s)",
+                         path, mode ? mode : "?");
+            sqlite3_finalize(st);
+            goto fail;
+        }
+    }
+    sqlite3_finalize(st);
+    if (!fully_migrated(db) && migrate(db, err) != HC_OK)
+        goto fail;
+    return db;
+
+fail:
+    hc_store_close(db);
+    return NULL;
+}
+
+void hc_store_close(hc_store *db)
+{
+    if (!db)
+        return;
+    for (int i = 0; i < HC__STMT_CACHE; i++)
+        if (db->cache[i].stmt)
+            sqlite3_finalize(db->cache[i].stmt);
+    if (db->db)
+        sqlite3_close(db->db);
+    free(db->path);
+    free(db);
+}
+
+const char *hc_store_path(const hc_store *db)
+{
+    return db->path;
+}
+
+/* ------------------------------------------------------------------ */
+/* Connection pool                                                      */
+
+struct hc_store_pool {
+    pthread_mutex_t mu;
+    char *path;
+    size_t max_idle;
+    size_t nidle;
+    hc_store **idle;
+};
+
+hc_store_pool *hc_store_pool_new(const char *path, size_t max_idle,
+                                 hc_error *err)
+{
+    if (!path || !*path) {
+        hc_error_set(err, HC_EINVAL, "db_path", "db_path: must not be empty");
+        return NULL;
+    }
+    hc_store_pool *pool = calloc(1, sizeof *pool);
+    if (!pool) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    if (max_idle == 0)
+        max_idle = 1;
+    pool->max_idle = max_idle;
+    pool->idle = calloc(max_idle, sizeof *pool->idle);
+    pool->path = malloc(strlen(path) + 1);
+    if (!pool->idle || !pool->path) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail_alloc;
+    }
+    strcpy(pool->path, path);
+    if (pthread_mutex_init(&pool->mu, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create a mutex");
+        goto fail_alloc;
+    }
+    /* The first connection applies the migrations and proves the path. */
+    hc_store *first = hc_store_open(path, err);
+    if (!first)
+        goto fail_mutex;
+    pool->idle[pool->nidle++] = first;
+    return pool;
+
+fail_mutex:
+    pthread_mutex_destroy(&pool->mu);
+fail_alloc:
+    free(pool->path);
+    free(pool->idle);
+    free(pool);
+    return NULL;
+}
+
+void hc_store_pool_free(hc_store_pool *pool)
+{
+    if (!pool)
+        return;
+    for (size_t i = 0; i < pool->nidle; i++)
+        hc_store_close(pool->idle[i]);
+    pthread_mutex_destroy(&pool->mu);
+    free(pool->idle);
+    free(pool->path);
+    free(pool);
+}
+
+hc_store *hc_store_pool_get(hc_store_pool *pool, hc_error *err)
+{
+    hc_store *db = NULL;
+    pthread_mutex_lock(&pool->mu);
+    if (pool->nidle > 0)
+        db = pool->idle[--pool->nidle];
+    pthread_mutex_unlock(&pool->mu);
+    if (!db)
+        db = hc_store_open(pool->path, err);
+    return db;
+}
+
+void hc_store_pool_put(hc_store_pool *pool, hc_store *db)
+{
+    if (!db)
+        return;
+    /* A connection left inside a transaction (a bug upstream) must not
+     * leak its write lock into the next borrower. */
+    hc__rollback(db);
+    pthread_mutex_lock(&pool->mu);
+    if (pool->nidle < pool->max_idle) {
+        pool->idle[pool->nidle++] = db;
+        db = NULL;
+    }
+    pthread_mutex_unlock(&pool->mu);
+    hc_store_close(db);
+}

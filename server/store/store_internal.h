@@ -1,0 +1,58 @@
+/* hertzchain — internals shared by the store's source files.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#ifndef HC_STORE_INTERNAL_H
+#define HC_STORE_INTERNAL_H
+
+#include <sqlite3.h>
+
+#include "store/store.h"
+
+/* Prepared statements kept per connection, keyed by the address of the
+ * (static) SQL text.  Enough slots for every statement the store uses. */
+#define HC__STMT_CACHE 48
+
+struct hc_store {
+    sqlite3 *db;
+    char *path;
+    struct {
+        const char *sql;
+        sqlite3_stmt *stmt;
+    } cache[HC__STMT_CACHE];
+};
+
+/* The cached statement for sql (a string literal, compared by address),
+ * reset and with bindings cleared; NULL with err filled on failure.  The
+ * statement stays owned by the connection. */
+sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err);
+
+/* Fill err from the connection's last SQLite error (context names the
+ * operation) and return the matching status: HC_STORE_EBUSY for
+ * SQLITE_BUSY/LOCKED, HC_ENOMEM for SQLITE_NOMEM, else HC_EIO. */
+int hc__sql_error(hc_store *db, const char *context, hc_error *err);
+
+/* BEGIN IMMEDIATE / COMMIT / ROLLBACK.  rollback never fails (it is the
+ * unwinding path) and is a no-op outside a transaction. */
+int hc__begin(hc_store *db, hc_error *err);
+int hc__commit(hc_store *db, hc_error *err);
+void hc__rollback(hc_store *db);
+
+/* Run a statement that returns no rows: step until DONE.  Resets it. */
+int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
+                  hc_error *err);
+
+/* A malloc'ed copy of the text column i, or NULL for SQL NULL. The caller
+ * frees it.  *oom is set when the copy failed for a non-NULL value. */
+char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom);
+
+/* The job whose recorded data (streams, curves) job_id reads: job_id itself
+ * or its cached_from.  HC_STORE_ENOTFOUND when the job is missing. */
+int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
+                 hc_error *err);
+
+/* Little-endian encoding of doubles and int64s, independent of the host. */
+void hc__put_le64(unsigned char *p, uint64_t v);
+uint64_t hc__get_le64(const unsigned char *p);
+
+#endif

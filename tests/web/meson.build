@@ -1,1 +1,30 @@
-# tests/web
+# tests/web — the browser UI.
+#
+#   web-unit  node checks of the pages' pure helpers (SSE parser, log colour
+#             scale, raster binning, erfc, presets = schema/examples).
+#   web-e2e   headless Chromium (Debian's /usr/bin/chromium, driven by
+#             playwright-core; never a browser download) against the real
+#             daemon: sign in, submit from the form, watch, plots, errors.
+#
+# playwright-core comes from npm with the lock file in this folder:
+#     npm ci --prefix tests/web
+# (.ci/run does this).  Option web_tests: 'enabled' (CI) makes a missing
+# chromium or node_modules a failure; 'auto' skips (exit 77); 'disabled'
+# registers nothing.  Screenshots: <builddir>/tests/web/artifacts/.
+web_opt = get_option('web_tests')
+if not web_opt.disabled()
+  node = find_program('node', 'nodejs', required : web_opt)
+  if node.found()
+    web_env = environment()
+    web_env.set('HC_SOURCE_ROOT', meson.project_source_root())
+    web_env.set('HC_WEB_TESTS', web_opt.enabled() ? 'enabled' : 'auto')
+    web_env.set('HC_WEB_ARTIFACTS', meson.current_build_dir() / 'artifacts')
+    test('web-unit', node,
+      args : [files('unit.mjs')],
+      env : web_env, suite : 'web', timeout : 60)
+    test('web-e2e', node,
+      args : [files('e2e.mjs'), hertzchaind, meson.project_source_root() / 'web'],
+      env : web_env, suite : 'web', timeout : 400, is_parallel : false,
+      depends : hertzchaind)
+  endif
+endif

@@ -62,7 +62,7 @@ export function decadeTicks(lo, hi, maxTicks = 9) {
   if (n <= 0) return [];
   const step = Math.max(1, Math.ceil(n / maxTicks));
   const out = [];
-  for (let e = b; e >= a; e -= step) out.unshift(Math.pow(10, e));
+  for (let e = b; e >= a; e -= step) out.unshift(Number('1e' + e));   // exact decimal powers
   return out;
 }
 

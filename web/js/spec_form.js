@@ -159,8 +159,8 @@ function wallPicker(pointer, value, materials) {
 
 // Build the form of spec into a container; returns {node, spec()} where
 // spec() reads the inputs back into a v1 spec object.
-export function specForm(spec, materials) {
-  const s = spec || {};
+export function specForm(initial, materials) {
+  const s = initial || {};
   const chain = s.chain || {};
   const rec = s.record || {};
   const ao = s.analysis_options || {};

@@ -57,7 +57,7 @@ export async function jobsPage({ main, route }) {
       el('label', {}, 'Show ', filter),
       el('a', { class: 'button primary', href: '#/new' }, 'New job')),
     el('table', { class: 'jobs', id: 'jobs-table' },
-      el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'grains', 't_end (µs)', 'created', ''].map((h) => el('th', {}, h))))),
+      el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'grains', 't_end (µs)', 'created', ''].map((h) => el('th', {}, h)))),
       tbody),
     status, more));
 

@@ -1,0 +1,263 @@
+// End-to-end test of the web UI in a real headless Chromium (Debian's
+// /usr/bin/chromium driven by playwright-core; never a browser download)
+// against the real daemon on a loopback port with a fresh SQLite file.
+//
+//   node tests/web/e2e.mjs <hertzchaind> <source web dir>
+//
+// Exit 77 (meson's skip) when chromium or tests/web/node_modules is missing
+// and HC_WEB_TESTS is not "enabled"; with "enabled" (CI) that is a failure.
+// Screenshots go to $HC_WEB_ARTIFACTS (default: ./artifacts).
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { spawn } from 'node:child_process';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const CHROMIUM = process.env.HC_CHROMIUM || '/usr/bin/chromium';
+const required = process.env.HC_WEB_TESTS === 'enabled';
+const daemon = process.argv[2];
+const webDir = process.argv[3] || path.resolve(here, '..', '..', 'web');
+const artifacts = process.env.HC_WEB_ARTIFACTS || path.join(process.cwd(), 'artifacts');
+
+function missing(what) {
+  console.log(`${required ? 'FAIL' : 'SKIP'}: ${what}`);
+  process.exit(required ? 1 : 77);
+}
+if (!fs.existsSync(CHROMIUM)) missing(`${CHROMIUM} not found (apt-get install chromium)`);
+const pwEntry = path.join(here, 'node_modules', 'playwright-core', 'index.mjs');
+if (!fs.existsSync(pwEntry)) missing(`playwright-core not installed: run npm ci --prefix ${here}`);
+if (!daemon || !fs.existsSync(daemon)) { console.log(`FAIL: daemon binary "${daemon}" not found`); process.exit(1); }
+const { chromium } = await import(pathToFileURL(pwEntry).href);
+
+let passed = 0, failed = 0;
+// Record one checked requirement.
+function check(ok, what, detail) {
+  if (ok) { passed++; console.log(`ok - ${what}`); }
+  else { failed++; console.log(`not ok - ${what}${detail ? ': ' + detail : ''}`); }
+  return ok;
+}
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hc-web-'));
+for (const d of ['config', 'data', 'home', 'chrome']) fs.mkdirSync(path.join(tmp, d));
+fs.mkdirSync(artifacts, { recursive: true });
+const env = Object.assign({}, process.env, {
+  XDG_CONFIG_HOME: path.join(tmp, 'config'), XDG_DATA_HOME: path.join(tmp, 'data'), HOME: path.join(tmp, 'home'),
+});
+
+// Start the daemon and wait for its "listening on http://127.0.0.1:PORT".
+const proc = spawn(daemon, ['serve', '--listen', '127.0.0.1:0', '--db', path.join(tmp, 't.db'), '--web', webDir],
+  { env, stdio: ['ignore', 'pipe', 'pipe'] });
+let daemonLog = '';
+const base = await new Promise((resolve, reject) => {
+  const timer = setTimeout(() => reject(new Error('daemon did not say where it listens within 20 s:\n' + daemonLog)), 20000);
+  const onData = (b) => {
+    daemonLog += b.toString();
+    const m = /listening on (http:\/\/127\.0\.0\.1:\d+)/.exec(daemonLog);
+    if (m) { clearTimeout(timer); resolve(m[1]); }
+  };
+  proc.stdout.on('data', onData);
+  proc.stderr.on('data', onData);
+  proc.on('exit', (c) => { clearTimeout(timer); reject(new Error(`daemon exited with ${c}:\n${daemonLog}`)); });
+});
+const tokenFile = path.join(env.XDG_CONFIG_HOME, 'hertzchain', 'token');
+for (let i = 0; i < 100 && !fs.existsSync(tokenFile); i++) await new Promise((r) => setTimeout(r, 100));
+const token = fs.readFileSync(tokenFile, 'utf8').trim();
+
+// The API as the test sees it (to compare with what the page shows).
+async function apiGet(p) {
+  const r = await fetch(base + p, { headers: { Authorization: 'Bearer ' + token } });
+  if (!r.ok) throw new Error(`${p}: ${r.status} ${await r.text()}`);
+  return r.json();
+}
+async function apiPost(p, body) {
+  const r = await fetch(base + p, { method: 'POST', headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'application/json' }, body: body === undefined ? undefined : JSON.stringify(body) });
+  if (!r.ok) throw new Error(`${p}: ${r.status} ${await r.text()}`);
+  return r.json();
+}
+
+const ctx = await chromium.launchPersistentContext(path.join(tmp, 'chrome'), {
+  executablePath: CHROMIUM, headless: true, acceptDownloads: true,
+  viewport: { width: 1400, height: 900 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+const page = ctx.pages()[0] || await ctx.newPage();
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(String(e)));
+page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+const shot = (name) => page.screenshot({ path: path.join(artifacts, name + '.png'), fullPage: true });
+
+try {
+  // --- sign in with the first-start token ---
+  await page.goto(base + '/');
+  await page.waitForSelector('#signin-form', { timeout: 10000 });
+  check(page.url().endsWith('#/signin'), 'signed-out visitor is sent to the sign-in page');
+  await page.fill('#token', 'not-a-token');
+  await page.click('#signin-form button[type=submit]');
+  await page.waitForFunction(() => document.querySelector('#signin-error').textContent.length > 0);
+  check(/not valid/.test(await page.textContent('#signin-error')), 'a wrong token is refused');
+  await page.fill('#token', token);
+  await page.click('#signin-form button[type=submit]');
+  await page.waitForSelector('#jobs-table', { timeout: 10000 });
+  check(await page.evaluate(() => localStorage.getItem('hertzchain.token')) === token, 'token kept in localStorage');
+  check(/admin/.test(await page.textContent('#who')), 'header shows the signed-in admin');
+
+  // --- new-job form: a server validation error appears at its field ---
+  await page.goto(base + '/#/new');
+  await page.waitForSelector('#new-job [data-pointer="/chain/n"]');
+  await page.click('#new-job button[data-preset]');      // presets load into the form
+  check(await page.inputValue('[data-pointer="/chain/n"]') !== '', 'a preset fills the form');
+  await page.fill('[data-pointer="/chain/n"]', '38');
+  await page.click('text=+ segment of other grains');
+  await page.fill('[data-pointer="/chain/segments/0/first"]', '30');
+  await page.fill('[data-pointer="/chain/segments/0/last"]', '45');
+  await page.click('#submit-job');
+  const errSel = '.field-error[data-for="/chain/segments/0/last"]';
+  await page.waitForSelector(errSel, { timeout: 10000 });
+  const errAt = await page.evaluate((sel) => {
+    const e = document.querySelector(sel);
+    const prev = e.previousElementSibling;
+    return { text: e.textContent, prevPointer: prev && prev.dataset.pointer, invalid: prev && prev.classList.contains('invalid') };
+  }, errSel);
+  check(errAt.prevPointer === '/chain/segments/0/last' && errAt.invalid, 'server error shown beside the field its pointer names', JSON.stringify(errAt));
+  check(/45/.test(errAt.text), 'the error message is the server’s', errAt.text);
+  await shot('02-form-error');
+
+  // --- submit a small job from the form ---
+  await page.goto(base + '/#/jobs');
+  await page.goto(base + '/#/new');
+  await page.waitForSelector('[data-pointer="/chain/n"]');
+  const job = JSON.parse(fs.readFileSync(path.join(here, 'small-job.json'), 'utf8'));
+  await page.fill('[data-pointer="/name"]', job.name);
+  await page.fill('[data-pointer="/chain/n"]', String(job.chain.n));
+  await page.selectOption('[data-pointer="/chain/material"]', job.chain.material);
+  await page.selectOption('[data-pointer="/walls/left"]', 'd');
+  await page.fill('[data-pointer="/walls/left/d_prefactor"]', String(job.walls.left.d_prefactor));
+  await page.selectOption('[data-pointer="/walls/right"]', 'd');
+  await page.fill('[data-pointer="/walls/right/d_prefactor"]', String(job.walls.right.d_prefactor));
+  await page.fill('[data-pointer="/t_end_us"]', String(job.t_end_us));
+  await page.selectOption('[data-pointer="/dt_us-kind"]', 'tolerance');
+  await page.fill('[data-pointer="/tolerance"]', String(job.tolerance));
+  await page.fill('[data-pointer="/record/ke_density_every_us"]', String(job.record.ke_density_every_us));
+  await page.fill('[data-pointer="/record/grain_velocities"]', job.record.grain_velocities.join(', '));
+  await page.uncheck('#analyses-auto');
+  for (const a of await page.$$eval('input[name=analysis]', (xs) => xs.map((x) => x.value))) {
+    if (job.analyses.includes(a)) await page.check(`input[name=analysis][value=${a}]`); else await page.uncheck(`input[name=analysis][value=${a}]`);
+  }
+  await shot('03-new-job');
+  await page.click('#submit-job');
+  await page.waitForURL(/#\/job\/\d+$/, { timeout: 10000 });
+  const id = Number(/#\/job\/(\d+)$/.exec(page.url())[1]);
+  const stored = await apiGet(`/v1/jobs/${id}`);
+  check(stored.spec.chain.n === job.chain.n && stored.spec.t_end_us === job.t_end_us && stored.spec.walls.left.d_prefactor === job.walls.left.d_prefactor,
+    'the form submitted the spec that was filled in', JSON.stringify(stored.spec).slice(0, 300));
+
+  // --- watch it finish ---
+  await page.waitForSelector('#job-progress[data-state=succeeded]', { timeout: 180000 });
+  check(true, `job ${id} reached succeeded on the page`);
+  await page.waitForSelector('#plot-ke_density canvas.heatmap', { timeout: 30000 });
+  await page.waitForFunction(() => document.querySelectorAll('.plot-card').length >= 8 && !document.querySelector('.card-body.loading'), null, { timeout: 30000 });
+  await page.waitForTimeout(500);
+  await shot('04-job');
+
+  const results = await apiGet(`/v1/jobs/${id}/results`);
+
+  // every uPlot drew its first series: pixels of that series' colour in the plot area
+  const drawn = await page.evaluate(() => [...document.querySelectorAll('.hc-plot')].map((b) => {
+    const u = b._uplot;
+    const card = b.closest('.plot-card').dataset.plot;
+    const c = u.series[1].stroke;
+    const rgb = [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16));
+    const { left, top, width, height } = u.bbox;
+    const img = u.ctx.getImageData(left, top, width, height).data;
+    let hits = 0;
+    for (let k = 0; k < img.length; k += 4) {
+      if (Math.abs(img[k] - rgb[0]) + Math.abs(img[k + 1] - rgb[1]) + Math.abs(img[k + 2] - rgb[2]) < 60 && img[k + 3] > 100) hits++;
+    }
+    const finite = u.data[1].filter((v) => v !== null && Number.isFinite(v)).length;
+    return { card, hits, finite, points: u.data[0].length };
+  }));
+  for (const want of ['vmax', 'ke_fraction', 'contacts', 'wall_impulse', 'energy_error', 'ke_fluctuation', 'maxwell_boltzmann']) {
+    const d = drawn.find((x) => x.card === want);
+    check(d && d.hits > 30 && d.finite > 5, `plot ${want} drew real data`, JSON.stringify(d));
+  }
+  const dctDrawn = drawn.filter((x) => /^dct_grain_/.test(x.card));
+  check(dctDrawn.length === job.record.grain_velocities.length && dctDrawn.every((d) => d.hits > 30), 'a DCT spectrum drawn for each listed grain', JSON.stringify(dctDrawn));
+
+  // the heatmap: many colours in the map, colour bar range = the data's
+  const heat = await page.evaluate(() => {
+    const c = document.querySelector('#plot-ke_density canvas.heatmap');
+    const g = c.getContext('2d');
+    const k = c.width / parseFloat(c.style.width);
+    const img = g.getImageData(60 * k, 14 * k, (parseFloat(c.style.width) - 180) * k, 300 * k).data;
+    const colours = new Set();
+    for (let i = 0; i < img.length; i += 16) colours.add((img[i] << 16) | (img[i + 1] << 8) | img[i + 2]);
+    return { lo: Number(c.dataset.lo), hi: Number(c.dataset.hi), colours: colours.size, caption: document.querySelector('#plot-ke_density .colorbar-range').textContent };
+  });
+  const ked = await apiGet(`/v1/jobs/${id}/ke_density?max_points=0`);
+  let hi = -Infinity, lo = Infinity;
+  for (const col of ked.data.slice(1)) for (const v of col) if (v > 0) { if (v > hi) hi = v; if (v < lo) lo = v; }
+  lo = Math.max(lo, hi * 1e-8);
+  check(heat.colours > 40, 'KE density map drew many colours', String(heat.colours));
+  check(heat.hi === hi && Math.abs(heat.lo / lo - 1) < 1e-12, 'colour bar range = max KE/E of the data and its floor', `page ${heat.lo}..${heat.hi}, data ${lo}..${hi}`);
+  check(ked.columns.length === job.chain.n + 1, 'KE density has one column per grain');
+
+  // erfc fit: the numbers shown are the API's
+  const fit = results.erfc_fit || {};
+  for (const [key, apiKey] of [['tau_star_us', 'tau_star_us'], ['sigma_us', 'sigma_us'], ['r2', 'r2']]) {
+    const shown = await page.$eval(`#plot-vmax [data-param="${key}"]`, (e) => ({ value: Number(e.dataset.value), text: e.textContent })).catch(() => null);
+    const want = fit[apiKey];
+    check(shown && shown.value === want && Math.abs(parseFloat(shown.text) / want - 1) < 1e-3,
+      `erfc ${key} shown equals the API's`, `${JSON.stringify(shown)} vs ${want}`);
+  }
+
+  // downloads: CSV of the visible window and a PNG of the plot
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#plot-vmax .card-buttons button:text("CSV")')]);
+  const csvText = fs.readFileSync(await csv.path(), 'utf8');
+  check(csvText.startsWith('t_us,') && csvText.split('\n').length > 100, 'CSV download is the series at full resolution', csvText.slice(0, 80));
+  const [png] = await Promise.all([page.waitForEvent('download'), page.click('#plot-vmax .card-buttons button:text("PNG")')]);
+  const pngBytes = fs.readFileSync(await png.path());
+  check(pngBytes.subarray(1, 4).toString() === 'PNG' && pngBytes.length > 5000, 'PNG download is a picture', String(pngBytes.length));
+
+  // zooming the |v_max| plot fetches finer data for the window
+  const zoom = await page.evaluate(async () => {
+    const u = document.querySelector('#plot-vmax .hc-plot')._uplot;
+    const x0 = u.data[0][0], x1 = u.data[0][u.data[0].length - 1];
+    const before = u.data[0].length;
+    u.setScale('x', { min: x0 + (x1 - x0) * 0.4, max: x0 + (x1 - x0) * 0.45 });
+    await new Promise((r) => setTimeout(r, 1500));
+    const xs = u.data[0];
+    return { before, after: xs.length, first: xs[0], last: xs[xs.length - 1], min: x0 + (x1 - x0) * 0.4, max: x0 + (x1 - x0) * 0.45, spacing: (xs[xs.length - 1] - xs[0]) / xs.length };
+  });
+  check(zoom.first >= zoom.min - 1e-9 && zoom.last <= zoom.max + 1e-9 && zoom.after > 50, 'zooming refetches the visible window', JSON.stringify(zoom));
+  await shot('05-job-zoomed');
+
+  // --- jobs list: state filter and cancel ---
+  const long = await apiPost('/v1/jobs', Object.assign({}, job, { name: 'long job to cancel', t_end_us: 5e7, analyses: [], record: { every_us: 100 } }));
+  await page.goto(base + '/#/jobs');
+  await page.waitForSelector(`tr[data-job="${id}"][data-state=succeeded]`);
+  await page.waitForSelector(`tr[data-job="${long.id}"]`);
+  await shot('01-jobs');
+  await page.click(`button[data-cancel="${long.id}"]`);
+  await page.waitForSelector(`tr[data-job="${long.id}"][data-state=cancelled]`, { timeout: 20000 });
+  check((await apiGet(`/v1/jobs/${long.id}`)).state === 'cancelled', 'cancel from the list cancels the job');
+  await page.selectOption('#state-filter', 'succeeded');
+  await page.waitForFunction((lid) => !document.querySelector(`tr[data-job="${lid}"]`), long.id);
+  const shownStates = await page.$$eval('tr[data-job]', (rows) => rows.map((r) => r.dataset.state));
+  check(shownStates.length >= 1 && shownStates.every((s) => s === 'succeeded'), 'state filter shows only that state', JSON.stringify(shownStates));
+
+  check(pageErrors.length === 0, 'no script errors on the pages', pageErrors.join(' | '));
+} catch (e) {
+  check(false, 'test ran to the end', e.stack || String(e));
+  await shot('99-failure').catch(() => {});
+} finally {
+  await ctx.close().catch(() => {});
+  proc.kill('SIGTERM');
+  await new Promise((r) => { proc.on('exit', r); setTimeout(r, 5000); });
+  if (failed) console.log('daemon log:\n' + daemonLog.slice(-4000));
+  fs.rmSync(tmp, { recursive: true, force: true });
+}
+console.log(`screenshots in ${artifacts}`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -8,3 +8,11 @@ test_spec_json = executable('test_spec_json', 'test_spec_json.c',
   include_directories : inc,
   dependencies : [hc_json_dep, cmocka_dep])
 test('spec_json', test_spec_json, protocol : 'tap', env : cmocka_env, suite : 'spec')
+
+# `hertzchaind run` end to end: files, header row, results.json keys, exit
+# codes 0/1/2/3, and that invalid specs write nothing.
+if python3.found()
+  test('cli_run', python3,
+    args : [files('test_cli_run.py'), hertzchaind],
+    protocol : 'tap', suite : 'spec', timeout : 120)
+endif

@@ -1,0 +1,239 @@
+#!/usr/bin/env python3
+# `hertzchaind run` end to end: a small valid spec writes its streams and a
+# results.json with the contract's keys (exit 0); invalid specs exit 2 with
+# a message naming the field and write nothing; a run that blows up exits 3
+# and leaves no results.json (not even a stale one); I/O errors exit 1.
+#
+# Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+#
+# usage: test_cli_run.py PATH/TO/hertzchaind   (prints TAP)
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+HERTZCHAIND = sys.argv[1]
+results = []
+
+
+def check(ok, what):
+    results.append((bool(ok), what))
+    return ok
+
+
+def run(args, stdin=None):
+    p = subprocess.run([HERTZCHAIND] + args, input=stdin, capture_output=True,
+                       text=True, timeout=120)
+    return p.returncode, p.stdout, p.stderr
+
+
+# The series columns of the issue, in order: the contract of series.csv.
+SERIES_COLUMNS = ["t_us", "kinetic_j", "potential_j", "total_j", "vmax_mm_us",
+                  "vmax_grain", "contacts_grain_grain", "contacts_grain_wall",
+                  "force_left", "force_right", "impulse_left", "impulse_right"]
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[float(x) for x in r] for r in rows[1:]]
+
+
+def test_valid(tmp):
+    n, t_end, every = 10, 2000.0, 1.0
+    spec = {"name": "cli small", "chain": {"n": n}, "t_end_us": t_end,
+            "record": {"every_us": every, "ke_density_every_us": 10.0,
+                       "grain_velocities": [5, 10]}}
+    path = os.path.join(tmp, "small.json")
+    with open(path, "w") as f:
+        json.dump(spec, f)
+    out = os.path.join(tmp, "out", "nested")  # parents are created
+    rc, so, se = run(["run", path, "--out", out])
+    if not check(rc == 0, "valid spec exits 0 (stderr: %s)" % se.strip()[-300:]):
+        return
+    for name in ("results.json", "series.csv", "ke_density.csv",
+                 "grain_velocities.csv", "spec.json"):
+        check(os.path.isfile(os.path.join(out, name)), "%s written" % name)
+    check("hertzchaind:" in se and "100.0%" in se,
+          "progress on stderr ends at 100%")
+    check(len(se.splitlines()) <= 10, "progress is a few lines, got %d"
+          % len(se.splitlines()))
+
+    header, rows = read_csv(os.path.join(out, "series.csv"))
+    check(header == SERIES_COLUMNS, "series.csv header is %s" % header)
+    check(len(rows) == int(t_end / every) + 1,
+          "one series row per µs from 0 to t_end: %d" % len(rows))
+    check(rows[0][0] == 0.0 and abs(rows[-1][0] - t_end) < 1e-6 * t_end,
+          "series spans 0 … t_end")
+    # Physics: E0 = ½ m v0² of the kicked steel grain (R = 6 mm,
+    # ρ = 7.82 mg/mm³, v0 = 9.899e-5 mm/µs) and it is conserved.
+    m = 4.0 / 3.0 * math.pi * 6.0 ** 3 * 7.82
+    e0 = 0.5 * m * 9.899e-5 ** 2
+    check(abs(rows[0][3] - e0) < 1e-12 * e0, "total_j(0) = ½ m v0²")
+    drift = max(abs(r[3] - e0) / e0 for r in rows)
+    with open(os.path.join(out, "results.json")) as f:
+        res = json.load(f)
+    check(drift <= 1e-8 * 1.0001 + 1e-15,
+          "energy error of the series %.3g is within the default tolerance"
+          % drift)
+    check(abs(drift - res["energy"]["max_rel_error"]) <=
+          0.01 * res["energy"]["max_rel_error"] + 1e-16
+          or drift <= res["energy"]["max_rel_error"],
+          "results.json max_rel_error covers the series' error")
+    check(all(r[2] >= 0 and r[1] >= 0 for r in rows), "energies are >= 0")
+    check(all(abs(r[1] + r[2] - r[3]) <= 1e-12 * e0 for r in rows),
+          "total_j = kinetic_j + potential_j")
+
+    kh, kr = read_csv(os.path.join(out, "ke_density.csv"))
+    check(kh == ["t_us"] + ["g%d" % i for i in range(1, n + 1)],
+          "ke_density.csv header t_us,g1..g%d" % n)
+    check(kr[0][1] == 1.0 and all(x == 0.0 for x in kr[0][2:]),
+          "ke_density at t=0: all the energy on grain 1")
+    check(all(-1e-12 <= sum(r[1:]) <= 1 + 1e-9 for r in kr),
+          "kinetic-energy fractions sum to at most 1")
+    gh, gr = read_csv(os.path.join(out, "grain_velocities.csv"))
+    check(gh == ["t_us", "v5_mm_us", "v10_mm_us"],
+          "grain_velocities.csv header %s" % gh)
+    check(max(abs(r[1]) for r in gr) <= 9.899e-5 * (1 + 1e-6),
+          "listed grains never outrun the kick")
+
+    for key in ("engine", "name", "n", "dt_us", "steps", "t_end_us", "energy",
+                "wall_seconds", "ns_per_grain_step", "tolerance",
+                "t_contact_min_us", "stiffest_contact", "intervals_us"):
+        check(key in res, "results.json has %s" % key)
+    for key in ("initial_j", "max_rel_error", "final_rel_error"):
+        check(key in res.get("energy", {}), "results.json has energy.%s" % key)
+    check(res["name"] == "cli small" and res["n"] == n, "name and n")
+    check(abs(res["energy"]["initial_j"] - e0) < 1e-12 * e0,
+          "energy.initial_j = ½ m v0²")
+    check(abs(res["steps"] * res["dt_us"] - t_end) < 1e-9 * t_end,
+          "steps × dt_us = t_end_us")
+    check(res["tolerance"] == 1e-8, "default tolerance 1e-8 reported")
+    check(res["intervals_us"]["series"] == 1.0, "series interval 1 µs")
+
+    with open(os.path.join(out, "spec.json")) as f:
+        canon = json.load(f)
+    check(canon["chain"]["material"] == "stainless_steel"
+          and canon["walls"]["left"] == {"material": "stainless_steel"}
+          and canon["kicks"] == [{"grain": 1, "velocity_mm_us": 9.899e-5}],
+          "spec.json has the defaults filled in")
+    leftovers = [f for f in os.listdir(out) if ".tmp" in f]
+    check(not leftovers, "no temporary files left: %s" % leftovers)
+
+    # The same spec from stdin, quiet: no progress at all.
+    out2 = os.path.join(tmp, "stdin")
+    rc, so, se = run(["run", "-", "--out", out2, "--quiet"],
+                     stdin=json.dumps(spec))
+    check(rc == 0 and se == "" and so == "", "stdin spec with --quiet: "
+          "exit 0 and silent (rc %d, stderr %r)" % (rc, se[:200]))
+    with open(os.path.join(out2, "series.csv")) as a, \
+            open(os.path.join(out, "series.csv")) as b:
+        check(a.read() == b.read(), "a run is deterministic: same series")
+
+
+INVALID = [
+    ('{"chain": {"n": 38, "colour": "red"}, "t_end_us": 10}',
+     "/chain/colour", "unknown field"),
+    ('{"chain": {"n": 38}, "t_end_us": "10"}',
+     "/t_end_us", "expected a number, got string"),
+    ('{"chain": {"n": 38, "segments": [{"first": 19, "last": 45}]},'
+     ' "t_end_us": 10}',
+     "/chain/segments/0/last", "45 is beyond n = 38"),
+    ('{"chain": {"n": 0}, "t_end_us": 10}', "/chain/n", None),
+    ('{"chain": {"n": 100001}, "t_end_us": 10}', "/chain/n", None),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "kicks": [{"grain": 0,'
+     ' "velocity_mm_us": 1e-4}]}', "/kicks/0/grain", None),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "kicks": [{"grain": 39,'
+     ' "velocity_mm_us": 1e-4}]}', "/kicks/0/grain", None),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "kicks": [{"grain": 2,'
+     ' "velocity_mm_us": 1e-4}, {"grain": 2, "velocity_mm_us": 1e-4}]}',
+     "/kicks/1/grain", "already kicked"),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "dt_us": 0.01, "tolerance": 1e-8}',
+     "/tolerance", "not both"),
+    ('{"chain": {"n": 38, "material": "steel"}, "t_end_us": 10}',
+     "/chain/material", "stainless_steel"),
+    ('{"chain": {"n": 38, "material": {"youngs_modulus_gpa": 1,'
+     ' "poisson_ratio": 0.7, "density_mg_mm3": 1}}, "t_end_us": 10}',
+     "/chain/material/poisson_ratio", None),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "walls": {"left":'
+     ' {"material": "rubber_hard", "d_prefactor": 19}}}',
+     "/walls/left", "exactly one"),
+    ('{"chain": {"n": 38}, "t_end_us": 10, "analyses": ["fourier"]}',
+     "/analyses/0", "unknown analysis"),
+    ('{"chain": {"n": 38}}', "/t_end_us", "is required"),
+    ('[1, 2, 3]', "(root)", "expected an object"),
+    ('{"chain": {"n": 38}, "t_end_us": ', "(root)", "not valid JSON"),
+]
+
+
+def test_invalid(tmp):
+    for i, (text, field, what) in enumerate(INVALID):
+        out = os.path.join(tmp, "invalid%d" % i)
+        rc, so, se = run(["run", "-", "--out", out], stdin=text)
+        check(rc == 2, "invalid spec %d (%s) exits 2, got %d" % (i, field, rc))
+        check(("hertzchaind: invalid spec: %s: " % field) in se,
+              "stderr names %s: %r" % (field, se.strip()))
+        if what:
+            check(what in se, "stderr says %r: %r" % (what, se.strip()))
+        check(not os.path.exists(out),
+              "invalid spec %d creates nothing in --out" % i)
+
+
+def test_failed_run(tmp):
+    # dt = 10 µs against a 55 µs contact time: the energy guard stops it.
+    out = os.path.join(tmp, "blowup")
+    os.makedirs(out)
+    with open(os.path.join(out, "results.json"), "w") as f:
+        f.write('{"stale": true}')
+    rc, so, se = run(["run", "-", "--out", out, "--quiet"],
+                     stdin='{"chain": {"n": 10}, "t_end_us": 2000,'
+                           ' "dt_us": 10}')
+    check(rc == 3, "an unstable run exits 3, got %d" % rc)
+    check("run failed:" in se and "dt_us" in se,
+          "the failure message suggests a dt: %r" % se.strip())
+    check(not os.path.exists(os.path.join(out, "results.json")),
+          "a failed run leaves no results.json, not even a stale one")
+
+
+def test_usage(tmp):
+    spec = os.path.join(tmp, "u.json")
+    with open(spec, "w") as f:
+        f.write('{"chain": {"n": 2}, "t_end_us": 1}')
+    for args, what in ((["run", spec], "--out"),
+                       (["run", "--out", tmp], "no spec"),
+                       (["run", spec, "--out", tmp, "--fast"], "--fast"),
+                       (["run", os.path.join(tmp, "missing.json"), "--out",
+                         tmp], "missing.json"),
+                       (["frobnicate"], "frobnicate")):
+        rc, so, se = run(args)
+        check(rc == 2 and what in se, "%s: exit 2 naming %s (rc %d, %r)"
+              % (" ".join(args[:2]), what, rc, se.strip()[:200]))
+    rc, so, se = run(["version"])
+    check(rc == 0 and "hertzchain-engine" in so, "version prints the engine")
+    rc, so, se = run(["help"])
+    check(rc == 0 and "run" in so, "help lists run")
+    # --out under a regular file cannot be created: an I/O error, exit 1.
+    rc, so, se = run(["run", spec, "--out", os.path.join(spec, "sub")])
+    check(rc == 1 and "cannot write" in se,
+          "unwritable --out exits 1 (rc %d, %r)" % (rc, se.strip()))
+
+
+def main():
+    with tempfile.TemporaryDirectory(prefix="hc-cli-") as tmp:
+        for t in (test_valid, test_invalid, test_failed_run, test_usage):
+            try:
+                t(tmp)
+            except Exception as e:  # a crash is a failure, with its reason
+                check(False, "%s raised %r" % (t.__name__, e))
+    print("1..%d" % len(results))
+    for i, (ok, what) in enumerate(results, 1):
+        print("%s %d - %s" % ("ok" if ok else "not ok", i,
+                              what.replace("\n", " ")))
+    return 0 if all(ok for ok, _ in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

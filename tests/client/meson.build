@@ -1,1 +1,17 @@
-# tests/client
+# tests/client — the hertzchain CLI driven as a user would, by python3 (stdlib
+# only).  'offline' needs no server (usage errors, help, unreachable server);
+# 'server' starts the real hertzchaind on a loopback port with a fresh SQLite
+# file and temporary HOME/XDG directories.
+if python3.found()
+  client_test = files('test_client.py')
+  test('client_offline', python3,
+    args : [client_test, '--client', hertzchain, '--group', 'offline'],
+    suite : 'client',
+    timeout : 120)
+  test('client_server', python3,
+    args : [client_test, '--client', hertzchain, '--daemon', hertzchaind,
+            '--group', 'server'],
+    suite : 'client',
+    is_parallel : false,
+    timeout : 600)
+endif

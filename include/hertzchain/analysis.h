@@ -9,10 +9,20 @@
  * run's sink (the daemon replays stored samples into it after a resume) and
  * keeps only what the analyses need, at the resolution they need;
  * hc_analysis_run() computes every selected section.
+ *
+ * Every analysis is also callable on plain arrays (hc_erfc_fit,
+ * hc_power_law_fit, …) so that tests and the sweep code can use them
+ * directly.  Definitions and units: server/analysis/README.md.
+ *
+ * Thread safety: every function may be called from several threads at once
+ * on different data.  GSL's error handler is switched off process-wide (an
+ * idempotent one-time setting) and FFTW's planner is made thread-safe once
+ * (fftw_make_planner_thread_safe, libfftw3_threads) before the first plan.
  */
 #ifndef HERTZCHAIN_ANALYSIS_H
 #define HERTZCHAIN_ANALYSIS_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -45,6 +55,264 @@ typedef struct hc_curve {
     const double *data;
 } hc_curve;
 
+/* ------------------------------------------------------------------------
+ * Results of the individual analyses.  Every result starts with a status:
+ * code HC_OK when the numbers are valid, otherwise HC_ENODATA (too little
+ * data), HC_ENOCONVERGE (a fit that did not converge: its numbers are NaN),
+ * HC_EINVAL (bad arguments), with a sentence in message.
+ * ---------------------------------------------------------------------- */
+
+#define HC_SECTION_MESSAGE_MAX 160
+
+typedef struct hc_section_status {
+    int code;                               /* an hc_status */
+    char message[HC_SECTION_MESSAGE_MAX];   /* "" when code is HC_OK */
+} hc_section_status;
+
+/* The paper's Eq. (3): |v_max|(t) = v_A erfc((t - tau*)/sigma) + v_B. */
+typedef struct hc_erfc_fit_result {
+    hc_section_status status;
+    bool converged;
+    double v_a_mm_us, tau_star_us, sigma_us, v_b_mm_us;
+    /* Standard errors from the Jacobian at the optimum, scaled by the
+     * residual variance rss/(points - 4) (scipy's curve_fit default). */
+    double stderr_v_a_mm_us, stderr_tau_star_us, stderr_sigma_us,
+        stderr_v_b_mm_us;
+    double r2;                  /* 1 - rss/tss */
+    double rss;                 /* residual sum of squares, (mm/µs)^2 */
+    size_t points;
+    size_t iterations;          /* of the accepted start */
+    double start[4];            /* data-derived starting values used */
+} hc_erfc_fit_result;
+
+/* The model of Eq. (3) at t. */
+double hc_erfc_model(double t_us, double v_a_mm_us, double tau_star_us,
+                     double sigma_us, double v_b_mm_us);
+
+/* Fit Eq. (3) to n points (t_us[i], y[i]) with gsl_multifit_nlinear (trust
+ * region, Levenberg–Marquardt with geodesic acceleration), from several
+ * starting values derived from the data; the best converged fit wins.
+ * Returns out->status.code.  Needs n >= 8. */
+int hc_erfc_fit(const double *t_us, const double *y, size_t n,
+                hc_erfc_fit_result *out);
+
+/* log y = log(prefactor) + exponent * log x by linear least squares. */
+typedef struct hc_power_law_result {
+    hc_section_status status;
+    double exponent, exponent_stderr;
+    double prefactor;
+    double log_prefactor_stderr;    /* of ln(prefactor) */
+    double r2;                      /* in log–log space */
+    size_t points;
+} hc_power_law_result;
+
+/* Fit y = prefactor * x^exponent to the n points with x > 0 and y > 0 (all
+ * must be; n >= 3).  Standard errors from the scatter about the line. */
+int hc_power_law_fit(const double *x, const double *y, size_t n,
+                     hc_power_law_result *out);
+
+/* y = intercept + slope x (gsl_fit_linear). */
+typedef struct hc_linear_fit_result {
+    hc_section_status status;
+    double slope, intercept, slope_stderr, r2;
+    size_t points;
+} hc_linear_fit_result;
+
+int hc_linear_fit(const double *x, const double *y, size_t n,
+                  hc_linear_fit_result *out);
+
+/* The virial kinetic share n/(n+2) for a contact potential V ~ delta^n
+ * (5/9 for Hertz, n = 5/2). */
+double hc_virial_ke_fraction(double exponent);
+
+/* sigma_K(t_m) over consecutive intervals of tau and kappa(t_M), Eq. (5). */
+typedef struct hc_ke_fluctuation_result {
+    hc_section_status status;
+    double interval_us;         /* tau */
+    double virial_ke_j;         /* <K>_v = n/(n+2) E_total */
+    size_t intervals;           /* complete intervals */
+    double kappa_final;         /* kappa at the last complete interval */
+    double sigma_k_final;       /* sigma_K of the last complete interval */
+} hc_ke_fluctuation_result;
+
+/* From n samples (t_us ascending, kinetic_j): interval m holds the samples
+ * with m*tau <= t < (m+1)*tau; only complete intervals (the run reaches
+ * their end) count.  Writes up to max_intervals values of sigma_K and
+ * kappa (either array may be NULL) and the interval starts t_m. */
+int hc_ke_fluctuation(const double *t_us, const double *kinetic_j, size_t n,
+                      double virial_ke_j, double interval_us,
+                      double *t_m_us, double *sigma_k, double *kappa,
+                      size_t max_intervals, hc_ke_fluctuation_result *out);
+
+/* Late-window mean of K/E against the virial share. */
+typedef struct hc_energy_partition_result {
+    hc_section_status status;
+    double ke_fraction;         /* mean of K(t)/E(t) over the late window */
+    double ke_fraction_std;     /* its standard deviation over the window */
+    double virial;              /* n/(n+2) */
+    double deviation;           /* ke_fraction - virial */
+    double late_start_us;
+    size_t points;
+} hc_energy_partition_result;
+
+int hc_energy_partition(const double *kinetic_j, const double *total_j,
+                        size_t n, double exponent,
+                        hc_energy_partition_result *out);
+
+/* 1-D Maxwell–Boltzmann distribution of momentum-scaled velocities
+ * w = sqrt(m) v (sqrt(J)); p(w) = exp(-(w-mu)^2/(2 kT))/sqrt(2 pi kT). */
+typedef struct hc_maxwell_boltzmann_result {
+    hc_section_status status;
+    bool converged;
+    double kt_j, kt_stderr_j;   /* fitted to the histogram's shape */
+    double mean_sqrt_j;         /* fitted centre mu */
+    double amplitude;           /* fitted normalisation (1 for a Gaussian) */
+    double kt_moment_j;         /* <w^2> - <w>^2 of the samples */
+    double ke_from_kt_j;        /* grains * kT / 2 */
+    double ke_mean_j;           /* <sum m v^2/2> over the snapshots */
+    double ke_ratio;            /* ke_from_kt_j / ke_mean_j */
+    double ks_statistic;        /* sup |F_samples - F_fit| */
+    double r2;                  /* of the histogram fit */
+    double bin_width_sqrt_j;
+    int bins;
+    int grains;
+    size_t samples;             /* values in the histogram */
+    size_t snapshots;           /* rows they came from (driver) */
+    double late_start_us;
+} hc_maxwell_boltzmann_result;
+
+/* Histogram the n values w into bins bins over [-max|w|, max|w|], fit the
+ * density by nonlinear least squares and compute the KS statistic.
+ * centre/density/fit (each of bins values, may be NULL) receive the bin
+ * centres (sqrt(J)), the normalised histogram and the fitted density (both
+ * 1/sqrt(J)).  grains (> 0) gives ke_from_kt_j; ke_mean_j is left 0. */
+int hc_maxwell_boltzmann_fit(const double *w, size_t n, int bins, int grains,
+                             double *centre, double *density, double *fit,
+                             hc_maxwell_boltzmann_result *out);
+
+/* Late-window contact counts. */
+typedef struct hc_contacts_result {
+    hc_section_status status;
+    double grain_grain_mean, grain_grain_std;
+    double grain_wall_mean, grain_wall_std;
+    double late_start_us;
+    size_t points;
+} hc_contacts_result;
+
+int hc_contacts(const int *grain_grain, const int *grain_wall, size_t n,
+                hc_contacts_result *out);
+
+/* One wall's cumulative impulse over the late window. */
+typedef struct hc_wall_impulse_side {
+    hc_section_status status;
+    bool present;               /* the wall exists */
+    double slope;               /* dI/dt, kN (mg·mm/µs²): the mean force */
+    double slope_stderr;
+    double intercept;           /* mg·mm/µs */
+    double r2;
+    double mean_force;          /* direct late-window mean of F, kN */
+    double overlap_32;          /* <delta^(3/2)> = D_w slope / sqrt(R), mm^1.5 */
+    double overlap_32_direct;   /* same with mean_force */
+    double d_w;                 /* D of the wall contact, mm·µs²/mg */
+    double radius_mm;           /* of the end grain */
+    size_t points;
+} hc_wall_impulse_side;
+
+typedef struct hc_wall_impulse_result {
+    hc_section_status status;
+    hc_wall_impulse_side left, right;
+    double late_start_us;
+} hc_wall_impulse_result;
+
+/* <delta^(3/2)> = D_w F / sqrt(R): F = (5/2) a delta^(3/2) with
+ * a = 2/(5 D_w) sqrt(R) for a grain of radius R on a flat wall. */
+double hc_overlap_32(double d_w, double force, double radius_mm);
+
+/* Fit the impulse I(t) of one wall (n late-window samples) and average
+ * its force; d_w and radius_mm give the overlap. */
+int hc_wall_impulse_fit(const double *t_us, const double *impulse,
+                        const double *force, size_t n, double d_w,
+                        double radius_mm, hc_wall_impulse_side *out);
+
+/* The first reflection of the initial wave at the far wall. */
+typedef struct hc_wall_rebound_result {
+    hc_section_status status;
+    int wall;                   /* 0 left, 1 right */
+    double fraction;            /* of the peak force that defines the dwell */
+    double contact_us;          /* first sample with F > 0 */
+    double arrival_us;          /* F first reaches fraction * peak */
+    double peak_us, peak_force; /* kN */
+    double release_us;          /* F falls below fraction * peak */
+    double dwell_us;            /* release_us - arrival_us */
+    double sample_us;           /* resolution of the data used */
+} hc_wall_rebound_result;
+
+/* From a force series of the far wall (t ascending from the start of the
+ * run): the pulse begins with the first F > 0; its peak is the running
+ * maximum M until the first later sample with F < fraction * M, which is
+ * the release; the arrival is the last up-crossing of fraction * M before
+ * the peak.  Crossings are interpolated linearly. */
+int hc_wall_rebound(const double *t_us, const double *force, size_t n,
+                    double fraction, hc_wall_rebound_result *out);
+
+/* DCT-II spectrum of a signal and its strongest bands. */
+#define HC_DCT_MAX_BANDS 5
+
+typedef struct hc_dct_band {
+    double lo_hz, hi_hz;        /* where the smoothed power falls to half
+                                   of the band's maximum */
+    double centre_hz;           /* power-weighted mean frequency */
+    double peak_hz;             /* maximum of the smoothed power */
+    double power;               /* sum of coefficient^2 in the band */
+    double fraction;            /* of the power above the cut */
+} hc_dct_band;
+
+typedef struct hc_dct_result {
+    hc_section_status status;
+    int grain;                  /* 1-based, set by the driver */
+    double peak_hz;             /* centre_hz of the strongest band */
+    int n_bands;
+    hc_dct_band bands[HC_DCT_MAX_BANDS];   /* strongest first */
+    double window_us, dt_us, resolution_hz, cut_hz, smoothing_hz;
+    size_t samples;
+} hc_dct_result;
+
+/* Default width of the moving average applied to the power spectrum. */
+#define HC_DCT_SMOOTHING_HZ 100.0
+
+/* DCT-II (FFTW_REDFT10) of n samples x taken every dt_us: coefficient k
+ * (normalised X_k/n) is at frequency k/(2 n dt) (converted to Hz);
+ * coefficients below cut_hz are zeroed.  freq_hz, coef and smoothed (each
+ * of n values, may be NULL) receive the spectrum.  Needs n >= 16. */
+int hc_dct_spectrum(const double *x, size_t n, double dt_us, double cut_hz,
+                    double smoothing_hz, double *freq_hz, double *coef,
+                    double *smoothed, hc_dct_result *out);
+
+/* Thirumalai–Mountain energy metric. */
+typedef struct hc_ergodicity_result {
+    hc_section_status status;
+    double exponent;            /* Omega ~ t^-exponent over the fit window */
+    double exponent_stderr;
+    double fit_from_us, fit_to_us;
+    double omega_first, omega_final;   /* J^2 */
+    int grains;
+    size_t points;
+} hc_ergodicity_result;
+
+/* Omega(t_k) = (1/N) sum_i [ebar_i(t_k) - <ebar(t_k)>]^2 with ebar_i(t_k)
+ * the mean of grain i's energy over samples 0..k: energies is rows x grains
+ * row-major; omega receives rows values. */
+int hc_ergodicity_omega(const double *energies, size_t rows, size_t grains,
+                        double *omega);
+
+/* Fit the late decay of Omega: the points with t in [0.1 t_last, t_last]. */
+int hc_ergodicity_exponent(const double *t_us, const double *omega,
+                           size_t n, hc_ergodicity_result *out);
+
+/* ------------------------------------------------------------------------
+ * The collector and the driver.
+ * ---------------------------------------------------------------------- */
+
 typedef struct hc_collector hc_collector;
 
 /* A collector for a run of spec whose (extended) plan is plan, with sys
@@ -60,7 +328,29 @@ int hc_collector_series(hc_collector *c, const hc_sample *s);
 int hc_collector_vector(hc_collector *c, hc_stream stream, int64_t step,
                         double t_us, const double *values, size_t count);
 
-typedef struct hc_analysis_results hc_analysis_results;
+struct hc__curve_slot;
+
+/* Everything hc_analysis_run computed.  The section structs are valid
+ * where the analysis's bit is in selected; its status says whether it was
+ * computed.  Owned by the results; free with hc_analysis_results_free. */
+typedef struct hc_analysis_results {
+    unsigned selected;          /* HC_ANALYSIS_BIT mask asked for */
+    unsigned computed;          /* those whose status is HC_OK */
+    hc_erfc_fit_result erfc_fit;
+    hc_ke_fluctuation_result ke_fluctuation;
+    hc_energy_partition_result energy_partition;
+    hc_maxwell_boltzmann_result maxwell_boltzmann;
+    hc_contacts_result contacts;
+    hc_wall_impulse_result wall_impulse;
+    hc_wall_rebound_result wall_rebound;
+    hc_section_status dct_status;   /* of the dct section as a whole */
+    int n_dct;
+    hc_dct_result dct[HC_MAX_LISTED_GRAINS];
+    hc_ergodicity_result ergodicity;
+    double analysis_seconds;    /* wall time of hc_analysis_run */
+    size_t n_curves;
+    struct hc__curve_slot *curves;  /* internal */
+} hc_analysis_results;
 
 /* Compute every selected analysis.  A section that cannot be computed
  * (a fit that did not converge, too little data) is reported as such in its
@@ -73,6 +363,10 @@ void hc_analysis_results_free(hc_analysis_results *r);   /* accepts NULL */
 /* The curves of a result set, for storage and plotting. */
 size_t hc_analysis_curve_count(const hc_analysis_results *r);
 const hc_curve *hc_analysis_curve(const hc_analysis_results *r, size_t i);
+
+/* The curve called name, or NULL. */
+const hc_curve *hc_analysis_curve_find(const hc_analysis_results *r,
+                                       const char *name);
 
 #ifdef __cplusplus
 }

@@ -31,5 +31,5 @@ export function fmt(x, digits = 4) {
   if (x === 0) return '0';
   const a = Math.abs(x);
   if (a >= 1e-3 && a < 1e5) return String(Number(x.toPrecision(digits)));
-  return x.toExponential(digits - 1).replace('e+', 'e');
+  return x.toExponential(digits - 1).replace(/\.?0+e/, 'e').replace('e+', 'e');
 }

@@ -102,6 +102,18 @@ export function plotImage(u, title) {
   return out;
 }
 
+// Tick labels that keep small and large values readable (uPlot's default
+// rounds 3e-9 to "0"): 3 significant digits, exponent form outside
+// [1e-3, 1e5), and the same exponent for every tick of an axis.
+export function tickLabels(u, splits) {
+  const finite = splits.filter((v) => v !== null && Number.isFinite(v));
+  const big = Math.max(...finite.map(Math.abs), 0);
+  const sci = big !== 0 && (big < 1e-3 || big >= 1e5);
+  if (!sci) return splits.map((v) => (v === null ? '' : String(Number(v.toPrecision(6)))));
+  const e = Math.floor(Math.log10(big));
+  return splits.map((v) => (v === null ? '' : v === 0 ? '0' : `${Number((v / 10 ** e).toPrecision(4))}e${e}`));
+}
+
 // Draw a line plot into body.
 //   opts.xlabel, opts.ylabel   axis labels with units
 //   opts.series                [{label, color?, width?, dash?, bars?, points?}]
@@ -150,9 +162,10 @@ export async function linePlot(body, opts) {
       y: Object.assign({ distr: opts.ylog ? 3 : 1 }, opts.yRange ? { range: opts.yRange } : {}),
     },
     axes: [
-      { label: opts.xlabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' } },
+      { label: opts.xlabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
+        values: tickLabels, labelSize: 20 },
       { label: opts.ylabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
-        size: opts.ySize || 72, labelSize: 22 },
+        values: tickLabels, size: opts.ySize || 78, labelSize: 22 },
     ],
     series,
     legend: { live: true },

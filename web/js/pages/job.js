@@ -79,7 +79,7 @@ export async function jobPage({ main }, idText) {
           : '')),
       el('p', { class: 'times' }, `owner ${job.owner ?? '—'} · created ${fmtTime(job.created_at)} · started ${fmtTime(job.started_at)} · finished ${fmtTime(job.finished_at)}`,
         job.cached ? el('span', { class: 'tag' }, ` results of job #${job.cached_from}`) : null),
-      job.error ? el('p', { class: 'error' }, job.error) : null);
+      job.error ? el('p', { class: 'error' }, job.error) : '');
   }
 
   renderHead();

@@ -24,7 +24,8 @@ static void field_line(FILE *f, const json_t *obj, const char *key,
                        const char *label)
 {
     const json_t *v = json_object_get(obj, key);
-    if (!v || json_is_null(v))
+    if (!v || json_is_null(v) ||
+        (json_is_string(v) && json_string_length(v) == 0))
         return;
     char buf[512];
     hc__fmt_scalar(v, buf, sizeof buf);
@@ -49,7 +50,7 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     const json_t *pr = json_object_get(job, "progress");
     if (json_is_object(pr) && state && strcmp(state, "running") == 0) {
         char line[256];
-        hc__progress_format(job, line, sizeof line);
+        hc__progress_format(job, false, line, sizeof line);
         fprintf(f, "  progress: %s\n", line);
         field_line(f, pr, "energy_rel_error", "energy error:");
     }

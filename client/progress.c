@@ -41,7 +41,8 @@ static void fmt_duration(double s, char *buf, size_t cap)
         snprintf(buf, cap, "%ldd%02ldh", t / 86400, (t % 86400) / 3600);
 }
 
-void hc__progress_format(const json_t *job, char *buf, size_t cap)
+void hc__progress_format(const json_t *job, bool with_job, char *buf,
+                         size_t cap)
 {
     const char *state = json_string_value(json_object_get(job, "state"));
     json_int_t id = json_integer_value(json_object_get(job, "id"));
@@ -65,6 +66,9 @@ void hc__progress_format(const json_t *job, char *buf, size_t cap)
     const json_t *spec = json_object_get(job, "spec");
     double t_end = num(spec, "t_end_us", NAN);
     double t_us = num(pr, "t_us", NAN);
+    /* A succeeded job ran to its end whatever the last sample said. */
+    if (state && strcmp(state, "succeeded") == 0 && isfinite(t_end))
+        t_us = t_end;
     char tpart[64] = "", rate[48] = "", eta[48] = "";
     if (isfinite(t_us) && isfinite(t_end))
         snprintf(tpart, sizeof tpart, "  t %.6g/%.6g µs", t_us, t_end);
@@ -79,8 +83,12 @@ void hc__progress_format(const json_t *job, char *buf, size_t cap)
         fmt_duration(eta_s, d, sizeof d);
         snprintf(eta, sizeof eta, "  ETA %s", d);
     }
-    snprintf(buf, cap, "job %lld %-9s [%s] %5.1f%%%s%s%s", (long long)id,
-             state ? state : "?", bar, 100.0 * frac, tpart, rate, eta);
+    if (with_job)
+        snprintf(buf, cap, "job %lld %-9s [%s] %5.1f%%%s%s%s", (long long)id,
+                 state ? state : "?", bar, 100.0 * frac, tpart, rate, eta);
+    else
+        snprintf(buf, cap, "[%s] %5.1f%%%s%s%s", bar, 100.0 * frac, tpart,
+                 rate, eta);
 }
 
 /* Milliseconds from a to b. */
@@ -94,7 +102,7 @@ static double ms_between(const struct timespec *a, const struct timespec *b)
 static void draw(hc__progress *p, const json_t *job)
 {
     char line[256];
-    hc__progress_format(job, line, sizeof line);
+    hc__progress_format(job, true, line, sizeof line);
     fprintf(p->out, "\r%s\033[K", line);
     fflush(p->out);
     p->drawn = true;

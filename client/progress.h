@@ -36,8 +36,9 @@ void hc__progress_update(hc__progress *p, const json_t *job);
  * newline. */
 void hc__progress_finish(hc__progress *p, const json_t *job);
 
-/* Format the bar's line for job into buf (exposed for the final summary):
- * state, bar, percent, simulated time, steps/s, ETA. */
-void hc__progress_format(const json_t *job, char *buf, size_t cap);
+/* Format the bar's line for job into buf (also used by `show`): job id
+ * and state when with_job, bar, percent, simulated time, steps/s, ETA. */
+void hc__progress_format(const json_t *job, bool with_job, char *buf,
+                         size_t cap);
 
 #endif

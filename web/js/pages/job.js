@@ -11,7 +11,7 @@ import { badge, progressBar, fmtTime, fmtSeconds } from './jobs.js';
 
 // A column name with its unit suffix written out: "t_us" → "t (µs)".
 export function prettyColumn(name) {
-  const units = [['_per_sqrt_j', '1/√J'], ['_sqrt_j', '√J'], ['_mm_us', 'mm/µs'], ['_us', 'µs'], ['_hz', 'Hz'], ['_j', 'J'], ['_mm', 'mm'], ['_kn', 'kN']];
+  const units = [['_per_sqrt_j', '1/√J'], ['_mm2_us2', 'mm²/µs²'], ['_mm4_us4', 'mm⁴/µs⁴'], ['_mg_mm_us', 'mg·mm/µs'], ['_j2', 'J²'], ['_sqrt_j', '√J'], ['_mm_us', 'mm/µs'], ['_us', 'µs'], ['_hz', 'Hz'], ['_j', 'J'], ['_mm', 'mm'], ['_kn', 'kN']];
   for (const [suf, u] of units) if (name.endsWith(suf)) return `${name.slice(0, -suf.length).replace(/_/g, ' ')} (${u})`;
   return name.replace(/_/g, ' ');
 }
@@ -146,7 +146,8 @@ export async function jobPage({ main }, idText) {
     };
     let curves = [];
     try { curves = (await api.get(`${base}/curves`)).curves || []; } catch { curves = []; }
-    const used = new Set();
+    // curves drawn from the series with the section's numbers instead
+    const used = new Set(['erfc_fit', 'wall_impulse_left', 'wall_impulse_right']);
 
     const add = (title, subtitle, key) => { const c = card(title, subtitle, key); plots.append(c.card); return c; };
     const guard = async (c, fn) => {
@@ -187,11 +188,11 @@ export async function jobPage({ main }, idText) {
         if (plot) addDownloads(c.buttons, `${name}-vmax`, { route: `${base}/series`, query: plot.window, png: pngOf(c, title) });
       });
       c.params.append(haveFit ? paramTable([
-        ['τ*', 'tau_star_us', p.tau_star, 'µs', pick(f, 'stderr_tau_star_us')],
-        ['σ', 'sigma_us', p.sigma, 'µs', pick(f, 'stderr_sigma_us')],
+        ['τ*', 'tau_star_us', p.tau_star, 'µs', pick(f.stderr, 'tau_star_us')],
+        ['σ', 'sigma_us', p.sigma, 'µs', pick(f.stderr, 'sigma_us')],
         ['R²', 'r2', pick(f, 'r2'), ''],
-        ['v_A', 'v_a_mm_us', p.v_a, 'mm/µs', pick(f, 'stderr_v_a_mm_us')],
-        ['v_B', 'v_b_mm_us', p.v_b, 'mm/µs', pick(f, 'stderr_v_b_mm_us')],
+        ['v_A', 'v_a_mm_us', p.v_a, 'mm/µs', pick(f.stderr, 'v_a_mm_us')],
+        ['v_B', 'v_b_mm_us', p.v_b, 'mm/µs', pick(f.stderr, 'v_b_mm_us')],
         ['points', 'points', pick(f, 'points'), ''],
       ]) : el('p', { class: 'notice', 'data-section': 'erfc_fit' }, 'erfc fit ' + (st.why || 'not computed')));
     }
@@ -309,7 +310,7 @@ export async function jobPage({ main }, idText) {
     const dct = curves.filter((n) => /^dct_grain_\d+$/.test(n)).sort((a, b) => Number(a.split('_')[2]) - Number(b.split('_')[2]));
     if (dct.length === 0) {
       const c = add('DCT spectra', 'discrete cosine transforms of listed grains’ velocities (paper Fig. 10)', 'dct');
-      const st = sectionState(r, 'dct');
+      const st = r.dct_status ? sectionState({ dct: r.dct_status }, 'dct') : sectionState(r, 'dct');
       notice(c.body, 'DCT ' + (st.ok ? 'computed, but no spectrum was stored' : st.why + ' (list grains in record.grain_velocities)'));
     }
     const dctSections = Array.isArray(r.dct) ? r.dct : r.dct && Array.isArray(r.dct.grains) ? r.dct.grains : [];
@@ -317,7 +318,7 @@ export async function jobPage({ main }, idText) {
       const g = Number(cname.split('_')[2]);
       const s = dctSections.find((x) => x && x.grain === g) || {};
       await curvePlot(cname, `DCT spectrum of grain ${g}`, 'coefficients of the velocity’s DCT-II, components below the cut removed (paper Fig. 10)', {
-        ylabel: 'DCT coefficient (mm/µs)', section: s,
+        section: s,
         params: (q) => [['peak', 'peak_hz', pick(q, 'peak_hz'), 'Hz'], ['cut', 'cut_hz', pick(q, 'cut_hz'), 'Hz'],
           ['resolution', 'resolution_hz', pick(q, 'resolution_hz'), 'Hz'], ['window', 'window_us', pick(q, 'window_us'), 'µs']],
       });

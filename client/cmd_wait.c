@@ -86,13 +86,15 @@ int hc__job_wait(hc__cli *cli, long id, json_t **final)
     hc__progress bar;
     hc__progress_init(&bar, stderr, !cli->quiet && isatty(STDERR_FILENO));
     int retries = 0;
+    bool answered = false;  /* the server was there once for this job */
     for (;;) {
         json_t *job;
         int rc = hc__job_get(cli, id, &job);
-        if (rc == HC__EXIT_SERVER && cli->fail.http_status == 0 &&
+        if (rc == HC__EXIT_SERVER && cli->fail.http_status == 0 && answered &&
             retries < HC__WAIT_RETRIES) {
-            /* No reply at all: the daemon may be restarting (it resumes
-             * jobs from checkpoints), so keep asking for a while. */
+            /* No reply at all after earlier ones: the daemon may be
+             * restarting (it resumes jobs from checkpoints), so keep asking
+             * for a while.  A server never reached fails at once. */
             retries++;
             sleep_ms(HC__POLL_MS);
             continue;
@@ -103,6 +105,7 @@ int hc__job_wait(hc__cli *cli, long id, json_t **final)
             return rc;
         }
         retries = 0;
+        answered = true;
         const char *state = json_string_value(json_object_get(job, "state"));
         if (hc__job_state_final(state)) {
             hc__progress_finish(&bar, job);

@@ -204,9 +204,12 @@ class OfflineTest(unittest.TestCase):
     def test_unreachable_server_is_exit_3(self):
         for args in (["health"], ["list"], ["show", "1"], ["materials"],
                      ["series", "1"], ["submit", "--n", "5", "--t-end", "10"],
-                     ["--json", "health"]):
+                     ["wait", "1"], ["cancel", "1"], ["--json", "health"]):
             with self.subTest(args=args):
+                t0 = time.time()
                 r = self.hc(*args)
+                # Refused connections fail at once (no retry loop).
+                self.assertLess(time.time() - t0, 5)
                 self.assertEqual(r.rc, 3, r)
                 self.assertEqual(r.out, "", r)
                 self.assertIn("cannot reach http://127.0.0.1:", r.err)

@@ -235,7 +235,7 @@ export function specForm(initial, materials) {
     el('fieldset', {}, el('legend', {}, 'Run'), field('Name', name)),
     el('fieldset', { 'data-pointer': '/chain' }, el('legend', {}, 'Chain'),
       el('div', { class: 'line' }, field('N grains', n), field('R (mm)', radius)),
-      el('div', { class: 'line' }, el('span', { class: 'lab' }, 'Grain material'), material.node),
+      el('div', { class: 'line' }, field('Grain material', material.node)),
       el('div', { class: 'sub-legend' }, 'Segments (grain ranges of another radius or material; a later one wins)'), segments.node),
     el('fieldset', { 'data-pointer': '/walls' }, el('legend', {}, 'Walls'),
       el('div', { class: 'line' }, el('span', { class: 'lab' }, 'Left'), left.node),

@@ -91,7 +91,7 @@ export async function newJobPage({ main, route }) {
     } catch (e) {
       banner.hidden = false;
       banner.className = 'banner error';
-      banner.textContent = e.field ? `The server rejected ${e.field}: ${e.message}` : `The server rejected the job: ${e.message}`;
+      banner.textContent = `The server rejected the job: ${e.message}`;
       if (e.field !== null && !jsonMode) showFieldError(holder, e.field, e.message);
     } finally {
       submit.disabled = false;

@@ -138,16 +138,26 @@ static int make_dirs(const char *dir)
     return 0;
 }
 
-static void join(char out[PATH_LEN], const char *dir, const char *name)
+/* dir/name into out; -1 (errno ENAMETOOLONG) when it does not fit, so
+ * that a truncated path is never opened. */
+static int join(char out[PATH_LEN], const char *dir, const char *name)
 {
-    snprintf(out, PATH_LEN, "%s/%s", dir, name);
+    int n = snprintf(out, PATH_LEN, "%s/%s", dir, name);
+    if (n < 0 || n >= PATH_LEN) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    return 0;
 }
 
 /* Open DIR/name for writing with a large buffer; NULL with the error noted. */
 static FILE *open_out(run_ctx *c, const char *name)
 {
     char path[PATH_LEN];
-    join(path, c->out_dir, name);
+    if (join(path, c->out_dir, name) != 0) {
+        note_io_error(c, c->out_dir);
+        return NULL;
+    }
     FILE *f = fopen(path, "w");
     if (!f) {
         note_io_error(c, path);
@@ -390,7 +400,10 @@ static int write_curves(run_ctx *c, const hc_analysis_results *r)
         const hc_curve *cv = hc_analysis_curve(r, k);
         char file[256], path[PATH_LEN];
         curve_file_name(file, sizeof file, cv->name ? cv->name : "curve");
-        join(path, dir, file);
+        if (join(path, dir, file) != 0) {
+            note_io_error(c, dir);
+            return -1;
+        }
         FILE *f = fopen(path, "w");
         if (!f) {
             note_io_error(c, path);

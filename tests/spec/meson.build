@@ -16,3 +16,14 @@ if python3.found()
     args : [files('test_cli_run.py'), hertzchaind],
     protocol : 'tap', suite : 'spec', timeout : 120)
 endif
+
+test_schema_sync = executable('test_schema_sync', 'test_schema_sync.c',
+  include_directories : [inc, config_inc],
+  dependencies : [hc_json_dep, cmocka_dep])
+test('schema_sync', test_schema_sync, protocol : 'tap', env : cmocka_env, suite : 'spec')
+
+if python3.found()
+  test('schema_examples', python3,
+    args : [files('test_schema_examples.py'), meson.project_source_root() / 'schema'],
+    suite : 'spec')
+endif

@@ -1,0 +1,97 @@
+/* hertzchain — internals of the job pool: the fair queue, the pool
+ * struct shared by pool.c and runner.c, and the runner's entry point.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#ifndef HC_JOBS_INTERNAL_H
+#define HC_JOBS_INTERNAL_H
+
+#include <pthread.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "jobs/jobs.h"
+
+/* ------------------------------------------------------------------ */
+/* The fair queue (scheduler.c): per owner a FIFO of job ids kept in id
+ * order (oldest first), owners in owner-id order, picked round-robin
+ * starting after the owner served last.  Not thread-safe: the pool's
+ * mutex guards it. */
+
+typedef struct hc__owner_queue {
+    int64_t owner;
+    int64_t *ids;       /* ids[head .. head+len-1], ascending */
+    size_t head, len, cap;
+} hc__owner_queue;
+
+typedef struct hc__sched {
+    hc__owner_queue *owners;    /* ascending owner id */
+    size_t nowners, cap;
+    int64_t last_owner;         /* owner of the last pick, 0 = none yet */
+    int64_t total;              /* queued ids over every owner */
+} hc__sched;
+
+void hc__sched_init(hc__sched *s);
+void hc__sched_free(hc__sched *s);
+/* Add id to owner's queue (kept ascending).  HC_ENOMEM on failure. */
+int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
+/* Take the next job by the fair rule; false when nothing is queued. */
+bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
+/* Remove a queued id (a cancel); false when it is not queued. */
+bool hc__sched_remove(hc__sched *s, int64_t id);
+
+/* ------------------------------------------------------------------ */
+/* The pool (pool.c) */
+
+/* A job the pool holds in memory: queued or running. */
+typedef struct hc__live {
+    int64_t id;
+    hc_job_state state;
+    hc_job_progress progress;
+    uint64_t version;
+    bool cancel;            /* set by hc_pool_cancel on a running job */
+} hc__live;
+
+typedef struct hc__worker {
+    struct hc_pool *pool;
+    pthread_t thread;
+    bool started;
+    hc_store *db;           /* this worker's own connection */
+    int index;
+} hc__worker;
+
+struct hc_pool {
+    hc_pool_config cfg;
+    char *db_path;
+
+    pthread_mutex_t mu;             /* guards everything below */
+    pthread_cond_t work_cv;         /* a job was queued, resume, stop */
+    pthread_cond_t change_cv;       /* any live entry changed */
+    pthread_mutex_t submit_mu;      /* serialises limit check + insert */
+
+    hc__sched sched;
+    hc__live *live;                 /* ascending id */
+    size_t nlive, cap_live;
+    uint64_t version;
+    bool stopping, stopped, paused;
+    int running;
+    hc_pool_stats counters;         /* jobs_* and cache_hits */
+
+    hc__worker *workers;
+    int nworkers;
+};
+
+/* Under pool->mu: the live entry of id, or NULL. */
+hc__live *hc__live_find(struct hc_pool *pool, int64_t id);
+/* Under pool->mu: bump the version of an entry and wake the waiters. */
+void hc__live_touch(struct hc_pool *pool, hc__live *e);
+/* Under pool->mu: drop the entry of id (a final state) and wake waiters. */
+void hc__live_remove(struct hc_pool *pool, int64_t id);
+
+/* ------------------------------------------------------------------ */
+/* The runner (runner.c): run job id on a worker from pick to its final
+ * state (or, on a graceful stop, to a checkpoint left 'running').  Every
+ * failure is recorded on the job; nothing propagates to the worker. */
+void hc__run_job(hc__worker *w, int64_t id);
+
+#endif

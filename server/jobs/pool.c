@@ -1,0 +1,516 @@
+/* hertzchain — the job pool: worker threads, submission with limits and
+ * the result cache, cancellation, live progress and its subscription,
+ * start-up recovery and the graceful stop.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Locking: pool->mu guards the queue, the live entries and the flags; it
+ * is never held across database work or engine calls.  submit_mu only
+ * serialises submissions so that the per-user queue limit is exact.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "hertzchain/sim.h"
+#include "hertzchain/system.h"
+#include "json/spec_json.h"
+#include "jobs/jobs_internal.h"
+
+void hc_pool_config_init(hc_pool_config *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    cfg->workers = cpus > 0 ? (int)cpus : 1;
+    cfg->max_queued_per_user = 1000;
+    cfg->max_job_size = 1e11;
+    cfg->checkpoint_every_s = 5.0;
+    cfg->progress_hz = 20.0;
+    cfg->start_paused = false;
+}
+
+/* ------------------------------------------------------------------ */
+/* Live entries                                                          */
+
+hc__live *hc__live_find(hc_pool *pool, int64_t id)
+{
+    size_t lo = 0, hi = pool->nlive;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (pool->live[mid].id < id)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < pool->nlive && pool->live[lo].id == id ? &pool->live[lo] : NULL;
+}
+
+void hc__live_touch(hc_pool *pool, hc__live *e)
+{
+    e->version = ++pool->version;
+    pthread_cond_broadcast(&pool->change_cv);
+}
+
+/* Under mu: add a queued entry for id (kept ascending). */
+static int live_add(hc_pool *pool, int64_t id)
+{
+    if (hc__live_find(pool, id))
+        return HC_OK;
+    if (pool->nlive == pool->cap_live) {
+        size_t ncap = pool->cap_live ? 2 * pool->cap_live : 64;
+        hc__live *grown = realloc(pool->live, ncap * sizeof *grown);
+        if (!grown)
+            return HC_ENOMEM;
+        pool->live = grown;
+        pool->cap_live = ncap;
+    }
+    size_t pos = pool->nlive;
+    while (pos > 0 && pool->live[pos - 1].id > id)
+        pos--;
+    memmove(&pool->live[pos + 1], &pool->live[pos],
+            (pool->nlive - pos) * sizeof *pool->live);
+    memset(&pool->live[pos], 0, sizeof pool->live[pos]);
+    pool->live[pos].id = id;
+    pool->live[pos].state = HC_JOB_QUEUED;
+    pool->nlive++;
+    hc__live_touch(pool, &pool->live[pos]);
+    return HC_OK;
+}
+
+void hc__live_remove(hc_pool *pool, int64_t id)
+{
+    hc__live *e = hc__live_find(pool, id);
+    if (!e)
+        return;
+    size_t pos = (size_t)(e - pool->live);
+    memmove(&pool->live[pos], &pool->live[pos + 1],
+            (pool->nlive - pos - 1) * sizeof *pool->live);
+    pool->nlive--;
+    pool->version++;
+    pthread_cond_broadcast(&pool->change_cv);
+}
+
+/* Under mu: queue id for owner in memory (entry + fair queue). */
+static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id)
+{
+    int rc = live_add(pool, id);
+    if (rc == HC_OK)
+        rc = hc__sched_push(&pool->sched, owner, id);
+    if (rc != HC_OK)
+        hc__live_remove(pool, id);
+    else
+        pthread_cond_signal(&pool->work_cv);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Workers                                                               */
+
+static void *worker_main(void *arg)
+{
+    hc__worker *w = arg;
+    hc_pool *pool = w->pool;
+    for (;;) {
+        pthread_mutex_lock(&pool->mu);
+        while (!pool->stopping && (pool->paused || pool->sched.total == 0))
+            pthread_cond_wait(&pool->work_cv, &pool->mu);
+        int64_t id = 0, owner = 0;
+        bool got = !pool->stopping && hc__sched_pop(&pool->sched, &id, &owner);
+        if (got) {
+            hc__live *e = hc__live_find(pool, id);
+            if (e) {
+                e->state = HC_JOB_RUNNING;
+                hc__live_touch(pool, e);
+            }
+            pool->running++;
+            pool->counters.jobs_started++;
+        }
+        pthread_mutex_unlock(&pool->mu);
+        if (!got)
+            break;
+        hc__run_job(w, id);
+        pthread_mutex_lock(&pool->mu);
+        pool->running--;
+        pthread_mutex_unlock(&pool->mu);
+    }
+    return NULL;
+}
+
+/* ------------------------------------------------------------------ */
+/* Life cycle                                                            */
+
+/* Start-up recovery: jobs a crash (or a stop) left 'running' go back to
+ * the queue; they resume from their checkpoint when picked.  Then every
+ * queued job enters the in-memory queue, oldest first. */
+static int recover(hc_pool *pool, hc_store *db, hc_error *err)
+{
+    int64_t *ids = NULL, *owners = NULL;
+    size_t n = 0;
+    int rc = hc_store_job_ids_in_state(db, HC_JOB_RUNNING, &ids, NULL, &n, err);
+    if (rc != HC_OK)
+        return rc;
+    for (size_t i = 0; i < n && rc == HC_OK; i++)
+        rc = hc_store_job_requeue(db, ids[i], err);
+    free(ids);
+    if (rc != HC_OK)
+        return rc;
+    rc = hc_store_job_ids_in_state(db, HC_JOB_QUEUED, &ids, &owners, &n, err);
+    if (rc != HC_OK)
+        return rc;
+    pthread_mutex_lock(&pool->mu);
+    for (size_t i = 0; i < n && rc == HC_OK; i++)
+        if (enqueue_locked(pool, owners[i], ids[i]) != HC_OK)
+            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    pthread_mutex_unlock(&pool->mu);
+    free(ids);
+    free(owners);
+    return rc;
+}
+
+hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
+{
+    if (!cfg || !cfg->db_path || !*cfg->db_path) {
+        hc_error_set(err, HC_EINVAL, "db_path", "db_path: missing");
+        return NULL;
+    }
+    if (cfg->workers < 1 || cfg->workers > 1024) {
+        hc_error_set(err, HC_EINVAL, "workers",
+                     "workers: %d is not in 1..1024", cfg->workers);
+        return NULL;
+    }
+    if (!(cfg->max_job_size > 0) || cfg->max_queued_per_user < 1
+        || !(cfg->checkpoint_every_s > 0) || !(cfg->progress_hz > 0)) {
+        hc_error_set(err, HC_EINVAL, "limits",
+                     "max_job_size, max_queued_per_user, checkpoint_every_s "
+                     "and progress_hz must be > 0");
+        return NULL;
+    }
+    hc_pool *pool = calloc(1, sizeof *pool);
+    if (!pool) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    pool->cfg = *cfg;
+    pool->db_path = malloc(strlen(cfg->db_path) + 1);
+    pool->workers = calloc((size_t)cfg->workers, sizeof *pool->workers);
+    if (!pool->db_path || !pool->workers) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto fail_alloc;
+    }
+    strcpy(pool->db_path, cfg->db_path);
+    pool->cfg.db_path = pool->db_path;
+    pool->paused = cfg->start_paused;
+    hc__sched_init(&pool->sched);
+    pthread_condattr_t ca;
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    if (pthread_mutex_init(&pool->mu, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create a mutex");
+        goto fail_alloc;
+    }
+    pthread_mutex_init(&pool->submit_mu, NULL);
+    pthread_cond_init(&pool->work_cv, NULL);
+    pthread_cond_init(&pool->change_cv, &ca);
+    pthread_condattr_destroy(&ca);
+
+    /* Every worker's connection is opened here, so that a bad path or
+     * schema fails the start, not a thread later. */
+    for (int i = 0; i < cfg->workers; i++) {
+        pool->workers[i].pool = pool;
+        pool->workers[i].index = i;
+        pool->workers[i].db = hc_store_open(pool->db_path, err);
+        if (!pool->workers[i].db)
+            goto fail_workers;
+    }
+    if (recover(pool, pool->workers[0].db, err) != HC_OK)
+        goto fail_workers;
+    for (int i = 0; i < cfg->workers; i++) {
+        if (pthread_create(&pool->workers[i].thread, NULL, worker_main,
+                           &pool->workers[i]) != 0) {
+            hc_error_set(err, HC_ENOMEM, NULL, "cannot start worker %d", i);
+            goto fail_workers;
+        }
+        pool->workers[i].started = true;
+    }
+    pool->nworkers = cfg->workers;
+    return pool;
+
+fail_workers:
+    pool->nworkers = cfg->workers;
+    hc_pool_free(pool);
+    return NULL;
+
+fail_alloc:
+    free(pool->db_path);
+    free(pool->workers);
+    free(pool);
+    return NULL;
+}
+
+void hc_pool_stop(hc_pool *pool)
+{
+    if (!pool)
+        return;
+    pthread_mutex_lock(&pool->mu);
+    bool already = pool->stopped;
+    pool->stopping = true;
+    pool->stopped = true;
+    pthread_cond_broadcast(&pool->work_cv);
+    pthread_cond_broadcast(&pool->change_cv);
+    pthread_mutex_unlock(&pool->mu);
+    if (already)
+        return;
+    for (int i = 0; i < pool->nworkers; i++)
+        if (pool->workers[i].started) {
+            pthread_join(pool->workers[i].thread, NULL);
+            pool->workers[i].started = false;
+        }
+}
+
+void hc_pool_free(hc_pool *pool)
+{
+    if (!pool)
+        return;
+    hc_pool_stop(pool);
+    for (int i = 0; i < pool->nworkers; i++)
+        hc_store_close(pool->workers[i].db);
+    hc__sched_free(&pool->sched);
+    free(pool->live);
+    pthread_cond_destroy(&pool->work_cv);
+    pthread_cond_destroy(&pool->change_cv);
+    pthread_mutex_destroy(&pool->submit_mu);
+    pthread_mutex_destroy(&pool->mu);
+    free(pool->workers);
+    free(pool->db_path);
+    free(pool);
+}
+
+void hc_pool_pause(hc_pool *pool)
+{
+    pthread_mutex_lock(&pool->mu);
+    pool->paused = true;
+    pthread_mutex_unlock(&pool->mu);
+}
+
+void hc_pool_resume(hc_pool *pool)
+{
+    pthread_mutex_lock(&pool->mu);
+    pool->paused = false;
+    pthread_cond_broadcast(&pool->work_cv);
+    pthread_mutex_unlock(&pool->mu);
+}
+
+/* ------------------------------------------------------------------ */
+/* Submission                                                            */
+
+int hc_job_size(const hc_spec *spec, double *size, hc_error *err)
+{
+    *size = 0;
+    int rc = hc_spec_check(spec, err);
+    if (rc != HC_OK)
+        return rc;
+    double dt = spec->dt_us;
+    if (!(dt > 0)) {
+        hc_system *sys = hc_system_new(spec, err);
+        if (!sys)
+            return err ? err->code : HC_ENOMEM;
+        dt = hc_dt_for_tolerance(sys, spec, spec->tolerance, NULL, NULL);
+        hc_system_free(sys);
+    }
+    if (!(dt > 0) || !isfinite(dt))
+        return hc_error_set(err, HC_EINVAL, "/tolerance",
+                            "/tolerance: no usable time step for this spec");
+    /* The engine's own step count (sim.c): ceil with a relative slack. */
+    double steps = ceil(spec->t_end_us / dt * (1.0 - 1e-12));
+    if (steps < 1)
+        steps = 1;
+    *size = (double)spec->n * steps;
+    return HC_OK;
+}
+
+int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
+                   const hc_spec *spec, int64_t *job_id, hc_error *err)
+{
+    if (!user || !spec || !db)
+        return hc_error_set(err, HC_EINVAL, NULL, "submit: missing argument");
+    double size;
+    int rc = hc_job_size(spec, &size, err);
+    if (rc != HC_OK)
+        return rc;
+    if (size > pool->cfg.max_job_size)
+        return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
+                            "the job has %.3g grain-steps (n = %d grains x "
+                            "%.3g steps), over the limit of %.3g per job",
+                            size, spec->n, size / spec->n,
+                            pool->cfg.max_job_size);
+    json_t *canon = hc_spec_to_json(spec);
+    char *spec_json = canon ? json_dumps(canon, JSON_COMPACT | JSON_REAL_PRECISION(17))
+                            : NULL;
+    json_decref(canon);
+    if (!spec_json)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    char hash[65];
+    hc_spec_canonical_hash(spec, hash);
+
+    pthread_mutex_lock(&pool->submit_mu);
+    pthread_mutex_lock(&pool->mu);
+    bool stopping = pool->stopping;
+    pthread_mutex_unlock(&pool->mu);
+    int64_t id = 0;
+    if (stopping) {
+        rc = hc_error_set(err, HC_JOBS_ESTOPPING, NULL,
+                          "the server is shutting down; submit again later");
+        goto out;
+    }
+    if (spec->cache) {
+        int64_t from = 0;
+        if ((rc = hc_store_job_find_cached(db, hash, &from, err)) != HC_OK)
+            goto out;
+        if (from > 0) {
+            rc = hc_store_job_insert_cached(db, user->id, spec->name, spec_json,
+                                            hash, size, from, &id, err);
+            if (rc == HC_OK) {
+                pthread_mutex_lock(&pool->mu);
+                pool->counters.cache_hits++;
+                pthread_mutex_unlock(&pool->mu);
+                goto done;
+            }
+            /* The source vanished between lookup and insert: run it. */
+            if (rc != HC_STORE_ECONFLICT)
+                goto out;
+        }
+    }
+    int64_t queued = 0;
+    if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK)
+        goto out;
+    if (queued >= pool->cfg.max_queued_per_user) {
+        rc = hc_error_set(err, HC_JOBS_ETOO_MANY, NULL,
+                          "user '%s' has %lld queued jobs, the limit is %lld",
+                          user->name, (long long)queued,
+                          (long long)pool->cfg.max_queued_per_user);
+        goto out;
+    }
+    if ((rc = hc_store_job_insert(db, user->id, spec->name, spec_json, hash,
+                                  spec->cache, size, &id, err)) != HC_OK)
+        goto out;
+    pthread_mutex_lock(&pool->mu);
+    rc = enqueue_locked(pool, user->id, id);
+    pthread_mutex_unlock(&pool->mu);
+    if (rc != HC_OK) {
+        /* Not in memory: take it out of the queue in the database too, so
+         * that nothing claims it will run. */
+        hc_error e2;
+        hc_store_job_cancel_queued(db, id, &e2);
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto out;
+    }
+done:
+    if (job_id)
+        *job_id = id;
+    rc = HC_OK;
+out:
+    pthread_mutex_unlock(&pool->submit_mu);
+    free(spec_json);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Cancel, live view, stats                                              */
+
+int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id, hc_error *err)
+{
+    pthread_mutex_lock(&pool->mu);
+    bool was_queued = hc__sched_remove(&pool->sched, job_id);
+    hc__live *e = hc__live_find(pool, job_id);
+    if (was_queued) {
+        hc__live_remove(pool, job_id);
+        pool->counters.jobs_cancelled++;
+    } else if (e && e->state == HC_JOB_RUNNING) {
+        e->cancel = true;
+        hc__live_touch(pool, e);
+        pthread_mutex_unlock(&pool->mu);
+        return HC_OK;
+    }
+    pthread_mutex_unlock(&pool->mu);
+    hc_job job;
+    int rc = hc_store_job_get(db, job_id, false, &job, err);
+    if (rc != HC_OK)
+        return rc;
+    /* Queued in the database (and now out of the in-memory queue, or never
+     * in it): cancelled before it ever starts.  A final job is unchanged. */
+    if (job.state == HC_JOB_QUEUED)
+        rc = hc_store_job_cancel_queued(db, job_id, err);
+    hc_job_clear(&job);
+    return rc;
+}
+
+/* Copy a live entry into the public view. */
+static void live_view(const hc__live *e, hc_job_live *out)
+{
+    out->job_id = e->id;
+    out->state = e->state;
+    out->progress = e->progress;
+    out->version = e->version;
+}
+
+bool hc_pool_live(hc_pool *pool, int64_t job_id, hc_job_live *out)
+{
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e = hc__live_find(pool, job_id);
+    if (e)
+        live_view(e, out);
+    pthread_mutex_unlock(&pool->mu);
+    return e != NULL;
+}
+
+bool hc_pool_wait(hc_pool *pool, int64_t job_id, uint64_t seen_version,
+                  int timeout_ms, hc_job_live *out)
+{
+    struct timespec deadline;
+    clock_gettime(CLOCK_MONOTONIC, &deadline);
+    if (timeout_ms < 0)
+        timeout_ms = 0;
+    deadline.tv_sec += timeout_ms / 1000;
+    deadline.tv_nsec += (long)(timeout_ms % 1000) * 1000000L;
+    if (deadline.tv_nsec >= 1000000000L) {
+        deadline.tv_sec++;
+        deadline.tv_nsec -= 1000000000L;
+    }
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e;
+    for (;;) {
+        e = hc__live_find(pool, job_id);
+        if (!e || e->version > seen_version || pool->stopping)
+            break;
+        if (pthread_cond_timedwait(&pool->change_cv, &pool->mu, &deadline)
+            == ETIMEDOUT) {
+            e = hc__live_find(pool, job_id);
+            break;
+        }
+    }
+    if (e)
+        live_view(e, out);
+    pthread_mutex_unlock(&pool->mu);
+    return e != NULL;
+}
+
+void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out)
+{
+    pthread_mutex_lock(&pool->mu);
+    *out = pool->counters;
+    out->workers = pool->nworkers;
+    out->running = pool->running;
+    out->queued = pool->sched.total;
+    out->stopping = pool->stopping;
+    out->paused = pool->paused;
+    double sps = 0;
+    for (size_t i = 0; i < pool->nlive; i++)
+        if (pool->live[i].state == HC_JOB_RUNNING)
+            sps += pool->live[i].progress.steps_per_s;
+    out->steps_per_s = sps;
+    pthread_mutex_unlock(&pool->mu);
+}

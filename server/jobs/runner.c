@@ -1,0 +1,664 @@
+/* hertzchain — running one job on a worker: resume from a checkpoint,
+ * stream the engine's samples into chunks and a collector, checkpoint,
+ * honour cancel and stop, run the analyses and store the outcome.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Invariants:
+ *  - Rows reach the database in step order, in chunks of at most
+ *    chunk_rows(ncols) rows (memory stays bounded whatever the run length).
+ *  - A checkpoint is written in the same transaction as every row pending
+ *    at its step, so the stored rows are exactly those with step <= the
+ *    checkpoint step (plus, after it, whole chunks that a resume deletes).
+ *  - On resume the collector receives the stored rows in the engine's own
+ *    order (by step; at one step the series first, then the vector streams
+ *    by stream id, as sim.c emits them), then the new rows: it sees the very
+ *    sequence an uninterrupted run would have fed it, so the results are
+ *    bit-identical.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hertzchain/analysis.h"
+#include "hertzchain/sim.h"
+#include "json/spec_json.h"
+#include "jobs/jobs_internal.h"
+
+/* Chunks hold at most this many rows and about this many bytes. */
+#define HC__CHUNK_ROWS 4096
+#define HC__CHUNK_BYTES (1u << 20)
+/* Progress-interval re-tuning is allowed this many times per job. */
+#define HC__MAX_RETUNES 8
+
+static double mono_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Pending rows of one stream. */
+typedef struct stream_buf {
+    bool on;
+    size_t ncols, cap_rows, nrows;
+    int64_t *steps;
+    double *data;
+} stream_buf;
+
+typedef struct run_ctx {
+    hc_pool *pool;
+    hc_store *db;
+    int64_t id;
+    hc_collector *col;
+    stream_buf bufs[HC_STORE_STREAM_COUNT];
+    void *ckpt;
+    size_t ckpt_size;
+    double last_ckpt_s;
+    double hz;
+    int64_t every;          /* progress_every_steps in use */
+    int64_t new_every;      /* what a re-tune asks for */
+    int retunes;
+    int calls;              /* progress calls in the current hc_sim_run */
+    double run_started_s;
+    bool retune, cancelled, stopped, failed;
+    hc_error err;           /* why the sink failed */
+    hc_job_progress progress;
+} run_ctx;
+
+/* Rows per chunk for a stream of ncols columns. */
+static size_t chunk_rows(size_t ncols)
+{
+    size_t rows = HC__CHUNK_BYTES / (8 * ncols);
+    if (rows > HC__CHUNK_ROWS)
+        rows = HC__CHUNK_ROWS;
+    return rows < 1 ? 1 : rows;
+}
+
+static int buf_init(stream_buf *b, size_t ncols, hc_error *err)
+{
+    b->on = true;
+    b->ncols = ncols;
+    b->cap_rows = chunk_rows(ncols);
+    b->nrows = 0;
+    b->steps = malloc(b->cap_rows * sizeof *b->steps);
+    b->data = malloc(b->cap_rows * ncols * sizeof *b->data);
+    if (!b->steps || !b->data)
+        return hc_error_set(err, HC_ENOMEM, NULL,
+                            "out of memory for a %zu-column chunk buffer",
+                            ncols);
+    return HC_OK;
+}
+
+static void buf_free(stream_buf *b)
+{
+    free(b->steps);
+    free(b->data);
+    memset(b, 0, sizeof *b);
+}
+
+/* Write every pending row and, when ckpt_step >= 0, the checkpoint of sim
+ * at that step, in one transaction. */
+static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
+                 hc_error *err)
+{
+    hc_store_chunk chunks[HC_STORE_STREAM_COUNT];
+    size_t n = 0;
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++) {
+        stream_buf *b = &c->bufs[s];
+        if (!b->on || b->nrows == 0)
+            continue;
+        chunks[n].stream = s;
+        chunks[n].ncols = b->ncols;
+        chunks[n].nrows = b->nrows;
+        chunks[n].steps = b->steps;
+        chunks[n].data = b->data;
+        n++;
+    }
+    hc_store_checkpoint cp;
+    hc_store_checkpoint *cpp = NULL;
+    if (ckpt_step >= 0) {
+        size_t size = hc_sim_checkpoint_size(sim);
+        if (size > c->ckpt_size) {
+            void *grown = realloc(c->ckpt, size);
+            if (!grown)
+                return hc_error_set(err, HC_ENOMEM, NULL,
+                                    "out of memory for a checkpoint");
+            c->ckpt = grown;
+            c->ckpt_size = size;
+        }
+        int rc = hc_sim_checkpoint_save(sim, c->ckpt, size);
+        if (rc != HC_OK)
+            return hc_error_set(err, rc, NULL, "cannot save a checkpoint");
+        cp.step = ckpt_step;
+        cp.data = c->ckpt;
+        cp.size = size;
+        cp.progress = &c->progress;
+        cpp = &cp;
+    }
+    if (n == 0 && !cpp)
+        return HC_OK;
+    int rc = hc_store_append(c->db, c->id, chunks, n, cpp, err);
+    if (rc != HC_OK)
+        return rc;
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+        c->bufs[s].nrows = 0;
+    return HC_OK;
+}
+
+/* Room for one more row of a stream (flushing the buffer alone when it is
+ * full); returns the row to fill, or NULL with c->err set. */
+static double *reserve_row(run_ctx *c, int stream, int64_t step)
+{
+    stream_buf *b = &c->bufs[stream];
+    if (b->nrows == b->cap_rows) {
+        hc_store_chunk ch = {stream, b->ncols, b->nrows, b->steps, b->data};
+        if (hc_store_append(c->db, c->id, &ch, 1, NULL, &c->err) != HC_OK)
+            return NULL;
+        b->nrows = 0;
+    }
+    b->steps[b->nrows] = step;
+    return b->data + b->nrows++ * b->ncols;
+}
+
+/* The series row of a sample, in hc_sample_columns order. */
+static void sample_row(const hc_sample *s, double *row)
+{
+    row[0] = s->t_us;
+    row[1] = s->kinetic_j;
+    row[2] = s->potential_j;
+    row[3] = s->total_j;
+    row[4] = s->vmax_mm_us;
+    row[5] = (double)s->vmax_grain;
+    row[6] = (double)s->contacts_grain_grain;
+    row[7] = (double)s->contacts_grain_wall;
+    row[8] = s->force_left;
+    row[9] = s->force_right;
+    row[10] = s->impulse_left;
+    row[11] = s->impulse_right;
+}
+
+/* Inverse of sample_row (the counts are small integers: exact). */
+static void row_sample(int64_t step, const double *row, hc_sample *s)
+{
+    memset(s, 0, sizeof *s);
+    s->step = step;
+    s->t_us = row[0];
+    s->kinetic_j = row[1];
+    s->potential_j = row[2];
+    s->total_j = row[3];
+    s->vmax_mm_us = row[4];
+    s->vmax_grain = (int)row[5];
+    s->contacts_grain_grain = (int)row[6];
+    s->contacts_grain_wall = (int)row[7];
+    s->force_left = row[8];
+    s->force_right = row[9];
+    s->impulse_left = row[10];
+    s->impulse_right = row[11];
+}
+
+static int sink_series(void *ctx, const hc_sample *s)
+{
+    run_ctx *c = ctx;
+    if (c->bufs[HC_STORE_STREAM_SERIES].on) {
+        double *row = reserve_row(c, HC_STORE_STREAM_SERIES, s->step);
+        if (!row) {
+            c->failed = true;
+            return 1;
+        }
+        sample_row(s, row);
+    }
+    if (hc_collector_series(c->col, s) != 0) {
+        hc_error_set(&c->err, HC_ENOMEM, NULL,
+                     "out of memory in the analyses' collector");
+        c->failed = true;
+        return 1;
+    }
+    return 0;
+}
+
+static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
+                       const double *values, size_t count)
+{
+    run_ctx *c = ctx;
+    int s = (int)stream;
+    if (s < 1 || s >= HC_STORE_STREAM_COUNT || !c->bufs[s].on
+        || c->bufs[s].ncols != count + 1) {
+        hc_error_set(&c->err, HC_EINTERNAL, NULL,
+                     "the engine sent %zu values on stream %d, which was "
+                     "declared with %zu", count, s,
+                     s >= 1 && s < HC_STORE_STREAM_COUNT ? c->bufs[s].ncols - 1
+                                                          : 0);
+        c->failed = true;
+        return 1;
+    }
+    double *row = reserve_row(c, s, step);
+    if (!row) {
+        c->failed = true;
+        return 1;
+    }
+    row[0] = t_us;
+    memcpy(row + 1, values, count * sizeof *values);
+    if (hc_collector_vector(c->col, stream, step, t_us, values, count) != 0) {
+        hc_error_set(&c->err, HC_ENOMEM, NULL,
+                     "out of memory in the analyses' collector");
+        c->failed = true;
+        return 1;
+    }
+    return 0;
+}
+
+static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
+{
+    run_ctx *c = ctx;
+    hc_pool *pool = c->pool;
+    double now = mono_seconds();
+    c->calls++;
+    c->progress.steps = p->step;
+    c->progress.steps_total = p->steps_total;
+    c->progress.fraction = p->fraction;
+    c->progress.t_us = p->t_us;
+    c->progress.steps_per_s = p->steps_per_second;
+    c->progress.eta_s = p->eta_seconds;
+    c->progress.energy_rel_error = p->energy_rel_error;
+
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e = hc__live_find(pool, c->id);
+    bool cancel = e && e->cancel;
+    if (e) {
+        e->progress = c->progress;
+        hc__live_touch(pool, e);
+    }
+    bool stopping = pool->stopping;
+    pthread_mutex_unlock(&pool->mu);
+
+    if (cancel) {
+        c->cancelled = true;
+        return 1;
+    }
+    if (stopping || now - c->last_ckpt_s >= pool->cfg.checkpoint_every_s) {
+        if (flush(c, sim, p->step, &c->err) != HC_OK) {
+            c->failed = true;
+            return 1;
+        }
+        c->last_ckpt_s = now;
+        if (stopping) {
+            c->stopped = true;
+            return 1;
+        }
+    }
+    /* Keep progress calls near hz whatever this machine's speed: the call
+     * points do not affect the trajectory (sim.h), so the engine may be
+     * stopped and re-entered with another interval. */
+    if (c->retunes < HC__MAX_RETUNES && c->calls >= 2
+        && now - c->run_started_s >= 0.2 && p->steps_per_second > 0
+        && p->step < p->steps_total) {
+        double want = p->steps_per_second / c->hz;
+        if (want < 1)
+            want = 1;
+        if ((double)c->every > 2 * want || 2 * (double)c->every < want) {
+            c->new_every = (int64_t)want;
+            c->retune = true;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Merge the stored streams by step (series before vectors at one step)
+ * and feed them to the collector. */
+static int replay(run_ctx *c, hc_error *err)
+{
+    hc_store_cursor *cur[HC_STORE_STREAM_COUNT] = {0};
+    const double *row[HC_STORE_STREAM_COUNT] = {0};
+    int64_t step[HC_STORE_STREAM_COUNT] = {0};
+    size_t ncols[HC_STORE_STREAM_COUNT] = {0};
+    int rc = HC_OK;
+    for (int s = 0; s < HC_STORE_STREAM_COUNT && rc == HC_OK; s++) {
+        if (!c->bufs[s].on)
+            continue;
+        cur[s] = hc_store_cursor_new(c->db, c->id, s, err);
+        if (!cur[s])
+            rc = err->code;
+        else
+            rc = hc_store_cursor_next(cur[s], &step[s], &row[s], &ncols[s], err);
+    }
+    while (rc == HC_OK) {
+        int best = -1;
+        for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+            if (row[s] && (best < 0 || step[s] < step[best]))
+                best = s;
+        if (best < 0)
+            break;
+        int fed;
+        if (best == HC_STORE_STREAM_SERIES) {
+            hc_sample smp;
+            row_sample(step[best], row[best], &smp);
+            fed = hc_collector_series(c->col, &smp);
+        } else {
+            fed = hc_collector_vector(c->col, (hc_stream)best, step[best],
+                                      row[best][0], row[best] + 1,
+                                      ncols[best] - 1);
+        }
+        if (fed != 0) {
+            rc = hc_error_set(err, HC_ENOMEM, NULL,
+                              "out of memory replaying the stored rows");
+            break;
+        }
+        rc = hc_store_cursor_next(cur[best], &step[best], &row[best],
+                                  &ncols[best], err);
+    }
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+        hc_store_cursor_free(cur[s]);
+    return rc;
+}
+
+/* Column names of a vector stream: t_us, then prefix<i>suffix for each
+ * grain i of grains (or 1..n when grains is NULL).  Malloc'ed array of
+ * malloc'ed strings, count + 1 entries. */
+static char **vector_columns(const char *prefix, const char *suffix,
+                             const int *grains, size_t count)
+{
+    char **cols = calloc(count + 1, sizeof *cols);
+    if (!cols)
+        return NULL;
+    cols[0] = malloc(5);
+    if (!cols[0])
+        goto fail;
+    strcpy(cols[0], "t_us");
+    for (size_t i = 0; i < count; i++) {
+        char tmp[64];
+        snprintf(tmp, sizeof tmp, "%s%d%s", prefix,
+                 grains ? grains[i] : (int)i + 1, suffix);
+        cols[i + 1] = malloc(strlen(tmp) + 1);
+        if (!cols[i + 1])
+            goto fail;
+        strcpy(cols[i + 1], tmp);
+    }
+    return cols;
+fail:
+    hc_store_names_free(cols, count + 1);
+    return NULL;
+}
+
+/* Declare every stream the run records and set up its buffer. */
+static int declare_streams(run_ctx *c, const hc_sim *sim, hc_error *err)
+{
+    const hc_run_summary *sum = hc_sim_summary(sim);
+    const hc_record_plan *plan = hc_sim_plan(sim);
+    int n = hc_sim_system(sim)->n;
+    size_t nser;
+    const char *const *ser = hc_sample_columns(&nser);
+    int rc = HC_OK;
+    if (sum->series_every_us > 0) {
+        rc = hc_store_stream_declare(c->db, c->id, HC_STORE_STREAM_SERIES, ser,
+                                     nser, err);
+        if (rc == HC_OK)
+            rc = buf_init(&c->bufs[HC_STORE_STREAM_SERIES], nser, err);
+        if (rc != HC_OK)
+            return rc;
+    }
+    struct {
+        int stream;
+        bool on;
+        const char *prefix, *suffix;
+        const int *grains;
+        size_t count;
+    } vec[] = {
+        {HC_STORE_STREAM_KE_DENSITY, sum->ke_density_every_us > 0, "g", "",
+         NULL, (size_t)n},
+        {HC_STORE_STREAM_GRAIN_VELOCITIES,
+         sum->grains_every_us > 0 && plan->n_grains > 0, "v", "_mm_us",
+         plan->grains, (size_t)plan->n_grains},
+        {HC_STORE_STREAM_LATE_VELOCITIES, sum->late_every_us > 0, "v", "_mm_us",
+         NULL, (size_t)n},
+        {HC_STORE_STREAM_GRAIN_ENERGIES, sum->energies_every_us > 0, "e", "_j",
+         NULL, (size_t)n},
+    };
+    for (size_t i = 0; i < sizeof vec / sizeof vec[0]; i++) {
+        if (!vec[i].on)
+            continue;
+        char **cols = vector_columns(vec[i].prefix, vec[i].suffix,
+                                     vec[i].grains, vec[i].count);
+        if (!cols)
+            return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        rc = hc_store_stream_declare(c->db, c->id, vec[i].stream,
+                                     (const char *const *)cols,
+                                     vec[i].count + 1, err);
+        hc_store_names_free(cols, vec[i].count + 1);
+        if (rc == HC_OK)
+            rc = buf_init(&c->bufs[vec[i].stream], vec[i].count + 1, err);
+        if (rc != HC_OK)
+            return rc;
+    }
+    return HC_OK;
+}
+
+/* Analyses, results.json and curves of a finished run. */
+static int store_results(run_ctx *c, const hc_spec *spec, const hc_sim *sim,
+                         char **results_out, hc_error *err)
+{
+    hc_analysis_results *res = NULL;
+    int rc = hc_analysis_run(c->col, hc_sim_summary(sim), &res, err);
+    if (rc != HC_OK)
+        return rc;
+    json_t *doc = hc_results_to_json(spec, hc_sim_system(sim),
+                                     hc_sim_summary(sim), res);
+    char *text = doc ? json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17))
+                     : NULL;
+    json_decref(doc);
+    if (!text) {
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for results");
+        goto out;
+    }
+    size_t ncurves = hc_analysis_curve_count(res);
+    for (size_t i = 0; i < ncurves && rc == HC_OK; i++) {
+        const hc_curve *cv = hc_analysis_curve(res, i);
+        json_t *cj = hc_curve_to_json(cv);
+        char *ct = cj ? json_dumps(cj, JSON_COMPACT | JSON_REAL_PRECISION(17))
+                      : NULL;
+        json_decref(cj);
+        if (!ct)
+            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a curve");
+        else
+            rc = hc_store_curve_put(c->db, c->id, cv->name, ct, err);
+        free(ct);
+    }
+    if (rc == HC_OK)
+        *results_out = text;
+    else
+        free(text);
+out:
+    hc_analysis_results_free(res);
+    return rc;
+}
+
+/* Record the final state; a failure here is logged (there is nowhere else
+ * to put it) and the job is left for the next start to re-run. */
+static void finish(run_ctx *c, hc_job_state state, const char *results,
+                   int code, const char *message)
+{
+    hc_error e;
+    hc_error_clear(&e);
+    if (hc_store_job_finish(c->db, c->id, state, results, code, message,
+                            &c->progress, &e) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: cannot record state %s: %s\n",
+                (long long)c->id, hc_job_state_name(state), e.message);
+    pthread_mutex_lock(&c->pool->mu);
+    if (state == HC_JOB_SUCCEEDED)
+        c->pool->counters.jobs_succeeded++;
+    else if (state == HC_JOB_FAILED)
+        c->pool->counters.jobs_failed++;
+    else if (state == HC_JOB_CANCELLED)
+        c->pool->counters.jobs_cancelled++;
+    pthread_mutex_unlock(&c->pool->mu);
+}
+
+/* Open the sim, from its checkpoint when there is a usable one; prepare
+ * the stored rows accordingly.  *resumed tells which. */
+static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
+                        const hc_record_plan *plan, bool *resumed,
+                        hc_error *err)
+{
+    *resumed = false;
+    hc_sim *sim = hc_sim_new(spec, plan, err);
+    if (!sim)
+        return NULL;
+    void *data = NULL;
+    size_t size = 0;
+    int64_t step = -1;
+    if (hc_store_checkpoint_get(c->db, c->id, &data, &size, &step, err)
+        != HC_OK)
+        goto fail;
+    if (data) {
+        hc_error lerr;
+        if (hc_sim_checkpoint_load(sim, data, size, &lerr) == HC_OK) {
+            *resumed = true;
+        } else {
+            /* Another engine build or a damaged checkpoint: start over
+             * (correct, only slower).  The sim may be half-loaded. */
+            fprintf(stderr, "hertzchaind: job %lld: checkpoint not usable (%s); "
+                    "running it from the start\n", (long long)c->id,
+                    lerr.message);
+            hc_sim_free(sim);
+            sim = hc_sim_new(spec, plan, err);
+            if (!sim)
+                goto fail;
+        }
+        free(data);
+        data = NULL;
+    }
+    if (hc_store_truncate(c->db, c->id, *resumed ? step : -1, err) != HC_OK)
+        goto fail;
+    return sim;
+
+fail:
+    free(data);
+    hc_sim_free(sim);
+    return NULL;
+}
+
+void hc__run_job(hc__worker *w, int64_t id)
+{
+    hc_pool *pool = w->pool;
+    run_ctx c;
+    memset(&c, 0, sizeof c);
+    c.pool = pool;
+    c.db = w->db;
+    c.id = id;
+    c.hz = pool->cfg.progress_hz;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_job job;
+    hc_spec *spec = NULL;
+    hc_sim *sim = NULL;
+    char *results = NULL;
+    bool started = false;
+
+    if (hc_store_job_get(c.db, id, true, &job, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind: job %lld: %s\n", (long long)id,
+                err.message);
+        goto out;
+    }
+    /* Already cancelled or finished behind the queue's back: skip. */
+    if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
+        goto out;
+    started = true;
+    spec = malloc(sizeof *spec);
+    if (!spec) {
+        hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
+        goto failed;
+    }
+    if (hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec, &err)
+        != HC_OK)
+        goto failed;
+    hc_record_plan plan;
+    hc_record_plan_from_spec(spec, &plan);
+    hc_analysis_extend_plan(spec, &plan);
+    bool resumed;
+    sim = open_sim(&c, spec, &plan, &resumed, &err);
+    if (!sim)
+        goto failed;
+    if (declare_streams(&c, sim, &err) != HC_OK)
+        goto failed;
+    c.col = hc_collector_new(spec, hc_sim_system(sim), hc_sim_plan(sim), &err);
+    if (!c.col)
+        goto failed;
+    if (resumed && replay(&c, &err) != HC_OK)
+        goto failed;
+
+    /* First guess of the progress interval: ~1 ns per grain-step plus
+     * ~20 ns per step; sink_progress re-tunes it to the measured speed. */
+    int n = hc_sim_system(sim)->n;
+    c.every = (int64_t)(1e9 / c.hz / (20.0 + (double)n));
+    if (c.every < 1)
+        c.every = 1;
+    c.last_ckpt_s = mono_seconds();
+    hc_sink sink = {&c, sink_series, sink_vector, sink_progress, 0};
+    int rc;
+    for (;;) {
+        sink.progress_every_steps = c.every;
+        c.calls = 0;
+        c.run_started_s = mono_seconds();
+        c.retune = false;
+        rc = hc_sim_run(sim, &sink, &err);
+        if (rc == HC_ECANCELLED && c.retune && !c.cancelled && !c.stopped
+            && !c.failed) {
+            c.every = c.new_every;
+            c.retunes++;
+            continue;
+        }
+        break;
+    }
+    if (c.stopped) {
+        /* Graceful stop: the checkpoint and every row are stored; the job
+         * stays 'running' and the next start resumes it. */
+        goto out;
+    }
+    if (c.failed) {
+        err = c.err;
+        goto failed;
+    }
+    if (rc == HC_ECANCELLED && c.cancelled) {
+        hc_error ferr;
+        if (flush(&c, sim, -1, &ferr) != HC_OK)
+            fprintf(stderr, "hertzchaind: job %lld: rows lost on cancel: %s\n",
+                    (long long)id, ferr.message);
+        finish(&c, HC_JOB_CANCELLED, NULL, 0, NULL);
+        goto out;
+    }
+    if (rc != HC_OK)
+        goto failed;
+    if (flush(&c, sim, -1, &err) != HC_OK)
+        goto failed;
+    if (store_results(&c, spec, sim, &results, &err) != HC_OK)
+        goto failed;
+    c.progress.fraction = 1.0;
+    c.progress.eta_s = 0;
+    finish(&c, HC_JOB_SUCCEEDED, results, 0, NULL);
+    goto out;
+
+failed:
+    if (started) {
+        /* Keep what was recorded: a failed run's rows are still useful. */
+        hc_error ferr;
+        if (sim && !c.failed)
+            flush(&c, sim, -1, &ferr);
+        finish(&c, HC_JOB_FAILED, NULL, err.code ? err.code : HC_EINTERNAL,
+               err.message[0] ? err.message : "the job failed");
+    }
+out:
+    pthread_mutex_lock(&pool->mu);
+    hc__live_remove(pool, id);
+    pthread_mutex_unlock(&pool->mu);
+    free(results);
+    hc_collector_free(c.col);
+    hc_sim_free(sim);
+    free(spec);
+    free(c.ckpt);
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+        buf_free(&c.bufs[s]);
+    hc_job_clear(&job);
+}

@@ -1,0 +1,128 @@
+/* hertzchain — the fair queue of the job pool.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Round-robin over owners with queued jobs, oldest job first within an
+ * owner: if user A queues 500 jobs and user B one, B's job is at most the
+ * second pick (one A job may be picked first, then B's turn comes).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "jobs/jobs_internal.h"
+
+void hc__sched_init(hc__sched *s)
+{
+    memset(s, 0, sizeof *s);
+}
+
+void hc__sched_free(hc__sched *s)
+{
+    for (size_t i = 0; i < s->nowners; i++)
+        free(s->owners[i].ids);
+    free(s->owners);
+    memset(s, 0, sizeof *s);
+}
+
+/* The queue of owner, created in order when missing; NULL on ENOMEM. */
+static hc__owner_queue *owner_queue(hc__sched *s, int64_t owner)
+{
+    size_t lo = 0, hi = s->nowners;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (s->owners[mid].owner < owner)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < s->nowners && s->owners[lo].owner == owner)
+        return &s->owners[lo];
+    if (s->nowners == s->cap) {
+        size_t ncap = s->cap ? 2 * s->cap : 8;
+        hc__owner_queue *grown = realloc(s->owners, ncap * sizeof *grown);
+        if (!grown)
+            return NULL;
+        s->owners = grown;
+        s->cap = ncap;
+    }
+    memmove(&s->owners[lo + 1], &s->owners[lo],
+            (s->nowners - lo) * sizeof *s->owners);
+    memset(&s->owners[lo], 0, sizeof s->owners[lo]);
+    s->owners[lo].owner = owner;
+    s->nowners++;
+    return &s->owners[lo];
+}
+
+int hc__sched_push(hc__sched *s, int64_t owner, int64_t id)
+{
+    hc__owner_queue *q = owner_queue(s, owner);
+    if (!q)
+        return HC_ENOMEM;
+    if (q->head > 0 && q->head + q->len == q->cap) {
+        memmove(q->ids, q->ids + q->head, q->len * sizeof *q->ids);
+        q->head = 0;
+    }
+    if (q->head + q->len == q->cap) {
+        size_t ncap = q->cap ? 2 * q->cap : 16;
+        int64_t *grown = realloc(q->ids, ncap * sizeof *grown);
+        if (!grown)
+            return HC_ENOMEM;
+        q->ids = grown;
+        q->cap = ncap;
+    }
+    /* Ids normally arrive ascending; keep the order when they do not
+     * (start-up re-queues) by inserting in place. */
+    size_t pos = q->len;
+    while (pos > 0 && q->ids[q->head + pos - 1] > id)
+        pos--;
+    memmove(&q->ids[q->head + pos + 1], &q->ids[q->head + pos],
+            (q->len - pos) * sizeof *q->ids);
+    q->ids[q->head + pos] = id;
+    q->len++;
+    s->total++;
+    return HC_OK;
+}
+
+bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner)
+{
+    if (s->total == 0 || s->nowners == 0)
+        return false;
+    /* First owner after last_owner, wrapping around. */
+    size_t start = 0;
+    while (start < s->nowners && s->owners[start].owner <= s->last_owner)
+        start++;
+    for (size_t k = 0; k < s->nowners; k++) {
+        hc__owner_queue *q = &s->owners[(start + k) % s->nowners];
+        if (q->len == 0)
+            continue;
+        *id = q->ids[q->head];
+        *owner = q->owner;
+        q->head++;
+        q->len--;
+        if (q->len == 0)
+            q->head = 0;
+        s->total--;
+        s->last_owner = q->owner;
+        return true;
+    }
+    return false;
+}
+
+bool hc__sched_remove(hc__sched *s, int64_t id)
+{
+    for (size_t o = 0; o < s->nowners; o++) {
+        hc__owner_queue *q = &s->owners[o];
+        for (size_t i = 0; i < q->len; i++) {
+            if (q->ids[q->head + i] != id)
+                continue;
+            memmove(&q->ids[q->head + i], &q->ids[q->head + i + 1],
+                    (q->len - i - 1) * sizeof *q->ids);
+            q->len--;
+            if (q->len == 0)
+                q->head = 0;
+            s->total--;
+            return true;
+        }
+    }
+    return false;
+}

@@ -118,6 +118,7 @@ test('presets: every file listed parses and is a spec; schema/examples are all s
   const listed = new Set(index.presets.map((p) => p.file));
   for (const f of fs.existsSync(ex) ? fs.readdirSync(ex).filter((x) => x.endsWith('.json')) : []) {
     assert.ok(listed.has(f), `schema/examples/${f} is not offered as a preset`);
-    assert.equal(fs.readFileSync(path.join(dir, f), 'utf8'), fs.readFileSync(path.join(ex, f), 'utf8'), `web/presets/${f} differs from schema/examples/${f}`);
+    // same document (whitespace may differ): cp schema/examples/*.json web/presets/
+    assert.deepEqual(JSON.parse(fs.readFileSync(path.join(dir, f), 'utf8')), JSON.parse(fs.readFileSync(path.join(ex, f), 'utf8')), `web/presets/${f} differs from schema/examples/${f}`);
   }
 });

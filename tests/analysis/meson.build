@@ -10,3 +10,12 @@ foreach name, src : analysis_unit_tests
   test('analysis_' + name, exe, protocol : 'tap', env : cmocka_env,
     suite : 'analysis', timeout : 120)
 endforeach
+
+# Real engine runs (a few seconds each at tolerance 1e-6).
+analysis_run_lib = static_library('hc_test_analysis_run', files('analysis_run.c'),
+  include_directories : inc, dependencies : [hc_analysis_dep])
+exe = executable('test_analysis_real_runs', 'test_real_runs.c',
+  link_with : analysis_run_lib,
+  dependencies : [hc_analysis_dep, hc_test_util_dep, cmocka_dep, m_dep, thread_dep])
+test('analysis_real_runs', exe, protocol : 'tap', env : cmocka_env,
+  suite : 'analysis', timeout : 300)

@@ -221,9 +221,85 @@ def test_usage(tmp):
           "unwritable --out exits 1 (rc %d, %r)" % (rc, se.strip()))
 
 
+ANALYSES = ["erfc_fit", "ke_fluctuation", "energy_partition",
+            "maxwell_boltzmann", "contacts", "wall_impulse", "wall_rebound",
+            "dct", "ergodicity"]
+
+
+def test_analyses(tmp):
+    # The listed analyses, and only those, become sections of results.json;
+    # their curves go to curves/<name>.csv with a header row.
+    base = {"chain": {"n": 8}, "t_end_us": 3000, "dt_us": 0.01}
+    out = os.path.join(tmp, "an")
+    rc, so, se = run(["run", "-", "--out", out, "--quiet"],
+                     stdin=json.dumps(dict(base, analyses=["ke_fluctuation",
+                                                           "contacts"])))
+    if not check(rc == 0, "run with analyses exits 0 (%r)" % se.strip()):
+        return
+    with open(os.path.join(out, "results.json")) as f:
+        res = json.load(f)
+    check("ke_fluctuation" in res and "contacts" in res,
+          "the listed analyses are sections of results.json")
+    check(not any(a in res for a in ANALYSES
+                  if a not in ("ke_fluctuation", "contacts")),
+          "analyses not listed are not computed")
+    curves = os.path.join(out, "curves")
+    files = sorted(os.listdir(curves)) if os.path.isdir(curves) else []
+    check(any(f.startswith("ke_fluctuation") for f in files),
+          "the ke_fluctuation curve is written: %s" % files)
+    for name in files:
+        with open(os.path.join(curves, name), newline="") as f:
+            rows = list(csv.reader(f))
+        check(rows and all(c for c in rows[0]) and
+              all(len(r) == len(rows[0]) for r in rows[1:]),
+              "curves/%s has a header and rectangular rows" % name)
+
+    out = os.path.join(tmp, "an-none")
+    rc, so, se = run(["run", "-", "--out", out, "--quiet"],
+                     stdin=json.dumps(dict(base, analyses=[])))
+    with open(os.path.join(out, "results.json")) as f:
+        res = json.load(f)
+    check(rc == 0 and not any(a in res for a in ANALYSES)
+          and not os.path.exists(os.path.join(out, "curves")),
+          "an empty analyses list computes none")
+
+
+def test_tty_progress(tmp):
+    # On a terminal the progress is one line rewritten in place.
+    import pty
+    master, slave = pty.openpty()
+    spec = os.path.join(tmp, "tty.json")
+    with open(spec, "w") as f:
+        json.dump({"chain": {"n": 10}, "t_end_us": 3000}, f)
+    p = subprocess.Popen([HERTZCHAIND, "run", spec, "--out",
+                          os.path.join(tmp, "tty")],
+                         stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 65536)
+        except OSError:  # EIO once the child has closed the terminal
+            break
+        if not data:
+            break
+        chunks.append(data)
+    rc = p.wait(timeout=120)
+    os.close(master)
+    text = b"".join(chunks).decode("utf-8", "replace")
+    # (The terminal turns "\n" into "\r\n", so look for "\r" + the line.)
+    check(rc == 0 and "\rhertzchaind:" in text and "\033[K" in text
+          and "100.0%" in text,
+          "tty progress is rewritten in place and reaches 100%%: %r"
+          % text[-200:])
+    check(text.count("\n") <= 1, "tty progress is a single line (%d newlines)"
+          % text.count("\n"))
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="hc-cli-") as tmp:
-        for t in (test_valid, test_invalid, test_failed_run, test_usage):
+        for t in (test_valid, test_invalid, test_failed_run, test_usage,
+                      test_analyses, test_tty_progress):
             try:
                 t(tmp)
             except Exception as e:  # a crash is a failure, with its reason

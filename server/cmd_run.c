@@ -7,13 +7,15 @@
  * DIR/series.csv, DIR/ke_density.csv and DIR/grain_velocities.csv (when
  * those streams are recorded), DIR/curves/<name>.csv (analyses), and
  * DIR/results.json, which is written last, through a temporary file and a
- * rename: its presence means the run succeeded.  A results.json left from
- * an earlier run is removed before anything else is written, so a failed
- * run never leaves one behind.
+ * rename: its presence means the run succeeded.  The outputs of an earlier
+ * run in DIR (results.json first) are removed before anything else is
+ * written, so a failed run never leaves a results.json behind, nor a
+ * stream that is not its own.
  *
  * Exit codes (commands.h): 0 success, 1 I/O error writing DIR, 2 invalid
  * spec or usage, 3 failed run.
  */
+#include <dirent.h>
 #include <errno.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -370,6 +372,48 @@ static int write_json_atomic(run_ctx *c, const char *name, const json_t *doc)
     return rc;
 }
 
+/* Remove what an earlier run left in DIR: results.json first (so that a
+ * failure from here on never leaves one claiming success), then the other
+ * outputs, so that a stream this run does not record is not mistaken for
+ * one of its own.  Only the names this command writes are touched. */
+static int remove_stale_outputs(run_ctx *c)
+{
+    static const char *const names[] = {"results.json", "spec.json",
+                                        "series.csv", "ke_density.csv",
+                                        "grain_velocities.csv"};
+    char path[PATH_LEN];
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        if (join(path, c->out_dir, names[i]) != 0 ||
+            (unlink(path) != 0 && errno != ENOENT)) {
+            note_io_error(c, path);
+            return -1;
+        }
+    }
+    char dir[PATH_LEN];
+    if (join(dir, c->out_dir, "curves") != 0) {
+        note_io_error(c, c->out_dir);
+        return -1;
+    }
+    DIR *d = opendir(dir);
+    if (!d)
+        return errno == ENOENT ? 0 : (note_io_error(c, dir), -1);
+    struct dirent *e;
+    int rc = 0;
+    while ((e = readdir(d))) {
+        size_t len = strlen(e->d_name);
+        if (len < 5 || strcmp(e->d_name + len - 4, ".csv") != 0)
+            continue;
+        if (join(path, dir, e->d_name) != 0 ||
+            (unlink(path) != 0 && errno != ENOENT)) {
+            note_io_error(c, path);
+            rc = -1;
+            break;
+        }
+    }
+    closedir(d);
+    return rc;
+}
+
 /* A curve name as a file name: letters, digits, '_', '-', '.' kept. */
 static void curve_file_name(char *out, size_t len, const char *name)
 {
@@ -538,16 +582,13 @@ int hc_cmd_run(int argc, char **argv)
     }
 #endif
 
-    /* 3. DIR: a stale results.json goes first, then the streams open. */
-    char path[PATH_LEN];
+    /* 3. DIR: stale outputs go first, then the streams open. */
     if (make_dirs(out_dir) != 0) {
         note_io_error(&ctx, out_dir);
         status = io_failure(&ctx);
         goto done;
     }
-    join(path, out_dir, "results.json");
-    if (unlink(path) != 0 && errno != ENOENT) {
-        note_io_error(&ctx, path);
+    if (remove_stale_outputs(&ctx) != 0) {
         status = io_failure(&ctx);
         goto done;
     }

@@ -188,6 +188,13 @@ def test_failed_run(tmp):
     os.makedirs(out)
     with open(os.path.join(out, "results.json"), "w") as f:
         f.write('{"stale": true}')
+    with open(os.path.join(out, "ke_density.csv"), "w") as f:
+        f.write("t_us,g1\n0,1\n")
+    os.makedirs(os.path.join(out, "curves"))
+    with open(os.path.join(out, "curves", "old.csv"), "w") as f:
+        f.write("t_us\n0\n")
+    with open(os.path.join(out, "notes.txt"), "w") as f:
+        f.write("mine")
     rc, so, se = run(["run", "-", "--out", out, "--quiet"],
                      stdin='{"chain": {"n": 10}, "t_end_us": 2000,'
                            ' "dt_us": 10}')
@@ -196,6 +203,11 @@ def test_failed_run(tmp):
           "the failure message suggests a dt: %r" % se.strip())
     check(not os.path.exists(os.path.join(out, "results.json")),
           "a failed run leaves no results.json, not even a stale one")
+    check(not os.path.exists(os.path.join(out, "ke_density.csv")) and
+          not os.path.exists(os.path.join(out, "curves", "old.csv")),
+          "streams and curves of an earlier run are removed")
+    check(os.path.exists(os.path.join(out, "notes.txt")),
+          "files run does not write are left alone")
 
 
 def test_usage(tmp):

@@ -278,7 +278,7 @@ typedef struct hc_dct_result {
 } hc_dct_result;
 
 /* Default width of the moving average applied to the power spectrum. */
-#define HC_DCT_SMOOTHING_HZ 100.0
+#define HC_DCT_SMOOTHING_HZ 250.0
 
 /* DCT-II (FFTW_REDFT10) of n samples x taken every dt_us: coefficient k
  * (normalised X_k/n) is at frequency k/(2 n dt) (converted to Hz);

@@ -349,18 +349,36 @@ done:
     return rc;
 }
 
+/* The largest n' <= n whose prime factors are all <= 7: FFTW's REDFT10 is
+ * fast for such sizes, and 7-smooth numbers are dense (the trim loses well
+ * under 1 % of a window of thousands of samples). */
+static size_t smooth_length(size_t n)
+{
+    for (size_t m = n; m > 1; m--) {
+        size_t k = m;
+        const size_t primes[] = {2, 3, 5, 7};
+        for (size_t p = 0; p < 4; p++)
+            while (k % primes[p] == 0)
+                k /= primes[p];
+        if (k == 1)
+            return m;
+    }
+    return n;
+}
+
 static int run_dct(const hc_collector *c, hc_analysis_results *r)
 {
     r->n_dct = 0;
-    size_t n = c->dct.rows;
+    size_t rows = c->dct.rows, n = smooth_length(rows);
     if (c->n_listed == 0) {
         hc__status_set(&r->dct_status, HC_ENODATA,
                        "dct: no grains are listed in record.grain_velocities");
         return HC_OK;
     }
-    double *t = malloc((n ? n : 1) * sizeof *t), *x = malloc((n ? n : 1) * sizeof *x);
-    double *f = malloc((n ? n : 1) * sizeof *f), *co = malloc((n ? n : 1) * sizeof *co);
-    double *sm = malloc((n ? n : 1) * sizeof *sm);
+    size_t a = rows ? rows : 1;
+    double *t = malloc(a * sizeof *t), *x = malloc(a * sizeof *x);
+    double *f = malloc(a * sizeof *f), *co = malloc(a * sizeof *co);
+    double *sm = malloc(a * sizeof *sm);
     int rc = HC_ENOMEM;
     if (!t || !x || !f || !co || !sm)
         goto done;

@@ -22,7 +22,7 @@
  *                    late-window snapshots of sqrt(m) v, every 2^k-th, at
  *                    most HC__LATE_VALUES_CAP values, and the running mean
  *                    of sum m v^2/2 over every snapshot (exact);
- *   dct              squared speeds of the listed grains inside the window,
+ *   dct              squared speeds of the listed grains with 0 <= t < window,
  *                    averaged in bins of 2^k samples (a low-pass that keeps
  *                    the spectrum below the new Nyquist frequency), at most
  *                    HC__DCT_VALUES_CAP values in all;
@@ -263,7 +263,7 @@ int hc_collector_vector(hc_collector *c, hc_stream stream, int64_t step,
     case HC_STREAM_GRAIN_VELOCITIES: {
         if (!WANTS(c, HC_ANALYSIS_DCT) || c->n_listed == 0 ||
             count != (size_t)c->n_listed ||
-            t_us > c->dct_window_us + 1e-9 * c->t_end_us)
+            t_us >= c->dct_window_us - 1e-9 * c->t_end_us)
             return 0;
         double row[HC_MAX_LISTED_GRAINS + 1];
         row[0] = t_us;

@@ -8,7 +8,9 @@
  * sampled every dt gives c_k = A at f_k = k/(2 n dt) (f in Hz with dt in
  * µs times 1e6).  Coefficients below the cut (default 200 Hz, the paper's)
  * are zeroed.  The power c_k^2 is smoothed by a centred moving average of
- * smoothing_hz (HC_DCT_SMOOTHING_HZ = 100 Hz by default) and its bands are
+ * smoothing_hz (HC_DCT_SMOOTHING_HZ = 250 Hz by default: wide enough to merge
+ * the sub-peaks of one breather band, narrow enough to separate the
+ * paper's 1000 Hz and 4000 Hz bands) and its bands are
  * found around the local maxima of the smoothed power: a band spans the
  * bins where the smoothed power stays above half of its maximum; its power
  * is the sum of c_k^2 over it and its centre the power-weighted mean

@@ -19,3 +19,14 @@ exe = executable('test_analysis_real_runs', 'test_real_runs.c',
   dependencies : [hc_analysis_dep, hc_test_util_dep, cmocka_dep, m_dep, thread_dep])
 test('analysis_real_runs', exe, protocol : 'tap', env : cmocka_env,
   suite : 'analysis', timeout : 300)
+
+# The erfc fit against an independent implementation (scipy's curve_fit)
+# on the same exported points.
+erfc_export = executable('erfc_export', 'erfc_export.c',
+  link_with : analysis_run_lib,
+  dependencies : [hc_analysis_dep, hc_test_util_dep, gsl_dep, m_dep, thread_dep])
+if python3.found()
+  test('analysis_erfc_scipy', python3,
+    args : [files('erfc_scipy_check.py'), erfc_export.full_path()],
+    depends : erfc_export, protocol : 'tap', suite : 'analysis', timeout : 300)
+endif

@@ -1,0 +1,100 @@
+#include "test_store_common.h"
+
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+void tsc_dir_new(tsc_dir *d)
+{
+    const char *tmp = getenv("TMPDIR");
+    snprintf(d->dir, sizeof d->dir, "%s/hc_store_test_XXXXXX",
+             tmp && *tmp ? tmp : "/tmp");
+    if (!mkdtemp(d->dir)) {
+        perror("mkdtemp");
+        abort();
+    }
+    snprintf(d->db, sizeof d->db, "%s/test.db", d->dir);
+}
+
+void tsc_dir_free(tsc_dir *d)
+{
+    const char *suffixes[] = {"", "-wal", "-shm", "-journal", ".lock"};
+    for (size_t i = 0; i < sizeof suffixes / sizeof suffixes[0]; i++) {
+        char p[320];
+        snprintf(p, sizeof p, "%s%s", d->db, suffixes[i]);
+        unlink(p);
+    }
+    rmdir(d->dir);
+}
+
+static sqlite3_stmt *query(const char *path, const char *sql, sqlite3 **db)
+{
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_open_v2(path, db, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
+        fprintf(stderr, "open %s: %s\n", path, sqlite3_errmsg(*db));
+        abort();
+    }
+    sqlite3_busy_timeout(*db, 10000);
+    if (sqlite3_prepare_v2(*db, sql, -1, &st, NULL) != SQLITE_OK) {
+        fprintf(stderr, "%s: %s\n", sql, sqlite3_errmsg(*db));
+        abort();
+    }
+    return st;
+}
+
+int64_t tsc_sql_int(const char *path, const char *sql)
+{
+    sqlite3 *db = NULL;
+    sqlite3_stmt *st = query(path, sql, &db);
+    int64_t v = -1;
+    if (sqlite3_step(st) == SQLITE_ROW)
+        v = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return v;
+}
+
+char *tsc_sql_text(const char *path, const char *sql)
+{
+    sqlite3 *db = NULL;
+    sqlite3_stmt *st = query(path, sql, &db);
+    char *v = NULL;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0)) {
+        const char *t = (const char *)sqlite3_column_text(st, 0);
+        v = malloc(strlen(t) + 1);
+        strcpy(v, t);
+    }
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return v;
+}
+
+int tsc_file_contains(const char *path, const char *needle)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    size_t n = strlen(needle), cap = 1 << 16, len = 0;
+    char *buf = malloc(cap);
+    int found = 0;
+    size_t got;
+    /* Sliding window: keep the last n-1 bytes across reads. */
+    while ((got = fread(buf + len, 1, cap - len, f)) > 0) {
+        len += got;
+        for (size_t i = 0; i + n <= len; i++)
+            if (memcmp(buf + i, needle, n) == 0) {
+                found = 1;
+                break;
+            }
+        if (found)
+            break;
+        size_t keep = n - 1 < len ? n - 1 : len;
+        memmove(buf, buf + len - keep, keep);
+        len = keep;
+    }
+    free(buf);
+    fclose(f);
+    return found;
+}

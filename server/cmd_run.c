@@ -51,6 +51,7 @@ typedef struct run_ctx {
     double last_progress_s;
 } run_ctx;
 
+/* Seconds on the monotonic clock, for rate-limiting the progress line. */
 static double monotonic_seconds(void)
 {
     struct timespec ts;
@@ -219,6 +220,9 @@ static int write_vector_row(FILE *f, double t_us, const double *v,
     return fputc('\n', f) == EOF ? -1 : 0;
 }
 
+/* Write a KE-density or listed-grain row to its CSV (the late-window and
+ * grain-energy streams only feed the analyses) and pass every stream to the
+ * collector. */
 static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
                        const double *values, size_t count)
 {
@@ -471,6 +475,7 @@ static int write_curves(run_ctx *c, const hc_analysis_results *r)
     return 0;
 }
 
+/* Usage of `run`, to out. */
 static void run_usage(FILE *out)
 {
     fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet]\n"
@@ -491,6 +496,8 @@ static int io_failure(run_ctx *c)
     return HC_EXIT_IO;
 }
 
+/* `hertzchaind run`: parse the arguments and the spec (nothing touches DIR
+ * before both are valid), run, write the outputs; returns the exit code. */
 int hc_cmd_run(int argc, char **argv)
 {
     const char *spec_path = NULL, *out_dir = NULL;

@@ -165,6 +165,7 @@ static int read_int(const json_t *v, const char *path, int *out,
     return fail(err, path, "expected an integer, got %s", got_name(v));
 }
 
+/* Read a JSON boolean (no 0/1 or "true" strings). */
 static int read_bool(const json_t *v, const char *path, bool *out,
                      hc_error *err)
 {
@@ -189,6 +190,7 @@ static int opt_number(const json_t *obj, const char *path, const char *key,
     return read_number(v, p, out, err);
 }
 
+/* Optional integer member, as read_int. */
 static int opt_int(const json_t *obj, const char *path, const char *key,
                    int *out, bool *given, hc_error *err)
 {
@@ -202,6 +204,7 @@ static int opt_int(const json_t *obj, const char *path, const char *key,
     return read_int(v, p, out, err);
 }
 
+/* Optional boolean member; *out keeps its default when missing. */
 static int opt_bool(const json_t *obj, const char *path, const char *key,
                     bool *out, hc_error *err)
 {
@@ -276,6 +279,8 @@ static int parse_material(const json_t *v, const char *path, hc_material *out,
     return HC_OK;
 }
 
+/* One segment {first, last (required), radius_mm, material}; the range
+ * checks against n are hc_spec_check's. */
 static int parse_segment(const json_t *v, const char *path, hc_segment *seg,
                          hc_error *err)
 {
@@ -529,6 +534,7 @@ static int parse_analyses(const json_t *v, hc_spec *s, hc_error *err)
     return HC_OK;
 }
 
+/* "analysis_options": each member optional, defaults from hc_spec_init. */
 static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
 {
     const char *path = "/analysis_options";
@@ -707,6 +713,7 @@ static json_t *material_to_json(const hc_material *m)
     return o;
 }
 
+/* A wall as the one-member object of its kind.  New reference. */
 static json_t *wall_to_json(const hc_wall *w)
 {
     json_t *o = json_object();

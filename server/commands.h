@@ -20,4 +20,13 @@ enum {
 /* `hertzchaind run SPEC.json --out DIR [--quiet]` (server/cmd_run.c). */
 int hc_cmd_run(int argc, char **argv);
 
+/* `hertzchaind serve [--listen HOST:PORT] [--db PATH] [--workers N]
+ * [--web DIR] …` (server/cmd_serve.c). */
+int hc_cmd_serve(int argc, char **argv);
+
+/* `hertzchaind user add|list|revoke …` and `token new NAME`
+ * (server/cmd_user.c). */
+int hc_cmd_user(int argc, char **argv);
+int hc_cmd_token(int argc, char **argv);
+
 #endif

@@ -11,6 +11,9 @@ subdir('http')       # hc_http_dep    (libmicrohttpd routing and handlers)
 hertzchaind_sources = files(
   'main.c',
   'cmd_run.c',
+  'cmd_serve.c',
+  'cmd_user.c',
+  'cmd_paths.c',
 )
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources,

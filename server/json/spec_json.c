@@ -825,9 +825,40 @@ json_t *hc_spec_to_json(const hc_spec *s)
  * "name" or "cache": they change neither the physics nor the recorded
  * numbers) followed by the engine version, so that an engine change never
  * serves a stale cached result. */
+/* A custom material whose three constants are exactly a table entry's is
+ * that entry: the grains and every recorded number are the same. */
+static void name_table_material(hc_material *m)
+{
+    size_t count;
+    const hc_material *t = hc_material_table(&count);
+    for (size_t i = 0; i < count; i++)
+        if (t[i].youngs_modulus_gpa == m->youngs_modulus_gpa &&
+            t[i].poisson_ratio == m->poisson_ratio &&
+            t[i].density_mg_mm3 == m->density_mg_mm3) {
+            *m = t[i];
+            return;
+        }
+}
+
 void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
 {
-    json_t *j = hc_spec_to_json(spec);
+    /* Materials are hashed by name where they are table materials, however
+     * they were written.  The spec is large: normalise a heap copy, and
+     * fall back to the spec as given if there is no memory for one. */
+    hc_spec *norm = malloc(sizeof *norm);
+    if (norm) {
+        *norm = *spec;
+        name_table_material(&norm->material);
+        for (int i = 0; i < norm->n_segments; i++)
+            if (norm->segments[i].has_material)
+                name_table_material(&norm->segments[i].material);
+        if (norm->left.kind == HC_WALL_MATERIAL)
+            name_table_material(&norm->left.material);
+        if (norm->right.kind == HC_WALL_MATERIAL)
+            name_table_material(&norm->right.material);
+    }
+    json_t *j = hc_spec_to_json(norm ? norm : spec);
+    free(norm);
     json_object_del(j, "name");
     json_object_del(j, "cache");
     char *text = json_dumps(j, JSON_SORT_KEYS | JSON_COMPACT |

@@ -31,7 +31,8 @@ json_t *hc_spec_to_json(const hc_spec *spec);
 
 /* Canonical hash of a spec for the result cache: SHA-256 (hex, 64 chars +
  * NUL) over the canonical JSON (sorted keys, numbers normalised by %.17g,
- * "name" and "cache" left out) followed by HC_ENGINE_VERSION. */
+ * "name" and "cache" left out, a material given by the constants of a table
+ * entry hashed as that entry's name) followed by HC_ENGINE_VERSION. */
 void hc_spec_canonical_hash(const hc_spec *spec, char hex[65]);
 
 /* results.json: the run figures of summary and sys, and, when analyses is

@@ -717,6 +717,14 @@ static void test_canonical_hash(void **state)
             "'record': {'every_us': 1, 'grain_velocities_every_us': 1}}",
             b);
     assert_string_equal(a, b);
+    /* A table material written as its constants is the same grains. */
+    hash_of("{'chain': {'n': 5, 'material': {'youngs_modulus_gpa': 67, "
+            "'poisson_ratio': 0.2, 'density_mg_mm3': 2.23}}, 't_end_us': 100, "
+            "'walls': {'left': {'material': 'pyrex'}, 'right': {'material': "
+            "{'youngs_modulus_gpa': 67, 'poisson_ratio': 0.2, "
+            "'density_mg_mm3': 2.23}}}}",
+            b);
+    assert_string_equal(a, b);
     /* "name" and "cache" change neither the physics nor the output. */
     hash_of("{'name': 'x', 'cache': false, 'chain': {'n': 5, 'material': "
             "'pyrex'}, 't_end_us': 100}",
@@ -746,6 +754,9 @@ static void test_canonical_hash(void **state)
         "'record': {'every_us': 2}}",
         "{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100, "
         "'analyses': ['dct']}",
+        "{'chain': {'n': 5, 'material': {'youngs_modulus_gpa': 67, "
+        "'poisson_ratio': 0.2, 'density_mg_mm3': 2.2300000000000004}}, "
+        "'t_end_us': 100}",
         "{'chain': {'n': 5, 'material': 'pyrex', 'segments': [{'first': 2, "
         "'last': 2, 'radius_mm': 3}]}, 't_end_us': 100}",
     };

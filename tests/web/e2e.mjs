@@ -85,7 +85,10 @@ const ctx = await chromium.launchPersistentContext(path.join(tmp, 'chrome'), {
 const page = ctx.pages()[0] || await ctx.newPage();
 const pageErrors = [];
 page.on('pageerror', (e) => pageErrors.push(String(e)));
-page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+// HTTP errors the test provokes (the wrong token, the bad spec) are logged
+// by Chromium as 'Failed to load resource'; anything else is a page bug.
+page.on('console', (m) => { if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text()); });
+page.on('response', (r) => { if (r.status() >= 400 && !/\/v1\/me$|\/v1\/jobs$/.test(r.url())) pageErrors.push(`${r.status()} ${r.url()}`); });
 const shot = (name) => page.screenshot({ path: path.join(artifacts, name + '.png'), fullPage: true });
 
 try {
@@ -167,7 +170,8 @@ try {
   const drawn = await page.evaluate(() => [...document.querySelectorAll('.hc-plot')].map((b) => {
     const u = b._uplot;
     const card = b.closest('.plot-card').dataset.plot;
-    const c = u.series[1].stroke;
+    const st = u.series[1].stroke;
+    const c = typeof st === 'function' ? st(u, 1) : st;   // uPlot keeps it as a function
     const rgb = [1, 3, 5].map((i) => parseInt(c.slice(i, i + 2), 16));
     const { left, top, width, height } = u.bbox;
     const img = u.ctx.getImageData(left, top, width, height).data;
@@ -240,8 +244,14 @@ try {
   await page.waitForSelector(`tr[data-job="${long.id}"]`);
   await shot('01-jobs');
   await page.click(`button[data-cancel="${long.id}"]`);
-  await page.waitForSelector(`tr[data-job="${long.id}"][data-state=cancelled]`, { timeout: 20000 });
-  check((await apiGet(`/v1/jobs/${long.id}`)).state === 'cancelled', 'cancel from the list cancels the job');
+  let longState = '';
+  for (let i = 0; i < 100 && longState !== 'cancelled'; i++) {
+    longState = (await apiGet(`/v1/jobs/${long.id}`)).state;
+    if (longState !== 'cancelled') await page.waitForTimeout(100);
+  }
+  check(longState === 'cancelled', 'cancel from the list cancels the job', longState);
+  await page.reload();
+  await page.waitForSelector(`tr[data-job="${long.id}"][data-state=cancelled]`, { timeout: 10000 });
   await page.selectOption('#state-filter', 'succeeded');
   await page.waitForFunction((lid) => !document.querySelector(`tr[data-job="${lid}"]`), long.id);
   const shownStates = await page.$$eval('tr[data-job]', (rows) => rows.map((r) => r.dataset.state));

@@ -53,7 +53,9 @@ export function addDownloads(buttons, name, { route, query, png, json }) {
       downloadText(JSON.stringify(body), `${name}.json`, 'application/json');
     });
   } else if (json) {
-    btn('JSON', 'the data drawn', async () => downloadText(JSON.stringify(json()), `${name}.json`, 'application/json'));
+    // a curve of an analysis: the API serves it whole, as JSON only
+    btn('CSV', 'the curve as CSV', async () => downloadText(columnsToCsv(json()), `${name}.csv`, 'text/csv'));
+    btn('JSON', 'the curve as the API serves it', async () => downloadText(JSON.stringify(json()), `${name}.json`, 'application/json'));
   }
   if (png) {
     btn('PNG', 'picture of the plot', async () => {
@@ -62,6 +64,16 @@ export function addDownloads(buttons, name, { route, query, png, json }) {
       downloadBlob(blob, `${name}.png`);
     });
   }
+}
+
+// CSV of a column-oriented reply: the header row of column names, then one
+// row per point (the layout of the API's format=csv).
+export function columnsToCsv(reply) {
+  const cols = reply.columns, data = reply.data;
+  const rows = [cols.join(',')];
+  const n = data.length ? data[0].length : 0;
+  for (let i = 0; i < n; i++) rows.push(data.map((c) => (c[i] === null ? '' : String(c[i]))).join(','));
+  return rows.join('\n') + '\n';
 }
 
 // The column called name of a column-oriented API reply, or null.

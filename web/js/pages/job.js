@@ -380,14 +380,15 @@ export async function jobPage({ main }, idText) {
         return;
       }
       await guard(c, async () => {
-        const reply = await api.get(`${base}/curves/${cname}`, { max_points: 0 });
+        // curve routes take no query: the whole curve (they are short)
+        const reply = await api.get(`${base}/curves/${cname}`);
         const cols = reply.columns || [];
         const plot = await linePlot(c.body, {
           xlabel: prettyColumn(cols[0] || 'x'), ylabel: o.ylabel || prettyColumn(cols[1] || 'y'), xlog: o.xlog, ylog: o.ylog,
           series: cols.slice(1).map((cn, i) => ({ label: prettyColumn(cn), bars: o.bars && i === 0, width: o.bars && i > 0 ? 2 : undefined })),
           load: async () => reply.data,
         });
-        if (plot) addDownloads(c.buttons, `${name}-${slug(cname)}`, { route: `${base}/curves/${cname}`, png: pngOf(c, title) });
+        if (plot) addDownloads(c.buttons, `${name}-${slug(cname)}`, { json: () => reply, png: pngOf(c, title) });
       });
       if (o.params && st.ok) c.params.append(paramTable(o.params(st.section)));
       else if (o.params) c.params.append(el('p', { class: 'notice', 'data-section': key }, st.why));

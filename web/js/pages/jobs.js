@@ -57,7 +57,7 @@ export async function jobsPage({ main, route }) {
       el('label', {}, 'Show ', filter),
       el('a', { class: 'button primary', href: '#/new' }, 'New job')),
     el('table', { class: 'jobs', id: 'jobs-table' },
-      el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'grains', 't_end (µs)', 'created', ''].map((h) => el('th', {}, h)))),
+      el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'created', 'finished', ''].map((h) => el('th', {}, h)))),
       tbody),
     status, more));
 
@@ -74,17 +74,13 @@ export async function jobsPage({ main, route }) {
       cancel.disabled = true;
       try { update(await api.post(`/v1/jobs/${job.id}/cancel`)); } catch (e) { alert(`Cancel: ${e.message}`); cancel.disabled = false; }
     });
-    const spec = job.spec || {};
-    const n = job.n ?? spec.chain?.n ?? '';
-    const tEnd = job.t_end_us ?? spec.t_end_us ?? '';
     return el('tr', { 'data-job': job.id, 'data-state': job.state },
       el('td', {}, el('a', { href: `#/job/${job.id}` }, String(job.id))),
       el('td', {}, el('a', { href: `#/job/${job.id}` }, job.name || `job ${job.id}`), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
       el('td', {}, badge(job.state), job.error ? el('div', { class: 'err-small' }, job.error) : null),
       el('td', {}, progressBar(job)),
-      el('td', { class: 'num' }, String(n)),
-      el('td', { class: 'num' }, tEnd === '' ? '' : fmt(tEnd)),
       el('td', {}, fmtTime(job.created_at)),
+      el('td', {}, fmtTime(job.finished_at)),
       el('td', {}, cancel));
   }
 

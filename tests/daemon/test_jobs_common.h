@@ -1,0 +1,66 @@
+/* Helpers of the job-pool tests (header only, static functions). */
+#ifndef TEST_JOBS_COMMON_H
+#define TEST_JOBS_COMMON_H
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hc_test_util.h"
+#include "jobs/jobs.h"
+#include "store/store.h"
+
+static double tj_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void tj_sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+/* A chain of n steel grains between steel walls, t_end µs, dt from the
+ * default tolerance, only the series recorded (every 1 µs). */
+static hc_spec *tj_spec(int n, double t_end_us)
+{
+    hc_spec *s = hct_spec(n, "stainless_steel", t_end_us, 0, 0);
+    snprintf(s->name, sizeof s->name, "test chain n=%d", n);
+    return s;
+}
+
+/* Poll the job until it is in a final state or timeout_s passes; returns
+ * the state (or -1 on timeout). */
+static int tj_wait_final(hc_store *db, int64_t id, double timeout_s)
+{
+    double end = tj_now() + timeout_s;
+    while (tj_now() < end) {
+        hc_job job;
+        hc_error err;
+        if (hc_store_job_get(db, id, false, &job, &err) != HC_OK)
+            return -1;
+        int st = job.state;
+        hc_job_clear(&job);
+        if (hc_job_state_final(st))
+            return st;
+        tj_sleep_ms(5);
+    }
+    return -1;
+}
+
+/* A pool config on path with the test's knobs. */
+static hc_pool_config tj_config(const char *path, int workers, bool paused)
+{
+    hc_pool_config cfg;
+    hc_pool_config_init(&cfg);
+    cfg.db_path = path;
+    cfg.workers = workers;
+    cfg.start_paused = paused;
+    return cfg;
+}
+
+#endif

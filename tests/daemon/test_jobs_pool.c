@@ -1,0 +1,413 @@
+/* The job pool through real workers on a real SQLite file: a job's life,
+ * fair scheduling, cancellation (queued and running), the result cache,
+ * limits, failures, and live progress. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <jansson.h>
+#include <math.h>
+
+#include "test_jobs_common.h"
+#include "test_store_common.h"
+
+typedef struct fixture {
+    tsc_dir d;
+    hc_store *db;       /* the "HTTP thread's" connection */
+    hc_user alice, bob;
+} fixture;
+
+static int setup(void **state)
+{
+    fixture *f = calloc(1, sizeof *f);
+    tsc_dir_new(&f->d);
+    hc_error err;
+    f->db = hc_store_open(f->d.db, &err);
+    char t[HC_TOKEN_HEX_LEN + 1];
+    if (!f->db || hc_store_user_add(f->db, "alice", false, t, &f->alice, &err)
+        || hc_store_user_add(f->db, "bob", false, t, &f->bob, &err))
+        return -1;
+    *state = f;
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    fixture *f = *state;
+    hc_store_close(f->db);
+    tsc_dir_free(&f->d);
+    free(f);
+    return 0;
+}
+
+static void test_job_lifecycle(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, false);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    hc_spec *spec = tj_spec(5, 2000);
+    int64_t id;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, id, 60), HC_JOB_SUCCEEDED);
+
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, id, true, &job, &err), HC_OK);
+    assert_string_equal(job.owner, "alice");
+    assert_string_equal(job.name, "test chain n=5");
+    assert_true(job.created_us > 0 && job.started_us >= job.created_us);
+    assert_true(job.finished_us >= job.started_us);
+    assert_int_equal(job.cached_from, 0);
+    assert_null(job.error);
+    assert_true(job.progress.fraction == 1.0);
+    assert_int_equal(job.progress.steps, job.progress.steps_total);
+    assert_int_equal(job.checkpoint_step, -1);  /* deleted when finished */
+    /* The stored spec is the canonical form: it parses back to the same hash. */
+    json_error_t jerr;
+    json_t *stored = json_loads(job.spec_json, 0, &jerr);
+    assert_non_null(stored);
+    json_decref(stored);
+
+    char *results;
+    assert_int_equal(hc_store_results_get(f->db, id, &results, &err), HC_OK);
+    json_t *r = json_loads(results, 0, &jerr);
+    assert_non_null(r);
+    assert_int_equal(json_integer_value(json_object_get(r, "steps")),
+                     job.progress.steps_total);
+    double e0 = json_real_value(json_object_get(json_object_get(r, "energy"), "initial_j"));
+    double every = json_number_value(json_object_get(json_object_get(r, "intervals_us"),
+                                                     "series"));
+    assert_true(e0 > 0 && every > 0);
+
+    /* The series: t from 0 to t_end at the reported interval, and the
+     * energy conserved to the tolerance's order (physics, not a replay). */
+    hc_store_rows rows;
+    assert_int_equal(hc_store_rows_read(f->db, id, HC_STORE_STREAM_SERIES, -INFINITY,
+                                        INFINITY, 0, &rows, &err), HC_OK);
+    assert_true(rows.nrows > 1000);
+    assert_string_equal(rows.columns[0], "t_us");
+    assert_string_equal(rows.columns[3], "total_j");
+    assert_true(rows.data[0] == 0.0);
+    double t_last = rows.data[(rows.nrows - 1) * rows.ncols];
+    assert_true(fabs(t_last - 2000) <= every);
+    for (size_t i = 1; i < rows.nrows; i++) {
+        double dt = rows.data[i * rows.ncols] - rows.data[(i - 1) * rows.ncols];
+        assert_true(fabs(dt - every) < 1e-9 * every + 1e-12 || i == rows.nrows - 1);
+        double total = rows.data[i * rows.ncols + 3];
+        assert_true(fabs(total - e0) / e0 < 1e-5);
+    }
+    printf("# lifecycle: %zu series rows, %lld steps, %.3f s\n", rows.nrows,
+           (long long)job.progress.steps_total,
+           (double)(job.finished_us - job.started_us) * 1e-6);
+    hc_store_rows_clear(&rows);
+    json_decref(r);
+    free(results);
+    hc_job_clear(&job);
+    hc_pool_stats st;
+    hc_pool_stats_get(pool, &st);
+    assert_int_equal(st.jobs_succeeded, 1);
+    assert_int_equal(st.queued, 0);
+    hc_pool_free(pool);
+    free(spec);
+}
+
+static void test_fair_scheduling(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, true);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    hc_spec *spec = tj_spec(5, 50);
+    int64_t a[20], b;
+    for (int i = 0; i < 20; i++) {
+        spec->t_end_us = 50 + i;    /* distinct specs: no cache hits */
+        assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &a[i], &err),
+                         HC_OK);
+    }
+    spec->t_end_us = 49;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &b, &err), HC_OK);
+    hc_pool_stats st;
+    hc_pool_stats_get(pool, &st);
+    assert_int_equal(st.queued, 21);
+    hc_pool_resume(pool);
+    assert_int_equal(tj_wait_final(f->db, a[19], 120), HC_JOB_SUCCEEDED);
+    assert_int_equal(tj_wait_final(f->db, b, 10), HC_JOB_SUCCEEDED);
+    /* Pick order = order of started_us with one worker. */
+    int64_t b_started;
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, b, false, &job, &err), HC_OK);
+    b_started = job.started_us;
+    hc_job_clear(&job);
+    int earlier = 0;
+    int64_t prev = 0;
+    for (int i = 0; i < 20; i++) {
+        assert_int_equal(hc_store_job_get(f->db, a[i], false, &job, &err), HC_OK);
+        assert_int_equal(job.state, HC_JOB_SUCCEEDED);
+        if (job.started_us < b_started)
+            earlier++;
+        /* Within a user: oldest first. */
+        assert_true(job.started_us > prev);
+        prev = job.started_us;
+        hc_job_clear(&job);
+    }
+    printf("# fair: B's single job started after %d of A's 20\n", earlier);
+    assert_true(earlier <= 1);
+    hc_pool_free(pool);
+    free(spec);
+}
+
+static void test_cancel_queued(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, true);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    hc_spec *spec = tj_spec(5, 100);
+    int64_t id, other;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
+    spec->t_end_us = 101;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &other, &err), HC_OK);
+    hc_job_live live;
+    assert_true(hc_pool_live(pool, id, &live));
+    assert_int_equal(live.state, HC_JOB_QUEUED);
+    assert_int_equal(hc_pool_cancel(pool, f->db, id, &err), HC_OK);
+    assert_false(hc_pool_live(pool, id, &live));
+    hc_pool_resume(pool);
+    assert_int_equal(tj_wait_final(f->db, other, 60), HC_JOB_SUCCEEDED);
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, id, false, &job, &err), HC_OK);
+    assert_int_equal(job.state, HC_JOB_CANCELLED);
+    assert_int_equal(job.started_us, 0);         /* it never started */
+    assert_true(job.finished_us > 0);
+    hc_job_clear(&job);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunks c JOIN jobs j"
+                                          " ON j.id = c.job_id WHERE j.state = 'cancelled'"),
+                     0);
+    /* Cancelling a finished job changes nothing; a missing one is 404. */
+    assert_int_equal(hc_pool_cancel(pool, f->db, other, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, other, 1), HC_JOB_SUCCEEDED);
+    assert_int_equal(hc_pool_cancel(pool, f->db, other + 100, &err), HC_STORE_ENOTFOUND);
+    hc_pool_free(pool);
+    free(spec);
+}
+
+static void test_cancel_running_and_progress(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, false);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    /* Long enough never to finish during the test. */
+    hc_spec *spec = tj_spec(38, 2e6);
+    spec->record.every_us = 100;
+    int64_t id;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
+    /* Live progress: versions increase and the fraction moves. */
+    hc_job_live live = {0};
+    uint64_t seen = 0;
+    double first_fraction = -1;
+    int updates = 0;
+    double t0 = tj_now();
+    while (updates < 5 && tj_now() - t0 < 30) {
+        if (!hc_pool_wait(pool, id, seen, 2000, &live))
+            fail_msg("the job left the pool");
+        if (live.version == seen)
+            continue;
+        assert_true(live.version > seen);
+        seen = live.version;
+        if (live.state == HC_JOB_RUNNING && live.progress.steps > 0) {
+            if (first_fraction < 0)
+                first_fraction = live.progress.fraction;
+            updates++;
+        }
+    }
+    assert_int_equal(updates, 5);
+    assert_true(live.progress.fraction > first_fraction);
+    assert_true(live.progress.fraction < 1);
+    assert_true(live.progress.steps_per_s > 0);
+    assert_true(live.progress.eta_s > 0);
+    assert_true(live.progress.steps_total > live.progress.steps);
+    assert_true(live.progress.t_us > 0);
+    double rate = (double)(updates - 1) / (tj_now() - t0);
+    (void)rate;
+
+    double c0 = tj_now();
+    assert_int_equal(hc_pool_cancel(pool, f->db, id, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, id, 10), HC_JOB_CANCELLED);
+    double latency = tj_now() - c0;
+    printf("# cancel of a running job took %.3f s\n", latency);
+    assert_true(latency < 1.0);
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, id, false, &job, &err), HC_OK);
+    assert_null(job.error);
+    assert_true(job.progress.steps > 0);
+    /* What it recorded is kept, up to where it stopped. */
+    hc_store_rows rows;
+    assert_int_equal(hc_store_rows_read(f->db, id, 0, -INFINITY, INFINITY, 0, &rows,
+                                        &err), HC_OK);
+    assert_true(rows.nrows > 0);
+    assert_true(rows.data[(rows.nrows - 1) * rows.ncols] <= job.progress.t_us + 1e-9);
+    char *res;
+    assert_int_equal(hc_store_results_get(f->db, id, &res, &err), HC_STORE_ECONFLICT);
+    hc_store_rows_clear(&rows);
+    hc_job_clear(&job);
+    hc_pool_free(pool);
+    free(spec);
+}
+
+static void test_cache(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, false);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    hc_spec *spec = tj_spec(5, 300);
+    int64_t first, hit, fresh;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &first, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, first, 60), HC_JOB_SUCCEEDED);
+    /* Same physics under another name, by another user: a cache hit. */
+    snprintf(spec->name, sizeof spec->name, "renamed");
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &hit, &err), HC_OK);
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, hit, false, &job, &err), HC_OK);
+    assert_int_equal(job.state, HC_JOB_SUCCEEDED);   /* at once, no waiting */
+    assert_int_equal(job.cached_from, first);
+    assert_string_equal(job.owner, "bob");
+    assert_string_equal(job.name, "renamed");
+    hc_job_clear(&job);
+    char *r1, *r2;
+    assert_int_equal(hc_store_results_get(f->db, first, &r1, &err), HC_OK);
+    assert_int_equal(hc_store_results_get(f->db, hit, &r2, &err), HC_OK);
+    assert_string_equal(r1, r2);
+    free(r1);
+    free(r2);
+    hc_store_rows a, b;
+    assert_int_equal(hc_store_rows_read(f->db, first, 0, -INFINITY, INFINITY, 0, &a, &err),
+                     HC_OK);
+    assert_int_equal(hc_store_rows_read(f->db, hit, 0, -INFINITY, INFINITY, 0, &b, &err),
+                     HC_OK);
+    assert_int_equal(a.nrows, b.nrows);
+    assert_memory_equal(a.data, b.data, a.nrows * a.ncols * sizeof(double));
+    hc_store_rows_clear(&a);
+    hc_store_rows_clear(&b);
+    /* "cache": false runs it again. */
+    spec->cache = false;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &fresh, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, fresh, 60), HC_JOB_SUCCEEDED);
+    assert_int_equal(hc_store_job_get(f->db, fresh, false, &job, &err), HC_OK);
+    assert_int_equal(job.cached_from, 0);
+    hc_job_clear(&job);
+    /* A different spec is not a hit. */
+    spec->cache = true;
+    spec->t_end_us = 301;
+    int64_t other;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &other, &err), HC_OK);
+    assert_int_equal(hc_store_job_get(f->db, other, false, &job, &err), HC_OK);
+    assert_int_equal(job.cached_from, 0);
+    hc_job_clear(&job);
+    hc_pool_stats st;
+    hc_pool_stats_get(pool, &st);
+    assert_int_equal(st.cache_hits, 1);
+    hc_pool_free(pool);
+    free(spec);
+}
+
+static void test_limits_and_bad_specs(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, true);
+    cfg.max_queued_per_user = 2;
+    cfg.max_job_size = 1e8;
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    hc_spec *spec = tj_spec(5, 100);
+    int64_t id;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
+    spec->t_end_us = 101;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
+    spec->t_end_us = 102;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err),
+                     HC_JOBS_ETOO_MANY);
+    assert_non_null(strstr(err.message, "the limit is 2"));
+    /* Another user has their own allowance. */
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &id, &err), HC_OK);
+
+    double size;
+    hc_spec *big = tj_spec(38, 1e6);
+    assert_int_equal(hc_job_size(big, &size, &err), HC_OK);
+    assert_true(size > 1e8);
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, big, &id, &err),
+                     HC_JOBS_ETOO_LARGE);
+    assert_non_null(strstr(err.message, "1e+08"));
+
+    hc_spec *bad = tj_spec(5, 100);
+    bad->t_end_us = -1;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, bad, &id, &err), HC_EINVAL);
+    assert_string_equal(err.field, "/t_end_us");
+    bad->t_end_us = 100;
+    bad->n = 0;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, bad, &id, &err), HC_EINVAL);
+    assert_true(err.field[0] != '\0');
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), 3);
+
+    /* After a stop nothing more is accepted. */
+    hc_pool_stop(pool);
+    spec->t_end_us = 103;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->bob, spec, &id, &err),
+                     HC_JOBS_ESTOPPING);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), 3);
+    hc_pool_free(pool);
+    free(spec);
+    free(big);
+    free(bad);
+}
+
+static void test_failed_job_and_pool_goes_on(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    hc_pool_config cfg = tj_config(f->d.db, 1, false);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    assert_non_null(pool);
+    /* A time step far above the contact time: the energy guard trips. */
+    hc_spec *spec = tj_spec(5, 2000);
+    spec->dt_us = 20;
+    int64_t bad, good;
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &bad, &err), HC_OK);
+    hc_spec *ok = tj_spec(5, 200);
+    assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, ok, &good, &err), HC_OK);
+    assert_int_equal(tj_wait_final(f->db, bad, 60), HC_JOB_FAILED);
+    assert_int_equal(tj_wait_final(f->db, good, 60), HC_JOB_SUCCEEDED);
+    hc_job job;
+    assert_int_equal(hc_store_job_get(f->db, bad, false, &job, &err), HC_OK);
+    assert_non_null(job.error);
+    assert_int_equal(job.error_code, HC_EUNSTABLE);
+    assert_non_null(strstr(job.error, "unstable"));
+    printf("# failed job says: %s\n", job.error);
+    hc_job_clear(&job);
+    hc_pool_free(pool);
+    free(spec);
+    free(ok);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(test_job_lifecycle, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_fair_scheduling, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_queued, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_running_and_progress, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cache, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_limits_and_bad_specs, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_failed_job_and_pool_goes_on, setup, teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

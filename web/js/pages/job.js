@@ -16,6 +16,20 @@ export function prettyColumn(name) {
   return name.replace(/_/g, ' ');
 }
 
+// A DCT spectrum up to where its content ends: the rows up to the last
+// frequency whose |coefficient| reaches 1e-3 of the largest, plus a quarter
+// more (the full range runs to the Nyquist frequency of the samples, far
+// above the bands of a granular chain).  The download keeps every row.
+export function trimSpectrum(data) {
+  const y = data[1] || [];
+  let max = 0;
+  for (const v of y) if (Math.abs(v) > max) max = Math.abs(v);
+  let last = y.length - 1;
+  while (last > 0 && !(Math.abs(y[last]) >= 1e-3 * max)) last--;
+  const end = Math.min(y.length, Math.max(16, Math.ceil((last + 1) * 1.25)));
+  return data.map((c) => c.slice(0, end));
+}
+
 const isFinal = (s) => s === 'succeeded' || s === 'failed' || s === 'cancelled';
 
 // The first of keys that obj has (analysis sections name values with their
@@ -318,7 +332,7 @@ export async function jobPage({ main }, idText) {
       const g = Number(cname.split('_')[2]);
       const s = dctSections.find((x) => x && x.grain === g) || {};
       await curvePlot(cname, `DCT spectrum of grain ${g}`, 'coefficients of the velocity’s DCT-II, components below the cut removed (paper Fig. 10)', {
-        section: s,
+        section: s, trim: true,
         params: (q) => [['peak', 'peak_hz', pick(q, 'peak_hz'), 'Hz'], ['cut', 'cut_hz', pick(q, 'cut_hz'), 'Hz'],
           ['resolution', 'resolution_hz', pick(q, 'resolution_hz'), 'Hz'], ['window', 'window_us', pick(q, 'window_us'), 'µs']],
       });
@@ -386,7 +400,7 @@ export async function jobPage({ main }, idText) {
         const plot = await linePlot(c.body, {
           xlabel: prettyColumn(cols[0] || 'x'), ylabel: o.ylabel || prettyColumn(cols[1] || 'y'), xlog: o.xlog, ylog: o.ylog,
           series: cols.slice(1).map((cn, i) => ({ label: prettyColumn(cn), bars: o.bars && i === 0, width: o.bars && i > 0 ? 2 : undefined })),
-          load: async () => reply.data,
+          load: async () => (o.trim ? trimSpectrum(reply.data) : reply.data),
         });
         if (plot) addDownloads(c.buttons, `${name}-${slug(cname)}`, { json: () => reply, png: pngOf(c, title) });
       });

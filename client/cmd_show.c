@@ -41,8 +41,15 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     field_line(f, job, "name", "name:");
     field_line(f, job, "owner", "owner:");
     field_line(f, job, "state", "state:");
-    if (json_is_true(json_object_get(job, "cached")))
-        field_line(f, job, "cached_from", "cached:");
+    if (json_is_true(json_object_get(job, "cached"))) {
+        const json_t *from = json_object_get(job, "cached_from");
+        if (json_is_integer(from))
+            fprintf(f, "  %-9s results of job %lld (identical spec)\n",
+                    "cached:", (long long)json_integer_value(from));
+        else
+            fprintf(f, "  %-9s results of an identical earlier job\n",
+                    "cached:");
+    }
     field_line(f, job, "error", "error:");
     field_line(f, job, "created_at", "created:");
     field_line(f, job, "started_at", "started:");

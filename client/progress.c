@@ -75,10 +75,14 @@ void hc__progress_format(const json_t *job, bool with_job, char *buf,
     else if (isfinite(t_us))
         snprintf(tpart, sizeof tpart, "  t %.6g µs", t_us);
     double sps = num(pr, "steps_per_s", NAN);
-    if (isfinite(sps) && sps > 0 && state && strcmp(state, "running") == 0)
+    /* Rate and ETA only once the server has measured a rate: before that
+     * its ETA is a placeholder (0), not an estimate. */
+    bool measured = isfinite(sps) && sps > 0 && state &&
+                    strcmp(state, "running") == 0;
+    if (measured)
         snprintf(rate, sizeof rate, "  %.3g steps/s", sps);
     double eta_s = num(pr, "eta_s", NAN);
-    if (state && strcmp(state, "running") == 0 && isfinite(eta_s)) {
+    if (measured && isfinite(eta_s)) {
         char d[24];
         fmt_duration(eta_s, d, sizeof d);
         snprintf(eta, sizeof eta, "  ETA %s", d);

@@ -754,11 +754,14 @@ class ServerTest(unittest.TestCase):
         self.assertIn("100.0%", final)
         self.assertIn("[" + "#" * 24 + "]", final)
         self.assertRegex(final, r"t 100000/100000 µs")
-        # Frames drawn while running carry the rate and the ETA.
-        for f in frames:
-            if " running " in f:
-                self.assertRegex(f, r"\d+\.\d%")
-                self.assertIn("steps/s", f)
+        # Frames drawn while running show the percentage; the rate and the
+        # ETA come together, once the server has measured a rate.
+        running = [f for f in frames if " running " in f]
+        for f in running:
+            self.assertRegex(f, r"\] +\d+\.\d%")
+            self.assertEqual("steps/s" in f, "ETA" in f, f)
+        if any(not re.search(r"\]   0\.0%", f) for f in running):
+            self.assertTrue(any("steps/s" in f for f in running), running)
         # -q silences it, even on a terminal.
         rc, out, tty = self.run_under_pty(["wait", "-q", jid])
         self.assertEqual(rc, 0)

@@ -1,1 +1,29 @@
 # tests/daemon
+
+# End-to-end tests of the HTTP daemon (python3 stdlib only): each starts the
+# real hertzchaind on 127.0.0.1:0 with a fresh SQLite file.
+if python3.found()
+  foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300]]
+    test(t[0], python3,
+      args : [files(t[0] + '.py'), hertzchaind],
+      suite : 'e2e',
+      timeout : t[1],
+      is_parallel : false)
+  endforeach
+endif
+
+# Unit tests of the store and the job pool (owned by the store/jobs
+# module): cmocka, real SQLite files in a temporary directory.
+test_store_common = static_library('test_store_common',
+  files('test_store_common.c'),
+  dependencies : [sqlite_dep])
+foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
+             'test_jobs_pool', 'test_jobs_resume']
+  exe = executable(t, files(t + '.c'),
+    include_directories : inc,
+    link_with : test_store_common,
+    dependencies : [hc_jobs_dep, hc_store_dep, hc_test_util_dep, cmocka_dep,
+                    jansson_dep, sqlite_dep])
+  test(t, exe, protocol : 'tap', env : cmocka_env, suite : 'store',
+    timeout : 120, is_parallel : false)
+endforeach

@@ -77,6 +77,7 @@ static char *read_all(const char *path, size_t *len)
         return NULL;
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap + 1);
+    errno = 0;
     while (buf) {
         size_t got = fread(buf + n, 1, cap - n, f);
         n += got;
@@ -98,12 +99,13 @@ static char *read_all(const char *path, size_t *len)
             buf = bigger;
         }
     }
-    int failed = ferror(f);
+    /* fread leaves errno of the failed read (EISDIR for a directory). */
+    int failed = ferror(f), read_errno = errno ? errno : EIO;
     if (f != stdin)
         fclose(f);
     if (buf && failed) {
         free(buf);
-        errno = EIO;
+        errno = read_errno;
         return NULL;
     }
     if (buf) {

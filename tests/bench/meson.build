@@ -2,3 +2,12 @@
 engine_bench = executable('engine_bench', 'engine_bench.c',
   dependencies : [hc_engine_dep])
 benchmark('engine_speed_accuracy', engine_bench, suite : 'bench', timeout : 1800)
+
+# HTTP: wrk at 64 connections on GET /v1/jobs/{id} while the workers are
+# busy (meson test --benchmark --suite http).
+if python3.found()
+  benchmark('http_get_job', python3,
+    args : [files('http_bench.py'), hertzchaind],
+    suite : 'http',
+    timeout : 120)
+endif

@@ -105,7 +105,7 @@ def test_events_stream(exe, tmp):
           resp.getheader("Content-Type"))
     events, name, t0 = [], None, time.time()
     while time.time() - t0 < 60:
-        line = resp.fp.readline().decode()
+        line = resp.readline().decode()
         if not line:
             break  # the server ended the stream
         line = line.rstrip("\n")

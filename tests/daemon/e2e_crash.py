@@ -21,7 +21,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from e2e_util import Daemon, check, run_tests, spec  # noqa: E402
 
 # Fields of results.json that measure this process, not the physics.
-TIMING = {"wall_seconds", "ns_per_grain_step", "resumed"}
+TIMING = {"wall_seconds", "ns_per_grain_step", "analysis_seconds",
+          "resumed"}
 
 # About 4 s of integration on this machine (38 grains, 2e5 us, ~450 steps
 # per us at the default tolerance): long enough to be killed in the middle

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <math.h>
 
 #include "json/spec_json.h"
 
@@ -797,6 +798,82 @@ static void test_to_json_shape(void **state)
     free(s);
 }
 
+/* results.json of a real (tiny) run: the contract's keys, holding the
+ * summary's figures; ½ m v0² as the initial energy; non-finite -> null. */
+static json_t *run_results(const char *single_quoted, hc_run_summary *sum_out)
+{
+    hc_spec *s = parse_ok(single_quoted);
+    hc_record_plan plan;
+    hc_error err;
+    hc_record_plan_from_spec(s, &plan);
+    hc_sim *sim = hc_sim_new(s, &plan, &err);
+    if (!sim)
+        fail_msg("hc_sim_new: %s", err.message);
+    if (hc_sim_run(sim, NULL, &err) != HC_OK)
+        fail_msg("hc_sim_run: %s", err.message);
+    *sum_out = *hc_sim_summary(sim);
+    json_t *r = hc_results_to_json(s, hc_sim_system(sim), sum_out, NULL);
+    assert_non_null(r);
+    hc_sim_free(sim);
+    free(s);
+    return r;
+}
+
+static double num(json_t *o, const char *key)
+{
+    json_t *v = json_object_get(o, key);
+    if (!json_is_number(v))
+        fail_msg("results.json: %s is not a number", key);
+    return json_number_value(v);
+}
+
+static void test_results_json(void **state)
+{
+    (void)state;
+    hc_run_summary sum;
+    json_t *r = run_results("{'name': 'pair', 'chain': {'n': 2}, "
+                            "'t_end_us': 200, 'dt_us': 0.01}",
+                            &sum);
+    assert_string_equal(json_string_value(json_object_get(r, "engine")),
+                        HC_ENGINE_VERSION);
+    assert_string_equal(json_string_value(json_object_get(r, "name")), "pair");
+    assert_int_equal(json_integer_value(json_object_get(r, "n")), 2);
+    assert_true(num(r, "dt_us") == 0.01);
+    assert_int_equal(json_integer_value(json_object_get(r, "steps")),
+                     sum.steps);
+    assert_true(fabs(num(r, "t_end_us") - 200.0) < 1e-9);
+    json_t *e = json_object_get(r, "energy");
+    /* E0 = ½ m v0², m = 4/3 π R³ ρ of a steel grain of R = 6 mm. */
+    double m = 4.0 / 3.0 * 3.14159265358979323846 * 216.0 * 7.82;
+    double e0 = 0.5 * m * HC_PAPER_V0_MM_US * HC_PAPER_V0_MM_US;
+    assert_true(fabs(num(e, "initial_j") - e0) < 1e-12 * e0);
+    assert_true(num(e, "max_rel_error") == sum.max_rel_error);
+    assert_true(num(e, "final_rel_error") == sum.final_rel_error);
+    assert_true(num(e, "max_rel_error") >= num(e, "final_rel_error"));
+    assert_true(num(r, "wall_seconds") == sum.wall_seconds);
+    assert_true(num(r, "ns_per_grain_step") == sum.ns_per_grain_step);
+    /* dt was given: there is no tolerance it was chosen for. */
+    assert_true(json_is_null(json_object_get(r, "tolerance")));
+    json_t *iv = json_object_get(r, "intervals_us");
+    assert_true(num(iv, "series") == 1.0);
+    assert_true(num(iv, "ke_density") == 0.0);
+    assert_true(num(r, "t_contact_min_us") == sum.t_contact_min_us);
+    assert_string_equal(json_string_value(json_object_get(r,
+                                                          "stiffest_contact")),
+                        sum.stiffest_contact_name);
+    json_decref(r);
+
+    /* A free grain has no contact: its natural time is infinite, which
+     * JSON cannot hold. */
+    r = run_results("{'chain': {'n': 1}, 'walls': {'left': {'absent': true}, "
+                    "'right': {'absent': true}}, 't_end_us': 5}",
+                    &sum);
+    assert_true(isinf(sum.t_contact_min_us));
+    assert_true(json_is_null(json_object_get(r, "t_contact_min_us")));
+    assert_true(num(r, "tolerance") == HC_DEFAULT_TOLERANCE);
+    json_decref(r);
+}
+
 /* A curve is written column by column with its names. */
 static void test_curve_json(void **state)
 {
@@ -840,6 +917,7 @@ int main(void)
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_canonical_hash),
         cmocka_unit_test(test_to_json_shape),
+        cmocka_unit_test(test_results_json),
         cmocka_unit_test(test_curve_json),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -250,8 +250,9 @@ try {
     if (longState !== 'cancelled') await page.waitForTimeout(100);
   }
   check(longState === 'cancelled', 'cancel from the list cancels the job', longState);
-  await page.reload();
-  await page.waitForSelector(`tr[data-job="${long.id}"][data-state=cancelled]`, { timeout: 10000 });
+  // the row follows without a reload (event stream or the list's refresh)
+  const live = await page.waitForSelector(`tr[data-job="${long.id}"][data-state=cancelled]`, { timeout: 10000 }).then(() => true, () => false);
+  check(live, 'the list shows the cancelled state live');
   await page.selectOption('#state-filter', 'succeeded');
   await page.waitForFunction((lid) => !document.querySelector(`tr[data-job="${lid}"]`), long.id);
   const shownStates = await page.$$eval('tr[data-job]', (rows) => rows.map((r) => r.dataset.state));

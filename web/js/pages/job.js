@@ -74,26 +74,39 @@ export async function jobPage({ main }, idText) {
   const plots = el('div', { class: 'plots', id: 'plots' });
   main.append(head, summary, plots);
 
-  // The header: name, state, progress, times, actions.
+  // The header: name, state, progress, times, actions.  Built once; the
+  // parts that change are patched so that the Cancel button stays the same
+  // element while progress events arrive.
+  const cancel = el('button', { type: 'button', class: 'danger', id: 'cancel-job' }, 'Cancel');
+  cancel.addEventListener('click', async () => {
+    cancel.disabled = true;
+    try { job = Object.assign({}, job, await api.post(`/v1/jobs/${id}/cancel`)); renderHead(); } catch (e) { alert(e.message); }
+    cancel.disabled = false;
+  });
+  const stateBadge = el('span');
+  const progress = el('div', { class: 'job-progress', id: 'job-progress' });
+  const times = el('p', { class: 'times' });
+  const errorLine = el('p', { class: 'error' });
+  head.append(
+    el('div', { class: 'toolbar' },
+      el('h2', {}, `#${job.id} `, job.name || 'unnamed job', ' ', stateBadge),
+      el('div', { class: 'actions' }, el('a', { class: 'button', href: `#/new?from=${id}` }, 'Edit as new job'), cancel)),
+    progress, times, errorLine);
+
   function renderHead() {
-    const cancel = el('button', { type: 'button', class: 'danger', id: 'cancel-job', hidden: isFinal(job.state) }, 'Cancel');
-    cancel.addEventListener('click', async () => {
-      cancel.disabled = true;
-      try { job = await api.post(`/v1/jobs/${id}/cancel`); renderHead(); } catch (e) { alert(e.message); cancel.disabled = false; }
-    });
     const p = job.progress || {};
-    head.replaceChildren(
-      el('div', { class: 'toolbar' },
-        el('h2', {}, `#${job.id} `, job.name || 'unnamed job', ' ', badge(job.state)),
-        el('div', { class: 'actions' }, el('a', { class: 'button', href: `#/new?from=${id}` }, 'Edit as new job'), cancel)),
-      el('div', { class: 'job-progress', id: 'job-progress', 'data-state': job.state }, progressBar(job),
-        el('small', {}, job.state === 'running' || job.state === 'queued'
-          ? [p.t_us != null ? `t = ${fmt(p.t_us)} µs` : '', p.steps_per_s ? `, ${fmt(p.steps_per_s)} steps/s` : '',
-              p.energy_rel_error != null ? `, |ΔE/E| = ${fmt(p.energy_rel_error)}` : '', p.eta_s != null ? `, ETA ${fmtSeconds(p.eta_s)}` : ''].join('')
-          : '')),
-      el('p', { class: 'times' }, `owner ${job.owner ?? '—'} · created ${fmtTime(job.created_at)} · started ${fmtTime(job.started_at)} · finished ${fmtTime(job.finished_at)}`,
-        job.cached ? el('span', { class: 'tag' }, ` results of job #${job.cached_from}`) : null),
-      job.error ? el('p', { class: 'error' }, job.error) : '');
+    cancel.hidden = isFinal(job.state);
+    stateBadge.replaceChildren(badge(job.state));
+    progress.dataset.state = job.state;
+    progress.replaceChildren(progressBar(job),
+      el('small', {}, job.state === 'running' || job.state === 'queued'
+        ? [p.t_us != null ? `t = ${fmt(p.t_us)} µs` : '', p.steps_per_s ? `, ${fmt(p.steps_per_s)} steps/s` : '',
+            p.energy_rel_error != null ? `, |ΔE/E| = ${fmt(p.energy_rel_error)}` : '', p.eta_s != null ? `, ETA ${fmtSeconds(p.eta_s)}` : ''].join('')
+        : ''));
+    times.replaceChildren(`owner ${job.owner ?? '—'} · created ${fmtTime(job.created_at)} · started ${fmtTime(job.started_at)} · finished ${fmtTime(job.finished_at)}`,
+      job.cached ? el('span', { class: 'tag' }, ` results of job #${job.cached_from}`) : '');
+    errorLine.textContent = job.error || '';
+    errorLine.hidden = !job.error;
   }
 
   renderHead();

@@ -67,32 +67,46 @@ export async function jobsPage({ main, route }) {
   let timer = 0;
   let gone = false;
 
-  // One table row of job.
+  // One table row of job.  Its state, progress and finish cells are patched
+  // in place by update() so that the Cancel button under the pointer is not
+  // replaced by every progress event (a click needs the same element under
+  // mouse-down and mouse-up).
   function render(job) {
     const cancel = el('button', { class: 'small danger', type: 'button', 'data-cancel': job.id, hidden: isFinal(job.state) }, 'Cancel');
     cancel.addEventListener('click', async () => {
       cancel.disabled = true;
       try { update(await api.post(`/v1/jobs/${job.id}/cancel`)); } catch (e) { alert(`Cancel: ${e.message}`); cancel.disabled = false; }
     });
-    return el('tr', { 'data-job': job.id, 'data-state': job.state },
+    const cells = { state: el('td'), progress: el('td'), finished: el('td'), cancel };
+    const tr = el('tr', { 'data-job': job.id },
       el('td', {}, el('a', { href: `#/job/${job.id}` }, String(job.id))),
       el('td', {}, el('a', { href: `#/job/${job.id}` }, job.name || `job ${job.id}`), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
-      el('td', {}, badge(job.state), job.error ? el('div', { class: 'err-small' }, job.error) : null),
-      el('td', {}, progressBar(job)),
+      cells.state, cells.progress,
       el('td', {}, fmtTime(job.created_at)),
-      el('td', {}, fmtTime(job.finished_at)),
+      cells.finished,
       el('td', {}, cancel));
+    tr._cells = cells;
+    patch(tr, job);
+    return tr;
   }
 
-  // Replace the row of job (merging list fields the event data lacks).
+  // Show job's state, progress and finish time in its row.
+  function patch(tr, job) {
+    const c = tr._cells;
+    tr.dataset.state = job.state;
+    c.state.replaceChildren(badge(job.state), job.error ? el('div', { class: 'err-small' }, job.error) : '');
+    c.progress.replaceChildren(progressBar(job));
+    c.finished.textContent = fmtTime(job.finished_at);
+    c.cancel.hidden = isFinal(job.state);
+  }
+
+  // Merge news of a job (an event's data lacks list fields) into its row.
   function update(job) {
     const old = rows.get(job.id);
     if (!old) return;
-    const merged = Object.assign({}, old.job, job);
-    const tr = render(merged);
-    old.tr.replaceWith(tr);
-    rows.set(job.id, { tr, job: merged });
-    follow(merged);
+    old.job = Object.assign({}, old.job, job);
+    patch(old.tr, old.job);
+    follow(old.job);
   }
 
   // Stream the progress of a running job while streams are free.
@@ -114,12 +128,23 @@ export async function jobsPage({ main, route }) {
     const q = { state: filter.value, limit: 50, cursor: append ? cursor : null };
     const reply = await api.get('/v1/jobs', q);
     if (gone) return;
-    if (!append) { tbody.replaceChildren(); rows.clear(); }
+    // Rows of jobs still listed are kept (and patched), in the new order.
+    const keep = new Set(reply.jobs.map((j) => j.id));
+    if (!append) for (const [jid, r] of rows) if (!keep.has(jid)) { r.tr.remove(); rows.delete(jid); }
+    let i = append ? tbody.children.length : 0;
     for (const job of reply.jobs) {
-      const tr = render(job);
-      tbody.append(tr);
-      rows.set(job.id, { tr, job });
-      follow(job);
+      let tr;
+      if (rows.has(job.id)) {
+        update(job);
+        tr = rows.get(job.id).tr;
+      } else {
+        tr = render(job);
+        rows.set(job.id, { tr, job });
+        follow(job);
+      }
+      // move only what is out of place (a moved row loses the hover)
+      if (tbody.children[i] !== tr) tbody.insertBefore(tr, tbody.children[i] || null);
+      i++;
     }
     cursor = reply.next_cursor;
     more.hidden = !cursor;

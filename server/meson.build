@@ -4,6 +4,7 @@ subdir('engine')     # hc_engine_dep
 subdir('common')     # hc_common_dep  (sha256, small helpers shared by daemon modules)
 subdir('analysis')   # hc_analysis_dep
 subdir('json')       # hc_json_dep    (jansson <-> C structs)
+subdir('sweep')      # hc_sweep_dep   (sweep requests, expansion, tables, fits)
 subdir('store')      # hc_store_dep   (SQLite)
 subdir('jobs')       # hc_jobs_dep    (worker pool, scheduling, checkpoints)
 subdir('http')       # hc_http_dep    (libmicrohttpd routing and handlers)
@@ -19,5 +20,5 @@ hertzchaind_sources = files(
 hertzchaind = executable('hertzchaind', hertzchaind_sources,
   include_directories : [inc, config_inc],
   dependencies : [hc_common_dep, hc_engine_dep, hc_analysis_dep, hc_json_dep, hc_store_dep,
-                  hc_jobs_dep, hc_http_dep, thread_dep],
+                  hc_jobs_dep, hc_http_dep, hc_sweep_dep, thread_dep],
   install : true)

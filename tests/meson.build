@@ -7,6 +7,7 @@ subdir('lib')        # small shared helpers for the C tests
 subdir('engine')
 subdir('spec')
 subdir('analysis')
+subdir('sweep')
 subdir('daemon')
 subdir('client')
 subdir('web')

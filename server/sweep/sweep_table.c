@@ -1,0 +1,265 @@
+/* hertzchain — the sweep table: one row per point, the axis values, the
+ * derived quantities and each point's scalar results (mean and spread over
+ * its replicas), as JSON and as CSV.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * Results come from each run's results.json (server/json/results_json.c
+ * and analysis_json.c): a section whose "computed" is false, a null or a
+ * missing value gives no number, and the row's n says how many replicas
+ * did.
+ */
+#include "sweep/sweep.h"
+#include "sweep/sweep_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const hc_sweep_column k_columns[] = {
+    {"tau_star_us", "erfc_fit.tau_star_us"},
+    {"sigma_us", "erfc_fit.sigma_us"},
+    {"r2", "erfc_fit.r2"},
+    {"v_b_mm_us", "erfc_fit.v_b_mm_us"},
+    {"kappa_final", "ke_fluctuation.kappa_final"},
+    {"ke_fraction", "energy_partition.ke_fraction"},
+    {"kt_j", "maxwell_boltzmann.kt_j"},
+    {"ke_ratio", "maxwell_boltzmann.ke_ratio"},
+    {"contacts_grain_grain_mean", "contacts.grain_grain_mean"},
+    {"contacts_grain_wall_mean", "contacts.grain_wall_mean"},
+    {"impulse_slope_left_kn", "wall_impulse.left.slope"},
+    {"impulse_slope_right_kn", "wall_impulse.right.slope"},
+    {"overlap_32_left_mm1_5", "wall_impulse.left.overlap_32"},
+    {"overlap_32_right_mm1_5", "wall_impulse.right.overlap_32"},
+    {"dwell_us", "wall_rebound.dwell_us"},
+    {"ergodicity_exponent", "ergodicity.exponent"},
+    {"dct_peak_hz", "dct.0.peak_hz"},
+    {"energy_max_rel_error", "energy.max_rel_error"},
+    {"wall_seconds", "wall_seconds"},
+};
+
+#define N_COLUMNS (sizeof k_columns / sizeof k_columns[0])
+
+/* The result columns; static, read-only. */
+const hc_sweep_column *hc_sweep_columns(size_t *count)
+{
+    *count = N_COLUMNS;
+    return k_columns;
+}
+
+/* Walks a dotted path through objects (and arrays by index); a section
+ * marked "computed": false on the way yields NAN. */
+double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
+{
+    char buf[128];
+    snprintf(buf, sizeof buf, "%s", c->results_path);
+    const json_t *cur = results;
+    char *save = NULL;
+    for (char *seg = strtok_r(buf, ".", &save); seg && cur;
+         seg = strtok_r(NULL, ".", &save)) {
+        if (json_is_object(cur)) {
+            const json_t *computed = json_object_get(cur, "computed");
+            if (json_is_false(computed))
+                return NAN;
+            cur = json_object_get(cur, seg);
+        } else if (json_is_array(cur)) {
+            char *end;
+            unsigned long i = strtoul(seg, &end, 10);
+            cur = *end ? NULL : json_array_get(cur, i);
+        } else {
+            cur = NULL;
+        }
+    }
+    if (json_is_object(cur) || !json_is_number(cur))
+        return NAN;
+    double v = json_number_value(cur);
+    return isfinite(v) ? v : NAN;
+}
+
+/* Mean and sample standard deviation of each column over point p's
+ * replicas that have a finite value. */
+void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
+                          json_t *const *results, hc_sweep_stat *stats)
+{
+    for (size_t c = 0; c < N_COLUMNS; c++) {
+        double sum = 0.0, sum2 = 0.0;
+        size_t n = 0;
+        for (int k = 0; k < ex->replicas; k++) {
+            const json_t *r = results ? results[p * (size_t)ex->replicas + (size_t)k]
+                                      : NULL;
+            if (!r)
+                continue;
+            double v = hc_sweep_result_value(r, &k_columns[c]);
+            if (isnan(v))
+                continue;
+            sum += v;
+            n++;
+        }
+        double mean = n ? sum / (double)n : NAN;
+        for (int k = 0; n >= 2 && k < ex->replicas; k++) {
+            const json_t *r = results[p * (size_t)ex->replicas + (size_t)k];
+            double v = r ? hc_sweep_result_value(r, &k_columns[c]) : NAN;
+            if (!isnan(v))
+                sum2 += (v - mean) * (v - mean);
+        }
+        stats[c].mean = mean;
+        stats[c].std = n >= 2 ? sqrt(sum2 / (double)(n - 1)) : NAN;
+        stats[c].n = n;
+    }
+}
+
+static json_t *num_or_null(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+/* The table as JSON; see sweep.h. */
+json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
+                            json_t *const *results)
+{
+    json_t *rows = json_array();
+    hc_sweep_stat stats[N_COLUMNS];
+    for (size_t p = 0; rows && p < ex->n_points; p++) {
+        json_t *values = json_object(), *res = json_object();
+        for (size_t a = 0; values && a < ex->n_axes; a++)
+            json_object_set(values, ex->axis_labels[a],
+                            json_array_get(ex->points[p].values, a));
+        hc_sweep_point_stats(ex, p, results, stats);
+        for (size_t c = 0; res && c < N_COLUMNS; c++)
+            json_object_set_new(res, k_columns[c].name,
+                                json_pack("{s:o, s:o, s:I}", "mean",
+                                          num_or_null(stats[c].mean), "std",
+                                          num_or_null(stats[c].std), "n",
+                                          (json_int_t)stats[c].n));
+        json_t *row = json_pack(
+            "{s:I, s:o, s:o, s:o}", "point", (json_int_t)p, "values", values,
+            "derived", hc__sweep_derived_to_json(&ex->points[p].derived),
+            "results", res);
+        if (!row || json_array_append_new(rows, row) != 0) {
+            json_decref(rows);
+            return NULL;
+        }
+    }
+    return rows;
+}
+
+/* A growing text buffer for the CSV. */
+typedef struct sbuf {
+    char *s;
+    size_t len, cap;
+    bool failed;
+} sbuf;
+
+static void sb_put(sbuf *b, const char *t, size_t n)
+{
+    if (b->failed)
+        return;
+    if (b->len + n + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap : 1024;
+        while (cap < b->len + n + 1)
+            cap *= 2;
+        char *s = realloc(b->s, cap);
+        if (!s) {
+            b->failed = true;
+            return;
+        }
+        b->s = s;
+        b->cap = cap;
+    }
+    memcpy(b->s + b->len, t, n);
+    b->len += n;
+    b->s[b->len] = '\0';
+}
+
+static void sb_str(sbuf *b, const char *t) { sb_put(b, t, strlen(t)); }
+
+/* A CSV cell: quoted (RFC 4180) when it holds a comma, quote or newline. */
+static void sb_cell(sbuf *b, const char *t)
+{
+    if (!strpbrk(t, ",\"\r\n")) {
+        sb_str(b, t);
+        return;
+    }
+    sb_str(b, "\"");
+    for (const char *c = t; *c; c++)
+        sb_str(b, *c == '"' ? "\"\"" : (char[2]){*c, '\0'});
+    sb_str(b, "\"");
+}
+
+static void sb_num(sbuf *b, double x)
+{
+    char tmp[40] = "";
+    if (isfinite(x))
+        snprintf(tmp, sizeof tmp, "%.10g", x);
+    sb_str(b, tmp);
+}
+
+/* The table as CSV; see sweep.h. */
+char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
+{
+    static const char *const derived_cols[] = {
+        "n", "rho_d_us2_mm2", "d_w_left_mm_us2_mg", "d_w_right_mm_us2_mg",
+        "rho_d_w_left_us2_mm2", "rho_d_w_right_us2_mm2", "homogeneous"};
+    sbuf b = {0};
+    sb_str(&b, "point");
+    for (size_t a = 0; a < ex->n_axes; a++) {
+        sb_str(&b, ",");
+        sb_cell(&b, ex->axis_labels[a]);
+    }
+    for (size_t i = 0; i < sizeof derived_cols / sizeof derived_cols[0]; i++) {
+        sb_str(&b, ",");
+        sb_str(&b, derived_cols[i]);
+    }
+    for (size_t c = 0; c < N_COLUMNS; c++) {
+        sb_str(&b, ",");
+        sb_str(&b, k_columns[c].name);
+        sb_str(&b, ",");
+        sb_str(&b, k_columns[c].name);
+        sb_str(&b, "_std");
+    }
+    sb_str(&b, ",replicas_with_results\r\n");
+
+    hc_sweep_stat stats[N_COLUMNS];
+    for (size_t p = 0; p < ex->n_points; p++) {
+        char tmp[32];
+        snprintf(tmp, sizeof tmp, "%zu", p);
+        sb_str(&b, tmp);
+        for (size_t a = 0; a < ex->n_axes; a++) {
+            char *vt = hc__sweep_value_text(json_array_get(ex->points[p].values, a));
+            sb_str(&b, ",");
+            sb_cell(&b, vt ? vt : "");
+            free(vt);
+        }
+        const hc_sweep_derived *d = &ex->points[p].derived;
+        snprintf(tmp, sizeof tmp, ",%d,", d->n);
+        sb_str(&b, tmp);
+        sb_num(&b, d->rho_d);
+        sb_str(&b, ",");
+        sb_num(&b, d->d_w_left);
+        sb_str(&b, ",");
+        sb_num(&b, d->d_w_right);
+        sb_str(&b, ",");
+        sb_num(&b, d->rho_d_w_left);
+        sb_str(&b, ",");
+        sb_num(&b, d->rho_d_w_right);
+        sb_str(&b, d->homogeneous ? ",true" : ",false");
+        hc_sweep_point_stats(ex, p, results, stats);
+        size_t with = 0;
+        for (int k = 0; results && k < ex->replicas; k++)
+            with += results[p * (size_t)ex->replicas + (size_t)k] != NULL;
+        for (size_t c = 0; c < N_COLUMNS; c++) {
+            sb_str(&b, ",");
+            sb_num(&b, stats[c].mean);
+            sb_str(&b, ",");
+            sb_num(&b, stats[c].std);
+        }
+        snprintf(tmp, sizeof tmp, ",%zu\r\n", with);
+        sb_str(&b, tmp);
+    }
+    if (b.failed) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}

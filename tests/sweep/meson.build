@@ -1,0 +1,6 @@
+# tests/sweep — sweep requests, expansion, tables and fits (pure logic on
+# synthetic results with known answers).
+test_sweep = executable('test_sweep', 'test_sweep.c',
+  include_directories : [inc, config_inc],
+  dependencies : [hc_sweep_dep, hc_json_dep, cmocka_dep, m_dep])
+test('sweep', test_sweep, protocol : 'tap', env : cmocka_env, suite : 'sweep')

@@ -28,7 +28,8 @@ const char hc__usage_submit[] =
     "       hertzchain submit --n N --t-end US [--material NAME] [--radius MM]\n"
     "                         [--wall-d D | --wall-material NAME]\n"
     "                         [--dt US | --tolerance TOL] [--kick GRAIN:V]...\n"
-    "                         [--record-every US] [--analyses A,B,...]\n"
+    "                         [--record-every US] [--grain-velocities I,J,...]\n"
+    "                         [--analyses A,B,...]\n"
     "                         [--name TEXT] [--wait] [-q] [--json]\n"
     "\n"
     "Submit a v1 job spec (schema/api-v1.md) from a file, from stdin (-), or\n"
@@ -46,6 +47,8 @@ const char hc__usage_submit[] =
     "  --kick GRAIN:V      initial velocity in mm/µs of a grain (1-based),\n"
     "                      repeatable; default one kick of v0 at grain 1\n"
     "  --record-every US   series interval in µs (record.every_us)\n"
+    "  --grain-velocities I,J  record the velocities of these grains\n"
+    "                      (record.grain_velocities; the dct analysis uses them)\n"
     "  --analyses A,B      analyses to run, e.g. erfc_fit,dct\n"
     "  --name TEXT         a name for the job\n"
     "\n"
@@ -66,6 +69,7 @@ static const hc__optspec submit_opts[] = {
     {"tolerance", 0, true, false},
     {"kick", 0, true, true},
     {"record-every", 0, true, false},
+    {"grain-velocities", 0, true, false},
     {"analyses", 0, true, false},
     {"name", 0, true, false},
 };
@@ -73,7 +77,7 @@ static const hc__optspec submit_opts[] = {
 /* The quick-spec flags: any of them means "build the spec from flags". */
 static const char *const quick_flags[] = {
     "n", "t-end", "material", "radius", "wall-d", "wall-material", "dt",
-    "tolerance", "kick", "record-every", "analyses", "name",
+    "tolerance", "kick", "record-every", "grain-velocities", "analyses", "name",
 };
 
 /* Read a spec file (or stdin for "-") into *text, refusing more than the
@@ -132,7 +136,30 @@ static int add_kick(hc__cli *cli, json_t *kicks, const char *text)
     return 0;
 }
 
-/* Set key of obj to the number in text (an integer stays one). */
+/* Append the integers of the comma-separated text to list. */
+static int add_int_list(hc__cli *cli, json_t *list, const char *flag,
+                        const char *text)
+{
+    const char *p = text;
+    while (*p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char item[32];
+        if (len == 0 || len >= sizeof item)
+            return hc__usage(cli, "%s: '%s' is not a list of grain numbers "
+                                  "(e.g. 1,19,38)", flag, text);
+        memcpy(item, p, len);
+        item[len] = '\0';
+        long n;
+        if (hc__parse_long(cli, flag, item, &n))
+            return HC__EXIT_USAGE;
+        json_array_append_new(list, json_integer(n));
+        p += len + (comma ? 1 : 0);
+    }
+    return 0;
+}
+
+/* Set key of obj to the number in text (as a JSON real). */
 static int set_number(hc__cli *cli, json_t *obj, const char *key,
                       const char *flag, const char *text)
 {
@@ -213,10 +240,21 @@ static int spec_from_flags(hc__cli *cli, const hc__args *a, json_t **out)
     if ((v = hc__args_get(a, "tolerance")) &&
         (rc = set_number(cli, spec, "tolerance", "--tolerance", v)))
         goto fail;
+    json_t *record = NULL;
     if ((v = hc__args_get(a, "record-every"))) {
-        json_t *record = json_object();
+        record = json_object();
         json_object_set_new(spec, "record", record);
         if ((rc = set_number(cli, record, "every_us", "--record-every", v)))
+            goto fail;
+    }
+    if ((v = hc__args_get(a, "grain-velocities"))) {
+        if (!record) {
+            record = json_object();
+            json_object_set_new(spec, "record", record);
+        }
+        json_t *list = json_array();
+        json_object_set_new(record, "grain_velocities", list);
+        if ((rc = add_int_list(cli, list, "--grain-velocities", v)))
             goto fail;
     }
     if ((v = hc__args_get(a, "analyses"))) {

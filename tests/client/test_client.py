@@ -374,12 +374,14 @@ class ServerTest(unittest.TestCase):
         r = self.ok("submit", "--n", "6", "--t-end", "50", "--dt", "0.01",
                     "--kick", "1:1e-4", "--kick", "6:-1e-4",
                     "--record-every", "5", "--radius", "3",
+                    "--grain-velocities", "2,5",
                     "--wall-material", "stainless_steel",
                     "--analyses", "contacts,wall_impulse", "--json")
         spec = r.json()["spec"]
         kicks = sorted((k["grain"], k["velocity_mm_us"]) for k in spec["kicks"])
         self.assertEqual(kicks, [(1, 1e-4), (6, -1e-4)])
         self.assertEqual(spec["record"]["every_us"], 5)
+        self.assertEqual(spec["record"]["grain_velocities"], [2, 5])
         self.assertEqual(spec["chain"]["radius_mm"], 3)
         self.assertEqual(set(spec["analyses"]), {"contacts", "wall_impulse"})
         left = spec["walls"]["left"]
@@ -544,6 +546,37 @@ class ServerTest(unittest.TestCase):
         rows = list(csv.reader(io.StringIO(r.out)))
         self.assertEqual(rows[0], SERIES_COLUMNS)
         self.assertLessEqual(len(rows) - 1, 10)
+
+    def max_rss_kib(self, args):
+        """Run the client and return (rc, its peak resident set in KiB)."""
+        proc = subprocess.Popen([CLIENT] + args, env=self.env,
+                                stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        return proc.returncode, usage.ru_maxrss  # KiB on Linux
+
+    def test_large_download_streams_to_the_file(self):
+        # 200 000 series rows (~40 MB of CSV): 5 grains at dt = 0.05 µs.
+        r = self.ok("submit", "--n", "5", "--t-end", "200000", "--dt", "0.05",
+                    "--wall-d", "19", "--wait", "--json")
+        jid = str(r.json()["job"]["id"])
+        big = os.path.join(self.tmp, "big.csv")
+        small = os.path.join(self.tmp, "small.csv")
+        rc, rss_small = self.max_rss_kib(["series", jid, "--max-points", "10",
+                                          "-o", small])
+        self.assertEqual(rc, 0)
+        rc, rss_big = self.max_rss_kib(["series", jid, "--max-points", "0",
+                                        "-o", big])
+        self.assertEqual(rc, 0)
+        size_kib = os.path.getsize(big) / 1024
+        with open(big) as f:
+            self.assertEqual(sum(1 for _ in f), 1 + 200001)
+        self.assertGreater(size_kib, 20000)
+        # Nothing of that size is held in memory: the peak grows by far
+        # less than the file (libcurl's buffers are tens of KiB).
+        self.assertLess(rss_big - rss_small, size_kib / 4,
+                        (rss_small, rss_big, size_kib))
 
     def test_failed_download_keeps_the_earlier_file(self):
         out = os.path.join(self.tmp, "keep.csv")

@@ -155,6 +155,7 @@ export async function linePlot(body, opts) {
       label: s.label, stroke: color, width: s.width || 1.25, dash: s.dash,
       points: { show: !!s.points, size: 4, fill: color },
       spanGaps: false,
+      scale: s.y2 ? 'y2' : 'y',
     };
     if (s.bars) {
       o.paths = uPlot.paths.bars({ size: [1, Infinity], align: 0 });
@@ -199,6 +200,13 @@ export async function linePlot(body, opts) {
     return null;
   };
 
+  // A second y axis on the right for series of other units (the smoothed
+  // power beside the DCT coefficients).
+  if (opts.series.some((s) => s.y2)) {
+    uopts.scales.y2 = { distr: opts.y2log ? 3 : 1 };
+    uopts.axes.push({ scale: 'y2', side: 1, label: opts.y2label || '', font: axisFont, labelFont, stroke: '#8a4b00',
+      grid: { show: false }, ticks: { stroke: '#ccc' }, values: tickLabels, size: 78, labelSize: 22 });
+  }
   const u = new uPlot(uopts, full, body);
   body._uplot = u;
   body.classList.add('hc-plot');

@@ -30,6 +30,13 @@ export function trimSpectrum(data) {
   return data.map((c) => c.slice(0, end));
 }
 
+// values / their largest magnitude (unchanged when all are 0).
+export function normalise(c) {
+  let m = 0;
+  for (const v of c) if (Math.abs(v) > m) m = Math.abs(v);
+  return m > 0 ? c.map((v) => (v === null ? null : v / m)) : c;
+}
+
 const isFinal = (s) => s === 'succeeded' || s === 'failed' || s === 'cancelled';
 
 // The first of keys that obj has (analysis sections name values with their
@@ -345,8 +352,10 @@ export async function jobPage({ main }, idText) {
       const g = Number(cname.split('_')[2]);
       const s = dctSections.find((x) => x && x.grain === g) || {};
       await curvePlot(cname, `DCT spectrum of grain ${g}`, 'coefficients of the velocity’s DCT-II, components below the cut removed (paper Fig. 10)', {
-        section: s, trim: true,
-        params: (q) => [['peak', 'peak_hz', pick(q, 'peak_hz'), 'Hz'], ['cut', 'cut_hz', pick(q, 'cut_hz'), 'Hz'],
+        section: s, trim: true, y2: 2,
+        params: (q) => [['peak', 'peak_hz', pick(q, 'peak_hz'), 'Hz'],
+          ...(q.bands || []).slice(0, 3).map((b, k) => [`band ${k + 1}: ${fmt(b.lo_hz)}–${fmt(b.hi_hz)} Hz, power share`, `bands.${k}.fraction`, b.fraction, '']),
+          ['cut', 'cut_hz', pick(q, 'cut_hz'), 'Hz'],
           ['resolution', 'resolution_hz', pick(q, 'resolution_hz'), 'Hz'], ['window', 'window_us', pick(q, 'window_us'), 'µs']],
       });
     }
@@ -412,8 +421,17 @@ export async function jobPage({ main }, idText) {
         const cols = reply.columns || [];
         const plot = await linePlot(c.body, {
           xlabel: prettyColumn(cols[0] || 'x'), ylabel: o.ylabel || prettyColumn(cols[1] || 'y'), xlog: o.xlog, ylog: o.ylog,
-          series: cols.slice(1).map((cn, i) => ({ label: prettyColumn(cn), bars: o.bars && i === 0, width: o.bars && i > 0 ? 2 : undefined })),
-          load: async () => (o.trim ? trimSpectrum(reply.data) : reply.data),
+          y2label: o.y2 ? `${prettyColumn(cols[o.y2] || '').replace(/ \(.*\)$/, '')} / its maximum` : undefined,
+          series: cols.slice(1).map((cn, i) => ({ label: prettyColumn(cn), bars: o.bars && i === 0, width: o.bars && i > 0 ? 2 : undefined,
+            y2: o.y2 === i + 1, color: o.y2 === i + 1 ? '#d55e00' : undefined })).map((x, i) => (o.y2 === i + 1 ? Object.assign(x, { label: x.label.replace(/ \(.*\)$/, '') + ' (relative)' }) : x)),
+          load: async () => {
+            let d = o.trim ? trimSpectrum(reply.data) : reply.data;
+            // the y2 series relative to its maximum: powers of ~1e-20 are
+            // below what uPlot's tick steps reach, and the band shape is
+            // what Fig. 10 is read for
+            if (o.y2) d = d.map((c, i) => (i === o.y2 ? normalise(c) : c));
+            return d;
+          },
         });
         if (plot) addDownloads(c.buttons, `${name}-${slug(cname)}`, { json: () => reply, png: pngOf(c, title) });
       });

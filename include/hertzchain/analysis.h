@@ -15,8 +15,8 @@
  * directly.  Definitions and units: server/analysis/README.md.
  *
  * Thread safety: every function may be called from several threads at once
- * on different data.  GSL's error handler is switched off process-wide (an
- * idempotent one-time setting) and FFTW's planner is made thread-safe once
+ * on different data.  GSL's error handler is switched off process-wide,
+ * once (pthread_once), and FFTW's planner is made thread-safe once
  * (fftw_make_planner_thread_safe, libfftw3_threads) before the first plan.
  */
 #ifndef HERTZCHAIN_ANALYSIS_H

@@ -481,7 +481,10 @@ int hc_analysis_run(const hc_collector *c, const hc_run_summary *summary,
     if (!r)
         return hc_error_set(err, HC_ENOMEM, NULL, "hc_analysis_run: out of memory");
     r->selected = c->selected;
-    (void)summary;      /* the collector already knows the run's windows */
+    /* summary may be NULL: the collector knows the run's windows from the
+     * spec and plan it was made with (the engine's late start differs from
+     * (1 - late_fraction) t_end by less than one step). */
+    (void)summary;
     int rc = HC_OK;
     unsigned sel = c->selected;
     if (rc == HC_OK && (sel & BIT(HC_ANALYSIS_ERFC_FIT)))

@@ -22,10 +22,9 @@ int hc__status_set(hc_section_status *st, int code, const char *fmt, ...)
     ;
 void hc__status_ok(hc_section_status *st);
 
-/* Switch GSL's abort-on-error handler off.  gsl_set_error_handler_off()
- * sets a process-wide handler; setting it to "off" again and again from
- * any thread is idempotent, which is why every GSL-using entry point may
- * call this (the library has no init function of its own). */
+/* Switch GSL's abort-on-error handler off (gsl_set_error_handler_off, a
+ * process-wide setting), once per process and race-free; every GSL-using
+ * entry point calls this, since the library has no init function. */
 void hc__gsl_quiet(void);
 
 /* A bounded, decimating row buffer.  Rows of ncols doubles are appended;

@@ -203,10 +203,12 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
                             "erfc_fit: no start of %zu converged", ns);
         goto done;
     }
-    double refine[ERFC_PARAMS];
-    memcpy(refine, best.x, sizeof refine);
-    if ((rc = erfc_solve(&full, refine, &sol)) != HC_OK)
+    if (nc == n) {
+        /* The coarse copy is the data itself: nothing to refine. */
+        sol = best;
+    } else if ((rc = erfc_solve(&full, best.x, &sol)) != HC_OK) {
         goto done;
+    }
     if (!sol.ok) {
         rc = hc__status_set(&out->status, HC_ENOCONVERGE,
                             "erfc_fit: the fit on all %zu points did not "

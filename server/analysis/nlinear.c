@@ -12,6 +12,33 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit_nlinear.h>
 
+/* GSL's gradient test, max_i |(J^T f)_i| max(|x_i|, 1) <= gtol max(phi, 1)
+ * with phi = |f|^2/2, evaluated at the workspace's current point. */
+static bool gradient_small(gsl_multifit_nlinear_workspace *w, size_t p,
+                           double gtol)
+{
+    const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
+    const gsl_vector *f = gsl_multifit_nlinear_residual(w);
+    const gsl_vector *x = gsl_multifit_nlinear_position(w);
+    double g[HC__NLIN_MAX_P];
+    gsl_vector_view gv = gsl_vector_view_array(g, p);
+    if (gsl_blas_dgemv(CblasTrans, 1.0, J, f, 0.0, &gv.vector) != GSL_SUCCESS)
+        return false;
+    double phi;
+    gsl_blas_ddot(f, f, &phi);
+    phi *= 0.5;
+    double gmax = 0.0;
+    for (size_t k = 0; k < p; k++) {
+        double xk = fabs(gsl_vector_get(x, k));
+        double gk = fabs(g[k]) * (xk > 1.0 ? xk : 1.0);
+        if (!isfinite(gk))
+            return false;
+        if (gk > gmax)
+            gmax = gk;
+    }
+    return gmax <= gtol * (phi > 1.0 ? phi : 1.0);
+}
+
 /* Fit from x0; see analysis_internal.h.  Tolerances: xtol = gtol = 1e-10
  * on the scaled problems the callers set up (parameters of order one). */
 int hc__nlin_solve(hc__nlin_f f, hc__nlin_df df, void *params, size_t n,
@@ -50,6 +77,13 @@ int hc__nlin_solve(hc__nlin_f f, hc__nlin_df df, void *params, size_t n,
     if (st == GSL_SUCCESS)
         st = gsl_multifit_nlinear_driver(max_iter, 1e-10, 1e-10, 0.0, NULL,
                                          NULL, &info, w);
+    /* Started at (or reaching) the minimum to rounding, the trust region
+     * can reject every step and the driver reports GSL_ENOPROG (or runs
+     * out of iterations) although the point is optimal.  Accept it when
+     * the gradient test passes at 1e-8: the callers' problems are scaled
+     * so that parameters and the cost are of order one or less. */
+    if ((st == GSL_ENOPROG || st == GSL_EMAXITER) && gradient_small(w, p, 1e-8))
+        st = GSL_SUCCESS;
     if (st == GSL_SUCCESS) {
         const gsl_vector *x = gsl_multifit_nlinear_position(w);
         const gsl_vector *r = gsl_multifit_nlinear_residual(w);

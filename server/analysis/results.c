@@ -5,6 +5,7 @@
  */
 #include "analysis/analysis_internal.h"
 
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,10 +31,21 @@ void hc__status_ok(hc_section_status *st)
     st->message[0] = '\0';
 }
 
-/* See analysis_internal.h: idempotent process-wide setting. */
-void hc__gsl_quiet(void)
+static pthread_once_t gsl_quiet_once = PTHREAD_ONCE_INIT;
+
+static void gsl_quiet_now(void)
 {
     gsl_set_error_handler_off();
+}
+
+/* See analysis_internal.h.  gsl_set_error_handler_off() writes GSL's
+ * process-wide handler pointer; the value is always the same, but writes
+ * from several worker threads at once would still be a data race, so the
+ * write happens exactly once (pthread_once).  This once-flag is static
+ * state of the library by necessity: it guards a library-global setting. */
+void hc__gsl_quiet(void)
+{
+    pthread_once(&gsl_quiet_once, gsl_quiet_now);
 }
 
 /* Append a curve; the result set owns the copy. */

@@ -26,8 +26,8 @@ double hc_overlap_32(double d_w, double force, double radius_mm)
     return d_w * force / sqrt(radius_mm);
 }
 
-/* Fit one wall's impulse and average its force (force may be NULL, then
- * mean_force is the slope's value is not duplicated: it stays NaN). */
+/* Fit one wall's impulse and average its force (force may be NULL: then
+ * mean_force and overlap_32_direct stay NaN for the caller to fill). */
 int hc_wall_impulse_fit(const double *t_us, const double *impulse,
                         const double *force, size_t n, double d_w,
                         double radius_mm, hc_wall_impulse_side *out)

@@ -3,6 +3,7 @@
 analysis_unit_tests = {
   'fits' : 'test_fits.c',
   'measures' : 'test_measures.c',
+  'threads' : 'test_threads.c',
 }
 foreach name, src : analysis_unit_tests
   exe = executable('test_analysis_' + name, src,

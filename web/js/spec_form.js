@@ -177,7 +177,7 @@ export function specForm(initial, materials) {
     const r = numInput(`/chain/segments/${i}/radius_mm`, v.radius_mm, { size: 5, placeholder: "chain's" });
     const m = materialPicker(`/chain/segments/${i}/material`, v.material, materials, "chain's material");
     return {
-      node: el('span', { class: 'seg' }, field('grains', first), '–', field('', last), field('R (mm)', r), m.node),
+      node: el('span', { class: 'seg' }, field('first grain', first), field('last grain', last), field('R (mm)', r), field('material', m.node)),
       get: () => ({ first: numberOf(first.value), last: numberOf(last.value), radius_mm: numberOf(r.value), material: m.get() }),
     };
   }, '+ segment of other grains', () => ({}));

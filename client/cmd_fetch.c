@@ -27,8 +27,9 @@ const char hc__usage_results[] =
     "\n"
     "Print the results of a succeeded job (its results.json): dt used, steps,\n"
     "energy errors, timings and one section per analysis, in readable form,\n"
-    "or as the JSON document with --json.  A job that has not succeeded has\n"
-    "no results (exit 3, the server answers 409).\n";
+    "or as the JSON document with --json.  Exit status 1 when the job failed\n"
+    "or was cancelled (it has no results), 3 while it is still queued or\n"
+    "running (the server answers 409).\n";
 
 #define STREAM_USAGE(cmd, what)                                               \
     "usage: hertzchain " cmd " ID [--from-us A] [--to-us B] [--max-points K]\n" \

@@ -25,8 +25,10 @@ const char hc__usage_list[] =
     "\n"
     "  --state S   only jobs in state S (queued, running, succeeded, failed,\n"
     "              cancelled)\n"
-    "  --limit N   at most N jobs (default 50, the server's page; at most 200)\n"
-    "  --all       every job, following the server's pages\n"
+    "  --limit N   at most N jobs (default 50; at most 200, the server's\n"
+    "              largest page)\n"
+    "  --all       every job, following the server's pages (of --limit jobs\n"
+    "              each, default 200)\n"
     "\n"
     "--json prints {\"jobs\": [job…], \"next_cursor\": …} as the API does.\n";
 
@@ -106,10 +108,6 @@ int hc__cmd_list(hc__cli *cli, int argc, char **argv)
             goto done;
         if (limit < 1 || limit > 200) {
             rc = hc__usage(cli, "--limit: %ld is outside 1…200", limit);
-            goto done;
-        }
-        if (every) {
-            rc = hc__usage(cli, "list: give --limit or --all, not both");
             goto done;
         }
     }

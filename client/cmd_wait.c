@@ -55,7 +55,27 @@ int hc__job_results(hc__cli *cli, long id, json_t **results)
         return cli->fail.exit_code;
     char path[64];
     snprintf(path, sizeof path, "/v1/jobs/%ld/results", id);
-    return hc__http_get_json(h, path, results, &cli->fail);
+    int rc = hc__http_get_json(h, path, results, &cli->fail);
+    if (rc == 0 || cli->fail.http_status != 409)
+        return rc;
+    /* 409: no results yet.  A job that failed or was cancelled will never
+     * have any, which is the outcome exit 1 stands for. */
+    hc__failure not_ready = cli->fail;
+    json_t *job;
+    if (hc__job_get(cli, id, &job) != 0) {
+        cli->fail = not_ready;
+        return rc;
+    }
+    const char *state = json_string_value(json_object_get(job, "state"));
+    const char *error = json_string_value(json_object_get(job, "error"));
+    if (state && (strcmp(state, "failed") == 0 ||
+                  strcmp(state, "cancelled") == 0))
+        rc = hc__failf(cli, HC__EXIT_JOB, "job %ld %s%s%s: it has no results",
+                       id, state, error ? ": " : "", error ? error : "");
+    else
+        cli->fail = not_ready;
+    json_decref(job);
+    return rc;
 }
 
 bool hc__job_state_final(const char *state)

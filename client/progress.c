@@ -71,7 +71,7 @@ void hc__progress_format(const json_t *job, bool with_job, char *buf,
         t_us = t_end;
     char tpart[64] = "", rate[48] = "", eta[48] = "";
     if (isfinite(t_us) && isfinite(t_end))
-        snprintf(tpart, sizeof tpart, "  t %.6g/%.6g µs", t_us, t_end);
+        snprintf(tpart, sizeof tpart, "  t %.6g/%.10g µs", t_us, t_end);
     else if (isfinite(t_us))
         snprintf(tpart, sizeof tpart, "  t %.6g µs", t_us);
     double sps = num(pr, "steps_per_s", NAN);

@@ -114,6 +114,8 @@ void hc__fmt_scalar(const json_t *v, char *buf, size_t cap)
 {
     if (!v || json_is_null(v))
         snprintf(buf, cap, "-");
+    else if (json_is_string(v) && json_string_length(v) == 0)
+        snprintf(buf, cap, "\"\"");
     else if (json_is_string(v))
         snprintf(buf, cap, "%s", json_string_value(v));
     else if (json_is_integer(v))

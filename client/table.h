@@ -27,8 +27,8 @@ int hc__table_add(hc__table *t, const char *const *cells);
  * cell and separated by two spaces. */
 void hc__table_print(const hc__table *t, FILE *f);
 
-/* Format a JSON scalar for a human into buf: strings as is, reals with %g
- * (six significant digits), integers exactly, null as "-". */
+/* Format a JSON scalar for a human into buf: strings as is ("" when empty),
+ * reals with %g (six significant digits), integers exactly, null as "-". */
 void hc__fmt_scalar(const json_t *v, char *buf, size_t cap);
 
 /* Print a JSON value in readable form, one "key.path: value" line per

@@ -494,6 +494,13 @@ class ServerTest(unittest.TestCase):
         every = self.ok("list", "--all", "--json").json()
         self.assertGreaterEqual(len(every["jobs"]), len(j["jobs"]))
         self.assertIsNone(every["next_cursor"])
+        # Following cursors page by page gives the same jobs, in order.
+        paged = self.ok("list", "--all", "--limit", "2", "--json").json()
+        self.assertEqual([x["id"] for x in paged["jobs"]],
+                         [x["id"] for x in every["jobs"]])
+        first = self.ok("list", "--limit", "2", "--json").json()
+        if len(every["jobs"]) > 2:
+            self.assertIsNotNone(first["next_cursor"])
 
     # -- streams -----------------------------------------------------------
 
@@ -623,6 +630,19 @@ class ServerTest(unittest.TestCase):
         r = self.ok("submit", "--n", "38", "--t-end", "10000000", "--dt",
                     "0.01", "--record-every", "1000")
         jid = r.out.strip()
+        # While it runs, show gives its live progress.
+        for _ in range(100):
+            job = self.ok("show", jid, "--json").json()["job"]
+            if job["state"] == "running" and job["progress"]["fraction"]:
+                break
+            time.sleep(0.1)
+        if job["state"] == "running":
+            human = self.ok("show", jid).out
+            self.assertRegex(human, r"state: +running")
+            self.assertRegex(human, r"progress: \[[#.]{24}\] +\d+\.\d%  t ")
+        r = self.hc("results", jid)
+        self.assertEqual(r.rc, 3, r)     # not ready: the server's 409
+        self.assertIn("HTTP 409", r.err)
         c = self.ok("cancel", jid)
         self.assertRegex(c.out, r"^%s (queued|running|cancelled)\n$" % jid)
         w = self.hc("wait", jid)
@@ -632,6 +652,9 @@ class ServerTest(unittest.TestCase):
         # Cancelling a finished job is harmless and leaves it as it is.
         c = self.ok("cancel", jid, "--json").json()
         self.assertEqual(c["jobs"][0]["state"], "cancelled")
+        r = self.hc("results", jid)
+        self.assertEqual(r.rc, 1, r)     # it never will have results
+        self.assertIn("cancelled: it has no results", r.err)
         c = self.ok("cancel", str(self.job_id))
         self.assertEqual(c.out, "%d succeeded\n" % self.job_id)
 
@@ -648,6 +671,9 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(w.rc, 1, w)
         self.assertEqual(w.json()["jobs"][0]["state"], "failed")
         self.assertTrue(w.json()["jobs"][0]["error"])
+        r = self.hc("results", jid, "--json")
+        self.assertEqual(r.rc, 1, r)
+        self.assertEqual(r.out, "")
 
     # -- authentication: exit 4 ----------------------------------------------
 

@@ -44,6 +44,16 @@ static int check_stream(int stream, hc_error *err)
     return HC_OK;
 }
 
+/* Whether int64/double bytes in memory are little-endian (IEEE doubles
+ * share the integers' byte order on every platform we build for). */
+static bool host_is_little_endian(void)
+{
+    const uint16_t one = 1;
+    unsigned char first;
+    memcpy(&first, &one, 1);
+    return first == 1;
+}
+
 static double get_double(const unsigned char *p)
 {
     uint64_t bits = hc__get_le64(p);
@@ -205,10 +215,15 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
         free(data);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     }
-    for (size_t r = 0; r < c->nrows; r++)
-        hc__put_le64(steps + 8 * r, (uint64_t)c->steps[r]);
-    for (size_t i = 0; i < nvals; i++)
-        put_double(data + 8 * i, c->data[i]);
+    if (host_is_little_endian()) {
+        memcpy(steps, c->steps, 8 * c->nrows);
+        memcpy(data, c->data, 8 * nvals);
+    } else {
+        for (size_t r = 0; r < c->nrows; r++)
+            hc__put_le64(steps + 8 * r, (uint64_t)c->steps[r]);
+        for (size_t i = 0; i < nvals; i++)
+            put_double(data + 8 * i, c->data[i]);
+    }
     st = hc__stmt(db, sql_ins, err);
     if (!st) {
         rc = err ? err->code : HC_EIO;
@@ -448,10 +463,16 @@ static int decode_chunk(struct hc_store_cursor *c, sqlite3_stmt *st,
             return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         c->cap_rows = nrows;
     }
-    for (size_t r = 0; r < nrows; r++)
-        c->steps[r] = (int64_t)hc__get_le64(steps + 8 * r);
-    for (size_t i = 0; i < nrows * c->ncols; i++)
-        c->data[i] = get_double(data + 8 * i);
+    if (host_is_little_endian()) {
+        /* The stored layout is the host's: one copy, no per-value work. */
+        memcpy(c->steps, steps, 8 * nrows);
+        memcpy(c->data, data, 8 * nrows * c->ncols);
+    } else {
+        for (size_t r = 0; r < nrows; r++)
+            c->steps[r] = (int64_t)hc__get_le64(steps + 8 * r);
+        for (size_t i = 0; i < nrows * c->ncols; i++)
+            c->data[i] = get_double(data + 8 * i);
+    }
     c->nrows = nrows;
     c->row = 0;
     return HC_OK;
@@ -557,12 +578,15 @@ typedef struct window_scan {
 } window_scan;
 
 typedef int (*row_visit)(void *ctx, size_t index, const double *row);
+/* For a chunk entirely inside the window holding rows [first, first+n):
+ * whether the visit needs any of them (NULL: always). */
+typedef bool (*chunk_need)(void *ctx, size_t first, size_t n);
 
 /* Visit every row in the window; index counts rows in the window from 0.
  * With visit == NULL only count (*count) and find the first and last t. */
 static int scan_window(hc_store *db, window_scan *w, row_visit visit,
-                       void *ctx, size_t *count, double *t_first,
-                       double *t_last, hc_error *err)
+                       chunk_need need, void *ctx, size_t *count,
+                       double *t_first, double *t_last, hc_error *err)
 {
     sqlite3_stmt *st = w->st;
     sqlite3_reset(st);
@@ -573,7 +597,12 @@ static int scan_window(hc_store *db, window_scan *w, row_visit visit,
         double t_from = sqlite3_column_double(st, 0);
         double t_to = sqlite3_column_double(st, 1);
         size_t nrows = (size_t)sqlite3_column_int64(st, 2);
-        if (!visit && t_from >= w->from && t_to <= w->to) {
+        bool inside = t_from >= w->from && t_to <= w->to;
+        if (visit && inside && need && !need(ctx, index, nrows)) {
+            index += nrows;
+            continue;
+        }
+        if (!visit && inside) {
             if (!any && t_first)
                 *t_first = t_from;
             if (t_last)
@@ -684,6 +713,23 @@ static int visit_collect(void *ctx, size_t index, const double *row)
     return HC_OK;
 }
 
+/* Whether a keep index falls in [first, first+n) (keep[] is sorted). */
+static bool collect_need(void *ctx, size_t first, size_t n)
+{
+    collect *c = ctx;
+    if (!c->keep)
+        return true;
+    size_t lo = c->next, hi = c->nkeep;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (c->keep[mid] < first)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < c->nkeep && c->keep[lo] < first + n;
+}
+
 static int cmp_size(const void *a, const void *b)
 {
     size_t x = *(const size_t *)a, y = *(const size_t *)b;
@@ -728,7 +774,8 @@ static int read_rows(hc_store *db, window_scan *w, size_t max_points,
 {
     size_t total = 0;
     double t_first = 0, t_last = 0;
-    int rc = scan_window(db, w, NULL, NULL, &total, &t_first, &t_last, err);
+    int rc = scan_window(db, w, NULL, NULL, NULL, &total, &t_first, &t_last,
+                         err);
     if (rc != HC_OK)
         return rc;
     out->total_rows = total;
@@ -759,8 +806,8 @@ static int read_rows(hc_store *db, window_scan *w, size_t max_points,
         }
         for (size_t i = 0; i < slots; i++)
             x.mini[i] = x.maxi[i] = SIZE_MAX;
-        if ((rc = scan_window(db, w, visit_extremes, &x, NULL, NULL, NULL,
-                              err)) != HC_OK)
+        if ((rc = scan_window(db, w, visit_extremes, NULL, &x, NULL, NULL,
+                              NULL, err)) != HC_OK)
             goto out;
         size_t nkeep = 0;
         for (size_t i = 0; i < slots; i++) {
@@ -785,8 +832,8 @@ static int read_rows(hc_store *db, window_scan *w, size_t max_points,
             rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
             goto out;
         }
-        if ((rc = scan_window(db, w, visit_collect, &col, NULL, NULL, NULL,
-                              err)) != HC_OK) {
+        if ((rc = scan_window(db, w, visit_collect, collect_need, &col, NULL,
+                              NULL, NULL, err)) != HC_OK) {
             free(col.out);
             goto out;
         }

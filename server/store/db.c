@@ -438,7 +438,11 @@ hc_store *hc_store_open(const char *path, hc_error *err)
      * the cost is one fsync per transaction; see the store benchmark. */
     if (pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
         || pragma(db, "PRAGMA synchronous = FULL", err) != HC_OK
-        || pragma(db, "PRAGMA foreign_keys = ON", err) != HC_OK)
+        || pragma(db, "PRAGMA foreign_keys = ON", err) != HC_OK
+        /* Reads of chunk BLOBs through a memory map instead of one pread
+         * per 4 KiB page (a million-row series read is ~2x faster); the
+         * map is address space, not resident memory. */
+        || pragma(db, "PRAGMA mmap_size = 268435456", err) != HC_OK)
         goto fail;
     /* Make sure WAL really is on (a read-only or odd filesystem refuses). */
     sqlite3_stmt *st = NULL;

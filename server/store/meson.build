@@ -18,8 +18,8 @@ hc_migrations_c = custom_target('hc_migrations_c',
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c'), hc_migrations_c,
   include_directories : inc,
-  dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep])
+  dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 
 hc_store_dep = declare_dependency(link_with : hc_store_lib,
   include_directories : inc,
-  dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep])
+  dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])

@@ -11,3 +11,10 @@ if python3.found()
     suite : 'http',
     timeout : 120)
 endif
+
+# The SQLite store: synchronous FULL vs NORMAL, checkpoint transactions,
+# decimated reads (meson test --benchmark --suite store).
+store_bench = executable('store_bench', 'store_bench.c',
+  include_directories : inc,
+  dependencies : [hc_store_dep])
+benchmark('store', store_bench, suite : 'store', timeout : 300)

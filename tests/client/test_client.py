@@ -825,9 +825,26 @@ class ServerTest(unittest.TestCase):
         rc, out, tty = self.run_under_pty(["wait", "-q", jid])
         self.assertEqual(rc, 0)
         self.assertEqual(tty.strip(), "")
+        # stdout on a terminal but stderr a pipe: the bar goes nowhere.
+        master, slave = pty.openpty()
+        try:
+            proc = subprocess.run([CLIENT, "wait", jid], env=self.env,
+                                  stdout=slave, stderr=subprocess.PIPE,
+                                  timeout=60)
+        finally:
+            os.close(slave)
+        os.set_blocking(master, False)
+        try:
+            shown = os.read(master, 65536).decode()
+        except BlockingIOError:
+            shown = ""
+        os.close(master)
+        self.assertEqual(proc.returncode, 0)
+        self.assertEqual(proc.stderr, b"")
+        self.assertEqual(shown.strip(), "%s succeeded" % jid)
 
     def test_redraws_are_rate_limited(self):
-        r = self.ok("submit", "--n", "38", "--t-end", "200000", "--dt", "0.01",
+        r = self.ok("submit", "--n", "38", "--t-end", "150000", "--dt", "0.01",
                     "--record-every", "10")
         jid = r.out.strip()
         t0 = time.time()

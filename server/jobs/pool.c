@@ -153,8 +153,13 @@ static int recover(hc_pool *pool, hc_store *db, hc_error *err)
     int rc = hc_store_job_ids_in_state(db, HC_JOB_RUNNING, &ids, NULL, &n, err);
     if (rc != HC_OK)
         return rc;
-    for (size_t i = 0; i < n && rc == HC_OK; i++)
+    for (size_t i = 0; i < n && rc == HC_OK; i++) {
         rc = hc_store_job_requeue(db, ids[i], err);
+        /* Moved on since the listing (it cannot be running any more):
+         * nothing to recover. */
+        if (rc == HC_STORE_ECONFLICT)
+            rc = HC_OK;
+    }
     free(ids);
     if (rc != HC_OK)
         return rc;
@@ -484,7 +489,7 @@ bool hc_pool_wait(hc_pool *pool, int64_t job_id, uint64_t seen_version,
     hc__live *e;
     for (;;) {
         e = hc__live_find(pool, job_id);
-        if (!e || e->version > seen_version || pool->stopping)
+        if (!e || e->version > seen_version)
             break;
         if (pthread_cond_timedwait(&pool->change_cv, &pool->mu, &deadline)
             == ETIMEDOUT) {

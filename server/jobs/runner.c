@@ -27,9 +27,12 @@
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
 
-/* Chunks hold at most this many rows and about this many bytes. */
+/* Chunks hold at most this many rows and about this many bytes, but at
+ * least HC__CHUNK_MIN_ROWS rows, so that a wide stream (ke_density of a
+ * 100 000-grain chain) is not one durable transaction per row. */
 #define HC__CHUNK_ROWS 4096
-#define HC__CHUNK_BYTES (1u << 20)
+#define HC__CHUNK_MIN_ROWS 8
+#define HC__CHUNK_BYTES (4u << 20)
 /* Progress-interval re-tuning is allowed this many times per job. */
 #define HC__MAX_RETUNES 8
 
@@ -74,7 +77,7 @@ static size_t chunk_rows(size_t ncols)
     size_t rows = HC__CHUNK_BYTES / (8 * ncols);
     if (rows > HC__CHUNK_ROWS)
         rows = HC__CHUNK_ROWS;
-    return rows < 1 ? 1 : rows;
+    return rows < HC__CHUNK_MIN_ROWS ? HC__CHUNK_MIN_ROWS : rows;
 }
 
 static int buf_init(stream_buf *b, size_t ncols, hc_error *err)
@@ -588,6 +591,15 @@ void hc__run_job(hc__worker *w, int64_t id)
         goto failed;
     if (resumed && replay(&c, &err) != HC_OK)
         goto failed;
+    /* Cancelled while it was being prepared: do not integrate at all. */
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e = hc__live_find(pool, id);
+    bool cancel_now = e && e->cancel;
+    pthread_mutex_unlock(&pool->mu);
+    if (cancel_now) {
+        finish(&c, HC_JOB_CANCELLED, NULL, 0, NULL);
+        goto out;
+    }
 
     /* First guess of the progress interval: ~1 ns per grain-step plus
      * ~20 ns per step; sink_progress re-tunes it to the measured speed. */

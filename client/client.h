@@ -172,6 +172,10 @@ int hc__job_results(hc__cli *cli, long id, struct json_t **results);
 void hc__print_job(FILE *f, const struct json_t *job, bool with_spec,
                    const struct json_t *results);
 
+/* Print the short form of a job's results: the run's figures (dt, steps,
+ * energy errors, timings) and the names of the analysis sections. */
+void hc__print_results_summary(FILE *f, long id, const struct json_t *results);
+
 /* ---- commands (cmd_*.c) --------------------------------------------- */
 
 typedef int (*hc__command_fn)(hc__cli *cli, int argc, char **argv);

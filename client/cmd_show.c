@@ -72,6 +72,35 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     }
 }
 
+void hc__print_results_summary(FILE *f, long id, const json_t *results)
+{
+    fputs("results:\n", f);
+    const char *k;
+    json_t *v;
+    /* The run's own figures: top-level scalars and the energy section. */
+    json_object_foreach((json_t *)results, k, v) {
+        if (!json_is_object(v) && !json_is_array(v))
+            hc__print_readable(f, v, k, 2);
+    }
+    json_t *energy = json_object_get(results, "energy");
+    if (json_is_object(energy))
+        hc__print_readable(f, energy, "energy", 2);
+    /* Every other section is an analysis; name them with their outcome. */
+    bool any = false;
+    json_object_foreach((json_t *)results, k, v) {
+        if (strcmp(k, "energy") == 0 || strcmp(k, "intervals_us") == 0 ||
+            !(json_is_object(v) || json_is_array(v)))
+            continue;
+        const json_t *computed = json_object_get(v, "computed");
+        fprintf(f, "%s%s%s", any ? ", " : "  analyses: ", k,
+                json_is_false(computed) ? " (not computed)" : "");
+        any = true;
+    }
+    if (any)
+        fputc('\n', f);
+    fprintf(f, "  (every figure: hertzchain results %ld)\n", id);
+}
+
 int hc__cmd_show(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;

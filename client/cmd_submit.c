@@ -53,9 +53,9 @@ const char hc__usage_submit[] =
     "  --name TEXT         a name for the job\n"
     "\n"
     "--wait then waits for the job (progress bar on a terminal, see\n"
-    "`hertzchain help wait`) and prints its results; the exit status is 1 when\n"
-    "the job failed or was cancelled.  --json with --wait prints\n"
-    "{\"job\": job, \"results\": results or null}.\n";
+    "`hertzchain help wait`) and prints a summary of its results; the exit\n"
+    "status is 1 when the job failed or was cancelled.  --json with --wait\n"
+    "prints {\"job\": job, \"results\": results or null}.\n";
 
 static const hc__optspec submit_opts[] = {
     {"wait", 0, false, false},
@@ -373,7 +373,9 @@ int hc__cmd_submit(hc__cli *cli, int argc, char **argv)
             rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
         json_decref(out);
     } else {
-        hc__print_job(stdout, final, false, results);
+        hc__print_job(stdout, final, false, NULL);
+        if (results)
+            hc__print_results_summary(stdout, (long)id, results);
     }
     if (!rc && hc__job_exit_code(final) != HC__EXIT_OK) {
         const char *state = json_string_value(json_object_get(final, "state"));

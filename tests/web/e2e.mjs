@@ -207,6 +207,23 @@ try {
   check(heat.hi === hi && Math.abs(heat.lo / lo - 1) < 1e-12, 'colour bar range = max KE/E of the data and its floor', `page ${heat.lo}..${heat.hi}, data ${lo}..${hi}`);
   check(ked.columns.length === job.chain.n + 1, 'KE density has one column per grain');
 
+  // dragging across the map zooms in time: the rows of that window are fetched
+  await page.locator('#plot-ke_density canvas.heatmap').scrollIntoViewIfNeeded();
+  const box = await page.locator('#plot-ke_density canvas.heatmap').boundingBox();
+  const y = box.y + box.height / 2;
+  const zoomReq = page.waitForRequest((r) => /\/ke_density\?.*from_us=/.test(r.url()), { timeout: 10000 });
+  await page.mouse.move(box.x + 60 + (box.width - 180) * 0.1, y);
+  await page.mouse.down();
+  await page.mouse.move(box.x + 60 + (box.width - 180) * 0.2, y, { steps: 5 });
+  await page.mouse.up();
+  const zr = await zoomReq.then((r) => new URL(r.url()).searchParams, () => null);
+  await page.waitForTimeout(500);
+  const win = await page.$eval('#plot-ke_density canvas.heatmap', (c) => [Number(c.dataset.t0), Number(c.dataset.t1)]);
+  check(zr && Math.abs(Number(zr.get('from_us')) - win[0]) < 1e-6 && win[1] - win[0] < 0.2 * job.t_end_us && win[0] > 0,
+    'dragging on the KE map fetches and shows that time window', `${zr}, shown ${win}`);
+  await page.locator('#plot-ke_density').screenshot({ path: path.join(artifacts, '06-ke-density-zoomed.png') });
+  await page.dblclick('#plot-ke_density canvas.heatmap');
+
   // erfc fit: the numbers shown are the API's
   const fit = results.erfc_fit || {};
   for (const [key, apiKey] of [['tau_star_us', 'tau_star_us'], ['sigma_us', 'sigma_us'], ['r2', 'r2']]) {

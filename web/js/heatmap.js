@@ -50,6 +50,8 @@ export async function heatmap(body, load, { height = 380 } = {}) {
 
   function draw() {
     const { reply, t0, t1 } = state;
+    canvas.dataset.t0 = String(t0);   // the window shown, for tests and the tip
+    canvas.dataset.t1 = String(t1);
     g.setTransform(dpr, 0, 0, dpr, 0, 0);
     g.fillStyle = '#fff';
     g.fillRect(0, 0, cssW, height);
@@ -185,6 +187,7 @@ export async function heatmap(body, load, { height = 380 } = {}) {
 
   // Fetch and show the window [a, b] µs at one row per device pixel.
   async function show(a, b) {
+    tip.hidden = true;   // it describes the old window
     body.classList.add('loading');
     try {
       const reply = await load({ from_us: a, to_us: b, max_points: maxPointsFor(plotW, dpr) });

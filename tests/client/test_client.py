@@ -426,6 +426,9 @@ class ServerTest(unittest.TestCase):
         self.assertRegex(lines[0], r"^\d+$")
         self.assertIn("state:    succeeded", r.out)
         self.assertIn("results:", r.out)
+        self.assertRegex(r.out, r"(?m)^  energy\.max_rel_error: ")
+        self.assertRegex(r.out, r"(?m)^  analyses: ")
+        self.assertIn("(every figure: hertzchain results %s)" % lines[0], r.out)
         self.assertEqual(r.err, "")
         j = self.ok("submit", "--n", "5", "--t-end", "400", "--dt", "0.01",
                     "--wait", "--json").json()

@@ -741,12 +741,21 @@ class ServerTest(unittest.TestCase):
         t2 = self.ok("token", "new", "bob").out.strip()
         self.assertTrue(t2 and t2 != bob)
         self.ok("--token", t2, "list")
+        t3 = self.ok("token", "new", "bob", "--json").json()
+        self.assertEqual(t3["name"], "bob")
+        self.ok("--token", t3["token"], "list")
         human = self.ok("user", "add", "carol", "--admin").out
         self.assertIn("user carol created (admin)", human)
+        carol = human.splitlines()[1]
+        self.ok("--token", carol, "user", "list")   # an admin's token
+        rv = self.ok("user", "revoke", "carol", "--json").json()
+        self.assertEqual(rv["name"], "carol")
+        self.assertEqual(self.hc("--token", carol, "list").rc, 4)
         # Revoking stops every token of bob.
         self.ok("user", "revoke", "bob")
         self.assertEqual(self.hc("--token", bob, "list").rc, 4)
         self.assertEqual(self.hc("--token", t2, "list").rc, 4)
+        self.assertEqual(self.hc("--token", t3["token"], "list").rc, 4)
         users = self.ok("user", "list", "--json").json()["users"]
         bob_row = next(u for u in users if u["name"] == "bob")
         self.assertTrue(bob_row["revoked"])

@@ -124,11 +124,24 @@ int hc_maxwell_boltzmann_fit(const double *w, size_t n, int bins, int grains,
     }
 
     mb_data d = {u, p, (size_t)bins};
-    double x0[3] = {1.0, mean / sd, 1.0};
-    hc__nlin_solution sol;
-    if ((rc = hc__nlin_solve(mb_f, mb_df, &d, d.n, 3, x0, 200, &sol)) != HC_OK)
-        goto done;
-    if (!sol.ok || !(sol.x[2] > 0.0)) {
+    /* Two starts: the sample moments, and the histogram's peak (centre at
+     * the fullest bin, variance from its height, p_max = 1/sqrt(2 pi k)),
+     * which is what converges when the distribution is far from Gaussian
+     * (a wave still travelling: a spike at 0 and a one-sided tail). */
+    size_t bpk = 0;
+    for (size_t b = 1; b < d.n; b++)
+        if (p[b] > p[bpk])
+            bpk = b;
+    double kpk = 1.0 / (2.0 * M_PI * p[bpk] * p[bpk]);
+    const double x0[2][3] = {{1.0, mean / sd, 1.0}, {1.0, u[bpk], kpk}};
+    hc__nlin_solution sol = {0}, trial;
+    for (int k = 0; k < 2; k++) {
+        if ((rc = hc__nlin_solve(mb_f, mb_df, &d, d.n, 3, x0[k], 200, &trial)) != HC_OK)
+            goto done;
+        if (trial.ok && trial.x[2] > 0.0 && (!sol.ok || trial.rss < sol.rss))
+            sol = trial;
+    }
+    if (!sol.ok) {
         rc = hc__status_set(&out->status, HC_ENOCONVERGE,
                             "maxwell_boltzmann: the Gaussian fit to the "
                             "histogram did not converge");

@@ -251,7 +251,8 @@ typedef struct hc_wall_rebound_result {
  * run): the pulse begins with the first F > 0; its peak is the running
  * maximum M until the first later sample with F < fraction * M, which is
  * the release; the arrival is the last up-crossing of fraction * M before
- * the peak.  Crossings are interpolated linearly. */
+ * the peak.  Crossings are interpolated linearly.  out->wall is kept as
+ * the caller set it (it only labels the result). */
 int hc_wall_rebound(const double *t_us, const double *force, size_t n,
                     double fraction, hc_wall_rebound_result *out);
 
@@ -283,7 +284,8 @@ typedef struct hc_dct_result {
 /* DCT-II (FFTW_REDFT10) of n samples x taken every dt_us: coefficient k
  * (normalised X_k/n) is at frequency k/(2 n dt) (converted to Hz);
  * coefficients below cut_hz are zeroed.  freq_hz, coef and smoothed (each
- * of n values, may be NULL) receive the spectrum.  Needs n >= 16. */
+ * of n values, may be NULL) receive the spectrum.  Needs n >= 16.
+ * out->grain is kept as the caller set it. */
 int hc_dct_spectrum(const double *x, size_t n, double dt_us, double cut_hz,
                     double smoothing_hz, double *freq_hz, double *coef,
                     double *smoothed, hc_dct_result *out);
@@ -305,7 +307,8 @@ typedef struct hc_ergodicity_result {
 int hc_ergodicity_omega(const double *energies, size_t rows, size_t grains,
                         double *omega);
 
-/* Fit the late decay of Omega: the points with t in [0.1 t_last, t_last]. */
+/* Fit the late decay of Omega: the points with t in [0.1 t_last, t_last].
+ * out->grains is kept as the caller set it. */
 int hc_ergodicity_exponent(const double *t_us, const double *omega,
                            size_t n, hc_ergodicity_result *out);
 

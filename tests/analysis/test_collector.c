@@ -350,6 +350,32 @@ static void results_json_sections(void **state)
     unfeed(&z);
 }
 
+/* Misuse is an error naming what is wrong, never a crash. */
+static void bad_input_is_reported(void **state)
+{
+    (void)state;
+    hc_error err;
+    hc_spec *s = make_spec();
+    hc_system *sys = hc_system_new(s, &err);
+    assert_non_null(sys);
+    hc_record_plan p;
+    hc_record_plan_from_spec(s, &p);
+    assert_null(hc_collector_new(NULL, sys, &p, &err));
+    assert_int_equal(err.code, HC_EINVAL);
+    assert_non_null(strstr(err.message, "NULL"));
+    s->n = 12;      /* not the system's 40 grains */
+    assert_null(hc_collector_new(s, sys, &p, &err));
+    assert_int_equal(err.code, HC_EINVAL);
+    assert_string_equal(err.field, "/chain/n");
+    hc_analysis_results *r = (hc_analysis_results *)&err;
+    assert_int_equal(hc_analysis_run(NULL, NULL, &r, &err), HC_EINVAL);
+    hc_analysis_results_free(NULL);
+    hc_collector_free(NULL);
+    assert_int_equal(hc_analysis_curve_count(NULL), 0);
+    hc_system_free(sys);
+    free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -358,6 +384,7 @@ int main(void)
         cmocka_unit_test(collector_recovers_a_synthetic_run),
         cmocka_unit_test(collector_is_bounded_on_long_runs),
         cmocka_unit_test(results_json_sections),
+        cmocka_unit_test(bad_input_is_reported),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

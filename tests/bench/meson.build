@@ -3,6 +3,12 @@ engine_bench = executable('engine_bench', 'engine_bench.c',
   dependencies : [hc_engine_dep])
 benchmark('engine_speed_accuracy', engine_bench, suite : 'bench', timeout : 1800)
 
+# The paper's scenes at their dt against a ten times finer dt (schema/scenes/README.md).
+sweep_bench = executable('sweep_bench', 'sweep_bench.c',
+  include_directories : [inc, config_inc],
+  dependencies : [hc_sweep_dep, hc_json_dep, hc_analysis_dep, hc_engine_dep])
+benchmark('sweep_scenes', sweep_bench, suite : 'bench', timeout : 7200)
+
 # HTTP: wrk at 64 connections on GET /v1/jobs/{id} while the workers are
 # busy (meson test --benchmark --suite http).
 if python3.found()

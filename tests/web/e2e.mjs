@@ -254,6 +254,24 @@ try {
   check(zoom.first >= zoom.min - 1e-9 && zoom.last <= zoom.max + 1e-9 && zoom.after > 50, 'zooming refetches the visible window', JSON.stringify(zoom));
   await shot('05-job-zoomed');
 
+  // "Edit as new job" opens the form filled with the stored spec; the JSON
+  // view shows the same spec
+  await page.goto(base + `/#/job/${id}`);
+  await page.click('a:text("Edit as new job")');
+  await page.waitForSelector('[data-pointer="/walls/left/d_prefactor"]');
+  await page.waitForTimeout(300);
+  const refill = {
+    n: await page.inputValue('[data-pointer="/chain/n"]'),
+    dw: await page.inputValue('[data-pointer="/walls/left/d_prefactor"]'),
+    tEnd: await page.inputValue('[data-pointer="/t_end_us"]'),
+  };
+  check(Number(refill.n) === job.chain.n && Number(refill.dw) === job.walls.left.d_prefactor && Number(refill.tEnd) === job.t_end_us,
+    'Edit as new job fills the form from the stored spec', JSON.stringify(refill));
+  await page.click('#json-mode');
+  const asJson = JSON.parse(await page.inputValue('#spec-json'));
+  check(asJson.chain.n === job.chain.n && asJson.walls.right.d_prefactor === job.walls.right.d_prefactor && asJson.tolerance === job.tolerance,
+    'the JSON view holds the form’s spec', JSON.stringify(asJson).slice(0, 200));
+
   // --- jobs list: state filter and cancel ---
   const long = await apiPost('/v1/jobs', Object.assign({}, job, { name: 'long job to cancel', t_end_us: 5e7, analyses: [], record: { every_us: 100 } }));
   await page.goto(base + '/#/jobs');

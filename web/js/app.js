@@ -72,4 +72,5 @@ async function health() {
 window.addEventListener('hashchange', show);
 refreshWho();
 health();
+setInterval(health, 10000);
 show();

@@ -117,7 +117,18 @@ export function plotImage(u, title) {
 // Tick labels that keep small and large values readable (uPlot's default
 // rounds 3e-9 to "0"): 3 significant digits, exponent form outside
 // [1e-3, 1e5), and the same exponent for every tick of an axis.
-export function tickLabels(u, splits) {
+export function tickLabels(u, splits, axisIdx) {
+  const scale = u.scales[u.axes[axisIdx]?.scale || (axisIdx === 0 ? 'x' : 'y')];
+  if (scale && scale.distr === 3) {
+    // log axis: label the decades only (1e-10, 0.01, 1, 100, 1e5)
+    return splits.map((v) => {
+      if (v === null || !(v > 0)) return '';
+      const e = Math.log10(v);
+      if (Math.abs(e - Math.round(e)) > 1e-9) return '';
+      const k = Math.round(e);
+      return k >= -2 && k <= 4 ? String(Number(v.toPrecision(3))) : `1e${k}`;
+    });
+  }
   const finite = splits.filter((v) => v !== null && Number.isFinite(v));
   const big = Math.max(...finite.map(Math.abs), 0);
   const sci = big !== 0 && (big < 1e-3 || big >= 1e5);

@@ -398,7 +398,25 @@ export async function jobPage({ main }, idText) {
       });
     }
 
-    // 11. any further curve an analysis stored
+    // 11. the far-wall force pulse of the first reflection (the soft-wall
+    // dwell of Fig. 1) and the Thirumalai–Mountain metric (ergodicity)
+    if (sectionState(r, 'wall_rebound').section || curves.includes('wall_rebound')) {
+      await curvePlot('wall_rebound', 'Rebound at the far wall', 'force of the far wall during the first reflection of the initial wave; dwell = time above the fraction of its peak', {
+        ylabel: 'F (kN)',
+        params: (q) => [['dwell', 'dwell_us', pick(q, 'dwell_us'), 'µs'], ['arrival', 'arrival_us', pick(q, 'arrival_us'), 'µs'],
+          ['peak at', 'peak_us', pick(q, 'peak_us'), 'µs'], ['peak force', 'peak_force', pick(q, 'peak_force'), 'kN'],
+          ['release', 'release_us', pick(q, 'release_us'), 'µs'], ['fraction of peak', 'fraction', pick(q, 'fraction'), '']],
+      });
+    }
+    if (sectionState(r, 'ergodicity').section || curves.includes('ergodicity')) {
+      await curvePlot('ergodicity', 'Ergodicity: energy metric Ω(t)', 'Ω(t) = (1/N) Σ [ē_i(t) − ⟨ē(t)⟩]², decaying as t^−exponent for an ergodic chain', {
+        ylog: true, xlog: true, ylabel: 'Ω (J²)',
+        params: (q) => [['decay exponent', 'exponent', pick(q, 'exponent'), '', pick(q, 'exponent_stderr')],
+          ['fit from', 'fit_from_us', pick(q, 'fit_from_us'), 'µs'], ['fit to', 'fit_to_us', pick(q, 'fit_to_us'), 'µs']],
+      });
+    }
+
+    // 12. any further curve an analysis stored
     for (const cname of curves) {
       if (used.has(cname)) continue;
       await curvePlot(cname, cname.replace(/_/g, ' '), `curve “${cname}” of the analyses`, {});
@@ -426,6 +444,11 @@ export async function jobPage({ main }, idText) {
             y2: o.y2 === i + 1, color: o.y2 === i + 1 ? '#d55e00' : undefined })).map((x, i) => (o.y2 === i + 1 ? Object.assign(x, { label: x.label.replace(/ \(.*\)$/, '') + ' (relative)' }) : x)),
           load: async () => {
             let d = o.trim ? trimSpectrum(reply.data) : reply.data;
+            // log axes: only rows with positive values on them
+            if (o.xlog || o.ylog) {
+              const keep = d[0].map((x, i) => (!o.xlog || x > 0) && (!o.ylog || d[1][i] > 0));
+              d = d.map((c) => c.filter((_, i) => keep[i]));
+            }
             // the y2 series relative to its maximum: powers of ~1e-20 are
             // below what uPlot's tick steps reach, and the band shape is
             // what Fig. 10 is read for

@@ -8,6 +8,7 @@ hc_embed_sql = executable('hc_embed_sql', 'embed_sql.c', native : true)
 
 hc_migration_files = files(
   '../../schema/migrations/0001_init.sql',
+  '../../schema/migrations/0002_sweeps.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -16,7 +17,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
   command : [hc_embed_sql, '@OUTPUT@', '@INPUT@'])
 
 hc_store_lib = static_library('hc_store',
-  files('db.c', 'users.c', 'jobs_table.c', 'chunks.c'), hc_migrations_c,
+  files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'sweeps.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 

@@ -96,6 +96,7 @@ try {
   await page.goto(base + '/');
   await page.waitForSelector('#signin-form', { timeout: 10000 });
   check(page.url().endsWith('#/signin'), 'signed-out visitor is sent to the sign-in page');
+  await shot('00-signin');
   await page.fill('#token', 'not-a-token');
   await page.click('#signin-form button[type=submit]');
   await page.waitForFunction(() => document.querySelector('#signin-error').textContent.length > 0);
@@ -182,7 +183,7 @@ try {
     const finite = u.data[1].filter((v) => v !== null && Number.isFinite(v)).length;
     return { card, hits, finite, points: u.data[0].length };
   }));
-  for (const want of ['vmax', 'ke_fraction', 'contacts', 'wall_impulse', 'energy_error', 'ke_fluctuation', 'maxwell_boltzmann']) {
+  for (const want of ['vmax', 'ke_fraction', 'contacts', 'wall_impulse', 'energy_error', 'ke_fluctuation', 'maxwell_boltzmann', 'grain_velocities']) {
     const d = drawn.find((x) => x.card === want);
     check(d && d.hits > 30 && d.finite > 5, `plot ${want} drew real data`, JSON.stringify(d));
   }

@@ -222,6 +222,14 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
     snprintf(ex->name, sizeof ex->name, "%s", req->name);
     ex->replicas = req->replicas;
     ex->n_axes = req->n_axes;
+    if (req->specs) {
+        /* An explicit list has one pseudo-axis: each spec's name, so that
+         * the table's rows say which system they are. */
+        ex->n_axes = 1;
+        ex->axis_labels[0] = strdup("name");
+        if (!ex->axis_labels[0])
+            goto nomem;
+    }
     for (size_t a = 0; a < req->n_axes; a++) {
         size_t len = 1;
         for (size_t j = 0; j < req->axes[a].n_paths; j++)
@@ -252,6 +260,16 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
             goto nomem;
         if (req->specs) {
             pj = json_deep_copy(json_array_get(req->specs, p));
+            if (pj && !json_is_string(json_object_get(pj, "name"))) {
+                char name[HC_SPEC_NAME_MAX] = "";
+                char idx[24];
+                snprintf(idx, sizeof idx, " [%zu]", p);
+                append_utf8(name, sizeof name - strlen(idx), ex->name);
+                strcat(name, idx);
+                json_object_set_new(pj, "name", json_string(name));
+            }
+            if (pj)
+                json_array_append(pt->values, json_object_get(pj, "name"));
         } else {
             pj = json_deep_copy(req->base);
             /* First axis slowest: p = ((i0 * n1) + i1) * n2 + i2 … */
@@ -307,11 +325,11 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
                     goto nomem;
             }
             /* A listed spec keeps its own name; an axis point is named by
-             * its values so that its job is recognisable in a job list. */
-            if (!req->specs || !json_is_string(json_object_get(run->spec, "name")) ||
-                k > 0) {
+             * its values so that its job is recognisable in a job list;
+             * replicas k > 0 end in " r<k>". */
+            if (!req->specs || k > 0) {
                 char name[HC_SPEC_NAME_MAX];
-                if (req->specs && json_is_string(json_object_get(run->spec, "name"))) {
+                if (req->specs) {
                     char tail[16];
                     snprintf(tail, sizeof tail, " r%d", k);
                     name[0] = '\0';

@@ -2,5 +2,5 @@
 # synthetic results with known answers).
 test_sweep = executable('test_sweep', 'test_sweep.c',
   include_directories : [inc, config_inc],
-  dependencies : [hc_sweep_dep, hc_json_dep, cmocka_dep, m_dep])
+  dependencies : [hc_sweep_dep, hc_json_dep, hc_jobs_dep, cmocka_dep, m_dep])
 test('sweep', test_sweep, protocol : 'tap', env : cmocka_env, suite : 'sweep')

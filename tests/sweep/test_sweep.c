@@ -21,6 +21,8 @@
 #include "hertzchain/material.h"
 #include "hertzchain/spec.h"
 #include "json/spec_json.h"
+#include "jobs/jobs.h"
+#include "sweep/scenes.h"
 #include "sweep/sweep.h"
 #include "sweep/sweep_internal.h"
 
@@ -207,7 +209,11 @@ static void test_explicit_list(void **state)
         "{\"chain\": {\"n\": 20, \"material\": \"silicone_rubber\"}, \"t_end_us\": 100,"
         " \"walls\": {\"left\": {\"absent\": true}}}]}");
     assert_int_equal(ex->n_points, 2);
-    assert_int_equal(ex->n_axes, 0);
+    /* One pseudo-axis: the specs' names. */
+    assert_int_equal(ex->n_axes, 1);
+    assert_string_equal(ex->axis_labels[0], "name");
+    assert_string_equal(json_string_value(json_array_get(ex->points[1].values, 0)),
+                        "two [1]");
     assert_string_equal(json_string_value(json_object_get(ex->runs[0].spec, "name")),
                         "diamond");
     assert_string_equal(json_string_value(json_object_get(ex->runs[1].spec, "name")),
@@ -615,6 +621,92 @@ static void test_stored_round_trip(void **state)
     hc_sweep_expansion_free(ex);
 }
 
+/* Every embedded scene is a valid scene whose request expands into valid
+ * point specs, small enough to run in minutes (grains x steps below 2e10,
+ * about 20-40 s at the engine's 1-2 ns per grain-step), with the paper's
+ * parameters. */
+static void test_scenes(void **state)
+{
+    (void)state;
+    size_t count;
+    const hc_scene *scenes = hc_scenes(&count);
+    assert_true(count >= 7);
+    hc_spec *spec = malloc(sizeof *spec);
+    for (size_t i = 0; i < count; i++) {
+        hc_error err;
+        json_t *scene = hc_scene_json(&scenes[i], &err);
+        if (!scene)
+            fail_msg("%s", err.message);
+        assert_string_equal(json_string_value(json_object_get(scene, "name")),
+                            scenes[i].name);
+        assert_ptr_equal(hc_scene_find(scenes[i].name), &scenes[i]);
+        json_t *req_json = hc_scene_sweep_request(scene, &err);
+        hc_sweep_request *req = NULL;
+        hc_sweep_expansion *ex = NULL;
+        if (hc_sweep_request_from_json(req_json, &req, &err) != HC_OK ||
+            hc_sweep_expand(req, &ex, &err) != HC_OK)
+            fail_msg("scene %s: %s", scenes[i].name, err.message);
+        double total = 0;
+        for (size_t r = 0; r < ex->n_runs; r++) {
+            double size;
+            assert_int_equal(hc_spec_from_json(ex->runs[r].spec, spec, &err), HC_OK);
+            assert_int_equal(hc_job_size(spec, &size, &err), HC_OK);
+            if (size > 2e10)
+                fail_msg("scene %s run %zu: %.3g grain-steps", scenes[i].name, r, size);
+            total += size;
+            /* Every scene kicks with the paper's v0. */
+            assert_double_equal(fabs(spec->kicks[0].velocity_mm_us), HC_PAPER_V0_MM_US,
+                                1e-20);
+            assert_double_equal(spec->radius_mm, 6.0, 0);
+        }
+        print_message("# scene %-26s %3zu runs, %.3g grain-steps\n", scenes[i].name,
+                      ex->n_runs, total);
+
+        if (strcmp(scenes[i].name, "wall-softness") == 0) {
+            const double dw[] = {0.0041, 0.0071, 0.05, 0.5, 5, 10, 19, 30, 50, 75};
+            assert_int_equal(ex->n_points, 10);
+            for (size_t p = 0; p < 10; p++) {
+                assert_double_equal(ex->points[p].derived.d_w_left, dw[p], 0);
+                assert_double_equal(ex->points[p].derived.d_w_right, dw[p], 0);
+                assert_int_equal(ex->points[p].derived.n, 38);
+                assert_double_equal(ex->points[p].derived.d_grain, 0.0071, 0.0071 * 0.01);
+            }
+        } else if (strcmp(scenes[i].name, "homogeneous-materials") == 0) {
+            size_t nmat;
+            const hc_material *table = hc_material_table(&nmat);
+            assert_int_equal(ex->n_points, 18);
+            assert_int_equal(nmat, 18);
+            for (size_t p = 0; p < 18; p++) {
+                assert_true(ex->points[p].derived.homogeneous);
+                assert_double_equal(ex->points[p].derived.rho_d,
+                                    hc_material_paper_rho_d(table[p].name),
+                                    0.01 * hc_material_paper_rho_d(table[p].name));
+            }
+        } else if (strncmp(scenes[i].name, "toy-n", 5) == 0) {
+            int n = atoi(scenes[i].name + 5);
+            assert_int_equal(hc_spec_from_json(ex->runs[0].spec, spec, &err), HC_OK);
+            assert_int_equal(spec->n, n);
+            assert_int_equal(spec->n_segments, 1);
+            assert_int_equal(spec->segments[0].first, 19);
+            assert_int_equal(spec->segments[0].last, n == 39 ? 21 : 22);
+            assert_double_equal(spec->segments[0].radius_mm, 3.0, 0);
+            assert_string_equal(spec->segments[0].material.name, "rubber_hard");
+            assert_string_equal(spec->left.material.name, "rubber_hard");
+            assert_int_equal(spec->n_kicks, 2);
+            assert_int_equal(spec->kicks[1].grain, n);
+            assert_double_equal(spec->kicks[1].velocity_mm_us, -HC_PAPER_V0_MM_US, 0);
+        } else if (strncmp(scenes[i].name, "chain-length", 12) == 0) {
+            assert_true(ex->n_points >= 5);
+        }
+        hc_sweep_expansion_free(ex);
+        hc_sweep_request_free(req);
+        json_decref(req_json);
+        json_decref(scene);
+    }
+    free(spec);
+    assert_null(hc_scene_find("no-such-scene"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -627,6 +719,7 @@ int main(void)
         cmocka_unit_test(test_table),
         cmocka_unit_test(test_fits_known_exponents),
         cmocka_unit_test(test_stored_round_trip),
+        cmocka_unit_test(test_scenes),
     };
     return cmocka_run_group_tests_name("sweep", tests, NULL, NULL);
 }

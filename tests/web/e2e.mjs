@@ -128,6 +128,28 @@ try {
   check(/45/.test(errAt.text), 'the error message is the server’s', errAt.text);
   await shot('02-form-error');
 
+  // --- custom material constants and a kick from the form reach the spec ---
+  await page.goto(base + '/#/jobs');
+  await page.goto(base + '/#/new');
+  await page.waitForSelector('[data-pointer="/chain/n"]');
+  await page.fill('[data-pointer="/name"]', 'custom grains');
+  await page.fill('[data-pointer="/chain/n"]', '10');
+  await page.selectOption('[data-pointer="/chain/material"]', '__custom');
+  await page.fill('[data-pointer="/chain/material/youngs_modulus_gpa"]', '100');
+  await page.fill('[data-pointer="/chain/material/poisson_ratio"]', '0.3');
+  await page.fill('[data-pointer="/chain/material/density_mg_mm3"]', '5');
+  await page.click('text=+ kick');
+  await page.fill('[data-pointer="/kicks/1/grain"]', '10');
+  await page.fill('[data-pointer="/kicks/1/velocity_mm_us"]', '-1e-4');
+  await page.fill('[data-pointer="/t_end_us"]', '200');
+  await page.click('#submit-job');
+  await page.waitForURL(/#\/job\/\d+$/, { timeout: 10000 });
+  const cid = Number(/#\/job\/(\d+)$/.exec(page.url())[1]);
+  const cspec = (await apiGet(`/v1/jobs/${cid}`)).spec;
+  check(JSON.stringify(cspec.chain.material) === JSON.stringify({ youngs_modulus_gpa: 100, poisson_ratio: 0.3, density_mg_mm3: 5 })
+    && cspec.kicks.length === 2 && cspec.kicks[1].grain === 10 && cspec.kicks[1].velocity_mm_us === -1e-4,
+    'custom Y, σ, ρ and a second kick from the form reach the stored spec', JSON.stringify({ m: cspec.chain.material, k: cspec.kicks }));
+
   // --- submit a small job from the form ---
   await page.goto(base + '/#/jobs');
   await page.goto(base + '/#/new');

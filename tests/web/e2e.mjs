@@ -256,6 +256,16 @@ try {
       `erfc ${key} shown equals the API's`, `${JSON.stringify(shown)} vs ${want}`);
   }
 
+  // the log toggles redraw κ(t) on log–log axes (its long tail ~ 1/t)
+  await page.check('#plot-ke_fluctuation .plot-tools input >> nth=0');
+  await page.check('#plot-ke_fluctuation .plot-tools input >> nth=1');
+  const logged = await page.evaluate(() => {
+    const u = document.querySelector('#plot-ke_fluctuation .hc-plot')._uplot;
+    return { x: u.scales.x.distr, y: u.scales.y.distr, n: u.data[0].length, min: u.scales.x.min };
+  });
+  check(logged.x === 3 && logged.y === 3 && logged.n > 5 && logged.min > 0, 'log toggles put κ(t) on log–log axes', JSON.stringify(logged));
+  await page.locator('#plot-ke_fluctuation').screenshot({ path: path.join(artifacts, '07-kappa-loglog.png') });
+
   // downloads: CSV of the visible window and a PNG of the plot
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#plot-vmax .card-buttons button:text("CSV")')]);
   const csvText = fs.readFileSync(await csv.path(), 'utf8');

@@ -159,68 +159,95 @@ export async function linePlot(body, opts) {
   }
   body.replaceChildren();
   const state = { zoomed: null, loading: 0, timer: 0, ignoreNext: false };
+  const flags = { xlog: !!opts.xlog, ylog: !!opts.ylog };
+  const host = el('div', { class: 'plot-host' });
+  // log toggles: the paper reads several of these figures on log axes
+  const toggle = (key, label) => {
+    const c = el('input', { type: 'checkbox', checked: flags[key] });
+    c.addEventListener('change', () => { flags[key] = c.checked; state.zoomed = null; build(); });
+    return el('label', { class: 'check', title: `${label} on a log scale` }, c, ` log ${label}`);
+  };
+  body.append(el('div', { class: 'plot-tools' }, toggle('xlog', (opts.xlabel || 'x').split(' ')[0].replace(/[,;:]$/, '')), toggle('ylog', (opts.ylabel || 'y').split(' ')[0].replace(/[,;:]$/, ''))), host);
+  body.classList.add('hc-plot');
 
-  const series = [{ label: opts.xlabel }].concat(opts.series.map((s, i) => {
-    const color = s.color || PALETTE[i % PALETTE.length];
-    const o = {
-      label: s.label, stroke: color, width: s.width || 1.25, dash: s.dash,
-      points: { show: !!s.points, size: 4, fill: color },
-      spanGaps: false,
-      scale: s.y2 ? 'y2' : 'y',
-    };
-    if (s.bars) {
-      o.paths = uPlot.paths.bars({ size: [1, Infinity], align: 0 });
-      o.fill = color + '55';
-      o.width = 1;
+  // The data as the scales can show it: on a log x axis only rows with
+  // x > 0, on a log y axis values <= 0 become gaps.
+  const shown = (data) => {
+    let d = data;
+    if (flags.xlog) {
+      const keep = d[0].map((x) => x > 0);
+      d = d.map((c) => c.filter((_, i) => keep[i]));
     }
-    if (s.points === 'only') { o.paths = () => null; o.points = { show: true, size: 5, fill: color }; }
-    return o;
-  }));
+    if (flags.ylog) d = d.map((c, i) => (i === 0 || opts.series[i - 1]?.y2 ? c : c.map((v) => (v > 0 ? v : null))));
+    return d;
+  };
 
   const axisFont = '12px system-ui, sans-serif';
   const labelFont = '13px system-ui, sans-serif';
-  const uopts = {
-    width, height,
-    scales: {
-      x: { time: false, distr: opts.xlog ? 3 : 1 },
-      y: Object.assign({ distr: opts.ylog ? 3 : 1 }, opts.yRange ? { range: opts.yRange } : {}),
-    },
-    axes: [
-      { label: opts.xlabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
-        values: tickLabels, labelSize: 20 },
-      { label: opts.ylabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
-        values: tickLabels, size: opts.ySize || 78, labelSize: 22 },
-    ],
-    series,
-    legend: { live: true },
-    cursor: { drag: { x: true, y: false }, bind: {} },
-    hooks: {
-      setScale: [(u, key) => { if (key === 'x' && opts.zoomFetch) onZoom(u); }],
-      draw: opts.draw ? [opts.draw] : [],
-    },
-  };
-  // A double click shows the whole run again (uPlot's own would only
-  // autoscale to the finer data of the zoomed window).
-  uopts.cursor.bind.dblclick = (u) => () => {
-    if (state.zoomed) {
+  // uPlot options for the current flags (a fresh object per build: uPlot
+  // keeps and changes what it is given).
+  const makeOpts = (w) => {
+    const series = [{ label: opts.xlabel }].concat(opts.series.map((s, i) => {
+      const color = s.color || PALETTE[i % PALETTE.length];
+      const o = {
+        label: s.label, stroke: color, width: s.width || 1.25, dash: s.dash,
+        points: { show: !!s.points, size: 4, fill: color },
+        spanGaps: false,
+        scale: s.y2 ? 'y2' : 'y',
+      };
+      if (s.bars) {
+        o.paths = uPlot.paths.bars({ size: [1, Infinity], align: 0 });
+        o.fill = color + '55';
+        o.width = 1;
+      }
+      return o;
+    }));
+    const uopts = {
+      width: w, height,
+      scales: {
+        x: { time: false, distr: flags.xlog ? 3 : 1 },
+        y: Object.assign({ distr: flags.ylog ? 3 : 1 }, opts.yRange && !flags.ylog ? { range: opts.yRange } : {}),
+      },
+      axes: [
+        { label: opts.xlabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
+          values: tickLabels, labelSize: 20 },
+        { label: opts.ylabel, font: axisFont, labelFont, stroke: '#333', grid: { stroke: '#eee' }, ticks: { stroke: '#ccc' },
+          values: tickLabels, size: opts.ySize || 78, labelSize: 22 },
+      ],
+      series,
+      legend: { live: true },
+      cursor: { drag: { x: true, y: false }, bind: {} },
+      hooks: {
+        setScale: [(uu, key) => { if (key === 'x' && opts.zoomFetch) onZoom(uu); }],
+        draw: opts.draw ? [opts.draw] : [],
+      },
+    };
+    // A double click shows the whole run again (uPlot's own would only
+    // autoscale to the finer data of the zoomed window).
+    uopts.cursor.bind.dblclick = (uu) => () => {
       state.zoomed = null;
-      u.setData(full, true);
-    } else {
-      u.setData(u.data, true);
+      uu.setData(shown(full), true);
+      return null;
+    };
+    // A second y axis on the right for series of other units (the smoothed
+    // power beside the DCT coefficients).
+    if (opts.series.some((s) => s.y2)) {
+      uopts.scales.y2 = { distr: opts.y2log ? 3 : 1 };
+      uopts.axes.push({ scale: 'y2', side: 1, label: opts.y2label || '', font: axisFont, labelFont, stroke: '#8a4b00',
+        grid: { show: false }, ticks: { stroke: '#ccc' }, values: tickLabels, size: 78, labelSize: 22 });
     }
-    return null;
+    return uopts;
   };
 
-  // A second y axis on the right for series of other units (the smoothed
-  // power beside the DCT coefficients).
-  if (opts.series.some((s) => s.y2)) {
-    uopts.scales.y2 = { distr: opts.y2log ? 3 : 1 };
-    uopts.axes.push({ scale: 'y2', side: 1, label: opts.y2label || '', font: axisFont, labelFont, stroke: '#8a4b00',
-      grid: { show: false }, ticks: { stroke: '#ccc' }, values: tickLabels, size: 78, labelSize: 22 });
+  let u = null;
+  // (Re)create the plot for the current flags, showing the whole run.
+  function build() {
+    const w = u ? u.width : width;
+    if (u) u.destroy();
+    u = new uPlot(makeOpts(w), shown(full), host);
+    body._uplot = u;
   }
-  const u = new uPlot(uopts, full, body);
-  body._uplot = u;
-  body.classList.add('hc-plot');
+  build();
 
   // Zoomed: fetch the visible window at one point per pixel, unless the full
   // data already is that fine there.
@@ -239,7 +266,7 @@ export async function linePlot(body, opts) {
         if (seq !== state.loading || !data || !data[0].length) return;
         state.zoomed = { min, max };
         uu.batch(() => {
-          uu.setData(data, false);
+          uu.setData(shown(data), false);
           state.ignoreNext = true;
           uu.setScale('x', { min, max });
         });
@@ -259,7 +286,7 @@ export async function linePlot(body, opts) {
   ro.observe(body);
 
   return {
-    u,
+    get u() { return u; },
     window: () => (state.zoomed ? { from_us: state.zoomed.min, to_us: state.zoomed.max } : {}),
   };
 }

@@ -10,7 +10,10 @@ import { heatmap } from '../heatmap.js';
 import { badge, progressBar, fmtTime, fmtSeconds } from './jobs.js';
 
 // A column name with its unit suffix written out: "t_us" → "t (µs)".
+const SYMBOLS = { sigma_k: 'σ_K', kappa: 'κ', omega_j2: 'Ω (J²)', vmax_mm_us: '|v_max| (mm/µs)', fit_mm_us: 'fit (mm/µs)' };
+
 export function prettyColumn(name) {
+  if (SYMBOLS[name]) return SYMBOLS[name];
   const units = [['_per_sqrt_j', '1/√J'], ['_mm2_us2', 'mm²/µs²'], ['_mm4_us4', 'mm⁴/µs⁴'], ['_mg_mm_us', 'mg·mm/µs'], ['_j2', 'J²'], ['_sqrt_j', '√J'], ['_mm_us', 'mm/µs'], ['_us', 'µs'], ['_hz', 'Hz'], ['_j', 'J'], ['_mm', 'mm'], ['_kn', 'kN']];
   for (const [suf, u] of units) if (name.endsWith(suf)) return `${name.slice(0, -suf.length).replace(/_/g, ' ')} (${u})`;
   return name.replace(/_/g, ' ');

@@ -14,7 +14,7 @@
  *    "axes": [{"paths": ["walls.left.d_prefactor", "walls.right.d_prefactor"],
  *              "values": [0.5, 5, 19]},
  *             {"paths": ["chain.n"], "values": [38, 76]}],
- *    "replicas": 1, "replica_perturbation": 1e-9}
+ *    "replicas": 1, "replica_perturbation": 1e-9, "replica_mode": "nudge"}
  * or {"name": "...", "specs": [spec, spec, ...], "replicas": 1}.
  * Several paths in one axis move together; several axes make a product
  * (the first axis varies slowest).
@@ -41,6 +41,25 @@
 #define HC_SWEEP_MAX_PERTURBATION 1e-3
 #define HC_SWEEP_NAME_MAX 128
 
+/* How replica k > 0 differs from the point (replica 0 is the point).
+ *
+ * HC_REPLICA_NUDGE (default, "nudge"): the middle grain, (n + 1) / 2,
+ *   gets an extra velocity of k·eps·v_ref toward the right wall, v_ref the
+ *   largest kick speed.  This gives genuinely different trajectories.
+ * HC_REPLICA_SCALE ("scale"): every kick velocity is multiplied by
+ *   (1 + k·eps).  NOTE: with Hertz contacts everywhere (walls included) the
+ *   potential is homogeneous, so scaling every initial velocity by lambda
+ *   only rescales time by lambda^(-1/5): the "replica" is the same
+ *   trajectory, and its fitted tau*, sigma differ from the point's by
+ *   numerical noise only (measured: +-1 % for eps up to 2e-3, where a
+ *   nudge of 1e-9 moves tau* by +-15 %; schema/scenes/README.md).  Kept
+ *   for comparison and for non-Hertz exponents.
+ * Both are deterministic: the same request always gives the same specs. */
+typedef enum hc_replica_mode {
+    HC_REPLICA_NUDGE = 0,
+    HC_REPLICA_SCALE = 1,
+} hc_replica_mode;
+
 typedef struct hc_sweep_axis {
     size_t n_paths;
     char *paths[HC_SWEEP_MAX_PATHS];   /* dotted spec paths, owned */
@@ -55,6 +74,7 @@ typedef struct hc_sweep_request {
     json_t *specs;                     /* explicit list, or NULL */
     int replicas;                      /* >= 1 */
     double replica_perturbation;       /* eps, >= 0 */
+    hc_replica_mode replica_mode;
 } hc_sweep_request;
 
 /* Parse and check a sweep request (shape, paths, value types, limits; not

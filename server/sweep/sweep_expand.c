@@ -4,10 +4,10 @@
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
  * Invariants: run r belongs to point r / replicas and is replica
- * r % replicas; replica 0 is the point spec itself; replica k has every
- * kick velocity multiplied by (1 + k·eps), which keeps the runs
- * deterministic (the same request always gives the same specs) while
- * giving a chaotic system distinct trajectories.
+ * r % replicas; replica 0 is the point spec itself; replica k differs by a
+ * deterministic perturbation of the kicks of size k·eps (hc_replica_mode),
+ * so that the same request always gives the same specs while a chaotic
+ * system gets distinct trajectories.
  */
 #include "sweep/sweep.h"
 #include "sweep/sweep_internal.h"
@@ -162,18 +162,42 @@ static void point_name(const hc_sweep_expansion *ex, size_t p, int k,
     strcat(out, tail);
 }
 
-/* The kicks of s scaled by factor, as the spec's "kicks" array. */
-static json_t *scaled_kicks(const hc_spec *s, double factor)
+/* The kicks of replica k of the point s, as the spec's "kicks" array (see
+ * hc_replica_mode): scaled by 1 + k·eps, or with the middle grain nudged by
+ * k·eps·v_ref.  NULL when out of memory or when a nudge would need a kick
+ * beyond HC_MAX_KICKS. */
+static json_t *replica_kicks(const hc_spec *s, hc_replica_mode mode, int k,
+                             double eps)
 {
+    double factor = mode == HC_REPLICA_SCALE ? 1.0 + (double)k * eps : 1.0;
+    int middle = (s->n + 1) / 2;
+    double v_ref = 0.0;
+    bool middle_kicked = false;
+    for (int i = 0; i < s->n_kicks; i++) {
+        if (fabs(s->kicks[i].velocity_mm_us) > v_ref)
+            v_ref = fabs(s->kicks[i].velocity_mm_us);
+        middle_kicked |= s->kicks[i].grain == middle;
+    }
+    double nudge = mode == HC_REPLICA_NUDGE ? (double)k * eps * v_ref : 0.0;
+    if (nudge != 0.0 && !middle_kicked && s->n_kicks >= HC_MAX_KICKS)
+        return NULL;
     json_t *arr = json_array();
     for (int i = 0; arr && i < s->n_kicks; i++) {
-        json_t *k = json_pack("{s:i, s:f}", "grain", s->kicks[i].grain,
-                              "velocity_mm_us",
-                              s->kicks[i].velocity_mm_us * factor);
-        if (!k || json_array_append_new(arr, k) != 0) {
+        double v = s->kicks[i].velocity_mm_us * factor;
+        if (s->kicks[i].grain == middle)
+            v += nudge;
+        json_t *kj = json_pack("{s:i, s:f}", "grain", s->kicks[i].grain,
+                               "velocity_mm_us", v);
+        if (!kj || json_array_append_new(arr, kj) != 0) {
             json_decref(arr);
             return NULL;
         }
+    }
+    if (arr && nudge != 0.0 && !middle_kicked &&
+        json_array_append_new(arr, json_pack("{s:i, s:f}", "grain", middle,
+                                             "velocity_mm_us", nudge)) != 0) {
+        json_decref(arr);
+        return NULL;
     }
     return arr;
 }
@@ -319,9 +343,18 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
                 goto nomem;
             }
             if (k > 0) {
-                json_t *kicks =
-                    scaled_kicks(spec, 1.0 + (double)k * req->replica_perturbation);
-                if (!kicks || json_object_set_new(run->spec, "kicks", kicks))
+                json_t *kicks = replica_kicks(spec, req->replica_mode, k,
+                                              req->replica_perturbation);
+                if (!kicks) {
+                    char field[HC_ERROR_FIELD_MAX];
+                    snprintf(field, sizeof field, "/replicas");
+                    rc = hc_error_set(err, HC_EINVAL, field,
+                                      "/replicas: point %zu has %d kicks; a "
+                                      "nudged replica needs one more (at most %d)",
+                                      p, spec->n_kicks, HC_MAX_KICKS);
+                    goto fail;
+                }
+                if (json_object_set_new(run->spec, "kicks", kicks))
                     goto nomem;
             }
             /* A listed spec keeps its own name; an axis point is named by

@@ -206,6 +206,17 @@ int hc_sweep_request_from_json(const json_t *root, hc_sweep_request **out,
                  "by 1 + k*eps)", HC_SWEEP_MAX_PERTURBATION);
         req->replica_perturbation = e;
     }
+    const json_t *mode = json_object_get(root, "replica_mode");
+    if (mode) {
+        const char *m = json_string_value(mode);
+        if (m && strcmp(m, "nudge") == 0)
+            req->replica_mode = HC_REPLICA_NUDGE;
+        else if (m && strcmp(m, "scale") == 0)
+            req->replica_mode = HC_REPLICA_SCALE;
+        else
+            FAIL("/replica_mode", "must be \"nudge\" (the middle grain gets "
+                 "k*eps*v_ref) or \"scale\" (every kick times 1 + k*eps)");
+    }
     if (req->replicas > 1 && req->replica_perturbation == 0.0)
         FAIL("/replica_perturbation",
              "must be > 0 when replicas > 1, or every replica is the same run");

@@ -154,8 +154,10 @@ static void test_product_of_axes(void **state)
     hc_sweep_expansion_free(ex);
 }
 
-/* Replica k multiplies every kick velocity by 1 + k·eps, including the
- * default kick of a base that gives none; replica 0 is the point itself. */
+/* Replicas (default "nudge"): replica k gives the middle grain (n+1)/2 an
+ * extra k·eps·v_ref toward the right wall; replica 0 is the point itself.
+ * "scale" multiplies every kick by 1 + k·eps, including the default kick
+ * of a base that gives none. */
 static void test_replicas(void **state)
 {
     (void)state;
@@ -171,25 +173,58 @@ static void test_replicas(void **state)
         assert_int_equal(ex->runs[r].replica, (int)(r % 3));
         hc_error err;
         assert_int_equal(hc_spec_from_json(ex->runs[r].spec, s, &err), HC_OK);
-        assert_int_equal(s->n_kicks, 1);
-        assert_int_equal(s->kicks[0].grain, 1);
         double k = (double)(r % 3);
-        assert_double_equal(s->kicks[0].velocity_mm_us,
-                            HC_PAPER_V0_MM_US * (1.0 + k * 1e-6),
-                            HC_PAPER_V0_MM_US * 1e-15);
-        if (r % 3 == 0)
+        /* The paper's kick is untouched. */
+        assert_int_equal(s->kicks[0].grain, 1);
+        assert_double_equal(s->kicks[0].velocity_mm_us, HC_PAPER_V0_MM_US, 0);
+        if (r % 3 == 0) {
             assert_null(json_object_get(ex->runs[r].spec, "kicks"));
+            assert_int_equal(s->n_kicks, 1);
+        } else {
+            assert_int_equal(s->n_kicks, 2);
+            assert_int_equal(s->kicks[1].grain, 19);
+            assert_double_equal(s->kicks[1].velocity_mm_us,
+                                k * 1e-6 * HC_PAPER_V0_MM_US, 1e-25);
+        }
+    }
+    hc_sweep_expansion_free(ex);
+
+    ex = expand_ok(
+        "{\"name\": \"rep\", \"base\": " BASE_STEEL ", \"replicas\": 3,"
+        " \"replica_perturbation\": 1e-6, \"replica_mode\": \"scale\"}");
+    assert_int_equal(ex->n_runs, 3);
+    for (size_t r = 0; r < 3; r++) {
+        hc_error err;
+        assert_int_equal(hc_spec_from_json(ex->runs[r].spec, s, &err), HC_OK);
+        assert_int_equal(s->n_kicks, 1);
+        assert_double_equal(s->kicks[0].velocity_mm_us,
+                            HC_PAPER_V0_MM_US * (1.0 + (double)r * 1e-6),
+                            HC_PAPER_V0_MM_US * 1e-15);
     }
     free(s);
     hc_sweep_expansion_free(ex);
 
-    /* Two-ended kicks (the toy model): both scaled, signs kept. */
+    /* Two-ended kicks (the toy model): the middle grain 20 of 39 is nudged
+     * by eps times the largest kick speed; in scale mode both kicks scale,
+     * signs kept. */
     ex = expand_ok(
         "{\"name\": \"toy\", \"base\": {\"chain\": {\"n\": 39}, \"t_end_us\": 100,"
         " \"kicks\": [{\"grain\": 1, \"velocity_mm_us\": 1e-4},"
-        "             {\"grain\": 39, \"velocity_mm_us\": -1e-4}]}, \"replicas\": 2}");
-    assert_int_equal(ex->n_points, 1);
+        "             {\"grain\": 39, \"velocity_mm_us\": -2e-4}]}, \"replicas\": 2}");
     const json_t *kicks = json_object_get(ex->runs[1].spec, "kicks");
+    assert_int_equal(json_array_size(kicks), 3);
+    assert_int_equal(json_integer_value(json_object_get(json_array_get(kicks, 2), "grain")),
+                     20);
+    assert_double_equal(
+        json_number_value(json_object_get(json_array_get(kicks, 2), "velocity_mm_us")),
+        2e-4 * HC_SWEEP_DEFAULT_PERTURBATION, 1e-25);
+    hc_sweep_expansion_free(ex);
+    ex = expand_ok(
+        "{\"name\": \"toy\", \"base\": {\"chain\": {\"n\": 39}, \"t_end_us\": 100,"
+        " \"kicks\": [{\"grain\": 1, \"velocity_mm_us\": 1e-4},"
+        "             {\"grain\": 39, \"velocity_mm_us\": -1e-4}]}, \"replicas\": 2,"
+        " \"replica_mode\": \"scale\"}");
+    kicks = json_object_get(ex->runs[1].spec, "kicks");
     assert_int_equal(json_array_size(kicks), 2);
     assert_double_equal(
         json_number_value(json_object_get(json_array_get(kicks, 1), "velocity_mm_us")),
@@ -302,6 +337,8 @@ static void test_errors_name_the_field(void **state)
     ASSERT_ERR("{\"base\": " BASE_STEEL ", \"replicas\": 2, \"replica_perturbation\": 0}",
                "/replica_perturbation", "> 0");
     ASSERT_ERR("{\"name\": 5, \"base\": " BASE_STEEL "}", "/name", "string");
+    ASSERT_ERR("{\"base\": " BASE_STEEL ", \"replica_mode\": \"shake\"}",
+               "/replica_mode", "nudge");
 
     /* More than the limit: 101 x 100 = 10100 points; the message gives it. */
     {

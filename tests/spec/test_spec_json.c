@@ -874,6 +874,135 @@ static void test_results_json(void **state)
     json_decref(r);
 }
 
+/* Systematic mutations of valid specs: at every node, replace the value by
+ * each JSON type (and -1, 1.5), delete object members, add an unknown
+ * member to every object.  Each mutant is either valid or rejected with a
+ * field at or below the mutated node, and a message that starts with it. */
+typedef struct mutation_stats {
+    int tried, rejected;
+} mutation_stats;
+
+static void check_mutant(json_t *root, const char *node, bool exact,
+                         const char *parent, mutation_stats *st)
+{
+    hc_spec *s = malloc(sizeof *s);
+    hc_error err;
+    assert_non_null(s);
+    int rc = hc_spec_from_json(root, s, &err);
+    st->tried++;
+    if (rc != HC_OK) {
+        st->rejected++;
+        size_t nl = strlen(node);
+        bool at = strcmp(err.field, node) == 0;
+        bool below = !exact && strncmp(err.field, node, nl) == 0 &&
+                     err.field[nl] == '/';
+        /* A deleted member may leave its object incomplete ("exactly one
+         * of …"): then the object is at fault. */
+        bool up = parent && strcmp(err.field, parent) == 0;
+        if (rc != HC_EINVAL || !(at || below || up))
+            fail_msg("mutating %s: error at \"%s\" (%s)", node, err.field,
+                     err.message);
+        char prefix[HC_ERROR_FIELD_MAX + 4];
+        snprintf(prefix, sizeof prefix, "%s: ", err.field);
+        if (strncmp(err.message, prefix, strlen(prefix)) != 0)
+            fail_msg("mutating %s: message does not start with the field: %s",
+                     node, err.message);
+    }
+    free(s);
+}
+
+static void mutate_tree(json_t *root, json_t *node, const char *path,
+                        mutation_stats *st)
+{
+    char p[HC_ERROR_FIELD_MAX];
+    if (json_is_object(node)) {
+        /* An unknown member is named exactly. */
+        json_object_set_new(node, "zz_unknown", json_true());
+        snprintf(p, sizeof p, "%s/zz_unknown", path);
+        check_mutant(root, p, true, NULL, st);
+        json_object_del(node, "zz_unknown");
+        /* Walk a snapshot of the keys: deleting and re-adding a member
+         * moves it to the end, which a live iteration would visit again. */
+        size_t nkeys = json_object_size(node), k = 0;
+        char **keys = calloc(nkeys, sizeof *keys);
+        const char *kname;
+        json_t *child;
+        assert_non_null(keys);
+        json_object_foreach(node, kname, child) keys[k++] = strdup(kname);
+        for (k = 0; k < nkeys; k++) {
+            const char *key = keys[k];
+            snprintf(p, sizeof p, "%s/%s", path, key);
+            json_t *saved = json_incref(json_object_get(node, key));
+            /* Replace by each kind of value. */
+            json_t *subs[] = {json_null(),   json_true(),      json_string("x"),
+                              json_real(1.5), json_integer(-1), json_array(),
+                              json_object()};
+            for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
+                json_object_set_new(node, key, subs[i]);
+                check_mutant(root, p, false, NULL, st);
+            }
+            /* Delete it: valid (a default) or "is required" at p. */
+            json_object_del(node, key);
+            check_mutant(root, p, true, path, st);
+            json_object_set_new(node, key, saved);
+            mutate_tree(root, json_object_get(node, key), p, st);
+        }
+        for (k = 0; k < nkeys; k++)
+            free(keys[k]);
+        free(keys);
+    } else if (json_is_array(node)) {
+        for (size_t i = 0; i < json_array_size(node); i++) {
+            snprintf(p, sizeof p, "%s/%zu", path, i);
+            json_t *saved = json_incref(json_array_get(node, i));
+            json_t *subs[] = {json_null(), json_string("x"), json_real(1.5),
+                              json_integer(-1), json_object()};
+            for (size_t k = 0; k < sizeof subs / sizeof subs[0]; k++) {
+                json_array_set_new(node, i, subs[k]);
+                check_mutant(root, p, false, NULL, st);
+            }
+            json_array_set_new(node, i, saved);
+            mutate_tree(root, json_array_get(node, i), p, st);
+        }
+    }
+}
+
+static void test_mutations(void **state)
+{
+    (void)state;
+    const char *specs[] = {
+        issue_example,
+        "{'name': 'toy', 'chain': {'n': 39, 'radius_mm': 6, 'material': "
+        "'stainless_steel', 'segments': [{'first': 19, 'last': 21, "
+        "'radius_mm': 3, 'material': {'youngs_modulus_gpa': 0.03, "
+        "'poisson_ratio': 0.48, 'density_mg_mm3': 1.2}}]}, 'walls': {'left': "
+        "{'absent': true}, 'right': {'material': 'rubber_hard'}}, 'kicks': "
+        "[{'grain': 1, 'velocity_mm_us': 9.899e-5}, {'grain': 39, "
+        "'velocity_mm_us': -9.899e-5}], 'contact_exponent': 2.5, "
+        "'t_end_us': 1000, 'tolerance': 1e-6, 'record': {'every_us': 1, "
+        "'ke_density_every_us': 10, 'grain_velocities': [19], "
+        "'grain_velocities_every_us': 2, 'late_fraction': 0.2, "
+        "'late_velocities': true}, 'analysis_options': {'ke_interval_us': 50,"
+        " 'dct_window_us': 1000, 'dct_cut_hz': 200, 'histogram_bins': 30, "
+        "'rebound_fraction': 0.1}, 'cache': true}",
+    };
+    mutation_stats st = {0, 0};
+    for (size_t i = 0; i < sizeof specs / sizeof specs[0]; i++) {
+        char *t = spec_text(specs[i]);
+        json_error_t jerr;
+        json_t *root = json_loads(t, 0, &jerr);
+        assert_non_null(root);
+        mutate_tree(root, root, "", &st);
+        json_decref(root);
+        free(t);
+    }
+    /* The walk really covered the specs (hundreds of mutants, most of
+     * them mistakes). */
+    assert_true(st.tried > 400);
+    assert_true(st.rejected > st.tried / 2);
+    print_message("# %d mutants, %d rejected with their field\n", st.tried,
+                  st.rejected);
+}
+
 /* A curve is written column by column with its names. */
 static void test_curve_json(void **state)
 {
@@ -918,6 +1047,7 @@ int main(void)
         cmocka_unit_test(test_canonical_hash),
         cmocka_unit_test(test_to_json_shape),
         cmocka_unit_test(test_results_json),
+        cmocka_unit_test(test_mutations),
         cmocka_unit_test(test_curve_json),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

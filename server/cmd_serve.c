@@ -5,9 +5,9 @@
  * Start-up order: block SIGINT/SIGTERM (so that every thread created later
  * inherits the mask and main alone receives them through sigwait — no
  * signal handler, no global flag), take the single-daemon lock, open the
- * database (migrations), create the first admin on an empty database, start
- * the worker pool (which re-queues jobs a crash left running), then the
- * HTTP server.  Shutdown runs the same list backwards: stop accepting
+ * database (migrations), start the worker pool (which re-queues jobs a
+ * crash left running), bind and start the HTTP server, and only then create
+ * the first admin on an empty database.  Shutdown runs the same list backwards: stop accepting
  * requests, let the pool checkpoint running jobs, close, exit 0.
  */
 #include <errno.h>
@@ -250,9 +250,6 @@ int hc_cmd_serve(int argc, char **argv)
         fprintf(stderr, "hertzchaind serve: %s: %s\n", db_path, err.message);
         goto fail_lock;
     }
-    if (!bootstrap_admin(db))
-        goto fail_db;
-
     hc_pool_config pc;
     hc_pool_config_init(&pc);
     pc.db_path = db_path;
@@ -283,6 +280,10 @@ int hc_cmd_serve(int argc, char **argv)
         exit_code = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
         goto fail_pool;
     }
+    /* Only now, with the address bound, may a first start create the admin
+     * (a daemon that cannot listen leaves an empty database empty). */
+    if (!bootstrap_admin(db))
+        goto fail_srv;
     hc_pool_stats st;
     hc_pool_stats_get(pool, &st);
     printf("hertzchaind %s: database %s, %d worker%s, web %s\n", HC_VERSION,
@@ -299,6 +300,7 @@ int hc_cmd_serve(int argc, char **argv)
             sig == SIGINT ? "SIGINT" : "SIGTERM");
     exit_code = HC_EXIT_OK;
 
+fail_srv:
     hc_http_server_free(srv);
 fail_pool:
     hc_pool_free(pool);

@@ -30,7 +30,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="hc-bench-")
     d = Daemon(exe, tmp, workers=2).start()
     try:
-        long_spec = spec(n=38, t_end_us=1e7, cache=False,
+        long_spec = spec(n=38, t_end_us=2e6, cache=False,
                          record={"every_us": 10.0})
         ids = [d.api("POST", "/v1/jobs", dict(long_spec, name="busy%d" % k),
                      expect=201)["id"] for k in range(2)]

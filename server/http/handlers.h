@@ -33,6 +33,14 @@ enum MHD_Result hc__handle_job_curve(hc__request *rq);
 /* sse.c */
 enum MHD_Result hc__handle_job_events(hc__request *rq);
 
+/* handlers_sweeps.c */
+enum MHD_Result hc__handle_sweep_submit(hc__request *rq);
+enum MHD_Result hc__handle_sweep_list(hc__request *rq);
+enum MHD_Result hc__handle_sweep_get(hc__request *rq);
+enum MHD_Result hc__handle_sweep_cancel(hc__request *rq);
+enum MHD_Result hc__handle_scene_list(hc__request *rq);
+enum MHD_Result hc__handle_scene_get(hc__request *rq);
+
 /* handlers_users.c */
 enum MHD_Result hc__handle_me(hc__request *rq);
 enum MHD_Result hc__handle_user_list(hc__request *rq);

@@ -33,20 +33,21 @@ typedef enum fit_x {
 
 typedef struct fit_def {
     const char *name;
+    const char *y_name;         /* the y of the fit, with units */
     fit_x x;
     const char *y_columns[2];   /* averaged when both present (two walls) */
     fit_subset subset;
 } fit_def;
 
 static const fit_def k_fits[] = {
-    {"tau_star_vs_rho_d", X_RHO_D, {"tau_star_us", NULL}, SUB_HOMOGENEOUS},
-    {"sigma_vs_rho_d", X_RHO_D, {"sigma_us", NULL}, SUB_HOMOGENEOUS},
-    {"tau_star_vs_rho_d_w", X_RHO_D_W, {"tau_star_us", NULL}, SUB_WALLS},
-    {"sigma_vs_rho_d_w", X_RHO_D_W, {"sigma_us", NULL}, SUB_WALLS},
-    {"kappa_final_vs_n", X_N, {"kappa_final", NULL}, SUB_ALL},
-    {"impulse_slope_vs_d_w", X_D_W,
+    {"tau_star_vs_rho_d", "tau_star_us", X_RHO_D, {"tau_star_us", NULL}, SUB_HOMOGENEOUS},
+    {"sigma_vs_rho_d", "sigma_us", X_RHO_D, {"sigma_us", NULL}, SUB_HOMOGENEOUS},
+    {"tau_star_vs_rho_d_w", "tau_star_us", X_RHO_D_W, {"tau_star_us", NULL}, SUB_WALLS},
+    {"sigma_vs_rho_d_w", "sigma_us", X_RHO_D_W, {"sigma_us", NULL}, SUB_WALLS},
+    {"kappa_final_vs_n", "kappa_final", X_N, {"kappa_final", NULL}, SUB_ALL},
+    {"impulse_slope_vs_d_w", "impulse_slope_kn", X_D_W,
      {"impulse_slope_left_kn", "impulse_slope_right_kn"}, SUB_ALL},
-    {"overlap_32_vs_rho_d_w", X_RHO_D_W,
+    {"overlap_32_vs_rho_d_w", "overlap_32_mm1_5", X_RHO_D_W,
      {"overlap_32_left_mm1_5", "overlap_32_right_mm1_5"}, SUB_ALL},
 };
 
@@ -64,7 +65,7 @@ static const char *x_name(fit_x x)
 static const char *subset_name(fit_subset s)
 {
     switch (s) {
-    case SUB_ALL: return "all points";
+    case SUB_ALL: return "points";
     case SUB_HOMOGENEOUS: return "homogeneous points";
     case SUB_WALLS: return "points whose walls differ from the grains";
     }
@@ -109,9 +110,14 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
     double *xs = malloc((ex->n_points + 1) * sizeof *xs);
     double *ys = malloc((ex->n_points + 1) * sizeof *ys);
     double *sorted = malloc((ex->n_points + 1) * sizeof *sorted);
-    json_t *o = json_pack("{s:s, s:s, s:s, s:s}", "name", f->name, "x",
-                          x_name(f->x), "y", f->y_columns[0], "subset",
-                          subset_name(f->subset));
+    /* y_columns: the table columns y is taken from (averaged over the two
+     * walls where there are two). */
+    json_t *o = json_pack("{s:s, s:s, s:s, s:[s], s:s}", "name", f->name, "x",
+                          x_name(f->x), "y", f->y_name, "y_columns",
+                          f->y_columns[0], "subset", subset_name(f->subset));
+    if (o && f->y_columns[1])
+        json_array_append_new(json_object_get(o, "y_columns"),
+                              json_string(f->y_columns[1]));
     if (!xs || !ys || !sorted || !o) {
         json_decref(o);
         o = NULL;

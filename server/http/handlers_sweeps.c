@@ -1,0 +1,572 @@
+/* hertzchain — /v1/sweeps and /v1/scenes.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * A sweep is a batch of ordinary jobs.  POST validates the whole request
+ * and expands it (every point spec checked by the spec parser) before
+ * anything is stored; then the sweep row goes in, and each run is
+ * submitted through the pool's normal path (hc_pool_submit: size limit,
+ * cache, per-user queue limit, fair scheduling).  A run the pool refuses
+ * is recorded with its error and counts as failed; the others go on.
+ * The sweep's state, progress, table and fits are computed from its jobs
+ * on every read, so they can never disagree with the jobs.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http/handlers.h"
+#include "json/spec_json.h"
+#include "store/sweeps.h"
+#include "sweep/scenes.h"
+#include "sweep/sweep.h"
+
+/* The hc_user of the authenticated caller, as the pool wants it. */
+static void caller_as_user(const hc__request *rq, hc_user *u)
+{
+    memset(u, 0, sizeof *u);
+    u->id = rq->user.id;
+    snprintf(u->name, sizeof u->name, "%s", rq->user.name);
+    u->admin = rq->user.admin;
+}
+
+/* Loads sweep rq->id when the caller may see it (owner or admin); else
+ * replies 404 (another user's sweep answers like a missing one). */
+static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
+                         enum MHD_Result *ret)
+{
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_sweep_get(rq->db, rq->id, with_json, row, &err);
+    if (rc == HC_STORE_ENOTFOUND ||
+        (rc == HC_OK && !rq->user.admin && row->owner_id != rq->user.id)) {
+        hc_sweep_row_clear(row);
+        *ret = hc__reply_error(rq, 404, "not_found", NULL, "no sweep %lld",
+                               (long long)rq->id);
+        return false;
+    }
+    if (rc != HC_OK) {
+        hc_sweep_row_clear(row);
+        *ret = hc__reply_store_error(rq, rc, &err);
+        return false;
+    }
+    return true;
+}
+
+/* A run's live state: the pool's view while it holds the job, else the
+ * stored one. */
+static void overlay_live(hc__request *rq, hc_sweep_run_row *r)
+{
+    hc_job_live live;
+    if (r->job_id > 0 && r->job_state >= 0 && !hc_job_state_final(r->job_state) &&
+        hc_pool_live(rq->srv->pool, r->job_id, &live)) {
+        r->job_state = live.state;
+        r->fraction = live.progress.fraction;
+    }
+}
+
+typedef struct sweep_counts {
+    int64_t queued, running, succeeded, failed, cancelled, refused;
+    double fraction;
+} sweep_counts;
+
+static sweep_counts count_runs(const hc_sweep_run_row *runs, size_t n)
+{
+    sweep_counts c = {0};
+    double done = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        switch (runs[i].job_state) {
+        case HC_JOB_QUEUED: c.queued++; break;
+        case HC_JOB_RUNNING:
+            c.running++;
+            done += runs[i].fraction;
+            break;
+        case HC_JOB_SUCCEEDED: c.succeeded++; break;
+        case HC_JOB_FAILED: c.failed++; break;
+        case HC_JOB_CANCELLED: c.cancelled++; break;
+        default: c.refused++; break;
+        }
+    }
+    done += (double)(c.succeeded + c.failed + c.cancelled + c.refused);
+    c.fraction = n ? done / (double)n : 1.0;
+    return c;
+}
+
+/* The sweep's state from its runs' (see schema/api-v1.md). */
+static const char *sweep_state(const sweep_counts *c, bool cancelled)
+{
+    if (c->queued || c->running) {
+        if (cancelled)
+            return "cancelling";
+        return c->running || c->succeeded || c->failed ? "running" : "queued";
+    }
+    if (cancelled && c->cancelled)
+        return "cancelled";
+    if (!c->failed && !c->refused && !c->cancelled)
+        return "succeeded";
+    return c->succeeded ? "partial" : "failed";
+}
+
+static json_t *progress_json(const sweep_counts *c, size_t n_runs)
+{
+    return json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I, s:f}", "runs",
+                     (json_int_t)n_runs, "queued", (json_int_t)c->queued,
+                     "running", (json_int_t)c->running, "succeeded",
+                     (json_int_t)c->succeeded, "failed",
+                     (json_int_t)(c->failed + c->refused), "cancelled",
+                     (json_int_t)c->cancelled, "done",
+                     (json_int_t)(c->succeeded + c->failed + c->refused +
+                                  c->cancelled),
+                     "fraction", c->fraction);
+}
+
+static json_t *iso_or_null(int64_t t_us)
+{
+    char buf[HC_STORE_TIME_ISO_LEN];
+    return t_us ? json_string(hc_store_time_iso(t_us, buf)) : json_null();
+}
+
+/* The short form of a sweep (lists): no points. */
+static json_t *sweep_summary(const hc_sweep_row *row, const sweep_counts *c)
+{
+    char self[64], table[80], cancel[80];
+    snprintf(self, sizeof self, "/v1/sweeps/%lld", (long long)row->id);
+    snprintf(table, sizeof table, "%s?format=csv", self);
+    snprintf(cancel, sizeof cancel, "%s/cancel", self);
+    return json_pack("{s:I, s:s, s:s, s:s, s:o, s:o, s:I, s:I, s:o, s:{s:s, s:s, s:s}}",
+                     "id", (json_int_t)row->id, "name", row->name, "owner",
+                     row->owner, "state", sweep_state(c, row->cancelled_us != 0),
+                     "created_at", iso_or_null(row->created_us), "cancelled_at",
+                     iso_or_null(row->cancelled_us), "points",
+                     (json_int_t)row->n_points, "runs", (json_int_t)row->n_runs,
+                     "progress", progress_json(c, (size_t)row->n_runs), "links",
+                     "self", self, "table_csv", table, "cancel", cancel);
+}
+
+/* Everything a full view needs: the expansion, the runs, their results. */
+typedef struct sweep_view {
+    hc_sweep_expansion *ex;
+    hc_sweep_run_row *runs;
+    size_t n_runs;
+    json_t **results;            /* [n_runs], NULL where none */
+} sweep_view;
+
+static void view_clear(sweep_view *v)
+{
+    for (size_t i = 0; v->results && i < v->n_runs; i++)
+        json_decref(v->results[i]);
+    free(v->results);
+    hc_sweep_runs_free(v->runs, v->n_runs);
+    hc_sweep_expansion_free(v->ex);
+    memset(v, 0, sizeof *v);
+}
+
+/* Reads the runs (live state overlaid) and, when ex_json is given, the
+ * expansion and every succeeded run's results.  HC_OK or a store status. */
+static int view_load(hc__request *rq, const hc_sweep_row *row, bool full,
+                     sweep_view *v, hc_error *err)
+{
+    memset(v, 0, sizeof *v);
+    int rc = hc_store_sweep_runs(rq->db, row->id, &v->runs, &v->n_runs, err);
+    if (rc != HC_OK)
+        return rc;
+    for (size_t i = 0; i < v->n_runs; i++)
+        overlay_live(rq, &v->runs[i]);
+    if (!full)
+        return HC_OK;
+    json_error_t jerr;
+    json_t *ej = json_loads(row->expansion_json ? row->expansion_json : "", 0,
+                            &jerr);
+    rc = ej ? hc_sweep_expansion_from_json(ej, &v->ex, err)
+            : hc_error_set(err, HC_EINTERNAL, NULL,
+                           "sweep %lld: stored expansion unreadable: %s",
+                           (long long)row->id, jerr.text);
+    json_decref(ej);
+    if (rc != HC_OK)
+        return rc;
+    if (v->ex->n_runs != v->n_runs)
+        return hc_error_set(err, HC_EINTERNAL, NULL,
+                            "sweep %lld: %zu runs stored, %zu expanded",
+                            (long long)row->id, v->n_runs, v->ex->n_runs);
+    v->results = calloc(v->n_runs ? v->n_runs : 1, sizeof *v->results);
+    if (!v->results)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    for (size_t i = 0; i < v->n_runs; i++) {
+        if (v->runs[i].job_state != HC_JOB_SUCCEEDED)
+            continue;
+        char *text = NULL;
+        hc_error rerr;
+        if (hc_store_results_get(rq->db, v->runs[i].job_id, &text, &rerr) == HC_OK) {
+            v->results[i] = json_loads(text, 0, NULL);
+            free(text);
+        }
+    }
+    return HC_OK;
+}
+
+/* The full sweep document. */
+static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
+{
+    sweep_counts c = count_runs(v->runs, v->n_runs);
+    json_t *doc = sweep_summary(row, &c);
+    const hc_sweep_expansion *ex = v->ex;
+    json_t *axes = json_array();
+    for (size_t a = 0; a < ex->n_axes; a++)
+        json_array_append_new(axes, json_string(ex->axis_labels[a]));
+    json_object_set_new(doc, "axes", axes);
+    json_object_set_new(doc, "replicas", json_integer(ex->replicas));
+
+    json_t *table = hc_sweep_table_json(ex, v->results);
+    json_t *failed = json_array();
+    for (size_t p = 0; table && p < ex->n_points; p++) {
+        json_t *row_j = json_array_get(table, p);
+        json_t *runs = json_array();
+        sweep_counts pc = count_runs(&v->runs[p * (size_t)ex->replicas],
+                                     (size_t)ex->replicas);
+        for (int k = 0; k < ex->replicas; k++) {
+            const hc_sweep_run_row *r = &v->runs[p * (size_t)ex->replicas + (size_t)k];
+            const char *state = r->job_state >= 0 ? hc_job_state_name(r->job_state)
+                                                  : "refused";
+            json_t *rj = json_pack("{s:i, s:o, s:s, s:o}", "replica", k, "job_id",
+                                   r->job_id > 0 ? json_integer(r->job_id)
+                                                 : json_null(),
+                                   "state", state, "error",
+                                   r->error ? json_string(r->error) : json_null());
+            json_array_append_new(runs, rj);
+            if (r->job_state == HC_JOB_FAILED || r->job_state < 0)
+                json_array_append_new(
+                    failed, json_pack("{s:I, s:i, s:o, s:s, s:s}", "point",
+                                      (json_int_t)p, "replica", k, "job_id",
+                                      r->job_id > 0 ? json_integer(r->job_id)
+                                                    : json_null(),
+                                      "state", state, "error",
+                                      r->error ? r->error : "(no message)"));
+        }
+        json_object_set_new(row_j, "state", json_string(sweep_state(&pc, false)));
+        json_object_set_new(row_j, "runs", runs);
+    }
+    json_object_set_new(doc, "points", table ? table : json_array());
+    json_object_set_new(doc, "failed", failed);
+    json_t *fits = hc_sweep_fits_json(ex, v->results);
+    json_object_set_new(doc, "fits", fits ? fits : json_array());
+    return doc;
+}
+
+/* Reply with the sweep id's full view (status 200 or 201). */
+static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
+                                   bool location)
+{
+    hc_sweep_row row;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_sweep_get(rq->db, id, true, &row, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    sweep_view v;
+    rc = view_load(rq, &row, true, &v, &err);
+    if (rc != HC_OK) {
+        view_clear(&v);
+        hc_sweep_row_clear(&row);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+    struct MHD_Response *resp = hc__json_response(sweep_full(&row, &v));
+    view_clear(&v);
+    hc_sweep_row_clear(&row);
+    if (!resp)
+        return MHD_NO;
+    if (location) {
+        char path[64];
+        snprintf(path, sizeof path, "/v1/sweeps/%lld", (long long)id);
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, path);
+    }
+    return hc__reply(rq, status, resp);
+}
+
+/* {"scene": NAME, "replicas"?, "replica_perturbation"?, "replica_mode"?,
+ * "name"?}: the scene's request with those fields replaced.  NULL after
+ * replying when the scene is unknown. */
+static json_t *scene_request(hc__request *rq, const json_t *body,
+                             enum MHD_Result *ret)
+{
+    const json_t *sj = json_object_get(body, "scene");
+    const hc_scene *scene = json_is_string(sj) ? hc_scene_find(json_string_value(sj))
+                                               : NULL;
+    if (!scene) {
+        *ret = hc__reply_error(rq, 400, "invalid_spec", "/scene",
+                               "/scene: no scene called %s (GET /v1/scenes lists them)",
+                               json_is_string(sj) ? json_string_value(sj) : "that");
+        return NULL;
+    }
+    hc_error err;
+    json_t *parsed = hc_scene_json(scene, &err);
+    json_t *req = parsed ? hc_scene_sweep_request(parsed, &err) : NULL;
+    json_decref(parsed);
+    if (!req) {
+        *ret = hc__reply_error(rq, 500, "internal", NULL, "%s", err.message);
+        return NULL;
+    }
+    const char *const overrides[] = {"name", "replicas", "replica_perturbation",
+                                     "replica_mode"};
+    for (size_t i = 0; i < sizeof overrides / sizeof overrides[0]; i++) {
+        json_t *o = json_object_get(body, overrides[i]);
+        if (o)
+            json_object_set(req, overrides[i], o);
+    }
+    return req;
+}
+
+enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    json_t *body = hc__body_object(rq, &ret);
+    if (!body)
+        return ret;
+    json_t *req_json = json_object_get(body, "scene")
+                           ? scene_request(rq, body, &ret)
+                           : json_incref(body);
+    json_decref(body);
+    if (!req_json)
+        return ret;
+
+    hc_error err;
+    hc_error_clear(&err);
+    hc_sweep_request *req = NULL;
+    hc_sweep_expansion *ex = NULL;
+    int rc = hc_sweep_request_from_json(req_json, &req, &err);
+    if (rc == HC_OK)
+        rc = hc_sweep_expand(req, &ex, &err);
+    if (rc != HC_OK) {
+        hc_sweep_request_free(req);
+        json_decref(req_json);
+        if (rc == HC_EINVAL)
+            return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
+                                   err.message);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+
+    json_t *stored = hc_sweep_expansion_to_json(ex);
+    char *req_text = json_dumps(req_json, JSON_COMPACT);
+    char *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;
+    json_decref(stored);
+    json_decref(req_json);
+    int64_t id = 0;
+    if (!req_text || !ex_text)
+        rc = hc_error_set(&err, HC_ENOMEM, NULL, "out of memory");
+    else
+        rc = hc_store_sweep_insert(rq->db, rq->user.id, ex->name, req_text,
+                                   ex_text, (int64_t)ex->n_points, ex->replicas,
+                                   &id, &err);
+    free(req_text);
+    free(ex_text);
+    hc_sweep_request_free(req);
+    if (rc != HC_OK) {
+        hc_sweep_expansion_free(ex);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+
+    /* One job per run through the normal path; a refusal is recorded for
+     * that run and the others go on. */
+    hc_user me;
+    caller_as_user(rq, &me);
+    hc_spec *spec = malloc(sizeof *spec);
+    for (size_t r = 0; r < ex->n_runs; r++) {
+        int64_t job_id = 0;
+        hc_error serr;
+        hc_error_clear(&serr);
+        int src = spec ? hc_spec_from_json(ex->runs[r].spec, spec, &serr)
+                       : hc_error_set(&serr, HC_ENOMEM, NULL, "out of memory");
+        if (src == HC_OK)
+            src = hc_pool_submit(rq->srv->pool, rq->db, &me, spec, &job_id, &serr);
+        hc_error werr;
+        int wrc = hc_store_sweep_run_set(rq->db, id, (int64_t)r,
+                                         src == HC_OK ? job_id : 0,
+                                         src == HC_OK ? 0 : src,
+                                         src == HC_OK ? NULL : serr.message, &werr);
+        if (wrc != HC_OK)
+            fprintf(stderr, "hertzchaind: sweep %lld run %zu: %s\n", (long long)id, r,
+                    werr.message);
+    }
+    free(spec);
+    hc_sweep_expansion_free(ex);
+    return reply_sweep(rq, 201, id, true);
+}
+
+enum MHD_Result hc__handle_sweep_get(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const allowed[] = {"format", NULL};
+    static const char *const formats[] = {"json", "csv", NULL};
+    int format;
+    if (!hc__query_only(rq, allowed, &ret) ||
+        !hc__query_choice(rq, "format", formats, 0, &format, &ret))
+        return ret;
+    hc_sweep_row row;
+    if (!load_visible(rq, true, &row, &ret))
+        return ret;
+    if (format == 0) {
+        hc_sweep_row_clear(&row);
+        return reply_sweep(rq, 200, rq->id, false);
+    }
+    sweep_view v;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = view_load(rq, &row, true, &v, &err);
+    hc_sweep_row_clear(&row);
+    if (rc != HC_OK) {
+        view_clear(&v);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+    char *csv = hc_sweep_table_csv(v.ex, v.results);
+    view_clear(&v);
+    if (!csv)
+        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
+    return hc__reply_owned(rq, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+}
+
+enum MHD_Result hc__handle_sweep_list(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const allowed[] = {"limit", "cursor", NULL};
+    int64_t limit, cursor;
+    if (!hc__query_only(rq, allowed, &ret) ||
+        !hc__query_int(rq, "limit", 50, 1, 200, &limit, &ret) ||
+        !hc__query_int(rq, "cursor", 0, 1, INT64_MAX, &cursor, &ret))
+        return ret;
+    hc_sweep_row *rows = NULL;
+    size_t count = 0;
+    int64_t next = 0;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_sweep_list(rq->db, rq->user.admin ? 0 : rq->user.id,
+                                 (size_t)limit, cursor, &rows, &count, &next, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    json_t *arr = json_array();
+    for (size_t i = 0; i < count; i++) {
+        sweep_view v;
+        rc = view_load(rq, &rows[i], false, &v, &err);
+        if (rc != HC_OK) {
+            view_clear(&v);
+            hc_sweep_list_free(rows, count);
+            json_decref(arr);
+            return hc__reply_store_error(rq, rc, &err);
+        }
+        sweep_counts c = count_runs(v.runs, v.n_runs);
+        json_array_append_new(arr, sweep_summary(&rows[i], &c));
+        view_clear(&v);
+    }
+    hc_sweep_list_free(rows, count);
+    json_t *doc = json_pack("{s:o}", "sweeps", arr);
+    if (next) {
+        char c[32];
+        snprintf(c, sizeof c, "%lld", (long long)next);
+        json_object_set_new(doc, "next_cursor", json_string(c));
+    } else {
+        json_object_set_new(doc, "next_cursor", json_null());
+    }
+    return hc__reply_json(rq, 200, doc);
+}
+
+enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
+{
+    enum MHD_Result ret;
+    hc_sweep_row row;
+    if (!load_visible(rq, false, &row, &ret))
+        return ret;
+    hc_sweep_row_clear(&row);
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_sweep_mark_cancelled(rq->db, rq->id, &err);
+    hc_sweep_run_row *runs = NULL;
+    size_t n = 0;
+    if (rc == HC_OK)
+        rc = hc_store_sweep_runs(rq->db, rq->id, &runs, &n, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    /* Queued jobs become cancelled at once, running ones stop at their next
+     * progress call; finished ones stay as they are. */
+    for (size_t i = 0; i < n; i++) {
+        if (runs[i].job_id <= 0 || runs[i].job_state < 0 ||
+            hc_job_state_final(runs[i].job_state))
+            continue;
+        hc_error cerr;
+        int crc = hc_pool_cancel(rq->srv->pool, rq->db, runs[i].job_id, &cerr);
+        if (crc != HC_OK && crc != HC_STORE_ECONFLICT)
+            fprintf(stderr, "hertzchaind: cancel sweep %lld job %lld: %s\n",
+                    (long long)rq->id, (long long)runs[i].job_id, cerr.message);
+    }
+    hc_sweep_runs_free(runs, n);
+    return reply_sweep(rq, 200, rq->id, false);
+}
+
+/* A scene's listing entry: its envelope without the body, and how many
+ * points and runs it makes. */
+static json_t *scene_summary(const hc_scene *s, const json_t *scene)
+{
+    json_t *o = json_pack("{s:s, s:O, s:O, s:O, s:O}", "name", s->name, "title",
+                          json_object_get(scene, "title"), "figure",
+                          json_object_get(scene, "figure"), "description",
+                          json_object_get(scene, "description"), "kind",
+                          json_object_get(scene, "kind"));
+    hc_error err;
+    json_t *req_json = hc_scene_sweep_request(scene, &err);
+    hc_sweep_request *req = NULL;
+    if (req_json && hc_sweep_request_from_json(req_json, &req, &err) == HC_OK) {
+        json_object_set_new(o, "points",
+                            json_integer((json_int_t)hc_sweep_point_count(req)));
+        json_object_set_new(o, "runs",
+                            json_integer((json_int_t)(hc_sweep_point_count(req) *
+                                                      (size_t)req->replicas)));
+    }
+    hc_sweep_request_free(req);
+    json_decref(req_json);
+    char self[HC_HTTP_NAME_MAX + 16];
+    snprintf(self, sizeof self, "/v1/scenes/%s", s->name);
+    json_object_set_new(o, "links", json_pack("{s:s}", "self", self));
+    return o;
+}
+
+enum MHD_Result hc__handle_scene_list(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    size_t count;
+    const hc_scene *scenes = hc_scenes(&count);
+    json_t *arr = json_array();
+    for (size_t i = 0; i < count; i++) {
+        hc_error err;
+        json_t *scene = hc_scene_json(&scenes[i], &err);
+        if (!scene) {
+            json_decref(arr);
+            return hc__reply_error(rq, 500, "internal", NULL, "%s", err.message);
+        }
+        json_array_append_new(arr, scene_summary(&scenes[i], scene));
+        json_decref(scene);
+    }
+    return hc__reply_json(rq, 200, json_pack("{s:o}", "scenes", arr));
+}
+
+enum MHD_Result hc__handle_scene_get(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    const hc_scene *s = hc_scene_find(rq->name);
+    if (!s)
+        return hc__reply_error(rq, 404, "not_found", NULL, "no scene %s", rq->name);
+    hc_error err;
+    json_t *scene = hc_scene_json(s, &err);
+    if (!scene)
+        return hc__reply_error(rq, 500, "internal", NULL, "%s", err.message);
+    json_t *summary = scene_summary(s, scene);
+    json_object_set(summary, "body", json_object_get(scene, "body"));
+    json_decref(scene);
+    return hc__reply_json(rq, 200, summary);
+}

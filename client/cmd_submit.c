@@ -17,6 +17,7 @@
 #include <jansson.h>
 
 #include "client.h"
+#include "cmd_sweep.h"
 #include "http.h"
 #include "table.h"
 
@@ -283,6 +284,9 @@ fail:
 
 int hc__cmd_submit(hc__cli *cli, int argc, char **argv)
 {
+    /* --scene NAME: the paper's presets (client/cmd_sweep.c). */
+    if (hc__argv_wants_scene(argc, argv))
+        return hc__cmd_submit_scene(cli, argc, argv);
     hc__args a;
     int rc = hc__args_parse(cli, "submit", submit_opts,
                             sizeof submit_opts / sizeof *submit_opts, argc,

@@ -14,6 +14,7 @@
 #include <curl/curl.h>
 
 #include "client.h"
+#include "cmd_sweep.h"
 #include "hc_config.h"
 #include "http.h"
 
@@ -33,6 +34,10 @@ static const hc__command commands[] = {
     {"grain-velocities", "download the velocities of a job's listed grains",
      hc__usage_grain_velocities, hc__cmd_grain_velocities},
     {"cancel", "cancel jobs", hc__usage_cancel, hc__cmd_cancel},
+    {"sweep", "run, show, wait for or cancel a sweep; list the scenes",
+     hc__usage_sweep, hc__cmd_sweep},
+    {"report", "run the paper's scenes and print their tables beside the paper",
+     hc__usage_report, hc__cmd_report},
     {"materials", "list the materials the server knows", hc__usage_materials,
      hc__cmd_materials},
     {"health", "check that the server is up", hc__usage_health,

@@ -17,6 +17,7 @@ hertzchain_sources = files(
   'cmd_cancel.c',
   'cmd_admin.c',
   'cmd_misc.c',
+  'cmd_sweep.c',
 )
 
 hertzchain = executable('hertzchain', hertzchain_sources,

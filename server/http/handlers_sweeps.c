@@ -138,8 +138,8 @@ static json_t *sweep_summary(const hc_sweep_row *row, const sweep_counts *c)
                      "id", (json_int_t)row->id, "name", row->name, "owner",
                      row->owner, "state", sweep_state(c, row->cancelled_us != 0),
                      "created_at", iso_or_null(row->created_us), "cancelled_at",
-                     iso_or_null(row->cancelled_us), "points",
-                     (json_int_t)row->n_points, "runs", (json_int_t)row->n_runs,
+                     iso_or_null(row->cancelled_us), "n_points",
+                     (json_int_t)row->n_points, "n_runs", (json_int_t)row->n_runs,
                      "progress", progress_json(c, (size_t)row->n_runs), "links",
                      "self", self, "table_csv", table, "cancel", cancel);
 }

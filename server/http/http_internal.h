@@ -44,12 +44,28 @@ struct hc_http_server {
     hc_pool *pool;                 /* borrowed */
     hc__metrics *metrics;
     size_t nroutes;
-    int stopping;                  /* set (under stop_lock) when closing */
-    pthread_mutex_t stop_lock;
+    /* Event streams (sse.c): every open one is on this list; the pump
+     * thread resumes a suspended one when its job changed.  lock guards
+     * the list, the streams' suspended flags and stopping. */
+    pthread_mutex_t lock;
+    pthread_cond_t changed;        /* a stream left the list, or stop */
+    struct hc__sse_stream *streams;
+    pthread_t pump;
+    bool pump_running;
+    int stopping;                  /* set when closing: streams end */
 };
 
 /* Whether the server is shutting down (event streams end). */
 bool hc__server_stopping(hc_http_server *srv);
+
+/* The event-stream pump (sse.c): started with the server, it wakes
+ * suspended streams whose job changed, whose keep-alive is due, or all of
+ * them once the server stops. */
+int hc__sse_pump_start(hc_http_server *srv);
+/* Set stopping, resume every stream, wait (up to a few seconds) for them
+ * to end, and join the pump.  Must run before MHD_stop_daemon, which may
+ * not see a suspended connection. */
+void hc__sse_pump_stop(hc_http_server *srv);
 
 /* What a handler returns: MHD_YES when a response was queued, MHD_NO to drop
  * the connection (only when MHD itself failed). */

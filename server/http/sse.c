@@ -8,11 +8,17 @@
  * and ends after the `state` event of a final state.  A comment line every
  * 15 s keeps proxies from closing an idle stream.
  *
- * Threading: the content callback runs on the connection's own thread
- * (MHD_USE_THREAD_PER_CONNECTION), so waiting in hc_pool_wait holds up no
- * other client.  It wakes at least every 500 ms to notice a shutdown.  Each
+ * Threading: the server's connection threads are a small shared pool, so
+ * the content callback never waits.  When it has nothing to send it
+ * suspends its connection (MHD_suspend_connection, allowed from a content
+ * callback) and returns 0; the pump thread looks at every suspended stream
+ * every SSE_PUMP_MS and resumes the ones whose job changed (the pool's live
+ * version moved, or the pool let go of the job), whose keep-alive is due,
+ * or all of them when the server stops.  The server's lock guards the
+ * list of streams, their suspended flags and the stopping flag, so a
+ * stream can never suspend after the pump's last "resume all".  Each
  * database read borrows a connection from the server's pool and returns it
- * before the callback returns, so an open stream holds none.
+ * at once: an open stream holds none.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,11 +28,17 @@
 #include "http/handlers.h"
 #include "http/job_json.h"
 
-#define SSE_WAIT_MS 500
+#define SSE_PUMP_MS 100
 #define SSE_KEEPALIVE_S 15.0
 #define SSE_EVENT_MAX ((size_t)4 << 20)
+/* How long a stopping server waits for its streams to end. */
+#define SSE_STOP_WAIT_S 5
 
-typedef struct sse_stream {
+typedef struct hc__sse_stream sse_stream;
+struct hc__sse_stream {
+    sse_stream *next;       /* the server's list, under srv->lock */
+    bool suspended;         /* under srv->lock */
+    struct MHD_Connection *conn;
     hc_http_server *srv;
     int64_t job_id;
     bool started;           /* the opening state event was queued */
@@ -37,7 +49,7 @@ typedef struct sse_stream {
     double last_write;      /* monotonic seconds */
     hc__textbuf out;        /* pending text */
     size_t off;             /* bytes of out already sent */
-} sse_stream;
+};
 
 /* Queue "event: NAME\ndata: JSON\n\n"; steals doc. */
 static void queue_event(sse_stream *st, const char *name, json_t *doc)
@@ -91,52 +103,117 @@ static void queue_state_from_db(sse_stream *st)
     hc_job_clear(&job);
 }
 
-/* Fill st->out with the next event(s), waiting for the job to change;
- * false when the stream should end now (shutdown). */
-static bool next_events(sse_stream *st)
+/* Fill st->out with what changed since the last call, without waiting;
+ * leaves it empty when nothing did. */
+static void next_events(sse_stream *st)
 {
     if (!st->started) {
         st->started = true;
         queue_state_from_db(st);
-        return true;
+        return;
     }
-    while (st->out.len == 0) {
-        if (hc__server_stopping(st->srv))
-            return false;
-        hc_job_live live;
-        if (!hc_pool_wait(st->srv->pool, st->job_id, st->seen_version,
-                          SSE_WAIT_MS, &live)) {
-            /* The pool let go of the job: it finished (or the pool is
-             * stopping and the database still says running). */
+    hc_job_live live;
+    if (!hc_pool_live(st->srv->pool, st->job_id, &live)) {
+        /* The pool let go of the job: it finished (or the pool is stopping
+         * and the database still says running; then nothing is sent). */
+        queue_state_from_db(st);
+        if (!st->done)
+            hc__textbuf_finish(&st->out);
+        else
+            return;
+    } else if (!st->have_live || live.version != st->seen_version) {
+        st->have_live = true;
+        st->seen_version = live.version;
+        if ((int)live.state != st->last_state) {
             queue_state_from_db(st);
             if (st->done)
-                return true;
-            /* Not final yet (a stopping pool): drop the repeat, look again
-             * after a pause. */
-            hc__textbuf_finish(&st->out);
-            struct timespec ts = {0, SSE_WAIT_MS * 1000000L};
-            nanosleep(&ts, NULL);
-            if (hc__now_monotonic() - st->last_write > SSE_KEEPALIVE_S)
-                hc__textbuf_printf(&st->out, ": keep-alive\n\n");
-            continue;
+                return;
         }
-        if (!st->have_live || live.version != st->seen_version) {
-            st->have_live = true;
-            st->seen_version = live.version;
-            if ((int)live.state != st->last_state) {
-                queue_state_from_db(st);
-                if (st->done)
-                    return true;
-            }
-            json_t *p = hc__progress_to_json(&live.progress);
-            json_object_set_new(p, "state",
-                                json_string(hc_job_state_name(live.state)));
-            queue_event(st, "progress", p);
-        } else if (hc__now_monotonic() - st->last_write > SSE_KEEPALIVE_S) {
-            hc__textbuf_printf(&st->out, ": keep-alive\n\n");
-        }
+        json_t *p = hc__progress_to_json(&live.progress);
+        json_object_set_new(p, "state",
+                            json_string(hc_job_state_name(live.state)));
+        queue_event(st, "progress", p);
+        return;
     }
-    return true;
+    if (st->out.len == 0 &&
+        hc__now_monotonic() - st->last_write > SSE_KEEPALIVE_S)
+        hc__textbuf_printf(&st->out, ": keep-alive\n\n");
+}
+
+/* Whether the pump should resume a suspended stream (under srv->lock). */
+static bool should_wake(const sse_stream *st)
+{
+    if (st->srv->stopping)
+        return true;
+    if (hc__now_monotonic() - st->last_write > SSE_KEEPALIVE_S)
+        return true;
+    hc_job_live live;
+    if (!hc_pool_live(st->srv->pool, st->job_id, &live))
+        return true;
+    return !st->have_live || live.version != st->seen_version;
+}
+
+/* The pump thread: resume the streams that have something to send. */
+static void *pump_main(void *arg)
+{
+    hc_http_server *srv = arg;
+    pthread_mutex_lock(&srv->lock);
+    for (;;) {
+        for (sse_stream *st = srv->streams; st; st = st->next)
+            if (st->suspended && should_wake(st)) {
+                st->suspended = false;
+                MHD_resume_connection(st->conn);
+            }
+        if (srv->stopping)
+            break;
+        struct timespec until;
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += SSE_PUMP_MS * 1000000L;
+        if (until.tv_nsec >= 1000000000L) {
+            until.tv_sec++;
+            until.tv_nsec -= 1000000000L;
+        }
+        pthread_cond_timedwait(&srv->changed, &srv->lock, &until);
+    }
+    pthread_mutex_unlock(&srv->lock);
+    return NULL;
+}
+
+int hc__sse_pump_start(hc_http_server *srv)
+{
+    if (pthread_create(&srv->pump, NULL, pump_main, srv) != 0)
+        return -1;
+    srv->pump_running = true;
+    return 0;
+}
+
+void hc__sse_pump_stop(hc_http_server *srv)
+{
+    pthread_mutex_lock(&srv->lock);
+    srv->stopping = 1;
+    pthread_cond_broadcast(&srv->changed);
+    pthread_mutex_unlock(&srv->lock);
+    if (srv->pump_running) {
+        pthread_join(srv->pump, NULL);
+        srv->pump_running = false;
+    }
+    /* The pump resumed every suspended stream on its way out and none can
+     * suspend again (stopping is set); wait for them to end so that MHD
+     * closes no connection it still counts as suspended. */
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_sec += SSE_STOP_WAIT_S;
+    pthread_mutex_lock(&srv->lock);
+    while (srv->streams) {
+        for (sse_stream *st = srv->streams; st; st = st->next)
+            if (st->suspended) {
+                st->suspended = false;
+                MHD_resume_connection(st->conn);
+            }
+        if (pthread_cond_timedwait(&srv->changed, &srv->lock, &until) != 0)
+            break;
+    }
+    pthread_mutex_unlock(&srv->lock);
 }
 
 /* MHD content callback: hand out pending text, producing more when it
@@ -149,8 +226,23 @@ static ssize_t sse_read(void *cls, uint64_t pos, char *buf, size_t max)
         hc__textbuf_finish(&st->out);
         hc__textbuf_init(&st->out, SSE_EVENT_MAX);
         st->off = 0;
-        if (st->done || !next_events(st) || st->out.len == 0)
+        if (st->done || hc__server_stopping(st->srv))
             return MHD_CONTENT_READER_END_OF_STREAM;
+        next_events(st);
+        if (st->out.len == 0) {
+            /* Nothing to send: park the connection until the pump sees a
+             * change.  Decided under the lock the pump and the shutdown
+             * take, so it cannot slip past a "resume all". */
+            hc_http_server *srv = st->srv;
+            pthread_mutex_lock(&srv->lock);
+            bool stopping = srv->stopping != 0;
+            if (!stopping) {
+                st->suspended = true;
+                MHD_suspend_connection(st->conn);
+            }
+            pthread_mutex_unlock(&srv->lock);
+            return stopping ? MHD_CONTENT_READER_END_OF_STREAM : 0;
+        }
         st->last_write = hc__now_monotonic();
     }
     size_t n = st->out.len - st->off;
@@ -165,6 +257,15 @@ static ssize_t sse_read(void *cls, uint64_t pos, char *buf, size_t max)
 static void sse_free(void *cls)
 {
     sse_stream *st = cls;
+    hc_http_server *srv = st->srv;
+    pthread_mutex_lock(&srv->lock);
+    for (sse_stream **p = &srv->streams; *p; p = &(*p)->next)
+        if (*p == st) {
+            *p = st->next;
+            break;
+        }
+    pthread_cond_broadcast(&srv->changed);
+    pthread_mutex_unlock(&srv->lock);
     hc__textbuf_finish(&st->out);
     free(st);
 }
@@ -184,6 +285,7 @@ enum MHD_Result hc__handle_job_events(hc__request *rq)
     if (!st)
         return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
     st->srv = rq->srv;
+    st->conn = rq->conn;
     st->job_id = rq->id;
     st->last_state = -1;
     st->last_write = hc__now_monotonic();
@@ -191,9 +293,15 @@ enum MHD_Result hc__handle_job_events(hc__request *rq)
     struct MHD_Response *resp = MHD_create_response_from_callback(
         MHD_SIZE_UNKNOWN, 4096, sse_read, st, sse_free);
     if (!resp) {
-        sse_free(st);
+        hc__textbuf_finish(&st->out);
+        free(st);
         return MHD_NO;
     }
+    /* On the list from here on; sse_free takes it off. */
+    pthread_mutex_lock(&rq->srv->lock);
+    st->next = rq->srv->streams;
+    rq->srv->streams = st;
+    pthread_mutex_unlock(&rq->srv->lock);
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
                             "text/event-stream");
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-cache");

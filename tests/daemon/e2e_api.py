@@ -8,6 +8,7 @@ import http.client
 import json
 import math
 import os
+import socket
 import subprocess
 import sys
 import time
@@ -125,7 +126,31 @@ def test_events_stream(exe, tmp):
                             token=d.admin_token)
     check(st == 200 and text.count("event: state") == 1
           and "succeeded" in text, text[:200])
-    d.stop()
+    # Several streams of a running job stay open side by side (none holds
+    # a server thread), and a stopping daemon ends them and exits 0.
+    run = d.api("POST", "/v1/jobs", spec(n=30, t_end_us=5e6, cache=False,
+                                          record={"every_us": 50.0}),
+                expect=201)
+    streams = []
+    for _ in range(8):
+        c = http.client.HTTPConnection("127.0.0.1", d.port, timeout=30)
+        c.request("GET", "/v1/jobs/%d/events" % run["id"],
+                  headers={"Authorization": "Bearer " + d.admin_token})
+        r = c.getresponse()
+        check(r.status == 200 and r.readline().startswith(b"event: state"),
+              "stream opens")
+        streams.append((c, r))
+    check(d.api("GET", "/v1/health", token="")["status"] == "ok",
+          "the server answers while 8 streams wait")
+    t0 = time.time()
+    check(d.stop() == 0, "SIGTERM with open streams exits 0")
+    check(time.time() - t0 < 10, "and promptly")
+    for c, r in streams:
+        try:
+            r.read()  # the server ended the stream: EOF, not a hang
+        except (OSError, http.client.HTTPException):
+            pass
+        c.close()
 
 
 def test_error_paths(exe, tmp):
@@ -167,9 +192,21 @@ def test_error_paths(exe, tmp):
 
     # 413: declared too large, before parsing; and streamed (chunked)
     # without a Content-Length.
+    # The declared size alone decides: the 413 comes back before a single
+    # body byte has been sent.
     big = b"{" + b" " * (1 << 20) + b"}"
-    st, _, doc = d.request("POST", "/v1/jobs", body=big, token=d.admin_token)
-    check(st == 413 and error_of(doc)["code"] == "too_large", st)
+    sock = socket.create_connection(("127.0.0.1", d.port), timeout=30)
+    sock.sendall(("POST /v1/jobs HTTP/1.1\r\nHost: x\r\n"
+                  "Authorization: Bearer %s\r\n"
+                  "Content-Type: application/json\r\n"
+                  "Content-Length: %d\r\n\r\n"
+                  % (d.admin_token, len(big))).encode())
+    resp = http.client.HTTPResponse(sock)
+    resp.begin()
+    doc = json.loads(resp.read())
+    sock.close()
+    check(resp.status == 413 and error_of(doc)["code"] == "too_large",
+          resp.status)
     check("1048576" in doc["error"]["message"], "the message states the limit")
     conn = http.client.HTTPConnection("127.0.0.1", d.port, timeout=30)
     conn.request("POST", "/v1/jobs", body=iter([big[:600000], big[600000:]]),

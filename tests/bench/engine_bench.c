@@ -8,13 +8,18 @@
  *     error and wall time of the whole run, and the largest deviation of
  *     K(t) (relative to E0) over the first 3000 us from a dt = 1e-5 us run
  *     (the paper's step), whose full-length cost is projected;
- *   - the cost of the precursor phase with and without the overlap floor.
+ *   - the cost of the precursor phase with and without the overlap floor;
+ *   - what the analyses add: the reference scene with every analysis that
+ *     applies (listed grain 19 for the DCT), recorder and collector in the
+ *     loop, against the bare run.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
+#include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 
 #define T_END 100000.0
@@ -68,6 +73,69 @@ static hc_run_summary run(hc_spec *s, kt_sink *k, double floor_rel)
     hc_run_summary sum = *hc_sim_summary(sim);
     hc_sim_free(sim);
     return sum;
+}
+
+static int col_series(void *ctx, const hc_sample *s)
+{
+    return hc_collector_series(ctx, s);
+}
+
+static int col_vector(void *ctx, hc_stream st, int64_t step, double t,
+                      const double *v, size_t n)
+{
+    return hc_collector_vector(ctx, st, step, t, v, n);
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The reference scene with all analyses: (integration s, analysis s). */
+static void analysis_cost(double tolerance)
+{
+    hc_spec *s = reference(T_END, 0);
+    s->tolerance = tolerance;
+    s->record.n_grain_velocities = 1;
+    s->record.grain_velocities[0] = 19;
+    hc_record_plan plan;
+    hc_record_plan_from_spec(s, &plan);
+    hc_record_plan bare = plan;
+    hc_analysis_extend_plan(s, &plan);
+    hc_error err;
+
+    kt_sink k = {NULL, 0, 0, 0};
+    hc_sim *sim = hc_sim_new(s, &bare, &err);
+    hc_sink sink = {&k, on_series, NULL, NULL, 0};
+    double t0 = now_s();
+    if (hc_sim_run(sim, &sink, &err))
+        exit(1);
+    double bare_s = now_s() - t0;
+    hc_sim_free(sim);
+
+    sim = hc_sim_new(s, &plan, &err);
+    hc_collector *c = hc_collector_new(s, hc_sim_system(sim), &plan, &err);
+    hc_sink csink = {c, col_series, col_vector, NULL, 0};
+    t0 = now_s();
+    if (hc_sim_run(sim, &csink, &err))
+        exit(1);
+    double run_s = now_s() - t0;
+    hc_analysis_results *res = NULL;
+    t0 = now_s();
+    if (hc_analysis_run(c, hc_sim_summary(sim), &res, &err))
+        exit(1);
+    double an_s = now_s() - t0;
+    printf("  tolerance %g: bare run %.3f s; with every analysis's recording "
+           "and collector %.3f s (+%.1f %%); analyses afterwards %.3f s "
+           "(%.1f %% of the bare run)\n",
+           tolerance, bare_s, run_s, 100.0 * (run_s - bare_s) / bare_s, an_s,
+           100.0 * an_s / bare_s);
+    hc_analysis_results_free(res);
+    hc_collector_free(c);
+    hc_sim_free(sim);
+    free(s);
 }
 
 int main(void)
@@ -136,6 +204,9 @@ int main(void)
            on.ns_per_grain_step, off.ns_per_grain_step,
            off.ns_per_grain_step / on.ns_per_grain_step);
     free(s);
+    printf("\nwhat the analyses add (reference scene, all analyses that apply):\n");
+    analysis_cost(1e-8);
+    analysis_cost(1e-6);
     printf("(checksum %g)\n", k.checksum + ref.checksum);
     free(k.k);
     free(ref.k);

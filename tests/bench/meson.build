@@ -1,6 +1,6 @@
 # Benchmarks print figures; they run only under `meson test --benchmark`.
 engine_bench = executable('engine_bench', 'engine_bench.c',
-  dependencies : [hc_engine_dep])
+  dependencies : [hc_engine_dep, hc_analysis_dep])
 benchmark('engine_speed_accuracy', engine_bench, suite : 'bench', timeout : 1800)
 
 # The paper's scenes at their dt against a ten times finer dt (schema/scenes/README.md).

@@ -4,3 +4,12 @@ test_sweep = executable('test_sweep', 'test_sweep.c',
   include_directories : [inc, config_inc],
   dependencies : [hc_sweep_dep, hc_json_dep, hc_jobs_dep, cmocka_dep, m_dep])
 test('sweep', test_sweep, protocol : 'tap', env : cmocka_env, suite : 'sweep')
+
+# End to end through the real daemon and client (loopback, fresh SQLite).
+if python3.found()
+  test('e2e_sweep', python3,
+    args : [files('e2e_sweep.py'), hertzchaind, hertzchain],
+    suite : 'sweep',
+    timeout : 300,
+    is_parallel : false)
+endif

@@ -41,6 +41,10 @@ hc_system *hc_system_new(const hc_spec *spec, hc_error *err);
 /* Accepts NULL. */
 void hc_system_free(hc_system *sys);
 
+/* Reduced mass of contact j in mg: m_j m_{j+1} / (m_j + m_{j+1}) between
+ * grains, the end grain's mass against a wall (which never moves). */
+double hc_system_contact_mass_mg(const hc_system *sys, int j);
+
 /* Natural time of contact j: the duration of an isolated Hertz collision at
  * relative speed v_mm_us with the pair's reduced mass (the end grain's mass
  * against a wall):  t_c = 2 I_p * delta_max / v,  delta_max =

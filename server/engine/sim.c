@@ -122,15 +122,7 @@ static double max_kick_speed(const hc_spec *spec)
  * t_c depends on it only as v^(2/p - 1) (v^-1/5 for spheres). */
 static double contact_speed(const hc_system *sys, int j, double vkick)
 {
-    double mu;
-    if (j == 0)
-        mu = sys->mass_mg[0];
-    else if (j == sys->n)
-        mu = sys->mass_mg[sys->n - 1];
-    else
-        mu = sys->mass_mg[j - 1] * sys->mass_mg[j] /
-             (sys->mass_mg[j - 1] + sys->mass_mg[j]);
-    double v = sqrt(2.0 * sys->total_energy_j / mu);
+    double v = sqrt(2.0 * sys->total_energy_j / hc_system_contact_mass_mg(sys, j));
     return fmax(v, vkick);
 }
 
@@ -181,11 +173,7 @@ static double overlap_scale(const hc_system *sys, const hc_spec *spec)
     for (int j = 0; j <= sys->n; j++) {
         if (!(sys->a[j] > 0))
             continue;
-        double mu = j == 0 ? sys->mass_mg[0]
-                    : j == sys->n
-                        ? sys->mass_mg[sys->n - 1]
-                        : sys->mass_mg[j - 1] * sys->mass_mg[j] /
-                              (sys->mass_mg[j - 1] + sys->mass_mg[j]);
+        double mu = hc_system_contact_mass_mg(sys, j);
         double v = contact_speed(sys, j, vk);
         dmax = fmax(dmax, pow(mu * v * v / (2.0 * sys->a[j]), 1.0 / sys->exponent));
     }

@@ -90,18 +90,21 @@ void hc_system_free(hc_system *sys)
     free(sys);
 }
 
+double hc_system_contact_mass_mg(const hc_system *sys, int j)
+{
+    if (j <= 0)
+        return sys->mass_mg[0];
+    if (j >= sys->n)
+        return sys->mass_mg[sys->n - 1];
+    return sys->mass_mg[j - 1] * sys->mass_mg[j] /
+           (sys->mass_mg[j - 1] + sys->mass_mg[j]);
+}
+
 double hc_system_contact_time_us(const hc_system *sys, int j, double v_mm_us)
 {
     if (j < 0 || j > sys->n || !(sys->a[j] > 0) || !(v_mm_us > 0))
         return INFINITY;
-    double mu;
-    if (j == 0)
-        mu = sys->mass_mg[0];
-    else if (j == sys->n)
-        mu = sys->mass_mg[sys->n - 1];
-    else
-        mu = sys->mass_mg[j - 1] * sys->mass_mg[j] /
-             (sys->mass_mg[j - 1] + sys->mass_mg[j]);
+    double mu = hc_system_contact_mass_mg(sys, j);
     double p = sys->exponent;
     /* Energy balance mu v^2 / 2 = a delta_max^p; the collision lasts
      * 2 * Int_0^dmax d(delta) / sqrt(v^2 - 2 a delta^p / mu)

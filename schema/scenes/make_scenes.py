@@ -13,6 +13,11 @@ of half the radius in the middle, rubber_hard walls, kicks +-v0 at both ends.
 Our choices (see schema/scenes/README.md for the measured check against a
 ten times finer dt):
   * tolerance 1e-6 -> dt = 0.4*sqrt(1e-6)*t_c = 0.0217 us for steel.
+  * replicas 5 with replica_perturbation 1e-6 for the sweeps: tau* and
+    sigma of one run scatter by ~10 % and ~30 % from trajectory to
+    trajectory (chaos), so a figure's fitted values need an ensemble; a
+    nudge of 1e-6 v0 on the middle grain decorrelates the replicas by tau*
+    (1e-9 does only partly), and its energy change (1e-12 E) is nil.
   * t_end 300000 us for steel (tau* + 3 sigma < 1.2e5 us even for D_w = 75),
     scaled for a homogeneous chain by its contact time, which goes as
     (rho D)^(2/5) at fixed R and v0 (t_c = 2.943 delta_max / v with
@@ -29,6 +34,8 @@ V0 = 9.899e-5
 N = 38
 R = 6.0
 TOL = 1e-6
+REPLICAS = 5
+EPS = 1e-6
 T_END_STEEL = 300000.0
 DW_VALUES = [0.0041, 0.0071, 0.05, 0.5, 5, 10, 19, 30, 50, 75]
 
@@ -105,7 +112,7 @@ def dw_sweep():
          "axes": [{"paths": ["walls.left.d_prefactor",
                              "walls.right.d_prefactor"],
                    "values": DW_VALUES}],
-         "replicas": 1})
+         "replicas": REPLICAS, "replica_perturbation": EPS})
 
 
 def homogeneous_sweep():
@@ -136,7 +143,7 @@ def homogeneous_sweep():
         "contacts (Fig. 7c), the impulse slope (Fig. 7d) and Fig. 8.",
         "sweep",
         {"name": "homogeneous materials (Fig. 4c-d)", "specs": specs,
-         "replicas": 1})
+         "replicas": REPLICAS, "replica_perturbation": EPS})
 
 
 def chain_length_sweep(walls):
@@ -156,7 +163,7 @@ def chain_length_sweep(walls):
         {"name": "chain length, %s (Fig. %s)" % (which, "5b" if walls else "5d"),
          "base": base,
          "axes": [{"paths": ["chain.n"], "values": [10, 20, 38, 76, 150, 300]}],
-         "replicas": 1})
+         "replicas": REPLICAS, "replica_perturbation": EPS})
 
 
 def toy(n, soft, grain, figure, bands):

@@ -7,10 +7,12 @@
  *   sweep_bench [SCENE.json ...]      (default: wall-softness,
  *                                      homogeneous-materials, toy-n39, toy-n40)
  *   HC_SWEEP_BENCH_FINE=10            dt divisor of the comparison runs
- *   HC_SWEEP_BENCH_REPLICAS=3         replicas at the scene's dt (kicks
- *                                     scaled by 1 + k·1e-9) whose spread
+ *   HC_SWEEP_BENCH_REPLICAS=K         replicas at the scene's dt (default:
+ *                                     the scene's; nudged kicks) whose spread
  *                                     says how much of a difference is the
  *                                     chaos of the trajectory, not the dt
+ *   HC_SWEEP_BENCH_EPS=1e-6           replica_perturbation (default: the
+ *                                     scene's)
  *
  * Runs go through the same library path as `hertzchaind run` (record plan
  * widened by the analyses, collector, hc_analysis_run, results.json) but
@@ -114,7 +116,8 @@ static double obs_value(const json_t *results, const char *name)
 }
 
 /* A scene's body as a sweep expansion: a "spec" scene is one point. */
-static hc_sweep_expansion *scene_expansion(const json_t *scene, int replicas)
+static hc_sweep_expansion *scene_expansion(const json_t *scene, int replicas,
+                                           double eps)
 {
     const char *kind = json_string_value(json_object_get(scene, "kind"));
     json_t *body = json_object_get(scene, "body");
@@ -123,7 +126,17 @@ static hc_sweep_expansion *scene_expansion(const json_t *scene, int replicas)
                                        json_string_value(json_object_get(scene, "name")),
                                        "base", body)
                            : json_deep_copy(body);
-    json_object_set_new(req_json, "replicas", json_integer(replicas));
+    /* A single-spec scene has no replicas of its own: 3, nudged by 1e-6
+     * (as the sweep scenes are), unless the environment says otherwise. */
+    bool single = kind && strcmp(kind, "spec") == 0;
+    if (single && replicas == 0)
+        replicas = 3;
+    if (single && eps == 0)
+        eps = 1e-6;
+    if (replicas > 0)
+        json_object_set_new(req_json, "replicas", json_integer(replicas));
+    if (eps > 0)
+        json_object_set_new(req_json, "replica_perturbation", json_real(eps));
     hc_sweep_request *req = NULL;
     hc_sweep_expansion *ex = NULL;
     hc_error err;
@@ -145,7 +158,7 @@ static const char *fmt(char buf[32], double x, const char *f)
 }
 
 /* Runs a scene at its settings and at dt/fine; prints the comparison. */
-static int bench_scene(const char *path, double fine, int replicas)
+static int bench_scene(const char *path, double fine, int replicas, double eps)
 {
     json_error_t jerr;
     json_t *scene = json_load_file(path, 0, &jerr);
@@ -153,7 +166,7 @@ static int bench_scene(const char *path, double fine, int replicas)
         fprintf(stderr, "sweep_bench: %s: %s\n", path, jerr.text);
         return 1;
     }
-    hc_sweep_expansion *ex = scene_expansion(scene, replicas);
+    hc_sweep_expansion *ex = scene_expansion(scene, replicas, eps);
     if (!ex) {
         json_decref(scene);
         return 1;
@@ -253,9 +266,11 @@ int main(int argc, char **argv)
                                            "toy-n39", "toy-n40"};
     const char *f = getenv("HC_SWEEP_BENCH_FINE");
     const char *rp = getenv("HC_SWEEP_BENCH_REPLICAS");
-    int replicas = rp ? atoi(rp) : 3;
-    if (replicas < 1 || replicas > HC_SWEEP_MAX_REPLICAS) {
-        fprintf(stderr, "sweep_bench: HC_SWEEP_BENCH_REPLICAS must be 1..%d\n",
+    int replicas = rp ? atoi(rp) : 0;   /* 0: the scene's own */
+    const char *ep = getenv("HC_SWEEP_BENCH_EPS");
+    double eps = ep ? atof(ep) : 0.0;   /* 0: the scene's own */
+    if (replicas < 0 || replicas > HC_SWEEP_MAX_REPLICAS) {
+        fprintf(stderr, "sweep_bench: HC_SWEEP_BENCH_REPLICAS must be 0..%d\n",
                 HC_SWEEP_MAX_REPLICAS);
         return 2;
     }
@@ -267,13 +282,13 @@ int main(int argc, char **argv)
     int rc = 0;
     if (argc > 1) {
         for (int i = 1; i < argc; i++)
-            rc |= bench_scene(argv[i], fine, replicas);
+            rc |= bench_scene(argv[i], fine, replicas, eps);
     } else {
         for (size_t i = 0; i < sizeof defaults / sizeof defaults[0]; i++) {
             char path[512];
             snprintf(path, sizeof path, "%s/scenes/%s.json", HC_SOURCE_SCHEMA_DIR,
                      defaults[i]);
-            rc |= bench_scene(path, fine, replicas);
+            rc |= bench_scene(path, fine, replicas, eps);
         }
     }
     return rc;

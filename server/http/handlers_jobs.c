@@ -37,10 +37,20 @@ static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     hc__job_overlay_live(rq->srv, &job);
-    struct MHD_Response *resp = hc__json_response(hc__job_to_json(&job, true));
+    size_t len;
+    char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
-    if (!resp)
+    if (!text)
+        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(len, text, MHD_RESPMEM_MUST_FREE);
+    if (!resp) {
+        free(text);
         return MHD_NO;
+    }
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                            "application/json");
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
     if (location) {
         char path[64];
         snprintf(path, sizeof path, "/v1/jobs/%lld", (long long)id);
@@ -144,9 +154,12 @@ enum MHD_Result hc__handle_job_get(hc__request *rq)
     hc_job job;
     if (!hc__job_load_visible(rq, true, &job, &ret))
         return ret;
-    json_t *doc = hc__job_to_json(&job, true);
+    size_t len;
+    char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
-    return hc__reply_json(rq, 200, doc);
+    if (!text)
+        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
+    return hc__reply_owned(rq, 200, "application/json", text, len);
 }
 
 enum MHD_Result hc__handle_job_cancel(hc__request *rq)

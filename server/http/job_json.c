@@ -90,6 +90,38 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
     return doc;
 }
 
+char *hc__job_to_text(const hc_job *job, bool with_spec, size_t *len)
+{
+    json_t *doc = hc__job_to_json(job, false);
+    char *head = doc ? json_dumps(doc, JSON_COMPACT) : NULL;
+    json_decref(doc);
+    if (!head)
+        return NULL;
+    size_t hl = strlen(head);
+    if (!with_spec || !job->spec_json || hl < 2) {
+        *len = hl;
+        return head;
+    }
+    /* The stored spec is the canonical text the daemon itself wrote
+     * (hc_spec_to_json, compact): splice it in as the last member instead
+     * of parsing and re-printing every number on every GET. */
+    static const char key[] = ",\"spec\":";
+    size_t sl = strlen(job->spec_json);
+    char *text = malloc(hl + sizeof key - 1 + sl + 1);
+    if (!text) {
+        free(head);
+        return NULL;
+    }
+    memcpy(text, head, hl - 1);   /* all but the closing brace */
+    memcpy(text + hl - 1, key, sizeof key - 1);
+    memcpy(text + hl - 1 + sizeof key - 1, job->spec_json, sl);
+    text[hl - 1 + sizeof key - 1 + sl] = '}';
+    *len = hl + sizeof key - 1 + sl;
+    text[*len] = '\0';
+    free(head);
+    return text;
+}
+
 bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
                           enum MHD_Result *ret)
 {

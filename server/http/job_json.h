@@ -18,6 +18,11 @@ void hc__job_overlay_live(hc_http_server *srv, hc_job *job);
  * reference (NULL only on allocation failure). */
 json_t *hc__job_to_json(const hc_job *job, bool with_spec);
 
+/* The job object as JSON text (malloc'ed, the caller frees; *len its
+ * length); with_spec adds the stored spec verbatim as the last member.
+ * NULL on allocation failure. */
+char *hc__job_to_text(const hc_job *job, bool with_spec, size_t *len);
+
 /* Read job rq->id into *job (live progress overlaid) when the caller may
  * see it (its owner, or an admin); else reply 404 exactly as for a missing
  * job and return false.  The caller clears *job with hc_job_clear. */

@@ -99,8 +99,15 @@ static void queue_state_from_db(sse_stream *st)
     st->last_state = (int)job.state;
     if (hc_job_state_final(job.state))
         st->done = true;
-    queue_event(st, "state", hc__job_to_json(&job, true));
+    size_t len;
+    char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
+    if (!text) {
+        queue_event(st, "error", NULL);
+        return;
+    }
+    hc__textbuf_printf(&st->out, "event: state\ndata: %s\n\n", text);
+    free(text);
 }
 
 /* Fill st->out with what changed since the last call, without waiting;

@@ -21,12 +21,13 @@ CLIENTS = 32
 REQUESTS = 200
 
 
-def client(port, token, admin, job_ids, seed, errors, counts):
+def client(port, token, admin, job_ids, seed, errors, all_counts):
     """REQUESTS requests on one keep-alive connection.  Admin clients read
     every job; the others read only the jobs they submitted (another
     user's job would rightly answer 404)."""
     rnd = random.Random(seed)
     own = []
+    counts = {}  # this thread's own: dict updates are not atomic
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
     auth = {"Authorization": "Bearer " + token}
     for i in range(REQUESTS):
@@ -68,6 +69,7 @@ def client(port, token, admin, job_ids, seed, errors, counts):
             conn.close()
             conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
     conn.close()
+    all_counts.append(counts)
 
 
 def test_load_mixed_while_jobs_run(exe, tmp):
@@ -84,18 +86,22 @@ def test_load_mixed_while_jobs_run(exe, tmp):
     users = [d.admin_token] + [d.api("POST", "/v1/users", {"name": "u%d" % k},
                                      expect=201)["token"] for k in range(3)]
 
-    errors, counts, threads = [], {}, []
+    errors, per_thread, threads = [], [], []
     ids = [done["id"]] + running
     t0 = time.time()
     for c in range(CLIENTS):
         t = threading.Thread(target=client, args=(
             d.port, users[c % len(users)], c % len(users) == 0, ids, c,
-            errors, counts))
+            errors, per_thread))
         threads.append(t)
         t.start()
     for t in threads:
         t.join()
     elapsed = time.time() - t0
+    counts = {}
+    for c in per_thread:
+        for k, v in c.items():
+            counts[k] = counts.get(k, 0) + v
     total = sum(counts.values())
     print("# %d requests in %.1fs (%.0f/s): %s" % (total, elapsed,
                                                    total / elapsed, counts))

@@ -282,6 +282,35 @@ def test_error_paths(exe, tmp):
     check(d.stop() == 0, "clean exit")
 
 
+def test_limits(exe, tmp):
+    d = Daemon(exe, tmp, workers=1, extra=["--max-queued", "2",
+                                           "--max-job-size", "1e9"]).start()
+    # Size: 38 grains x ~4.5e7 steps (1e5 us at the default tolerance) is
+    # 1.7e9 grain-steps, over the limit: 413 stating it, nothing stored.
+    st, _, doc = d.request("POST", "/v1/jobs", body=spec(n=38, t_end_us=1e5),
+                           token=d.admin_token)
+    check(st == 413 and error_of(doc)["code"] == "too_large", (st, doc))
+    check("1e+09" in doc["error"]["message"], doc["error"]["message"])
+    check(d.jobs_rows() == 0, "a refused job leaves no row")
+    # Queue: one running, two queued, the third queued one is refused.
+    big = spec(n=20, t_end_us=9e4, cache=False, record={"every_us": 50.0})
+    first = d.api("POST", "/v1/jobs", dict(big, name="r"), expect=201)
+    d.wait_state(first["id"], ("running",))
+    for k in range(2):
+        d.api("POST", "/v1/jobs", dict(big, name="q%d" % k), expect=201)
+    st, _, doc = d.request("POST", "/v1/jobs", body=dict(big, name="x"),
+                           token=d.admin_token)
+    check(st == 429 and error_of(doc)["code"] == "too_many_jobs", (st, doc))
+    check("2" in doc["error"]["message"], doc["error"]["message"])
+    check(d.jobs_rows() == 3, "the refused job left no row")
+    # Another user has a queue of their own.
+    bob = d.api("POST", "/v1/users", {"name": "bob"}, expect=201)["token"]
+    d.api("POST", "/v1/jobs", dict(big, name="b"), token=bob, expect=201)
+    for j in d.api("GET", "/v1/jobs")["jobs"]:
+        d.api("POST", "/v1/jobs/%d/cancel" % j["id"])
+    d.stop()
+
+
 def test_users_isolated(exe, tmp):
     d = Daemon(exe, tmp).start()
     me = d.api("GET", "/v1/me")
@@ -377,6 +406,12 @@ def test_cancel(exe, tmp):
     c = d.api("POST", "/v1/jobs/%d/cancel" % b["id"])
     check(c["state"] == "cancelled" and c["started_at"] is None, c)
     time.sleep(0.5)
+    # Live progress while it runs (polling).
+    p = d.api("GET", "/v1/jobs/%d" % a["id"])["progress"]
+    check(0 < p["fraction"] < 1 and p["t_us"] > 0 and p["steps"] > 0, p)
+    check(p["steps_total"] > p["steps"] and p["steps_per_s"] > 0, p)
+    check(p["eta_s"] > 0 and 0 <= p["energy_rel_error"] < 1e-6, p)
+    check(abs(p["fraction"] - p["steps"] / p["steps_total"]) < 1e-9, p)
     t0 = time.time()
     r = d.api("POST", "/v1/jobs/%d/cancel" % a["id"])
     done = d.wait_state(a["id"], ("cancelled",), timeout=5)
@@ -466,6 +501,6 @@ def test_static_health_materials_metrics(exe, tmp):
 
 if __name__ == "__main__":
     run_tests([test_submit_progress_results, test_events_stream,
-               test_error_paths, test_users_isolated, test_cancel,
+               test_error_paths, test_limits, test_users_isolated, test_cancel,
                test_cache_reuse, test_static_health_materials_metrics],
               sys.argv[1])

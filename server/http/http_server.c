@@ -336,9 +336,11 @@ static void on_completed(void *cls, struct MHD_Connection *conn,
     hc__request *rq = *con_cls;
     if (!rq)
         return;
-    hc__metrics_observe(srv->metrics, rq->metric_route,
-                        rq->status ? rq->status : 500,
-                        hc__now_monotonic() - rq->t_start);
+    /* A request that ended before any reply (the client went away) is not
+     * counted: it has no status, and is not a server error. */
+    if (rq->status)
+        hc__metrics_observe(srv->metrics, rq->metric_route, rq->status,
+                            hc__now_monotonic() - rq->t_start);
     free(rq->body);
     free(rq);
     *con_cls = NULL;

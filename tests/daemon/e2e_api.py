@@ -405,9 +405,13 @@ def test_cancel(exe, tmp):
     check(b["state"] == "queued", "one worker is busy: %s" % b["state"])
     c = d.api("POST", "/v1/jobs/%d/cancel" % b["id"])
     check(c["state"] == "cancelled" and c["started_at"] is None, c)
-    time.sleep(0.5)
     # Live progress while it runs (polling).
-    p = d.api("GET", "/v1/jobs/%d" % a["id"])["progress"]
+    deadline = time.time() + 30
+    while True:
+        p = d.api("GET", "/v1/jobs/%d" % a["id"])["progress"]
+        if p["steps"] > 0 or time.time() > deadline:
+            break
+        time.sleep(0.05)
     check(0 < p["fraction"] < 1 and p["t_us"] > 0 and p["steps"] > 0, p)
     check(p["steps_total"] > p["steps"] and p["steps_per_s"] > 0, p)
     check(p["eta_s"] > 0 and 0 <= p["energy_rel_error"] < 1e-6, p)

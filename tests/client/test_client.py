@@ -197,9 +197,9 @@ class OfflineTest(unittest.TestCase):
                 self.assertIn("Exit status", a.out)
         self.assertUsage(self.hc("help", "nosuch"), "unknown command")
 
-    def test_sweep_is_not_a_command(self):
-        # Sweeps are a later issue: no placeholder that does nothing.
-        self.assertUsage(self.hc("sweep"), "unknown command 'sweep'")
+    def test_sweep_needs_a_base_spec(self):
+        # Sweeps (client/cmd_sweep.c): without a base spec it is a usage error.
+        self.assertUsage(self.hc("sweep"), "takes one base SPEC.json")
 
     def test_unreachable_server_is_exit_3(self):
         for args in (["health"], ["list"], ["show", "1"], ["materials"],

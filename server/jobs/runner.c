@@ -561,6 +561,16 @@ void hc__run_job(hc__worker *w, int64_t id)
     bool started = false;
 
     if (hc_store_job_get(c.db, id, true, &job, &err) != HC_OK) {
+        /* Out of memory or a database error before anything started: say
+         * so on the job rather than leave it queued with nobody to run it
+         * (it left the in-memory queue).  If even that fails, the next
+         * start finds it queued and runs it. */
+        hc_error e2;
+        if (err.code != HC_STORE_ENOTFOUND
+            && hc_store_job_start(c.db, id, &e2) == HC_OK) {
+            started = true;
+            goto failed;
+        }
         fprintf(stderr, "hertzchaind: job %lld: %s\n", (long long)id,
                 err.message);
         goto out;

@@ -9,6 +9,10 @@
 
 #include <jansson.h>
 #include <math.h>
+#include <malloc.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "test_jobs_common.h"
 #include "test_store_common.h"
@@ -398,8 +402,129 @@ static void test_failed_job_and_pool_goes_on(void **state)
     free(ok);
 }
 
-int main(void)
+/* Address space in use now (Linux /proc; this test only). */
+static size_t vm_bytes(void)
 {
+    FILE *f = fopen("/proc/self/statm", "r");
+    unsigned long pages = 0;
+    if (f) {
+        if (fscanf(f, "%lu", &pages) != 1)
+            pages = 0;
+        fclose(f);
+    }
+    return (size_t)pages * (size_t)sysconf(_SC_PAGESIZE);
+}
+
+/* The scenario, in a freshly exec'ed process (so that no address space
+ * reserved by earlier tests can serve the job): returns 0 when the big job
+ * failed with an out-of-memory message and the small one then succeeded. */
+static int allocation_child(const char *path)
+{
+    /* glibc: one arena for every thread, and every block over 64 KiB its
+     * own mapping, so that RLIMIT_AS sees the job's allocations. */
+    mallopt(M_ARENA_MAX, 1);
+    mallopt(M_MMAP_THRESHOLD, 64 * 1024);
+    hc_error err;
+    hc_store *db = hc_store_open(path, &err);
+    hc_user alice;
+    if (!db || hc_store_user_get(db, "alice", &alice, &err))
+        return 10;
+    hc_pool_config cfg = tj_config(path, 1, true);
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    if (!pool)
+        return 11;
+    /* A 100 000-grain chain needs tens of MB; the worker gets a little
+     * more address space each round, so that the allocation fails at a
+     * different place (the sim, the buffers, the collector, SQLite...).
+     * Every round must end in a recorded state, never a crash or a hang:
+     * failed with an out-of-memory message, or succeeded once it fits. */
+    hc_spec *big = tj_spec(100000, 5);
+    big->record.ke_density_every_us = 1;
+    big->analyses_given = true;     /* none: no streams the analyses add */
+    big->analyses = 0;
+    /* 0: no limit at all, where it must succeed. */
+    const size_t headroom_mb[] = {2, 6, 10, 14, 20, 28, 40, 0};
+    int failed = 0;
+    int ok = 1;
+    for (size_t k = 0; k < sizeof headroom_mb / sizeof headroom_mb[0]; k++) {
+        big->t_end_us = 5 + (double)k;     /* no cache hits between rounds */
+        int64_t bad;
+        hc_pool_pause(pool);
+        if (hc_pool_submit(pool, db, &alice, big, &bad, &err))
+            return 12;
+        struct rlimit old, lim;
+        getrlimit(RLIMIT_AS, &old);
+        lim = old;
+        if (headroom_mb[k] > 0)
+            lim.rlim_cur = vm_bytes() + (headroom_mb[k] << 20);
+        if (setrlimit(RLIMIT_AS, &lim))
+            return 13;
+        hc_pool_resume(pool);
+        /* Wait without allocating: the job leaves the pool's memory once
+         * its final state is stored. */
+        hc_job_live live;
+        double t0 = tj_now();
+        while (hc_pool_live(pool, bad, &live) && tj_now() - t0 < 60)
+            tj_sleep_ms(5);
+        setrlimit(RLIMIT_AS, &old);
+        int st = tj_wait_final(db, bad, 10);
+        hc_job job;
+        if (hc_store_job_get(db, bad, false, &job, &err))
+            return 14;
+        printf("# %2zu MB of headroom: %s%s%s\n", headroom_mb[k],
+               hc_job_state_name(st), job.error ? ": " : "",
+               job.error ? job.error : "");
+        if (headroom_mb[k] == 0) {
+            ok &= st == HC_JOB_SUCCEEDED;
+        } else if (st == HC_JOB_FAILED) {
+            failed++;
+            ok &= job.error && strstr(job.error, "memory") != NULL;
+        } else {
+            ok &= st == HC_JOB_SUCCEEDED;
+        }
+        hc_job_clear(&job);
+    }
+    if (!failed)
+        return 15;      /* the limit never bit: the test proved nothing */
+    /* The daemon and the other jobs carry on. */
+    hc_spec *small = tj_spec(5, 100);
+    int64_t good;
+    if (hc_pool_submit(pool, db, &alice, small, &good, &err)
+        || tj_wait_final(db, good, 60) != HC_JOB_SUCCEEDED)
+        return 16;
+    hc_pool_free(pool);
+    hc_store_close(db);
+    free(big);
+    free(small);
+    return ok ? 0 : 17;
+}
+
+static void test_allocation_failure_fails_the_job(void **state)
+{
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    (void)state;
+    skip();     /* the sanitizers' shadow memory cannot live under RLIMIT_AS */
+#else
+    fixture *f = *state;
+    fflush(stdout);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        execl("/proc/self/exe", "test_jobs_pool", "--allocation-child", f->d.db,
+              (char *)NULL);
+        _exit(99);
+    }
+    int status;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+#endif
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 3 && strcmp(argv[1], "--allocation-child") == 0)
+        return allocation_child(argv[2]);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_job_lifecycle, setup, teardown),
         cmocka_unit_test_setup_teardown(test_fair_scheduling, setup, teardown),
@@ -408,6 +533,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_cache, setup, teardown),
         cmocka_unit_test_setup_teardown(test_limits_and_bad_specs, setup, teardown),
         cmocka_unit_test_setup_teardown(test_failed_job_and_pool_goes_on, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_allocation_failure_fails_the_job, setup,
+                                        teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

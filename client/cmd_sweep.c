@@ -640,28 +640,99 @@ int hc__cmd_submit_scene(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
-/* The paper's stated numbers per scene, printed beside the table. */
+/* The mean over the sweep's points of a results column's means, NAN when
+ * no point has it. */
+static double points_mean(const json_t *sw, const char *col)
+{
+    double sum = 0;
+    int n = 0;
+    size_t i;
+    const json_t *p;
+    json_array_foreach(json_object_get(sw, "points"), i, p) {
+        const json_t *m = json_object_get(
+            json_object_get(json_object_get(p, "results"), col), "mean");
+        if (json_is_number(m)) {
+            sum += json_number_value(m);
+            n++;
+        }
+    }
+    return n ? sum / n : NAN;
+}
+
+/* A results column's mean at the point whose wall prefactor is d_w. */
+static double at_d_w(const json_t *sw, double d_w, const char *col)
+{
+    size_t i;
+    const json_t *p;
+    json_array_foreach(json_object_get(sw, "points"), i, p) {
+        const json_t *d = json_object_get(json_object_get(p, "derived"),
+                                          "d_w_right_mm_us2_mg");
+        if (json_is_number(d) && fabs(json_number_value(d) - d_w) < 1e-12) {
+            const json_t *m = json_object_get(
+                json_object_get(json_object_get(p, "results"), col), "mean");
+            return json_is_number(m) ? json_number_value(m) : NAN;
+        }
+    }
+    return NAN;
+}
+
+/* "exponent ± stderr" of a computed fit, or why it is missing. */
+static void fit_text(const json_t *sw, const char *name, char *buf, size_t cap)
+{
+    size_t i;
+    const json_t *f;
+    snprintf(buf, cap, "no such fit");
+    json_array_foreach(json_object_get(sw, "fits"), i, f) {
+        if (strcmp(json_string_value(json_object_get(f, "name")), name) != 0)
+            continue;
+        if (json_is_true(json_object_get(f, "computed")))
+            snprintf(buf, cap, "exponent %.3g ± %.2g (R² %.2f, %lld points)",
+                     json_number_value(json_object_get(f, "exponent")),
+                     json_number_value(json_object_get(f, "exponent_stderr")),
+                     json_number_value(json_object_get(f, "r2")),
+                     (long long)json_integer_value(json_object_get(f, "points")));
+        else
+            snprintf(buf, cap, "not computed: %s",
+                     json_string_value(json_object_get(f, "message")));
+    }
+}
+
+/* The paper's stated numbers per scene, each beside this sweep's value. */
 static void print_paper(const char *scene, const json_t *sw)
 {
-    printf("\npaper:\n");
+    char f1[200], f2[200];
+    printf("\npaper                                         | here\n");
     if (strcmp(scene, "wall-softness") == 0 || strcmp(scene, "reference-dw19") == 0) {
-        printf("  rebound delay at the far wall ~1600 us for D_w = 19 (here: dwell_us)\n"
-               "  late kinetic share K/E = 5/9 = 0.556 (here: ke_fraction)\n"
-               "  kappa(t->inf) ~ 15 %% for N = 38, insensitive to D_w (here: kappa_final)\n"
-               "  kT roughly constant in D_w; N kT/2 = measured KE (here: kt_j, ke_ratio)\n"
-               "  tau*, sigma grow as the walls soften (fits tau_star/sigma_vs_rho_d_w)\n"
-               "  impulse slope falls as the walls soften (fit impulse_slope_vs_d_w)\n");
+        printf("rebound delay ~1600 us for D_w = 19            | dwell_us %.4g\n",
+               at_d_w(sw, 19.0, "dwell_us"));
+        printf("late K/E = 5/9 = 0.556                         | ke_fraction %.4g (mean)\n",
+               points_mean(sw, "ke_fraction"));
+        printf("kappa(t->inf) ~ 0.15 for N = 38                | kappa_final %.4g (mean)\n",
+               points_mean(sw, "kappa_final"));
+        printf("N kT/2 = measured KE (ratio 1)                 | ke_ratio %.4g (mean)\n",
+               points_mean(sw, "ke_ratio"));
+        fit_text(sw, "tau_star_vs_rho_d_w", f1, sizeof f1);
+        fit_text(sw, "impulse_slope_vs_d_w", f2, sizeof f2);
+        printf("tau* grows as the walls soften                 | tau*(rho D_w): %s\n", f1);
+        printf("impulse slope falls as the walls soften        | slope(D_w): %s\n", f2);
     } else if (strcmp(scene, "homogeneous-materials") == 0) {
-        printf("  tau* and sigma follow power laws of rho D (Fig. 4c-d; fits\n"
-               "  tau_star_vs_rho_d, sigma_vs_rho_d); contacts independent of the material\n");
+        fit_text(sw, "tau_star_vs_rho_d", f1, sizeof f1);
+        fit_text(sw, "sigma_vs_rho_d", f2, sizeof f2);
+        printf("tau* a power law of rho D (Fig. 4d)            | %s\n", f1);
+        printf("sigma a power law of rho D (Fig. 4c)           | %s\n", f2);
+        printf("contacts independent of the material (Fig. 7c) | grain-grain %.4g (mean)\n",
+               points_mean(sw, "contacts_grain_grain_mean"));
     } else if (strncmp(scene, "chain-length", 12) == 0) {
-        printf("  kappa(t->inf) ~ N^-0.5 (fit kappa_final_vs_n: exponent ~ -0.5)\n");
+        fit_text(sw, "kappa_final_vs_n", f1, sizeof f1);
+        printf("kappa(t->inf) ~ N^-0.5                         | %s\n", f1);
     } else if (strcmp(scene, "toy-n39") == 0) {
-        printf("  DCT of grain 19: one band centred between 4000 and 5000 Hz (here: dct_peak_hz)\n");
+        printf("DCT of grain 19: one band in 4000-5000 Hz      | peak %.4g Hz\n",
+               points_mean(sw, "dct_peak_hz"));
     } else if (strcmp(scene, "toy-n40") == 0) {
-        printf("  DCT of grain 21: a wide band near 4000 Hz and a narrow one near 1000 Hz\n");
+        printf("DCT of grain 21: bands near 4000 and 1000 Hz   | peak %.4g Hz (largest band;\n"
+               "                                              |  GET the job's results for all bands)\n",
+               points_mean(sw, "dct_peak_hz"));
     }
-    (void)sw;
 }
 
 int hc__cmd_report(hc__cli *cli, int argc, char **argv)

@@ -21,6 +21,7 @@
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
 
+/* Defaults of jobs.h; workers = online CPUs. */
 void hc_pool_config_init(hc_pool_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -110,6 +111,9 @@ static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id)
 /* ------------------------------------------------------------------ */
 /* Workers                                                               */
 
+/* A worker thread: pick jobs by the fair rule until the pool stops; the
+ * worker owns its connection (opened by hc_pool_new, closed by
+ * hc_pool_free after the join). */
 static void *worker_main(void *arg)
 {
     hc__worker *w = arg;

@@ -36,6 +36,7 @@
 /* Progress-interval re-tuning is allowed this many times per job. */
 #define HC__MAX_RETUNES 8
 
+/* Monotonic clock in seconds (intervals only). */
 static double mono_seconds(void)
 {
     struct timespec ts;
@@ -80,6 +81,7 @@ static size_t chunk_rows(size_t ncols)
     return rows < HC__CHUNK_MIN_ROWS ? HC__CHUNK_MIN_ROWS : rows;
 }
 
+/* Allocate a stream's chunk buffer (owned by b until buf_free). */
 static int buf_init(stream_buf *b, size_t ncols, hc_error *err)
 {
     b->on = true;
@@ -95,6 +97,7 @@ static int buf_init(stream_buf *b, size_t ncols, hc_error *err)
     return HC_OK;
 }
 
+/* Free a buffer and mark its stream off; accepts an unused one. */
 static void buf_free(stream_buf *b)
 {
     free(b->steps);
@@ -202,6 +205,7 @@ static void row_sample(int64_t step, const double *row, hc_sample *s)
     s->impulse_right = row[11];
 }
 
+/* hc_sink.series: buffer the row for the store and feed the collector. */
 static int sink_series(void *ctx, const hc_sample *s)
 {
     run_ctx *c = ctx;
@@ -222,6 +226,7 @@ static int sink_series(void *ctx, const hc_sample *s)
     return 0;
 }
 
+/* hc_sink.vector: the same for a vector stream (row = t_us, values). */
 static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
                        const double *values, size_t count)
 {
@@ -253,6 +258,9 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
     return 0;
 }
 
+/* hc_sink.progress: publish live progress, honour cancel and stop,
+ * checkpoint every checkpoint_every_s, and ask for a re-tune of the call
+ * interval when the machine's speed makes it far from progress_hz. */
 static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
 {
     run_ctx *c = ctx;

@@ -11,11 +11,13 @@
 
 #include "jobs/jobs_internal.h"
 
+/* An empty queue. */
 void hc__sched_init(hc__sched *s)
 {
     memset(s, 0, sizeof *s);
 }
 
+/* Free every owner's queue; s is empty afterwards. */
 void hc__sched_free(hc__sched *s)
 {
     for (size_t i = 0; i < s->nowners; i++)

@@ -36,6 +36,7 @@ int hc_store_stream_from_name(const char *name)
     return -1;
 }
 
+/* HC_EINVAL naming "stream" unless 0 <= stream < HC_STORE_STREAM_COUNT. */
 static int check_stream(int stream, hc_error *err)
 {
     if (stream < 0 || stream >= HC_STORE_STREAM_COUNT)
@@ -54,6 +55,7 @@ static bool host_is_little_endian(void)
     return first == 1;
 }
 
+/* The double stored little-endian at p. */
 static double get_double(const unsigned char *p)
 {
     uint64_t bits = hc__get_le64(p);
@@ -62,6 +64,7 @@ static double get_double(const unsigned char *p)
     return d;
 }
 
+/* Store d little-endian at p (8 bytes). */
 static void put_double(unsigned char *p, double d)
 {
     uint64_t bits;
@@ -650,6 +653,7 @@ typedef struct extremes {
     size_t *mini, *maxi;        /* SIZE_MAX: no finite value yet */
 } extremes;
 
+/* The bin of time t: equal-time bins over [t0, t0 + span], clamped. */
 static size_t bin_of(const extremes *x, double t)
 {
     if (!(x->span > 0))
@@ -661,6 +665,8 @@ static size_t bin_of(const extremes *x, double t)
     return b >= x->nbins ? x->nbins - 1 : b;
 }
 
+/* Note row index as the slot's minimum / maximum when v beats them
+ * (strictly: the earliest row wins ties); non-finite values never do. */
 static void track(extremes *x, size_t slot, double v, size_t index)
 {
     if (!isfinite(v))
@@ -675,6 +681,8 @@ static void track(extremes *x, size_t slot, double v, size_t index)
     }
 }
 
+/* Pass 2 of a decimated read: track the extremes of every value column
+ * of the row in its bin (wide streams: one key, any column). */
 static int visit_extremes(void *ctx, size_t index, const double *row)
 {
     extremes *x = ctx;
@@ -698,6 +706,7 @@ typedef struct collect {
     size_t nrows;
 } collect;
 
+/* Pass 3: copy the row into the output when it is kept. */
 static int visit_collect(void *ctx, size_t index, const double *row)
 {
     collect *c = ctx;
@@ -730,6 +739,7 @@ static bool collect_need(void *ctx, size_t first, size_t n)
     return lo < c->nkeep && c->keep[lo] < first + n;
 }
 
+/* qsort order of size_t. */
 static int cmp_size(const void *a, const void *b)
 {
     size_t x = *(const size_t *)a, y = *(const size_t *)b;

@@ -2,10 +2,10 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * One libmicrohttpd daemon, one thread per connection (so that a
- * server-sent-events stream may wait for progress without holding up other
- * clients), each request borrowing its own SQLite connection from a small
- * pool owned by the server.  schema/api-v1.md is the contract.
+ * One libmicrohttpd daemon with a small pool of epoll threads; event
+ * streams suspend their connection while they have nothing to send (a pump
+ * thread resumes them), and each request borrows its own SQLite connection
+ * from a small pool owned by the server.  schema/api-v1.md is the contract.
  */
 #ifndef HC_HTTP_SERVER_H
 #define HC_HTTP_SERVER_H
@@ -42,8 +42,8 @@ unsigned hc_http_server_port(const hc_http_server *srv);
 /* The URL of the server ("http://127.0.0.1:8080"); valid until free. */
 const char *hc_http_server_url(const hc_http_server *srv);
 
-/* Stop accepting, end open event streams and wait for the connection
- * threads; then free.  Accepts NULL. */
+/* Stop accepting, end open event streams, wait for the connection
+ * threads and the event pump; then free.  Accepts NULL. */
 void hc_http_server_free(hc_http_server *srv);
 
 #ifdef __cplusplus

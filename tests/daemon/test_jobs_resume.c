@@ -259,6 +259,53 @@ static void test_kill_9_and_resume(void **state)
     tsc_dir_free(&d);
 }
 
+static void test_kill_before_first_checkpoint(void **state)
+{
+    fixture *f = *state;
+    tsc_dir d;
+    tsc_dir_new(&d);
+    hc_user u = make_user(d.db);
+    hc_spec *spec = resume_spec();
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        hc_error e;
+        hc_store *db = hc_store_open(d.db, &e);
+        hc_pool_config cfg = tj_config(d.db, 1, false);
+        cfg.checkpoint_every_s = 3600;      /* never, in this run */
+        hc_pool *pool = hc_pool_new(&cfg, &e);
+        int64_t id;
+        if (!db || !pool || hc_pool_submit(pool, db, &u, spec, &id, &e) != HC_OK)
+            _exit(1);
+        for (;;)
+            pause();
+    }
+    /* Rows flushed (full chunks) but no checkpoint yet. */
+    double t0 = tj_now();
+    int64_t chunks = 0;
+    while (tj_now() - t0 < 120) {
+        if (access(d.db, F_OK) == 0
+            && tsc_sql_int(d.db, "SELECT count(*) FROM sqlite_master"
+                                 " WHERE name = 'chunks'") == 1
+            && (chunks = tsc_sql_int(d.db, "SELECT count(*) FROM chunks")) >= 2)
+            break;
+        tj_sleep_ms(2);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, NULL, 0);
+    assert_true(chunks >= 2);
+    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM checkpoints"), 0);
+    printf("# killed with %lld chunk(s) stored and no checkpoint\n", (long long)chunks);
+    /* It starts over: the rows of the lost run are replaced, not doubled. */
+    resume_and_finish(d.db, 1);
+    int resumed;
+    free(results_without_timing(d.db, 1, &resumed));
+    assert_false(resumed);
+    assert_same_data(f->ref.db, f->ref_id, d.db, 1);
+    free(spec);
+    tsc_dir_free(&d);
+}
+
 static void test_graceful_stop_and_resume(void **state)
 {
     fixture *f = *state;
@@ -307,6 +354,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kill_9_and_resume),
+        cmocka_unit_test(test_kill_before_first_checkpoint),
         cmocka_unit_test(test_graceful_stop_and_resume),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -27,3 +27,10 @@ foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
   test(t, exe, protocol : 'tap', env : cmocka_env, suite : 'store',
     timeout : 120, is_parallel : false)
 endforeach
+
+# The HTTP routing table, Bearer parsing and content types (server/http).
+test_http_router = executable('test_http_router', files('test_http_router.c'),
+  include_directories : [inc, config_inc],
+  dependencies : [hc_http_dep, cmocka_dep])
+test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
+  suite : 'http')

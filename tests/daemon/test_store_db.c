@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <pthread.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -246,6 +247,102 @@ static void test_time_iso(void **state)
     assert_string_equal(hc_store_time_iso(0, buf), "1970-01-01T00:00:00Z");
 }
 
+typedef struct hammer {
+    const char *path;
+    int64_t owner;
+    int index;
+    int errors;
+    char first_error[HC_ERROR_MESSAGE_MAX];
+} hammer;
+
+/* One thread with its own connection: insert and read jobs, append rows,
+ * list, as a worker and an HTTP thread would. */
+static void *hammer_main(void *arg)
+{
+    hammer *h = arg;
+    static const char hash[] =
+        "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+    static const char *const cols[] = {"t_us", "x"};
+    hc_error err;
+    hc_store *db = hc_store_open(h->path, &err);
+    if (!db) {
+        h->errors++;
+        snprintf(h->first_error, sizeof h->first_error, "%s", err.message);
+        return NULL;
+    }
+    for (int i = 0; i < 60; i++) {
+        int64_t id;
+        int rc = hc_store_job_insert(db, h->owner, "load", "{}", hash, true, 1, &id, &err);
+        if (rc == HC_OK)
+            rc = hc_store_stream_declare(db, id, 0, cols, 2, &err);
+        int64_t steps[64];
+        double data[128];
+        for (int r = 0; r < 64; r++) {
+            steps[r] = r;
+            data[2 * r] = r;
+            data[2 * r + 1] = h->index;
+        }
+        hc_store_chunk c = {0, 2, 64, steps, data};
+        if (rc == HC_OK)
+            rc = hc_store_append(db, id, &c, 1, NULL, &err);
+        hc_job job;
+        if (rc == HC_OK && (rc = hc_store_job_get(db, id, true, &job, &err)) == HC_OK)
+            hc_job_clear(&job);
+        hc_job *list;
+        size_t n;
+        int64_t next;
+        hc_job_filter flt = {0, -1, 20, 0};
+        if (rc == HC_OK
+            && (rc = hc_store_job_list(db, &flt, &list, &n, &next, &err)) == HC_OK)
+            hc_job_list_free(list, n);
+        hc_store_rows rows;
+        if (rc == HC_OK
+            && (rc = hc_store_rows_read(db, id, 0, 0, 1e9, 10, &rows, &err)) == HC_OK)
+            hc_store_rows_clear(&rows);
+        if (rc != HC_OK) {
+            if (!h->errors)
+                snprintf(h->first_error, sizeof h->first_error, "%s", err.message);
+            h->errors++;
+        }
+    }
+    hc_store_close(db);
+    return NULL;
+}
+
+static void test_concurrent_connections(void **state)
+{
+    (void)state;
+    tsc_dir d;
+    tsc_dir_new(&d);
+    hc_error err;
+    hc_store *db = hc_store_open(d.db, &err);
+    assert_non_null(db);
+    char t[HC_TOKEN_HEX_LEN + 1];
+    hc_user u;
+    assert_int_equal(hc_store_user_add(db, "load", false, t, &u, &err), HC_OK);
+    enum { THREADS = 8 };
+    pthread_t th[THREADS];
+    hammer h[THREADS];
+    for (int i = 0; i < THREADS; i++) {
+        h[i] = (hammer){d.db, u.id, i, 0, ""};
+        assert_int_equal(pthread_create(&th[i], NULL, hammer_main, &h[i]), 0);
+    }
+    int errors = 0;
+    for (int i = 0; i < THREADS; i++) {
+        pthread_join(th[i], NULL);
+        if (h[i].errors)
+            fprintf(stderr, "thread %d: %d errors, first: %s\n", i, h[i].errors,
+                    h[i].first_error);
+        errors += h[i].errors;
+    }
+    /* Never "database is locked": busy_timeout and BEGIN IMMEDIATE. */
+    assert_int_equal(errors, 0);
+    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM jobs"), THREADS * 60);
+    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM chunks"), THREADS * 60);
+    hc_store_close(db);
+    tsc_dir_free(&d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -257,6 +354,7 @@ int main(void)
         cmocka_unit_test(test_lock_dropped_by_kill),
         cmocka_unit_test(test_bad_paths),
         cmocka_unit_test(test_time_iso),
+        cmocka_unit_test(test_concurrent_connections),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -587,6 +587,17 @@ void hc__run_job(hc__worker *w, int64_t id)
     if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
         goto out;
     started = true;
+    /* Until the first progress call, show what the database knows (a
+     * resumed job starts from its checkpoint's figures, not from 0). */
+    c.progress = job.progress;
+    c.progress.steps_per_s = 0;
+    pthread_mutex_lock(&pool->mu);
+    hc__live *seed = hc__live_find(pool, id);
+    if (seed) {
+        seed->progress = c.progress;
+        hc__live_touch(pool, seed);
+    }
+    pthread_mutex_unlock(&pool->mu);
     spec = malloc(sizeof *spec);
     if (!spec) {
         hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");

@@ -373,9 +373,12 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
         goto fail_web;
     }
     unsigned max_conn = cfg->max_connections ? cfg->max_connections : 256;
-    /* Keep as many idle connections as a busy moment needs; more are
-     * opened on demand and closed when given back. */
-    if (!(srv->dbs = hc_store_pool_new(cfg->db_path, 128, err)))
+    /* A connection is borrowed only while a handler (or an event stream's
+     * read) runs, so at most about one per serving thread is out at once;
+     * a few spare ones cover bursts, more are opened on demand and closed
+     * when given back. */
+    if (!(srv->dbs = hc_store_pool_new(cfg->db_path, 2 * HC_HTTP_THREADS,
+                                       err)))
         goto fail_metrics;
 
     char host[300];

@@ -5,9 +5,10 @@
  *
  * Threading: a pool of HC_HTTP_THREADS epoll threads (MHD's thread pool).
  * Measured against one thread per connection with wrk at 64 connections on
- * this 2-core machine while both workers integrate: the pool answers about
- * 40 % more requests per second (fewer threads to switch between) at a
- * similar tail latency.  An event stream with nothing to send suspends its
+ * this 2-core machine while both workers integrate: alike on a quiet
+ * machine (14.6k req/s each), while with other processes competing (load
+ * average ~10) the pool answered about 40 % more (64 threads fewer to
+ * switch between).  An event stream with nothing to send suspends its
  * connection and is resumed by the pump thread when its job changes, so no
  * handler ever blocks a pool thread waiting.  Each request borrows a SQLite
  * connection of its own from the server's hc_store_pool for the handler's

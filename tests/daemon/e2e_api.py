@@ -282,6 +282,38 @@ def test_error_paths(exe, tmp):
     check(d.stop() == 0, "clean exit")
 
 
+def test_list_paging(exe, tmp):
+    d = Daemon(exe, tmp).start()
+    ids = [d.api("POST", "/v1/jobs", spec(n=5, t_end_us=50.0 + k,
+                                           name="j%d" % k), expect=201)["id"]
+           for k in range(5)]
+    for j in ids:
+        d.wait_state(j, ("succeeded",))
+    seen, cursor, pages = [], None, 0
+    while True:
+        q = "/v1/jobs?limit=2" + ("&cursor=" + cursor if cursor else "")
+        page = d.api("GET", q)
+        check(len(page["jobs"]) <= 2, "limit respected")
+        check(all("spec" not in j for j in page["jobs"]), "items omit spec")
+        seen += [j["id"] for j in page["jobs"]]
+        pages += 1
+        cursor = page["next_cursor"]
+        if cursor is None:
+            break
+        check(isinstance(cursor, str), cursor)
+    check(seen == sorted(ids, reverse=True), "newest first, each once: %s"
+          % seen)
+    check(pages == 3, "5 jobs in pages of 2")
+    st = d.api("GET", "/v1/jobs?state=succeeded")["jobs"]
+    check(len(st) == 5, "state filter")
+    check(d.api("GET", "/v1/jobs?state=queued")["jobs"] == [], "none queued")
+    # HEAD answers like GET, without a body.
+    status, resp, body = d.request("HEAD", "/v1/jobs/%d" % ids[0],
+                                   token=d.admin_token, raw=True)
+    check(status == 200 and body == b"", "HEAD")
+    d.stop()
+
+
 def test_limits(exe, tmp):
     d = Daemon(exe, tmp, workers=1, extra=["--max-queued", "2",
                                            "--max-job-size", "1e9"]).start()
@@ -505,6 +537,7 @@ def test_static_health_materials_metrics(exe, tmp):
 
 if __name__ == "__main__":
     run_tests([test_submit_progress_results, test_events_stream,
-               test_error_paths, test_limits, test_users_isolated, test_cancel,
+               test_error_paths, test_list_paging, test_limits,
+               test_users_isolated, test_cancel,
                test_cache_reuse, test_static_health_materials_metrics],
               sys.argv[1])

@@ -171,6 +171,7 @@ const hc_sweep_column *hc_sweep_columns(size_t *count);
 /* Statistics of one column over a point's replicas. */
 typedef struct hc_sweep_stat {
     double mean, std;                /* std: sample std (n-1), NAN if n < 2 */
+    double median;                   /* NAN if n == 0 */
     size_t n;                        /* replicas with a finite value */
 } hc_sweep_stat;
 
@@ -186,12 +187,13 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
 
 /* The table as JSON: an array with one row per point:
  * {"point", "values": {label: value}, "derived": {...},
- *  "results": {column: {"mean","std","n"}}}.  New reference. */
+ *  "results": {column: {"mean","std","median","n"}}}.  New reference. */
 json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
                             json_t *const *results);
 
 /* The table as CSV text (RFC 4180; header row; one row per point; empty
- * cells for missing values; every result column X has X_std beside it).
+ * cells for missing values; every result column X has X_std and X_median
+ * beside it).
  * The caller frees the string with free(); NULL when out of memory. */
 char *hc_sweep_table_csv(const hc_sweep_expansion *ex,
                          json_t *const *results);
@@ -207,7 +209,8 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex,
  *   rho_d_w.
  * Returns an array of {"name", "x", "y", "points", "computed",
  * "exponent", "exponent_stderr", "prefactor", "r2"} or {"computed":
- * false, "message"}.  Uses hc_power_law_fit on the per-point means.
+ * false, "message"}.  Uses hc_power_law_fit on the per-point medians over
+ * replicas (robust to one replica's failed fit; the mean for one or two).
  * New reference. */
 json_t *hc_sweep_fits_json(const hc_sweep_expansion *ex,
                            json_t *const *results);

@@ -2,7 +2,7 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * Each fit takes the per-point means (over replicas) of one result column
+ * Each fit takes the per-point medians (over replicas) of one result column
  * against one derived quantity, over the points it applies to, and calls
  * the analysis library's hc_power_law_fit (a line through ln x, ln y).
  * Fits are taken over every applicable point of the sweep: a product sweep
@@ -135,7 +135,7 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
         double sum = 0.0;
         int k = 0;
         for (int j = 0; j < 2 && f->y_columns[j]; j++) {
-            double v = stats[column_index(f->y_columns[j])].mean;
+            double v = stats[column_index(f->y_columns[j])].median;
             if (isfinite(v)) {
                 sum += v;
                 k++;

@@ -77,34 +77,40 @@ double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
     return isfinite(v) ? v : NAN;
 }
 
-/* Mean and sample standard deviation of each column over point p's
- * replicas that have a finite value. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Mean, sample standard deviation and median of each column over point
+ * p's replicas that have a finite value.  The median is there because one
+ * replica's fit can land in a far minimum (a negative tau*), which moves
+ * the mean but not the median. */
 void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
                           json_t *const *results, hc_sweep_stat *stats)
 {
+    double vals[HC_SWEEP_MAX_REPLICAS];
     for (size_t c = 0; c < N_COLUMNS; c++) {
-        double sum = 0.0, sum2 = 0.0;
         size_t n = 0;
-        for (int k = 0; k < ex->replicas; k++) {
-            const json_t *r = results ? results[p * (size_t)ex->replicas + (size_t)k]
-                                      : NULL;
-            if (!r)
-                continue;
-            double v = hc_sweep_result_value(r, &k_columns[c]);
-            if (isnan(v))
-                continue;
-            sum += v;
-            n++;
-        }
-        double mean = n ? sum / (double)n : NAN;
-        for (int k = 0; n >= 2 && k < ex->replicas; k++) {
+        for (int k = 0; results && k < ex->replicas; k++) {
             const json_t *r = results[p * (size_t)ex->replicas + (size_t)k];
             double v = r ? hc_sweep_result_value(r, &k_columns[c]) : NAN;
             if (!isnan(v))
-                sum2 += (v - mean) * (v - mean);
+                vals[n++] = v;
         }
+        double sum = 0.0, sum2 = 0.0;
+        for (size_t i = 0; i < n; i++)
+            sum += vals[i];
+        double mean = n ? sum / (double)n : NAN;
+        for (size_t i = 0; i < n; i++)
+            sum2 += (vals[i] - mean) * (vals[i] - mean);
+        qsort(vals, n, sizeof vals[0], cmp_double);
         stats[c].mean = mean;
         stats[c].std = n >= 2 ? sqrt(sum2 / (double)(n - 1)) : NAN;
+        stats[c].median = n == 0       ? NAN
+                          : n % 2 == 1 ? vals[n / 2]
+                                       : 0.5 * (vals[n / 2 - 1] + vals[n / 2]);
         stats[c].n = n;
     }
 }
@@ -128,9 +134,10 @@ json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
         hc_sweep_point_stats(ex, p, results, stats);
         for (size_t c = 0; res && c < N_COLUMNS; c++)
             json_object_set_new(res, k_columns[c].name,
-                                json_pack("{s:o, s:o, s:I}", "mean",
+                                json_pack("{s:o, s:o, s:o, s:I}", "mean",
                                           num_or_null(stats[c].mean), "std",
-                                          num_or_null(stats[c].std), "n",
+                                          num_or_null(stats[c].std), "median",
+                                          num_or_null(stats[c].median), "n",
                                           (json_int_t)stats[c].n));
         json_t *row = json_pack(
             "{s:I, s:o, s:o, s:o}", "point", (json_int_t)p, "values", values,
@@ -216,7 +223,9 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
         sb_str(&b, k_columns[c].name);
         sb_str(&b, ",");
         sb_str(&b, k_columns[c].name);
-        sb_str(&b, "_std");
+        sb_str(&b, "_std,");
+        sb_str(&b, k_columns[c].name);
+        sb_str(&b, "_median");
     }
     sb_str(&b, ",replicas_with_results\r\n");
 
@@ -253,6 +262,8 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
             sb_num(&b, stats[c].mean);
             sb_str(&b, ",");
             sb_num(&b, stats[c].std);
+            sb_str(&b, ",");
+            sb_num(&b, stats[c].median);
         }
         snprintf(tmp, sizeof tmp, ",%zu\r\n", with);
         sb_str(&b, tmp);

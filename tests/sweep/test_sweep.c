@@ -469,10 +469,12 @@ static void test_table(void **state)
     assert_int_equal(st[col("tau_star_us")].n, 3);
     assert_double_equal(st[col("tau_star_us")].mean, 12.0, 1e-12);
     assert_double_equal(st[col("tau_star_us")].std, 2.0, 1e-12);
+    assert_double_equal(st[col("tau_star_us")].median, 12.0, 0);
     /* The third replica's kappa was not computed: two values. */
     assert_int_equal(st[col("kappa_final")].n, 2);
     assert_double_equal(st[col("kappa_final")].mean, 0.25, 1e-12);
     assert_double_equal(st[col("kappa_final")].std, sqrt(0.005), 1e-12);
+    assert_double_equal(st[col("kappa_final")].median, 0.25, 1e-15);
     assert_int_equal(st[col("dwell_us")].n, 0);
     assert_true(isnan(st[col("dwell_us")].mean));
     hc_sweep_point_stats(ex, 1, res, st);
@@ -504,7 +506,7 @@ static void test_table(void **state)
     /* Header: point, the axes, the derived columns, X and X_std. */
     assert_true(strncmp(csv, "point,walls.left.d_prefactor+walls.right.d_prefactor,"
                              "record.grain_velocities,n,rho_d_us2_mm2,", 86) == 0);
-    assert_non_null(strstr(csv, ",tau_star_us,tau_star_us_std,"));
+    assert_non_null(strstr(csv, ",tau_star_us,tau_star_us_std,tau_star_us_median,"));
     char *line1 = strstr(csv, "\r\n") + 2;
     /* An array value is written as compact JSON, quoted for its comma. */
     assert_true(strncmp(line1, "0,5,\"[19,21]\",38,", 17) == 0);
@@ -523,8 +525,8 @@ static void test_table(void **state)
     assert_int_equal(line, 3);
     assert_int_equal(cells[0], cells[1]);
     assert_int_equal(cells[0], cells[2]);
-    /* Row 0's tau: 12 then its std 2. */
-    assert_non_null(strstr(line1, ",12,2,"));
+    /* Row 0's tau: 12, its std 2, its median 12. */
+    assert_non_null(strstr(line1, ",12,2,12,"));
     free(csv);
 
     for (int i = 0; i < 6; i++)
@@ -615,6 +617,37 @@ static void test_fits_known_exponents(void **state)
     json_decref(fits);
     for (int i = 0; i < 5; i++)
         json_decref(rw[i]);
+    hc_sweep_expansion_free(ex);
+
+    /* Replicas: one of three lands in a far minimum (a negative tau*, as
+     * the erfc fit sometimes does); the fit goes through the medians, so
+     * the exponent is still exact, while the table's mean shows the
+     * outlier. */
+    ex = expand_ok("{\"name\": \"dwr\", \"base\": " BASE_STEEL ", \"axes\": [{\"paths\": "
+                   "[\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
+                   " \"values\": [0.5, 5, 19, 75]}], \"replicas\": 3}");
+    json_t *rr[12];
+    for (size_t r = 0; r < 12; r++) {
+        double x = ex->points[r / 3].derived.rho_d_w_left;
+        double tau = 5000 * pow(x, 0.2);
+        double v = r % 3 == 0 ? tau * 0.999 : r % 3 == 1 ? tau : -4000.0;
+        rr[r] = fake_results(v, 10, 0.15, true, 1e-3);
+    }
+    fits = hc_sweep_fits_json(ex, rr);
+    f = fit_named(fits, "tau_star_vs_rho_d_w");
+    assert_int_equal(json_integer_value(json_object_get(f, "points")), 4);
+    assert_double_equal(json_real_value(json_object_get(f, "exponent")), 0.2, 1e-9);
+    json_decref(fits);
+    size_t ncol;
+    hc_sweep_columns(&ncol);
+    hc_sweep_stat *st = calloc(ncol, sizeof *st);
+    hc_sweep_point_stats(ex, 0, rr, st);
+    assert_true(st[col("tau_star_us")].mean < st[col("tau_star_us")].median);
+    assert_double_equal(st[col("tau_star_us")].median,
+                        0.999 * 5000 * pow(ex->points[0].derived.rho_d_w_left, 0.2), 1e-9);
+    free(st);
+    for (int i = 0; i < 12; i++)
+        json_decref(rr[i]);
     hc_sweep_expansion_free(ex);
 }
 

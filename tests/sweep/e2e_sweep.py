@@ -218,7 +218,8 @@ def test_other_users_and_scenes(exe, tmp):
               "chain-length-homogeneous", "toy-n39", "toy-n40", "reference-dw19"]:
         check(n in names, "scene %s listed" % n)
     ws = d.api("GET", "/v1/scenes/wall-softness")
-    check(ws["kind"] == "sweep" and ws["runs"] == 10, "wall-softness: 10 runs")
+    check(ws["kind"] == "sweep" and ws["points"] == 10 and ws["runs"] == 50,
+          "wall-softness: 10 points of 5 replicas")
     check(ws["body"]["axes"][0]["values"] ==
           [0.0041, 0.0071, 0.05, 0.5, 5, 10, 19, 30, 50, 75], "the paper's ten D_w")
     hm = d.api("GET", "/v1/scenes/homogeneous-materials")

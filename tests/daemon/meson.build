@@ -3,7 +3,8 @@
 # End-to-end tests of the HTTP daemon (python3 stdlib only): each starts the
 # real hertzchaind on 127.0.0.1:0 with a fresh SQLite file.
 if python3.found()
-  foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300]]
+  foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300],
+               ['e2e_example', 300]]
     test(t[0], python3,
       args : [files(t[0] + '.py'), hertzchaind],
       suite : 'e2e',
@@ -16,7 +17,8 @@ endif
 # module): cmocka, real SQLite files in a temporary directory.
 test_store_common = static_library('test_store_common',
   files('test_store_common.c'),
-  dependencies : [sqlite_dep])
+  include_directories : inc,
+  dependencies : [hc_store_dep, sqlite_dep])
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
              'test_jobs_pool', 'test_jobs_resume']
   exe = executable(t, files(t + '.c'),

@@ -2,6 +2,12 @@
 #ifndef TEST_JOBS_COMMON_H
 #define TEST_JOBS_COMMON_H
 
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,6 +67,18 @@ static hc_pool_config tj_config(const char *path, int workers, bool paused)
     cfg.workers = workers;
     cfg.start_paused = paused;
     return cfg;
+}
+
+/* A pool of one worker on path, started paused or not; the test fails
+ * when it cannot be made.  The caller frees it (hc_pool_free). */
+static hc_pool *tj_pool(const char *path, bool paused)
+{
+    hc_pool_config cfg = tj_config(path, 1, paused);
+    hc_error err;
+    hc_pool *pool = hc_pool_new(&cfg, &err);
+    if (!pool)
+        fail_msg("hc_pool_new(%s): %s", path, err.message);
+    return pool;
 }
 
 #endif

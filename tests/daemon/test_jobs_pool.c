@@ -17,42 +17,15 @@
 #include "test_jobs_common.h"
 #include "test_store_common.h"
 
-typedef struct fixture {
-    tsc_dir d;
-    hc_store *db;       /* the "HTTP thread's" connection */
-    hc_user alice, bob;
-} fixture;
-
-static int setup(void **state)
-{
-    fixture *f = calloc(1, sizeof *f);
-    tsc_dir_new(&f->d);
-    hc_error err;
-    f->db = hc_store_open(f->d.db, &err);
-    char t[HC_TOKEN_HEX_LEN + 1];
-    if (!f->db || hc_store_user_add(f->db, "alice", false, t, &f->alice, &err)
-        || hc_store_user_add(f->db, "bob", false, t, &f->bob, &err))
-        return -1;
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    fixture *f = *state;
-    hc_store_close(f->db);
-    tsc_dir_free(&f->d);
-    free(f);
-    return 0;
-}
+/* f->db is the "HTTP thread's" connection; the pool's workers open their
+ * own on f->d.db. */
+typedef tsc_fixture fixture;
 
 static void test_job_lifecycle(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, false);
     hc_spec *spec = tj_spec(5, 2000);
     int64_t id;
     assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
@@ -122,9 +95,7 @@ static void test_fair_scheduling(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, true);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, true);
     hc_spec *spec = tj_spec(5, 50);
     int64_t a[20], b;
     for (int i = 0; i < 20; i++) {
@@ -168,9 +139,7 @@ static void test_cancel_queued(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, true);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, true);
     hc_spec *spec = tj_spec(5, 100);
     int64_t id, other;
     assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &id, &err), HC_OK);
@@ -204,9 +173,7 @@ static void test_cancel_running_and_progress(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, false);
     /* Long enough never to finish during the test. */
     hc_spec *spec = tj_spec(38, 2e6);
     spec->record.every_us = 100;
@@ -269,9 +236,7 @@ static void test_cache(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, false);
     hc_spec *spec = tj_spec(5, 300);
     int64_t first, hit, fresh;
     assert_int_equal(hc_pool_submit(pool, f->db, &f->alice, spec, &first, &err), HC_OK);
@@ -378,9 +343,7 @@ static void test_failed_job_and_pool_goes_on(void **state)
 {
     fixture *f = *state;
     hc_error err;
-    hc_pool_config cfg = tj_config(f->d.db, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(f->d.db, false);
     /* A time step far above the contact time: the energy guard trips. */
     hc_spec *spec = tj_spec(5, 2000);
     spec->dt_us = 20;
@@ -526,15 +489,15 @@ int main(int argc, char **argv)
     if (argc == 3 && strcmp(argv[1], "--allocation-child") == 0)
         return allocation_child(argv[2]);
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_job_lifecycle, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_fair_scheduling, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cancel_queued, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cancel_running_and_progress, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_cache, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_limits_and_bad_specs, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_failed_job_and_pool_goes_on, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_allocation_failure_fails_the_job, setup,
-                                        teardown),
+        cmocka_unit_test_setup_teardown(test_job_lifecycle, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_fair_scheduling, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_queued, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_running_and_progress, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_cache, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_limits_and_bad_specs, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_failed_job_and_pool_goes_on, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_allocation_failure_fails_the_job, tsc_setup_users,
+                                        tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

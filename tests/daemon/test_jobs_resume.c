@@ -184,12 +184,34 @@ static void resume_and_finish(const char *path, int64_t id)
 {
     hc_error err;
     hc_store *db = hc_store_open(path, &err);
-    hc_pool_config cfg = tj_config(path, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(path, false);
     assert_int_equal(tj_wait_final(db, id, 300), HC_JOB_SUCCEEDED);
     hc_pool_free(pool);
     hc_store_close(db);
+}
+
+/* A child process (a daemon about to crash) that submits spec as u to a
+ * pool on path checkpointing every checkpoint_every_s, then waits to be
+ * killed; returns its pid.  No connection and no thread of ours crosses
+ * the fork: the child opens its own. */
+static pid_t fork_running_pool(const char *path, const hc_user *u,
+                               const hc_spec *spec, double checkpoint_every_s)
+{
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        hc_error e;
+        hc_store *db = hc_store_open(path, &e);
+        hc_pool_config cfg = tj_config(path, 1, false);
+        cfg.checkpoint_every_s = checkpoint_every_s;
+        hc_pool *pool = hc_pool_new(&cfg, &e);
+        int64_t id;
+        if (!db || !pool || hc_pool_submit(pool, db, u, spec, &id, &e) != HC_OK)
+            _exit(1);
+        for (;;)
+            pause();
+    }
+    return pid;
 }
 
 static void test_kill_9_and_resume(void **state)
@@ -199,21 +221,9 @@ static void test_kill_9_and_resume(void **state)
     tsc_dir_new(&d);
     hc_user u = make_user(d.db);
     hc_spec *spec = resume_spec();
-    /* No connection and no thread of ours crosses the fork. */
-    pid_t pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        hc_error e;
-        hc_store *db = hc_store_open(d.db, &e);
-        hc_pool_config cfg = tj_config(d.db, 1, false);
-        cfg.checkpoint_every_s = f->ref_seconds / 10 > 0.05 ? f->ref_seconds / 10 : 0.05;
-        hc_pool *pool = hc_pool_new(&cfg, &e);
-        int64_t id;
-        if (!db || !pool || hc_pool_submit(pool, db, &u, spec, &id, &e) != HC_OK)
-            _exit(1);
-        for (;;)
-            pause();
-    }
+    pid_t pid = fork_running_pool(d.db, &u, spec,
+                                  f->ref_seconds / 10 > 0.05 ? f->ref_seconds / 10
+                                                             : 0.05);
     /* Kill it once a checkpoint exists AND a chunk was flushed after it,
      * so that the resume has rows to delete. */
     char sql[400];
@@ -266,20 +276,7 @@ static void test_kill_before_first_checkpoint(void **state)
     tsc_dir_new(&d);
     hc_user u = make_user(d.db);
     hc_spec *spec = resume_spec();
-    pid_t pid = fork();
-    assert_true(pid >= 0);
-    if (pid == 0) {
-        hc_error e;
-        hc_store *db = hc_store_open(d.db, &e);
-        hc_pool_config cfg = tj_config(d.db, 1, false);
-        cfg.checkpoint_every_s = 3600;      /* never, in this run */
-        hc_pool *pool = hc_pool_new(&cfg, &e);
-        int64_t id;
-        if (!db || !pool || hc_pool_submit(pool, db, &u, spec, &id, &e) != HC_OK)
-            _exit(1);
-        for (;;)
-            pause();
-    }
+    pid_t pid = fork_running_pool(d.db, &u, spec, 3600);   /* never, in this run */
     /* Rows flushed (full chunks) but no checkpoint yet. */
     double t0 = tj_now();
     int64_t chunks = 0;
@@ -315,9 +312,7 @@ static void test_graceful_stop_and_resume(void **state)
     hc_spec *spec = resume_spec();
     hc_error err;
     hc_store *db = hc_store_open(d.db, &err);
-    hc_pool_config cfg = tj_config(d.db, 1, false);
-    hc_pool *pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
+    hc_pool *pool = tj_pool(d.db, false);
     int64_t id;
     assert_int_equal(hc_pool_submit(pool, db, &u, spec, &id, &err), HC_OK);
     hc_job_live live = {0};

@@ -98,3 +98,39 @@ int tsc_file_contains(const char *path, const char *needle)
     fclose(f);
     return found;
 }
+
+int tsc_setup_store(void **state)
+{
+    tsc_fixture *f = calloc(1, sizeof *f);
+    if (!f)
+        return -1;
+    tsc_dir_new(&f->d);
+    *state = f;
+    hc_error err;
+    f->db = hc_store_open(f->d.db, &err);
+    return f->db ? 0 : -1;
+}
+
+int tsc_setup_users(void **state)
+{
+    if (tsc_setup_store(state) != 0)
+        return -1;
+    tsc_fixture *f = *state;
+    hc_error err;
+    char t[HC_TOKEN_HEX_LEN + 1];
+    if (hc_store_user_add(f->db, "alice", false, t, &f->alice, &err) != HC_OK
+        || hc_store_user_add(f->db, "bob", false, t, &f->bob, &err) != HC_OK)
+        return -1;
+    return 0;
+}
+
+int tsc_teardown(void **state)
+{
+    tsc_fixture *f = *state;
+    if (!f)
+        return 0;
+    hc_store_close(f->db);
+    tsc_dir_free(&f->d);
+    free(f);
+    return 0;
+}

@@ -7,6 +7,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "store/store.h"
+
 typedef struct tsc_dir {
     char dir[256];
     char db[300];
@@ -24,5 +26,22 @@ int64_t tsc_sql_int(const char *path, const char *sql);
 char *tsc_sql_text(const char *path, const char *sql);
 /* Whether the bytes of the file at path contain needle. */
 int tsc_file_contains(const char *path, const char *needle);
+
+/* The cmocka fixture the store and pool tests share: a fresh directory,
+ * an open store on its database, and (tsc_setup_users) the two ordinary
+ * users alice and bob.  job is free for a test file's own setup. */
+typedef struct tsc_fixture {
+    tsc_dir d;
+    hc_store *db;
+    hc_user alice, bob;
+    int64_t job;
+} tsc_fixture;
+
+/* cmocka setups: *state becomes a calloc'ed tsc_fixture (freed by
+ * tsc_teardown); -1 when the store cannot be opened or a user added. */
+int tsc_setup_store(void **state);
+int tsc_setup_users(void **state);
+/* cmocka teardown of both: close the store, remove the directory. */
+int tsc_teardown(void **state);
 
 #endif

@@ -91,52 +91,47 @@ static void test_pragmas(void **state)
     tsc_dir_free(&d);
 }
 
-static void test_newer_schema_refused(void **state)
+/* A freshly migrated database, then tampered with by tamper_sql on a raw
+ * connection (as a later or a different build would leave it), must be
+ * refused by hc_store_open with HC_STORE_ESCHEMA and a message that
+ * contains needle. */
+static void assert_tampered_schema_refused(const char *tamper_sql,
+                                           const char *needle)
 {
-    (void)state;
     tsc_dir d;
     tsc_dir_new(&d);
     hc_error err;
     hc_store *db = hc_store_open(d.db, &err);
     assert_non_null(db);
     hc_store_close(db);
-    /* A later build recorded migration latest+1. */
     sqlite3 *raw;
     assert_int_equal(sqlite3_open(d.db, &raw), SQLITE_OK);
-    char sql[200];
-    snprintf(sql, sizeof sql,
-             "INSERT INTO schema_migrations VALUES (%d, '9999_future', 1)",
-             hc_store_schema_latest() + 1);
-    assert_int_equal(sqlite3_exec(raw, sql, NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(raw, tamper_sql, NULL, NULL, NULL), SQLITE_OK);
     sqlite3_close(raw);
     db = hc_store_open(d.db, &err);
     assert_null(db);
     assert_int_equal(err.code, HC_STORE_ESCHEMA);
-    assert_non_null(strstr(err.message, "newer"));
+    assert_non_null(strstr(err.message, needle));
     tsc_dir_free(&d);
+}
+
+static void test_newer_schema_refused(void **state)
+{
+    (void)state;
+    /* A later build recorded migration latest+1. */
+    char sql[200];
+    snprintf(sql, sizeof sql,
+             "INSERT INTO schema_migrations VALUES (%d, '9999_future', 1)",
+             hc_store_schema_latest() + 1);
+    assert_tampered_schema_refused(sql, "newer");
 }
 
 static void test_renamed_migration_refused(void **state)
 {
     (void)state;
-    tsc_dir d;
-    tsc_dir_new(&d);
-    hc_error err;
-    hc_store *db = hc_store_open(d.db, &err);
-    assert_non_null(db);
-    hc_store_close(db);
-    sqlite3 *raw;
-    assert_int_equal(sqlite3_open(d.db, &raw), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(raw,
-                                  "UPDATE schema_migrations SET name = '0001_other'"
-                                  " WHERE version = 1", NULL, NULL, NULL),
-                     SQLITE_OK);
-    sqlite3_close(raw);
-    db = hc_store_open(d.db, &err);
-    assert_null(db);
-    assert_int_equal(err.code, HC_STORE_ESCHEMA);
-    assert_non_null(strstr(err.message, "0001_other"));
-    tsc_dir_free(&d);
+    assert_tampered_schema_refused("UPDATE schema_migrations SET name = '0001_other'"
+                                   " WHERE version = 1",
+                                   "0001_other");
 }
 
 /* In a forked child (a second daemon process): try the lock and report

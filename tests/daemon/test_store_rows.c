@@ -18,36 +18,17 @@
 static const char HASH[] =
     "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
 
-typedef struct fixture {
-    tsc_dir d;
-    hc_store *db;
-    hc_user alice, bob;
-    int64_t job;
-} fixture;
+typedef tsc_fixture fixture;
 
+/* The shared fixture plus one queued job of alice's in f->job. */
 static int setup(void **state)
 {
-    fixture *f = calloc(1, sizeof *f);
-    tsc_dir_new(&f->d);
-    hc_error err;
-    f->db = hc_store_open(f->d.db, &err);
-    char t[HC_TOKEN_HEX_LEN + 1];
-    if (!f->db || hc_store_user_add(f->db, "alice", false, t, &f->alice, &err)
-        || hc_store_user_add(f->db, "bob", false, t, &f->bob, &err)
-        || hc_store_job_insert(f->db, f->alice.id, "j", "{\"n\":5}", HASH, true,
-                               100, &f->job, &err))
+    if (tsc_setup_users(state) != 0)
         return -1;
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state)
-{
     fixture *f = *state;
-    hc_store_close(f->db);
-    tsc_dir_free(&f->d);
-    free(f);
-    return 0;
+    hc_error err;
+    return hc_store_job_insert(f->db, f->alice.id, "j", "{\"n\":5}", HASH, true,
+                               100, &f->job, &err) == HC_OK ? 0 : -1;
 }
 
 static const char *const COLS3[] = {"t_us", "a", "b"};
@@ -564,14 +545,14 @@ static void test_list_pages(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_roundtrip_bit_exact, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_window, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_decimation_keeps_extremes, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_decimation_wide_stream, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_checkpoint_and_truncate, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_bad_appends_leave_db_unchanged, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_transitions_and_cache_reference, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_list_pages, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_roundtrip_bit_exact, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_window, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_keeps_extremes, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_wide_stream, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_checkpoint_and_truncate, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_bad_appends_leave_db_unchanged, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_transitions_and_cache_reference, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_list_pages, setup, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -14,31 +14,7 @@
 #include "store/store.h"
 #include "test_store_common.h"
 
-typedef struct fixture {
-    tsc_dir d;
-    hc_store *db;
-} fixture;
-
-static int setup(void **state)
-{
-    fixture *f = calloc(1, sizeof *f);
-    tsc_dir_new(&f->d);
-    hc_error err;
-    f->db = hc_store_open(f->d.db, &err);
-    if (!f->db)
-        return -1;
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    fixture *f = *state;
-    hc_store_close(f->db);
-    tsc_dir_free(&f->d);
-    free(f);
-    return 0;
-}
+typedef tsc_fixture fixture;
 
 static int is_hex64(const char *s)
 {
@@ -197,10 +173,10 @@ static void test_bootstrap_once(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_token_stored_as_hash_only, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_authenticate_and_revoke, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_bad_input_leaves_db_unchanged, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_bootstrap_once, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_token_stored_as_hash_only, tsc_setup_store, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_authenticate_and_revoke, tsc_setup_store, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_bad_input_leaves_db_unchanged, tsc_setup_store, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_bootstrap_once, tsc_setup_store, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -153,8 +153,8 @@ int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
     sqlite3_bind_int64(st, 1, job_id);
     sqlite3_bind_int(st, 2, stream);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)ncols);
-    sqlite3_bind_text(st, 4, joined, -1, SQLITE_TRANSIENT);
-    if ((rc = hc__exec_stmt(db, st, "declare stream", err)) != HC_OK)
+    if ((rc = hc__bind_text(db, st, 4, joined, "columns", err)) != HC_OK
+        || (rc = hc__exec_stmt(db, st, "declare stream", err)) != HC_OK)
         goto fail;
     rc = hc__commit(db, err);
     goto out;
@@ -210,6 +210,11 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
                             "chunks: %zu columns, the %s stream has %lld",
                             c->ncols, stream_names[c->stream],
                             (long long)ncols);
+    /* 8 * nrows * ncols bytes must fit a size_t (and a blob). */
+    if (c->nrows > SIZE_MAX / 8 / c->ncols)
+        return hc_error_set(err, HC_EINVAL, "chunks",
+                            "chunks: %zu rows of %zu columns is too large",
+                            c->nrows, c->ncols);
     size_t nvals = c->nrows * c->ncols;
     unsigned char *steps = malloc(8 * c->nrows);
     unsigned char *data = malloc(8 * nvals);
@@ -239,9 +244,11 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
         sqlite3_bind_double(st, 6, c->data[0]);
         sqlite3_bind_double(st, 7, c->data[(c->nrows - 1) * c->ncols]);
         sqlite3_bind_int64(st, 8, (sqlite3_int64)c->nrows);
-        sqlite3_bind_blob64(st, 9, steps, 8 * c->nrows, SQLITE_STATIC);
-        sqlite3_bind_blob64(st, 10, data, 8 * nvals, SQLITE_STATIC);
-        rc = hc__exec_stmt(db, st, "append chunk", err);
+        if ((rc = hc__bind_blob(db, st, 9, steps, 8 * c->nrows, "chunks: steps",
+                                err)) == HC_OK
+            && (rc = hc__bind_blob(db, st, 10, data, 8 * nvals, "chunks: data",
+                                   err)) == HC_OK)
+            rc = hc__exec_stmt(db, st, "append chunk", err);
         /* The blobs were bound SQLITE_STATIC: unbind before freeing. */
         sqlite3_clear_bindings(st);
     }
@@ -291,9 +298,10 @@ int hc_store_append(hc_store *db, int64_t job_id,
         sqlite3_bind_int64(st, 1, job_id);
         sqlite3_bind_int64(st, 2, checkpoint->step);
         sqlite3_bind_int64(st, 3, hc_store_now_us());
-        sqlite3_bind_blob64(st, 4, checkpoint->data, checkpoint->size,
-                            SQLITE_STATIC);
-        rc = hc__exec_stmt(db, st, "store checkpoint", err);
+        rc = hc__bind_blob(db, st, 4, checkpoint->data, checkpoint->size,
+                           "checkpoint", err);
+        if (rc == HC_OK)
+            rc = hc__exec_stmt(db, st, "store checkpoint", err);
         sqlite3_clear_bindings(st);
         if (rc != HC_OK)
             goto fail;
@@ -305,13 +313,10 @@ int hc_store_append(hc_store *db, int64_t job_id,
                 goto fail;
             }
             sqlite3_bind_int64(st, 1, job_id);
-            sqlite3_bind_int64(st, 2, p->steps);
-            sqlite3_bind_int64(st, 3, p->steps_total);
-            sqlite3_bind_double(st, 4, p->fraction);
-            sqlite3_bind_double(st, 5, p->t_us);
-            sqlite3_bind_double(st, 6, p->steps_per_s);
-            sqlite3_bind_double(st, 7, p->eta_s);
-            sqlite3_bind_double(st, 8, p->energy_rel_error);
+            if (hc__bind_progress(st, 2, p) != SQLITE_OK) {
+                rc = hc__sql_error(db, "progress", err);
+                goto fail;
+            }
             if ((rc = hc__exec_stmt(db, st, "store progress", err)) != HC_OK)
                 goto fail;
         }
@@ -450,7 +455,9 @@ static int decode_chunk(struct hc_store_cursor *c, sqlite3_stmt *st,
     size_t nsteps = (size_t)sqlite3_column_bytes(st, col_nrows + 1);
     const unsigned char *data = sqlite3_column_blob(st, col_nrows + 2);
     size_t ndata = (size_t)sqlite3_column_bytes(st, col_nrows + 2);
-    if (nrows == 0 || nsteps != 8 * nrows || ndata != 8 * nrows * c->ncols)
+    /* A damaged nrows must not wrap the size products below. */
+    if (nrows == 0 || nrows > SIZE_MAX / 8 / c->ncols || nsteps != 8 * nrows
+        || ndata != 8 * nrows * c->ncols)
         return hc_error_set(err, HC_EIO, NULL,
                             "database: a %s chunk is damaged (%zu rows, %zu "
                             "and %zu bytes)", stream_names[c->stream], nrows,
@@ -910,7 +917,10 @@ int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
     rc = read_rows(db, &w, max_points, out, err);
     sqlite3_reset(w.st);
 out:
-    sqlite3_exec(db->db, "COMMIT", NULL, NULL, NULL);
+    /* Ending a read transaction cannot lose data; if COMMIT fails anyway
+     * the connection must still not stay inside it. */
+    if (sqlite3_exec(db->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
+        hc__rollback(db);
     free(joined);
     free(w.cur.steps);
     free(w.cur.data);

@@ -236,6 +236,36 @@ int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
     return status;
 }
 
+int hc__bind_progress(sqlite3_stmt *st, int first, const hc_job_progress *p)
+{
+    int rc = sqlite3_bind_int64(st, first, p->steps);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_bind_int64(st, first + 1, p->steps_total);
+    const double reals[] = {p->fraction, p->t_us, p->steps_per_s, p->eta_s,
+                            p->energy_rel_error};
+    for (int k = 0; rc == SQLITE_OK && k < 5; k++)
+        rc = sqlite3_bind_double(st, first + 2 + k, reals[k]);
+    return rc;
+}
+
+int hc__bind_text(hc_store *db, sqlite3_stmt *st, int i, const char *text,
+                  const char *field, hc_error *err)
+{
+    if (sqlite3_bind_text(st, i, text, -1, SQLITE_TRANSIENT) != SQLITE_OK)
+        return hc__sql_error(db, field, err);
+    return HC_OK;
+}
+
+int hc__bind_blob(hc_store *db, sqlite3_stmt *st, int i, const void *data,
+                  size_t size, const char *field, hc_error *err)
+{
+    /* SQLITE_STATIC: the caller keeps data alive until the statement is
+     * stepped and its bindings cleared. */
+    if (sqlite3_bind_blob64(st, i, data, size, SQLITE_STATIC) != SQLITE_OK)
+        return hc__sql_error(db, field, err);
+    return HC_OK;
+}
+
 char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom)
 {
     const unsigned char *text = sqlite3_column_text(st, i);
@@ -370,9 +400,10 @@ static int migrate(hc_store *db, hc_error *err)
             goto fail;
         }
         sqlite3_bind_int(ins, 1, m->version);
-        sqlite3_bind_text(ins, 2, m->name, -1, SQLITE_STATIC);
         sqlite3_bind_int64(ins, 3, hc_store_now_us());
-        int done = sqlite3_step(ins);
+        int done = sqlite3_bind_text(ins, 2, m->name, -1, SQLITE_STATIC)
+                           == SQLITE_OK
+                       ? sqlite3_step(ins) : SQLITE_ERROR;
         sqlite3_finalize(ins);
         if (done != SQLITE_DONE) {
             rc = hc__sql_error(db, "record migration", err);
@@ -447,16 +478,20 @@ hc_store *hc_store_open(const char *path, hc_error *err)
     /* Make sure WAL really is on (a read-only or odd filesystem refuses). */
     sqlite3_stmt *st = NULL;
     if (sqlite3_prepare_v2(db->db, "PRAGMA journal_mode", -1, &st, NULL)
-            == SQLITE_OK
-        && sqlite3_step(st) == SQLITE_ROW) {
-        const char *mode = (const char *)sqlite3_column_text(st, 0);
-        if (!mode || strcmp(mode, "wal") != 0) {
-            hc_error_set(err, HC_EIO, NULL,
-                         "database %s: cannot switch to WAL mode (got %s)",
-                         path, mode ? mode : "?");
-            sqlite3_finalize(st);
-            goto fail;
-        }
+            != SQLITE_OK
+        || sqlite3_step(st) != SQLITE_ROW) {
+        /* Unverified is not verified: fail rather than run without WAL. */
+        hc__sql_error(db, "PRAGMA journal_mode", err);
+        sqlite3_finalize(st);
+        goto fail;
+    }
+    const char *mode = (const char *)sqlite3_column_text(st, 0);
+    if (!mode || strcmp(mode, "wal") != 0) {
+        hc_error_set(err, HC_EIO, NULL,
+                     "database %s: cannot switch to WAL mode (got %s)",
+                     path, mode ? mode : "?");
+        sqlite3_finalize(st);
+        goto fail;
     }
     sqlite3_finalize(st);
     if (!fully_migrated(db) && migrate(db, err) != HC_OK)

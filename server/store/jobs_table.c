@@ -139,14 +139,18 @@ static int check_insert_args(const char *name, const char *spec_json,
     return HC_OK;
 }
 
-int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
-                        const char *spec_json, const char *spec_hash,
-                        bool cache, double size, int64_t *id_out,
-                        hc_error *err)
+/* The two inserts' common part, in one transaction: check the arguments
+ * and the owner, run sql with ?1 owner_id, ?2 name, ?3 now, ?4 spec_hash,
+ * ?5 size, ?6 spec_json and ?7 p7 bound, and return the new id.  When
+ * copies (a cache hit: p7 is the source job) an insert of no row means
+ * the source is not a succeeded job: HC_STORE_ECONFLICT.  Any failure
+ * rolls the transaction back. */
+static int insert_job(hc_store *db, const char *sql, const char *context,
+                      int64_t owner_id, const char *name,
+                      const char *spec_json, const char *spec_hash,
+                      double size, int64_t p7, bool copies,
+                      int64_t *id_out, hc_error *err)
 {
-    static const char sql[] =
-        "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache,"
-        " size, spec_json) VALUES (?, ?, 'queued', ?, ?, ?, ?, ?)";
     int rc = check_insert_args(name, spec_json, spec_hash, size, err);
     if (rc != HC_OK)
         return rc;
@@ -160,14 +164,19 @@ int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
         goto fail;
     }
     sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
     sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_text(st, 4, spec_hash, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int(st, 5, cache ? 1 : 0);
-    sqlite3_bind_double(st, 6, size);
-    sqlite3_bind_text(st, 7, spec_json, -1, SQLITE_TRANSIENT);
-    if ((rc = hc__exec_stmt(db, st, "insert job", err)) != HC_OK)
+    sqlite3_bind_double(st, 5, size);
+    sqlite3_bind_int64(st, 7, p7);
+    if ((rc = hc__bind_text(db, st, 2, name, "/name", err)) != HC_OK
+        || (rc = hc__bind_text(db, st, 4, spec_hash, "spec_hash", err)) != HC_OK
+        || (rc = hc__bind_text(db, st, 6, spec_json, "spec_json", err)) != HC_OK
+        || (rc = hc__exec_stmt(db, st, context, err)) != HC_OK)
         goto fail;
+    if (copies && sqlite3_changes(db->db) != 1) {
+        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
+                          "job %lld is not a succeeded job", (long long)p7);
+        goto fail;
+    }
     int64_t id = sqlite3_last_insert_rowid(db->db);
     if ((rc = hc__commit(db, err)) != HC_OK)
         return rc;
@@ -178,6 +187,18 @@ int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
 fail:
     hc__rollback(db);
     return rc;
+}
+
+int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
+                        const char *spec_json, const char *spec_hash,
+                        bool cache, double size, int64_t *id_out,
+                        hc_error *err)
+{
+    static const char sql[] =
+        "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache,"
+        " size, spec_json) VALUES (?1, ?2, 'queued', ?3, ?4, ?7, ?5, ?6)";
+    return insert_job(db, sql, "insert job", owner_id, name, spec_json,
+                      spec_hash, size, cache ? 1 : 0, false, id_out, err);
 }
 
 int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
@@ -196,42 +217,8 @@ int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
         "SELECT ?1, ?2, 'succeeded', ?3, ?3, ?3, ?4, 1, ?5, id, steps,"
         " steps_total, fraction, t_us, 0, 0, energy_rel_error, ?6, results_json"
         " FROM jobs WHERE id = ?7 AND state = 'succeeded'";
-    int rc = check_insert_args(name, spec_json, spec_hash, size, err);
-    if (rc != HC_OK)
-        return rc;
-    if ((rc = hc__begin(db, err)) != HC_OK)
-        return rc;
-    if ((rc = check_owner(db, owner_id, err)) != HC_OK)
-        goto fail;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_text(st, 4, spec_hash, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_double(st, 5, size);
-    sqlite3_bind_text(st, 6, spec_json, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(st, 7, from_id);
-    if ((rc = hc__exec_stmt(db, st, "insert cached job", err)) != HC_OK)
-        goto fail;
-    if (sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "job %lld is not a succeeded job", (long long)from_id);
-        goto fail;
-    }
-    int64_t id = sqlite3_last_insert_rowid(db->db);
-    if ((rc = hc__commit(db, err)) != HC_OK)
-        return rc;
-    if (id_out)
-        *id_out = id;
-    return HC_OK;
-
-fail:
-    hc__rollback(db);
-    return rc;
+    return insert_job(db, sql, "insert cached job", owner_id, name, spec_json,
+                      spec_hash, size, from_id, true, id_out, err);
 }
 
 int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
@@ -541,20 +528,19 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
     sqlite3_bind_int64(st, 1, id);
     sqlite3_bind_text(st, 2, state_names[state], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 3, hc_store_now_us());
-    if (state == HC_JOB_SUCCEEDED)
-        sqlite3_bind_text(st, 4, results_json, -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st, 5, state == HC_JOB_FAILED ? error_code : 0);
-    if (state == HC_JOB_FAILED)
-        sqlite3_bind_text(st, 6, error_message ? error_message : "failed", -1,
-                          SQLITE_TRANSIENT);
-    if (progress) {
-        sqlite3_bind_int64(st, 7, progress->steps);
-        sqlite3_bind_int64(st, 8, progress->steps_total);
-        sqlite3_bind_double(st, 9, progress->fraction);
-        sqlite3_bind_double(st, 10, progress->t_us);
-        sqlite3_bind_double(st, 11, progress->steps_per_s);
-        sqlite3_bind_double(st, 12, progress->eta_s);
-        sqlite3_bind_double(st, 13, progress->energy_rel_error);
+    if (state == HC_JOB_SUCCEEDED
+        && (rc = hc__bind_text(db, st, 4, results_json, "results_json", err))
+               != HC_OK)
+        goto fail;
+    if (state == HC_JOB_FAILED
+        && (rc = hc__bind_text(db, st, 6,
+                               error_message ? error_message : "failed",
+                               "error_message", err)) != HC_OK)
+        goto fail;
+    if (progress && hc__bind_progress(st, 7, progress) != SQLITE_OK) {
+        rc = hc__sql_error(db, "progress", err);
+        goto fail;
     }
     if ((rc = hc__exec_stmt(db, st, "finish job", err)) != HC_OK)
         goto fail;
@@ -618,9 +604,9 @@ int hc_store_curve_put(hc_store *db, int64_t job_id, const char *name,
         goto fail;
     }
     sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 3, json, -1, SQLITE_TRANSIENT);
-    if ((rc = hc__exec_stmt(db, st, "store curve", err)) != HC_OK)
+    if ((rc = hc__bind_text(db, st, 2, name, "name", err)) != HC_OK
+        || (rc = hc__bind_text(db, st, 3, json, "json", err)) != HC_OK
+        || (rc = hc__exec_stmt(db, st, "store curve", err)) != HC_OK)
         goto fail;
     return hc__commit(db, err);
 

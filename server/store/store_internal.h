@@ -42,6 +42,24 @@ void hc__rollback(hc_store *db);
 int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
                   hc_error *err);
 
+/* Bind the seven fields of p (steps, steps_total, fraction, t_us,
+ * steps_per_s, eta_s, energy_rel_error) to parameters first .. first+6:
+ * the job-progress columns, in that order, wherever they are written.
+ * SQLITE_OK, or the code of the first bind that failed. */
+int hc__bind_progress(sqlite3_stmt *st, int first, const hc_job_progress *p);
+
+/* sqlite3_bind_text / _blob64 with SQLITE_TRANSIENT or SQLITE_STATIC
+ * copy or reference caller data and are the binds that can fail at run
+ * time (SQLITE_NOMEM, SQLITE_TOOBIG over SQLITE_LIMIT_LENGTH); a failed
+ * bind leaves the parameter NULL, which would store a job without its
+ * results.  These check it and fill err naming field: HC_OK or the
+ * status of hc__sql_error.  (Integer and double binds fail only for a
+ * wrong index, which every test exercises.) */
+int hc__bind_text(hc_store *db, sqlite3_stmt *st, int i, const char *text,
+                  const char *field, hc_error *err);
+int hc__bind_blob(hc_store *db, sqlite3_stmt *st, int i, const void *data,
+                  size_t size, const char *field, hc_error *err);
+
 /* A malloc'ed copy of the text column i, or NULL for SQL NULL. The caller
  * frees it.  *oom is set when the copy failed for a non-NULL value. */
 char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom);

@@ -155,9 +155,9 @@ static int insert_token(hc_store *db, int64_t user_id,
     if (!st)
         return err ? err->code : HC_EIO;
     sqlite3_bind_int64(st, 1, user_id);
-    sqlite3_bind_text(st, 2, hash, -1, SQLITE_TRANSIENT);
     sqlite3_bind_int64(st, 3, hc_store_now_us());
-    rc = hc__exec_stmt(db, st, "insert token", err);
+    if ((rc = hc__bind_text(db, st, 2, hash, "token hash", err)) == HC_OK)
+        rc = hc__exec_stmt(db, st, "insert token", err);
     if (rc == HC_OK)
         memcpy(token_out, token, sizeof token);
     return rc;
@@ -178,10 +178,10 @@ static int insert_user(hc_store *db, const char *name, bool admin,
     if (!st)
         return err ? err->code : HC_EIO;
     int64_t now = hc_store_now_us();
-    sqlite3_bind_text(st, 1, name, -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st, 2, admin ? 1 : 0);
     sqlite3_bind_int64(st, 3, now);
-    rc = hc__exec_stmt(db, st, "insert user", err);
+    if ((rc = hc__bind_text(db, st, 1, name, "/name", err)) == HC_OK)
+        rc = hc__exec_stmt(db, st, "insert user", err);
     if (rc != HC_OK)
         return rc;
     int64_t id = sqlite3_last_insert_rowid(db->db);

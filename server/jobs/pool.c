@@ -214,16 +214,31 @@ hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
     pool->cfg.db_path = pool->db_path;
     pool->paused = cfg->start_paused;
     hc__sched_init(&pool->sched);
+    /* change_cv runs on CLOCK_MONOTONIC (hc_pool_wait's deadlines); each
+     * primitive is checked and unwound in reverse order, because
+     * hc_pool_free may only destroy what exists. */
     pthread_condattr_t ca;
-    pthread_condattr_init(&ca);
-    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
-    if (pthread_mutex_init(&pool->mu, NULL) != 0) {
-        hc_error_set(err, HC_ENOMEM, NULL, "cannot create a mutex");
+    if (pthread_condattr_init(&ca) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create a condition attribute");
         goto fail_alloc;
     }
-    pthread_mutex_init(&pool->submit_mu, NULL);
-    pthread_cond_init(&pool->work_cv, NULL);
-    pthread_cond_init(&pool->change_cv, &ca);
+    int bad = pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    if (bad || pthread_mutex_init(&pool->mu, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create the pool mutex");
+        goto fail_attr;
+    }
+    if (pthread_mutex_init(&pool->submit_mu, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create the submit mutex");
+        goto fail_mu;
+    }
+    if (pthread_cond_init(&pool->work_cv, NULL) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create work_cv");
+        goto fail_submit_mu;
+    }
+    if (pthread_cond_init(&pool->change_cv, &ca) != 0) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot create change_cv");
+        goto fail_work_cv;
+    }
     pthread_condattr_destroy(&ca);
 
     /* Every worker's connection is opened here, so that a bad path or
@@ -253,6 +268,14 @@ fail_workers:
     hc_pool_free(pool);
     return NULL;
 
+fail_work_cv:
+    pthread_cond_destroy(&pool->work_cv);
+fail_submit_mu:
+    pthread_mutex_destroy(&pool->submit_mu);
+fail_mu:
+    pthread_mutex_destroy(&pool->mu);
+fail_attr:
+    pthread_condattr_destroy(&ca);
 fail_alloc:
     free(pool->db_path);
     free(pool->workers);

@@ -158,6 +158,18 @@ bool hc__job_state_final(const char *state);
 /* The exit code a final job maps to: 0 succeeded, 1 failed or cancelled. */
 int hc__job_exit_code(const struct json_t *job);
 
+/* The job IDs that are cmd's positional arguments (at least one), every
+ * one checked before any request is made: *ids gets a.npos entries
+ * (malloc'ed) and *jobs a new, empty array for the replies; the caller
+ * frees both, also on failure.  0, or the exit code of the usage error or
+ * failure already recorded in cli. */
+int hc__job_ids_parse(hc__cli *cli, const char *cmd, const hc__args *a,
+                      long **ids, struct json_t **jobs);
+
+/* The --json output of a command over several jobs: {"jobs": [job…]} on
+ * stdout.  0, or HC__EXIT_SERVER with cli->fail set. */
+int hc__print_jobs_json(hc__cli *cli, struct json_t *jobs);
+
 /* Poll job id every ~200 ms until it reaches a final state, drawing the
  * progress bar on stderr when cli allows it.  *final receives the final job
  * object (new reference).  Returns 0 (whatever the job's outcome) or an

@@ -31,16 +31,7 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
         return rc;
     long *ids = NULL;
     json_t *jobs = NULL;
-    if (a.npos == 0) {
-        rc = hc__usage(cli, "cancel: missing job ID");
-        goto done;
-    }
-    if (!(ids = calloc((size_t)a.npos, sizeof *ids)) || !(jobs = json_array())) {
-        rc = hc__failf(cli, HC__EXIT_SERVER, "out of memory");
-        goto done;
-    }
-    for (int i = 0; i < a.npos && !rc; i++)
-        rc = hc__parse_job_id(cli, a.pos[i], &ids[i]);
+    rc = hc__job_ids_parse(cli, "cancel", &a, &ids, &jobs);
     hc__http *h = rc ? NULL : hc__cli_http(cli);
     if (!rc && !h)
         rc = cli->fail.exit_code;
@@ -56,13 +47,8 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
         }
         json_array_append_new(jobs, job);
     }
-    if (!rc && cli->json) {
-        json_t *out = json_pack("{sO}", "jobs", jobs);
-        if (!out || hc__print_json(out) != 0)
-            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
-        json_decref(out);
-    }
-done:
+    if (!rc && cli->json)
+        rc = hc__print_jobs_json(cli, jobs);
     json_decref(jobs);
     free(ids);
     hc__args_free(&a);

@@ -153,6 +153,31 @@ static void print_outcome(const json_t *job)
     putchar('\n');
 }
 
+int hc__job_ids_parse(hc__cli *cli, const char *cmd, const hc__args *a,
+                      long **ids, json_t **jobs)
+{
+    *ids = NULL;
+    *jobs = NULL;
+    if (a->npos == 0)
+        return hc__usage(cli, "%s: missing job ID", cmd);
+    if (!(*ids = calloc((size_t)a->npos, sizeof **ids)) || !(*jobs = json_array()))
+        return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+    int rc = 0;
+    for (int i = 0; i < a->npos && !rc; i++)
+        rc = hc__parse_job_id(cli, a->pos[i], &(*ids)[i]);
+    return rc;
+}
+
+int hc__print_jobs_json(hc__cli *cli, json_t *jobs)
+{
+    json_t *out = json_pack("{sO}", "jobs", jobs);
+    int rc = 0;
+    if (!out || hc__print_json(out) != 0)
+        rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+    json_decref(out);
+    return rc;
+}
+
 int hc__cmd_wait(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;
@@ -161,18 +186,10 @@ int hc__cmd_wait(hc__cli *cli, int argc, char **argv)
         return rc;
     long *ids = NULL;
     json_t *jobs = NULL;
-    if (a.npos == 0) {
-        rc = hc__usage(cli, "wait: missing job ID");
+    /* Every id is checked before waiting on the first, so a typo in the
+     * third is reported now and not after an hour. */
+    if ((rc = hc__job_ids_parse(cli, "wait", &a, &ids, &jobs)))
         goto done;
-    }
-    if (!(ids = calloc((size_t)a.npos, sizeof *ids)) || !(jobs = json_array())) {
-        rc = hc__failf(cli, HC__EXIT_SERVER, "out of memory");
-        goto done;
-    }
-    /* Check every id before waiting on the first, so a typo in the third
-     * is reported now and not after an hour. */
-    for (int i = 0; i < a.npos && !rc; i++)
-        rc = hc__parse_job_id(cli, a.pos[i], &ids[i]);
     int outcome = HC__EXIT_OK;
     for (int i = 0; i < a.npos && !rc; i++) {
         json_t *job;
@@ -190,12 +207,8 @@ int hc__cmd_wait(hc__cli *cli, int argc, char **argv)
             print_outcome(job);
         json_array_append_new(jobs, job);
     }
-    if (!rc && cli->json) {
-        json_t *out = json_pack("{sO}", "jobs", jobs);
-        if (!out || hc__print_json(out) != 0)
-            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
-        json_decref(out);
-    }
+    if (!rc && cli->json)
+        rc = hc__print_jobs_json(cli, jobs);
     if (!rc)
         rc = outcome;
 done:

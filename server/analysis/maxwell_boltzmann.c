@@ -34,20 +34,25 @@ typedef struct mb_data {
     size_t n;
 } mb_data;
 
+/* The normal density of variance k at distance z from its mean: the
+ * model of the residuals, of their Jacobian and of the fitted curve. */
+static double normal_density(double z, double k)
+{
+    return exp(-z * z / (2.0 * k)) / sqrt(2.0 * M_PI * k);
+}
+
 /* Residuals A g(u) - p, g the normal density of mean m, variance k. */
 static int mb_f(const gsl_vector *x, void *params, gsl_vector *f)
 {
     const mb_data *d = params;
     double A = gsl_vector_get(x, 0), m = gsl_vector_get(x, 1),
            k = gsl_vector_get(x, 2);
-    for (size_t i = 0; i < d->n; i++) {
-        double z = d->u[i] - m;
-        double g = exp(-z * z / (2.0 * k)) / sqrt(2.0 * M_PI * k);
-        gsl_vector_set(f, i, A * g - d->p[i]);
-    }
+    for (size_t i = 0; i < d->n; i++)
+        gsl_vector_set(f, i, A * normal_density(d->u[i] - m, k) - d->p[i]);
     return GSL_SUCCESS;
 }
 
+/* Jacobian of mb_f with respect to (A, m, k). */
 static int mb_df(const gsl_vector *x, void *params, gsl_matrix *J)
 {
     const mb_data *d = params;
@@ -55,7 +60,7 @@ static int mb_df(const gsl_vector *x, void *params, gsl_matrix *J)
            k = gsl_vector_get(x, 2);
     for (size_t i = 0; i < d->n; i++) {
         double z = d->u[i] - m;
-        double g = exp(-z * z / (2.0 * k)) / sqrt(2.0 * M_PI * k);
+        double g = normal_density(z, k);
         gsl_matrix_set(J, i, 0, g);
         gsl_matrix_set(J, i, 1, A * g * z / k);
         gsl_matrix_set(J, i, 2, A * g * (z * z / (2.0 * k * k) - 0.5 / k));
@@ -164,8 +169,7 @@ int hc_maxwell_boltzmann_fit(const double *w, size_t n, int bins, int grains,
 
     for (int b = 0; b < bins; b++) {
         double z = u[b] - sol.x[1];
-        double g = sol.x[0] * exp(-z * z / (2.0 * sol.x[2])) /
-                   sqrt(2.0 * M_PI * sol.x[2]);
+        double g = sol.x[0] * normal_density(z, sol.x[2]);
         if (centre)
             centre[b] = u[b] * sd;
         if (density)

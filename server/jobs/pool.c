@@ -387,6 +387,10 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     char hash[65];
     hc_spec_canonical_hash(spec, hash);
+    if (!hash[0]) {
+        free(spec_json);
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    }
 
     pthread_mutex_lock(&pool->submit_mu);
     pthread_mutex_lock(&pool->mu);

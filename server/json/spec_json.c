@@ -690,6 +690,36 @@ int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
 /* ------------------------------------------------------------------ */
 /* Output                                                              */
 
+/* Every set and append of the output goes through these: an allocation
+ * failure (a NULL value or container, or a failed insert) clears *ok, so
+ * that a spec is never written with keys silently missing. */
+static void set(int *ok, json_t *obj, const char *key, json_t *v)
+{
+    if (!obj || !v || json_object_set_new(obj, key, v) != 0) {
+        *ok = 0;
+        if (!obj)
+            json_decref(v);
+    }
+}
+
+static void append(int *ok, json_t *arr, json_t *v)
+{
+    if (!arr || !v || json_array_append_new(arr, v) != 0) {
+        *ok = 0;
+        if (!arr)
+            json_decref(v);
+    }
+}
+
+/* The container o when every set into it succeeded, else NULL (o freed). */
+static json_t *built(json_t *o, int ok)
+{
+    if (ok && o)
+        return o;
+    json_decref(o);
+    return NULL;
+}
+
 /* json_real refuses non-finite values; those become null. */
 static json_t *real_or_null(double x)
 {
@@ -705,30 +735,32 @@ static json_t *material_to_json(const hc_material *m)
         t->poisson_ratio == m->poisson_ratio &&
         t->density_mg_mm3 == m->density_mg_mm3)
         return json_string(t->name);
+    int ok = 1;
     json_t *o = json_object();
-    json_object_set_new(o, "youngs_modulus_gpa",
+    set(&ok, o, "youngs_modulus_gpa",
                         real_or_null(m->youngs_modulus_gpa));
-    json_object_set_new(o, "poisson_ratio", real_or_null(m->poisson_ratio));
-    json_object_set_new(o, "density_mg_mm3", real_or_null(m->density_mg_mm3));
-    return o;
+    set(&ok, o, "poisson_ratio", real_or_null(m->poisson_ratio));
+    set(&ok, o, "density_mg_mm3", real_or_null(m->density_mg_mm3));
+    return built(o, ok);
 }
 
 /* A wall as the one-member object of its kind.  New reference. */
 static json_t *wall_to_json(const hc_wall *w)
 {
+    int ok = 1;
     json_t *o = json_object();
     switch (w->kind) {
     case HC_WALL_MATERIAL:
-        json_object_set_new(o, "material", material_to_json(&w->material));
+        set(&ok, o, "material", material_to_json(&w->material));
         break;
     case HC_WALL_PREFACTOR:
-        json_object_set_new(o, "d_prefactor", real_or_null(w->d_prefactor));
+        set(&ok, o, "d_prefactor", real_or_null(w->d_prefactor));
         break;
     case HC_WALL_ABSENT:
-        json_object_set_new(o, "absent", json_true());
+        set(&ok, o, "absent", json_true());
         break;
     }
-    return o;
+    return built(o, ok);
 }
 
 /* The full spec in the schema's key order.  "analyses" is written only
@@ -737,88 +769,89 @@ static json_t *wall_to_json(const hc_wall *w)
  * a default rather than frozen into a list. */
 json_t *hc_spec_to_json(const hc_spec *s)
 {
+    int ok = 1;
     json_t *root = json_object();
-    json_object_set_new(root, "name", json_string(s->name));
+    set(&ok, root, "name", json_string(s->name));
 
     json_t *chain = json_object();
-    json_object_set_new(chain, "n", json_integer(s->n));
-    json_object_set_new(chain, "radius_mm", real_or_null(s->radius_mm));
-    json_object_set_new(chain, "material", material_to_json(&s->material));
+    set(&ok, chain, "n", json_integer(s->n));
+    set(&ok, chain, "radius_mm", real_or_null(s->radius_mm));
+    set(&ok, chain, "material", material_to_json(&s->material));
     json_t *segs = json_array();
     for (int i = 0; i < s->n_segments; i++) {
         const hc_segment *g = &s->segments[i];
         json_t *o = json_object();
-        json_object_set_new(o, "first", json_integer(g->first));
-        json_object_set_new(o, "last", json_integer(g->last));
+        set(&ok, o, "first", json_integer(g->first));
+        set(&ok, o, "last", json_integer(g->last));
         if (g->has_radius)
-            json_object_set_new(o, "radius_mm", real_or_null(g->radius_mm));
+            set(&ok, o, "radius_mm", real_or_null(g->radius_mm));
         if (g->has_material)
-            json_object_set_new(o, "material", material_to_json(&g->material));
-        json_array_append_new(segs, o);
+            set(&ok, o, "material", material_to_json(&g->material));
+        append(&ok, segs, o);
     }
-    json_object_set_new(chain, "segments", segs);
-    json_object_set_new(root, "chain", chain);
+    set(&ok, chain, "segments", segs);
+    set(&ok, root, "chain", chain);
 
     json_t *walls = json_object();
-    json_object_set_new(walls, "left", wall_to_json(&s->left));
-    json_object_set_new(walls, "right", wall_to_json(&s->right));
-    json_object_set_new(root, "walls", walls);
+    set(&ok, walls, "left", wall_to_json(&s->left));
+    set(&ok, walls, "right", wall_to_json(&s->right));
+    set(&ok, root, "walls", walls);
 
     json_t *kicks = json_array();
     for (int i = 0; i < s->n_kicks; i++) {
         json_t *o = json_object();
-        json_object_set_new(o, "grain", json_integer(s->kicks[i].grain));
-        json_object_set_new(o, "velocity_mm_us",
+        set(&ok, o, "grain", json_integer(s->kicks[i].grain));
+        set(&ok, o, "velocity_mm_us",
                             real_or_null(s->kicks[i].velocity_mm_us));
-        json_array_append_new(kicks, o);
+        append(&ok, kicks, o);
     }
-    json_object_set_new(root, "kicks", kicks);
+    set(&ok, root, "kicks", kicks);
 
-    json_object_set_new(root, "contact_exponent",
+    set(&ok, root, "contact_exponent",
                         real_or_null(s->contact_exponent));
-    json_object_set_new(root, "t_end_us", real_or_null(s->t_end_us));
+    set(&ok, root, "t_end_us", real_or_null(s->t_end_us));
     if (s->dt_us > 0)
-        json_object_set_new(root, "dt_us", real_or_null(s->dt_us));
+        set(&ok, root, "dt_us", real_or_null(s->dt_us));
     else
-        json_object_set_new(root, "tolerance", real_or_null(s->tolerance));
+        set(&ok, root, "tolerance", real_or_null(s->tolerance));
 
     const hc_record *r = &s->record;
     json_t *rec = json_object();
-    json_object_set_new(rec, "every_us", real_or_null(r->every_us));
-    json_object_set_new(rec, "ke_density_every_us",
+    set(&ok, rec, "every_us", real_or_null(r->every_us));
+    set(&ok, rec, "ke_density_every_us",
                         real_or_null(r->ke_density_every_us));
     json_t *gv = json_array();
     for (int i = 0; i < r->n_grain_velocities; i++)
-        json_array_append_new(gv, json_integer(r->grain_velocities[i]));
-    json_object_set_new(rec, "grain_velocities", gv);
-    json_object_set_new(rec, "grain_velocities_every_us",
+        append(&ok, gv, json_integer(r->grain_velocities[i]));
+    set(&ok, rec, "grain_velocities", gv);
+    set(&ok, rec, "grain_velocities_every_us",
                         real_or_null(r->grain_velocities_every_us > 0
                                          ? r->grain_velocities_every_us
                                          : r->every_us));
-    json_object_set_new(rec, "late_fraction", real_or_null(r->late_fraction));
-    json_object_set_new(rec, "late_velocities",
+    set(&ok, rec, "late_fraction", real_or_null(r->late_fraction));
+    set(&ok, rec, "late_velocities",
                         json_boolean(r->late_velocities));
-    json_object_set_new(root, "record", rec);
+    set(&ok, root, "record", rec);
 
     if (s->analyses_given) {
         json_t *an = json_array();
         for (int id = 0; id < HC_ANALYSIS_COUNT; id++)
             if (s->analyses & HC_ANALYSIS_BIT(id))
-                json_array_append_new(an, json_string(hc_analysis_name(id)));
-        json_object_set_new(root, "analyses", an);
+                append(&ok, an, json_string(hc_analysis_name(id)));
+        set(&ok, root, "analyses", an);
     }
     const hc_analysis_options *o = &s->analysis_options;
     json_t *ao = json_object();
-    json_object_set_new(ao, "ke_interval_us", real_or_null(o->ke_interval_us));
-    json_object_set_new(ao, "dct_window_us", real_or_null(o->dct_window_us));
-    json_object_set_new(ao, "dct_cut_hz", real_or_null(o->dct_cut_hz));
-    json_object_set_new(ao, "histogram_bins", json_integer(o->histogram_bins));
-    json_object_set_new(ao, "rebound_fraction",
+    set(&ok, ao, "ke_interval_us", real_or_null(o->ke_interval_us));
+    set(&ok, ao, "dct_window_us", real_or_null(o->dct_window_us));
+    set(&ok, ao, "dct_cut_hz", real_or_null(o->dct_cut_hz));
+    set(&ok, ao, "histogram_bins", json_integer(o->histogram_bins));
+    set(&ok, ao, "rebound_fraction",
                         real_or_null(o->rebound_fraction));
-    json_object_set_new(root, "analysis_options", ao);
+    set(&ok, root, "analysis_options", ao);
 
-    json_object_set_new(root, "cache", json_boolean(s->cache));
-    return root;
+    set(&ok, root, "cache", json_boolean(s->cache));
+    return built(root, ok);
 }
 
 /* SHA-256 over the canonical text (sorted keys, compact, %.17g reals, no
@@ -861,15 +894,21 @@ void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
     free(norm);
     json_object_del(j, "name");
     json_object_del(j, "cache");
-    char *text = json_dumps(j, JSON_SORT_KEYS | JSON_COMPACT |
-                                   JSON_REAL_PRECISION(17) |
-                                   JSON_ENSURE_ASCII);
+    char *text = j ? json_dumps(j, JSON_SORT_KEYS | JSON_COMPACT |
+                                       JSON_REAL_PRECISION(17) |
+                                       JSON_ENSURE_ASCII)
+                   : NULL;
     json_decref(j);
+    /* Without the text every spec would hash alike (engine version only)
+     * and a cache lookup could serve another spec's results: no hash. */
+    if (!text) {
+        hex[0] = '\0';
+        return;
+    }
     hc_sha256_ctx ctx;
     unsigned char digest[HC_SHA256_DIGEST_SIZE];
     hc_sha256_init(&ctx);
-    if (text)
-        hc_sha256_update(&ctx, text, strlen(text));
+    hc_sha256_update(&ctx, text, strlen(text));
     hc_sha256_update(&ctx, HC_ENGINE_VERSION, strlen(HC_ENGINE_VERSION));
     hc_sha256_final(&ctx, digest);
     hc_sha256_hex(digest, hex);

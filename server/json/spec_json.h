@@ -26,13 +26,16 @@ int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
                       hc_error *err);
 
 /* The spec with every default filled in, keys in a fixed order: the form
- * stored on a job and shown back to users.  New reference. */
+ * stored on a job and shown back to users.  New reference; NULL when out
+ * of memory (never a spec with keys missing). */
 json_t *hc_spec_to_json(const hc_spec *spec);
 
 /* Canonical hash of a spec for the result cache: SHA-256 (hex, 64 chars +
  * NUL) over the canonical JSON (sorted keys, numbers normalised by %.17g,
  * "name" and "cache" left out, a material given by the constants of a table
- * entry hashed as that entry's name) followed by HC_ENGINE_VERSION. */
+ * entry hashed as that entry's name) followed by HC_ENGINE_VERSION.
+ * Out of memory, hex is "" (no 64-character hash: it matches no job and
+ * the store refuses it), never the hash of a partial text. */
 void hc_spec_canonical_hash(const hc_spec *spec, char hex[65]);
 
 /* results.json: the run figures of summary and sys, and, when analyses is

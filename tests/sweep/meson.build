@@ -13,3 +13,9 @@ if python3.found()
     timeout : 300,
     is_parallel : false)
 endif
+
+# The store's sweep tables on a real SQLite file.
+test_store_sweeps = executable('test_store_sweeps', 'test_store_sweeps.c',
+  include_directories : inc,
+  dependencies : [hc_store_dep, cmocka_dep])
+test('store_sweeps', test_store_sweeps, protocol : 'tap', env : cmocka_env, suite : 'sweep')

@@ -228,11 +228,15 @@ static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
             const hc_sweep_run_row *r = &v->runs[p * (size_t)ex->replicas + (size_t)k];
             const char *state = r->job_state >= 0 ? hc_job_state_name(r->job_state)
                                                   : "refused";
-            json_t *rj = json_pack("{s:i, s:o, s:s, s:o}", "replica", k, "job_id",
+            char link[64];
+            snprintf(link, sizeof link, "/v1/jobs/%lld", (long long)r->job_id);
+            json_t *rj = json_pack("{s:i, s:o, s:s, s:o, s:o}", "replica", k, "job_id",
                                    r->job_id > 0 ? json_integer(r->job_id)
                                                  : json_null(),
                                    "state", state, "error",
-                                   r->error ? json_string(r->error) : json_null());
+                                   r->error ? json_string(r->error) : json_null(),
+                                   "link",
+                                   r->job_id > 0 ? json_string(link) : json_null());
             json_array_append_new(runs, rj);
             if (r->job_state == HC_JOB_FAILED || r->job_state < 0)
                 json_array_append_new(
@@ -395,6 +399,17 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
     return reply_sweep(rq, 201, id, true);
 }
 
+/* Whether the client asked for CSV through its Accept header (text/csv
+ * named before any JSON type), as the stream routes read it. */
+static bool accepts_csv(struct MHD_Connection *conn)
+{
+    const char *a = MHD_lookup_connection_value(conn, MHD_HEADER_KIND,
+                                                MHD_HTTP_HEADER_ACCEPT);
+    const char *csv = a ? strstr(a, "text/csv") : NULL;
+    const char *json = a ? strstr(a, "application/json") : NULL;
+    return csv && (!json || csv < json);
+}
+
 enum MHD_Result hc__handle_sweep_get(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -402,7 +417,8 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
     static const char *const formats[] = {"json", "csv", NULL};
     int format;
     if (!hc__query_only(rq, allowed, &ret) ||
-        !hc__query_choice(rq, "format", formats, 0, &format, &ret))
+        !hc__query_choice(rq, "format", formats, accepts_csv(rq->conn) ? 1 : 0,
+                          &format, &ret))
         return ret;
     hc_sweep_row row;
     if (!load_visible(rq, true, &row, &ret))

@@ -104,6 +104,11 @@ def test_dw_sweep_api_and_client(exe, tmp):
     check(st == 200 and resp.getheader("Content-Type").startswith("text/csv"),
           "csv reply")
     lines = csv.strip().split("\r\n")
+    st, _, csv2 = d.request("GET", "/v1/sweeps/%d" % sid, token=d.admin_token,
+                            headers={"Accept": "text/csv"})
+    check(st == 200 and csv2 == csv, "Accept: text/csv gives the same table")
+    check(pts[0]["runs"][0]["link"] == "/v1/jobs/%d" % pts[0]["runs"][0]["job_id"],
+          "each run links its job")
     check(len(lines) == 4, "csv: header + 3 rows, got %d" % len(lines))
     header = lines[0].split(",")
     check(header[:3] == ["point", LABEL, "n"], "csv header %s" % header[:3])

@@ -54,6 +54,7 @@ const char hc__usage_report[] =
     "come from the server's cache), and print its table and fits beside the\n"
     "numbers the paper states for that figure.\n";
 
+/* Sleeps ms milliseconds. */
 static void sleep_ms(long ms)
 {
     struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
@@ -69,6 +70,8 @@ static int get_json(hc__cli *cli, const char *path, json_t **out)
     return hc__http_get_json(h, path, out, &cli->fail);
 }
 
+/* POSTs body (or nothing) to path into *out; 0 or an exit code with
+ * cli->fail set. */
 static int post_json(hc__cli *cli, const char *path, const json_t *body,
                      json_t **out)
 {
@@ -258,6 +261,7 @@ static void print_sweep(FILE *f, const json_t *sw)
     }
 }
 
+/* Whether a sweep state is final (no run left to finish). */
 static bool sweep_final(const char *state)
 {
     return state && strcmp(state, "queued") != 0 && strcmp(state, "running") != 0 &&
@@ -295,6 +299,7 @@ static int sweep_wait(hc__cli *cli, long id, json_t **out)
     }
 }
 
+/* The exit code of a final sweep: 0 when every run succeeded, else 1. */
 static int sweep_exit(const json_t *sw)
 {
     const char *state = json_string_value(json_object_get(sw, "state"));
@@ -311,6 +316,7 @@ static int emit_sweep(hc__cli *cli, const json_t *sw, bool final)
     return final ? sweep_exit(sw) : 0;
 }
 
+/* The single positional sweep id of a subcommand. */
 static int parse_id(hc__cli *cli, hc__args *a, const char *what, long *id)
 {
     if (a->npos != 1)
@@ -318,6 +324,7 @@ static int parse_id(hc__cli *cli, hc__args *a, const char *what, long *id)
     return hc__parse_job_id(cli, a->pos[0], id);
 }
 
+/* `sweep show ID [--csv]`. */
 static int cmd_show(hc__cli *cli, int argc, char **argv)
 {
     static const hc__optspec opts[] = {{"csv", 0, false, false}};
@@ -346,6 +353,7 @@ static int cmd_show(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
+/* `sweep wait ID`. */
 static int cmd_wait(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;
@@ -362,6 +370,7 @@ static int cmd_wait(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
+/* `sweep cancel ID`. */
 static int cmd_cancel(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;
@@ -384,6 +393,7 @@ static int cmd_cancel(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
+/* `sweep list`. */
 static int cmd_list(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;
@@ -425,6 +435,7 @@ static int cmd_list(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
+/* `sweep scenes [NAME]`. */
 static int cmd_scenes(hc__cli *cli, int argc, char **argv)
 {
     hc__args a;
@@ -536,6 +547,7 @@ done:
     return rc;
 }
 
+/* `hertzchain sweep ...`: a subcommand, or creating a sweep. */
 int hc__cmd_sweep(hc__cli *cli, int argc, char **argv)
 {
     static const struct {
@@ -551,6 +563,8 @@ int hc__cmd_sweep(hc__cli *cli, int argc, char **argv)
     return cmd_create(cli, argc, argv);
 }
 
+/* Whether the submit arguments ask for a scene (--scene NAME or
+ * --scene=NAME). */
 bool hc__argv_wants_scene(int argc, char **argv)
 {
     for (int i = 0; i < argc; i++)
@@ -622,6 +636,7 @@ done:
     return rc;
 }
 
+/* `hertzchain submit --scene NAME [--replicas K] [--wait]`. */
 int hc__cmd_submit_scene(hc__cli *cli, int argc, char **argv)
 {
     static const hc__optspec opts[] = {{"scene", 0, true, false},
@@ -735,6 +750,8 @@ static void print_paper(const char *scene, const json_t *sw)
     }
 }
 
+/* `hertzchain report SCENE...`: run, wait, print table, fits and the paper's
+ * numbers. */
 int hc__cmd_report(hc__cli *cli, int argc, char **argv)
 {
     static const hc__optspec opts[] = {{"replicas", 0, true, false}};

@@ -71,6 +71,7 @@ typedef struct sweep_counts {
     double fraction;
 } sweep_counts;
 
+/* Counts runs by state and the overall finished fraction. */
 static sweep_counts count_runs(const hc_sweep_run_row *runs, size_t n)
 {
     sweep_counts c = {0};
@@ -108,6 +109,7 @@ static const char *sweep_state(const sweep_counts *c, bool cancelled)
     return c->succeeded ? "partial" : "failed";
 }
 
+/* The "progress" object of a sweep (a new reference). */
 static json_t *progress_json(const sweep_counts *c, size_t n_runs)
 {
     return json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I, s:f}", "runs",
@@ -121,6 +123,7 @@ static json_t *progress_json(const sweep_counts *c, size_t n_runs)
                      "fraction", c->fraction);
 }
 
+/* An ISO time string, or null for 0 ("not yet"); a new reference. */
 static json_t *iso_or_null(int64_t t_us)
 {
     char buf[HC_STORE_TIME_ISO_LEN];
@@ -152,6 +155,7 @@ typedef struct sweep_view {
     json_t **results;            /* [n_runs], NULL where none */
 } sweep_view;
 
+/* Frees everything a view loaded. */
 static void view_clear(sweep_view *v)
 {
     for (size_t i = 0; v->results && i < v->n_runs; i++)
@@ -320,6 +324,8 @@ static json_t *scene_request(hc__request *rq, const json_t *body,
     return req;
 }
 
+/* POST /v1/sweeps: validate and expand everything, store the sweep, submit
+ * each run through the pool, reply 201 with the sweep. */
 enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -410,6 +416,7 @@ static bool accepts_csv(struct MHD_Connection *conn)
     return csv && (!json || csv < json);
 }
 
+/* GET /v1/sweeps/{id}: the sweep object, or its table as CSV. */
 enum MHD_Result hc__handle_sweep_get(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -443,6 +450,7 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
     return hc__reply_owned(rq, 200, "text/csv; charset=utf-8", csv, strlen(csv));
 }
 
+/* GET /v1/sweeps: a page of the caller's sweeps (everyone's for admins). */
 enum MHD_Result hc__handle_sweep_list(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -487,6 +495,8 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
     return hc__reply_json(rq, 200, doc);
 }
 
+/* POST /v1/sweeps/{id}/cancel: mark the sweep and cancel its unfinished
+ * jobs. */
 enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -546,6 +556,7 @@ static json_t *scene_summary(const hc_scene *s, const json_t *scene)
     return o;
 }
 
+/* GET /v1/scenes: every embedded scene without its body. */
 enum MHD_Result hc__handle_scene_list(hc__request *rq)
 {
     enum MHD_Result ret;
@@ -568,6 +579,7 @@ enum MHD_Result hc__handle_scene_list(hc__request *rq)
     return hc__reply_json(rq, 200, json_pack("{s:o}", "scenes", arr));
 }
 
+/* GET /v1/scenes/{name}: one scene with its body. */
 enum MHD_Result hc__handle_scene_get(hc__request *rq)
 {
     enum MHD_Result ret;

@@ -37,6 +37,7 @@ static int exec_once(hc_store *db, sqlite3_stmt *st, const char *context,
     return status;
 }
 
+/* Frees the strings of a sweep row and zeroes it; accepts NULL. */
 void hc_sweep_row_clear(hc_sweep_row *row)
 {
     if (!row)
@@ -46,6 +47,7 @@ void hc_sweep_row_clear(hc_sweep_row *row)
     memset(row, 0, sizeof *row);
 }
 
+/* Frees an array of run rows and their messages; accepts NULL. */
 void hc_sweep_runs_free(hc_sweep_run_row *runs, size_t count)
 {
     if (!runs)
@@ -55,6 +57,7 @@ void hc_sweep_runs_free(hc_sweep_run_row *runs, size_t count)
     free(runs);
 }
 
+/* Frees a page of sweep rows; accepts NULL. */
 void hc_sweep_list_free(hc_sweep_row *rows, size_t count)
 {
     if (!rows)
@@ -211,6 +214,7 @@ static int read_row(sqlite3_stmt *st, bool with_json, hc_sweep_row *row)
     return HC_OK;
 }
 
+/* Reads one sweep (with its JSON texts when asked); the caller clears *out. */
 int hc_store_sweep_get(hc_store *db, int64_t id, bool with_json,
                        hc_sweep_row *out, hc_error *err)
 {
@@ -242,6 +246,7 @@ int hc_store_sweep_get(hc_store *db, int64_t id, bool with_json,
     return status;
 }
 
+/* Reads a sweep's runs with their jobs' states; the caller frees *out. */
 int hc_store_sweep_runs(hc_store *db, int64_t sweep_id,
                         hc_sweep_run_row **out, size_t *count, hc_error *err)
 {
@@ -303,6 +308,7 @@ int hc_store_sweep_runs(hc_store *db, int64_t sweep_id,
     return HC_OK;
 }
 
+/* Reads a page of sweeps newest first; the caller frees *out. */
 int hc_store_sweep_list(hc_store *db, int64_t owner_id, size_t limit,
                         int64_t cursor, hc_sweep_row **out, size_t *count,
                         int64_t *next_cursor, hc_error *err)
@@ -353,6 +359,7 @@ int hc_store_sweep_list(hc_store *db, int64_t owner_id, size_t limit,
     return HC_OK;
 }
 
+/* Records the first cancel time of a sweep, in one transaction. */
 int hc_store_sweep_mark_cancelled(hc_store *db, int64_t id, hc_error *err)
 {
     int rc = hc__begin(db, err);

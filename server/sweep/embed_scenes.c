@@ -44,6 +44,7 @@ static int emit_file(FILE *out, const char *path, int index)
     return bad;
 }
 
+/* Writes OUTPUT.c with one char array per scene file and the name table. */
 int main(int argc, char **argv)
 {
     if (argc < 3) {

@@ -6,12 +6,14 @@
 
 #include <string.h>
 
+/* The embedded scene table (static, read-only) and its length. */
 const hc_scene *hc_scenes(size_t *count)
 {
     *count = hc__scene_count;
     return hc__scene_table;
 }
 
+/* The scene called name, or NULL; the entry is static. */
 const hc_scene *hc_scene_find(const char *name)
 {
     for (size_t i = 0; name && i < hc__scene_count; i++)
@@ -52,6 +54,7 @@ json_t *hc_scene_json(const hc_scene *scene, hc_error *err)
     return j;
 }
 
+/* The scene as a sweep request (a new reference the caller owns). */
 json_t *hc_scene_sweep_request(const json_t *scene, hc_error *err)
 {
     const char *kind = json_string_value(json_object_get(scene, "kind"));

@@ -39,6 +39,7 @@ void hc_sweep_expansion_free(hc_sweep_expansion *ex)
     free(ex);
 }
 
+/* Whether two materials have the same constants (names may differ). */
 static bool same_material(const hc_material *a, const hc_material *b)
 {
     return a->youngs_modulus_gpa == b->youngs_modulus_gpa &&
@@ -58,6 +59,8 @@ static double wall_d(const hc_wall *w, const hc_material *end)
     return NAN;
 }
 
+/* Fills d with the quantities the table and the fits derive from a parsed
+ * spec. */
 static void derive_from_spec(const hc_spec *s, hc_sweep_derived *d)
 {
     memset(d, 0, sizeof *d);
@@ -394,6 +397,7 @@ static json_t *num_or_null(double x)
     return isfinite(x) ? json_real(x) : json_null();
 }
 
+/* The derived quantities as JSON (a new reference; NAN as null). */
 json_t *hc__sweep_derived_to_json(const hc_sweep_derived *d)
 {
     json_t *o = json_object();

@@ -87,6 +87,7 @@ static double point_x(const hc_sweep_derived *d, fit_x x)
     return NAN;
 }
 
+/* Index of a table column by name (the fit table only names existing ones). */
 static size_t column_index(const char *name)
 {
     size_t n;
@@ -97,6 +98,7 @@ static size_t column_index(const char *name)
     return (size_t)-1;
 }
 
+/* qsort order of doubles, ascending. */
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;

@@ -77,6 +77,7 @@ double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
     return isfinite(v) ? v : NAN;
 }
 
+/* qsort order of doubles, ascending. */
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -115,6 +116,7 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
     }
 }
 
+/* A JSON real, or null for a value that is not finite (a new reference). */
 static json_t *num_or_null(double x)
 {
     return isfinite(x) ? json_real(x) : json_null();
@@ -158,6 +160,7 @@ typedef struct sbuf {
     bool failed;
 } sbuf;
 
+/* Appends n bytes; on allocation failure marks the buffer failed. */
 static void sb_put(sbuf *b, const char *t, size_t n)
 {
     if (b->failed)
@@ -179,6 +182,7 @@ static void sb_put(sbuf *b, const char *t, size_t n)
     b->s[b->len] = '\0';
 }
 
+/* Appends a NUL-terminated string. */
 static void sb_str(sbuf *b, const char *t) { sb_put(b, t, strlen(t)); }
 
 /* A CSV cell: quoted (RFC 4180) when it holds a comma, quote or newline. */
@@ -194,6 +198,7 @@ static void sb_cell(sbuf *b, const char *t)
     sb_str(b, "\"");
 }
 
+/* Appends x by %.10g, or nothing (an empty cell) when it is not finite. */
 static void sb_num(sbuf *b, double x)
 {
     char tmp[40] = "";

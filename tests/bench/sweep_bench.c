@@ -39,11 +39,13 @@ typedef struct feed {
     hc_collector *collector;
 } feed;
 
+/* The sink's series callback: into the collector. */
 static int feed_series(void *ctx, const hc_sample *s)
 {
     return hc_collector_series(((feed *)ctx)->collector, s);
 }
 
+/* The sink's vector callback: into the collector. */
 static int feed_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
                        const double *values, size_t count)
 {
@@ -51,6 +53,7 @@ static int feed_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
                                values, count);
 }
 
+/* Monotonic seconds. */
 static double now_s(void)
 {
     struct timespec ts;
@@ -105,6 +108,7 @@ static const char *const k_obs[] = {"tau_star_us", "sigma_us", "kappa_final",
                                     "impulse_slope_right_kn"};
 #define N_OBS (sizeof k_obs / sizeof k_obs[0])
 
+/* An observable of a results.json by table column name (NAN when missing). */
 static double obs_value(const json_t *results, const char *name)
 {
     size_t n;
@@ -260,6 +264,7 @@ static int bench_scene(const char *path, double fine, int replicas, double eps)
     return failed ? 1 : 0;
 }
 
+/* Benchmarks the scenes given, or the default ones. */
 int main(int argc, char **argv)
 {
     static const char *const defaults[] = {"wall-softness", "homogeneous-materials",

@@ -744,10 +744,47 @@ static void print_paper(const char *scene, const json_t *sw)
         printf("DCT of grain 19: one band in 4000-5000 Hz      | peak %.4g Hz\n",
                points_mean(sw, "dct_peak_hz"));
     } else if (strcmp(scene, "toy-n40") == 0) {
-        printf("DCT of grain 21: bands near 4000 and 1000 Hz   | peak %.4g Hz (largest band;\n"
-               "                                              |  GET the job's results for all bands)\n",
+        printf("DCT of grain 21: bands near 4000 and 1000 Hz   | peak %.4g Hz (largest band)\n",
                points_mean(sw, "dct_peak_hz"));
     }
+}
+
+/* The DCT bands of the first run of every point (the toy models' Fig. 10):
+ * centre, extent and share of the power, from the job's results. */
+static int print_dct_bands(hc__cli *cli, const json_t *sw)
+{
+    size_t i;
+    const json_t *p;
+    json_array_foreach(json_object_get(sw, "points"), i, p) {
+        const json_t *job = json_object_get(json_array_get(json_object_get(p, "runs"), 0),
+                                            "job_id");
+        if (!json_is_integer(job))
+            continue;
+        char path[80];
+        snprintf(path, sizeof path, "/v1/jobs/%lld/results",
+                 (long long)json_integer_value(job));
+        json_t *res;
+        int rc = get_json(cli, path, &res);
+        if (rc)
+            return rc;
+        size_t g;
+        const json_t *d;
+        json_array_foreach(json_object_get(res, "dct"), g, d) {
+            printf("DCT bands of grain %lld (job %lld; centre Hz [lo-hi], share of power):\n",
+                   (long long)json_integer_value(json_object_get(d, "grain")),
+                   (long long)json_integer_value(job));
+            size_t b;
+            const json_t *band;
+            json_array_foreach(json_object_get(d, "bands"), b, band)
+                printf("  %7.0f  [%.0f-%.0f]  %4.1f %%\n",
+                       json_number_value(json_object_get(band, "centre_hz")),
+                       json_number_value(json_object_get(band, "lo_hz")),
+                       json_number_value(json_object_get(band, "hi_hz")),
+                       100.0 * json_number_value(json_object_get(band, "fraction")));
+        }
+        json_decref(res);
+    }
+    return 0;
 }
 
 /* `hertzchain report SCENE...`: run, wait, print table, fits and the paper's
@@ -777,6 +814,11 @@ int hc__cmd_report(hc__cli *cli, int argc, char **argv)
             printf("==== %s ====\n", a.pos[i]);
             print_sweep(stdout, sw);
             print_paper(a.pos[i], sw);
+            if (strncmp(a.pos[i], "toy-", 4) == 0 && (rc = print_dct_bands(cli, sw))) {
+                json_decref(sw);
+                hc__args_free(&a);
+                return rc;
+            }
             printf("\n");
         }
         if (sweep_exit(sw) > worst)

@@ -358,6 +358,18 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
         return hc__reply_store_error(rq, rc, &err);
     }
 
+    /* A stopping pool would refuse every run: refuse the sweep instead of
+     * storing one whose runs all failed. */
+    hc_pool_stats ps;
+    hc_pool_stats_get(rq->srv->pool, &ps);
+    if (ps.stopping) {
+        hc_sweep_request_free(req);
+        hc_sweep_expansion_free(ex);
+        json_decref(req_json);
+        return hc__reply_error(rq, 503, "unavailable", NULL,
+                               "the server is shutting down; submit again later");
+    }
+
     json_t *stored = hc_sweep_expansion_to_json(ex);
     char *req_text = json_dumps(req_json, JSON_COMPACT);
     char *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;

@@ -8,26 +8,23 @@
 #include <math.h>
 
 #include "hertzchain/spec.h"
+#include "json/json_build.h"
 
 /* Every set below goes through these, which remember an allocation failure
- * in *ok instead of leaking or aborting. */
+ * in b->ok instead of leaking or aborting (json_build.h). */
 typedef struct builder {
     int ok;
 } builder;
 
 static void put(builder *b, json_t *obj, const char *key, json_t *v)
 {
-    if (!obj || !v || json_object_set_new(obj, key, v) != 0) {
-        b->ok = 0;
-        if (obj == NULL)
-            json_decref(v);
-    }
+    hc__json_set(&b->ok, obj, key, v);
 }
 
-/* json_real refuses NaN and infinities: those become null. */
+/* NaN and infinities become null. */
 static void put_real(builder *b, json_t *obj, const char *key, double x)
 {
-    put(b, obj, key, isfinite(x) ? json_real(x) : json_null());
+    put(b, obj, key, hc__json_real_or_null(x));
 }
 
 static void put_int(builder *b, json_t *obj, const char *key, long long x)
@@ -192,8 +189,7 @@ static json_t *dct_json(builder *b, const hc_dct_result *d)
         put_real(b, x, "peak_hz", bd->peak_hz);
         put_real(b, x, "power", bd->power);
         put_real(b, x, "fraction", bd->fraction);
-        if (!x || json_array_append_new(bands, x) != 0)
-            b->ok = 0;
+        hc__json_append(&b->ok, bands, x);
     }
     put(b, o, "bands", bands);
     put_real(b, o, "window_us", d->window_us);
@@ -248,8 +244,7 @@ int hc_analysis_results_add_json(const hc_analysis_results *r, json_t *results)
          * "dct_status" says why. */
         json_t *arr = json_array();
         for (int g = 0; arr && g < r->n_dct; g++)
-            if (json_array_append_new(arr, dct_json(&b, &r->dct[g])) != 0)
-                b.ok = 0;
+            hc__json_append(&b.ok, arr, dct_json(&b, &r->dct[g]));
         put(&b, results, "dct", arr);
         if (r->dct_status.code != HC_OK)
             put(&b, results, "dct_status", section(&b, &r->dct_status));

@@ -4,7 +4,7 @@
 # by the analysis module; it is compiled in (and HC_HAVE_ANALYSES defined
 # for this library and everything that uses it) as soon as it exists.
 fs = import('fs')
-hc_json_sources = files('spec_json.c', 'results_json.c')
+hc_json_sources = files('json_build.c', 'spec_json.c', 'results_json.c')
 hc_json_args = []
 if fs.exists('analysis_json.c')
   hc_json_sources += files('analysis_json.c')

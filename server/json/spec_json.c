@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "common/sha256.h"
+#include "json/json_build.h"
 
 #define PATH_MAX_LEN HC_ERROR_FIELD_MAX
 
@@ -690,42 +691,6 @@ int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
 /* ------------------------------------------------------------------ */
 /* Output                                                              */
 
-/* Every set and append of the output goes through these: an allocation
- * failure (a NULL value or container, or a failed insert) clears *ok, so
- * that a spec is never written with keys silently missing. */
-static void set(int *ok, json_t *obj, const char *key, json_t *v)
-{
-    if (!obj || !v || json_object_set_new(obj, key, v) != 0) {
-        *ok = 0;
-        if (!obj)
-            json_decref(v);
-    }
-}
-
-static void append(int *ok, json_t *arr, json_t *v)
-{
-    if (!arr || !v || json_array_append_new(arr, v) != 0) {
-        *ok = 0;
-        if (!arr)
-            json_decref(v);
-    }
-}
-
-/* The container o when every set into it succeeded, else NULL (o freed). */
-static json_t *built(json_t *o, int ok)
-{
-    if (ok && o)
-        return o;
-    json_decref(o);
-    return NULL;
-}
-
-/* json_real refuses non-finite values; those become null. */
-static json_t *real_or_null(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 /* A material as its table name when it is exactly that table entry, else
  * as the object of its three constants. */
 static json_t *material_to_json(const hc_material *m)
@@ -737,11 +702,13 @@ static json_t *material_to_json(const hc_material *m)
         return json_string(t->name);
     int ok = 1;
     json_t *o = json_object();
-    set(&ok, o, "youngs_modulus_gpa",
-                        real_or_null(m->youngs_modulus_gpa));
-    set(&ok, o, "poisson_ratio", real_or_null(m->poisson_ratio));
-    set(&ok, o, "density_mg_mm3", real_or_null(m->density_mg_mm3));
-    return built(o, ok);
+    hc__json_set(&ok, o, "youngs_modulus_gpa",
+                 hc__json_real_or_null(m->youngs_modulus_gpa));
+    hc__json_set(&ok, o, "poisson_ratio",
+                 hc__json_real_or_null(m->poisson_ratio));
+    hc__json_set(&ok, o, "density_mg_mm3",
+                 hc__json_real_or_null(m->density_mg_mm3));
+    return hc__json_built(o, ok);
 }
 
 /* A wall as the one-member object of its kind.  New reference. */
@@ -751,16 +718,17 @@ static json_t *wall_to_json(const hc_wall *w)
     json_t *o = json_object();
     switch (w->kind) {
     case HC_WALL_MATERIAL:
-        set(&ok, o, "material", material_to_json(&w->material));
+        hc__json_set(&ok, o, "material", material_to_json(&w->material));
         break;
     case HC_WALL_PREFACTOR:
-        set(&ok, o, "d_prefactor", real_or_null(w->d_prefactor));
+        hc__json_set(&ok, o, "d_prefactor",
+                     hc__json_real_or_null(w->d_prefactor));
         break;
     case HC_WALL_ABSENT:
-        set(&ok, o, "absent", json_true());
+        hc__json_set(&ok, o, "absent", json_true());
         break;
     }
-    return built(o, ok);
+    return hc__json_built(o, ok);
 }
 
 /* The full spec in the schema's key order.  "analyses" is written only
@@ -771,87 +739,91 @@ json_t *hc_spec_to_json(const hc_spec *s)
 {
     int ok = 1;
     json_t *root = json_object();
-    set(&ok, root, "name", json_string(s->name));
+    hc__json_set(&ok, root, "name", json_string(s->name));
 
     json_t *chain = json_object();
-    set(&ok, chain, "n", json_integer(s->n));
-    set(&ok, chain, "radius_mm", real_or_null(s->radius_mm));
-    set(&ok, chain, "material", material_to_json(&s->material));
+    hc__json_set(&ok, chain, "n", json_integer(s->n));
+    hc__json_set(&ok, chain, "radius_mm", hc__json_real_or_null(s->radius_mm));
+    hc__json_set(&ok, chain, "material", material_to_json(&s->material));
     json_t *segs = json_array();
     for (int i = 0; i < s->n_segments; i++) {
         const hc_segment *g = &s->segments[i];
         json_t *o = json_object();
-        set(&ok, o, "first", json_integer(g->first));
-        set(&ok, o, "last", json_integer(g->last));
+        hc__json_set(&ok, o, "first", json_integer(g->first));
+        hc__json_set(&ok, o, "last", json_integer(g->last));
         if (g->has_radius)
-            set(&ok, o, "radius_mm", real_or_null(g->radius_mm));
+            hc__json_set(&ok, o, "radius_mm",
+                         hc__json_real_or_null(g->radius_mm));
         if (g->has_material)
-            set(&ok, o, "material", material_to_json(&g->material));
-        append(&ok, segs, o);
+            hc__json_set(&ok, o, "material", material_to_json(&g->material));
+        hc__json_append(&ok, segs, o);
     }
-    set(&ok, chain, "segments", segs);
-    set(&ok, root, "chain", chain);
+    hc__json_set(&ok, chain, "segments", segs);
+    hc__json_set(&ok, root, "chain", chain);
 
     json_t *walls = json_object();
-    set(&ok, walls, "left", wall_to_json(&s->left));
-    set(&ok, walls, "right", wall_to_json(&s->right));
-    set(&ok, root, "walls", walls);
+    hc__json_set(&ok, walls, "left", wall_to_json(&s->left));
+    hc__json_set(&ok, walls, "right", wall_to_json(&s->right));
+    hc__json_set(&ok, root, "walls", walls);
 
     json_t *kicks = json_array();
     for (int i = 0; i < s->n_kicks; i++) {
         json_t *o = json_object();
-        set(&ok, o, "grain", json_integer(s->kicks[i].grain));
-        set(&ok, o, "velocity_mm_us",
-                            real_or_null(s->kicks[i].velocity_mm_us));
-        append(&ok, kicks, o);
+        hc__json_set(&ok, o, "grain", json_integer(s->kicks[i].grain));
+        hc__json_set(&ok, o, "velocity_mm_us",
+                     hc__json_real_or_null(s->kicks[i].velocity_mm_us));
+        hc__json_append(&ok, kicks, o);
     }
-    set(&ok, root, "kicks", kicks);
+    hc__json_set(&ok, root, "kicks", kicks);
 
-    set(&ok, root, "contact_exponent",
-                        real_or_null(s->contact_exponent));
-    set(&ok, root, "t_end_us", real_or_null(s->t_end_us));
+    hc__json_set(&ok, root, "contact_exponent",
+                 hc__json_real_or_null(s->contact_exponent));
+    hc__json_set(&ok, root, "t_end_us", hc__json_real_or_null(s->t_end_us));
     if (s->dt_us > 0)
-        set(&ok, root, "dt_us", real_or_null(s->dt_us));
+        hc__json_set(&ok, root, "dt_us", hc__json_real_or_null(s->dt_us));
     else
-        set(&ok, root, "tolerance", real_or_null(s->tolerance));
+        hc__json_set(&ok, root, "tolerance",
+                     hc__json_real_or_null(s->tolerance));
 
     const hc_record *r = &s->record;
     json_t *rec = json_object();
-    set(&ok, rec, "every_us", real_or_null(r->every_us));
-    set(&ok, rec, "ke_density_every_us",
-                        real_or_null(r->ke_density_every_us));
+    hc__json_set(&ok, rec, "every_us", hc__json_real_or_null(r->every_us));
+    hc__json_set(&ok, rec, "ke_density_every_us",
+                 hc__json_real_or_null(r->ke_density_every_us));
     json_t *gv = json_array();
     for (int i = 0; i < r->n_grain_velocities; i++)
-        append(&ok, gv, json_integer(r->grain_velocities[i]));
-    set(&ok, rec, "grain_velocities", gv);
-    set(&ok, rec, "grain_velocities_every_us",
-                        real_or_null(r->grain_velocities_every_us > 0
-                                         ? r->grain_velocities_every_us
-                                         : r->every_us));
-    set(&ok, rec, "late_fraction", real_or_null(r->late_fraction));
-    set(&ok, rec, "late_velocities",
-                        json_boolean(r->late_velocities));
-    set(&ok, root, "record", rec);
+        hc__json_append(&ok, gv, json_integer(r->grain_velocities[i]));
+    hc__json_set(&ok, rec, "grain_velocities", gv);
+    hc__json_set(&ok, rec, "grain_velocities_every_us",
+                 hc__json_real_or_null(r->grain_velocities_every_us > 0
+                                           ? r->grain_velocities_every_us
+                                           : r->every_us));
+    hc__json_set(&ok, rec, "late_fraction",
+                 hc__json_real_or_null(r->late_fraction));
+    hc__json_set(&ok, rec, "late_velocities", json_boolean(r->late_velocities));
+    hc__json_set(&ok, root, "record", rec);
 
     if (s->analyses_given) {
         json_t *an = json_array();
         for (int id = 0; id < HC_ANALYSIS_COUNT; id++)
             if (s->analyses & HC_ANALYSIS_BIT(id))
-                append(&ok, an, json_string(hc_analysis_name(id)));
-        set(&ok, root, "analyses", an);
+                hc__json_append(&ok, an, json_string(hc_analysis_name(id)));
+        hc__json_set(&ok, root, "analyses", an);
     }
     const hc_analysis_options *o = &s->analysis_options;
     json_t *ao = json_object();
-    set(&ok, ao, "ke_interval_us", real_or_null(o->ke_interval_us));
-    set(&ok, ao, "dct_window_us", real_or_null(o->dct_window_us));
-    set(&ok, ao, "dct_cut_hz", real_or_null(o->dct_cut_hz));
-    set(&ok, ao, "histogram_bins", json_integer(o->histogram_bins));
-    set(&ok, ao, "rebound_fraction",
-                        real_or_null(o->rebound_fraction));
-    set(&ok, root, "analysis_options", ao);
+    hc__json_set(&ok, ao, "ke_interval_us",
+                 hc__json_real_or_null(o->ke_interval_us));
+    hc__json_set(&ok, ao, "dct_window_us",
+                 hc__json_real_or_null(o->dct_window_us));
+    hc__json_set(&ok, ao, "dct_cut_hz", hc__json_real_or_null(o->dct_cut_hz));
+    hc__json_set(&ok, ao, "histogram_bins", json_integer(o->histogram_bins));
+    hc__json_set(&ok, ao, "rebound_fraction",
+                 hc__json_real_or_null(o->rebound_fraction));
+    hc__json_set(&ok, root, "analysis_options", ao);
 
-    set(&ok, root, "cache", json_boolean(s->cache));
-    return built(root, ok);
+    hc__json_set(&ok, root, "cache", json_boolean(s->cache));
+    return hc__json_built(root, ok);
 }
 
 /* SHA-256 over the canonical text (sorted keys, compact, %.17g reals, no

@@ -1,0 +1,28 @@
+/* hertzchain — building JSON output without losing members: every set and
+ * append of spec_json.c, results_json.c and analysis_json.c goes through
+ * these, so an allocation failure is remembered instead of leaving an
+ * object with keys silently missing (it would be stored as a job's spec or
+ * results).
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ */
+#ifndef HC_JSON_BUILD_H
+#define HC_JSON_BUILD_H
+
+#include <jansson.h>
+
+/* obj[key] = v, stealing v.  A NULL obj or v, or a failed insert, sets
+ * *ok = 0; v is released in every case of failure. */
+void hc__json_set(int *ok, json_t *obj, const char *key, json_t *v);
+
+/* Append v to arr, stealing v; failures as for hc__json_set. */
+void hc__json_append(int *ok, json_t *arr, json_t *v);
+
+/* o when ok, else NULL with o released: the end of a builder function. */
+json_t *hc__json_built(json_t *o, int ok);
+
+/* A JSON real, or null for NaN and infinities (json_real refuses them).
+ * New reference, NULL when out of memory. */
+json_t *hc__json_real_or_null(double x);
+
+#endif

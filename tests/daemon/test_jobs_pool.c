@@ -462,12 +462,14 @@ static int allocation_child(const char *path)
     return ok ? 0 : 17;
 }
 
+/* The sanitizers' shadow memory cannot live under RLIMIT_AS, so under
+ * them this test is not registered at all (cmocka reports a skip() as
+ * "not ok # SKIP", which meson counts as a failure). */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define HC_TEST_UNDER_SANITIZER 1
+#else
 static void test_allocation_failure_fails_the_job(void **state)
 {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    (void)state;
-    skip();     /* the sanitizers' shadow memory cannot live under RLIMIT_AS */
-#else
     fixture *f = *state;
     fflush(stdout);
     pid_t pid = fork();
@@ -481,8 +483,8 @@ static void test_allocation_failure_fails_the_job(void **state)
     assert_int_equal(waitpid(pid, &status, 0), pid);
     assert_true(WIFEXITED(status));
     assert_int_equal(WEXITSTATUS(status), 0);
-#endif
 }
+#endif
 
 int main(int argc, char **argv)
 {
@@ -496,8 +498,10 @@ int main(int argc, char **argv)
         cmocka_unit_test_setup_teardown(test_cache, tsc_setup_users, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_limits_and_bad_specs, tsc_setup_users, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_failed_job_and_pool_goes_on, tsc_setup_users, tsc_teardown),
+#ifndef HC_TEST_UNDER_SANITIZER
         cmocka_unit_test_setup_teardown(test_allocation_failure_fails_the_job, tsc_setup_users,
                                         tsc_teardown),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -57,6 +57,24 @@ static char *strip_dup(const char *s)
     return d;
 }
 
+/* A token goes verbatim into an "Authorization: Bearer" header: it must be
+ * one word of printable ASCII (no CR/LF that would start another header)
+ * of at most HC__TOKEN_MAX bytes.  0, or HC__EXIT_AUTH naming source. */
+static int check_token(hc__cli *cli, const char *token, const char *source)
+{
+    size_t n = strlen(token);
+    if (n > HC__TOKEN_MAX)
+        return hc__failf(cli, HC__EXIT_AUTH,
+                         "%s: the token is longer than %d bytes: not a token",
+                         source, HC__TOKEN_MAX);
+    for (size_t i = 0; i < n; i++)
+        if (token[i] < 0x21 || token[i] > 0x7e)
+            return hc__failf(cli, HC__EXIT_AUTH,
+                             "%s: the token must be one word of printable "
+                             "ASCII (byte %zu is not)", source, i + 1);
+    return 0;
+}
+
 /* Read the token file at path into *out (NULL when the file is absent).
  * Returns 0 or an exit code with cli->fail set. */
 static int read_token_file(hc__cli *cli, const char *path, char **out)
@@ -132,15 +150,17 @@ int hc__config_resolve(hc__cli *cli)
     if (tok) {
         if (!(cli->token = strip_dup(tok)))
             return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
-        return 0;
+        return check_token(cli, cli->token, cli->token_source);
     }
     char *path = hc__config_token_path();
     if (!path)
         return 0;
     int rc = read_token_file(cli, path, &cli->token);
-    free(path);
-    if (!rc && cli->token)
+    if (!rc && cli->token) {
         cli->token_source = "the token file";
+        rc = check_token(cli, cli->token, path);
+    }
+    free(path);
     return rc;
 }
 

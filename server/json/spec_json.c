@@ -176,45 +176,46 @@ static int read_bool(const json_t *v, const char *path, bool *out,
     return HC_OK;
 }
 
+/* The optional member key of obj, or NULL when missing; *given (may be
+ * NULL) says whether it was there, and p receives its path for messages. */
+static const json_t *opt_member(const json_t *obj, const char *path,
+                                const char *key, bool *given,
+                                char p[PATH_MAX_LEN])
+{
+    const json_t *v = json_object_get(obj, key);
+    if (given)
+        *given = v != NULL;
+    if (v)
+        child_key(p, path, key);
+    return v;
+}
+
 /* Optional members: each returns HC_OK and leaves *out alone when the key
  * is missing; *given (may be NULL) says whether it was there. */
 static int opt_number(const json_t *obj, const char *path, const char *key,
                       double *out, bool *given, hc_error *err)
 {
-    const json_t *v = json_object_get(obj, key);
-    if (given)
-        *given = v != NULL;
-    if (!v)
-        return HC_OK;
     char p[PATH_MAX_LEN];
-    child_key(p, path, key);
-    return read_number(v, p, out, err);
+    const json_t *v = opt_member(obj, path, key, given, p);
+    return v ? read_number(v, p, out, err) : HC_OK;
 }
 
 /* Optional integer member, as read_int. */
 static int opt_int(const json_t *obj, const char *path, const char *key,
                    int *out, bool *given, hc_error *err)
 {
-    const json_t *v = json_object_get(obj, key);
-    if (given)
-        *given = v != NULL;
-    if (!v)
-        return HC_OK;
     char p[PATH_MAX_LEN];
-    child_key(p, path, key);
-    return read_int(v, p, out, err);
+    const json_t *v = opt_member(obj, path, key, given, p);
+    return v ? read_int(v, p, out, err) : HC_OK;
 }
 
 /* Optional boolean member; *out keeps its default when missing. */
 static int opt_bool(const json_t *obj, const char *path, const char *key,
                     bool *out, hc_error *err)
 {
-    const json_t *v = json_object_get(obj, key);
-    if (!v)
-        return HC_OK;
     char p[PATH_MAX_LEN];
-    child_key(p, path, key);
-    return read_bool(v, p, out, err);
+    const json_t *v = opt_member(obj, path, key, NULL, p);
+    return v ? read_bool(v, p, out, err) : HC_OK;
 }
 
 /* Fail when a required key is missing. */

@@ -22,6 +22,7 @@
 #include "hc_config.h"
 #include "http/http_server.h"
 #include "jobs/jobs.h"
+#include "serve_example.h"
 #include "store/store.h"
 
 typedef struct serve_args {
@@ -32,13 +33,14 @@ typedef struct serve_args {
     int64_t max_queued;          /* 0: default */
     double max_job_size;         /* 0: default */
     double checkpoint_every_s;   /* 0: default */
+    bool example;                /* --example: the README's main job */
 } serve_args;
 
 static void serve_usage(FILE *out)
 {
     fprintf(out,
             "usage: hertzchaind serve [--listen HOST:PORT] [--db PATH] "
-            "[--workers N] [--web DIR]\n"
+            "[--workers N] [--web DIR] [--example]\n"
             "                         [--max-queued N] [--max-job-size "
             "GRAIN_STEPS] [--checkpoint-every S]\n"
             "\n"
@@ -61,6 +63,10 @@ static void serve_usage(FILE *out)
             "more answer 413)\n"
             "  --checkpoint-every S wall seconds between checkpoints of a "
             "running job (default 5)\n"
+            "  --example            on a database without jobs, run the "
+            "paper's steel-grain/\n"
+            "                       rubber-wall chain and print where to "
+            "see it\n"
             "\n"
             "On an empty database an admin user is created; its token is "
             "printed once and\n"
@@ -117,7 +123,9 @@ static int parse_args(int argc, char **argv, serve_args *a)
         bool missing = false;
         const char *v;
         double x;
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+        if (strcmp(argv[i], "--example") == 0) {
+            a->example = true;
+        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             serve_usage(stdout);
             return HC_EXIT_OK;
         } else if ((v = option_value(argc, argv, &i, "--listen", &missing))) {
@@ -291,6 +299,8 @@ int hc_cmd_serve(int argc, char **argv)
            hc.web_dir ? hc.web_dir : "(none)");
     printf("listening on %s\n", hc_http_server_url(srv));
     fflush(stdout);
+    if (a.example)
+        hc__serve_example(pool, db, hc_http_server_url(srv));
 
     int sig = 0;
     while (sigwait(&stop_signals, &sig) != 0)

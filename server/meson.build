@@ -13,6 +13,7 @@ hertzchaind_sources = files(
   'main.c',
   'cmd_run.c',
   'cmd_serve.c',
+  'serve_example.c',
   'cmd_user.c',
   'cmd_paths.c',
 )

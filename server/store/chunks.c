@@ -115,13 +115,9 @@ int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
         return hc_error_set(err, HC_EINVAL, "columns",
                             "columns: names must be non-empty, without "
                             "newlines (or out of memory)");
-    if ((rc = hc__begin(db, err)) != HC_OK)
+    sqlite3_stmt *st;
+    if ((rc = hc__begin_stmt(db, sql_get, &st, err)) != HC_OK)
         goto out;
-    sqlite3_stmt *st = hc__stmt(db, sql_get, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
     sqlite3_bind_int64(st, 1, job_id);
     sqlite3_bind_int(st, 2, stream);
     int step = sqlite3_step(st);

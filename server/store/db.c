@@ -205,6 +205,19 @@ int hc__begin(hc_store *db, hc_error *err)
     return hc__exec_stmt(db, st, "begin", err);
 }
 
+int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
+                   hc_error *err)
+{
+    int rc = hc__begin(db, err);
+    if (rc != HC_OK)
+        return rc;
+    if (!(*st = hc__stmt(db, sql, err))) {
+        hc__rollback(db);
+        return err ? err->code : HC_EIO;
+    }
+    return HC_OK;
+}
+
 int hc__commit(hc_store *db, hc_error *err)
 {
     static const char sql[] = "COMMIT";

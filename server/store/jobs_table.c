@@ -449,14 +449,10 @@ static int transition_refused(hc_store *db, int64_t id, const char *from,
 static int transition(hc_store *db, const char *sql, int64_t id,
                       const char *from, const char *to, hc_error *err)
 {
-    int rc = hc__begin(db, err);
+    sqlite3_stmt *st;
+    int rc = hc__begin_stmt(db, sql, &st, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
     sqlite3_bind_int64(st, 1, id);
     sqlite3_bind_int64(st, 2, hc_store_now_us());
     if ((rc = hc__exec_stmt(db, st, to, err)) != HC_OK)
@@ -517,14 +513,10 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
     if (state == HC_JOB_SUCCEEDED && !results_json)
         return hc_error_set(err, HC_EINVAL, "results_json",
                             "results_json: a succeeded job needs results");
-    int rc = hc__begin(db, err);
+    sqlite3_stmt *st;
+    int rc = hc__begin_stmt(db, sql, &st, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
     sqlite3_bind_int64(st, 1, id);
     sqlite3_bind_text(st, 2, state_names[state], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 3, hc_store_now_us());
@@ -595,14 +587,10 @@ int hc_store_curve_put(hc_store *db, int64_t job_id, const char *name,
         return hc_error_set(err, HC_EINVAL, "name", "name: must not be empty");
     if (!json)
         return hc_error_set(err, HC_EINVAL, "json", "json: missing");
-    int rc = hc__begin(db, err);
+    sqlite3_stmt *st;
+    int rc = hc__begin_stmt(db, sql, &st, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
     sqlite3_bind_int64(st, 1, job_id);
     if ((rc = hc__bind_text(db, st, 2, name, "name", err)) != HC_OK
         || (rc = hc__bind_text(db, st, 3, json, "json", err)) != HC_OK

@@ -35,6 +35,11 @@ int hc__sql_error(hc_store *db, const char *context, hc_error *err);
 /* BEGIN IMMEDIATE / COMMIT / ROLLBACK.  rollback never fails (it is the
  * unwinding path) and is a no-op outside a transaction. */
 int hc__begin(hc_store *db, hc_error *err);
+/* hc__begin, then the cached statement for sql into *st: the opening of
+ * every one-statement write.  On failure nothing is left open (the
+ * transaction is rolled back) and the status is returned. */
+int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
+                   hc_error *err);
 int hc__commit(hc_store *db, hc_error *err);
 void hc__rollback(hc_store *db);
 

@@ -366,14 +366,9 @@ int hc_store_bootstrap(hc_store *db, const char *admin_name, bool *created,
     int rc = hc_store_user_name_check(admin_name, "admin_name", err);
     if (rc != HC_OK)
         return rc;
-    rc = hc__begin(db, err);
-    if (rc != HC_OK)
+    sqlite3_stmt *st;
+    if ((rc = hc__begin_stmt(db, sql_count, &st, err)) != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql_count, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
     int64_t users = -1;
     if (sqlite3_step(st) == SQLITE_ROW)
         users = sqlite3_column_int64(st, 0);

@@ -135,6 +135,16 @@ static size_t erfc_starts(const erfc_data *d, double x0[][ERFC_PARAMS])
     return k;
 }
 
+/* Eq. (3) describes a relaxation: |v_max| falls (v_A > 0 once sigma > 0)
+ * and its midpoint tau* lies within the series.  A least-squares optimum
+ * outside that (a far minimum in the noise of a soft-wall series, tau* < 0
+ * or beyond the run) is not the paper's fit, whatever its residual. */
+static bool decays_within(const hc__nlin_solution *s, const erfc_data *d)
+{
+    double a = s->x[2] < 0.0 ? -s->x[0] : s->x[0];
+    return a > 0.0 && s->x[1] >= d->t[0] && s->x[1] <= d->t[d->n - 1];
+}
+
 /* Fit Eq. (3); see the header. */
 int hc_erfc_fit(const double *t_us, const double *y, size_t n,
                 hc_erfc_fit_result *out)
@@ -195,12 +205,15 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
     for (size_t k = 0; k < ns; k++) {
         if ((rc = erfc_solve(&coarse, starts[k], &sol)) != HC_OK)
             goto done;
-        if (sol.ok && (!best.ok || sol.rss < best.rss))
+        if (sol.ok && decays_within(&sol, &coarse) &&
+            (!best.ok || sol.rss < best.rss))
             best = sol;
     }
     if (!best.ok) {
         rc = hc__status_set(&out->status, HC_ENOCONVERGE,
-                            "erfc_fit: no start of %zu converged", ns);
+                            "erfc_fit: no start of %zu converged to a decay "
+                            "with its midpoint inside the run",
+                            ns);
         goto done;
     }
     if (nc == n) {
@@ -213,6 +226,14 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
         rc = hc__status_set(&out->status, HC_ENOCONVERGE,
                             "erfc_fit: the fit on all %zu points did not "
                             "converge", n);
+        goto done;
+    }
+    if (!decays_within(&sol, &full)) {
+        rc = hc__status_set(&out->status, HC_ENOCONVERGE,
+                            "erfc_fit: the fit on all %zu points left the "
+                            "run (tau* = %.6g us, outside %.6g … %.6g us) or "
+                            "does not decay",
+                            n, t0 + T * sol.x[1], t_us[0], t_us[n - 1]);
         goto done;
     }
 

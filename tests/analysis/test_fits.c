@@ -104,6 +104,43 @@ static void erfc_without_a_transition_gives_no_numbers(void **state)
     assert_true(r.status.message[0] != '\0');
 }
 
+/* Eq. (3) is a relaxation inside the run: a rising sigmoid is not fitted
+ * (converged false, no numbers), and on pure noise the fit either gives up
+ * or keeps tau* inside the data with v_A > 0 — never a far minimum. */
+static void erfc_only_reports_a_decay_inside_the_run(void **state)
+{
+    (void)state;
+    const size_t n = 4000;
+    double *t = malloc(n * sizeof *t), *y = malloc(n * sizeof *y);
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 2024);
+    for (size_t i = 0; i < n; i++) {
+        t[i] = 25.0 * (double)i;
+        y[i] = hc_erfc_model(t[i], -3e-5, 50000.0, 8000.0, 7e-5) +
+               gsl_ran_gaussian(rng, 2e-6);
+    }
+    hc_erfc_fit_result r;
+    assert_int_equal(hc_erfc_fit(t, y, n, &r), HC_ENOCONVERGE);
+    assert_false(r.converged);
+    assert_true(isnan(r.tau_star_us));
+    for (int trial = 0; trial < 5; trial++) {
+        for (size_t i = 0; i < n; i++)
+            y[i] = 2e-5 + gsl_ran_gaussian(rng, 5e-6);
+        int rc = hc_erfc_fit(t, y, n, &r);
+        if (rc == HC_OK) {
+            assert_true(r.converged);
+            assert_true(r.v_a_mm_us > 0.0 && r.sigma_us > 0.0);
+            assert_true(r.tau_star_us >= t[0] && r.tau_star_us <= t[n - 1]);
+        } else {
+            assert_int_equal(rc, HC_ENOCONVERGE);
+            assert_false(r.converged);
+        }
+    }
+    free(t);
+    free(y);
+    gsl_rng_free(rng);
+}
+
 /* y = 3 x^-0.5 with 2 % multiplicative noise: exponent within 3 stderr;
  * exact data give the exponent to rounding. */
 static void power_law_recovers_exponent(void **state)
@@ -164,6 +201,7 @@ int main(void)
         cmocka_unit_test(erfc_recovers_parameters),
         cmocka_unit_test(erfc_converges_through_gaps),
         cmocka_unit_test(erfc_without_a_transition_gives_no_numbers),
+        cmocka_unit_test(erfc_only_reports_a_decay_inside_the_run),
         cmocka_unit_test(power_law_recovers_exponent),
         cmocka_unit_test(linear_impulse_gives_slope),
     };

@@ -92,17 +92,13 @@ static const char sql_user_by_name[] =
 static const char sql_user_by_id[] =
     "SELECT id, name, admin, revoked, created_us FROM users WHERE id = ?";
 
-/* Look a user up with one of the two statements above. */
-static int user_lookup(hc_store *db, const char *sql, const char *name,
-                       int64_t id, hc_user *out, hc_error *err)
+/* Step st (a query of read_user's columns, bound) for its one row: HC_OK
+ * with *out filled (when out != NULL); HC_STORE_ENOTFOUND, err untouched,
+ * when there is none (the caller says what was not found); else the SQL
+ * error under context.  Resets st. */
+static int step_user(hc_store *db, sqlite3_stmt *st, const char *context,
+                     hc_user *out, hc_error *err)
 {
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    if (name)
-        sqlite3_bind_text(st, 1, name, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_int64(st, 1, id);
     int rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW) {
@@ -111,17 +107,35 @@ static int user_lookup(hc_store *db, const char *sql, const char *name,
         if (out)
             *out = tmp;
     } else if (rc == SQLITE_DONE) {
-        if (name)
-            status = hc_error_set(err, HC_STORE_ENOTFOUND, "/name",
-                                  "no user named '%s'", name);
-        else
-            status = hc_error_set(err, HC_STORE_ENOTFOUND, NULL,
-                                  "no user with id %lld", (long long)id);
+        status = HC_STORE_ENOTFOUND;
     } else {
-        status = hc__sql_error(db, "read user", err);
+        status = hc__sql_error(db, context, err);
     }
     sqlite3_reset(st);
     return status;
+}
+
+/* Look a user up with one of the two statements above. */
+static int user_lookup(hc_store *db, const char *sql, const char *name,
+                       int64_t id, hc_user *out, hc_error *err)
+{
+    sqlite3_stmt *st = hc__stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : HC_EIO;
+    int rc = HC_OK;
+    if (name)
+        rc = hc__bind_text(db, st, 1, name, "/name", err);
+    else
+        sqlite3_bind_int64(st, 1, id);
+    if (rc == HC_OK)
+        rc = step_user(db, st, "read user", out, err);
+    if (rc == HC_STORE_ENOTFOUND && name)
+        return hc_error_set(err, HC_STORE_ENOTFOUND, "/name",
+                            "no user named '%s'", name);
+    if (rc == HC_STORE_ENOTFOUND)
+        return hc_error_set(err, HC_STORE_ENOTFOUND, NULL,
+                            "no user with id %lld", (long long)id);
+    return rc;
 }
 
 int hc_store_user_get(hc_store *db, const char *name, hc_user *out,
@@ -339,22 +353,12 @@ int hc_store_authenticate(hc_store *db, const char *token, hc_user *out,
     sqlite3_stmt *st = hc__stmt(db, sql, err);
     if (!st)
         return err ? err->code : HC_EIO;
-    sqlite3_bind_text(st, 1, hash, -1, SQLITE_TRANSIENT);
-    int rc = sqlite3_step(st);
-    int status = HC_OK;
-    if (rc == SQLITE_ROW) {
-        hc_user tmp;
-        read_user(st, &tmp);
-        if (out)
-            *out = tmp;
-    } else if (rc == SQLITE_DONE) {
-        status = hc_error_set(err, HC_STORE_EUNAUTHORIZED, NULL,
-                              "invalid token");
-    } else {
-        status = hc__sql_error(db, "authenticate", err);
-    }
-    sqlite3_reset(st);
-    return status;
+    int rc = hc__bind_text(db, st, 1, hash, "token hash", err);
+    if (rc == HC_OK)
+        rc = step_user(db, st, "authenticate", out, err);
+    if (rc == HC_STORE_ENOTFOUND)
+        return hc_error_set(err, HC_STORE_EUNAUTHORIZED, NULL, "invalid token");
+    return rc;
 }
 
 int hc_store_bootstrap(hc_store *db, const char *admin_name, bool *created,

@@ -21,27 +21,25 @@
 
 static void test_migrations_apply_once(void **state)
 {
-    (void)state;
-    tsc_dir d;
-    tsc_dir_new(&d);
+    tsc_fixture *f = *state;
     hc_error err;
-    hc_store *db = hc_store_open(d.db, &err);
-    assert_non_null(db);
+    hc_store *db = f->db;
     assert_int_equal(hc_store_schema_version(db, &err), hc_store_schema_latest());
     assert_true(hc_store_schema_latest() >= 1);
     hc_store_close(db);
+    f->db = NULL;       /* closed: the teardown must not close it again */
 
-    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM schema_migrations"),
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM schema_migrations"),
                      hc_store_schema_latest());
-    char *name = tsc_sql_text(d.db,
+    char *name = tsc_sql_text(f->d.db,
                               "SELECT name FROM schema_migrations WHERE version = 1");
     assert_string_equal(name, "0001_init");
     free(name);
-    int64_t applied = tsc_sql_int(d.db,
+    int64_t applied = tsc_sql_int(f->d.db,
                                   "SELECT applied_us FROM schema_migrations WHERE version = 1");
     assert_true(applied > 0);
     /* The tables of 0001_init exist. */
-    assert_int_equal(tsc_sql_int(d.db,
+    assert_int_equal(tsc_sql_int(f->d.db,
                                  "SELECT count(*) FROM sqlite_master WHERE type = 'table'"
                                  " AND name IN ('users','tokens','jobs','checkpoints',"
                                  "'streams','chunks','curves')"),
@@ -49,30 +47,25 @@ static void test_migrations_apply_once(void **state)
 
     /* Opening again (several connections, as the daemon does) applies
      * nothing twice: same rows, same timestamp. */
-    hc_store *a = hc_store_open(d.db, &err);
-    hc_store *b = hc_store_open(d.db, &err);
+    hc_store *a = hc_store_open(f->d.db, &err);
+    hc_store *b = hc_store_open(f->d.db, &err);
     assert_non_null(a);
     assert_non_null(b);
     hc_store_close(a);
     hc_store_close(b);
-    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM schema_migrations"),
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM schema_migrations"),
                      hc_store_schema_latest());
-    assert_int_equal(tsc_sql_int(d.db,
+    assert_int_equal(tsc_sql_int(f->d.db,
                                  "SELECT applied_us FROM schema_migrations WHERE version = 1"),
                      applied);
-    tsc_dir_free(&d);
 }
 
 static void test_pragmas(void **state)
 {
-    (void)state;
-    tsc_dir d;
-    tsc_dir_new(&d);
-    hc_error err;
-    hc_store *db = hc_store_open(d.db, &err);
-    assert_non_null(db);
+    tsc_fixture *f = *state;
+    hc_store *db = f->db;
     /* WAL is a property of the file: visible from another connection. */
-    char *mode = tsc_sql_text(d.db, "PRAGMA journal_mode");
+    char *mode = tsc_sql_text(f->d.db, "PRAGMA journal_mode");
     assert_string_equal(mode, "wal");
     free(mode);
     /* busy_timeout and synchronous are per connection: ask ours. */
@@ -87,8 +80,6 @@ static void test_pragmas(void **state)
     assert_int_equal(sqlite3_step(st), SQLITE_ROW);
     assert_int_equal(sqlite3_column_int(st, 0), 2); /* FULL */
     sqlite3_finalize(st);
-    hc_store_close(db);
-    tsc_dir_free(&d);
 }
 
 /* A freshly migrated database, then tampered with by tamper_sql on a raw
@@ -306,12 +297,9 @@ static void *hammer_main(void *arg)
 
 static void test_concurrent_connections(void **state)
 {
-    (void)state;
-    tsc_dir d;
-    tsc_dir_new(&d);
+    tsc_fixture *f = *state;
     hc_error err;
-    hc_store *db = hc_store_open(d.db, &err);
-    assert_non_null(db);
+    hc_store *db = f->db;
     char t[HC_TOKEN_HEX_LEN + 1];
     hc_user u;
     assert_int_equal(hc_store_user_add(db, "load", false, t, &u, &err), HC_OK);
@@ -319,7 +307,7 @@ static void test_concurrent_connections(void **state)
     pthread_t th[THREADS];
     hammer h[THREADS];
     for (int i = 0; i < THREADS; i++) {
-        h[i] = (hammer){d.db, u.id, i, 0, ""};
+        h[i] = (hammer){f->d.db, u.id, i, 0, ""};
         assert_int_equal(pthread_create(&th[i], NULL, hammer_main, &h[i]), 0);
     }
     int errors = 0;
@@ -332,24 +320,22 @@ static void test_concurrent_connections(void **state)
     }
     /* Never "database is locked": busy_timeout and BEGIN IMMEDIATE. */
     assert_int_equal(errors, 0);
-    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM jobs"), THREADS * 60);
-    assert_int_equal(tsc_sql_int(d.db, "SELECT count(*) FROM chunks"), THREADS * 60);
-    hc_store_close(db);
-    tsc_dir_free(&d);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), THREADS * 60);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunks"), THREADS * 60);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_migrations_apply_once),
-        cmocka_unit_test(test_pragmas),
+        cmocka_unit_test_setup_teardown(test_migrations_apply_once, tsc_setup_store, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_pragmas, tsc_setup_store, tsc_teardown),
         cmocka_unit_test(test_newer_schema_refused),
         cmocka_unit_test(test_renamed_migration_refused),
         cmocka_unit_test(test_second_daemon_refused),
         cmocka_unit_test(test_lock_dropped_by_kill),
         cmocka_unit_test(test_bad_paths),
         cmocka_unit_test(test_time_iso),
-        cmocka_unit_test(test_concurrent_connections),
+        cmocka_unit_test_setup_teardown(test_concurrent_connections, tsc_setup_store, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

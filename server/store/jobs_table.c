@@ -641,6 +641,22 @@ void hc_store_names_free(char **names, size_t count)
     free(names);
 }
 
+/* The cached statement sql over a job's recorded data, with ?1 bound to
+ * the job that holds it (job_id or its cached_from): the opening of every
+ * curve read.  HC_STORE_ENOTFOUND when the job is missing. */
+static int data_stmt(hc_store *db, int64_t job_id, const char *sql,
+                     sqlite3_stmt **st, hc_error *err)
+{
+    int64_t data_id;
+    int rc = hc__data_job(db, job_id, &data_id, err);
+    if (rc != HC_OK)
+        return rc;
+    if (!(*st = hc__stmt(db, sql, err)))
+        return err ? err->code : HC_EIO;
+    sqlite3_bind_int64(*st, 1, data_id);
+    return HC_OK;
+}
+
 int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
                         size_t *count, hc_error *err)
 {
@@ -648,14 +664,10 @@ int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
         "SELECT name FROM curves WHERE job_id = ? ORDER BY name";
     *names = NULL;
     *count = 0;
-    int64_t data_id;
-    int rc = hc__data_job(db, job_id, &data_id, err);
+    sqlite3_stmt *st;
+    int rc = data_stmt(db, job_id, sql, &st, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, data_id);
     char **list = NULL;
     size_t n = 0, cap = 0;
     int oom = 0;
@@ -696,15 +708,12 @@ int hc_store_curve_get(hc_store *db, int64_t job_id, const char *name,
     *json = NULL;
     if (!name)
         return hc_error_set(err, HC_EINVAL, "name", "name: missing");
-    int64_t data_id;
-    int rc = hc__data_job(db, job_id, &data_id, err);
+    sqlite3_stmt *st;
+    int rc = data_stmt(db, job_id, sql, &st, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, data_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
+    if ((rc = hc__bind_text(db, st, 2, name, "name", err)) != HC_OK)
+        return rc;
     rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW) {

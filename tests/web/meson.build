@@ -5,6 +5,10 @@
 #   web-e2e   headless Chromium (Debian's /usr/bin/chromium, driven by
 #             playwright-core; never a browser download) against the real
 #             daemon: sign in, submit from the form, watch, plots, errors.
+#   web-e2e-sweep  the same harness for the Sweeps pages (issue 7): a form
+#             error at its axis field, a small D_w sweep watched to the end,
+#             table = GET /v1/sweeps/{id}, job links, log–log figures, a
+#             scene started and cancelled.
 #
 # playwright-core comes from npm with the lock file in this folder:
 #     npm ci --prefix tests/web
@@ -25,6 +29,10 @@ if not web_opt.disabled()
     test('web-e2e', node,
       args : [files('e2e.mjs'), hertzchaind, meson.project_source_root() / 'web'],
       env : web_env, suite : 'web', timeout : 400, is_parallel : false,
+      depends : hertzchaind)
+    test('web-e2e-sweep', node,
+      args : [files('e2e_sweep.mjs'), hertzchaind, meson.project_source_root() / 'web'],
+      env : web_env, suite : 'web', timeout : 180, is_parallel : false,
       depends : hertzchaind)
   endif
 endif

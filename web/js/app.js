@@ -1,4 +1,5 @@
-// The single-page shell: hash routes (#/signin, #/jobs, #/new, #/job/17),
+// The single-page shell: hash routes (#/signin, #/jobs, #/new, #/job/17,
+// #/sweeps, #/sweep/3),
 // the signed-in user in the header, and the daemon's health in the footer.
 
 import * as api from './api.js';
@@ -7,6 +8,8 @@ import { signinPage } from './pages/signin.js';
 import { jobsPage } from './pages/jobs.js';
 import { newJobPage } from './pages/newjob.js';
 import { jobPage } from './pages/job.js';
+import { sweepsPage } from './sweeps_list.js';
+import { sweepPage } from './sweeps_detail.js';
 
 const main = document.getElementById('main');
 let leave = null;   // clean-up of the page shown (stops its event streams)
@@ -23,7 +26,7 @@ function route() {
 async function show() {
   if (leave) { try { leave(); } catch { /* page already gone */ } leave = null; }
   const r = route();
-  document.querySelectorAll('[data-nav]').forEach((a) => a.classList.toggle('active', a.dataset.nav === r.name));
+  document.querySelectorAll('[data-nav]').forEach((a) => a.classList.toggle('active', a.dataset.nav === (r.name === 'sweep' ? 'sweeps' : r.name)));
   if (!api.getToken() && r.name !== 'signin') {
     location.hash = '#/signin';
     return;
@@ -35,6 +38,8 @@ async function show() {
     else if (r.name === 'jobs') leave = await jobsPage(ctx);
     else if (r.name === 'new') leave = await newJobPage(ctx);
     else if (r.name === 'job') leave = await jobPage(ctx, r.arg);
+    else if (r.name === 'sweeps') leave = await sweepsPage(ctx);
+    else if (r.name === 'sweep') leave = await sweepPage(ctx, r.arg);
     else main.append(el('p', { class: 'notice' }, `No page called “${r.name}”.`));
   } catch (e) {
     if (e instanceof api.ApiError && e.status === 401) {

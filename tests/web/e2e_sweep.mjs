@@ -1,0 +1,285 @@
+// End-to-end test of the web UI's sweeps (issue 7) in a real headless
+// Chromium (Debian's /usr/bin/chromium driven by playwright-core) against
+// the real daemon on a loopback port with a fresh SQLite file:
+//   - a bad axis path: the server's error appears at that axis' field;
+//   - a small wall-softness sweep submitted through the form (steel N = 10,
+//     t_end 3000 µs, tolerance 1e-5, D_w = 0.5, 5, 19 on both walls, one
+//     replica) is watched live to "succeeded";
+//   - the table's rows equal GET /v1/sweeps/{id}: axis values, ρD, ρD_w,
+//     the results' means, and the job links are the points' job ids;
+//   - the log–log figures the axis allows (Figs. 7, 8, and 4a/b where the
+//     erfc fits gave τ*, σ) drew markers, their exponent is the API's fit,
+//     and the ones it does not allow (Figs. 4c/d, 5) say why;
+//   - the CSV download is the API's table; a scene starts with one click
+//     and Cancel on the list cancels it; no script errors.
+//
+//   node tests/web/e2e_sweep.mjs <hertzchaind> <source web dir>
+//
+// The harness (daemon start, token, Chromium launch) is e2e.mjs's.  Exit 77
+// (meson's skip) when chromium or tests/web/node_modules is missing and
+// HC_WEB_TESTS is not "enabled"; with "enabled" (CI) that is a failure.
+// Screenshots go to $HC_WEB_ARTIFACTS (default: ./artifacts), sweep-*.png.
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { spawn } from 'node:child_process';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const CHROMIUM = process.env.HC_CHROMIUM || '/usr/bin/chromium';
+const required = process.env.HC_WEB_TESTS === 'enabled';
+const daemon = process.argv[2];
+const webDir = process.argv[3] || path.resolve(here, '..', '..', 'web');
+const artifacts = process.env.HC_WEB_ARTIFACTS || path.join(process.cwd(), 'artifacts');
+
+function missing(what) {
+  console.log(`${required ? 'FAIL' : 'SKIP'}: ${what}`);
+  process.exit(required ? 1 : 77);
+}
+if (!fs.existsSync(CHROMIUM)) missing(`${CHROMIUM} not found (apt-get install chromium)`);
+const pwEntry = path.join(here, 'node_modules', 'playwright-core', 'index.mjs');
+if (!fs.existsSync(pwEntry)) missing(`playwright-core not installed: run npm ci --prefix ${here}`);
+if (!daemon || !fs.existsSync(daemon)) { console.log(`FAIL: daemon binary "${daemon}" not found`); process.exit(1); }
+const { chromium } = await import(pathToFileURL(pwEntry).href);
+
+let passed = 0, failed = 0;
+// Record one checked requirement.
+function check(ok, what, detail) {
+  if (ok) { passed++; console.log(`ok - ${what}`); }
+  else { failed++; console.log(`not ok - ${what}${detail ? ': ' + detail : ''}`); }
+  return ok;
+}
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'hc-websweep-'));
+for (const d of ['config', 'data', 'home', 'chrome']) fs.mkdirSync(path.join(tmp, d));
+fs.mkdirSync(artifacts, { recursive: true });
+const env = Object.assign({}, process.env, {
+  XDG_CONFIG_HOME: path.join(tmp, 'config'), XDG_DATA_HOME: path.join(tmp, 'data'), HOME: path.join(tmp, 'home'),
+});
+
+// Start the daemon and wait for its "listening on http://127.0.0.1:PORT".
+const proc = spawn(daemon, ['serve', '--listen', '127.0.0.1:0', '--db', path.join(tmp, 't.db'), '--web', webDir],
+  { env, stdio: ['ignore', 'pipe', 'pipe'] });
+let daemonLog = '';
+const base = await new Promise((resolve, reject) => {
+  const timer = setTimeout(() => reject(new Error('daemon did not say where it listens within 20 s:\n' + daemonLog)), 20000);
+  const onData = (b) => {
+    daemonLog += b.toString();
+    const m = /listening on (http:\/\/127\.0\.0\.1:\d+)/.exec(daemonLog);
+    if (m) { clearTimeout(timer); resolve(m[1]); }
+  };
+  proc.stdout.on('data', onData);
+  proc.stderr.on('data', onData);
+  proc.on('exit', (c) => { clearTimeout(timer); reject(new Error(`daemon exited with ${c}:\n${daemonLog}`)); });
+});
+const tokenFile = path.join(env.XDG_CONFIG_HOME, 'hertzchain', 'token');
+for (let i = 0; i < 100 && !fs.existsSync(tokenFile); i++) await new Promise((r) => setTimeout(r, 100));
+const token = fs.readFileSync(tokenFile, 'utf8').trim();
+
+// The API as the test sees it (to compare with what the page shows).
+async function apiGet(p) {
+  const r = await fetch(base + p, { headers: { Authorization: 'Bearer ' + token } });
+  if (!r.ok) throw new Error(`${p}: ${r.status} ${await r.text()}`);
+  return r.json();
+}
+async function apiPost(p, body) {
+  const r = await fetch(base + p, { method: 'POST', headers: { Authorization: 'Bearer ' + token, 'Content-Type': 'application/json' }, body: body === undefined ? undefined : JSON.stringify(body) });
+  if (!r.ok) throw new Error(`${p}: ${r.status} ${await r.text()}`);
+  return r.json();
+}
+
+const ctx = await chromium.launchPersistentContext(path.join(tmp, 'chrome'), {
+  executablePath: CHROMIUM, headless: true, acceptDownloads: true,
+  viewport: { width: 1400, height: 900 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+const page = ctx.pages()[0] || await ctx.newPage();
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(String(e)));
+// HTTP errors the test provokes (the wrong token, the bad spec) are logged
+// by Chromium as 'Failed to load resource'; anything else is a page bug.
+page.on('console', (m) => { if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text()); });
+// the bad axis path is the one 400 the test provokes (POST /v1/sweeps); the
+// job page probes data its job did not record (404 of /v1/jobs/ID/...)
+page.on('response', (r) => { if (r.status() >= 400 && !/\/v1\/sweeps$|\/v1\/jobs\/\d+\/\w+/.test(r.url())) pageErrors.push(`${r.status()} ${r.url()}`); });
+const shot = (name) => page.screenshot({ path: path.join(artifacts, name + '.png'), fullPage: true });
+
+const shotEl = (sel, name) => page.locator(sel).screenshot({ path: path.join(artifacts, name + '.png') });
+const BASE = { name: 'web sweep base', chain: { n: 10, material: 'stainless_steel' },
+  walls: { left: { d_prefactor: 1 }, right: { d_prefactor: 1 } }, t_end_us: 3000, tolerance: 1e-5 };
+const DW = [0.5, 5, 19];
+const t0 = Date.now();
+
+try {
+  // --- signed in (the token in localStorage, where the sign-in page keeps it) ---
+  await page.goto(base + '/');
+  await page.evaluate((t) => localStorage.setItem('hertzchain.token', t), token);
+  await page.goto(base + '/#/sweeps');
+  await page.waitForSelector('#new-sweep', { timeout: 10000 });
+  check(await page.$eval('a[data-nav=sweeps]', (a) => a.classList.contains('active')), 'the Sweeps link in the header is active');
+
+  // --- the scenes of GET /v1/scenes, one button each ---
+  const scenes = (await apiGet('/v1/scenes')).scenes;
+  const shownScenes = await page.$$eval('[data-scene-card]', (xs) => xs.map((x) => ({ name: x.dataset.sceneCard, text: x.textContent })));
+  check(scenes.length > 0 && shownScenes.length === scenes.length
+    && scenes.every((s) => { const c = shownScenes.find((x) => x.name === s.name); return c && c.text.includes(s.title) && c.text.includes(s.figure); }),
+    'every scene is listed with its title and figure', `${scenes.length} vs ${shownScenes.length}`);
+
+  // --- a bad axis path: the server's error at that axis' paths field ---
+  await page.fill('#sweep-name', 'web sweep');
+  await page.fill('#sweep-base', JSON.stringify(BASE, null, 2));
+  await page.fill('[data-pointer="/axes/0/paths"]', 'walls.left.d_prefactor + chain.colour');
+  await page.fill('[data-pointer="/axes/0/values"]', DW.join(', '));
+  await page.fill('#sweep-replicas', '1');
+  await page.click('#submit-sweep');
+  await page.waitForSelector('.field-error[data-for="/axes/0/paths/1"]', { timeout: 10000 });
+  const errAt = await page.$eval('.field-error[data-for="/axes/0/paths/1"]', (e) => {
+    const prev = e.previousElementSibling;
+    return { text: e.textContent, prevPointer: prev && prev.dataset.pointer, invalid: prev && prev.classList.contains('invalid') };
+  });
+  check(errAt.prevPointer === '/axes/0/paths' && errAt.invalid, 'the server’s error is shown at the axis paths field', JSON.stringify(errAt));
+  check(/chain\.colour/.test(errAt.text) && /unknown path/.test(errAt.text), 'the message is the server’s (names the bad path)', errAt.text);
+  check((await apiGet('/v1/sweeps')).sweeps.length === 0, 'the rejected sweep stored nothing');
+  await shotEl('#new-sweep', 'sweep-02-form-error');
+
+  // --- the sweep itself, from the form ---
+  await page.fill('[data-pointer="/axes/0/paths"]', 'walls.left.d_prefactor + walls.right.d_prefactor');
+  await page.click('#submit-sweep');
+  await page.waitForURL(/#\/sweep\/\d+$/, { timeout: 10000 });
+  const id = Number(/#\/sweep\/(\d+)$/.exec(page.url())[1]);
+  const req = await apiGet(`/v1/sweeps/${id}`);
+  check(req.n_points === 3 && req.replicas === 1 && req.axes.length === 1 && req.axes[0] === 'walls.left.d_prefactor+walls.right.d_prefactor'
+    && req.points.map((p) => p.values[req.axes[0]]).join() === DW.join(), 'the form submitted the base, the axis and its values', JSON.stringify(req.axes));
+
+  // --- watched live (the page polls) to succeeded ---
+  await page.waitForSelector('#sweep-state[data-state=succeeded]', { timeout: 60000 });
+  check(true, `sweep ${id} reached succeeded on the page (${((Date.now() - t0) / 1000).toFixed(1)} s into the test)`);
+  await page.waitForFunction(() => document.querySelectorAll('#sweep-figures .sweep-fig').length >= 1, null, { timeout: 10000 });
+  await page.waitForTimeout(300);
+  const sweep = await apiGet(`/v1/sweeps/${id}`);
+  const col = sweep.axes[0];
+
+  // --- the table equals the API's points ---
+  const rows = await page.$$eval('#sweep-table tbody tr', (trs) => trs.map((tr) => ({
+    point: Number(tr.dataset.point), state: tr.dataset.state,
+    axis: [...tr.querySelectorAll('td[data-axis]')].map((td) => JSON.parse(td.dataset.value)),
+    rhoD: Number(tr.querySelector('[data-rho-d]').dataset.rhoD),
+    rhoDw: JSON.parse(tr.querySelector('[data-rho-d-w]').dataset.rhoDW),
+    jobs: [...tr.querySelectorAll('a[data-job]')].map((a) => ({ id: Number(a.dataset.job), href: a.getAttribute('href') })),
+    means: [...tr.querySelectorAll('td[data-mean]')].map((td) => Number(td.dataset.mean)),
+  })));
+  const cols = await page.$$eval('#sweep-table th[data-col]', (ths) => ths.map((t) => t.dataset.col));
+  check(rows.length === sweep.points.length, 'one table row per point', `${rows.length} rows, ${sweep.points.length} points`);
+  for (const p of sweep.points) {
+    const r = rows.find((x) => x.point === p.point) || {};
+    const want = cols.map((c) => p.results[c]).filter((x) => x && x.n > 0 && x.mean !== null).map((x) => x.mean);
+    check(r.axis && r.axis[0] === p.values[col] && r.rhoD === p.derived.rho_d_us2_mm2
+      && r.rhoDw[0] === p.derived.rho_d_w_left_us2_mm2 && r.rhoDw[1] === p.derived.rho_d_w_right_us2_mm2 && r.state === p.state,
+      `row ${p.point}: axis value, ρD, ρD_w and state are the API's`, JSON.stringify(r).slice(0, 200));
+    check(r.means && want.length > 5 && r.means.length === want.length && r.means.every((v, i) => v === want[i]),
+      `row ${p.point}: every result mean shown is the API's`, `${r.means} vs ${want}`);
+    check(r.jobs && r.jobs.length === p.runs.length && p.runs.every((run, i) => r.jobs[i].id === run.job_id && r.jobs[i].href === `#/job/${run.job_id}`),
+      `row ${p.point}: the job links are its runs' job ids`, JSON.stringify(r.jobs));
+  }
+  check(cols.includes('tau_star_us') && cols.includes('impulse_slope_left_kn') && !cols.includes('dct_peak_hz'),
+    'result columns: those with values (no DCT peak without a listed grain)', cols.join());
+  // a link leads to that job's page
+  const firstJob = sweep.points[0].runs[0].job_id;
+  await page.click(`#sweep-table a[data-job="${firstJob}"]`);
+  await page.waitForURL(new RegExp(`#/job/${firstJob}$`), { timeout: 5000 });
+  await page.waitForSelector('#job-progress', { timeout: 10000 });
+  check(true, 'a job link opens that job’s page');
+  await page.goBack();
+  await page.waitForSelector('#sweep-state[data-state=succeeded]', { timeout: 10000 });
+  await page.waitForFunction(() => document.querySelectorAll('#sweep-figures .sweep-fig').length >= 1, null, { timeout: 10000 });
+  await page.waitForTimeout(300);
+  await shot('sweep-03-sweep');
+
+  // --- the figures: drawn where the axis allows, else why not ---
+  const figs = await page.evaluate(() => [...document.querySelectorAll('#sweep-figures .sweep-fig')].map((c) => {
+    const u = c.querySelector('.hc-plot')._uplot;
+    const st = u.series[1].points.fill;
+    const colr = typeof st === 'function' ? st(u, 1) : st;
+    const rgb = [1, 3, 5].map((i) => parseInt(colr.slice(i, i + 2), 16));
+    const { left, top, width, height } = u.bbox;
+    const img = u.ctx.getImageData(left, top, width, height).data;
+    let hits = 0;
+    for (let k = 0; k < img.length; k += 4) {
+      if (Math.abs(img[k] - rgb[0]) + Math.abs(img[k + 1] - rgb[1]) + Math.abs(img[k + 2] - rgb[2]) < 60 && img[k + 3] > 100) hits++;
+    }
+    const f = c.querySelector('.fit-text');
+    return { id: c.dataset.plot, colr, hits, xlog: u.scales.x.distr, ylog: u.scales.y.distr, fit: f.dataset.fit, exponent: f.dataset.exponent, text: f.textContent,
+      markers: u.data[1].filter((v) => v !== null).length };
+  }));
+  const notDrawn = await page.$$eval('#sweep-not-drawn li[data-not-drawn]', (xs) => xs.map((x) => ({ id: x.dataset.notDrawn, text: x.textContent })));
+  // Which figures this sweep can draw follows from the API's points: a
+  // figure needs two distinct x with a positive y.  Figs. 7 and 8 (the
+  // wall impulse) always have them here; the erfc fit behind τ*, σ (Fig. 4a/b)
+  // may not converge in a run this short, and then the point has no value.
+  const positive = (p, keys) => keys.some((k) => p.results[k] && p.results[k].n > 0 && p.results[k].mean > 0);
+  const want = { fig4a: ['tau_star_us'], fig4b: ['sigma_us'], fig7: ['impulse_slope_left_kn', 'impulse_slope_right_kn'],
+    fig8: ['overlap_32_left_mm1_5', 'overlap_32_right_mm1_5'] };
+  const wantMarkers = Object.fromEntries(Object.entries(want).map(([k, keys]) => [k, sweep.points.filter((p) => positive(p, keys)).length]));
+  const wantDrawn = Object.keys(want).filter((k) => wantMarkers[k] >= 2).sort().join();
+  const drawnIds = figs.map((f) => f.id).sort().join();
+  check(drawnIds === wantDrawn && /fig7/.test(drawnIds) && /fig8/.test(drawnIds),
+    'a D_w sweep of one material draws those of Figs. 4a, 4b, 7, 8 that have two points', `${drawnIds} vs ${wantDrawn} ${JSON.stringify(wantMarkers)}`);
+  for (const f of figs) {
+    check(f.hits > 20 && f.markers === wantMarkers[f.id] && f.xlog === 3 && f.ylog === 3, `${f.id}: log–log plot drew its ${wantMarkers[f.id]} markers`, JSON.stringify(f));
+    const apiFit = sweep.fits.find((x) => x.name === f.fit);
+    check(apiFit && (apiFit.computed ? Number(f.exponent) === apiFit.exponent && f.text.includes(String(Number(apiFit.exponent.toPrecision(3))))
+      : /not computed/.test(f.text) && f.text.includes(apiFit.message)), `${f.id}: the exponent shown is the API's fit ${f.fit} (or its reason)`, `${f.text} vs ${JSON.stringify(apiFit)}`);
+  }
+  const wantNot = ['fig4c', 'fig4d', 'fig5'].concat(Object.keys(want).filter((k) => wantMarkers[k] < 2)).sort().join();
+  check(notDrawn.map((x) => x.id).sort().join() === wantNot
+    && /no homogeneous points/.test(notDrawn.find((x) => x.id === 'fig4c').text)
+    && /same N/.test(notDrawn.find((x) => x.id === 'fig5').text),
+    'the figures not drawn (Figs. 4c/d, 5, …) say why', JSON.stringify(notDrawn));
+  await shotEl('#plot-fig7', 'sweep-04-fig7');
+  await shotEl('#plot-fig8', 'sweep-05-fig8');
+
+  // --- downloads: the table as the API's CSV, a figure as PNG and CSV ---
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('button[data-download=CSV]')]);
+  const csvText = fs.readFileSync(await csv.path(), 'utf8');
+  const apiCsv = await (await fetch(base + `/v1/sweeps/${id}?format=csv`, { headers: { Authorization: 'Bearer ' + token } })).text();
+  check(csvText === apiCsv && csvText.split('\n').filter((l) => l).length === 1 + DW.length, 'CSV download is the API’s table', csvText.slice(0, 80));
+  const [png] = await Promise.all([page.waitForEvent('download'), page.click('#plot-fig8 .card-buttons button:text("PNG")')]);
+  const pngBytes = fs.readFileSync(await png.path());
+  check(pngBytes.subarray(1, 4).toString() === 'PNG' && pngBytes.length > 5000, 'a figure’s PNG download is a picture', String(pngBytes.length));
+  const [fcsv] = await Promise.all([page.waitForEvent('download'), page.click('#plot-fig8 .card-buttons button:text("CSV")')]);
+  const fcsvLines = fs.readFileSync(await fcsv.path(), 'utf8').trim().split('\n');
+  check(fcsvLines.length === 1 + DW.length && /^point,rho_d_w,/.test(fcsvLines[0]), 'a figure’s CSV holds its points', fcsvLines[0]);
+
+  // --- a scene with one click, then Cancel on the list ---
+  await page.goto(base + '/#/sweeps');
+  await page.waitForSelector(`tr[data-sweep="${id}"][data-state=succeeded]`, { timeout: 10000 });
+  await page.click('button[data-scene="wall-softness"]');
+  await page.waitForURL(/#\/sweep\/\d+$/, { timeout: 10000 });
+  const sid = Number(/#\/sweep\/(\d+)$/.exec(page.url())[1]);
+  const scene = await apiGet(`/v1/sweeps/${sid}`);
+  const wantScene = scenes.find((s) => s.name === 'wall-softness');
+  check(sid !== id && scene.n_runs === wantScene.runs && scene.n_points === wantScene.points, 'one click starts the scene’s sweep', `${scene.n_points} points, ${scene.n_runs} runs`);
+  await page.goto(base + '/#/sweeps');
+  await page.waitForSelector(`button[data-cancel-sweep="${sid}"]`, { timeout: 10000 });
+  await page.click(`button[data-cancel-sweep="${sid}"]`);
+  const cancelled = await page.waitForSelector(`tr[data-sweep="${sid}"][data-state=cancelled]`, { timeout: 15000 }).then(() => true, () => false);
+  const sceneState = (await apiGet(`/v1/sweeps/${sid}`)).state;
+  check(cancelled && sceneState === 'cancelled', 'Cancel on the list cancels the sweep and the row shows it', sceneState);
+  await shot('sweep-01-list');
+
+  check(pageErrors.length === 0, 'no script errors on the pages', pageErrors.join(' | '));
+  console.log(`# test body took ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+} catch (e) {
+  check(false, 'test ran to the end', (e.stack || String(e)) + (pageErrors.length ? '\npage errors: ' + pageErrors.join(' | ') : ''));
+  await shot('sweep-99-failure').catch(() => {});
+} finally {
+  await ctx.close().catch(() => {});
+  proc.kill('SIGTERM');
+  await new Promise((r) => { proc.on('exit', r); setTimeout(r, 5000); });
+  if (failed) console.log('daemon log:\n' + daemonLog.slice(-4000));
+  fs.rmSync(tmp, { recursive: true, force: true });
+}
+console.log(`screenshots in ${artifacts}`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -10,6 +10,7 @@
 //   - the log–log figures the axis allows (Figs. 7, 8, and 4a/b where the
 //     erfc fits gave τ*, σ) drew markers, their exponent is the API's fit,
 //     and the ones it does not allow (Figs. 4c/d, 5) say why;
+//   - a chain-length sweep draws Fig. 5b with the paper's N^-1/2 line;
 //   - the CSV download is the API's table; a scene starts with one click
 //     and Cancel on the list cancels it; no script errors.
 //
@@ -250,6 +251,32 @@ try {
   const [fcsv] = await Promise.all([page.waitForEvent('download'), page.click('#plot-fig8 .card-buttons button:text("CSV")')]);
   const fcsvLines = fs.readFileSync(await fcsv.path(), 'utf8').trim().split('\n');
   check(fcsvLines.length === 1 + DW.length && /^point,rho_d_w,/.test(fcsvLines[0]), 'a figure’s CSV holds its points', fcsvLines[0]);
+
+  // --- a chain-length sweep (through the API, 2 replicas): Fig. 5b with the
+  // paper's N^-1/2 beside the fit, and Figs. 7, 8 not drawn (one D_w) ---
+  const NS = [10, 20, 40];
+  const len = await apiPost('/v1/sweeps', { name: 'chain length', base: Object.assign({}, BASE, { walls: { left: { d_prefactor: 19 }, right: { d_prefactor: 19 } } }),
+    axes: [{ paths: ['chain.n'], values: NS }], replicas: 2, replica_perturbation: 1e-3 });
+  await page.goto(base + `/#/sweep/${len.id}`);
+  await page.waitForSelector('#sweep-state[data-state=succeeded]', { timeout: 60000 });
+  await page.waitForSelector('#plot-fig5 .hc-plot', { timeout: 10000 });
+  const lenApi = await apiGet(`/v1/sweeps/${len.id}`);
+  const f5 = await page.evaluate(() => {
+    const u = document.querySelector('#plot-fig5 .hc-plot')._uplot;
+    const ref = u.series.findIndex((x) => /N\^−1\/2/.test(x.label));
+    return { labels: u.series.map((x) => x.label), x: u.data[0], means: u.data[1], ref: ref > 0 ? u.data[ref] : null,
+      text: document.querySelector('#plot-fig5 .fit-text').textContent, exponent: document.querySelector('#plot-fig5 .fit-text').dataset.exponent };
+  });
+  const kap = lenApi.points.map((p) => p.results.kappa_final.mean);
+  check(JSON.stringify(f5.x) === JSON.stringify(NS) && f5.means.every((v, i) => v === kap[i]), 'Fig. 5b: κ_final markers at N = 10, 20, 40 are the API’s means', JSON.stringify(f5));
+  // the reference is a power law of exponent −1/2: y(40)/y(10) = (40/10)^-1/2
+  check(f5.ref && Math.abs(f5.ref[2] / f5.ref[0] - 0.5) < 1e-12, 'Fig. 5b: the dashed reference falls as N^-1/2', JSON.stringify(f5.ref));
+  const kfit = lenApi.fits.find((x) => x.name === 'kappa_final_vs_n');
+  check(kfit && kfit.computed && Number(f5.exponent) === kfit.exponent && f5.text.includes('±'), 'Fig. 5b: the fitted exponent ± error is the API’s', `${f5.text} vs ${JSON.stringify(kfit)}`);
+  const lenNot = await page.$$eval('#sweep-not-drawn li[data-not-drawn]', (xs) => xs.map((x) => ({ id: x.dataset.notDrawn, text: x.textContent })));
+  const f7 = lenNot.find((x) => x.id === 'fig7');
+  check(f7 && /same D_w/.test(f7.text), 'Fig. 7 of a sweep at one D_w says why it is not drawn', JSON.stringify(lenNot));
+  await shotEl('#plot-fig5', 'sweep-06-fig5');
 
   // --- a scene with one click, then Cancel on the list ---
   await page.goto(base + '/#/sweeps');

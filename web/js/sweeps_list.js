@@ -195,7 +195,7 @@ export async function sweepsPage({ main }) {
           el('td', {}, el('a', { href: `#/sweep/${s.id}` }, String(s.id))),
           el('td', {}, el('a', { href: `#/sweep/${s.id}` }, s.name || `sweep ${s.id}`)),
           el('td', { class: 'st' }), el('td', { class: 'pr' }),
-          el('td', {}, `${s.n_points} × ${s.replicas}`),
+          el('td', {}, `${s.n_points} × ${s.replicas ?? Math.round(s.n_runs / Math.max(1, s.n_points))}`),
           el('td', {}, fmtTime(s.created_at)), el('td', {}, cancel));
         tr._cancel = cancel;
         rows.set(s.id, tr);

@@ -96,10 +96,13 @@ export function sweepFigure(sweep, fig, width) {
     ymax = Math.max(ymax, r.mean + (r.std > 0 ? r.std : 0));
   }
   for (const col of cols.slice(1 + data.groups.length)) for (const v of col) if (v > 0) { ymin = Math.min(ymin, v); ymax = Math.max(ymax, v); }
+  // Whole decades: uPlot's log ticks start at the scale's minimum, so a
+  // minimum off a power of ten would put ticks at unround values.  A point
+  // within 5 % of a decade (in log) gets one more decade of room.
   const logRange = (lo, hi) => {
-    // pad by a fifth of a decade each side, at least one decade shown
-    let a = Math.log10(lo) - 0.2, b = Math.log10(hi) + 0.2;
-    if (b - a < 1) { const m = (a + b) / 2; a = m - 0.5; b = m + 0.5; }
+    let a = Math.floor(Math.log10(lo)), b = Math.ceil(Math.log10(hi));
+    if (Math.log10(lo) - a < 0.05) a -= 1;
+    if (b - Math.log10(hi) < 0.05) b += 1;
     return [10 ** a, 10 ** b];
   };
   const xr = logRange(xs[0], xs[xs.length - 1]);

@@ -5,6 +5,8 @@
 #   web-e2e   headless Chromium (Debian's /usr/bin/chromium, driven by
 #             playwright-core; never a browser download) against the real
 #             daemon: sign in, submit from the form, watch, plots, errors.
+#   web-unit-sweep  node checks of web/js/sweeps_figures.js (which points go
+#             into which figure, walls' mean, why not drawn, power laws).
 #   web-e2e-sweep  the same harness for the Sweeps pages (issue 7): a form
 #             error at its axis field, a small D_w sweep watched to the end,
 #             table = GET /v1/sweeps/{id}, job links, log–log figures, a
@@ -25,6 +27,9 @@ if not web_opt.disabled()
     web_env.set('HC_WEB_ARTIFACTS', meson.current_build_dir() / 'artifacts')
     test('web-unit', node,
       args : [files('unit.mjs')],
+      env : web_env, suite : 'web', timeout : 60)
+    test('web-unit-sweep', node,
+      args : [files('unit_sweep.mjs')],
       env : web_env, suite : 'web', timeout : 60)
     test('web-e2e', node,
       args : [files('e2e.mjs'), hertzchaind, meson.project_source_root() / 'web'],

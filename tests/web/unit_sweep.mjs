@@ -1,0 +1,116 @@
+// Unit checks of web/js/sweeps_figures.js (no browser): which points go
+// into which of the paper's across-sweep figures, the walls' x only for a
+// symmetric system, the two walls' mean, why a figure is not drawn, the
+// fitted and reference power laws, and the axis text parsing of the form.
+// Run: node tests/web/unit_sweep.mjs  (meson: suite 'web').
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const src = process.env.HC_SOURCE_ROOT || path.resolve(here, '..', '..');
+const sf = await import(path.join(src, 'web', 'js', 'sweeps_figures.js'));
+const fig = (id) => sf.FIGURES.find((f) => f.id === id);
+
+// A point as GET /v1/sweeps/{id} gives it; results: {column: mean} with
+// std 10 % of the mean over 3 replicas.
+function point(i, d, results) {
+  const r = {};
+  for (const [k, v] of Object.entries(results)) r[k] = { mean: v, std: v === null ? null : 0.1 * v, median: v, n: v === null ? 0 : 3 };
+  return { point: i, state: 'succeeded', values: {}, derived: d, results: r, runs: [] };
+}
+const steel = (dw, n = 38) => ({ n, rho_mg_mm3: 7.82, d_grain_mm_us2_mg: 0.00705, rho_d_us2_mm2: 0.0551,
+  d_w_left_mm_us2_mg: dw, d_w_right_mm_us2_mg: dw, rho_d_w_left_us2_mm2: 7.82 * dw, rho_d_w_right_us2_mm2: 7.82 * dw, homogeneous: false });
+const homog = (rhoD, dw) => ({ n: 38, rho_d_us2_mm2: rhoD, d_w_left_mm_us2_mg: dw, d_w_right_mm_us2_mg: dw,
+  rho_d_w_left_us2_mm2: rhoD, rho_d_w_right_us2_mm2: rhoD, homogeneous: true });
+
+test('walls’ x only when both walls agree; ρD and N always', () => {
+  const d = steel(5);
+  assert.equal(sf.pointX(d, 'd_w'), 5);
+  assert.equal(sf.pointX(d, 'rho_d_w'), 39.1);
+  assert.equal(sf.pointX(d, 'rho_d'), 0.0551);
+  assert.equal(sf.pointX(d, 'n'), 38);
+  const asym = Object.assign({}, d, { d_w_right_mm_us2_mg: 19, rho_d_w_right_us2_mm2: 148.58 });
+  assert.equal(sf.pointX(asym, 'd_w'), null);
+  assert.equal(sf.pointX(asym, 'rho_d_w'), null);
+  assert.equal(sf.pointX(Object.assign({}, d, { d_w_left_mm_us2_mg: null, d_w_right_mm_us2_mg: null }), 'd_w'), null);
+});
+
+test('Fig. 4a takes the wall points, Fig. 4c the homogeneous ones, each sorted by x', () => {
+  const sweep = { points: [
+    point(0, steel(19), { tau_star_us: 9000 }), point(1, steel(0.5), { tau_star_us: 5000 }),
+    point(2, homog(52.4, 6.7), { tau_star_us: 80000 }), point(3, homog(0.0551, 0.00705), { tau_star_us: 4000 }),
+    point(4, steel(5), { tau_star_us: null }),     // the erfc fit failed: no value, not a zero
+  ], fits: [] };
+  const a = sf.figureData(sweep, fig('fig4a'));
+  assert.equal(a.ok, true);
+  assert.deepEqual(a.groups[0].rows.map((r) => [r.point, r.x]), [[1, 3.91], [0, 148.58]]);
+  const c = sf.figureData(sweep, fig('fig4c'));
+  assert.deepEqual(c.groups[0].rows.map((r) => [r.point, r.x, r.mean]), [[3, 0.0551, 4000], [2, 52.4, 80000]]);
+  // error bars come from the replica spread
+  assert.equal(c.groups[0].rows[1].std, 8000);
+});
+
+test('Figs. 7 and 8: the mean of both walls, homogeneous and wall points in two groups', () => {
+  const sweep = { points: [
+    point(0, steel(0.5), { impulse_slope_left_kn: 4e-4, impulse_slope_right_kn: 6e-4 }),
+    point(1, steel(19), { impulse_slope_left_kn: 8e-4, impulse_slope_right_kn: null }),
+    point(2, homog(0.0551, 0.00705), { impulse_slope_left_kn: 2e-3, impulse_slope_right_kn: 2e-3 }),
+  ], fits: [] };
+  const d = sf.figureData(sweep, fig('fig7'));
+  assert.equal(d.ok, true);
+  assert.deepEqual(d.groups.map((g) => g.label), ['walls ≠ grains', 'homogeneous']);
+  assert.ok(Math.abs(d.groups[0].rows[0].mean - 5e-4) < 1e-18);   // (4 + 6)/2 · 1e-4
+  assert.equal(d.groups[0].rows[1].mean, 8e-4);                    // one wall only: that wall
+  assert.deepEqual(d.groups[1].rows.map((r) => r.x), [0.00705]);
+});
+
+test('a figure the sweep cannot draw says why', () => {
+  const one = { points: [point(0, steel(19, 38), { kappa_final: 0.15 }), point(1, steel(0.5, 38), { kappa_final: 0.2 })], fits: [] };
+  const k = sf.figureData(one, fig('fig5'));
+  assert.equal(k.ok, false);
+  assert.match(k.reason, /same N \(38\)/);
+  const h = sf.figureData(one, fig('fig4c'));
+  assert.equal(h.ok, false);
+  assert.match(h.reason, /no homogeneous points/);
+  // two D_w but only one with a τ*: not enough for a line on log axes
+  const t = sf.figureData({ points: [point(0, steel(19), { tau_star_us: 9000 }), point(1, steel(0.5), { tau_star_us: null })] }, fig('fig4a'));
+  assert.equal(t.ok, false);
+  assert.match(t.reason, /fewer than two ρD_w values have a positive result/);
+});
+
+test('the fitted power law and the −1/2 reference through the points’ geometric centre', () => {
+  const fit = { computed: true, exponent: -0.5, prefactor: 2, exponent_stderr: 0.01, r2: 0.99, points: 3 };
+  assert.equal(sf.fitAt(fit, 4), 1);
+  assert.equal(sf.fitAt({ computed: false, message: 'x' }, 4), null);
+  assert.match(sf.fitText(fit), /^exponent -0\.5 ± 0\.01 \(R² 0\.99, 3 points\)$/);
+  assert.match(sf.fitText({ computed: false, message: 'needs 3 points' }), /not computed: needs 3 points/);
+  const rows = [{ x: 10, mean: 0.4 }, { x: 40, mean: 0.1 }];
+  // through (√(10·40), √(0.4·0.1)) = (20, 0.2), falling as N^-1/2
+  assert.ok(Math.abs(sf.referenceAt(rows, -0.5, 20) - 0.2) < 1e-15);
+  assert.ok(Math.abs(sf.referenceAt(rows, -0.5, 80) / sf.referenceAt(rows, -0.5, 20) - 0.5) < 1e-15);
+});
+
+test('axis values and paths typed in the form', () => {
+  assert.deepEqual(sf.parseAxisValues('0.5, 5, 19'), [0.5, 5, 19]);
+  assert.deepEqual(sf.parseAxisValues('10 20;40'), [10, 20, 40]);
+  assert.deepEqual(sf.parseAxisValues('rubber, stainless_steel, -1e-4, true'), ['rubber', 'stainless_steel', -1e-4, true]);
+  assert.deepEqual(sf.parseAxisValues('[{"youngs_modulus_gpa": 100}, "rubber"]'), [{ youngs_modulus_gpa: 100 }, 'rubber']);
+  assert.throws(() => sf.parseAxisValues('[1, 2'));
+  assert.deepEqual(sf.parseAxisValues('  '), []);
+  assert.deepEqual(sf.parseAxisPaths('walls.left.d_prefactor + walls.right.d_prefactor'), ['walls.left.d_prefactor', 'walls.right.d_prefactor']);
+  assert.deepEqual(sf.parseAxisPaths('chain.n'), ['chain.n']);
+});
+
+test('table columns: only results some point has; a figure’s CSV has its points and fit', () => {
+  const sweep = { id: 1, points: [point(0, steel(0.5), { tau_star_us: 5000, dct_peak_hz: null }), point(1, steel(19), { tau_star_us: 9000 })],
+    fits: [{ name: 'tau_star_vs_rho_d_w', computed: true, exponent: 0.1, prefactor: 4000, exponent_stderr: 0.01, r2: 1, points: 2 }] };
+  const keys = sf.presentColumns(sweep).map((c) => c.key);
+  assert.deepEqual(keys, ['tau_star_us']);
+  const d = sf.figureData(sweep, fig('fig4a'));
+  const lines = sf.figureCsv(fig('fig4a'), d).trim().split('\n');
+  assert.equal(lines[0], 'point,rho_d_w,group,tau_star_us,std,median,replicas,fit');
+  assert.equal(lines.length, 3);
+  assert.equal(Number(lines[1].split(',')[7]), 4000 * Math.pow(3.91, 0.1));
+});

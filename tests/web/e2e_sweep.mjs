@@ -11,6 +11,7 @@
 //     erfc fits gave τ*, σ) drew markers, their exponent is the API's fit,
 //     and the ones it does not allow (Figs. 4c/d, 5) say why;
 //   - a chain-length sweep draws Fig. 5b with the paper's N^-1/2 line;
+//   - error bars span mean ± std;
 //   - the CSV download is the API's table; a scene starts with one click
 //     and Cancel on the list cancels it; no script errors.
 //
@@ -277,6 +278,38 @@ try {
   const f7 = lenNot.find((x) => x.id === 'fig7');
   check(f7 && /same D_w/.test(f7.text), 'Fig. 7 of a sweep at one D_w says why it is not drawn', JSON.stringify(lenNot));
   await shotEl('#plot-fig5', 'sweep-06-fig5');
+
+  // --- error bars: ±1 std of the replicas drawn above and below a marker.
+  // The runs above are too short for a visible spread, so the figure module
+  // is given a sweep object of the API's shape with a 30 % spread ---
+  const bars = await page.evaluate(async () => {
+    const { sweepFigure } = await import('/js/sweeps_plot.js');
+    const { FIGURES } = await import('/js/sweeps_figures.js');
+    const pt = (i, dw, m, sd) => ({ point: i, derived: { n: 38, rho_d_us2_mm2: 0.0551, d_w_left_mm_us2_mg: dw, d_w_right_mm_us2_mg: dw,
+      rho_d_w_left_us2_mm2: 7.82 * dw, rho_d_w_right_us2_mm2: 7.82 * dw, homogeneous: false },
+    results: { impulse_slope_left_kn: { mean: m, std: sd, median: m, n: 5 }, impulse_slope_right_kn: { mean: m, std: sd, median: m, n: 5 } } });
+    const sw = { id: 0, name: 'bars', points: [pt(0, 0.05, 2e-3, 6e-4), pt(1, 0.5, 1e-3, 3e-4), pt(2, 5, 6e-4, 1e-4)], fits: [] };
+    const f = sweepFigure(sw, FIGURES.find((x) => x.id === 'fig7'), 600);
+    f.card.id = 'bars-check';
+    document.getElementById('main').append(f.card);
+    // uPlot draws in a later task
+    await new Promise((r) => setTimeout(r, 200));
+    const u = f.u;
+    const colour = (x, y) => { const d = u.ctx.getImageData(Math.round(x), Math.round(y), 1, 1).data; return [d[0], d[1], d[2]]; };
+    const isBlue = (c) => Math.abs(c[0] - 0x00) + Math.abs(c[1] - 0x72) + Math.abs(c[2] - 0xb2) < 90;
+    // the 1.5 px line may fall on two pixel columns: either one will do
+    const blueAt = (x, y) => [-1, 0, 1].some((dx) => isBlue(colour(x + dx, y)));
+    // along the vertical through point 1: the bar from mean−std to mean+std
+    const px = u.valToPos(0.5, 'x', true);
+    const lo = u.valToPos(7e-4, 'y', true), hi = u.valToPos(1.3e-3, 'y', true), mean = u.valToPos(1e-3, 'y', true);
+    const dpr = devicePixelRatio;
+    let inBar = 0, n = 0;
+    for (let y = hi + 2 * dpr; y < lo - 2 * dpr; y++) { if (Math.abs(y - mean) < 6 * dpr) continue; n++; if (blueAt(px, y)) inBar++; }
+    const beyond = [hi - 6 * dpr, lo + 6 * dpr].map((y) => blueAt(px, y));
+    f.card.remove();
+    return { inBar, n, beyond, px, lo, hi, sample: colour(px, (lo + hi) / 2) };
+  });
+  check(bars.n > 10 && bars.inBar === bars.n && !bars.beyond[0] && !bars.beyond[1], 'error bars span mean ± std and stop there', JSON.stringify(bars));
 
   // --- a scene with one click, then Cancel on the list ---
   await page.goto(base + '/#/sweeps');

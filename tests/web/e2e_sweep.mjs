@@ -12,6 +12,7 @@
 //     and the ones it does not allow (Figs. 4c/d, 5) say why;
 //   - a chain-length sweep draws Fig. 5b with the paper's N^-1/2 line;
 //   - error bars span mean ± std;
+//   - a run refused by the size limit shows as a failed point with its error;
 //   - the CSV download is the API's table; a scene starts with one click
 //     and Cancel on the list cancels it; no script errors.
 //
@@ -278,6 +279,23 @@ try {
   const f7 = lenNot.find((x) => x.id === 'fig7');
   check(f7 && /same D_w/.test(f7.text), 'Fig. 7 of a sweep at one D_w says why it is not drawn', JSON.stringify(lenNot));
   await shotEl('#plot-fig5', 'sweep-06-fig5');
+
+  // --- a run the pool refuses (over the per-job size limit, 1e11 grain-steps:
+  // 10 grains × 2e10 steps) fails its point; the others go on; the page
+  // lists it with the server's message ---
+  const part = await apiPost('/v1/sweeps', { name: 'one refused', base: Object.assign({}, BASE, { tolerance: undefined, dt_us: 0.05 }),
+    axes: [{ paths: ['t_end_us'], values: [3000, 1e9] }] });
+  await page.goto(base + `/#/sweep/${part.id}`);
+  await page.waitForSelector('#sweep-state[data-state=partial]', { timeout: 60000 });
+  const partApi = await apiGet(`/v1/sweeps/${part.id}`);
+  const failedShown = await page.$$eval('#sweep-failed tr[data-failed-point]', (trs) => trs.map((tr) => ({ point: Number(tr.dataset.failedPoint), text: tr.textContent })));
+  check(partApi.failed.length === 1 && failedShown.length === 1 && failedShown[0].point === partApi.failed[0].point
+    && failedShown[0].text.includes(partApi.failed[0].error) && /over the limit/.test(partApi.failed[0].error),
+    'a refused run is listed as failed with the server’s message', JSON.stringify({ failedShown, api: partApi.failed }));
+  const rowStates = await page.$$eval('#sweep-table tbody tr', (trs) => trs.map((tr) => tr.dataset.state));
+  check(JSON.stringify(rowStates) === JSON.stringify(partApi.points.map((p) => p.state)) && rowStates[1] === 'failed',
+    'the table shows the failed point’s state', JSON.stringify(rowStates));
+  await shot('sweep-07-partial');
 
   // --- error bars: ±1 std of the replicas drawn above and below a marker.
   // The runs above are too short for a visible spread, so the figure module

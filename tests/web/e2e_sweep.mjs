@@ -13,6 +13,7 @@
 //   - a chain-length sweep draws Fig. 5b with the paper's N^-1/2 line;
 //   - error bars span mean ± std;
 //   - a run refused by the size limit shows as a failed point with its error;
+//   - a job's stored spec becomes a new sweep's base (#/sweeps?from=ID);
 //   - the CSV download is the API's table; a scene starts with one click
 //     and Cancel on the list cancels it; no script errors.
 //
@@ -345,6 +346,15 @@ try {
   const sceneState = (await apiGet(`/v1/sweeps/${sid}`)).state;
   check(cancelled && sceneState === 'cancelled', 'Cancel on the list cancels the sweep and the row shows it', sceneState);
   await shot('sweep-01-list');
+
+  // --- a job's stored spec as the base of a new sweep (#/sweeps?from=ID) ---
+  await page.goto(base + `/#/sweeps?from=${firstJob}`);
+  await page.waitForFunction(() => { const b = document.querySelector('#sweep-base'); return b && /"t_end_us": 3000\b/.test(b.value); }, null, { timeout: 10000 })
+    .catch(() => {});
+  const fromSpec = JSON.parse(await page.inputValue('#sweep-base'));
+  const jobSpec = (await apiGet(`/v1/jobs/${firstJob}`)).spec;
+  check(JSON.stringify(fromSpec) === JSON.stringify(jobSpec) && fromSpec.walls.left.d_prefactor === DW[0],
+    'a job’s stored spec becomes the base of a new sweep', JSON.stringify(fromSpec).slice(0, 200));
 
   check(pageErrors.length === 0, 'no script errors on the pages', pageErrors.join(' | '));
   console.log(`# test body took ${((Date.now() - t0) / 1000).toFixed(1)} s`);

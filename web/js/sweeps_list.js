@@ -1,9 +1,10 @@
 // The Sweeps page: the user's sweeps (newest first) with state and
 // progress, re-read every 2 s while any is not final, with Cancel; the
 // paper's scenes (GET /v1/scenes) each started with one click; and a form
-// for a sweep of one's own: a base spec (JSON, from the new-job presets)
-// and axes (dotted paths moving together + their values).  A server error
-// is shown at the field its JSON pointer names.
+// for a sweep of one's own: a base spec (JSON, from the new-job presets or
+// a job's stored spec, also #/sweeps?from=JOB) and axes (dotted paths
+// moving together + their values).  A server error is shown at the field
+// its JSON pointer names.
 
 import * as api from './api.js';
 import { el } from './dom.js';
@@ -35,7 +36,7 @@ async function loadPresets() {
 }
 
 // The form of a sweep of one's own.  Returns the <form>.
-function sweepForm(presets) {
+function sweepForm(presets, fromId) {
   const banner = el('div', { class: 'banner', id: 'sweep-banner', hidden: true });
   const name = el('input', { type: 'text', id: 'sweep-name', 'data-pointer': '/name', size: 30, placeholder: 'wall softness' });
   const base = el('textarea', { id: 'sweep-base', rows: 12, spellcheck: 'false', 'data-pointer': '/base' });
@@ -70,6 +71,25 @@ function sweepForm(presets) {
   const more = el('button', { type: 'button', class: 'small', id: 'sweep-add-axis' }, '+ axis (a product with the axes above)');
   more.addEventListener('click', () => addAxis('', ''));
 
+  // The stored spec of a job as the base (also #/sweeps?from=ID).
+  const fromJob = {
+    input: el('input', { type: 'text', id: 'sweep-from-job', size: 6, placeholder: 'job #', inputmode: 'numeric', value: fromId || '' }),
+    button: el('button', { type: 'button', class: 'small', id: 'sweep-load-job' }, 'Load'),
+  };
+  const loadJob = async () => {
+    const jid = fromJob.input.value.trim().replace(/^#/, '');
+    if (!jid) return;
+    try {
+      base.value = JSON.stringify((await api.get(`/v1/jobs/${encodeURIComponent(jid)}`)).spec, null, 2);
+      banner.hidden = true;
+    } catch (e) {
+      banner.hidden = false;
+      banner.className = 'banner error';
+      banner.textContent = `Job ${jid}: ${e.message}`;
+    }
+  };
+  fromJob.button.addEventListener('click', loadJob);
+  if (fromId) loadJob();
   const presetBar = el('div', { class: 'presets' }, el('span', { class: 'lab' }, 'Base from a preset:'),
     presets.map((p) => {
       const b = el('button', { type: 'button', class: 'preset', 'data-preset': p.file, title: p.description || '' }, p.title || p.file);
@@ -79,7 +99,8 @@ function sweepForm(presets) {
       });
       return b;
     }),
-    el('small', {}, ' or paste the JSON of the ', el('a', { href: '#/new' }, 'new-job form'), ' (“Edit as JSON”).'));
+    el('small', {}, ' or paste the JSON of the ', el('a', { href: '#/new' }, 'new-job form'), ' (“Edit as JSON”), or take a job’s spec:'),
+    fromJob.input, fromJob.button);
 
   const submit = el('button', { type: 'submit', class: 'primary', id: 'submit-sweep' }, 'Start sweep');
   const f = el('form', { class: 'card', id: 'new-sweep', novalidate: true },
@@ -162,7 +183,7 @@ function scenesCard(scenes) {
     scenes.length ? list : el('p', { class: 'notice' }, 'The daemon serves no scenes.'), status);
 }
 
-export async function sweepsPage({ main }) {
+export async function sweepsPage({ main, route }) {
   const [first, scenes, presets] = await Promise.all([
     api.get('/v1/sweeps', { limit: 50 }), api.get('/v1/scenes').then((r) => r.scenes || []), loadPresets()]);
   const tbody = el('tbody');
@@ -172,7 +193,7 @@ export async function sweepsPage({ main }) {
     el('table', { class: 'jobs', id: 'sweeps-table' },
       el('thead', {}, el('tr', {}, ['#', 'name', 'state', 'progress', 'points × replicas', 'created', ''].map((h) => el('th', {}, h)))),
       tbody), status),
-  scenesCard(scenes), sweepForm(presets));
+  scenesCard(scenes), sweepForm(presets, route && route.query.get('from')));
 
   let timer = 0;
   let gone = false;

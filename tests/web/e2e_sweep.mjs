@@ -152,13 +152,15 @@ try {
   await page.click('#submit-sweep');
   await page.waitForURL(/#\/sweep\/\d+$/, { timeout: 10000 });
   const id = Number(/#\/sweep\/(\d+)$/.exec(page.url())[1]);
+  // the state shown first (queued or running unless the runs beat the page)
+  const firstState = await page.waitForSelector('#sweep-state[data-state]').then((e) => e.getAttribute('data-state'));
   const req = await apiGet(`/v1/sweeps/${id}`);
   check(req.n_points === 3 && req.replicas === 1 && req.axes.length === 1 && req.axes[0] === 'walls.left.d_prefactor+walls.right.d_prefactor'
     && req.points.map((p) => p.values[req.axes[0]]).join() === DW.join(), 'the form submitted the base, the axis and its values', JSON.stringify(req.axes));
 
   // --- watched live (the page polls) to succeeded ---
   await page.waitForSelector('#sweep-state[data-state=succeeded]', { timeout: 60000 });
-  check(true, `sweep ${id} reached succeeded on the page (${((Date.now() - t0) / 1000).toFixed(1)} s into the test)`);
+  check(true, `sweep ${id} followed on the page from ${firstState} to succeeded without a reload (${((Date.now() - t0) / 1000).toFixed(1)} s into the test)`);
   await page.waitForFunction(() => document.querySelectorAll('#sweep-figures .sweep-fig').length >= 1, null, { timeout: 10000 });
   await page.waitForTimeout(300);
   const sweep = await apiGet(`/v1/sweeps/${id}`);

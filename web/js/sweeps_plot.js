@@ -137,7 +137,10 @@ export function sweepFigure(sweep, fig, width) {
   };
   btn('CSV', 'the points and the fit of this figure', () => downloadText(figureCsv(fig, data), `${name}.csv`, 'text/csv'));
   btn('PNG', 'picture of the plot', async () => {
-    const img = plotImage(u, `${fig.figure}: ${fig.what} — sweep ${sweep.id} ${sweep.name || ''}`);
+    // the picture carries the fitted exponent, as the card's foot does
+    const fitNote = data.fit && data.fit.computed
+      ? `, exponent ${Number(data.fit.exponent.toPrecision(3))} ± ${Number(data.fit.exponent_stderr.toPrecision(2))}` : '';
+    const img = plotImage(u, `${fig.figure}: ${fig.what} (sweep ${sweep.id})${fitNote}`);
     const blob = await new Promise((r) => img.toBlob(r, 'image/png'));
     downloadBlob(blob, `${name}.png`);
   });

@@ -114,3 +114,21 @@ test('table columns: only results some point has; a figure’s CSV has its point
   assert.equal(lines.length, 3);
   assert.equal(Number(lines[1].split(',')[7]), 4000 * Math.pow(3.91, 0.1));
 });
+
+test('a product sweep (D_w × N): one marker series per N, every point drawn', () => {
+  const ax = ['walls.left.d_prefactor+walls.right.d_prefactor', 'chain.n'];
+  const pts = [];
+  let i = 0;
+  for (const dw of [0.5, 19]) for (const n of [38, 76]) {
+    const p = point(i++, steel(dw, n), { tau_star_us: 1000 * dw + n });
+    p.values = { [ax[0]]: dw, [ax[1]]: n };
+    pts.push(p);
+  }
+  const d = sf.figureData({ axes: ax, points: pts }, fig('fig4a'));
+  assert.deepEqual(d.groups.map((g) => g.label), ['chain.n = 38', 'chain.n = 76']);
+  assert.deepEqual(d.groups.map((g) => g.rows.map((r) => r.mean)), [[538, 19038], [576, 19076]]);
+  // a list of specs alike in every axis: split by order
+  const twins = [point(0, steel(1), { tau_star_us: 1 }), point(1, steel(1), { tau_star_us: 2 }), point(2, steel(2), { tau_star_us: 3 })];
+  const t = sf.figureData({ axes: [], points: twins }, fig('fig4a'));
+  assert.deepEqual(t.groups.map((g) => [g.label, g.rows.length]), [['set 1', 2], ['set 2', 1]]);
+});

@@ -97,7 +97,8 @@ export function figureData(sweep, fig) {
     const x = pointX(p.derived, fig.x);
     const y = pointY(p, fig);
     if (x === null || !(x > 0) || !y || !(y.mean > 0)) continue;
-    rows.push({ point: p.point, x, mean: y.mean, std: y.std, median: y.median, n: y.n, homogeneous: !!(p.derived && p.derived.homogeneous) });
+    rows.push({ point: p.point, x, mean: y.mean, std: y.std, median: y.median, n: y.n, homogeneous: !!(p.derived && p.derived.homogeneous),
+      values: p.values || {} });
   }
   rows.sort((a, b) => a.x - b.x || a.point - b.point);
   const distinct = new Set(rows.map((r) => r.x)).size;
@@ -117,7 +118,38 @@ export function figureData(sweep, fig) {
   } else {
     groups = [{ label: fig.subset === 'homogeneous' ? 'homogeneous chains' : 'points', rows }];
   }
-  return { ok: true, groups, fit, distinct };
+  return { ok: true, groups: groups.flatMap((g) => splitSameX(g, sweep.axes || [], groups.length > 1)), fit, distinct };
+}
+
+// One marker series holds one y per x, so a group whose points share an x
+// (a product sweep: D_w × N) is split by the axes that differ between such
+// points ("chain.n = 38"); points alike in every axis (a list of specs)
+// are split by their order; prefix: keep the group's label in front
+// (homogeneous/walls beside each other).  Returns the groups replacing group.
+export function splitSameX(group, axes, prefix) {
+  const byX = new Map();
+  for (const r of group.rows) byX.set(r.x, (byX.get(r.x) || []).concat([r]));
+  const shared = [...byX.values()].filter((rs) => rs.length > 1);
+  if (shared.length === 0) return [group];
+  const key = (r, a) => JSON.stringify(r.values[a] === undefined ? null : r.values[a]);
+  const split = axes.filter((a) => shared.some((rs) => new Set(rs.map((r) => key(r, a))).size > 1));
+  const out = new Map();
+  const seen = new Map();
+  for (const r of group.rows) {
+    let k, label;
+    if (split.length) {
+      k = split.map((a) => key(r, a)).join('|');
+      label = split.map((a) => `${a.split('+')[0]} = ${typeof r.values[a] === 'object' ? JSON.stringify(r.values[a]) : r.values[a]}`).join(', ');
+    } else {
+      const i = seen.get(r.x) || 0;
+      seen.set(r.x, i + 1);
+      k = String(i);
+      label = `set ${i + 1}`;
+    }
+    if (!out.has(k)) out.set(k, { label: prefix ? `${group.label}, ${label}` : label, rows: [] });
+    out.get(k).rows.push(r);
+  }
+  return [...out.values()];
 }
 
 // The fitted power law y = prefactor·x^exponent at x, or null when the

@@ -127,6 +127,9 @@ export function sweepFigure(sweep, fig, width) {
   c.params.append(el('span', { class: 'fit-text', 'data-fit': fig.fit,
     'data-exponent': data.fit && data.fit.computed ? data.fit.exponent : '',
     'data-stderr': data.fit && data.fit.computed ? data.fit.exponent_stderr : '' }, `Fit: ${fitText(data.fit)}`));
+  if (data.groups.some((g) => / = |^set \d|, set \d/.test(g.label))) {
+    c.params.append(el('span', { class: 'sub' }, 'The fit takes the points of every series together: sweep one figure’s axis at a time for the paper’s fit.'));
+  }
   if (fig.ref !== undefined) c.params.append(el('span', { class: 'sub' }, `dashed: slope ${fig.ref} through the points’ geometric centre`));
 
   const name = `sweep-${sweep.id}-${fig.id}-${slug(fig.what)}`;

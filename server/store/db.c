@@ -397,8 +397,8 @@ static int migrate(hc_store *db, hc_error *err)
         goto fail;
     }
     for (int v = applied + 1; v <= hc__migration_count; v++) {
-        const hc__migration *m = &hc__migrations[v - 1];
-        if (sqlite3_exec(db->db, m->sql, NULL, NULL, &msg) != SQLITE_OK) {
+        const hc_embedded_file *m = &hc__migrations[v - 1];
+        if (sqlite3_exec(db->db, m->text, NULL, NULL, &msg) != SQLITE_OK) {
             rc = hc_error_set(err, HC_STORE_ESCHEMA, NULL,
                               "database: migration %s failed: %s", m->name,
                               msg ? msg : "error");
@@ -412,7 +412,7 @@ static int migrate(hc_store *db, hc_error *err)
             rc = hc__sql_error(db, "record migration", err);
             goto fail;
         }
-        sqlite3_bind_int(ins, 1, m->version);
+        sqlite3_bind_int(ins, 1, v);
         sqlite3_bind_int64(ins, 3, hc_store_now_us());
         int done = sqlite3_bind_text(ins, 2, m->name, -1, SQLITE_STATIC)
                            == SQLITE_OK

@@ -1,11 +1,9 @@
 # The daemon's SQLite store.  The migration files of schema/migrations are
-# compiled into the library (hc_embed_sql generates a C table from them),
+# compiled into the library (hc_embed_files generates a C table from them),
 # so a hertzchaind binary always carries exactly the SQL it was built with;
 # HC_SOURCE_SCHEMA_DIR / HC_INSTALL_SCHEMA_DIR are not read at run time.
 # New migrations: add NNNN_name.sql to schema/migrations AND to the list
 # below (numbers must run 1, 2, 3… or the build fails).
-hc_embed_sql = executable('hc_embed_sql', 'embed_sql.c', native : true)
-
 hc_migration_files = files(
   '../../schema/migrations/0001_init.sql',
   '../../schema/migrations/0002_sweeps.sql',
@@ -14,7 +12,7 @@ hc_migration_files = files(
 hc_migrations_c = custom_target('hc_migrations_c',
   input : hc_migration_files,
   output : 'migrations.c',
-  command : [hc_embed_sql, '@OUTPUT@', '@INPUT@'])
+  command : [hc_embed_files, '--numbered', '@OUTPUT@', 'hc__migrations', '.sql', '@INPUT@'])
 
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'sweeps.c'), hc_migrations_c,

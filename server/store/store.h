@@ -12,7 +12,7 @@
  * either applies completely or leaves the database unchanged.
  *
  * Schema: the numbered files schema/migrations/NNNN_*.sql are embedded in
- * the binary at build time (server/store/embed_sql.c generates a C table
+ * the binary at build time (server/common/embed_files.c generates a C table
  * from them), so a binary can never run against SQL it was not built with.
  * hc_store_open applies the missing ones, each in its own transaction, and
  * records them in the table schema_migrations(version, name, applied_us).

@@ -1,10 +1,9 @@
 # Sweeps: request parsing, expansion into point specs (validated with the
 # JSON module), the sweep table (JSON, CSV) and the power-law fits across
 # it (hc_power_law_fit of the analysis library).  No HTTP, no SQL.
-# The scenes of schema/scenes are compiled in (hc_embed_scenes), as the
+# The scenes of schema/scenes are compiled in (hc_embed_files), as the
 # store does with its migrations: the binary serves the scenes it was built
 # with.  A new scene: add its file to the list below.
-hc_embed_scenes = executable('hc_embed_scenes', 'embed_scenes.c', native : true)
 hc_scene_files = files(
   '../../schema/scenes/reference-dw19.json',
   '../../schema/scenes/wall-softness.json',
@@ -17,7 +16,7 @@ hc_scene_files = files(
 hc_scenes_c = custom_target('hc_scenes_c',
   input : hc_scene_files,
   output : 'scenes_data.c',
-  command : [hc_embed_scenes, '@OUTPUT@', '@INPUT@'])
+  command : [hc_embed_files, '@OUTPUT@', 'hc__scene_table', '.json', '@INPUT@'])
 
 hc_sweep_lib = static_library('hc_sweep',
   hc_scenes_c,

@@ -9,14 +9,14 @@
 /* The embedded scene table (static, read-only) and its length. */
 const hc_scene *hc_scenes(size_t *count)
 {
-    *count = hc__scene_count;
+    *count = hc__scene_table_count;
     return hc__scene_table;
 }
 
 /* The scene called name, or NULL; the entry is static. */
 const hc_scene *hc_scene_find(const char *name)
 {
-    for (size_t i = 0; name && i < hc__scene_count; i++)
+    for (size_t i = 0; name && i < hc__scene_table_count; i++)
         if (strcmp(hc__scene_table[i].name, name) == 0)
             return &hc__scene_table[i];
     return NULL;
@@ -27,7 +27,7 @@ const hc_scene *hc_scene_find(const char *name)
 json_t *hc_scene_json(const hc_scene *scene, hc_error *err)
 {
     json_error_t jerr;
-    json_t *j = json_loads(scene->json, JSON_REJECT_DUPLICATES, &jerr);
+    json_t *j = json_loads(scene->text, JSON_REJECT_DUPLICATES, &jerr);
     if (!j) {
         hc_error_set(err, HC_EINTERNAL, NULL, "scene %s: %s (line %d)",
                      scene->name, jerr.text, jerr.line);

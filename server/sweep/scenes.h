@@ -1,5 +1,5 @@
 /* hertzchain — the paper's systems as named presets (schema/scenes/NAME.json,
- * embedded in the binary at build time by hc_embed_scenes).
+ * embedded in the binary at build time by hc_embed_files).
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -16,14 +16,14 @@
 
 #include "hertzchain/error.h"
 
-typedef struct hc_scene {
-    const char *name;       /* "wall-softness" */
-    const char *json;       /* the file's text */
-} hc_scene;
+#include "common/embedded_file.h"
+
+/* A scene: name ("wall-softness") and the file's JSON text. */
+typedef hc_embedded_file hc_scene;
 
 /* The embedded table (generated); sorted as the build lists the files. */
 extern const hc_scene hc__scene_table[];
-extern const size_t hc__scene_count;
+extern const size_t hc__scene_table_count;
 
 /* Every scene; static and read-only. */
 const hc_scene *hc_scenes(size_t *count);

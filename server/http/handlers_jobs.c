@@ -135,14 +135,7 @@ enum MHD_Result hc__handle_job_list(hc__request *rq)
     hc_job_list_free(jobs, count);
     json_t *doc = json_object();
     json_object_set_new(doc, "jobs", arr);
-    if (next) {
-        char c[32];
-        snprintf(c, sizeof c, "%lld", (long long)next);
-        json_object_set_new(doc, "next_cursor", json_string(c));
-    } else {
-        json_object_set_new(doc, "next_cursor", json_null());
-    }
-    return hc__reply_json(rq, 200, doc);
+    return hc__reply_page(rq, doc, next);
 }
 
 enum MHD_Result hc__handle_job_get(hc__request *rq)
@@ -165,10 +158,8 @@ enum MHD_Result hc__handle_job_get(hc__request *rq)
 enum MHD_Result hc__handle_job_cancel(hc__request *rq)
 {
     enum MHD_Result ret;
-    hc_job job;
-    if (!hc__job_load_visible(rq, false, &job, &ret))
+    if (!hc__job_require_visible(rq, &ret))
         return ret;
-    hc_job_clear(&job);
     hc_error err;
     hc_error_clear(&err);
     int rc = hc_pool_cancel(rq->srv->pool, rq->db, rq->id, &err);

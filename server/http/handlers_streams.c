@@ -132,10 +132,8 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
                                "from_us (%g) is after to_us (%g)", from_us,
                                to_us);
 
-    hc_job job;
-    if (!hc__job_load_visible(rq, false, &job, &ret))
+    if (!hc__job_require_visible(rq, &ret))
         return ret;
-    hc_job_clear(&job);
 
     hc_store_rows rows;
     memset(&rows, 0, sizeof rows);
@@ -194,10 +192,8 @@ enum MHD_Result hc__handle_job_curves(hc__request *rq)
     static const char *const none[] = {NULL};
     if (!hc__query_only(rq, none, &ret))
         return ret;
-    hc_job job;
-    if (!hc__job_load_visible(rq, false, &job, &ret))
+    if (!hc__job_require_visible(rq, &ret))
         return ret;
-    hc_job_clear(&job);
     char **names = NULL;
     size_t count = 0;
     hc_error err;
@@ -218,10 +214,8 @@ enum MHD_Result hc__handle_job_curve(hc__request *rq)
     static const char *const none[] = {NULL};
     if (!hc__query_only(rq, none, &ret))
         return ret;
-    hc_job job;
-    if (!hc__job_load_visible(rq, false, &job, &ret))
+    if (!hc__job_require_visible(rq, &ret))
         return ret;
-    hc_job_clear(&job);
     char *text = NULL;
     hc_error err;
     hc_error_clear(&err);

@@ -497,14 +497,7 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
     }
     hc_sweep_list_free(rows, count);
     json_t *doc = json_pack("{s:o}", "sweeps", arr);
-    if (next) {
-        char c[32];
-        snprintf(c, sizeof c, "%lld", (long long)next);
-        json_object_set_new(doc, "next_cursor", json_string(c));
-    } else {
-        json_object_set_new(doc, "next_cursor", json_null());
-    }
-    return hc__reply_json(rq, 200, doc);
+    return hc__reply_page(rq, doc, next);
 }
 
 /* POST /v1/sweeps/{id}/cancel: mark the sweep and cancel its unfinished

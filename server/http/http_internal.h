@@ -151,6 +151,11 @@ struct MHD_Response *hc__error_response(const char *code, const char *field,
 /* Reply with a JSON document; steals the reference to doc (NULL → 500). */
 enum MHD_Result hc__reply_json(hc__request *rq, unsigned status, json_t *doc);
 
+/* Reply 200 with one page of a list: doc (its reference stolen, as by
+ * hc__reply_json) gets "next_cursor", next as a decimal string, or null when
+ * next is 0 (the last page; schema/api-v1.md, "Lists"). */
+enum MHD_Result hc__reply_page(hc__request *rq, json_t *doc, int64_t next);
+
 /* The one error reply: {"error":{"code","message","field"?}}, with the code
  * string derived from status unless code is given.  field (NULL or "") is
  * the JSON pointer or query parameter at fault. */

@@ -145,3 +145,12 @@ bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
     hc__job_overlay_live(rq->srv, job);
     return true;
 }
+
+bool hc__job_require_visible(hc__request *rq, enum MHD_Result *ret)
+{
+    hc_job job;
+    if (!hc__job_load_visible(rq, false, &job, ret))
+        return false;
+    hc_job_clear(&job);
+    return true;
+}

@@ -29,4 +29,9 @@ char *hc__job_to_text(const hc_job *job, bool with_spec, size_t *len);
 bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
                           enum MHD_Result *ret);
 
+/* For handlers that act on job rq->id but need none of its fields: true
+ * when it exists and the caller may see it; else the same 404 (or store
+ * error) reply as hc__job_load_visible, stored in *ret, and false. */
+bool hc__job_require_visible(hc__request *rq, enum MHD_Result *ret);
+
 #endif

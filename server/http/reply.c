@@ -102,6 +102,18 @@ enum MHD_Result hc__reply_json(hc__request *rq, unsigned status, json_t *doc)
     return hc__reply(rq, status, hc__json_response(doc));
 }
 
+enum MHD_Result hc__reply_page(hc__request *rq, json_t *doc, int64_t next)
+{
+    if (next) {
+        char c[32];
+        snprintf(c, sizeof c, "%lld", (long long)next);
+        json_object_set_new(doc, "next_cursor", json_string(c));
+    } else {
+        json_object_set_new(doc, "next_cursor", json_null());
+    }
+    return hc__reply_json(rq, 200, doc);
+}
+
 struct MHD_Response *hc__error_response(const char *code, const char *field,
                                         const char *message)
 {

@@ -283,10 +283,8 @@ enum MHD_Result hc__handle_job_events(hc__request *rq)
     static const char *const none[] = {NULL};
     if (!hc__query_only(rq, none, &ret))
         return ret;
-    hc_job job;
-    if (!hc__job_load_visible(rq, false, &job, &ret))
+    if (!hc__job_require_visible(rq, &ret))
         return ret;
-    hc_job_clear(&job);
 
     sse_stream *st = calloc(1, sizeof *st);
     if (!st)

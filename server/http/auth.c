@@ -6,6 +6,7 @@
  * the same message: a caller without a valid token learns nothing, not even
  * whether the token once existed.
  */
+#include <stdio.h>
 #include <string.h>
 #include <strings.h>
 
@@ -86,4 +87,17 @@ bool hc__authenticate(hc__request *rq, enum MHD_Result *ret)
     rq->user.name[sizeof rq->user.name - 1] = '\0';
     rq->user.admin = u.admin;
     return true;
+}
+
+void hc__caller_as_user(const hc__request *rq, hc_user *u)
+{
+    memset(u, 0, sizeof *u);
+    u->id = rq->user.id;
+    snprintf(u->name, sizeof u->name, "%s", rq->user.name);
+    u->admin = rq->user.admin;
+}
+
+bool hc__caller_may_see(const hc__request *rq, int64_t owner_id)
+{
+    return rq->user.admin || owner_id == rq->user.id;
 }

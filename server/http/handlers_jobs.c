@@ -16,15 +16,6 @@
 #include "http/job_json.h"
 #include "json/spec_json.h"
 
-/* The hc_user of the authenticated caller, as the pool wants it. */
-static void caller_as_user(const hc__request *rq, hc_user *u)
-{
-    memset(u, 0, sizeof *u);
-    u->id = rq->user.id;
-    snprintf(u->name, sizeof u->name, "%s", rq->user.name);
-    u->admin = rq->user.admin;
-}
-
 /* Reply with job id read back from the store (status 200 or 201). */
 static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
                                  bool location)
@@ -85,7 +76,7 @@ enum MHD_Result hc__handle_job_submit(hc__request *rq)
     }
 
     hc_user me;
-    caller_as_user(rq, &me);
+    hc__caller_as_user(rq, &me);
     int64_t id = 0;
     rc = hc_pool_submit(rq->srv->pool, rq->db, &me, spec, &id, &err);
     free(spec);

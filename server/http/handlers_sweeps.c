@@ -22,15 +22,6 @@
 #include "sweep/scenes.h"
 #include "sweep/sweep.h"
 
-/* The hc_user of the authenticated caller, as the pool wants it. */
-static void caller_as_user(const hc__request *rq, hc_user *u)
-{
-    memset(u, 0, sizeof *u);
-    u->id = rq->user.id;
-    snprintf(u->name, sizeof u->name, "%s", rq->user.name);
-    u->admin = rq->user.admin;
-}
-
 /* Loads sweep rq->id when the caller may see it (owner or admin); else
  * replies 404 (another user's sweep answers like a missing one). */
 static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
@@ -40,7 +31,7 @@ static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
     hc_error_clear(&err);
     int rc = hc_store_sweep_get(rq->db, rq->id, with_json, row, &err);
     if (rc == HC_STORE_ENOTFOUND ||
-        (rc == HC_OK && !rq->user.admin && row->owner_id != rq->user.id)) {
+        (rc == HC_OK && !hc__caller_may_see(rq, row->owner_id))) {
         hc_sweep_row_clear(row);
         *ret = hc__reply_error(rq, 404, "not_found", NULL, "no sweep %lld",
                                (long long)rq->id);
@@ -393,7 +384,7 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
     /* One job per run through the normal path; a refusal is recorded for
      * that run and the others go on. */
     hc_user me;
-    caller_as_user(rq, &me);
+    hc__caller_as_user(rq, &me);
     hc_spec *spec = malloc(sizeof *spec);
     for (size_t r = 0; r < ex->n_runs; r++) {
         int64_t job_id = 0;

@@ -223,6 +223,14 @@ bool hc__bearer_token(const char *header, char *token, size_t len);
  * rq->user.  Returns true, or replies 401 and returns false. */
 bool hc__authenticate(hc__request *rq, enum MHD_Result *ret);
 
+/* Fill *u with the authenticated caller (rq->user) as the pool and the
+ * store want it. */
+void hc__caller_as_user(const hc__request *rq, hc_user *u);
+
+/* Whether the authenticated caller may see a thing (a job, a sweep) owned
+ * by user owner_id: its owner and admins may, nobody else. */
+bool hc__caller_may_see(const hc__request *rq, int64_t owner_id);
+
 /* ---- JSON bodies (body.c) -------------------------------------------- */
 
 /* Whether the request's Content-Type is application/json (parameters such

@@ -131,7 +131,7 @@ bool hc__job_load_visible(hc__request *rq, bool with_spec, hc_job *job,
     int rc = hc_store_job_get(rq->db, rq->id, with_spec, job, &err);
     /* Another user's job answers exactly like a missing one. */
     if (rc == HC_STORE_ENOTFOUND ||
-        (rc == HC_OK && !rq->user.admin && job->owner_id != rq->user.id)) {
+        (rc == HC_OK && !hc__caller_may_see(rq, job->owner_id))) {
         hc_job_clear(job);
         *ret = hc__reply_error(rq, 404, "not_found", NULL, "no job %lld",
                                (long long)rq->id);

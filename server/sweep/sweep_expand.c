@@ -19,6 +19,7 @@
 
 #include "hertzchain/material.h"
 #include "hertzchain/spec.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 
 /* Frees an expansion and everything it owns; accepts NULL. */
@@ -391,12 +392,6 @@ fail:
     return rc;
 }
 
-/* A number or null for NAN (JSON has no NaN). */
-static json_t *num_or_null(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 /* The derived quantities as JSON (a new reference; NAN as null). */
 json_t *hc__sweep_derived_to_json(const hc_sweep_derived *d)
 {
@@ -404,14 +399,15 @@ json_t *hc__sweep_derived_to_json(const hc_sweep_derived *d)
     if (!o)
         return NULL;
     json_object_set_new(o, "n", json_integer(d->n));
-    json_object_set_new(o, "rho_mg_mm3", num_or_null(d->rho_mg_mm3));
-    json_object_set_new(o, "d_grain_mm_us2_mg", num_or_null(d->d_grain));
-    json_object_set_new(o, "rho_d_us2_mm2", num_or_null(d->rho_d));
-    json_object_set_new(o, "d_w_left_mm_us2_mg", num_or_null(d->d_w_left));
-    json_object_set_new(o, "d_w_right_mm_us2_mg", num_or_null(d->d_w_right));
-    json_object_set_new(o, "rho_d_w_left_us2_mm2", num_or_null(d->rho_d_w_left));
+    json_object_set_new(o, "rho_mg_mm3", hc__json_real_or_null(d->rho_mg_mm3));
+    json_object_set_new(o, "d_grain_mm_us2_mg", hc__json_real_or_null(d->d_grain));
+    json_object_set_new(o, "rho_d_us2_mm2", hc__json_real_or_null(d->rho_d));
+    json_object_set_new(o, "d_w_left_mm_us2_mg", hc__json_real_or_null(d->d_w_left));
+    json_object_set_new(o, "d_w_right_mm_us2_mg", hc__json_real_or_null(d->d_w_right));
+    json_object_set_new(o, "rho_d_w_left_us2_mm2",
+                        hc__json_real_or_null(d->rho_d_w_left));
     json_object_set_new(o, "rho_d_w_right_us2_mm2",
-                        num_or_null(d->rho_d_w_right));
+                        hc__json_real_or_null(d->rho_d_w_right));
     json_object_set_new(o, "homogeneous", json_boolean(d->homogeneous));
     return o;
 }

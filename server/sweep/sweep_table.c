@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "json/json_build.h"
+
 static const hc_sweep_column k_columns[] = {
     {"tau_star_us", "erfc_fit.tau_star_us"},
     {"sigma_us", "erfc_fit.sigma_us"},
@@ -116,12 +118,6 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
     }
 }
 
-/* A JSON real, or null for a value that is not finite (a new reference). */
-static json_t *num_or_null(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 /* The table as JSON; see sweep.h. */
 json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
                             json_t *const *results)
@@ -137,9 +133,9 @@ json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
         for (size_t c = 0; res && c < N_COLUMNS; c++)
             json_object_set_new(res, k_columns[c].name,
                                 json_pack("{s:o, s:o, s:o, s:I}", "mean",
-                                          num_or_null(stats[c].mean), "std",
-                                          num_or_null(stats[c].std), "median",
-                                          num_or_null(stats[c].median), "n",
+                                          hc__json_real_or_null(stats[c].mean), "std",
+                                          hc__json_real_or_null(stats[c].std), "median",
+                                          hc__json_real_or_null(stats[c].median), "n",
                                           (json_int_t)stats[c].n));
         json_t *row = json_pack(
             "{s:I, s:o, s:o, s:o}", "point", (json_int_t)p, "values", values,

@@ -272,8 +272,11 @@ try {
   check(cancelled && sceneState === 'cancelled', 'Cancel on the list cancels the sweep and the row shows it', sceneState);
   await shot('sweep-01-list');
 
-  // --- a job's stored spec as the base of a new sweep (#/sweeps?from=ID) ---
-  await page.goto(base + `/#/sweeps?from=${firstJob}`);
+  // --- a job's stored spec as the base of a new sweep: the job page's
+  // "Sweep around this job" link (#/sweeps?from=ID) ---
+  await page.goto(base + `/#/job/${firstJob}`);
+  await page.click('a:text("Sweep around this job")');
+  check(page.url().endsWith(`#/sweeps?from=${firstJob}`), 'the job page links a sweep around the job', page.url());
   await page.waitForFunction(() => { const b = document.querySelector('#sweep-base'); return b && /"t_end_us": 3000\b/.test(b.value); }, null, { timeout: 10000 })
     .catch(() => {});
   const fromSpec = JSON.parse(await page.inputValue('#sweep-base'));

@@ -100,7 +100,8 @@ export async function jobPage({ main }, idText) {
   head.append(
     el('div', { class: 'toolbar' },
       el('h2', {}, `#${job.id} `, job.name || 'unnamed job', ' ', stateBadge),
-      el('div', { class: 'actions' }, el('a', { class: 'button', href: `#/new?from=${id}` }, 'Edit as new job'), cancel)),
+      el('div', { class: 'actions' }, el('a', { class: 'button', href: `#/new?from=${id}` }, 'Edit as new job'),
+        el('a', { class: 'button', href: `#/sweeps?from=${id}` }, 'Sweep around this job'), cancel)),
     progress, times, errorLine);
 
   function renderHead() {

@@ -175,7 +175,7 @@ int hc__serve_example(hc_pool *pool, hc_store *db, const char *url)
     }
     if (job.state == HC_JOB_SUCCEEDED) {
         print_figures(db, id);
-        printf("example job %lld succeeded: open %s/#/jobs/%lld\n",
+        printf("example job %lld succeeded: open %s/#/job/%lld\n",
                (long long)id, url, (long long)id);
     } else {
         printf("example job %lld is %s%s%s\n", (long long)id,

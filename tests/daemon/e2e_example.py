@@ -20,7 +20,7 @@ def test_example_job_is_finished_and_visible(exe, tmp):
         if "succeeded: open http://127.0.0.1:" in line:
             break
     text = "".join(lines)
-    check("example job 1 succeeded: open http://127.0.0.1:%d/#/jobs/1"
+    check("example job 1 succeeded: open http://127.0.0.1:%d/#/job/1"
           % d.port in text, "no success line in:\n" + text + d.log())
     jobs = d.api("GET", "/v1/jobs")["jobs"]
     check(len(jobs) == 1 and jobs[0]["state"] == "succeeded", jobs)

@@ -62,24 +62,91 @@ typedef struct hc_curve {
  * HC_EINVAL (bad arguments), with a sentence in message.
  * ---------------------------------------------------------------------- */
 
-#define HC_SECTION_MESSAGE_MAX 160
+#define HC_SECTION_MESSAGE_MAX 320
 
 typedef struct hc_section_status {
     int code;                               /* an hc_status */
     char message[HC_SECTION_MESSAGE_MAX];   /* "" when code is HC_OK */
 } hc_section_status;
 
+/* ------------------------------------------------------------------------
+ * Errors over correlated samples (uncertainty.c).
+ *
+ * What they include and what they do not: the error of a window average is
+ * the spread the average would have over other windows of the same
+ * trajectory of the same length (its correlation in time included); the
+ * error of a fitted parameter is the spread the fit would have over other
+ * realisations of the residuals with the same correlation.  Neither knows
+ * how far another trajectory of the same chaotic system (a replica whose
+ * kick differs by 1e-6) would land: only an ensemble measures that.
+ * ---------------------------------------------------------------------- */
+
+#define HC_BLOCKING_LEVELS 48
+
+typedef struct hc_blocking_level {
+    double sum, sumsq;          /* of the block means (shifted) */
+    double sumlag;              /* sum of products of consecutive ones */
+    double first, last;
+    size_t n;                   /* blocks at this level */
+    double pending;             /* an unpaired block mean */
+    bool has_pending;
+} hc_blocking_level;
+
+/* A streaming Flyvbjerg–Petersen blocking accumulator: push samples in
+ * time order; memory is fixed (48 levels, 2^48 samples). */
+typedef struct hc_blocking {
+    size_t n;                   /* finite samples pushed */
+    size_t nonfinite;           /* skipped */
+    double shift;               /* the first sample, subtracted from all */
+    hc_blocking_level level[HC_BLOCKING_LEVELS];
+} hc_blocking;
+
+typedef struct hc_blocking_result {
+    double mean;
+    double sd;                  /* sample standard deviation */
+    double stderr;              /* of the mean, at the chosen level */
+    double stderr_iid;          /* sd / sqrt(n): as if independent */
+    double tau_int;             /* (stderr/stderr_iid)^2 / 2, in samples */
+    size_t n;
+    int level;                  /* chosen level, -1 when n < 2 */
+    size_t blocks;              /* block means at that level */
+    bool plateau;               /* Jonsson's test found uncorrelated
+                                   blocks; false: the window is too short
+                                   for its correlation time and stderr is
+                                   the largest level's (a lower bound) */
+} hc_blocking_result;
+
+void hc_blocking_init(hc_blocking *b);
+void hc_blocking_push(hc_blocking *b, double x);    /* NaN/inf are skipped */
+void hc_blocking_get(const hc_blocking *b, hc_blocking_result *out);
+
+/* The same over an array; HC_ENODATA when n < 2. */
+int hc_blocking_error(const double *x, size_t n, hc_blocking_result *out);
+
 /* The paper's Eq. (3): |v_max|(t) = v_A erfc((t - tau*)/sigma) + v_B. */
 typedef struct hc_erfc_fit_result {
-    hc_section_status status;
-    bool converged;
+    hc_section_status status;   /* not HC_OK: converged is false, every
+                                   number NaN, message the reason */
+    bool converged;             /* the model describes the data: see
+                                   hc_erfc_fit */
     double v_a_mm_us, tau_star_us, sigma_us, v_b_mm_us;
-    /* Standard errors from the Jacobian at the optimum, scaled by the
-     * residual variance rss/(points - 4) (scipy's curve_fit default). */
+    /* Standard errors that account for autocorrelated residuals: the
+     * Newey–West covariance with the residuals' own correlation length
+     * (uncertainty.c).  They do not include the chaotic spread between
+     * trajectories (see "Errors over correlated samples" above). */
     double stderr_v_a_mm_us, stderr_tau_star_us, stderr_sigma_us,
         stderr_v_b_mm_us;
+    /* The same as if the residuals were independent: (J^T J)^-1 scaled by
+     * rss/(points - 4) (scipy's curve_fit default). */
+    double stderr_iid_v_a_mm_us, stderr_iid_tau_star_us,
+        stderr_iid_sigma_us, stderr_iid_v_b_mm_us;
     double r2;                  /* 1 - rss/tss */
     double rss;                 /* residual sum of squares, (mm/µs)^2 */
+    double sample_us;           /* mean spacing of the points fitted */
+    double decay_inside;        /* share of the fitted drop 2 v_A that
+                                   falls between the first and last point */
+    double residual_tau_int;    /* of the residuals, in points */
+    size_t hac_bandwidth;       /* Newey–West lags, in points */
     size_t points;
     size_t iterations;          /* of the accepted start */
     double start[4];            /* data-derived starting values used */
@@ -89,27 +156,63 @@ typedef struct hc_erfc_fit_result {
 double hc_erfc_model(double t_us, double v_a_mm_us, double tau_star_us,
                      double sigma_us, double v_b_mm_us);
 
+/* Acceptance of a fit of Eq. (3) (each one is a reason a fit is refused):
+ * v_A > 0 (|v_max| falls); the midpoint tau* lies inside the run; at least
+ * HC_ERFC_MIN_DECAY_INSIDE of the fitted drop 2 v_A happens inside it (the
+ * rest is extrapolated before the first or after the last point); sigma
+ * is at least HC_ERFC_MIN_SIGMA_SAMPLES sample intervals (shorter is a
+ * step in |v_max|, not a relaxation) and at most the run's span; and
+ * R^2 >= HC_ERFC_R2_MIN.  The R^2 floor is half of the lower end of the
+ * paper's own soft-wall regime (R^2 ~ 0.5-0.6, fits it calls imprecise
+ * but right in their trend): the model must explain at least half as much
+ * of |v_max|'s variance as in the paper's poorest fits.  Measured over
+ * every run of the wall-softness and homogeneous-materials scenes (5
+ * replicas each): R^2 0.51-0.68, decay inside 0.72-1.00, sigma >= 90
+ * sample intervals; the README's example (R^2 = 0.13) and the toy N = 40
+ * chain (a step, sigma ~ 3-8 µs at 8 µs sampling) are refused. */
+#define HC_ERFC_MIN_DECAY_INSIDE (2.0 / 3.0)
+#define HC_ERFC_MIN_SIGMA_SAMPLES 5.0
+#define HC_ERFC_R2_MIN 0.25
+
 /* Fit Eq. (3) to n points (t_us[i], y[i]) with gsl_multifit_nlinear (trust
  * region, Levenberg–Marquardt with geodesic acceleration), from several
- * starting values derived from the data; the best converged fit wins.
- * Returns out->status.code.  Needs n >= 8. */
+ * starting values derived from the data; the best converged fit that
+ * passes the acceptance above wins.  Returns out->status.code: HC_OK when
+ * converged, HC_ENOCONVERGE with the reason otherwise.  Needs n >= 8. */
 int hc_erfc_fit(const double *t_us, const double *y, size_t n,
                 hc_erfc_fit_result *out);
 
 /* log y = log(prefactor) + exponent * log x by linear least squares. */
 typedef struct hc_power_law_result {
-    hc_section_status status;
+    hc_section_status status;   /* HC_ENOCONVERGE: x spans less than
+                                   HC_POWER_LAW_MIN_SPAN (no exponent can
+                                   be told), with the reason */
     double exponent, exponent_stderr;
+    bool weighted;              /* the points' errors were used */
+    double chi2_dof;            /* weighted: chi^2 / (points - 2) of the
+                                   line in log-log; NaN unweighted */
     double prefactor;
     double log_prefactor_stderr;    /* of ln(prefactor) */
     double r2;                      /* in log–log space */
     size_t points;
 } hc_power_law_result;
 
+#define HC_POWER_LAW_MIN_SPAN 2.0
+
 /* Fit y = prefactor * x^exponent to the n points with x > 0 and y > 0 (all
  * must be; n >= 3).  Standard errors from the scatter about the line. */
 int hc_power_law_fit(const double *x, const double *y, size_t n,
                      hc_power_law_result *out);
+
+/* The same weighted by the points' standard errors y_err (> 0; the line
+ * in log-log weights point i by (y_i / y_err_i)^2): the exponent's error
+ * is the weighted covariance's, scaled up by sqrt(chi2_dof) when the
+ * points scatter more than their errors say (never down), so it includes
+ * both.  y_err NULL, or any y_err not finite and > 0: unweighted, as
+ * hc_power_law_fit. */
+int hc_power_law_fit_weighted(const double *x, const double *y,
+                              const double *y_err, size_t n,
+                              hc_power_law_result *out);
 
 /* y = intercept + slope x (gsl_fit_linear). */
 typedef struct hc_linear_fit_result {
@@ -132,6 +235,8 @@ typedef struct hc_ke_fluctuation_result {
     double virial_ke_j;         /* <K>_v = n/(n+2) E_total */
     size_t intervals;           /* complete intervals */
     double kappa_final;         /* kappa at the last complete interval */
+    double kappa_stderr;        /* blocking error of that mean of sigma_K
+                                   over the intervals (set by the driver) */
     double sigma_k_final;       /* sigma_K of the last complete interval */
 } hc_ke_fluctuation_result;
 
@@ -149,6 +254,7 @@ typedef struct hc_energy_partition_result {
     hc_section_status status;
     double ke_fraction;         /* mean of K(t)/E(t) over the late window */
     double ke_fraction_std;     /* its standard deviation over the window */
+    double ke_fraction_stderr;  /* blocking error of the mean (driver) */
     double virial;              /* n/(n+2) */
     double deviation;           /* ke_fraction - virial */
     double late_start_us;
@@ -160,18 +266,51 @@ int hc_energy_partition(const double *kinetic_j, const double *total_j,
                         hc_energy_partition_result *out);
 
 /* 1-D Maxwell–Boltzmann distribution of momentum-scaled velocities
- * w = sqrt(m) v (sqrt(J)); p(w) = exp(-(w-mu)^2/(2 kT))/sqrt(2 pi kT). */
+ * w = sqrt(m) v (sqrt(J)); p(w) = exp(-(w-mu)^2/(2 kT))/sqrt(2 pi kT).
+ *
+ * The temperature is the maximum-likelihood one (the sample variance of w
+ * about its mean) with a blocking error over the snapshots; the histogram
+ * fit is kept as the figure's curve.  Whether the late window is
+ * Maxwell–Boltzmann at all is a test: Kolmogorov–Smirnov against the law
+ * with the ML parameters (Lilliefors' case, Stephens' modified statistic)
+ * at the effective number of independent samples, and the excess kurtosis
+ * (0 for a Gaussian) against its error; both at 5 %. */
+#define HC_MB_KS_CRITICAL_5PCT 0.895    /* Stephens (1974), mean and
+                                           variance estimated */
+
 typedef struct hc_maxwell_boltzmann_result {
     hc_section_status status;
-    bool converged;
-    double kt_j, kt_stderr_j;   /* fitted to the histogram's shape */
-    double mean_sqrt_j;         /* fitted centre mu */
-    double amplitude;           /* fitted normalisation (1 for a Gaussian) */
-    double kt_moment_j;         /* <w^2> - <w>^2 of the samples */
+    /* The temperature: ML, blocking error over the snapshots. */
+    double kt_j, kt_stderr_j, kt_stderr_iid_j;
+    double mean_sqrt_j;         /* ML centre mu */
+    double kt_moment_j;         /* the same as kt_j (its older name) */
     double ke_from_kt_j;        /* grains * kT / 2 */
     double ke_mean_j;           /* <sum m v^2/2> over the snapshots */
+    double ke_mean_stderr_j;    /* blocking, set by the driver */
     double ke_ratio;            /* ke_from_kt_j / ke_mean_j */
-    double ks_statistic;        /* sup |F_samples - F_fit| */
+    double ke_ratio_stderr;
+    /* Is it Maxwell–Boltzmann? */
+    double n_eff;               /* independent samples the snapshots are
+                                   worth (from kT's blocking error) */
+    double ks_statistic;        /* sup |F_samples - F_ML| */
+    double ks_n_eff;            /* independent samples the empirical CDF
+                                   is worth at the largest deviation */
+    double ks_modified;         /* D (sqrt(m) - 0.01 + 0.85/sqrt(m)),
+                                   m = ks_n_eff */
+    bool ks_consistent;         /* ks_modified <= HC_MB_KS_CRITICAL_5PCT */
+    double excess_kurtosis, excess_kurtosis_stderr;   /* blocking */
+    bool kurtosis_consistent;   /* |excess| <= 2 stderr */
+    bool consistent;            /* both */
+    /* Whether each blocking error reached its plateau (hc_blocking_result):
+     * without, the error is a lower bound and a "not consistent" verdict
+     * may only mean that the window is short for its correlation time. */
+    bool kt_plateau, kurtosis_plateau, ks_plateau;
+    /* The histogram fit (the figure's curve; kT from the shape). */
+    bool converged;             /* the histogram fit converged */
+    double kt_hist_j, kt_hist_stderr_iid_j;
+    double hist_mean_sqrt_j;
+    double amplitude;           /* fitted normalisation (1 for a Gaussian) */
+    double ke_ratio_hist;       /* grains kT_hist / 2 over ke_mean_j */
     double r2;                  /* of the histogram fit */
     double bin_width_sqrt_j;
     int bins;
@@ -181,11 +320,16 @@ typedef struct hc_maxwell_boltzmann_result {
     double late_start_us;
 } hc_maxwell_boltzmann_result;
 
-/* Histogram the n values w into bins bins over [-max|w|, max|w|], fit the
- * density by nonlinear least squares and compute the KS statistic.
- * centre/density/fit (each of bins values, may be NULL) receive the bin
- * centres (sqrt(J)), the normalised histogram and the fitted density (both
- * 1/sqrt(J)).  grains (> 0) gives ke_from_kt_j; ke_mean_j is left 0. */
+/* w holds consecutive snapshots of grains values each (grains > 0; a
+ * trailing partial snapshot counts in the statistics but not in the
+ * errors), in time order: the errors are blocked over the snapshots.  With
+ * grains <= 0 every value is its own snapshot.  Histogram the n values
+ * into bins bins over [-max|w|, max|w|], fit the density by nonlinear
+ * least squares, compute the ML temperature with its error and the test
+ * of the law.  centre/density/fit (each of bins values, may be NULL)
+ * receive the bin centres (sqrt(J)), the normalised histogram and the
+ * fitted density (both 1/sqrt(J)).  grains (> 0) gives ke_from_kt_j;
+ * ke_mean_j is left NaN (the driver sets it and the ratios). */
 int hc_maxwell_boltzmann_fit(const double *w, size_t n, int bins, int grains,
                              double *centre, double *density, double *fit,
                              hc_maxwell_boltzmann_result *out);
@@ -193,8 +337,9 @@ int hc_maxwell_boltzmann_fit(const double *w, size_t n, int bins, int grains,
 /* Late-window contact counts. */
 typedef struct hc_contacts_result {
     hc_section_status status;
-    double grain_grain_mean, grain_grain_std;
-    double grain_wall_mean, grain_wall_std;
+    double grain_grain_mean, grain_grain_std, grain_grain_stderr;
+    double grain_wall_mean, grain_wall_std, grain_wall_stderr;
+    /* stderr: blocking errors of the means (set by the driver) */
     double late_start_us;
     size_t points;
 } hc_contacts_result;
@@ -207,10 +352,14 @@ typedef struct hc_wall_impulse_side {
     hc_section_status status;
     bool present;               /* the wall exists */
     double slope;               /* dI/dt, kN (mg·mm/µs²): the mean force */
-    double slope_stderr;
+    double slope_stderr;        /* sqrt(6/5) x the blocking error of the
+                                   mean force (the slope of a cumulative
+                                   sum weights the forces i(n-i)); driver */
+    double slope_stderr_iid;    /* gsl_fit_linear's, as if independent */
     double intercept;           /* mg·mm/µs */
     double r2;
     double mean_force;          /* direct late-window mean of F, kN */
+    double mean_force_stderr;   /* its blocking error (driver) */
     double overlap_32;          /* <delta^(3/2)> = D_w slope / sqrt(R), mm^1.5 */
     double overlap_32_direct;   /* same with mean_force */
     double d_w;                 /* D of the wall contact, mm·µs²/mg */
@@ -271,12 +420,23 @@ typedef struct hc_dct_band {
 typedef struct hc_dct_result {
     hc_section_status status;
     int grain;                  /* 1-based, set by the driver */
-    double peak_hz;             /* centre_hz of the strongest band */
+    /* centre_hz of the strongest band when it is one: its smoothed maximum
+     * at least HC_DCT_MIN_PEAK_OVER_FLOOR times the median smoothed power
+     * above the cut (a peak, not the noise), and its power at least
+     * HC_DCT_MIN_LEAD times the runner-up's (the strongest is defined);
+     * NaN otherwise, with the reason in peak_reason.  The bands are listed
+     * either way. */
+    double peak_hz;
+    bool peak_defined;
+    char peak_reason[HC_SECTION_MESSAGE_MAX];
     int n_bands;
     hc_dct_band bands[HC_DCT_MAX_BANDS];   /* strongest first */
     double window_us, dt_us, resolution_hz, cut_hz, smoothing_hz;
     size_t samples;
 } hc_dct_result;
+
+#define HC_DCT_MIN_PEAK_OVER_FLOOR 5.0
+#define HC_DCT_MIN_LEAD 1.25
 
 /* Default width of the moving average applied to the power spectrum. */
 #define HC_DCT_SMOOTHING_HZ 250.0
@@ -292,9 +452,28 @@ int hc_dct_spectrum(const double *x, size_t n, double dt_us, double cut_hz,
 
 /* Thirumalai–Mountain energy metric. */
 typedef struct hc_ergodicity_result {
-    hc_section_status status;
+    hc_section_status status;   /* HC_ENOCONVERGE when a power law does not
+                                   describe Omega over the window: the rms
+                                   of ln Omega about the line is above
+                                   HC_ERGODICITY_MAX_RMS or 1.5 times the
+                                   scatter a variance over N grains has
+                                   anyway, sqrt(2/(N-1)), whichever is
+                                   larger (R^2 would refuse a flat,
+                                   non-ergodic Omega, exponent 0) */
+    bool converged;
     double exponent;            /* Omega ~ t^-exponent over the fit window */
-    double exponent_stderr;
+    /* Omega is a running average: its residuals about the line are
+     * correlated over the whole window, so the line's own error is
+     * meaningless (exponent_stderr_iid).  exponent_stderr is the Newey–West
+     * error over those residuals (uncertainty.c). */
+    double exponent_stderr, exponent_stderr_iid;
+    double r2;                  /* of the line in log-log */
+    double rms_log;             /* rms of ln Omega about the line */
+    /* Local exponents over the first and second halves (in log t) of the
+     * window, to show how Omega bends (one realisation of a running
+     * average wanders: independent exponential energies of 40 grains give
+     * 1.3 and 0.4 around their true 1). */
+    double exponent_early, exponent_late;
     double fit_from_us, fit_to_us;
     double omega_first, omega_final;   /* J^2 */
     int grains;
@@ -306,6 +485,8 @@ typedef struct hc_ergodicity_result {
  * row-major; omega receives rows values. */
 int hc_ergodicity_omega(const double *energies, size_t rows, size_t grains,
                         double *omega);
+
+#define HC_ERGODICITY_MAX_RMS 0.1
 
 /* Fit the late decay of Omega: the points with t in [0.1 t_last, t_last].
  * out->grains is kept as the caller set it. */

@@ -145,7 +145,7 @@ static int run_ke_fluctuation(const hc_collector *c, hc_analysis_results *r)
     memset(k, 0, sizeof *k);
     k->interval_us = c->ke.tau_us;
     k->virial_ke_j = c->ke.kv_j;
-    k->kappa_final = k->sigma_k_final = NAN;
+    k->kappa_final = k->sigma_k_final = k->kappa_stderr = NAN;
     k->intervals = c->ke.n;
     if (!(c->ke.kv_j > 0.0)) {
         hc__status_set(&k->status, HC_ENODATA,
@@ -171,6 +171,7 @@ static int run_ke_fluctuation(const hc_collector *c, hc_analysis_results *r)
     }
     k->kappa_final = sum / (double)c->ke.n;
     k->sigma_k_final = c->ke.sigma[c->ke.n - 1];
+    k->kappa_stderr = hc__kappa_stderr(c->ke.sigma, c->ke.n);
     hc__status_ok(&k->status);
     return HC_OK;
 }
@@ -181,16 +182,20 @@ static void run_energy_partition(const hc_collector *c, hc_analysis_results *r)
     memset(e, 0, sizeof *e);
     e->virial = hc_virial_ke_fraction(c->exponent);
     e->late_start_us = c->late_start_us;
-    e->points = gsl_rstat_n(c->late_ke_frac);
+    hc_blocking_result br;
+    hc_blocking_get(&c->late_ke_frac, &br);
+    e->points = br.n;
     e->ke_fraction = e->ke_fraction_std = e->deviation = NAN;
+    e->ke_fraction_stderr = NAN;
     if (e->points < 2) {
         hc__status_set(&e->status, HC_ENODATA,
                        "energy_partition: %zu samples in the late window, at "
                        "least 2 needed", e->points);
         return;
     }
-    e->ke_fraction = gsl_rstat_mean(c->late_ke_frac);
-    e->ke_fraction_std = gsl_rstat_sd(c->late_ke_frac);
+    e->ke_fraction = br.mean;
+    e->ke_fraction_std = br.sd;
+    e->ke_fraction_stderr = br.stderr;
     e->deviation = e->ke_fraction - e->virial;
     hc__status_ok(&e->status);
 }
@@ -200,19 +205,25 @@ static void run_contacts(const hc_collector *c, hc_analysis_results *r)
     hc_contacts_result *k = &r->contacts;
     memset(k, 0, sizeof *k);
     k->late_start_us = c->late_start_us;
-    k->points = gsl_rstat_n(c->late_gg);
+    hc_blocking_result gg, gw;
+    hc_blocking_get(&c->late_gg, &gg);
+    hc_blocking_get(&c->late_gw, &gw);
+    k->points = gg.n;
     k->grain_grain_mean = k->grain_grain_std = NAN;
     k->grain_wall_mean = k->grain_wall_std = NAN;
+    k->grain_grain_stderr = k->grain_wall_stderr = NAN;
     if (k->points < 2) {
         hc__status_set(&k->status, HC_ENODATA,
                        "contacts: %zu samples in the late window, at least 2 "
                        "needed", k->points);
         return;
     }
-    k->grain_grain_mean = gsl_rstat_mean(c->late_gg);
-    k->grain_grain_std = gsl_rstat_sd(c->late_gg);
-    k->grain_wall_mean = gsl_rstat_mean(c->late_gw);
-    k->grain_wall_std = gsl_rstat_sd(c->late_gw);
+    k->grain_grain_mean = gg.mean;
+    k->grain_grain_std = gg.sd;
+    k->grain_grain_stderr = gg.stderr;
+    k->grain_wall_mean = gw.mean;
+    k->grain_wall_std = gw.sd;
+    k->grain_wall_stderr = gw.stderr;
     hc__status_ok(&k->status);
 }
 
@@ -241,7 +252,10 @@ static int run_wall_impulse(const hc_collector *c, hc_analysis_results *r)
             continue;
         any = true;
         /* The direct mean over every late sample, not only the kept ones. */
-        side[s]->mean_force = gsl_rstat_mean(c->late_f[s]);
+        hc_blocking_result fr;
+        hc_blocking_get(&c->late_f[s], &fr);
+        side[s]->mean_force = fr.mean;
+        side[s]->mean_force_stderr = fr.stderr;
         side[s]->overlap_32_direct =
             hc_overlap_32(c->d_wall[s], side[s]->mean_force, c->r_end_mm[s]);
         size_t k = n > PLOT_ROWS ? (n + PLOT_ROWS - 1) / PLOT_ROWS : 1;
@@ -320,15 +334,19 @@ static int run_maxwell_boltzmann(const hc_collector *c, hc_analysis_results *r)
         goto done;
     rc = hc_maxwell_boltzmann_fit(c->late_w.data ? c->late_w.data : cen, nv, bins,
                                   c->n, cen, den, fit, mb);
-    mb->snapshots = gsl_rstat_n(c->late_ke);
+    hc_blocking_result kr;
+    hc_blocking_get(&c->late_ke, &kr);
+    mb->snapshots = kr.n;
     mb->late_start_us = c->late_start_us;
-    mb->ke_mean_j = mb->snapshots ? gsl_rstat_mean(c->late_ke) : NAN;
+    mb->ke_mean_j = kr.n ? kr.mean : NAN;
+    mb->ke_mean_stderr_j = kr.stderr;
     if (rc == HC_ENOMEM)
         goto done;
     rc = HC_OK;
     if (mb->status.code != HC_OK)
         goto done;
     mb->ke_ratio = mb->ke_from_kt_j / mb->ke_mean_j;
+    mb->ke_ratio_hist = 0.5 * mb->grains * mb->kt_hist_j / mb->ke_mean_j;
     static const char *const cols[] = {"w_sqrt_j", "density_per_sqrt_j",
                                        "fit_per_sqrt_j"};
     double *d = hc__results_add_curve(r, "maxwell_boltzmann", 3, cols,

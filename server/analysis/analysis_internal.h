@@ -112,6 +112,24 @@ int hc__nlin_solve(hc__nlin_f f, hc__nlin_df df, void *params, size_t n,
                    size_t p, const double *x0, size_t max_iter,
                    hc__nlin_solution *sol);
 
+/* Integrated autocorrelation time of r (in samples, >= 0.5) with Sokal's
+ * self-consistent window (m >= 5 tau); *window receives the last lag
+ * summed (uncertainty.c). */
+double hc__tau_int(const double *r, size_t n, size_t *window);
+
+/* Newey–West covariance of least-squares parameters whose residuals r are
+ * autocorrelated: out = A S A with A = (J^T J)^-1 (unscaled, as
+ * hc__nlin_solution.cov) and S the Bartlett-weighted sum of
+ * r_i r_{i+l} J_i^T J_{i+l} up to the bandwidth L = 8 tau_int(r).  J is
+ * n x p row-major.  Returns L. */
+size_t hc__hac_covariance(const double *J, const double *r, size_t n, size_t p,
+                          double A[HC__NLIN_MAX_P][HC__NLIN_MAX_P],
+                          double out[HC__NLIN_MAX_P][HC__NLIN_MAX_P]);
+
+/* The error of kappa_final from the sigma_K of its n intervals
+ * (ke_fluctuation.c). */
+double hc__kappa_stderr(const double *sigma_k, size_t n);
+
 /* Bounds of what the collector keeps (rows of the decimating buffers). */
 #define HC__VMAX_CAP 16384          /* (t, |v_max|) bin means for erfc_fit */
 #define HC__IMPULSE_CAP 262144      /* late-window (t, I_left, I_right) */
@@ -137,7 +155,8 @@ struct hc_collector {
     size_t series_seen;
     hc__dbuf vmax;                  /* (t_us, vmax) bin means */
     hc__ke_acc ke;
-    gsl_rstat_workspace *late_ke_frac, *late_gg, *late_gw, *late_f[2];
+    /* late-window averages, with their blocking errors */
+    hc_blocking late_ke_frac, late_gg, late_gw, late_f[2];
     hc__dbuf impulse;               /* late (t_us, I_left, I_right) */
     hc__dbuf rebound;               /* (t_us, F_far) */
     bool rebound_started, rebound_released;
@@ -146,7 +165,7 @@ struct hc_collector {
 
     /* from the vector streams */
     hc__dbuf late_w;                /* rows of n sqrt(m) v */
-    gsl_rstat_workspace *late_ke;   /* sum m v^2/2 per late snapshot */
+    hc_blocking late_ke;            /* sum m v^2/2 per late snapshot */
     hc__dbuf dct;                   /* (t_us, v_g^2 …) bin means */
     double *e_sum, *e_bar;          /* [n] */
     double *scratch;                /* [n] one late-window row */

@@ -10,8 +10,8 @@
  *                    on that scale, and it is linear in y);
  *   ke_fluctuation   one sigma_K per complete interval (exact, streaming);
  *   energy_partition, contacts
- *                    running mean/variance (gsl_rstat) over the late window
- *                    (exact, streaming);
+ *                    running mean/variance over the late window with its
+ *                    blocking error (exact, streaming, 48 levels);
  *   wall_impulse     late-window (t, I_left, I_right), every 2^k-th sample,
  *                    at most HC__IMPULSE_CAP rows, and the running mean of
  *                    each force (exact);
@@ -131,11 +131,12 @@ hc_collector *hc_collector_new(const hc_spec *spec, const hc_system *sys,
                       HC__DBUF_AVERAGE) ||
         hc__dbuf_init(&c->omega, 2, HC__OMEGA_CAP, HC__DBUF_SUBSAMPLE))
         goto nomem;
-    if (!(c->late_ke_frac = gsl_rstat_alloc()) ||
-        !(c->late_gg = gsl_rstat_alloc()) || !(c->late_gw = gsl_rstat_alloc()) ||
-        !(c->late_f[0] = gsl_rstat_alloc()) ||
-        !(c->late_f[1] = gsl_rstat_alloc()) || !(c->late_ke = gsl_rstat_alloc()))
-        goto nomem;
+    hc_blocking_init(&c->late_ke_frac);
+    hc_blocking_init(&c->late_gg);
+    hc_blocking_init(&c->late_gw);
+    hc_blocking_init(&c->late_f[0]);
+    hc_blocking_init(&c->late_f[1]);
+    hc_blocking_init(&c->late_ke);
     if (WANTS(c, HC_ANALYSIS_ERGODICITY)) {
         c->e_sum = calloc((size_t)c->n, sizeof *c->e_sum);
         c->e_bar = calloc((size_t)c->n, sizeof *c->e_bar);
@@ -156,11 +157,6 @@ void hc_collector_free(hc_collector *c)
         return;
     free(c->e_bar);
     free(c->e_sum);
-    gsl_rstat_workspace *ws[] = {c->late_ke_frac, c->late_gg, c->late_gw,
-                                 c->late_f[0], c->late_f[1], c->late_ke};
-    for (size_t i = 0; i < sizeof ws / sizeof ws[0]; i++)
-        if (ws[i])
-            gsl_rstat_free(ws[i]);
     hc__dbuf_free(&c->omega);
     hc__dbuf_free(&c->dct);
     hc__dbuf_free(&c->late_w);
@@ -228,17 +224,17 @@ int hc_collector_series(hc_collector *c, const hc_sample *s)
     if (s->t_us < c->late_start_us - 1e-9 * c->t_end_us)
         return 0;
     if (WANTS(c, HC_ANALYSIS_ENERGY_PARTITION) && s->total_j > 0.0)
-        gsl_rstat_add(s->kinetic_j / s->total_j, c->late_ke_frac);
+        hc_blocking_push(&c->late_ke_frac, s->kinetic_j / s->total_j);
     if (WANTS(c, HC_ANALYSIS_CONTACTS)) {
-        gsl_rstat_add((double)s->contacts_grain_grain, c->late_gg);
-        gsl_rstat_add((double)s->contacts_grain_wall, c->late_gw);
+        hc_blocking_push(&c->late_gg, (double)s->contacts_grain_grain);
+        hc_blocking_push(&c->late_gw, (double)s->contacts_grain_wall);
     }
     if (WANTS(c, HC_ANALYSIS_WALL_IMPULSE)) {
         double row[3] = {s->t_us, s->impulse_left, s->impulse_right};
         if (hc__dbuf_push(&c->impulse, row))
             return HC_ENOMEM;
-        gsl_rstat_add(s->force_left, c->late_f[0]);
-        gsl_rstat_add(s->force_right, c->late_f[1]);
+        hc_blocking_push(&c->late_f[0], s->force_left);
+        hc_blocking_push(&c->late_f[1], s->force_right);
     }
     return 0;
 }
@@ -257,7 +253,7 @@ int hc_collector_vector(hc_collector *c, hc_stream stream, int64_t step,
             row[i] = sqrt(c->mass_mg[i]) * values[i];
             ke += 0.5 * row[i] * row[i];
         }
-        gsl_rstat_add(ke, c->late_ke);
+        hc_blocking_push(&c->late_ke, ke);
         return hc__dbuf_push(&c->late_w, row) ? HC_ENOMEM : 0;
     }
     case HC_STREAM_GRAIN_VELOCITIES: {

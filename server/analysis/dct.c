@@ -28,6 +28,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -43,6 +44,23 @@ static void make_fftw_thread_safe(void)
 typedef struct band_candidate {
     size_t peak, lo, hi;
 } band_candidate;
+
+/* qsort order of doubles, ascending. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The bin of the candidate whose peak frequency is peak_hz. */
+static size_t acc_peak_of(const band_candidate *acc, size_t nacc,
+                          double peak_hz, const double *f)
+{
+    for (size_t a = 0; a < nacc; a++)
+        if (f[acc[a].peak] == peak_hz)
+            return acc[a].peak;
+    return acc[0].peak;
+}
 
 /* Centred moving average of p over 2h+1 bins (fewer at the ends). */
 static void smooth(const double *p, size_t n, size_t h, double *s)
@@ -126,7 +144,42 @@ static void find_bands(const double *p, const double *s, const double *f,
         }
     out->n_bands = nacc < HC_DCT_MAX_BANDS ? (int)nacc : HC_DCT_MAX_BANDS;
     memcpy(out->bands, bands, (size_t)out->n_bands * sizeof bands[0]);
-    out->peak_hz = out->n_bands ? out->bands[0].centre_hz : NAN;
+    out->peak_hz = NAN;
+    if (out->n_bands == 0)
+        return;
+    /* Is the strongest band a peak, and the strongest?  The noise floor
+     * is the median of the smoothed power above the cut. */
+    size_t m = n - first;
+    double *tmp = malloc(m * sizeof *tmp);
+    double floor_ = NAN;
+    if (tmp) {
+        memcpy(tmp, s + first, m * sizeof *tmp);
+        qsort(tmp, m, sizeof *tmp, cmp_double);
+        floor_ = tmp[m / 2];
+        free(tmp);
+    }
+    double top = s[acc_peak_of(acc, nacc, out->bands[0].peak_hz, f)];
+    if (isfinite(floor_) && !(top >= HC_DCT_MIN_PEAK_OVER_FLOOR * floor_)) {
+        snprintf(out->peak_reason, sizeof out->peak_reason,
+                 "no band stands out of the spectrum: the strongest "
+                 "(%.0f Hz) is %.1f times the median power, at least %g "
+                 "needed", out->bands[0].centre_hz,
+                 floor_ > 0.0 ? top / floor_ : 0.0,
+                 HC_DCT_MIN_PEAK_OVER_FLOOR);
+        return;
+    }
+    if (out->n_bands >= 2 &&
+        !(out->bands[0].power >= HC_DCT_MIN_LEAD * out->bands[1].power)) {
+        snprintf(out->peak_reason, sizeof out->peak_reason,
+                 "two bands of comparable power: %.0f Hz holds %.0f %% and "
+                 "%.0f Hz %.0f %% of the power; which is the strongest is "
+                 "not defined by this run (an ensemble decides)",
+                 out->bands[0].centre_hz, 100.0 * out->bands[0].fraction,
+                 out->bands[1].centre_hz, 100.0 * out->bands[1].fraction);
+        return;
+    }
+    out->peak_defined = true;
+    out->peak_hz = out->bands[0].centre_hz;
 }
 
 /* See the header. */

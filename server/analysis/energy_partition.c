@@ -20,6 +20,7 @@ int hc_energy_partition(const double *kinetic_j, const double *total_j,
     memset(out, 0, sizeof *out);
     out->virial = hc_virial_ke_fraction(exponent);
     out->ke_fraction = out->ke_fraction_std = out->deviation = NAN;
+    out->ke_fraction_stderr = NAN;
     out->points = n;
     if (!kinetic_j || !total_j)
         return hc__status_set(&out->status, HC_EINVAL,
@@ -44,6 +45,9 @@ int hc_energy_partition(const double *kinetic_j, const double *total_j,
     out->ke_fraction = gsl_stats_mean(q, 1, n);
     out->ke_fraction_std = gsl_stats_sd_m(q, 1, n, out->ke_fraction);
     out->deviation = out->ke_fraction - out->virial;
+    hc_blocking_result br;
+    hc_blocking_error(q, n, &br);
+    out->ke_fraction_stderr = br.stderr;
     free(q);
     hc__status_ok(&out->status);
     return HC_OK;

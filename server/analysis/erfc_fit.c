@@ -21,6 +21,7 @@
 #include "analysis/analysis_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -135,14 +136,132 @@ static size_t erfc_starts(const erfc_data *d, double x0[][ERFC_PARAMS])
     return k;
 }
 
-/* Eq. (3) describes a relaxation: |v_max| falls (v_A > 0 once sigma > 0)
- * and its midpoint tau* lies within the series.  A least-squares optimum
- * outside that (a far minimum in the noise of a soft-wall series, tau* < 0
- * or beyond the run) is not the paper's fit, whatever its residual. */
-static bool decays_within(const hc__nlin_solution *s, const erfc_data *d)
+/* The physical-unit form of a solution with sigma > 0 (erfc(-z) =
+ * 2 - erfc(z): a negative sigma is the same curve with v_A -> -v_A,
+ * v_B -> v_B + 2 v_A). */
+typedef struct erfc_params {
+    double a, tau, s, b;            /* v_A, tau*, sigma, v_B (physical) */
+} erfc_params;
+
+static erfc_params physical(const double x[ERFC_PARAMS], double t0, double T,
+                            double Y)
 {
-    double a = s->x[2] < 0.0 ? -s->x[0] : s->x[0];
-    return a > 0.0 && s->x[1] >= d->t[0] && s->x[1] <= d->t[d->n - 1];
+    double a = x[0], tau = x[1], s = x[2], b = x[3];
+    if (s < 0.0) {
+        b += 2.0 * a;
+        a = -a;
+        s = -s;
+    }
+    return (erfc_params){a * Y, t0 + T * tau, s * T, b * Y};
+}
+
+/* Share of the fitted drop 2 v_A that happens between t_first and t_last. */
+static double decay_inside(const erfc_params *p, double t_first, double t_last)
+{
+    return 0.5 * (erfc((t_first - p->tau) / p->s) -
+                  erfc((t_last - p->tau) / p->s));
+}
+
+/* Eq. (3) describes a relaxation: |v_max| falls (v_A > 0), its midpoint
+ * and most of its decay lie within the series, and the decay is wider than
+ * a few samples and narrower than the run.  A least-squares optimum
+ * outside that (a far minimum in the noise of a soft-wall series, a step
+ * of a few samples, tau* beyond the run) is not the paper's fit, whatever
+ * its residual.  Returns NULL when p is a relaxation, else writes the
+ * reason (a sentence) to why and returns it.  r2 < 0 skips the R^2 test
+ * (the starts, which are compared by residual only). */
+static const char *refusal(const erfc_params *p, double t_first, double t_last,
+                           double sample_us, double r2, char *why, size_t size)
+{
+    double span = t_last - t_first;
+    if (!(p->a > 0.0)) {
+        snprintf(why, size, "the best fit of Eq. (3) has |v_max| rising, "
+                 "not relaxing (v_A = %.3g mm/µs)", p->a);
+        return why;
+    }
+    if (!(p->tau >= t_first && p->tau <= t_last)) {
+        snprintf(why, size, "the fitted midpoint tau* = %.6g µs lies outside "
+                 "the run (%.6g … %.6g µs): no relaxation of |v_max| is seen "
+                 "in it", p->tau, t_first, t_last);
+        return why;
+    }
+    if (p->s < HC_ERFC_MIN_SIGMA_SAMPLES * sample_us) {
+        snprintf(why, size, "the fitted width sigma = %.3g µs is shorter than "
+                 "%g sample intervals (%g × %.3g µs): |v_max| steps at "
+                 "t = %.6g µs instead of relaxing, which Eq. (3) does not "
+                 "describe", p->s, HC_ERFC_MIN_SIGMA_SAMPLES,
+                 HC_ERFC_MIN_SIGMA_SAMPLES, sample_us, p->tau);
+        return why;
+    }
+    if (p->s > span) {
+        snprintf(why, size, "the fitted width sigma = %.6g µs is longer than "
+                 "the run (%.6g µs): the relaxation is not resolved; run "
+                 "longer", p->s, span);
+        return why;
+    }
+    double inside = decay_inside(p, t_first, t_last);
+    if (inside < HC_ERFC_MIN_DECAY_INSIDE) {
+        snprintf(why, size, "only %.0f %% of the fitted decay of |v_max| "
+                 "(tau* = %.6g µs, sigma = %.6g µs) lies inside the run, at "
+                 "least %.0f %% needed: the relaxation is not over; run "
+                 "longer", 100.0 * inside, p->tau, p->s,
+                 100.0 * HC_ERFC_MIN_DECAY_INSIDE);
+        return why;
+    }
+    if (r2 >= 0.0 && !(r2 >= HC_ERFC_R2_MIN)) {
+        snprintf(why, size, "Eq. (3) explains R^2 = %.2f of the variance of "
+                 "|v_max|, below the floor %.2f (the paper's soft-wall fits "
+                 "have R^2 ~ 0.5-0.6): this run shows no single relaxation "
+                 "of |v_max| (tau* would be %.6g µs, sigma %.6g µs)",
+                 r2, HC_ERFC_R2_MIN, p->tau, p->s);
+        return why;
+    }
+    (void)why;
+    return NULL;
+}
+
+/* Standard errors (scaled back to physical units) of the sigma > 0 form
+ * from a covariance of the scaled parameters x. */
+static void stderrs(const double x[ERFC_PARAMS],
+                    double cov[HC__NLIN_MAX_P][HC__NLIN_MAX_P], double scale,
+                    double T, double Y, double out[ERFC_PARAMS])
+{
+    double var_b = cov[3][3];
+    if (x[2] < 0.0)
+        var_b = cov[3][3] + 4.0 * cov[0][0] + 4.0 * cov[0][3];
+    out[0] = Y * sqrt(cov[0][0] * scale);
+    out[1] = T * sqrt(cov[1][1] * scale);
+    out[2] = T * sqrt(cov[2][2] * scale);
+    out[3] = Y * sqrt(var_b * scale);
+}
+
+/* The residuals' correlation in the errors: the Jacobian and residuals of
+ * the scaled problem at x, then the Newey–West covariance.  HC_ENOMEM or
+ * HC_OK. */
+static int hac(const erfc_data *d, const hc__nlin_solution *sol,
+               double cov[HC__NLIN_MAX_P][HC__NLIN_MAX_P], size_t *bandwidth,
+               double *tau_int)
+{
+    size_t n = d->n;
+    double *J = malloc(n * ERFC_PARAMS * sizeof *J), *r = malloc(n * sizeof *r);
+    if (!J || !r) {
+        free(J);
+        free(r);
+        return HC_ENOMEM;
+    }
+    gsl_vector_const_view xv = gsl_vector_const_view_array(sol->x, ERFC_PARAMS);
+    gsl_vector_view rv = gsl_vector_view_array(r, n);
+    gsl_matrix_view Jv = gsl_matrix_view_array(J, n, ERFC_PARAMS);
+    erfc_f(&xv.vector, (void *)d, &rv.vector);
+    erfc_df(&xv.vector, (void *)d, &Jv.matrix);
+    double A[HC__NLIN_MAX_P][HC__NLIN_MAX_P];
+    memcpy(A, sol->cov, sizeof A);
+    *bandwidth = hc__hac_covariance(J, r, n, ERFC_PARAMS, A, cov);
+    size_t win;
+    *tau_int = hc__tau_int(r, n, &win);
+    free(J);
+    free(r);
+    return HC_OK;
 }
 
 /* Fit Eq. (3); see the header. */
@@ -154,6 +273,9 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
     out->v_a_mm_us = out->tau_star_us = out->sigma_us = out->v_b_mm_us = NAN;
     out->stderr_v_a_mm_us = out->stderr_tau_star_us = NAN;
     out->stderr_sigma_us = out->stderr_v_b_mm_us = out->r2 = out->rss = NAN;
+    out->stderr_iid_v_a_mm_us = out->stderr_iid_tau_star_us = NAN;
+    out->stderr_iid_sigma_us = out->stderr_iid_v_b_mm_us = NAN;
+    out->sample_us = out->decay_inside = out->residual_tau_int = NAN;
     if (!t_us || !y)
         return hc__status_set(&out->status, HC_EINVAL,
                               "erfc_fit: t_us and y must not be NULL");
@@ -201,19 +323,42 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
     out->start[2] *= T;
     out->start[3] *= Y;
 
+    double sample_us = T / (double)(n - 1);
+    char why[HC_SECTION_MESSAGE_MAX], reason[HC_SECTION_MESSAGE_MAX] = "";
+    bool any_ok = false;
+    double best_refused_rss = 0.0;
+    int best_refused_rank = 0;
     hc__nlin_solution best = {0}, sol;
     for (size_t k = 0; k < ns; k++) {
         if ((rc = erfc_solve(&coarse, starts[k], &sol)) != HC_OK)
             goto done;
-        if (sol.ok && decays_within(&sol, &coarse) &&
-            (!best.ok || sol.rss < best.rss))
+        if (!sol.ok)
+            continue;
+        erfc_params pp = physical(sol.x, t0, T, Y);
+        bool fine = !refusal(&pp, t_us[0], t_us[n - 1], sample_us, -1.0,
+                             why, sizeof why);
+        /* The reason reported when no start is acceptable: the one of the
+         * best-fitting start among those that at least decay with their
+         * midpoint inside the run (the most specific reason), else of the
+         * best-fitting one. */
+        int rank = pp.a > 0.0 && pp.tau >= t_us[0] && pp.tau <= t_us[n - 1];
+        if (!fine && (!any_ok || rank > best_refused_rank ||
+                      (rank == best_refused_rank && sol.rss < best_refused_rss))) {
+            any_ok = true;
+            best_refused_rss = sol.rss;
+            best_refused_rank = rank;
+            memcpy(reason, why, sizeof reason);
+        }
+        if (fine && (!best.ok || sol.rss < best.rss))
             best = sol;
     }
     if (!best.ok) {
-        rc = hc__status_set(&out->status, HC_ENOCONVERGE,
-                            "erfc_fit: no start of %zu converged to a decay "
-                            "with its midpoint inside the run",
-                            ns);
+        if (any_ok)
+            rc = hc__status_set(&out->status, HC_ENOCONVERGE, "%s", reason);
+        else
+            rc = hc__status_set(&out->status, HC_ENOCONVERGE,
+                                "no start of the fit of Eq. (3) to |v_max| "
+                                "converged (%zu tried)", ns);
         goto done;
     }
     if (nc == n) {
@@ -224,46 +369,46 @@ int hc_erfc_fit(const double *t_us, const double *y, size_t n,
     }
     if (!sol.ok) {
         rc = hc__status_set(&out->status, HC_ENOCONVERGE,
-                            "erfc_fit: the fit on all %zu points did not "
-                            "converge", n);
+                            "the fit of Eq. (3) on all %zu points of |v_max| "
+                            "did not converge", n);
         goto done;
     }
-    if (!decays_within(&sol, &full)) {
-        rc = hc__status_set(&out->status, HC_ENOCONVERGE,
-                            "erfc_fit: the fit on all %zu points left the "
-                            "run (tau* = %.6g us, outside %.6g … %.6g us) or "
-                            "does not decay",
-                            n, t0 + T * sol.x[1], t_us[0], t_us[n - 1]);
-        goto done;
-    }
-
-    /* erfc(-z) = 2 - erfc(z): a negative sigma is the same curve with
-     * v_A -> -v_A, v_B -> v_B + 2 v_A; report the sigma > 0 form. */
-    double a = sol.x[0], tau = sol.x[1], s = sol.x[2], b = sol.x[3];
-    double var_a = sol.cov[0][0], var_b = sol.cov[3][3];
-    if (s < 0.0) {
-        var_b = sol.cov[3][3] + 4.0 * sol.cov[0][0] + 4.0 * sol.cov[0][3];
-        b += 2.0 * a;
-        a = -a;
-        s = -s;
-    }
-    double dof = (double)(n - ERFC_PARAMS);
-    double scale = sol.rss / dof;
     double ymean = mean_range(ys, 0, n), tss = 0.0;
     for (size_t i = 0; i < n; i++)
         tss += (ys[i] - ymean) * (ys[i] - ymean);
+    double r2 = tss > 0.0 ? 1.0 - sol.rss / tss : NAN;
+    erfc_params p = physical(sol.x, t0, T, Y);
+    if (refusal(&p, t_us[0], t_us[n - 1], sample_us, isfinite(r2) ? r2 : 0.0,
+                why, sizeof why)) {
+        rc = hc__status_set(&out->status, HC_ENOCONVERGE, "%s", why);
+        goto done;
+    }
+
+    double hcov[HC__NLIN_MAX_P][HC__NLIN_MAX_P];
+    if ((rc = hac(&full, &sol, hcov, &out->hac_bandwidth,
+                  &out->residual_tau_int)) != HC_OK)
+        goto done;
+    double se[ERFC_PARAMS], se_iid[ERFC_PARAMS];
+    stderrs(sol.x, sol.cov, sol.rss / (double)(n - ERFC_PARAMS), T, Y, se_iid);
+    stderrs(sol.x, hcov, 1.0, T, Y, se);
 
     out->converged = true;
-    out->v_a_mm_us = a * Y;
-    out->tau_star_us = t0 + T * tau;
-    out->sigma_us = s * T;
-    out->v_b_mm_us = b * Y;
-    out->stderr_v_a_mm_us = Y * sqrt(var_a * scale);
-    out->stderr_tau_star_us = T * sqrt(sol.cov[1][1] * scale);
-    out->stderr_sigma_us = T * sqrt(sol.cov[2][2] * scale);
-    out->stderr_v_b_mm_us = Y * sqrt(var_b * scale);
+    out->v_a_mm_us = p.a;
+    out->tau_star_us = p.tau;
+    out->sigma_us = p.s;
+    out->v_b_mm_us = p.b;
+    out->stderr_v_a_mm_us = se[0];
+    out->stderr_tau_star_us = se[1];
+    out->stderr_sigma_us = se[2];
+    out->stderr_v_b_mm_us = se[3];
+    out->stderr_iid_v_a_mm_us = se_iid[0];
+    out->stderr_iid_tau_star_us = se_iid[1];
+    out->stderr_iid_sigma_us = se_iid[2];
+    out->stderr_iid_v_b_mm_us = se_iid[3];
     out->rss = sol.rss * Y * Y;
-    out->r2 = tss > 0.0 ? 1.0 - sol.rss / tss : NAN;
+    out->r2 = r2;
+    out->decay_inside = decay_inside(&p, t_us[0], t_us[n - 1]);
+    out->sample_us = sample_us;
     out->iterations = sol.iterations;
     hc__status_ok(&out->status);
     rc = HC_OK;

@@ -52,6 +52,8 @@ int hc_ergodicity_exponent(const double *t_us, const double *omega,
     out->grains = grains;
     out->exponent = out->exponent_stderr = NAN;
     out->fit_from_us = out->fit_to_us = NAN;
+    out->exponent_early = out->exponent_late = NAN;
+    out->exponent_stderr_iid = out->r2 = out->rms_log = NAN;
     out->omega_first = out->omega_final = NAN;
     out->points = n;
     if (!t_us || !omega)
@@ -82,8 +84,66 @@ int hc_ergodicity_exponent(const double *t_us, const double *omega,
         out->status = pl.status;
         return rc;
     }
+    /* One exponent or several: fit each half of the window in log t. */
+    double mid = sqrt(out->fit_from_us * t_last);
+    size_t half = from;
+    while (half < n && t_us[half] < mid)
+        half++;
+    hc_power_law_result a, b;
+    if (half - from >= 3 && n - half >= 3 &&
+        hc_power_law_fit(t_us + from, omega + from, half - from, &a) == HC_OK &&
+        hc_power_law_fit(t_us + half, omega + half, n - half, &b) == HC_OK) {
+        out->exponent_early = -a.exponent;
+        out->exponent_late = -b.exponent;
+    }
+    out->r2 = pl.r2;
+    double ss = 0.0;
+    for (size_t k = from; k < n; k++) {
+        double r = log(omega[k]) - (log(pl.prefactor) + pl.exponent * log(t_us[k]));
+        ss += r * r;
+    }
+    out->rms_log = sqrt(ss / (double)m);
+    /* Omega is a variance over N grains: even for an ergodic chain one
+     * realisation scatters by ~sqrt(2/(N-1)) about its mean decay. */
+    double allowed = HC_ERGODICITY_MAX_RMS;
+    if (grains > 1 && 1.5 * sqrt(2.0 / (grains - 1)) > allowed)
+        allowed = 1.5 * sqrt(2.0 / (grains - 1));
+    if (!(out->rms_log <= allowed))
+        return hc__status_set(
+            &out->status, HC_ENOCONVERGE,
+            "Omega(t) is not a power law over %.6g … %.6g µs: it strays "
+            "%.0f %% (rms) from the best line in log-log, at most %.0f %% "
+            "allowed (local exponents %.2f then %.2f)", out->fit_from_us,
+            t_last, 100.0 * out->rms_log, 100.0 * allowed,
+            out->exponent_early, out->exponent_late);
+    /* Newey–West over the log-log residuals. */
+    double *J = malloc(2 * m * sizeof *J), *res = malloc(m * sizeof *res);
+    if (!J || !res) {
+        free(J);
+        free(res);
+        return hc__status_set(&out->status, HC_ENOMEM,
+                              "ergodicity: out of memory");
+    }
+    double sxx = 0.0, sx = 0.0;
+    for (size_t k = 0; k < m; k++) {
+        double lx = log(t_us[from + k]);
+        J[2 * k] = 1.0;
+        J[2 * k + 1] = lx;
+        res[k] = log(omega[from + k]) - (log(pl.prefactor) + pl.exponent * lx);
+        sx += lx;
+        sxx += lx * lx;
+    }
+    double det = (double)m * sxx - sx * sx;
+    double A[HC__NLIN_MAX_P][HC__NLIN_MAX_P] = {{sxx / det, -sx / det},
+                                                {-sx / det, (double)m / det}};
+    double cov[HC__NLIN_MAX_P][HC__NLIN_MAX_P];
+    hc__hac_covariance(J, res, m, 2, A, cov);
+    free(J);
+    free(res);
+    out->converged = true;
     out->exponent = -pl.exponent;
-    out->exponent_stderr = pl.exponent_stderr;
+    out->exponent_stderr_iid = pl.exponent_stderr;
+    out->exponent_stderr = sqrt(cov[1][1]);
     hc__status_ok(&out->status);
     return HC_OK;
 }

@@ -82,6 +82,24 @@ int hc__ke_acc_push(hc__ke_acc *a, double t_us, double kinetic_j)
 }
 
 /* sigma_K and kappa of a whole series; see the header. */
+/* kappa is the mean of sigma_K over every interval since t = 0, through
+ * the kick's transient: a trend, not a fluctuation, which blocking would
+ * count as noise (it then overstates the error 3.5x against nudged
+ * replicas, steel N = 38, D_w = 19, 100000 µs, 8 replicas).  The first
+ * tenth of the run (mirroring the paper's last-tenth late window) is taken
+ * as that transient and treated as fixed by the initial condition; the
+ * error is the blocking error of the mean of the other intervals, times
+ * their share of all.  Measured against the same replicas: 1.3x their
+ * spread, all 8 covered at 2 stderr (the late half alone, scaled, gives
+ * 0.56x and covers 5 of 8: the chaos starts well before mid-run). */
+double hc__kappa_stderr(const double *sigma_k, size_t n)
+{
+    hc_blocking_result br;
+    size_t skip = n / 10;
+    hc_blocking_error(sigma_k + skip, n - skip, &br);
+    return br.stderr * (double)(n - skip) / (double)n;
+}
+
 int hc_ke_fluctuation(const double *t_us, const double *kinetic_j, size_t n,
                       double virial_ke_j, double interval_us,
                       double *t_m_us, double *sigma_k, double *kappa,
@@ -90,7 +108,7 @@ int hc_ke_fluctuation(const double *t_us, const double *kinetic_j, size_t n,
     memset(out, 0, sizeof *out);
     out->interval_us = interval_us;
     out->virial_ke_j = virial_ke_j;
-    out->kappa_final = out->sigma_k_final = NAN;
+    out->kappa_final = out->sigma_k_final = out->kappa_stderr = NAN;
     if (!t_us || !kinetic_j)
         return hc__status_set(&out->status, HC_EINVAL,
                               "ke_fluctuation: t_us and kinetic_j must not be NULL");
@@ -127,6 +145,7 @@ int hc_ke_fluctuation(const double *t_us, const double *kinetic_j, size_t n,
     }
     out->kappa_final = sum / (double)acc.n;
     out->sigma_k_final = acc.sigma[acc.n - 1];
+    out->kappa_stderr = hc__kappa_stderr(acc.sigma, acc.n);
     hc__ke_acc_free(&acc);
     hc__status_ok(&out->status);
     return HC_OK;

@@ -38,6 +38,7 @@ int hc_wall_impulse_fit(const double *t_us, const double *impulse,
     out->radius_mm = radius_mm;
     out->points = n;
     out->slope = out->slope_stderr = out->intercept = out->r2 = NAN;
+    out->slope_stderr_iid = out->mean_force_stderr = NAN;
     out->mean_force = out->overlap_32 = out->overlap_32_direct = NAN;
     if (!(d_w > 0.0))
         return hc__status_set(&out->status, HC_ENODATA,
@@ -52,7 +53,20 @@ int hc_wall_impulse_fit(const double *t_us, const double *impulse,
         return rc;
     }
     out->slope = lf.slope;
-    out->slope_stderr = lf.slope_stderr;
+    out->slope_stderr_iid = lf.slope_stderr;
+    /* The residuals of a cumulative impulse are a random walk: the line's
+     * own error means nothing.  The slope is a weighted mean of the forces
+     * F_i = dI/dt (weights ~ i(n-i), whose sum of squares is 6/5 of the
+     * flat mean's), so its error is sqrt(6/5) x the blocking error of
+     * their mean. */
+    hc_blocking fb;
+    hc_blocking_init(&fb);
+    for (size_t i = 0; i + 1 < n; i++)
+        hc_blocking_push(&fb, (impulse[i + 1] - impulse[i]) /
+                                  (t_us[i + 1] - t_us[i]));
+    hc_blocking_result br;
+    hc_blocking_get(&fb, &br);
+    out->slope_stderr = sqrt(1.2) * br.stderr;
     out->intercept = lf.intercept;
     out->r2 = lf.r2;
     out->overlap_32 = hc_overlap_32(d_w, lf.slope, radius_mm);

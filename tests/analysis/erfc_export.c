@@ -19,8 +19,8 @@ static void print_fit(const hc_erfc_fit_result *e)
            "\"v_b\": %.17g, \"se_v_a\": %.17g, \"se_tau\": %.17g, \"se_sigma\": %.17g, "
            "\"se_v_b\": %.17g, \"r2\": %.17g, \"start\": [%.17g, %.17g, %.17g, %.17g]}\n",
            e->converged ? "true" : "false", e->v_a_mm_us, e->tau_star_us,
-           e->sigma_us, e->v_b_mm_us, e->stderr_v_a_mm_us, e->stderr_tau_star_us,
-           e->stderr_sigma_us, e->stderr_v_b_mm_us, e->r2, e->start[0],
+           e->sigma_us, e->v_b_mm_us, e->stderr_iid_v_a_mm_us, e->stderr_iid_tau_star_us,
+           e->stderr_iid_sigma_us, e->stderr_iid_v_b_mm_us, e->r2, e->start[0],
            e->start[1], e->start[2], e->start[3]);
 }
 

@@ -6,7 +6,8 @@ Both fits minimise the same unweighted sum of squares; curve_fit (MINPACK
 Levenberg-Marquardt) starts from the C code's data-derived start.  They
 must agree within the reported standard errors (we require 0.1 stderr:
 two correct optimisers land on the same minimum), and the standard errors
-themselves (curve_fit's default absolute_sigma=False scaling) within 5 %.
+themselves (curve_fit's default absolute_sigma=False scaling: our stderr_iid,
+the independent-residual figure) within 5 %.
 """
 import json
 import subprocess

@@ -4,6 +4,7 @@ analysis_unit_tests = {
   'fits' : 'test_fits.c',
   'measures' : 'test_measures.c',
   'threads' : 'test_threads.c',
+  'uncertainty' : 'test_uncertainty.c',
 }
 foreach name, src : analysis_unit_tests
   exe = executable('test_analysis_' + name, src,
@@ -37,3 +38,11 @@ if python3.found()
     args : [files('erfc_scipy_check.py'), erfc_export.full_path()],
     depends : erfc_export, protocol : 'tap', suite : 'analysis', timeout : 300)
 endif
+
+# Single-run errors against 8 nudged replicas, the issue's false fits on
+# real runs, and the ML temperature across dt (issue 14).
+exe = executable('test_analysis_honest_runs', 'test_honest_runs.c',
+  link_with : analysis_run_lib,
+  dependencies : [hc_analysis_dep, hc_test_util_dep, cmocka_dep, m_dep, thread_dep])
+test('analysis_honest_runs', exe, protocol : 'tap', env : cmocka_env,
+  suite : 'analysis', timeout : 600)

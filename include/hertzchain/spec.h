@@ -65,20 +65,34 @@ typedef struct hc_kick {
 } hc_kick;
 
 /* The analyses of the paper, selected by name in the spec's "analyses"
- * list.  One table gives the bit, the JSON key and the results section. */
+ * list.  One table gives the bit, the JSON key and results section, a
+ * one-line description with the paper's figure (served by GET
+ * /v1/analyses, shown by the web form), and what a spec needs for the
+ * analysis to be in its default set (hc_analysis_default_set; "" = every
+ * spec). */
 #define HC_ANALYSIS_TABLE(X)                                                  \
-    X(HC_ANALYSIS_ERFC_FIT, 0, "erfc_fit")                                    \
-    X(HC_ANALYSIS_KE_FLUCTUATION, 1, "ke_fluctuation")                        \
-    X(HC_ANALYSIS_ENERGY_PARTITION, 2, "energy_partition")                    \
-    X(HC_ANALYSIS_MAXWELL_BOLTZMANN, 3, "maxwell_boltzmann")                  \
-    X(HC_ANALYSIS_CONTACTS, 4, "contacts")                                    \
-    X(HC_ANALYSIS_WALL_IMPULSE, 5, "wall_impulse")                            \
-    X(HC_ANALYSIS_WALL_REBOUND, 6, "wall_rebound")                            \
-    X(HC_ANALYSIS_DCT, 7, "dct")                                              \
-    X(HC_ANALYSIS_ERGODICITY, 8, "ergodicity")
+    X(HC_ANALYSIS_ERFC_FIT, 0, "erfc_fit",                                    \
+      "erfc fit of |v_max|(t): τ*, σ (Eq. 3, Figs. 3–4)", "")                 \
+    X(HC_ANALYSIS_KE_FLUCTUATION, 1, "ke_fluctuation",                        \
+      "kinetic-energy fluctuation κ(t) (Eqs. 4–5, Fig. 5)", "")               \
+    X(HC_ANALYSIS_ENERGY_PARTITION, 2, "energy_partition",                    \
+      "late-window K/E against the virial share p/(p+2)", "")                 \
+    X(HC_ANALYSIS_MAXWELL_BOLTZMANN, 3, "maxwell_boltzmann",                  \
+      "late-window velocity histogram, Maxwell–Boltzmann fit (Fig. 6)", "")   \
+    X(HC_ANALYSIS_CONTACTS, 4, "contacts",                                    \
+      "mean grain–grain / grain–wall contacts (Fig. 7a, c)", "")              \
+    X(HC_ANALYSIS_WALL_IMPULSE, 5, "wall_impulse",                            \
+      "cumulative wall impulse and its slope (Figs. 7b, d, 8)", "a wall")     \
+    X(HC_ANALYSIS_WALL_REBOUND, 6, "wall_rebound",                            \
+      "rebound dwell at the far wall (Fig. 1)", "a wall")                     \
+    X(HC_ANALYSIS_DCT, 7, "dct",                                              \
+      "DCT spectra of the listed grains (Fig. 10)",                           \
+      "listed grains (record.grain_velocities)")                              \
+    X(HC_ANALYSIS_ERGODICITY, 8, "ergodicity",                                \
+      "Thirumalai–Mountain ergodicity metric Ω(t)", "at least 2 grains")
 
 typedef enum hc_analysis_id {
-#define HC__AENUM(name, bit, key) name = bit,
+#define HC__AENUM(name, bit, key, description, needs) name = bit,
     HC_ANALYSIS_TABLE(HC__AENUM)
 #undef HC__AENUM
     HC_ANALYSIS_COUNT
@@ -90,6 +104,10 @@ typedef enum hc_analysis_id {
 const char *hc_analysis_name(int id);
 /* Inverse of hc_analysis_name; -1 when unknown. */
 int hc_analysis_from_name(const char *name);
+/* The table's description of an analysis, and what a spec needs for it
+ * to apply by default ("" when every spec); NULL when out of range. */
+const char *hc_analysis_description(int id);
+const char *hc_analysis_needs(int id);
 
 /* What to record and at which interval.  Intervals are in µs of simulated
  * time and are rounded to whole steps once dt is known (the engine reports

@@ -7,9 +7,21 @@
 #include <string.h>
 
 static const char *const analysis_names[HC_ANALYSIS_COUNT] = {
-#define HC__ANAME(name, bit, key) [bit] = key,
+#define HC__ANAME(name, bit, key, description, needs) [bit] = key,
     HC_ANALYSIS_TABLE(HC__ANAME)
 #undef HC__ANAME
+};
+
+static const char *const analysis_descriptions[HC_ANALYSIS_COUNT] = {
+#define HC__ADESC(name, bit, key, description, needs) [bit] = description,
+    HC_ANALYSIS_TABLE(HC__ADESC)
+#undef HC__ADESC
+};
+
+static const char *const analysis_needs[HC_ANALYSIS_COUNT] = {
+#define HC__ANEEDS(name, bit, key, description, needs) [bit] = needs,
+    HC_ANALYSIS_TABLE(HC__ANEEDS)
+#undef HC__ANEEDS
 };
 
 const char *hc_analysis_name(int id)
@@ -17,6 +29,20 @@ const char *hc_analysis_name(int id)
     if (id < 0 || id >= HC_ANALYSIS_COUNT)
         return NULL;
     return analysis_names[id];
+}
+
+const char *hc_analysis_description(int id)
+{
+    if (id < 0 || id >= HC_ANALYSIS_COUNT)
+        return NULL;
+    return analysis_descriptions[id];
+}
+
+const char *hc_analysis_needs(int id)
+{
+    if (id < 0 || id >= HC_ANALYSIS_COUNT)
+        return NULL;
+    return analysis_needs[id];
 }
 
 int hc_analysis_from_name(const char *name)

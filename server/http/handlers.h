@@ -14,6 +14,8 @@
 /* handlers_misc.c */
 enum MHD_Result hc__handle_health(hc__request *rq);
 enum MHD_Result hc__handle_materials(hc__request *rq);
+enum MHD_Result hc__handle_spec_defaults(hc__request *rq);
+enum MHD_Result hc__handle_analyses(hc__request *rq);
 enum MHD_Result hc__handle_metrics(hc__request *rq);
 
 /* handlers_jobs.c */

@@ -1,4 +1,5 @@
-/* hertzchain — /v1/health, /v1/materials and /metrics.
+/* hertzchain — /v1/health, the spec tables (/v1/materials,
+ * /v1/spec/defaults, /v1/analyses) and /metrics.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  */
@@ -9,6 +10,7 @@
 #include "hertzchain/material.h"
 #include "hertzchain/sim.h"
 #include "http/handlers.h"
+#include "json/spec_json.h"
 
 enum MHD_Result hc__handle_health(hc__request *rq)
 {
@@ -23,23 +25,22 @@ enum MHD_Result hc__handle_health(hc__request *rq)
                   "paused", st.paused));
 }
 
+/* The tables a client builds a spec from, computed by the JSON module from
+ * the engine's tables so that no client keeps copies of them (NULL, out of
+ * memory, is a 500). */
 enum MHD_Result hc__handle_materials(hc__request *rq)
 {
-    size_t n;
-    const hc_material *t = hc_material_table(&n);
-    json_t *arr = json_array();
-    for (size_t i = 0; i < n; i++) {
-        /* rho*D of the paper's table: density times Eq. (2) for two bodies
-         * of the same material, in mg/mm³ · mm·µs²/mg. */
-        double rho_d = t[i].density_mg_mm3 * hc_contact_d(&t[i], &t[i]);
-        json_array_append_new(
-            arr, json_pack("{s:s, s:f, s:f, s:f, s:f}", "name", t[i].name,
-                           "youngs_modulus_gpa", t[i].youngs_modulus_gpa,
-                           "poisson_ratio", t[i].poisson_ratio,
-                           "density_mg_mm3", t[i].density_mg_mm3, "rho_d",
-                           rho_d));
-    }
-    return hc__reply_json(rq, 200, json_pack("{s:o}", "materials", arr));
+    return hc__reply_json(rq, 200, hc_materials_to_json());
+}
+
+enum MHD_Result hc__handle_spec_defaults(hc__request *rq)
+{
+    return hc__reply_json(rq, 200, hc_spec_defaults_to_json());
+}
+
+enum MHD_Result hc__handle_analyses(hc__request *rq)
+{
+    return hc__reply_json(rq, 200, hc_analyses_to_json());
 }
 
 enum MHD_Result hc__handle_metrics(hc__request *rq)

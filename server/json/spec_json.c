@@ -887,3 +887,116 @@ void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
     hc_sha256_hex(digest, hex);
     free(text);
 }
+
+/* ------------------------------------------------------------------------
+ * What a client needs to know of the spec before writing one: the
+ * materials with their contact constants, the defaults, and the analyses.
+ * All of it is computed here from the engine's tables and hc_spec_init, so
+ * a client (the web form) never keeps its own copy of a formula or a
+ * default.
+ * ---------------------------------------------------------------------- */
+
+json_t *hc_materials_to_json(void)
+{
+    size_t n;
+    const hc_material *t = hc_material_table(&n);
+    int ok = 1;
+    json_t *arr = json_array();
+    for (size_t i = 0; i < n; i++) {
+        /* D of two bodies of the material, Eq. (2), and rho*D: the
+         * paper's appendix table. */
+        double d = hc_contact_d(&t[i], &t[i]);
+        json_t *o = json_object();
+        hc__json_set(&ok, o, "name", json_string(t[i].name));
+        hc__json_set(&ok, o, "youngs_modulus_gpa",
+                     hc__json_real_or_null(t[i].youngs_modulus_gpa));
+        hc__json_set(&ok, o, "poisson_ratio",
+                     hc__json_real_or_null(t[i].poisson_ratio));
+        hc__json_set(&ok, o, "density_mg_mm3",
+                     hc__json_real_or_null(t[i].density_mg_mm3));
+        hc__json_set(&ok, o, "d_mm_us2_mg", hc__json_real_or_null(d));
+        hc__json_set(&ok, o, "rho_d_us2_mm2",
+                     hc__json_real_or_null(t[i].density_mg_mm3 * d));
+        /* the unit-less name of the first API version, kept for clients */
+        hc__json_set(&ok, o, "rho_d",
+                     hc__json_real_or_null(t[i].density_mg_mm3 * d));
+        hc__json_append(&ok, arr, o);
+    }
+    json_t *root = json_object();
+    hc__json_set(&ok, root, "materials", arr);
+    return hc__json_built(root, ok);
+}
+
+/* The defaults as hc_spec_to_json writes them for hc_spec_init's spec
+ * (walls: the default chain's material; "tolerance", as no dt is given),
+ * without the members a spec must give. */
+json_t *hc_spec_defaults_to_json(void)
+{
+    hc_spec *s = malloc(sizeof *s);
+    if (!s)
+        return NULL;
+    hc_spec_init(s);
+    json_t *spec = hc_spec_to_json(s);
+    free(s);
+    if (!spec)
+        return NULL;
+    int ok = json_object_del(spec, "name") == 0 &&
+             json_object_del(spec, "t_end_us") == 0 &&
+             json_object_del(json_object_get(spec, "chain"), "n") == 0;
+    json_t *required = json_array();
+    hc__json_append(&ok, required, json_string("/chain/n"));
+    hc__json_append(&ok, required, json_string("/t_end_us"));
+    json_t *root = json_object();
+    hc__json_set(&ok, root, "spec", spec);
+    hc__json_set(&ok, root, "required", required);
+    return hc__json_built(root, ok);
+}
+
+/* Which analysis reads which member of "analysis_options". */
+static const struct {
+    const char *key;
+    int analysis;
+} option_owner[] = {
+    {"ke_interval_us", HC_ANALYSIS_KE_FLUCTUATION},
+    {"histogram_bins", HC_ANALYSIS_MAXWELL_BOLTZMANN},
+    {"rebound_fraction", HC_ANALYSIS_WALL_REBOUND},
+    {"dct_window_us", HC_ANALYSIS_DCT},
+    {"dct_cut_hz", HC_ANALYSIS_DCT},
+};
+
+json_t *hc_analyses_to_json(void)
+{
+    hc_spec *s = malloc(sizeof *s);
+    if (!s)
+        return NULL;
+    hc_spec_init(s);
+    json_t *spec = hc_spec_to_json(s);
+    free(s);
+    if (!spec)
+        return NULL;
+    const json_t *defaults = json_object_get(spec, "analysis_options");
+    int ok = defaults != NULL;
+    json_t *arr = json_array();
+    for (int id = 0; id < HC_ANALYSIS_COUNT; id++) {
+        json_t *o = json_object(), *opts = json_object();
+        hc__json_set(&ok, o, "name", json_string(hc_analysis_name(id)));
+        hc__json_set(&ok, o, "description",
+                     json_string(hc_analysis_description(id)));
+        hc__json_set(&ok, o, "needs", json_string(hc_analysis_needs(id)));
+        for (size_t k = 0; k < sizeof option_owner / sizeof option_owner[0];
+             k++) {
+            if (option_owner[k].analysis != id)
+                continue;
+            /* a key the spec writer lacks fails the reply, never drops */
+            json_t *v = json_object_get(defaults, option_owner[k].key);
+            hc__json_set(&ok, opts, option_owner[k].key,
+                         v ? json_incref(v) : NULL);
+        }
+        hc__json_set(&ok, o, "options", opts);
+        hc__json_append(&ok, arr, o);
+    }
+    json_decref(spec);
+    json_t *root = json_object();
+    hc__json_set(&ok, root, "analyses", arr);
+    return hc__json_built(root, ok);
+}

@@ -48,4 +48,19 @@ json_t *hc_results_to_json(const hc_spec *spec, const hc_system *sys,
  * New reference. */
 json_t *hc_curve_to_json(const hc_curve *curve);
 
+/* {"materials": [...]}: the built-in table with D (Eq. 2, two bodies of
+ * the material, "d_mm_us2_mg") and rho*D ("rho_d_us2_mm2", also under its
+ * first name "rho_d").  New reference; NULL when out of memory. */
+json_t *hc_materials_to_json(void);
+
+/* {"spec": the defaults of every optional member, as hc_spec_to_json
+ * writes hc_spec_init's spec, "required": ["/chain/n", "/t_end_us"]}.
+ * New reference; NULL when out of memory. */
+json_t *hc_spec_defaults_to_json(void);
+
+/* {"analyses": [{"name", "description", "needs", "options": {key:
+ * default}}]} in the table's order (HC_ANALYSIS_TABLE).  New reference;
+ * NULL when out of memory. */
+json_t *hc_analyses_to_json(void);
+
 #endif

@@ -534,10 +534,114 @@ def test_static_health_materials_metrics(exe, tmp):
         check(name in text, "metrics lack %s" % name)
     d.stop()
 
+# The paper's appendix: rho*D of every material exactly as printed, and
+# D_g = 0.0071 mm us^2/mg of stainless steel (its Eq. (2), rounded).
+PAPER_RHO_D = {
+    "diamond": "0.00415", "quartz": "0.00445", "boron_carbide": "0.00805",
+    "magnesium_oxide": "0.0209", "pyrex": "0.0479",
+    "stainless_steel": "0.0551", "red_oak_wood": "0.0786",
+    "plutonium": "0.293", "polyurethane_ii": "0.367", "pvc": "0.450",
+    "polyurethane_iii": "0.698", "polyurethane_i": "1.01",
+    "teflon": "1.76", "parylene_teflon": "4.644", "cork": "7.91",
+    "polyolefin_elastomer": "26.5", "rubber_hard": "46.2",
+    "silicone_rubber": "52.4"}
+
+
+def test_spec_tables(exe, tmp):
+    """GET /v1/materials, /v1/spec/defaults and /v1/analyses: what a client
+    (the web form) builds a spec from, so it keeps no copy of its own."""
+    d = Daemon(exe, tmp).start()
+    mats = d.api("GET", "/v1/materials")["materials"]
+    check(sorted(m["name"] for m in mats) == sorted(PAPER_RHO_D),
+          "the appendix's materials")
+    for m in mats:
+        printed = PAPER_RHO_D[m["name"]]
+        decimals = len(printed.split(".")[1])
+        check("%.*f" % (decimals, m["rho_d_us2_mm2"]) == printed,
+              "%s: rho*D %r, the paper prints %s"
+              % (m["name"], m["rho_d_us2_mm2"], printed))
+        check(m["rho_d"] == m["rho_d_us2_mm2"], m)
+        check(abs(m["d_mm_us2_mg"] * m["density_mg_mm3"]
+                  - m["rho_d_us2_mm2"]) <= 1e-12 * m["rho_d_us2_mm2"], m)
+    st = next(m for m in mats if m["name"] == "stainless_steel")
+    check(abs(st["d_mm_us2_mg"] - 0.0071) < 1e-4, st)
+
+    # The defaults are the README's table, and exactly what the server
+    # fills into a spec that gives only the required members.
+    dd = d.api("GET", "/v1/spec/defaults")
+    check(dd["required"] == ["/chain/n", "/t_end_us"], dd["required"])
+    df = dd["spec"]
+    check(df["chain"]["radius_mm"] == 6.0
+          and df["chain"]["material"] == "stainless_steel", df["chain"])
+    check(df["kicks"] == [{"grain": 1, "velocity_mm_us": V0}], df["kicks"])
+    check(df["contact_exponent"] == 2.5 and df["tolerance"] == 1e-8
+          and "dt_us" not in df, df)
+    check(df["record"]["every_us"] == 1.0
+          and df["record"]["late_fraction"] == 0.1
+          and df["record"]["ke_density_every_us"] == 0, df["record"])
+    check(df["analysis_options"] == {
+        "ke_interval_us": 100, "dct_window_us": 100000, "dct_cut_hz": 200,
+        "histogram_bins": 60, "rebound_fraction": 0.1},
+        df["analysis_options"])
+    job = d.api("POST", "/v1/jobs", {"chain": {"n": 7}, "t_end_us": 300.0},
+                expect=201)
+    stored = job["spec"]
+    for key, value in df.items():
+        if key == "chain":
+            check(all(stored["chain"][k] == v for k, v in value.items())
+                  and stored["chain"]["n"] == 7, stored["chain"])
+        else:
+            check(stored[key] == value, "default %s: served %r, applied %r"
+                  % (key, value, stored[key]))
+
+    # The analyses: every name is one a spec may list, an unknown one is
+    # refused, and the options each owns are the defaults above.
+    an = d.api("GET", "/v1/analyses")["analyses"]
+    names = [a["name"] for a in an]
+    check(names == ["erfc_fit", "ke_fluctuation", "energy_partition",
+                    "maxwell_boltzmann", "contacts", "wall_impulse",
+                    "wall_rebound", "dct", "ergodicity"], names)
+    owned = {}
+    for a in an:
+        check(a["description"] and isinstance(a["needs"], str), a)
+        for k, v in a["options"].items():
+            check(k not in owned and df["analysis_options"][k] == v, a)
+            owned[k] = a["name"]
+    check(sorted(owned) == sorted(df["analysis_options"]), owned)
+    d.api("POST", "/v1/jobs", spec(n=5, t_end_us=100.0, analyses=names,
+                                   record={"grain_velocities": [3]}),
+          expect=201)
+    err = error_of(d.api("POST", "/v1/jobs", spec(analyses=["fft"]),
+                         expect=400))
+    check(err["field"] == "/analyses/0", err)
+    # The default set of a chain without walls and listed grains is the
+    # analyses that need nothing but grains (the job above ran with 7).
+    done = d.wait_state(job["id"], ("succeeded", "failed"))
+    check(done["state"] == "succeeded", done)
+    res = d.api("GET", "/v1/jobs/%d/results" % job["id"])
+    free = d.api("POST", "/v1/jobs", {"chain": {"n": 7}, "t_end_us": 300.0,
+                                      "walls": {"left": {"absent": True},
+                                                "right": {"absent": True}}},
+                 expect=201)
+    done = d.wait_state(free["id"], ("succeeded", "failed"))
+    check(done["state"] == "succeeded", done)
+    fres = d.api("GET", "/v1/jobs/%d/results" % free["id"])
+    for a in an:
+        want_free = a["needs"] in ("", "at least 2 grains")
+        check((a["name"] in fres) == want_free,
+              "%s (needs %r) in a wall-less job's results: %s"
+              % (a["name"], a["needs"], a["name"] in fres))
+        want_walls = a["needs"] != "listed grains (record.grain_velocities)"
+        check((a["name"] in res) == want_walls,
+              "%s (needs %r) in a walled job's results" % (a["name"],
+                                                            a["needs"]))
+    d.stop()
+
 
 if __name__ == "__main__":
     run_tests([test_submit_progress_results, test_events_stream,
                test_error_paths, test_list_paging, test_limits,
                test_users_isolated, test_cancel,
-               test_cache_reuse, test_static_health_materials_metrics],
+               test_cache_reuse, test_static_health_materials_metrics,
+               test_spec_tables],
               sys.argv[1])

@@ -55,6 +55,53 @@ try {
   check(/45/.test(errAt.text), 'the error message is the server’s', errAt.text);
   await shot('02-form-error');
 
+  // --- the form is built from the server's tables, not copies of them ---
+  {
+    const tables = { analyses: (await apiGet('/v1/analyses')).analyses, defaults: (await apiGet('/v1/spec/defaults')).spec,
+      materials: (await apiGet('/v1/materials')).materials };
+    const form = await page.evaluate(() => ({
+      analyses: [...document.querySelectorAll('input[name=analysis]')].map((x) => x.value),
+      descriptions: [...document.querySelectorAll('input[name=analysis]')].map((x) => x.closest('label').textContent),
+      options: Object.fromEntries([...document.querySelectorAll('[data-pointer^="/analysis_options/"]')].map((x) => [x.dataset.pointer.split('/')[2], x.placeholder])),
+      exponentPlaceholder: document.querySelector('[data-pointer="/contact_exponent"]').placeholder,
+      exponentLabel: document.querySelector('[data-pointer="/contact_exponent"]').closest('label').textContent,
+      kick: document.querySelector('[data-pointer="/kicks/0/velocity_mm_us"]')?.value,
+      matInfo: document.querySelector('[data-pointer="/chain/material"]').closest('.material').querySelector('.mat-info').textContent,
+      chainMaterial: document.querySelector('[data-pointer="/chain/material"]').value,
+      text: document.querySelector('#new-job').textContent,
+    }));
+    check(JSON.stringify(form.analyses) === JSON.stringify(tables.analyses.map((a) => a.name))
+      && tables.analyses.every((a, i) => form.descriptions[i].includes(a.description)),
+      'the analysis choices are GET /v1/analyses, with its descriptions', JSON.stringify(form.analyses));
+    const wantOpts = Object.fromEntries(Object.entries(tables.defaults.analysis_options).map(([k, v]) => [k, String(v)]));
+    check(JSON.stringify(Object.keys(form.options).sort()) === JSON.stringify(Object.keys(wantOpts).sort())
+      && Object.entries(wantOpts).every(([k, v]) => form.options[k] === v),
+      'each analysis option shows the server’s default', JSON.stringify(form.options));
+    check(form.exponentPlaceholder === String(tables.defaults.contact_exponent) && Number(form.exponentPlaceholder) === 2.5,
+      'the contact exponent’s default is the server’s p = 2.5', form.exponentPlaceholder);
+    // issue 16: the contact exponent is p (N is the grain count)
+    check(/Contact exponent p/.test(form.exponentLabel) && /δ\^p/.test(form.exponentLabel) && !/exponent n\b/i.test(form.text),
+      'the form calls the contact exponent p', form.exponentLabel);
+    // the preset's chain material, D and rho*D as the paper's appendix prints
+    // them for that material (steel: D_g = 0.0071, rho*D = 0.0551)
+    const m = tables.materials.find((x) => x.name === form.chainMaterial);
+    check(m && form.matInfo.includes(`ρD = ${Number(m.rho_d_us2_mm2.toPrecision(4))}`) && form.matInfo.includes(`D = ${Number(m.d_mm_us2_mg.toPrecision(4))}`),
+      'the material line shows the server’s D and ρD', form.matInfo);
+  }
+  await page.goto(base + '/#/jobs');
+  await page.goto(base + '/#/new');
+  await page.waitForSelector('[data-pointer="/chain/material"]');
+  {
+    const info = await page.evaluate(() => ({
+      kick: document.querySelector('[data-pointer="/kicks/0/velocity_mm_us"]').value,
+      grain: document.querySelector('[data-pointer="/kicks/0/grain"]').value,
+      matInfo: document.querySelector('[data-pointer="/chain/material"]').closest('.material').querySelector('.mat-info').textContent,
+    }));
+    check(Number(info.kick) === 9.899e-5 && Number(info.grain) === 1, 'the default kick is the paper’s v0 at grain 1, from the server', JSON.stringify(info));
+    check(/D = 0\.007049 mm·µs²\/mg, ρD = 0\.05512 µs²\/mm²/.test(info.matInfo), 'stainless steel: D = 0.0070490, ρD = 0.0551 (paper)', info.matInfo);
+    await page.locator('#new-job').screenshot({ path: path.join(artifacts, '10-new-job-form.png') });
+  }
+
   // --- custom material constants and a kick from the form reach the spec ---
   await page.goto(base + '/#/jobs');
   await page.goto(base + '/#/new');
@@ -138,6 +185,60 @@ try {
   }
   const dctDrawn = drawn.filter((x) => /^dct_grain_/.test(x.card));
   check(dctDrawn.length === job.record.grain_velocities.length && dctDrawn.every((d) => d.hits > 30), 'a DCT spectrum drawn for each listed grain', JSON.stringify(dctDrawn));
+
+  // the erfc line is the server's stored fitted curve (no erfc in the web):
+  // every drawn value lies between the stored curve's neighbouring values,
+  // and at t = τ* it is v_A + v_B (erfc(0) = 1; the curve is straight there)
+  {
+    const fitCurve = await apiGet(`/v1/jobs/${id}/curves/erfc_fit`);
+    const ef = results.erfc_fit || {};
+    const drawn = await page.evaluate(async (tau) => {
+      const u = document.querySelector('#plot-vmax .hc-plot')._uplot;
+      const { interpolateAt } = await import('/js/plot.js');
+      return { t: u.data[0], f: u.data[2], label: u.series[2]?.label, atTau: interpolateAt(u.data[0], u.data[2] || [], tau) };
+    }, ef.tau_star_us);
+    const ct = fitCurve.data[fitCurve.columns.indexOf('t_us')], cf = fitCurve.data[fitCurve.columns.indexOf('fit_mm_us')];
+    let inside = 0, bad = [];
+    drawn.t.forEach((t, i) => {
+      if (t < ct[0] || t > ct[ct.length - 1]) { if (drawn.f[i] !== null) bad.push([t, drawn.f[i], 'outside']); return; }
+      let k = 0;
+      while (k + 1 < ct.length && ct[k + 1] < t) k++;
+      const lo = Math.min(cf[k], cf[Math.min(k + 1, ct.length - 1)]), hi = Math.max(cf[k], cf[Math.min(k + 1, ct.length - 1)]);
+      inside++;
+      if (!(drawn.f[i] >= lo - 1e-15 && drawn.f[i] <= hi + 1e-15)) bad.push([t, drawn.f[i], lo, hi]);
+    });
+    check(drawn.label === 'erfc fit' && inside > 100 && bad.length === 0, 'the erfc line drawn is the stored fitted curve', JSON.stringify({ inside, bad: bad.slice(0, 3) }));
+    check(Math.abs(drawn.atTau - (ef.v_a_mm_us + ef.v_b_mm_us)) <= 1e-3 * ef.v_a_mm_us, 'the drawn fit at τ* is v_A + v_B',
+      `${drawn.atTau} vs ${ef.v_a_mm_us + ef.v_b_mm_us}`);
+  }
+  // the virial line is the server's p/(p+2): 5/9 for Hertz contacts
+  {
+    const vir = await page.evaluate(() => {
+      const u = document.querySelector('#plot-ke_fraction .hc-plot')._uplot;
+      return { line: [...new Set(u.data[2])], sub: document.querySelector('#plot-ke_fraction .sub').textContent,
+        param: document.querySelector('#plot-ke_fraction [data-param="virial"]')?.closest('tr').textContent };
+    });
+    check(vir.line.length === 1 && vir.line[0] === results.energy_partition.virial && Math.abs(vir.line[0] - 5 / 9) < 1e-12,
+      'the virial line is the server’s share, 5/9 for p = 5/2', JSON.stringify(vir.line));
+    check(/p\/\(p\+2\)/.test(vir.sub) && /p = 2\.5/.test(vir.sub) && !/n\/\(n\+2\)|n = /.test(vir.sub + vir.param) && /p\/\(p\+2\)/.test(vir.param),
+      'the job page calls the contact exponent p', `${vir.sub} | ${vir.param}`);
+  }
+  // issue 16: readable ticks: each label is its tick, no "0.2e5"
+  {
+    const ticks = await page.evaluate(() => {
+      const u = document.querySelector('#plot-vmax .hc-plot')._uplot;
+      return u.axes.map((a) => ({ splits: a._splits, values: a._values }));
+    });
+    const odd = [];
+    for (const a of ticks) a.values.forEach((v, i) => {
+      if (v === '' || v === null) return;
+      if (/^-?0\.\d*e/.test(v) || Math.abs(Number(v) - a.splits[i]) > 1e-9 * Math.max(Math.abs(a.splits[i]), 1e-30)) odd.push([v, a.splits[i]]);
+    });
+    check(ticks.length === 2 && ticks.every((a) => a.values.length >= 3) && odd.length === 0, '|v_max| axis ticks read as their values (no 0.2e5)',
+      JSON.stringify({ x: ticks[0]?.values, y: ticks[1]?.values, odd }));
+  }
+  await page.locator('#plot-vmax').screenshot({ path: path.join(artifacts, '08-vmax-fit.png') });
+  await page.locator('#plot-ke_fraction').screenshot({ path: path.join(artifacts, '09-ke-fraction.png') });
 
   // the heatmap: many colours in the map, colour bar range = the data's
   const heat = await page.evaluate(() => {
@@ -234,10 +335,16 @@ try {
 
   // --- jobs list: state filter and cancel ---
   const long = await apiPost('/v1/jobs', Object.assign({}, job, { name: 'long job to cancel', t_end_us: 5e7, analyses: [], record: { every_us: 100 } }));
+  // issue 16: an unnamed job is "job N" in the list and on its page
+  const unnamed = await apiPost('/v1/jobs', { chain: { n: 4 }, t_end_us: 50, analyses: [], record: { ke_density_every_us: 5 } });
   await page.goto(base + '/#/jobs');
   await page.waitForSelector(`tr[data-job="${id}"][data-state=succeeded]`);
   await page.waitForSelector(`tr[data-job="${long.id}"]`);
   await shot('01-jobs');
+  await page.waitForSelector(`tr[data-job="${unnamed.id}"]`);
+  const unnamedRow = await page.$eval(`tr[data-job="${unnamed.id}"] td:nth-child(2) a`, (a) => a.textContent);
+  check(unnamedRow === `job ${unnamed.id}`, 'an unnamed job is “job N” in the list', unnamedRow);
+
   await page.click(`button[data-cancel="${long.id}"]`);
   let longState = '';
   for (let i = 0; i < 100 && longState !== 'cancelled'; i++) {
@@ -252,6 +359,11 @@ try {
   await page.waitForFunction((lid) => !document.querySelector(`tr[data-job="${lid}"]`), long.id);
   const shownStates = await page.$$eval('tr[data-job]', (rows) => rows.map((r) => r.dataset.state));
   check(shownStates.length >= 1 && shownStates.every((s) => s === 'succeeded'), 'state filter shows only that state', JSON.stringify(shownStates));
+
+  await page.goto(base + `/#/job/${unnamed.id}`);
+  await page.waitForSelector('#job-title');
+  const unnamedTitle = await page.textContent('#job-title');
+  check(unnamedTitle === `job ${unnamed.id}`, 'an unnamed job is “job N” on its page', unnamedTitle);
 
   check(pageErrors.length === 0, 'no script errors on the pages', pageErrors.join(' | '));
 } catch (e) {

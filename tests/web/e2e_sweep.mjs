@@ -227,8 +227,8 @@ try {
   // The runs above are too short for a visible spread, so the figure module
   // is given a sweep object of the API's shape with a 30 % spread ---
   const bars = await page.evaluate(async () => {
-    const { sweepFigure } = await import('/js/sweeps_plot.js');
-    const { FIGURES } = await import('/js/sweeps_figures.js');
+    const { sweepFigure } = await import('/js/sweep/plot.js');
+    const { FIGURES } = await import('/js/sweep/figures.js');
     const pt = (i, dw, m, sd) => ({ point: i, derived: { n: 38, rho_d_us2_mm2: 0.0551, d_w_left_mm_us2_mg: dw, d_w_right_mm_us2_mg: dw,
       rho_d_w_left_us2_mm2: 7.82 * dw, rho_d_w_right_us2_mm2: 7.82 * dw, homogeneous: false },
     results: { impulse_slope_left_kn: { mean: m, std: sd, median: m, n: 5 }, impulse_slope_right_kn: { mean: m, std: sd, median: m, n: 5 } } });

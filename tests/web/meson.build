@@ -1,11 +1,12 @@
 # tests/web — the browser UI.
 #
 #   web-unit  node checks of the pages' pure helpers (SSE parser, log colour
-#             scale, raster binning, erfc, presets = schema/examples).
+#             scale, raster binning, fit-curve interpolation, readable axis
+#             ticks, presets = schema/examples).
 #   web-e2e   headless Chromium (Debian's /usr/bin/chromium, driven by
 #             playwright-core; never a browser download) against the real
 #             daemon: sign in, submit from the form, watch, plots, errors.
-#   web-unit-sweep  node checks of web/js/sweeps_figures.js (which points go
+#   web-unit-sweep  node checks of web/js/sweep/figures.js (which points go
 #             into which figure, walls' mean, why not drawn, power laws).
 #   web-e2e-sweep  the same harness for the Sweeps pages (issue 7): a form
 #             error at its axis field, a small D_w sweep watched to the end,

@@ -1,6 +1,10 @@
 // Unit checks of the web UI's pure helpers (no browser): the SSE parser,
-// the log colour scale and raster binning of the KE density map, the erfc
-// the fitted curve is drawn with, and the presets shipped with the pages.
+// the log colour scale and raster binning of the KE density map, the
+// interpolation the server's fitted curve is drawn with, readable axis
+// ticks, and the presets shipped with the pages.  (The physics the form
+// once computed itself — Eq. (2), the erfc, the virial share — is the
+// server's now and checked against the paper in tests/daemon/e2e_api.py
+// and, as drawn, in e2e.mjs.)
 // Run: node tests/web/unit.mjs  (meson: suite 'web').
 import test from 'node:test';
 import assert from 'node:assert/strict';
@@ -15,7 +19,7 @@ const mod = (p) => import(path.join(web, 'js', p));
 
 const { SseParser } = await mod('sse.js');
 const cm = await mod('colormap.js');
-const ph = await mod('physics.js');
+const pl = await mod('plot.js');
 const sf = await mod('spec_form.js');
 
 test('SSE parser: events split across chunks, CRLF, comments, multi-line data', () => {
@@ -79,22 +83,40 @@ test('max_points follows the plot width, even and bounded', () => {
   assert.equal(cm.maxPointsFor(1e6, 2), 8000);
 });
 
-test('erfc matches reference values; the fit model has the paper’s limits', () => {
-  // reference values of erfc (Abramowitz & Stegun Table 7.1)
-  for (const [x, y] of [[0, 1], [0.5, 0.4795001221869535], [1, 0.1572992070502851], [2, 0.004677734981047266], [-1, 1.842700792949715]]) {
-    assert.ok(Math.abs(ph.erfc(x) - y) <= 1.2e-7 * Math.max(1, y), `erfc(${x})`);
-  }
-  const p = { v_a: 1e-4, tau_star: 5000, sigma: 1000, v_b: 2e-5 };
-  assert.ok(Math.abs(ph.erfcModel(-1e9, p) - (2 * p.v_a + p.v_b)) < 1e-15);   // before: 2 v_A + v_B
-  assert.ok(Math.abs(ph.erfcModel(p.tau_star, p) - (p.v_a + p.v_b)) < 1.2e-7 * p.v_a); // midpoint, erfc(0) = 1
-  assert.ok(Math.abs(ph.erfcModel(1e9, p) - p.v_b) < 1e-15);                 // QEQ floor
-  assert.equal(ph.virialKineticFraction(2.5), 5 / 9);
+test('the stored fitted curve is drawn at the series times by linear interpolation, nothing outside it', () => {
+  const xs = [0, 10, 20, 40], ys = [4, 2, 1, 0.5];
+  assert.equal(pl.interpolateAt(xs, ys, 0), 4);
+  assert.equal(pl.interpolateAt(xs, ys, 40), 0.5);
+  assert.equal(pl.interpolateAt(xs, ys, 5), 3);
+  assert.equal(pl.interpolateAt(xs, ys, 30), 0.75);
+  assert.equal(pl.interpolateAt(xs, ys, 20), 1);
+  assert.equal(pl.interpolateAt(xs, ys, -1), null);
+  assert.equal(pl.interpolateAt(xs, ys, 41), null);
+  assert.equal(pl.interpolateAt(xs, [4, null, 1, 0.5], 5), null);   // a missing fit value is a gap
+  assert.equal(pl.interpolateAt([], [], 0), null);
 });
 
-test('Eq. (2) in the form gives the paper’s D_g of stainless steel', () => {
-  const steel = { youngs_modulus_gpa: 193, poisson_ratio: 0.305, density_mg_mm3: 7.82 };
-  // paper: D_g = 0.0071 mm·µs²/mg for these constants (printed to 2 digits)
-  assert.ok(Math.abs(sf.contactD(steel, steel) - 0.0071) < 0.00006);
+test('axis ticks are readable: each label is its tick, no "0.2e5" forms, distinct labels', () => {
+  const u = { scales: { x: { distr: 1 }, y: { distr: 1 } }, axes: [{ scale: 'x' }, { scale: 'y' }] };
+  const cases = [
+    [[0, 2e4, 4e4, 6e4, 8e4, 1e5], ['0', '20000', '40000', '60000', '80000', '100000']],   // t (µs) of a 0.1 s run
+    [[0, 2e-5, 4e-5, 6e-5, 8e-5, 1e-4], ['0', '2e-5', '4e-5', '6e-5', '8e-5', '1e-4']],     // |v_max| (mm/µs)
+    [[1e-4, 1.2e-4, 1.4e-4], ['1e-4', '1.2e-4', '1.4e-4']],
+    [[0, 5e6, 1e7], ['0', '5e6', '1e7']],
+    [[-2e-10, 0, 2e-10], ['-2e-10', '0', '2e-10']],
+  ];
+  for (const [splits, want] of cases) {
+    const got = pl.tickLabels(u, splits, 1);
+    assert.deepEqual(got, want);
+    got.forEach((t, i) => {
+      assert.ok(!/^-?0\.\d*e/.test(t), `${t}: a mantissa below 1`);
+      assert.ok(Math.abs(Number(t) - splits[i]) <= 1e-12 * Math.abs(splits[i]), `${t} reads as ${splits[i]}`);
+    });
+    assert.equal(new Set(got).size, got.length);
+  }
+  // log axes label the decades only
+  const ul = { scales: { x: { distr: 3 }, y: { distr: 3 } }, axes: [{ scale: 'x' }, { scale: 'y' }] };
+  assert.deepEqual(pl.tickLabels(ul, [1e-10, 2e-10, 0.01, 1, 100, 1e5], 0), ['1e-10', '', '0.01', '1', '100', '1e5']);
 });
 
 test('form values: numbers parse, empty is left out, junk is sent as typed', () => {

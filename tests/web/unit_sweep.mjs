@@ -1,4 +1,4 @@
-// Unit checks of web/js/sweeps_figures.js (no browser): which points go
+// Unit checks of web/js/sweep/figures.js (no browser): which points go
 // into which of the paper's across-sweep figures, the walls' x only for a
 // symmetric system, the two walls' mean, why a figure is not drawn, the
 // fitted and reference power laws, and the axis text parsing of the form.
@@ -10,7 +10,7 @@ import { fileURLToPath } from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const src = process.env.HC_SOURCE_ROOT || path.resolve(here, '..', '..');
-const sf = await import(path.join(src, 'web', 'js', 'sweeps_figures.js'));
+const sf = await import(path.join(src, 'web', 'js', 'sweep', 'figures.js'));
 const fig = (id) => sf.FIGURES.find((f) => f.id === id);
 
 // A point as GET /v1/sweeps/{id} gives it; results: {column: mean} with

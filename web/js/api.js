@@ -137,3 +137,18 @@ export function followJob(id, { onProgress, onJob, pollMs = 1000 }) {
 
   return () => { stopped = true; ctrl.abort(); };
 }
+
+// What a spec is built from, as the server computes it (schema/api-v1.md,
+// "Other"): the materials with D and ρD of Eq. (2), the defaults of every
+// optional member, and the analyses with what they need and their options'
+// defaults.  Read once per page load; these tables change only with the
+// daemon.  Resolves to {materials, defaults, required, analyses}.
+let tablesOnce = null;
+export function specTables() {
+  if (!tablesOnce) {
+    tablesOnce = Promise.all([get('/v1/materials'), get('/v1/spec/defaults'), get('/v1/analyses')])
+      .then(([m, d, a]) => ({ materials: m.materials || [], defaults: d.spec || {}, required: d.required || [], analyses: a.analyses || [] }))
+      .catch((e) => { tablesOnce = null; throw e; });
+  }
+  return tablesOnce;
+}

@@ -8,8 +8,8 @@ import { signinPage } from './pages/signin.js';
 import { jobsPage } from './pages/jobs.js';
 import { newJobPage } from './pages/newjob.js';
 import { jobPage } from './pages/job.js';
-import { sweepsPage } from './sweeps_list.js';
-import { sweepPage } from './sweeps_detail.js';
+import { sweepsPage } from './pages/sweeps.js';
+import { sweepPage } from './pages/sweep.js';
 
 const main = document.getElementById('main');
 let leave = null;   // clean-up of the page shown (stops its event streams)

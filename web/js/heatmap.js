@@ -5,7 +5,7 @@
 // rows of that window are fetched); double click for the whole run.
 
 import { viridis, logRange, logPosition, decadeTicks, rasterize, linearTicks, powerOfTen, maxPointsFor } from './colormap.js';
-import { fmt } from './physics.js';
+import { fmt } from './format.js';
 import { el } from './dom.js';
 
 const MARGIN = { left: 58, right: 118, top: 12, bottom: 46 };

@@ -115,8 +115,10 @@ export function plotImage(u, title) {
 }
 
 // Tick labels that keep small and large values readable (uPlot's default
-// rounds 3e-9 to "0"): 3 significant digits, exponent form outside
-// [1e-3, 1e5), and the same exponent for every tick of an axis.
+// rounds 3e-9 to "0"): plain numbers in [1e-3, 1e6) — times in µs up to a
+// second read as 20000, 100000 — and outside it each tick in exponent form
+// with a mantissa in [1, 10) and as many digits as the tick step needs
+// (2e-5, 4e-5, 1e-4; 1.2e-4, 1.4e-4), never "0.2e5".
 export function tickLabels(u, splits, axisIdx) {
   const scale = u.scales[u.axes[axisIdx]?.scale || (axisIdx === 0 ? 'x' : 'y')];
   if (scale && scale.distr === 3) {
@@ -131,10 +133,31 @@ export function tickLabels(u, splits, axisIdx) {
   }
   const finite = splits.filter((v) => v !== null && Number.isFinite(v));
   const big = Math.max(...finite.map(Math.abs), 0);
-  const sci = big !== 0 && (big < 1e-3 || big >= 1e5);
-  if (!sci) return splits.map((v) => (v === null ? '' : String(Number(v.toPrecision(6)))));
-  const e = Math.floor(Math.log10(big));
-  return splits.map((v) => (v === null ? '' : v === 0 ? '0' : `${Number((v / 10 ** e).toPrecision(4))}e${e}`));
+  if (big === 0 || (big >= 1e-3 && big < 1e6)) return splits.map((v) => (v === null ? '' : String(Number(v.toPrecision(6)))));
+  // the smallest gap between ticks sets the digits a mantissa needs
+  let step = Infinity;
+  for (let i = 1; i < finite.length; i++) { const d = Math.abs(finite[i] - finite[i - 1]); if (d > 0 && d < step) step = d; }
+  const stepExp = Number.isFinite(step) ? Math.floor(Math.log10(step) + 1e-9) : Math.floor(Math.log10(big));
+  return splits.map((v) => {
+    if (v === null) return '';
+    if (v === 0 || Math.abs(v) < step * 1e-6) return '0';
+    const digits = Math.min(6, Math.max(1, Math.floor(Math.log10(Math.abs(v)) + 1e-9) - stepExp + 1));
+    return v.toExponential(digits - 1).replace(/\.?0+e/, 'e').replace('e+', 'e');
+  });
+}
+
+// The value of the piecewise-linear curve through (xs[i], ys[i]) (xs
+// ascending) at x: null outside [xs[0], xs[last]] or next to a missing y.
+// Draws a stored curve (the server's fitted erfc) at a series' times.
+export function interpolateAt(xs, ys, x) {
+  const n = xs.length;
+  if (!(n > 0) || !(x >= xs[0]) || !(x <= xs[n - 1])) return null;
+  let lo = 0, hi = n - 1;
+  while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (xs[mid] <= x) lo = mid; else hi = mid; }
+  const y0 = ys[lo], y1 = ys[hi];
+  if (y0 === null || y1 === null || !Number.isFinite(y0) || !Number.isFinite(y1)) return null;
+  if (xs[hi] === xs[lo]) return y0;
+  return y0 + (y1 - y0) * (x - xs[lo]) / (xs[hi] - xs[lo]);
 }
 
 // Draw a line plot into body.

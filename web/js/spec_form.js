@@ -1,30 +1,23 @@
-// The v1 spec (schema/api-v1.md, server/json/spec_json.c) as a form.
+// The v1 spec (schema/api-v1.md, server/json/spec_json.c) as a form, built
+// from the server's tables (api.specTables(): materials with D and ρD, the
+// defaults shown as placeholders, the analyses and their options).
 // Every input carries data-pointer, the JSON pointer of the value it fills,
 // so that a server error's "field" finds its input.  Empty optional inputs
 // are left out of the spec and the server's defaults apply; text that is not
 // a number is sent as typed, so that the server's type error names the field.
 
 import { el } from './dom.js';
-import { fmt } from './physics.js';
+import { fmt } from './format.js';
 
-export const ANALYSES = [
-  ['erfc_fit', 'erfc fit of |v_max|(t): τ*, σ (Fig. 3–4)'],
-  ['ke_fluctuation', 'kinetic-energy fluctuation κ(t) (Fig. 5)'],
-  ['energy_partition', 'K/E against the virial 5/9'],
-  ['maxwell_boltzmann', 'late-window velocity histogram, MB fit (Fig. 6)'],
-  ['contacts', 'mean grain–grain / grain–wall contacts (Fig. 7)'],
-  ['wall_impulse', 'cumulative wall impulse and its slope (Fig. 7–8)'],
-  ['wall_rebound', 'rebound dwell at the far wall'],
-  ['dct', 'DCT spectra of the listed grains (Fig. 10)'],
-  ['ergodicity', 'ergodicity check'],
-];
+// Labels of the analysis options (GET /v1/analyses says which analysis
+// reads which option and its default; a key not listed here shows as is).
+const OPTION_LABELS = {
+  ke_interval_us: 'κ interval τ (µs)', histogram_bins: 'histogram bins', rebound_fraction: 'rebound fraction',
+  dct_window_us: 'DCT window (µs)', dct_cut_hz: 'DCT cut (Hz)',
+};
 
-export const PAPER_V0 = 9.899e-5;
-
-// Eq. (2): D = 3/4 [(1−σ1²)/Y1 + (1−σ2²)/Y2], mm·µs²/mg; Y in GPa.
-export function contactD(a, b) {
-  return 0.75 * ((1 - a.poisson_ratio ** 2) / a.youngs_modulus_gpa + (1 - b.poisson_ratio ** 2) / b.youngs_modulus_gpa);
-}
+// A default as a placeholder: the number as the server gave it.
+const ph = (v) => (v === undefined || v === null ? undefined : String(v));
 
 // A number input's value: undefined when empty, a number when it parses,
 // else the text itself (the server rejects it at this field).
@@ -94,13 +87,15 @@ function materialPicker(pointer, value, materials, inherit) {
     if (v && [v.youngs_modulus_gpa, v.poisson_ratio, v.density_mg_mm3].every((x) => typeof x === 'number')) return v;
     return null;
   };
+  // D and ρD of a table material are the server's (Eq. (2) for two bodies
+  // of it); a custom material's are computed by the server when it runs.
   const sync = () => {
     custom.hidden = sel.value !== '__custom';
     const m = constants();
-    if (m) {
-      const d = contactD(m, m);
-      info.textContent = `Y = ${fmt(m.youngs_modulus_gpa)} GPa, σ = ${fmt(m.poisson_ratio)}, ρ = ${fmt(m.density_mg_mm3)} mg/mm³; D = ${fmt(d)} mm·µs²/mg, ρD = ${fmt(m.density_mg_mm3 * d)}`;
-    } else info.textContent = '';
+    if (!m) info.textContent = '';
+    else if (m.d_mm_us2_mg !== undefined) {
+      info.textContent = `Y = ${fmt(m.youngs_modulus_gpa)} GPa, σ = ${fmt(m.poisson_ratio)}, ρ = ${fmt(m.density_mg_mm3)} mg/mm³; D = ${fmt(m.d_mm_us2_mg)} mm·µs²/mg, ρD = ${fmt(m.rho_d_us2_mm2)} µs²/mm²`;
+    } else info.textContent = `Y = ${fmt(m.youngs_modulus_gpa)} GPa, σ = ${fmt(m.poisson_ratio)}, ρ = ${fmt(m.density_mg_mm3)} mg/mm³; D of Eq. (2) is computed by the server`;
   };
   sel.addEventListener('change', sync);
   for (const i of [y, s, r]) i.addEventListener('input', sync);
@@ -158,17 +153,24 @@ function wallPicker(pointer, value, materials) {
 }
 
 // Build the form of spec into a container; returns {node, spec()} where
-// spec() reads the inputs back into a v1 spec object.
-export function specForm(initial, materials) {
+// spec() reads the inputs back into a v1 spec object.  tables: what
+// api.specTables() resolves to.
+export function specForm(initial, tables) {
+  const { materials, defaults: dflt, analyses } = tables;
   const s = initial || {};
+  const drec = dflt.record || {};
+  const dao = dflt.analysis_options || {};
+  const dkicks = dflt.kicks || [];
+  // a new kick row: the server's default kick (grain 1 at the paper's v0)
+  const newKick = () => Object.assign({}, dkicks[0] || { grain: 1 });
   const chain = s.chain || {};
   const rec = s.record || {};
   const ao = s.analysis_options || {};
 
   const name = el('input', { type: 'text', 'data-pointer': '/name', value: s.name ?? '', size: 40, placeholder: 'e.g. steel grains, rubber walls' });
   const n = numInput('/chain/n', chain.n ?? 38, { size: 6 });
-  const radius = numInput('/chain/radius_mm', chain.radius_mm, { size: 6, placeholder: '6' });
-  const material = materialPicker('/chain/material', chain.material ?? 'stainless_steel', materials, null);
+  const radius = numInput('/chain/radius_mm', chain.radius_mm, { size: 6, placeholder: ph(dflt.chain?.radius_mm) });
+  const material = materialPicker('/chain/material', chain.material ?? dflt.chain?.material, materials, null);
 
   const segments = rowList('/chain/segments', chain.segments, (i, v) => {
     v = v || {};
@@ -186,7 +188,7 @@ export function specForm(initial, materials) {
   const left = wallPicker('/walls/left', walls.left, materials);
   const right = wallPicker('/walls/right', walls.right, materials);
 
-  const kicks = rowList('/kicks', s.kicks ?? [{ grain: 1, velocity_mm_us: PAPER_V0 }], (i, v) => {
+  const kicks = rowList('/kicks', s.kicks ?? dkicks.map((k) => Object.assign({}, k)), (i, v) => {
     v = v || {};
     const g = numInput(`/kicks/${i}/grain`, v.grain, { size: 5 });
     const vel = numInput(`/kicks/${i}/velocity_mm_us`, v.velocity_mm_us, { size: 10 });
@@ -194,41 +196,44 @@ export function specForm(initial, materials) {
       node: el('span', {}, field('grain', g), field('v (mm/µs)', vel, '+ points to the right wall')),
       get: () => ({ grain: numberOf(g.value), velocity_mm_us: numberOf(vel.value) }),
     };
-  }, '+ kick', () => ({ grain: 1, velocity_mm_us: PAPER_V0 }));
+  }, '+ kick', newKick);
 
-  const exponent = numInput('/contact_exponent', s.contact_exponent, { size: 5, placeholder: '2.5' });
+  const exponent = numInput('/contact_exponent', s.contact_exponent, { size: 5, placeholder: ph(dflt.contact_exponent) });
   const tEnd = numInput('/t_end_us', s.t_end_us, { size: 10 });
   const stepKind = el('select', { 'data-pointer': '/dt_us-kind' },
     el('option', { value: 'tolerance' }, 'tolerance on |ΔE/E|'), el('option', { value: 'dt' }, 'fixed dt (µs)'));
   stepKind.value = s.dt_us !== undefined ? 'dt' : 'tolerance';
-  const tol = numInput('/tolerance', s.tolerance, { size: 8, placeholder: '1e-8' });
+  const tol = numInput('/tolerance', s.tolerance, { size: 8, placeholder: ph(dflt.tolerance) });
   const dt = numInput('/dt_us', s.dt_us, { size: 8, placeholder: 'paper: 1e-5' });
   const tolBox = el('span', {}, tol), dtBox = el('span', {}, dt);
   const syncStep = () => { tolBox.hidden = stepKind.value !== 'tolerance'; dtBox.hidden = stepKind.value !== 'dt'; };
   stepKind.addEventListener('change', syncStep);
   syncStep();
 
-  const every = numInput('/record/every_us', rec.every_us, { size: 6, placeholder: '1' });
+  const every = numInput('/record/every_us', rec.every_us, { size: 6, placeholder: ph(drec.every_us) });
   const keEvery = numInput('/record/ke_density_every_us', rec.ke_density_every_us, { size: 6, placeholder: 'off' });
   const gv = el('input', { type: 'text', 'data-pointer': '/record/grain_velocities', size: 16, placeholder: 'e.g. 19, 20',
     value: (rec.grain_velocities || []).join(', ') });
   const gvEvery = numInput('/record/grain_velocities_every_us', rec.grain_velocities_every_us, { size: 6, placeholder: 'as series' });
-  const lateFrac = numInput('/record/late_fraction', rec.late_fraction, { size: 5, placeholder: '0.1' });
+  const lateFrac = numInput('/record/late_fraction', rec.late_fraction, { size: 5, placeholder: ph(drec.late_fraction) });
   const lateVel = el('input', { type: 'checkbox', 'data-pointer': '/record/late_velocities', checked: !!rec.late_velocities });
 
   const auto = el('input', { type: 'checkbox', id: 'analyses-auto', checked: s.analyses === undefined });
-  const checks = ANALYSES.map(([key, label]) => {
+  const checks = analyses.map((a) => {
+    const key = a.name;
     const c = el('input', { type: 'checkbox', name: 'analysis', value: key, checked: s.analyses === undefined || s.analyses.includes(key) });
-    return { key, c, node: el('label', { class: 'check' }, c, ' ', el('code', {}, key), ' ', el('small', {}, label)) };
+    return { key, c, node: el('label', { class: 'check', title: a.needs ? `in the default set when the spec has ${a.needs}` : 'in the default set of every spec' },
+      c, ' ', el('code', {}, key), ' ', el('small', {}, a.description + (a.needs ? ` — needs ${a.needs}` : ''))) };
   });
   const analysesBox = el('div', { class: 'checks', 'data-pointer': '/analyses' }, checks.map((x) => x.node));
   const syncAuto = () => { for (const x of checks) x.c.disabled = auto.checked; };
   auto.addEventListener('change', syncAuto);
   syncAuto();
 
-  const opt = (k, ph) => numInput('/analysis_options/' + k, ao[k], { size: 7, placeholder: ph });
-  const keInterval = opt('ke_interval_us', '100'), dctWindow = opt('dct_window_us', '100000'), dctCut = opt('dct_cut_hz', '200'),
-    bins = opt('histogram_bins', '60'), rebound = opt('rebound_fraction', '0.1');
+  // one input per option of an analysis, its default as the placeholder
+  const options = analyses.flatMap((a) => Object.keys(a.options || {}).map((k) => ({
+    key: k, input: numInput('/analysis_options/' + k, ao[k], { size: 7, placeholder: ph(a.options[k] ?? dao[k]) }),
+  })));
   const cache = el('input', { type: 'checkbox', 'data-pointer': '/cache', checked: s.cache !== false });
 
   const node = el('div', { class: 'spec-form' },
@@ -242,15 +247,14 @@ export function specForm(initial, materials) {
       el('div', { class: 'line' }, el('span', { class: 'lab' }, 'Right'), right.node)),
     el('fieldset', {}, el('legend', {}, 'Initial kicks (δ-function velocity perturbations)'), kicks.node),
     el('fieldset', {}, el('legend', {}, 'Time'),
-      el('div', { class: 'line' }, field('t_end (µs)', tEnd), field('Step', stepKind), tolBox, dtBox, field('Contact exponent n', exponent, 'V = a·δⁿ'))),
+      el('div', { class: 'line' }, field('t_end (µs)', tEnd), field('Step', stepKind), tolBox, dtBox, field('Contact exponent p', exponent, 'V = a·δ^p'))),
     el('fieldset', { 'data-pointer': '/record' }, el('legend', {}, 'Record'),
       el('div', { class: 'line' }, field('series every (µs)', every), field('KE density every (µs)', keEvery, 'empty = off'),
         field('grain velocities of', gv, 'grain numbers'), field('every (µs)', gvEvery)),
       el('div', { class: 'line' }, field('late window (fraction of run)', lateFrac), el('label', { class: 'check' }, lateVel, ' all grain velocities in the late window'))),
     el('fieldset', {}, el('legend', {}, 'Analyses'),
       el('label', { class: 'check' }, auto, ' all that apply to this system (server chooses)'), analysesBox,
-      el('div', { class: 'line', 'data-pointer': '/analysis_options' }, field('κ interval τ (µs)', keInterval), field('DCT window (µs)', dctWindow),
-        field('DCT cut (Hz)', dctCut), field('histogram bins', bins), field('rebound fraction', rebound)),
+      el('div', { class: 'line', 'data-pointer': '/analysis_options' }, options.map((o) => field(OPTION_LABELS[o.key] || o.key, o.input))),
       el('label', { class: 'check' }, cache, ' reuse the results of an identical earlier job')));
 
   const grainList = (text) => {
@@ -274,10 +278,7 @@ export function specForm(initial, materials) {
       late_velocities: lateVel.checked ? true : undefined,
     },
     analyses: auto.checked ? undefined : checks.filter((x) => x.c.checked).map((x) => x.key),
-    analysis_options: {
-      ke_interval_us: numberOf(keInterval.value), dct_window_us: numberOf(dctWindow.value), dct_cut_hz: numberOf(dctCut.value),
-      histogram_bins: numberOf(bins.value), rebound_fraction: numberOf(rebound.value),
-    },
+    analysis_options: Object.fromEntries(options.map((o) => [o.key, numberOf(o.input.value)])),
     cache: cache.checked ? undefined : false,
   });
   // empty sub-objects are noise in the submitted spec

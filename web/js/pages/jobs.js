@@ -6,47 +6,11 @@
 
 import * as api from '../api.js';
 import { el } from '../dom.js';
-import { fmt } from '../physics.js';
+import { badge, progressBar, fmtTime, jobTitle, isJobFinal as isFinal } from '../widgets.js';
 
 const STATES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
 const MAX_STREAMS = 3;
 const REFRESH_MS = 3000;
-const isFinal = (s) => s === 'succeeded' || s === 'failed' || s === 'cancelled';
-
-// A state badge.
-export function badge(state) {
-  return el('span', { class: 'badge state-' + state, 'data-state': state }, state);
-}
-
-// A progress bar with its label (fraction, simulated time, ETA).
-export function progressBar(job) {
-  const p = job.progress || {};
-  const frac = isFinal(job.state) && job.state === 'succeeded' ? 1 : Math.max(0, Math.min(1, p.fraction || 0));
-  const label = job.state === 'running'
-    ? `${(frac * 100).toFixed(1)} %` + (p.eta_s != null ? `, ETA ${fmtSeconds(p.eta_s)}` : '')
-    : job.state === 'succeeded' ? '100 %' : job.state === 'queued' ? 'waiting' : `${(frac * 100).toFixed(1)} %`;
-  return el('div', { class: 'progress', title: p.t_us != null ? `t = ${fmt(p.t_us)} µs of the run` : '' },
-    el('div', { class: 'bar', style: `width:${(frac * 100).toFixed(2)}%` }),
-    el('span', { class: 'label' }, label));
-}
-
-// Seconds as "12 s", "3 min 5 s", "2 h 10 min".
-export function fmtSeconds(s) {
-  if (!(s >= 0)) return '—';
-  if (s < 60) return `${s.toFixed(s < 10 ? 1 : 0)} s`;
-  if (s < 3600) return `${Math.floor(s / 60)} min ${Math.round(s % 60)} s`;
-  return `${Math.floor(s / 3600)} h ${Math.round((s % 3600) / 60)} min`;
-}
-
-// Local date-time of an RFC 3339 stamp, short.
-export function fmtTime(iso) {
-  if (!iso) return '—';
-  const d = new Date(iso);
-  if (Number.isNaN(d.getTime())) return iso;
-  // local time, ISO order (unambiguous in every locale)
-  const p = (n) => String(n).padStart(2, '0');
-  return `${d.getFullYear()}-${p(d.getMonth() + 1)}-${p(d.getDate())} ${p(d.getHours())}:${p(d.getMinutes())}:${p(d.getSeconds())}`;
-}
 
 export async function jobsPage({ main, route }) {
   const filter = el('select', { id: 'state-filter', name: 'state' },
@@ -83,7 +47,7 @@ export async function jobsPage({ main, route }) {
     const cells = { state: el('td'), progress: el('td'), finished: el('td'), cancel };
     const tr = el('tr', { 'data-job': job.id },
       el('td', {}, el('a', { href: `#/job/${job.id}` }, String(job.id))),
-      el('td', {}, el('a', { href: `#/job/${job.id}` }, job.name || `job ${job.id}`), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
+      el('td', {}, el('a', { href: `#/job/${job.id}` }, jobTitle(job)), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
       cells.state, cells.progress,
       el('td', {}, fmtTime(job.created_at)),
       cells.finished,

@@ -4,35 +4,11 @@
 
 import * as api from '../api.js';
 import { el } from '../dom.js';
-import { specForm, fieldFor } from '../spec_form.js';
-
-// The preset list: web/presets/index.json names the example files.
-async function loadPresets() {
-  try {
-    const r = await fetch('presets/index.json');
-    if (!r.ok) return [];
-    return (await r.json()).presets || [];
-  } catch { return []; }
-}
-
-// Mark the input of pointer ptr (or its closest enclosing group) as the one
-// the server rejected, with message beside it.  Returns the element marked.
-export function showFieldError(root, ptr, message) {
-  for (const e of root.querySelectorAll('.field-error[data-for]')) e.remove();
-  for (const e of root.querySelectorAll('.invalid')) e.classList.remove('invalid');
-  const target = fieldFor(root, ptr);
-  if (!target) return null;
-  target.classList.add('invalid');
-  const note = el('div', { class: 'field-error', 'data-for': ptr, role: 'alert' }, message);
-  target.insertAdjacentElement('afterend', note);
-  target.scrollIntoView({ block: 'center' });
-  if (typeof target.focus === 'function') target.focus({ preventScroll: true });
-  return target;
-}
+import { specForm } from '../spec_form.js';
+import { showFieldError, loadPresets } from '../widgets.js';
 
 export async function newJobPage({ main, route }) {
-  const [mats, presets] = await Promise.all([api.get('/v1/materials'), loadPresets()]);
-  const materials = mats.materials || [];
+  const [tables, presets] = await Promise.all([api.specTables(), loadPresets()]);
 
   const banner = el('div', { class: 'banner', id: 'form-banner', hidden: true });
   const holder = el('div', { id: 'spec-form' });
@@ -43,7 +19,7 @@ export async function newJobPage({ main, route }) {
   let jsonMode = false;
 
   const setSpec = (spec) => {
-    form = specForm(spec, materials);
+    form = specForm(spec, tables);
     holder.replaceChildren(form.node);
     json.value = JSON.stringify(form.spec(), null, 2);
   };
@@ -103,7 +79,8 @@ export async function newJobPage({ main, route }) {
   if (from) {
     try { initial = (await api.get(`/v1/jobs/${from}`)).spec; } catch { /* fall back to the defaults */ }
   }
-  setSpec(initial || { chain: { n: 38, material: 'stainless_steel' }, t_end_us: 20000, tolerance: 1e-8,
+  // a first job to start from: the default chain, 20 ms, the KE map on
+  setSpec(initial || { chain: { n: 38, material: tables.defaults.chain?.material }, t_end_us: 20000, tolerance: tables.defaults.tolerance,
     record: { ke_density_every_us: 10 } });
   main.append(f);
   return null;

@@ -6,34 +6,12 @@
 // moving together + their values).  A server error is shown at the field
 // its JSON pointer names.
 
-import * as api from './api.js';
-import { el } from './dom.js';
-import { badge, fmtTime } from './pages/jobs.js';
-import { showFieldError } from './pages/newjob.js';
-import { isSweepFinal, parseAxisPaths, parseAxisValues } from './sweeps_figures.js';
+import * as api from '../api.js';
+import { el } from '../dom.js';
+import { badge, fmtTime, sweepProgress, showFieldError, loadPresets } from '../widgets.js';
+import { isSweepFinal, parseAxisPaths, parseAxisValues } from '../sweep/figures.js';
 
 const REFRESH_MS = 2000;
-
-// A sweep's progress bar: the share of runs done, and the counts.
-export function sweepProgress(s) {
-  const p = s.progress || {};
-  const frac = Math.max(0, Math.min(1, p.fraction || 0));
-  const parts = [`${p.done ?? 0}/${p.runs ?? s.n_runs} runs done`];
-  for (const k of ['running', 'queued', 'failed', 'cancelled']) if (p[k]) parts.push(`${p[k]} ${k}`);
-  return el('div', { class: 'sweep-progress' },
-    el('div', { class: 'progress', title: parts.join(', ') },
-      el('div', { class: 'bar', style: `width:${(frac * 100).toFixed(2)}%` }),
-      el('span', { class: 'label' }, `${(frac * 100).toFixed(0)} %`)),
-    el('small', {}, parts.join(', ')));
-}
-
-// The new-job presets (web/presets/index.json).
-async function loadPresets() {
-  try {
-    const r = await fetch('presets/index.json');
-    return r.ok ? (await r.json()).presets || [] : [];
-  } catch { return []; }
-}
 
 // The form of a sweep of one's own.  Returns the <form>.
 function sweepForm(presets, fromId) {

@@ -2,15 +2,14 @@
 // while not final), Cancel, the table of its points (axis values, ρD,
 // ρD_w, each result's replica mean ± std, the runs' job links), its failed
 // runs with their errors, CSV/JSON downloads, and the paper's log–log
-// figures that its axes allow (sweeps_figures.js says which and why not).
+// figures that its axes allow (sweep/figures.js says which and why not).
 
-import * as api from './api.js';
-import { el, downloadText } from './dom.js';
-import { fmt } from './physics.js';
-import { badge, fmtTime } from './pages/jobs.js';
-import { sweepProgress } from './sweeps_list.js';
-import { FIGURES, isSweepFinal, presentColumns } from './sweeps_figures.js';
-import { sweepFigure } from './sweeps_plot.js';
+import * as api from '../api.js';
+import { el, downloadText } from '../dom.js';
+import { fmt } from '../format.js';
+import { badge, fmtTime, sweepProgress } from '../widgets.js';
+import { FIGURES, isSweepFinal, presentColumns } from '../sweep/figures.js';
+import { sweepFigure } from '../sweep/plot.js';
 
 const POLL_MS = 2000;
 

@@ -4,10 +4,10 @@
 // exponent ± error, and for Fig. 5 the paper's N^-1/2 as a dashed
 // reference.  CSV of the figure's points and a PNG of the plot.
 
-import uPlot from '../vendor/uplot/uPlot.esm.js';
-import { el, downloadBlob, downloadText, slug } from './dom.js';
-import { card, PALETTE, plotImage } from './plot.js';
-import { figureData, fitAt, referenceAt, fitText, figureCsv } from './sweeps_figures.js';
+import uPlot from '../../vendor/uplot/uPlot.esm.js';
+import { el, downloadBlob, downloadText, slug } from '../dom.js';
+import { card, PALETTE, plotImage } from '../plot.js';
+import { figureData, fitAt, referenceAt, fitText, figureCsv } from './figures.js';
 
 const FIT_COLOR = '#000000';
 

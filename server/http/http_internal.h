@@ -177,15 +177,16 @@ enum MHD_Result hc__reply_owned(hc__request *rq, unsigned status,
                                 const char *content_type, char *data,
                                 size_t len);
 
-/* Reply to a failed store or pool call: HC_EINVAL → 400 naming err->field,
- * HC_STORE_ENOTFOUND → 404, ECONFLICT → 409, EUNAUTHORIZED → 401,
- * EBUSY / HC_JOBS_ESTOPPING → 503, HC_JOBS_ETOO_MANY → 429,
- * HC_JOBS_ETOO_LARGE → 413 (messages kept: they state the limits), anything
- * else → 500 with the detail logged on stderr, not sent. */
+/* Reply to a failed call of any layer with the status, API code and detail
+ * its row of the status table says (common/status.h: e.g. HC_EINVAL → 400
+ * naming err->field, HC_STORE_ENOTFOUND → 404, HC_JOBS_ETOO_MANY → 429 with
+ * the message stating the limit); a code whose row says INTERNAL is a 500
+ * whose name and detail go to stderr, not to the client. */
 enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
                                       const hc_error *err);
 
-/* The error code string of a status ("not_found" for 404). */
+/* The error code string of a status ("not_found" for 404): the API code of
+ * the HTTP layer's row for it in the status table. */
 const char *hc__error_code_for_status(unsigned status);
 
 /* ---- query strings (query.c) --------------------------------------- */

@@ -15,20 +15,10 @@
 
 const char *hc__error_code_for_status(unsigned status)
 {
-    switch (status) {
-    case 400: return "bad_request";
-    case 401: return "unauthorized";
-    case 403: return "forbidden";
-    case 404: return "not_found";
-    case 405: return "method_not_allowed";
-    case 406: return "not_acceptable";
-    case 409: return "conflict";
-    case 413: return "too_large";
-    case 415: return "unsupported_media_type";
-    case 429: return "too_many_jobs";
-    case 503: return "unavailable";
-    default: return status >= 500 ? "internal" : "bad_request";
-    }
+    const hc_status_row *r = hc_status_row_for_http(status);
+    if (r)
+        return r->api;
+    return status >= 500 ? "internal" : "bad_request";
 }
 
 enum MHD_Result hc__reply(hc__request *rq, unsigned status,
@@ -142,33 +132,29 @@ enum MHD_Result hc__reply_error(hc__request *rq, unsigned status,
 enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
                                       const hc_error *err)
 {
-    const char *msg = err->message[0] ? err->message : hc_status_message(rc);
-    switch (rc) {
-    case HC_EINVAL:
-        return hc__reply_error(rq, 400, err->field[0] ? "invalid_spec"
-                                                      : "bad_request",
-                               err->field, "%s", msg);
-    case HC_STORE_ENOTFOUND:
-        return hc__reply_error(rq, 404, "not_found", NULL, "%s", msg);
-    case HC_STORE_ECONFLICT:
-        return hc__reply_error(rq, 409, "conflict", err->field, "%s", msg);
-    case HC_STORE_EUNAUTHORIZED:
-        return hc__reply_error(rq, 401, "unauthorized", NULL,
-                               "a valid token is required");
-    case HC_STORE_EBUSY:
-        return hc__reply_error(rq, 503, "unavailable", NULL,
-                               "the database is busy; try again");
-    case HC_JOBS_ESTOPPING:
-        return hc__reply_error(rq, 503, "unavailable", NULL, "%s", msg);
-    case HC_JOBS_ETOO_MANY:
-        return hc__reply_error(rq, 429, "too_many_jobs", NULL, "%s", msg);
-    case HC_JOBS_ETOO_LARGE:
-        return hc__reply_error(rq, 413, "too_large", err->field, "%s", msg);
+    /* Everything about the reply comes from the code's row of the one
+     * status table (common/status.h). */
+    const hc_status_row *row = hc_status_row_of(rc);
+    const char *msg = err->message[0] ? err->message : row->message;
+    const char *field = err->field[0] ? err->field : NULL;
+    switch (row->reply) {
+    case HC_STATUS_REPLY_FIELD:
+        /* An input error that names no field is a malformed request. */
+        return hc__reply_error(rq, row->http,
+                               row->http == 400 && !field ? "bad_request"
+                                                          : row->api,
+                               field, "%s", msg);
+    case HC_STATUS_REPLY_MESSAGE:
+        return hc__reply_error(rq, row->http, row->api, NULL, "%s", msg);
+    case HC_STATUS_REPLY_FIXED:
+        return hc__reply_error(rq, row->http, row->api, NULL, "%s",
+                               row->message);
+    case HC_STATUS_REPLY_INTERNAL:
     default:
         fprintf(stderr, "hertzchaind: %s %s: %s: %s\n", rq->method, rq->path,
-                hc_store_status_name(rc), msg);
-        return hc__reply_error(rq, 500, "internal", NULL,
+                row->name, msg);
+        return hc__reply_error(rq, row->http, row->api, NULL,
                                "internal error (%s); see the daemon's log",
-                               hc_store_status_name(rc));
+                               row->name);
     }
 }

@@ -44,12 +44,12 @@
 extern "C" {
 #endif
 
-/* Status codes of the pool beyond hc_status and HC_STORE_E*.  The HTTP
- * side maps ETOO_MANY → 429 too_many_jobs, ETOO_LARGE → 413 too_large,
- * ESTOPPING → 503 unavailable.  Their messages state the limit. */
-#define HC_JOBS_ETOO_MANY 200    /* per-user queued-jobs limit reached */
-#define HC_JOBS_ETOO_LARGE 201   /* grains × steps above the limit */
-#define HC_JOBS_ESTOPPING 202    /* the pool is shutting down */
+/* Status codes of the pool beyond hc_status and HC_STORE_E*, rows of the
+ * one status table (common/status.h): HC_JOBS_ETOO_MANY (per-user
+ * queued-jobs limit reached → 429 too_many_jobs), HC_JOBS_ETOO_LARGE
+ * (grains × steps above the limit → 413 too_large), HC_JOBS_ESTOPPING (the
+ * pool is shutting down → 503 unavailable).  Their messages state the
+ * limit. */
 
 typedef struct hc_pool_config {
     const char *db_path;         /* required; the pool copies it */

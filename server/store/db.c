@@ -20,19 +20,6 @@
  * chunks, HTTP submissions) never surfaces "database is locked". */
 #define HC__BUSY_TIMEOUT_MS 10000
 
-const char *hc_store_status_name(int code)
-{
-    switch (code) {
-    case HC_STORE_ENOTFOUND: return "HC_STORE_ENOTFOUND";
-    case HC_STORE_ECONFLICT: return "HC_STORE_ECONFLICT";
-    case HC_STORE_EUNAUTHORIZED: return "HC_STORE_EUNAUTHORIZED";
-    case HC_STORE_ELOCKED: return "HC_STORE_ELOCKED";
-    case HC_STORE_EBUSY: return "HC_STORE_EBUSY";
-    case HC_STORE_ESCHEMA: return "HC_STORE_ESCHEMA";
-    default: return hc_status_name(code);
-    }
-}
-
 /* Wall-clock time in µs since the epoch. */
 int64_t hc_store_now_us(void)
 {

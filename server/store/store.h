@@ -37,6 +37,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/status.h"
 #include "hertzchain/error.h"
 #include "hertzchain/spec.h"
 
@@ -44,20 +45,14 @@
 extern "C" {
 #endif
 
-/* Status codes of the store beyond hc_status.  The HTTP side maps them:
- * ENOTFOUND → 404, ECONFLICT → 409, EUNAUTHORIZED → 401, ELOCKED → exit
- * with the message, EBUSY → 503. */
-#define HC_STORE_ENOTFOUND 100     /* no such user, job, stream or curve */
-#define HC_STORE_ECONFLICT 101     /* name taken, or wrong state for this */
-#define HC_STORE_EUNAUTHORIZED 102 /* unknown, malformed or revoked token */
-#define HC_STORE_ELOCKED 103       /* another daemon holds the database */
-#define HC_STORE_EBUSY 104         /* SQLITE_BUSY past busy_timeout */
-#define HC_STORE_ESCHEMA 105       /* schema newer than this binary, or a
-                                      recorded migration differs */
-
-/* Name of a store status ("HC_STORE_ENOTFOUND"), falling back to
- * hc_status_name for the hc_status codes; never NULL. */
-const char *hc_store_status_name(int code);
+/* Status codes of the store beyond hc_status: HC_STORE_ENOTFOUND (no such
+ * user, job, stream or curve), HC_STORE_ECONFLICT (name taken, or wrong
+ * state for this), HC_STORE_EUNAUTHORIZED (unknown, malformed or revoked
+ * token), HC_STORE_ELOCKED (another daemon holds the database),
+ * HC_STORE_EBUSY (SQLITE_BUSY past busy_timeout), HC_STORE_ESCHEMA (schema
+ * newer than this binary, or a recorded migration differs).  They are rows
+ * of the one status table (common/status.h), which also says what HTTP
+ * reply each becomes; hc_server_status_name names any of them. */
 
 /* ------------------------------------------------------------------ */
 /* Time                                                                */

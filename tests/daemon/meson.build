@@ -36,3 +36,12 @@ test_http_router = executable('test_http_router', files('test_http_router.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# The one status table of every layer (server/common/status.h): stable
+# stored values, one name per code, replies as api-v1.md lists them.
+test_status_table = executable('test_status_table',
+  files('test_status_table.c'),
+  include_directories : inc,
+  dependencies : [hc_common_dep, cmocka_dep])
+test('status_table', test_status_table, protocol : 'tap', env : cmocka_env,
+  args : [files('../../schema/api-v1.md')], suite : 'http')

@@ -16,15 +16,18 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "common/exit_codes.h"
+
 struct json_t;
 
-/* Stable exit codes, documented in `hertzchain help`. */
+/* Stable exit codes, documented in `hertzchain help`: the table both
+ * binaries share (common/exit_codes.h). */
 enum {
-    HC__EXIT_OK = 0,        /* success */
-    HC__EXIT_JOB = 1,       /* a job failed or was cancelled */
-    HC__EXIT_USAGE = 2,     /* bad arguments, bad spec, unknown id */
-    HC__EXIT_SERVER = 3,    /* server or network error */
-    HC__EXIT_AUTH = 4       /* missing, wrong or insufficient token */
+    HC__EXIT_OK = HC_EXIT_OK,         /* success */
+    HC__EXIT_JOB = HC_EXIT_JOB_FAILED, /* a job failed or was cancelled */
+    HC__EXIT_USAGE = HC_EXIT_USAGE,   /* bad arguments, bad spec, unknown id */
+    HC__EXIT_SERVER = HC_EXIT_IO,     /* server or network error */
+    HC__EXIT_AUTH = HC_EXIT_AUTH      /* missing, wrong or insufficient token */
 };
 
 #define HC__DEFAULT_SERVER "http://127.0.0.1:8080"

@@ -21,6 +21,6 @@ hertzchain_sources = files(
 )
 
 hertzchain = executable('hertzchain', hertzchain_sources,
-  include_directories : [config_inc],
+  include_directories : [inc, config_inc],
   dependencies : [curl_dep, jansson_dep, m_dep],
   install : true)

@@ -12,8 +12,8 @@
  * written, so a failed run never leaves a results.json behind, nor a
  * stream that is not its own.
  *
- * Exit codes (commands.h): 0 success, 1 I/O error writing DIR, 2 invalid
- * spec or usage, 3 failed run.
+ * Exit codes (common/exit_codes.h, the client's): 0 success, 1 failed run,
+ * 2 invalid spec or usage, 3 I/O error writing DIR.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -538,7 +538,7 @@ int hc_cmd_run(int argc, char **argv)
         return HC_EXIT_USAGE;
     }
 
-    int status = HC_EXIT_RUN_FAILED;
+    int status = HC_EXIT_JOB_FAILED;
     hc_error err;
     hc_error_clear(&err);
     run_ctx ctx;
@@ -579,7 +579,7 @@ int hc_cmd_run(int argc, char **argv)
     if (!(sim = hc_sim_new(spec, &plan, &err))) {
         fprintf(stderr, "hertzchaind: %s%s\n",
                 err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
-        status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_RUN_FAILED;
+        status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_JOB_FAILED;
         goto done;
     }
 #ifdef HC_HAVE_ANALYSES
@@ -627,7 +627,7 @@ int hc_cmd_run(int argc, char **argv)
     }
     if (rc != HC_OK) {
         fprintf(stderr, "hertzchaind: run failed: %s\n", err.message);
-        status = HC_EXIT_RUN_FAILED;
+        status = HC_EXIT_JOB_FAILED;
         goto done;
     }
     const hc_run_summary *sum = hc_sim_summary(sim);
@@ -637,7 +637,7 @@ int hc_cmd_run(int argc, char **argv)
     if (ctx.collector) {
         if (hc_analysis_run(ctx.collector, sum, &analyses, &err) != HC_OK) {
             fprintf(stderr, "hertzchaind: analyses failed: %s\n", err.message);
-            status = HC_EXIT_RUN_FAILED;
+            status = HC_EXIT_JOB_FAILED;
             goto done;
         }
         if (write_curves(&ctx, analyses) != 0) {

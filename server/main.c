@@ -46,8 +46,12 @@ static void print_usage(FILE *out)
     for (size_t i = 0; i < N_COMMANDS; i++)
         fprintf(out, "  %-8s %s\n           %s\n", commands[i].name,
                 commands[i].usage, commands[i].summary);
-    fprintf(out, "\nexit status: 0 success, 1 I/O error, 2 invalid spec or "
-                 "usage, 3 failed run\n");
+    fprintf(out, "\nexit status (the same codes as hertzchain's):\n");
+#define HC__EXIT_HELP(name, value, daemon, client)                            \
+    if (value != HC_EXIT_AUTH)                                                \
+        fprintf(out, "  %d  %s\n", value, daemon);
+    HC_EXIT_TABLE(HC__EXIT_HELP)
+#undef HC__EXIT_HELP
 }
 
 /* `hertzchaind version`: what built this binary and which engine it runs. */

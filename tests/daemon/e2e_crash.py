@@ -149,7 +149,8 @@ def test_second_daemon_refused(exe, tmp):
     out = subprocess.run([exe, "serve", "--listen", "127.0.0.1:0", "--db",
                           d.db], capture_output=True, text=True, env=env,
                          timeout=30)
-    check(out.returncode != 0, "a second daemon must not start")
+    check(out.returncode == 3, "a second daemon must not start: exit 3 "
+          "(database error), got %d" % out.returncode)
     check(time.time() - t0 < 10, "refuses at once")
     check("in use" in out.stderr and str(d.proc.pid) in out.stderr,
           "clear message naming the holder: %r" % out.stderr)

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 # `hertzchaind run` end to end: a small valid spec writes its streams and a
 # results.json with the contract's keys (exit 0); invalid specs exit 2 with
-# a message naming the field and write nothing; a run that blows up exits 3
-# and leaves no results.json (not even a stale one); I/O errors exit 1.
+# a message naming the field and write nothing; a run that blows up exits 1
+# and leaves no results.json (not even a stale one); I/O errors exit 3 (the
+# codes of the client, common/exit_codes.h).
 #
 # Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
 #
@@ -198,7 +199,8 @@ def test_failed_run(tmp):
     rc, so, se = run(["run", "-", "--out", out, "--quiet"],
                      stdin='{"chain": {"n": 10}, "t_end_us": 2000,'
                            ' "dt_us": 10}')
-    check(rc == 3, "an unstable run exits 3, got %d" % rc)
+    check(rc == 1, "an unstable run exits 1 (as a failed job in the client), "
+          "got %d" % rc)
     check("run failed:" in se and "dt_us" in se,
           "the failure message suggests a dt: %r" % se.strip())
     check(not os.path.exists(os.path.join(out, "results.json")),
@@ -227,10 +229,10 @@ def test_usage(tmp):
     check(rc == 0 and "hertzchain-engine" in so, "version prints the engine")
     rc, so, se = run(["help"])
     check(rc == 0 and "run" in so, "help lists run")
-    # --out under a regular file cannot be created: an I/O error, exit 1.
+    # --out under a regular file cannot be created: an I/O error, exit 3.
     rc, so, se = run(["run", spec, "--out", os.path.join(spec, "sub")])
-    check(rc == 1 and "cannot write" in se,
-          "unwritable --out exits 1 (rc %d, %r)" % (rc, se.strip()))
+    check(rc == 3 and "cannot write" in se,
+          "unwritable --out exits 3 (rc %d, %r)" % (rc, se.strip()))
 
 
 ANALYSES = ["erfc_fit", "ke_fluctuation", "energy_partition",

@@ -52,10 +52,6 @@ static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
 
 enum MHD_Result hc__handle_job_submit(hc__request *rq)
 {
-    enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
 
     /* hc_spec is tens of KiB: on the heap, not the connection's stack. */
     hc_spec *spec = malloc(sizeof *spec);
@@ -88,13 +84,11 @@ enum MHD_Result hc__handle_job_submit(hc__request *rq)
 enum MHD_Result hc__handle_job_list(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const allowed[] = {"state", "limit", "cursor", NULL};
     static const char *const states[] = {"queued", "running", "succeeded",
                                          "failed", "cancelled", NULL};
     int state;
     int64_t limit, cursor;
-    if (!hc__query_only(rq, allowed, &ret) ||
-        !hc__query_choice(rq, "state", states, -1, &state, &ret) ||
+    if (!hc__query_choice(rq, "state", states, -1, &state, &ret) ||
         !hc__query_int(rq, "limit", 50, 1, 200, &limit, &ret) ||
         !hc__query_int(rq, "cursor", 0, 1, INT64_MAX, &cursor, &ret))
         return ret;
@@ -132,9 +126,6 @@ enum MHD_Result hc__handle_job_list(hc__request *rq)
 enum MHD_Result hc__handle_job_get(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     hc_job job;
     if (!hc__job_load_visible(rq, true, &job, &ret))
         return ret;
@@ -162,9 +153,6 @@ enum MHD_Result hc__handle_job_cancel(hc__request *rq)
 enum MHD_Result hc__handle_job_results(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     hc_job job;
     if (!hc__job_load_visible(rq, false, &job, &ret))
         return ret;

@@ -108,15 +108,12 @@ static bool accepts_csv(struct MHD_Connection *conn)
 static enum MHD_Result reply_stream(hc__request *rq, int stream)
 {
     enum MHD_Result ret;
-    static const char *const allowed[] = {"from_us", "to_us", "max_points",
-                                          "format", NULL};
     static const char *const formats[] = {"json", "csv", NULL};
     double from_us = -INFINITY, to_us = INFINITY;
     bool has_from, has_to;
     int64_t max_points;
     int format;
-    if (!hc__query_only(rq, allowed, &ret) ||
-        !hc__query_double(rq, "from_us", &from_us, &has_from, &ret) ||
+    if (!hc__query_double(rq, "from_us", &from_us, &has_from, &ret) ||
         !hc__query_double(rq, "to_us", &to_us, &has_to, &ret) ||
         !hc__query_int(rq, "max_points", 2000, 0, 1000000000, &max_points,
                        &ret) ||
@@ -189,9 +186,6 @@ enum MHD_Result hc__handle_job_grain_velocities(hc__request *rq)
 enum MHD_Result hc__handle_job_curves(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     if (!hc__job_require_visible(rq, &ret))
         return ret;
     char **names = NULL;
@@ -211,9 +205,6 @@ enum MHD_Result hc__handle_job_curves(hc__request *rq)
 enum MHD_Result hc__handle_job_curve(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     if (!hc__job_require_visible(rq, &ret))
         return ret;
     char *text = NULL;

@@ -319,17 +319,13 @@ static json_t *scene_request(hc__request *rq, const json_t *body,
  * each run through the pool, reply 201 with the sweep. */
 enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
 {
-    enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
-    json_t *body = hc__body_object(rq, &ret);
-    if (!body)
-        return ret;
+    enum MHD_Result ret = MHD_NO;
+    /* rq->json: an object; a sweep by scene has only the fields the route's
+     * row allows (hc__route_run). */
+    json_t *body = rq->json;
     json_t *req_json = json_object_get(body, "scene")
                            ? scene_request(rq, body, &ret)
                            : json_incref(body);
-    json_decref(body);
     if (!req_json)
         return ret;
 
@@ -423,11 +419,9 @@ static bool accepts_csv(struct MHD_Connection *conn)
 enum MHD_Result hc__handle_sweep_get(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const allowed[] = {"format", NULL};
     static const char *const formats[] = {"json", "csv", NULL};
     int format;
-    if (!hc__query_only(rq, allowed, &ret) ||
-        !hc__query_choice(rq, "format", formats, accepts_csv(rq->conn) ? 1 : 0,
+    if (!hc__query_choice(rq, "format", formats, accepts_csv(rq->conn) ? 1 : 0,
                           &format, &ret))
         return ret;
     hc_sweep_row row;
@@ -457,10 +451,8 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
 enum MHD_Result hc__handle_sweep_list(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const allowed[] = {"limit", "cursor", NULL};
     int64_t limit, cursor;
-    if (!hc__query_only(rq, allowed, &ret) ||
-        !hc__query_int(rq, "limit", 50, 1, 200, &limit, &ret) ||
+    if (!hc__query_int(rq, "limit", 50, 1, 200, &limit, &ret) ||
         !hc__query_int(rq, "cursor", 0, 1, INT64_MAX, &cursor, &ret))
         return ret;
     hc_sweep_row *rows = NULL;
@@ -555,10 +547,6 @@ static json_t *scene_summary(const hc_scene *s, const json_t *scene)
 /* GET /v1/scenes: every embedded scene without its body. */
 enum MHD_Result hc__handle_scene_list(hc__request *rq)
 {
-    enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     size_t count;
     const hc_scene *scenes = hc_scenes(&count);
     json_t *arr = json_array();
@@ -578,10 +566,6 @@ enum MHD_Result hc__handle_scene_list(hc__request *rq)
 /* GET /v1/scenes/{name}: one scene with its body. */
 enum MHD_Result hc__handle_scene_get(hc__request *rq)
 {
-    enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     const hc_scene *s = hc_scene_find(rq->name);
     if (!s)
         return hc__reply_error(rq, 404, "not_found", NULL, "no scene %s", rq->name);

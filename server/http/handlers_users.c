@@ -62,38 +62,17 @@ enum MHD_Result hc__handle_user_add(hc__request *rq)
     enum MHD_Result ret;
     if (!require_admin(rq, &ret))
         return ret;
-    json_t *body = hc__body_object(rq, &ret);
-    if (!body)
-        return ret;
-
-    /* Strict: exactly {"name": string, "admin"?: bool}. */
-    const char *key;
-    json_t *value;
-    json_object_foreach(body, key, value)
-    {
-        if (strcmp(key, "name") != 0 && strcmp(key, "admin") != 0) {
-            char field[80];
-            snprintf(field, sizeof field, "/%.60s", key);
-            ret = hc__reply_error(rq, 400, "bad_request", field,
-                                  "%s: unknown field (a user has name and "
-                                  "admin)",
-                                  field);
-            json_decref(body);
-            return ret;
-        }
-    }
+    /* The route's row declares the body: {"name": string, "admin"?: bool},
+     * nothing else (checked by hc__route_run). */
+    const json_t *body = rq->json;
     json_t *jname = json_object_get(body, "name");
     json_t *jadmin = json_object_get(body, "admin");
-    if (!json_is_string(jname)) {
-        json_decref(body);
+    if (!json_is_string(jname))
         return hc__reply_error(rq, 400, "bad_request", "/name",
                                "/name: required, a string");
-    }
-    if (jadmin && !json_is_boolean(jadmin)) {
-        json_decref(body);
+    if (jadmin && !json_is_boolean(jadmin))
         return hc__reply_error(rq, 400, "bad_request", "/admin",
                                "/admin: must be true or false");
-    }
     char token[HC_TOKEN_HEX_LEN + 1];
     hc_user u;
     hc_error err;
@@ -101,7 +80,6 @@ enum MHD_Result hc__handle_user_add(hc__request *rq)
     int rc = hc_store_user_add(rq->db, json_string_value(jname),
                                jadmin && json_is_true(jadmin), token, &u,
                                &err);
-    json_decref(body);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     json_t *doc = json_pack("{s:s, s:b, s:s}", "name", u.name, "admin",

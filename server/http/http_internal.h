@@ -71,9 +71,22 @@ void hc__sse_pump_stop(hc_http_server *srv);
  * the connection (only when MHD itself failed). */
 typedef enum MHD_Result (*hc__handler)(hc__request *rq);
 
+/* How a route's body is unpacked (hc__route_run). */
+typedef enum hc__body_rule {
+    HC_BODY_NONE = 0,   /* no body is read */
+    HC_BODY_SPEC,       /* a v1 spec: the handler parses the text with the
+                           spec parser, which rejects unknown fields */
+    HC_BODY_SWEEP,      /* a sweep request (extra fields welcome) or, when
+                           it has "scene", a sweep by scene whose fields
+                           must all be in body_fields; parsed into rq->json */
+    HC_BODY_FIELDS      /* an object of body_fields only; into rq->json */
+} hc__body_rule;
+
 /* One row of the static routing table.  Path patterns are literal segments
  * and the placeholders {id} (a positive decimal job id) and {name} (a user
- * name); a path that matches a pattern with another method answers 405. */
+ * name); a path that matches a pattern with another method answers 405.
+ * Fields after label may be left out of an initializer: no query
+ * parameters, no body. */
 typedef struct hc__route {
     const char *method;
     const char *pattern;
@@ -81,10 +94,21 @@ typedef struct hc__route {
     bool auth;          /* needs a valid Bearer token */
     bool json_body;     /* takes a JSON body: Content-Type must say so */
     const char *label;  /* the route's name in /metrics */
+    const char *const *query;       /* the query parameters it takes,
+                                       NULL-terminated; NULL: none */
+    hc__body_rule body;
+    const char *const *body_fields; /* HC_BODY_FIELDS / _SWEEP: the fields
+                                       allowed, NULL-terminated */
 } hc__route;
 
 /* The routing table and its length (router.c); static and read-only. */
 const hc__route *hc__routes(size_t *count);
+
+/* Run rq->route's handler once the row's declarations hold: every query
+ * parameter is one the row names (else 400 naming the first unknown one),
+ * and a body the row unpacks is a JSON object (rq->json, freed after the
+ * handler) without unknown fields (else 400 naming the field). */
+enum MHD_Result hc__route_run(hc__request *rq);
 
 typedef enum hc__route_match {
     HC_ROUTE_FOUND = 0,
@@ -121,6 +145,8 @@ struct hc__request {
     bool body_too_large;
 
     const hc__route *route;
+    json_t *json;                     /* the parsed body of a route whose
+                                         row unpacks it (hc__route_run) */
     int64_t id;                       /* {id} of the path, or 0 */
     char name[HC_HTTP_NAME_MAX];      /* {name} of the path, or "" */
     hc__user user;
@@ -241,6 +267,13 @@ bool hc__content_type_is_json(struct MHD_Connection *conn);
 /* Parse the body as a JSON object; replies 400 (with the position of a
  * syntax error) and returns NULL otherwise.  New reference. */
 json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
+
+/* Check that every key of the object body is in allowed (NULL-terminated);
+ * else reply 400 naming the first unknown one as a JSON pointer ("/nmae"),
+ * with the allowed fields in the message (as the spec parser does), and
+ * return false (router.c). */
+bool hc__body_only(hc__request *rq, const json_t *body,
+                   const char *const *allowed, enum MHD_Result *ret);
 
 /* ---- time ------------------------------------------------------------ */
 

@@ -234,7 +234,7 @@ static enum MHD_Result dispatch(hc__request *rq)
                               ct ? ct : "none");
         goto done;
     }
-    ret = route->handler(rq);
+    ret = hc__route_run(rq);
 done:
     hc_store_pool_put(srv->dbs, rq->db);
     rq->db = NULL;

@@ -6,49 +6,86 @@
  * matches is 404, a path some row matches with another method is 405 with
  * an Allow header.  Placeholders are checked here ({id} is a positive
  * decimal, {name} a user name), so a malformed id is simply "not found".
+ *
+ * Each row also declares the query parameters the route takes and how its
+ * body is unpacked; hc__route_run enforces both before the handler runs,
+ * so no handler can forget to: an unknown parameter is a 400 naming it,
+ * an unknown field of a strict body a 400 naming its JSON pointer.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "http/handlers.h"
 
+/* Query parameters of the routes that take any (NULL-terminated lists);
+ * a route whose list is NULL takes none. */
+static const char *const q_job_list[] = {"state", "limit", "cursor", NULL};
+static const char *const q_stream[] = {"from_us", "to_us", "max_points",
+                                       "format", NULL};
+static const char *const q_sweep_get[] = {"format", NULL};
+static const char *const q_page[] = {"limit", "cursor", NULL};
+
+/* Body fields of the strict object bodies. */
+static const char *const b_user[] = {"name", "admin", NULL};
+/* A sweep given by scene: {"scene", and these replacing the scene's}. */
+static const char *const b_scene[] = {"scene", "name", "replicas",
+                                      "replica_perturbation", "replica_mode",
+                                      NULL};
+
+/* method, pattern, handler, auth, json_body, metrics label, query
+ * parameters, body rule, body fields. */
 static const hc__route routes[] = {
-    {"GET", "/v1/health", hc__handle_health, false, false, "health"},
-    {"GET", "/v1/me", hc__handle_me, true, false, "me"},
-    {"GET", "/v1/materials", hc__handle_materials, true, false, "materials"},
-    {"GET", "/v1/jobs", hc__handle_job_list, true, false, "job_list"},
-    {"POST", "/v1/jobs", hc__handle_job_submit, true, true, "job_submit"},
-    {"GET", "/v1/jobs/{id}", hc__handle_job_get, true, false, "job_get"},
+    {"GET", "/v1/health", hc__handle_health, false, false, "health", NULL,
+     HC_BODY_NONE, NULL},
+    {"GET", "/v1/me", hc__handle_me, true, false, "me", NULL, HC_BODY_NONE,
+     NULL},
+    {"GET", "/v1/materials", hc__handle_materials, true, false, "materials",
+     NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/jobs", hc__handle_job_list, true, false, "job_list",
+     q_job_list, HC_BODY_NONE, NULL},
+    {"POST", "/v1/jobs", hc__handle_job_submit, true, true, "job_submit", NULL,
+     HC_BODY_SPEC, NULL},
+    {"GET", "/v1/jobs/{id}", hc__handle_job_get, true, false, "job_get", NULL,
+     HC_BODY_NONE, NULL},
     {"POST", "/v1/jobs/{id}/cancel", hc__handle_job_cancel, true, false,
-     "job_cancel"},
+     "job_cancel", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/events", hc__handle_job_events, true, false,
-     "job_events"},
+     "job_events", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/results", hc__handle_job_results, true, false,
-     "job_results"},
+     "job_results", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/series", hc__handle_job_series, true, false,
-     "job_series"},
+     "job_series", q_stream, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/ke_density", hc__handle_job_ke_density, true,
-     false, "job_ke_density"},
+     false, "job_ke_density", q_stream, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/grain_velocities",
-     hc__handle_job_grain_velocities, true, false, "job_grain_velocities"},
+     hc__handle_job_grain_velocities, true, false, "job_grain_velocities",
+     q_stream, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/curves", hc__handle_job_curves, true, false,
-     "job_curves"},
+     "job_curves", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/curves/{name}", hc__handle_job_curve, true, false,
-     "job_curve"},
-    {"GET", "/v1/sweeps", hc__handle_sweep_list, true, false, "sweep_list"},
-    {"POST", "/v1/sweeps", hc__handle_sweep_submit, true, true, "sweep_submit"},
-    {"GET", "/v1/sweeps/{id}", hc__handle_sweep_get, true, false, "sweep_get"},
+     "job_curve", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/sweeps", hc__handle_sweep_list, true, false, "sweep_list",
+     q_page, HC_BODY_NONE, NULL},
+    {"POST", "/v1/sweeps", hc__handle_sweep_submit, true, true, "sweep_submit",
+     NULL, HC_BODY_SWEEP, b_scene},
+    {"GET", "/v1/sweeps/{id}", hc__handle_sweep_get, true, false, "sweep_get",
+     q_sweep_get, HC_BODY_NONE, NULL},
     {"POST", "/v1/sweeps/{id}/cancel", hc__handle_sweep_cancel, true, false,
-     "sweep_cancel"},
-    {"GET", "/v1/scenes", hc__handle_scene_list, true, false, "scene_list"},
-    {"GET", "/v1/scenes/{name}", hc__handle_scene_get, true, false, "scene_get"},
-    {"GET", "/v1/users", hc__handle_user_list, true, false, "user_list"},
-    {"POST", "/v1/users", hc__handle_user_add, true, true, "user_add"},
+     "sweep_cancel", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/scenes", hc__handle_scene_list, true, false, "scene_list",
+     NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/scenes/{name}", hc__handle_scene_get, true, false,
+     "scene_get", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/users", hc__handle_user_list, true, false, "user_list", NULL,
+     HC_BODY_NONE, NULL},
+    {"POST", "/v1/users", hc__handle_user_add, true, true, "user_add", NULL,
+     HC_BODY_FIELDS, b_user},
     {"POST", "/v1/users/{name}/revoke", hc__handle_user_revoke, true, false,
-     "user_revoke"},
+     "user_revoke", NULL, HC_BODY_NONE, NULL},
     {"POST", "/v1/users/{name}/tokens", hc__handle_user_token, true, false,
-     "user_token"},
-    {"GET", "/metrics", hc__handle_metrics, false, false, "metrics"},
+     "user_token", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/metrics", hc__handle_metrics, false, false, "metrics", NULL,
+     HC_BODY_NONE, NULL},
 };
 
 /* The table; static storage, never freed. */
@@ -148,4 +185,66 @@ hc__route_match hc__route_find(const char *method, const char *path,
         }
     }
     return path_known ? HC_ROUTE_WRONG_METHOD : HC_ROUTE_NOT_FOUND;
+}
+
+/* The first key of obj not in allowed, or NULL. */
+static const char *unknown_key(const json_t *obj, const char *const *allowed)
+{
+    const char *key;
+    json_t *value;
+    json_object_foreach((json_t *)obj, key, value)
+    {
+        bool known = false;
+        for (const char *const *a = allowed; *a && !known; a++)
+            known = strcmp(*a, key) == 0;
+        if (!known)
+            return key;
+    }
+    return NULL;
+}
+
+bool hc__body_only(hc__request *rq, const json_t *body,
+                   const char *const *allowed, enum MHD_Result *ret)
+{
+    const char *key = unknown_key(body, allowed);
+    if (!key)
+        return true;
+    char field[80], list[256] = "";
+    snprintf(field, sizeof field, "/%.60s", key);
+    for (const char *const *a = allowed; *a; a++) {
+        if (a != allowed)
+            strncat(list, ", ", sizeof list - strlen(list) - 1);
+        strncat(list, *a, sizeof list - strlen(list) - 1);
+    }
+    *ret = hc__reply_error(rq, 400, "bad_request", field,
+                           "%s: unknown field (known fields here: %s)", field,
+                           list);
+    return false;
+}
+
+enum MHD_Result hc__route_run(hc__request *rq)
+{
+    static const char *const none[] = {NULL};
+    const hc__route *route = rq->route;
+    enum MHD_Result ret;
+    if (!hc__query_only(rq, route->query ? route->query : none, &ret))
+        return ret;
+    if (route->body == HC_BODY_FIELDS || route->body == HC_BODY_SWEEP) {
+        if (!(rq->json = hc__body_object(rq, &ret)))
+            return ret;
+        /* A sweep request welcomes extra fields (schema/api-v1.md); a sweep
+         * by scene replaces only the fields it names. */
+        bool strict = route->body == HC_BODY_FIELDS ||
+                      json_object_get(rq->json, "scene") != NULL;
+        if (strict &&
+            !hc__body_only(rq, rq->json, route->body_fields, &ret)) {
+            json_decref(rq->json);
+            rq->json = NULL;
+            return ret;
+        }
+    }
+    ret = route->handler(rq);
+    json_decref(rq->json);
+    rq->json = NULL;
+    return ret;
 }

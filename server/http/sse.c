@@ -280,9 +280,6 @@ static void sse_free(void *cls)
 enum MHD_Result hc__handle_job_events(hc__request *rq)
 {
     enum MHD_Result ret;
-    static const char *const none[] = {NULL};
-    if (!hc__query_only(rq, none, &ret))
-        return ret;
     if (!hc__job_require_visible(rq, &ret))
         return ret;
 

@@ -37,6 +37,18 @@ test_http_router = executable('test_http_router', files('test_http_router.c'),
 test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
   suite : 'http')
 
+# Every route of the table, end to end: unknown query parameters are 400s
+# naming them, declared ones are accepted, strict bodies name their unknown
+# fields.  The routes come from the daemon's own table (route_table_dump).
+route_table_dump = executable('route_table_dump', files('route_table_dump.c'),
+  include_directories : [inc, config_inc],
+  dependencies : [hc_http_dep])
+if python3.found()
+  test('e2e_routes', python3,
+    args : [files('e2e_routes.py'), hertzchaind, route_table_dump],
+    suite : 'e2e', timeout : 240, is_parallel : false)
+endif
+
 # The one status table of every layer (server/common/status.h): stable
 # stored values, one name per code, replies as api-v1.md lists them.
 test_status_table = executable('test_status_table',

@@ -92,6 +92,47 @@ static void malformed_ids_and_unknown_paths_are_404(void **state)
                      HC_ROUTE_NOT_FOUND);
 }
 
+/* Every row of the table routes back to itself and declares consistently
+ * what dispatch enforces (hc__route_run): a JSON body only where a body
+ * rule unpacks or parses it, field lists where the rule needs them, query
+ * parameter names that are non-empty and distinct.  e2e_routes.py checks
+ * the same rows through the real daemon. */
+static void every_row_declares_its_query_and_body(void **state)
+{
+    (void)state;
+    size_t n;
+    const hc__route *routes = hc__routes(&n);
+    for (size_t i = 0; i < n; i++) {
+        const hc__route *r = &routes[i];
+        char path[128] = "";
+        for (const char *p = r->pattern; *p;) {
+            if (strncmp(p, "{id}", 4) == 0) {
+                strcat(path, "7");
+                p += 4;
+            } else if (strncmp(p, "{name}", 6) == 0) {
+                strcat(path, "bob");
+                p += 6;
+            } else {
+                strncat(path, p++, 1);
+            }
+        }
+        const char *label = NULL;
+        assert_int_equal(find(r->method, path, &label, NULL, NULL, NULL),
+                         HC_ROUTE_FOUND);
+        assert_string_equal(label, r->label);
+        assert_int_equal(r->json_body, r->body != HC_BODY_NONE);
+        if (r->body == HC_BODY_FIELDS || r->body == HC_BODY_SWEEP)
+            assert_non_null(r->body_fields);
+        else
+            assert_null(r->body_fields);
+        for (size_t a = 0; r->query && r->query[a]; a++) {
+            assert_true(r->query[a][0] != '\0');
+            for (size_t b = 0; b < a; b++)
+                assert_string_not_equal(r->query[a], r->query[b]);
+        }
+    }
+}
+
 static void bearer_tokens_follow_rfc6750(void **state)
 {
     (void)state;
@@ -134,6 +175,7 @@ int main(void)
         cmocka_unit_test(known_paths_route_to_their_handler),
         cmocka_unit_test(wrong_method_is_405_with_the_allowed_ones),
         cmocka_unit_test(malformed_ids_and_unknown_paths_are_404),
+        cmocka_unit_test(every_row_declares_its_query_and_body),
         cmocka_unit_test(bearer_tokens_follow_rfc6750),
         cmocka_unit_test(static_files_get_their_content_types),
     };

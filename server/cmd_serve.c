@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 #include "cmd_paths.h"
@@ -34,6 +35,10 @@ typedef struct serve_args {
     double max_job_size;         /* 0: default */
     double checkpoint_every_s;   /* 0: default */
     bool example;                /* --example: the README's main job */
+    unsigned max_connections;    /* 0: HC_HTTP_MAX_CONNECTIONS */
+    unsigned max_per_address;    /* 0: HC_HTTP_MAX_PER_ADDRESS */
+    double header_timeout_s;     /* 0: HC_HTTP_HEADER_TIMEOUT_S */
+    double body_timeout_s;       /* 0: HC_HTTP_BODY_TIMEOUT_S */
 } serve_args;
 
 static void serve_usage(FILE *out)
@@ -43,6 +48,10 @@ static void serve_usage(FILE *out)
             "[--workers N] [--web DIR] [--example]\n"
             "                         [--max-queued N] [--max-job-size "
             "GRAIN_STEPS] [--checkpoint-every S]\n"
+            "                         [--max-connections N] "
+            "[--max-connections-per-address N]\n"
+            "                         [--header-timeout S] [--body-timeout "
+            "S]\n"
             "\n"
             "  --listen HOST:PORT   numeric address to listen on (default "
             "127.0.0.1:8080;\n"
@@ -63,6 +72,19 @@ static void serve_usage(FILE *out)
             "more answer 413)\n"
             "  --checkpoint-every S wall seconds between checkpoints of a "
             "running job (default 5)\n"
+            "  --max-connections N  open connections at once (default 2048, "
+            "capped by the\n"
+            "                       descriptor limit); more get 503 at once\n"
+            "  --max-connections-per-address N\n"
+            "                       of them from one client address "
+            "(default 128); more\n"
+            "                       are closed at once\n"
+            "  --header-timeout S   a request's headers must be complete S "
+            "seconds after\n"
+            "                       the connection opened or its previous "
+            "reply (default 10)\n"
+            "  --body-timeout S     and its body S seconds after the headers "
+            "(default 60)\n"
             "  --example            on a database without jobs, run the "
             "paper's steel-grain/\n"
             "                       rubber-wall chain and print where to "
@@ -160,6 +182,27 @@ static int parse_args(int argc, char **argv, serve_args *a)
             if (!parse_positive("--checkpoint-every", v, 3600, &x))
                 return HC_EXIT_USAGE;
             a->checkpoint_every_s = x;
+        } else if ((v = option_value(argc, argv, &i, "--max-connections",
+                                     &missing))) {
+            if (!parse_positive("--max-connections", v, 1e6, &x))
+                return HC_EXIT_USAGE;
+            a->max_connections = (unsigned)x;
+        } else if ((v = option_value(argc, argv, &i,
+                                     "--max-connections-per-address",
+                                     &missing))) {
+            if (!parse_positive("--max-connections-per-address", v, 1e6, &x))
+                return HC_EXIT_USAGE;
+            a->max_per_address = (unsigned)x;
+        } else if ((v = option_value(argc, argv, &i, "--header-timeout",
+                                     &missing))) {
+            if (!parse_positive("--header-timeout", v, 3600, &x))
+                return HC_EXIT_USAGE;
+            a->header_timeout_s = x;
+        } else if ((v = option_value(argc, argv, &i, "--body-timeout",
+                                     &missing))) {
+            if (!parse_positive("--body-timeout", v, 3600, &x))
+                return HC_EXIT_USAGE;
+            a->body_timeout_s = x;
         } else if (missing) {
             fprintf(stderr, "hertzchaind serve: %s needs a value\n",
                     argv[i]);
@@ -172,6 +215,33 @@ static int parse_args(int argc, char **argv, serve_args *a)
         }
     }
     return -1;
+}
+
+/* Raise the soft descriptor limit to the hard one (each connection is a
+ * descriptor) and return the connection cap that fits in it: the asked
+ * one, or fewer (with a warning) when even the hard limit is too low. */
+static unsigned fit_connections(unsigned asked)
+{
+    /* Descriptors besides connections: SQLite files (3 per connection,
+     * pool and workers), the listening socket, epoll, logs. */
+    const rlim_t reserve = 256;
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_NOFILE, &rl) != 0)
+        return asked;
+    if (rl.rlim_cur < rl.rlim_max) {
+        rl.rlim_cur = rl.rlim_max;
+        if (setrlimit(RLIMIT_NOFILE, &rl) != 0)
+            getrlimit(RLIMIT_NOFILE, &rl);
+    }
+    if (rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur >= (rlim_t)asked + reserve)
+        return asked;
+    unsigned fit = rl.rlim_cur > reserve + 16 ? (unsigned)(rl.rlim_cur - reserve)
+                                               : 16;
+    fprintf(stderr, "hertzchaind serve: warning: the descriptor limit is %lu "
+                    "(ulimit -n); serving at most %u connections instead of "
+                    "%u\n",
+            (unsigned long)rl.rlim_cur, fit, asked);
+    return fit;
 }
 
 /* Whether path is a folder. */
@@ -281,6 +351,11 @@ int hc_cmd_serve(int argc, char **argv)
         .db_path = db_path,
         .web_dir = is_dir(web) ? web : NULL,
         .pool = pool,
+        .max_connections = fit_connections(
+            a.max_connections ? a.max_connections : HC_HTTP_MAX_CONNECTIONS),
+        .max_per_address = a.max_per_address,
+        .header_timeout_s = a.header_timeout_s,
+        .body_timeout_s = a.body_timeout_s,
     };
     hc_http_server *srv = hc_http_server_new(&hc, &err);
     if (!srv) {

@@ -12,7 +12,9 @@
 #ifndef HC_HTTP_INTERNAL_H
 #define HC_HTTP_INTERNAL_H
 
+#include <stdarg.h>
 #include <stdbool.h>
+#include <stdio.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <pthread.h>
@@ -33,6 +35,67 @@
 typedef struct hc__request hc__request;
 typedef struct hc__metrics hc__metrics;
 
+/* ---- rate-limited logging (log_limit.c) ------------------------------ */
+
+typedef struct hc__log_limiter hc__log_limiter;
+
+/* A limiter writing to out; NULL on allocation failure. */
+hc__log_limiter *hc__log_limiter_new(FILE *out);
+/* Print the pending summaries and free.  Accepts NULL. */
+void hc__log_limiter_free(hc__log_limiter *l);
+/* Log one line ("hertzchaind: " + text): at most a few lines of one kind
+ * (one format string) per 10 s, the rest counted and summarised. */
+void hc__log_limited(hc__log_limiter *l, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+void hc__log_vlimited(hc__log_limiter *l, const char *fmt, va_list ap);
+/* Print the summaries of windows that have closed (called every tick). */
+void hc__log_limiter_tick(hc__log_limiter *l);
+/* libmicrohttpd's MHD_OPTION_EXTERNAL_LOGGER; cls is the limiter. */
+void hc__log_mhd(void *cls, const char *fmt, va_list ap);
+
+/* ---- the connection guard (conn_guard.c) ----------------------------- */
+
+typedef struct hc__conn_limits {
+    unsigned max_connections;   /* open at once; more get 503 and close */
+    double header_timeout_s;    /* accept (or end of the previous request)
+                                   to complete headers */
+    double body_timeout_s;      /* complete headers to complete body */
+    bool tls;                   /* no canned plain-text replies */
+} hc__conn_limits;
+
+typedef struct hc__conn_stats {
+    unsigned open;              /* counted connections now */
+    unsigned long refused;      /* over max_connections */
+    unsigned long cut_headers;  /* closed past the header deadline */
+    unsigned long cut_body;     /* closed past the body deadline */
+} hc__conn_stats;
+
+typedef struct hc__conn_guard hc__conn_guard;
+
+/* Start the guard and its sweeper thread; NULL on failure.  log must
+ * outlive it. */
+hc__conn_guard *hc__conn_guard_new(const hc__conn_limits *limits,
+                                   hc__log_limiter *log);
+/* Stop the sweeper and free (after MHD_stop_daemon).  Accepts NULL. */
+void hc__conn_guard_free(hc__conn_guard *g);
+/* MHD_OPTION_NOTIFY_CONNECTION; cls is the guard. */
+void hc__conn_guard_notify(void *cls, struct MHD_Connection *conn,
+                           void **socket_context,
+                           enum MHD_ConnectionNotificationCode code);
+/* The request's headers are complete: its body deadline starts.  False
+ * when the connection was refused or already cut (drop it). */
+bool hc__conn_guard_headers_done(hc__conn_guard *g,
+                                 struct MHD_Connection *conn);
+/* The body is complete: no deadline while the handler and reply run. */
+void hc__conn_guard_body_done(hc__conn_guard *g, struct MHD_Connection *conn);
+/* The reply was sent: the next request's header deadline starts. */
+void hc__conn_guard_request_done(hc__conn_guard *g,
+                                 struct MHD_Connection *conn);
+void hc__conn_guard_stats(hc__conn_guard *g, hc__conn_stats *out);
+
 /* The server context: everything a handler may reach, none of it global. */
 struct hc_http_server {
     struct MHD_Daemon *daemon;
@@ -43,6 +106,8 @@ struct hc_http_server {
     hc_store_pool *dbs;            /* connections for handler threads */
     hc_pool *pool;                 /* borrowed */
     hc__metrics *metrics;
+    hc__log_limiter *log;          /* repeated lines summarised */
+    hc__conn_guard *guard;         /* connection cap and deadlines */
     size_t nroutes;
     /* Event streams (sse.c): every open one is on this list; the pump
      * thread resumes a suspended one when its job changed.  lock guards

@@ -8,7 +8,12 @@
  * this 2-core machine while both workers integrate: alike on a quiet
  * machine (14.6k req/s each), while with other processes competing (load
  * average ~10) the pool answered about 40 % more (64 threads fewer to
- * switch between).  An event stream with nothing to send suspends its
+ * switch between).  With epoll an idle connection costs one descriptor
+ * and MHD's per-connection memory pool (32 KiB at most), no thread, so
+ * thousands can be held; conn_guard.c caps them (globally, and per client
+ * address through MHD) and ends requests whose headers or body do not
+ * arrive within their deadlines, however slowly the bytes trickle in.  An
+ * event stream with nothing to send suspends its
  * connection and is resumed by the pump thread when its job changes, so no
  * handler ever blocks a pool thread waiting.  Each request borrows a SQLite
  * connection of its own from the server's hc_store_pool for the handler's
@@ -37,6 +42,9 @@
  * request (a whole long series) holds up only the connections its thread
  * shares, not a whole core's. */
 #define HC_HTTP_THREADS 4
+
+/* listen(2)'s backlog (the kernel caps it at net.core.somaxconn). */
+#define HC_HTTP_BACKLOG 1024
 
 double hc__now_monotonic(void)
 {
@@ -118,7 +126,9 @@ static int listen_on(const char *listen_addr, char *host_out, size_t host_len,
                      listen_addr, strerror(errno));
         goto fail_fd;
     }
-    if (listen(fd, 128) != 0) {
+    /* A deep accept queue: 600 clients connecting at once must not have
+     * SYNs dropped (a dropped SYN costs the client a 1 s retransmit). */
+    if (listen(fd, HC_HTTP_BACKLOG) != 0) {
         hc_error_set(err, HC_EIO, "--listen", "listen on %s: %s", listen_addr,
                      strerror(errno));
         goto fail_fd;
@@ -265,6 +275,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
     hc_http_server *srv = cls;
     hc__request *rq = *con_cls;
     if (!rq) {
+        /* Headers complete: from now on the body deadline runs. */
+        if (!hc__conn_guard_headers_done(srv->guard, conn))
+            return MHD_NO;
         rq = calloc(1, sizeof *rq);
         if (!rq)
             return MHD_NO;
@@ -319,6 +332,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
         return MHD_YES;
     }
 
+    hc__conn_guard_body_done(srv->guard, conn);
     if (rq->body_too_large)
         return hc__reply_error(rq, 413, "too_large", NULL,
                                "the body is over the limit of %zu bytes "
@@ -331,9 +345,11 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
 static void on_completed(void *cls, struct MHD_Connection *conn,
                          void **con_cls, enum MHD_RequestTerminationCode toe)
 {
-    (void)conn;
     (void)toe;
     hc_http_server *srv = cls;
+    /* On a keep-alive connection the next request's header deadline
+     * starts now (idle time counts: an idle connection is closed). */
+    hc__conn_guard_request_done(srv->guard, conn);
     hc__request *rq = *con_cls;
     if (!rq)
         return;
@@ -373,14 +389,30 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
         hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         goto fail_web;
     }
-    unsigned max_conn = cfg->max_connections ? cfg->max_connections : 256;
+    hc__conn_limits limits = {
+        .max_connections = cfg->max_connections ? cfg->max_connections
+                                                : HC_HTTP_MAX_CONNECTIONS,
+        .header_timeout_s = cfg->header_timeout_s > 0
+                                ? cfg->header_timeout_s
+                                : HC_HTTP_HEADER_TIMEOUT_S,
+        .body_timeout_s = cfg->body_timeout_s > 0 ? cfg->body_timeout_s
+                                                  : HC_HTTP_BODY_TIMEOUT_S,
+    };
+    unsigned per_address =
+        cfg->max_per_address ? cfg->max_per_address : HC_HTTP_MAX_PER_ADDRESS;
+    if (!(srv->log = hc__log_limiter_new(stderr)) ||
+        !(srv->guard = hc__conn_guard_new(&limits, srv->log))) {
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot start the connection "
+                                           "guard");
+        goto fail_guard;
+    }
     /* A connection is borrowed only while a handler (or an event stream's
      * read) runs, so at most about one per serving thread is out at once;
      * a few spare ones cover bursts, more are opened on demand and closed
      * when given back. */
     if (!(srv->dbs = hc_store_pool_new(cfg->db_path, 2 * HC_HTTP_THREADS,
                                        err)))
-        goto fail_metrics;
+        goto fail_guard;
 
     char host[300];
     srv->listen_fd = listen_on(cfg->listen, host, sizeof host, err);
@@ -392,13 +424,23 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
     /* A small pool of epoll threads serves every connection; an event
      * stream with nothing to send suspends its connection instead of
      * holding a thread (sse.c). */
+    /* MHD's own limit sits above the guard's: the guard refuses with a
+     * 503 at once, while MHD at its limit would stop accepting and leave
+     * clients waiting in the accept queue.  MHD splits its limit between
+     * the pool's threads. */
+    unsigned mhd_limit = limits.max_connections +
+                         limits.max_connections / 4 + 64 * HC_HTTP_THREADS;
     srv->daemon = MHD_start_daemon(
-        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL |
-            MHD_ALLOW_SUSPEND_RESUME | MHD_USE_ERROR_LOG,
-        0, NULL, NULL, on_request, srv, MHD_OPTION_LISTEN_SOCKET,
-        srv->listen_fd, MHD_OPTION_THREAD_POOL_SIZE,
+        MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
+            MHD_USE_ERROR_LOG,
+        0, NULL, NULL, on_request, srv,
+        /* First, so that every message of MHD goes through it. */
+        MHD_OPTION_EXTERNAL_LOGGER, hc__log_mhd, srv->log,
+        MHD_OPTION_LISTEN_SOCKET, srv->listen_fd, MHD_OPTION_THREAD_POOL_SIZE,
         (unsigned)HC_HTTP_THREADS, MHD_OPTION_NOTIFY_COMPLETED, on_completed,
-        srv, MHD_OPTION_CONNECTION_LIMIT, max_conn,
+        srv, MHD_OPTION_NOTIFY_CONNECTION, hc__conn_guard_notify, srv->guard,
+        MHD_OPTION_CONNECTION_LIMIT, mhd_limit,
+        MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_address,
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120, MHD_OPTION_END);
     if (!srv->daemon) {
         hc_error_set(err, HC_EIO, "--listen",
@@ -416,7 +458,9 @@ fail_fd:
     close(srv->listen_fd);
 fail_dbs:
     hc_store_pool_free(srv->dbs);
-fail_metrics:
+fail_guard:
+    hc__conn_guard_free(srv->guard);
+    hc__log_limiter_free(srv->log);
     hc__metrics_free(srv->metrics);
 fail_web:
     free(srv->web_dir);
@@ -452,6 +496,8 @@ void hc_http_server_free(hc_http_server *srv)
     if (s != MHD_INVALID_SOCKET)
         close(s);
     hc_store_pool_free(srv->dbs);
+    hc__conn_guard_free(srv->guard);
+    hc__log_limiter_free(srv->log);
     hc__metrics_free(srv->metrics);
     free(srv->web_dir);
     pthread_cond_destroy(&srv->changed);

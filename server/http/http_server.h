@@ -26,8 +26,21 @@ typedef struct hc_http_config {
     const char *db_path;         /* the database every request connects to */
     const char *web_dir;         /* static files served at / (may be NULL) */
     struct hc_pool *pool;        /* the worker pool (borrowed) */
-    unsigned max_connections;    /* concurrent connections; 0: 256 */
+    unsigned max_connections;    /* open connections at once; 0: default
+                                    HC_HTTP_MAX_CONNECTIONS */
+    unsigned max_per_address;    /* of them from one client address; 0:
+                                    HC_HTTP_MAX_PER_ADDRESS */
+    double header_timeout_s;     /* headers complete within this of accept
+                                    (or of the previous reply); 0: default */
+    double body_timeout_s;       /* body complete within this of the
+                                    headers; 0: default */
 } hc_http_config;
+
+/* Defaults of the connection limits (README, "Limits"). */
+#define HC_HTTP_MAX_CONNECTIONS 2048u
+#define HC_HTTP_MAX_PER_ADDRESS 128u
+#define HC_HTTP_HEADER_TIMEOUT_S 10.0
+#define HC_HTTP_BODY_TIMEOUT_S 60.0
 
 typedef struct hc_http_server hc_http_server;
 

@@ -17,6 +17,18 @@ cc = meson.get_compiler('c')
 # file locks).  No GNU extensions.
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
 
+# Stricter warnings, all errors (werror above), for every target: server
+# (engine, analysis, common, json, sweep, store, jobs, http, commands),
+# client, tests and benchmarks.  -Wconversion (with -Wsign-conversion and
+# -Wfloat-conversion, which it implies for C) is clean in every directory,
+# so it is pinned project-wide too; a narrowing that can overflow is
+# checked where it happens, not cast away.  -Wnull-dereference only sees
+# what the optimiser proves, so it bites in the default debugoptimized
+# build.
+add_project_arguments(cc.get_supported_arguments(
+  '-Wshadow', '-Wcast-qual', '-Wnull-dereference', '-Wconversion'),
+  language : 'c')
+
 m_dep = cc.find_library('m', required : true)
 thread_dep = dependency('threads')
 gsl_dep = dependency('gsl')

@@ -8,6 +8,7 @@
 #include <jansson.h>
 
 #include "client.h"
+#include "common/unconst.h"
 #include "progress.h"
 #include "table.h"
 
@@ -78,7 +79,7 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
     const char *k;
     json_t *v;
     /* The run's own figures: top-level scalars and the energy section. */
-    json_object_foreach((json_t *)results, k, v) {
+    json_object_foreach((json_t *)hc__unconst(results), k, v) {
         if (!json_is_object(v) && !json_is_array(v))
             hc__print_readable(f, v, k, 2);
     }
@@ -87,7 +88,7 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
         hc__print_readable(f, energy, "energy", 2);
     /* Every other section is an analysis; name them with their outcome. */
     bool any = false;
-    json_object_foreach((json_t *)results, k, v) {
+    json_object_foreach((json_t *)hc__unconst(results), k, v) {
         if (strcmp(k, "energy") == 0 || strcmp(k, "intervals_us") == 0 ||
             !(json_is_object(v) || json_is_array(v)))
             continue;

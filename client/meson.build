@@ -22,5 +22,5 @@ hertzchain_sources = files(
 
 hertzchain = executable('hertzchain', hertzchain_sources,
   include_directories : [config_inc],
-  dependencies : [curl_dep, jansson_dep, m_dep],
+  dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep],
   install : true)

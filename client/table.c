@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/unconst.h"
+
 struct hc__table {
     size_t ncols;
     size_t nrows, cap;      /* rows, header included as row 0 */
@@ -157,7 +159,7 @@ void hc__print_readable(FILE *f, const json_t *v, const char *prefix,
     if (json_is_object(v)) {
         const char *k;
         json_t *e;
-        json_object_foreach((json_t *)v, k, e) {
+        json_object_foreach((json_t *)hc__unconst(v), k, e) {
             char path[256];
             if (prefix && *prefix)
                 snprintf(path, sizeof path, "%s.%s", prefix, k);

@@ -203,10 +203,8 @@ static int sink_series(void *ctx, const hc_sample *s)
         note_io_error(c, path);
         return 1;
     }
-#ifdef HC_HAVE_ANALYSES
     if (c->collector && hc_collector_series(c->collector, s) != 0)
         return 1;
-#endif
     return 0;
 }
 
@@ -244,13 +242,9 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         note_io_error(c, path);
         return 1;
     }
-#ifdef HC_HAVE_ANALYSES
     if (c->collector &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
-#else
-    (void)step;
-#endif
     return 0;
 }
 
@@ -573,23 +567,19 @@ int hc_cmd_run(int argc, char **argv)
     /* 2. The record plan (widened by what the analyses need) and the run. */
     hc_record_plan plan;
     hc_record_plan_from_spec(spec, &plan);
-#ifdef HC_HAVE_ANALYSES
     hc_analysis_extend_plan(spec, &plan);
-#endif
     if (!(sim = hc_sim_new(spec, &plan, &err))) {
         fprintf(stderr, "hertzchaind: %s%s\n",
                 err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
         status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_RUN_FAILED;
         goto done;
     }
-#ifdef HC_HAVE_ANALYSES
     if (hc_analysis_selected(spec) != 0 &&
         !(ctx.collector = hc_collector_new(spec, hc_sim_system(sim),
                                            hc_sim_plan(sim), &err))) {
         fprintf(stderr, "hertzchaind: %s\n", err.message);
         goto done;
     }
-#endif
 
     /* 3. DIR: stale outputs go first, then the streams open. */
     if (make_dirs(out_dir) != 0) {
@@ -632,7 +622,6 @@ int hc_cmd_run(int argc, char **argv)
     }
     const hc_run_summary *sum = hc_sim_summary(sim);
 
-#ifdef HC_HAVE_ANALYSES
     /* 4. Analyses, from what the collector kept. */
     if (ctx.collector) {
         if (hc_analysis_run(ctx.collector, sum, &analyses, &err) != HC_OK) {
@@ -645,9 +634,6 @@ int hc_cmd_run(int argc, char **argv)
             goto done;
         }
     }
-#else
-    (void)write_curves;
-#endif
 
     /* 5. results.json last: its presence means success. */
     if (!(results = hc_results_to_json(spec, hc_sim_system(sim), sum,
@@ -679,12 +665,8 @@ done:
     if (ctx.grain_velocities)
         fclose(ctx.grain_velocities);
     json_decref(results);
-#ifdef HC_HAVE_ANALYSES
     hc_analysis_results_free(analyses);
     hc_collector_free(ctx.collector);
-#else
-    (void)analyses;
-#endif
     hc_sim_free(sim);
     free(spec);
     free(text);

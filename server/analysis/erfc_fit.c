@@ -76,11 +76,12 @@ static int erfc_df(const gsl_vector *x, void *params, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
-/* One fit from x0 on d (see hc__nlin_solve). */
-static int erfc_solve(const erfc_data *d, const double x0[ERFC_PARAMS],
+/* One fit from x0 on d (see hc__nlin_solve).  d is not const because GSL
+ * hands its params to the callbacks as void *; they only read it. */
+static int erfc_solve(erfc_data *d, const double x0[ERFC_PARAMS],
                       hc__nlin_solution *sol)
 {
-    return hc__nlin_solve(erfc_f, erfc_df, (void *)d, d->n, ERFC_PARAMS, x0,
+    return hc__nlin_solve(erfc_f, erfc_df, d, d->n, ERFC_PARAMS, x0,
                           ERFC_MAX_ITER, sol);
 }
 

@@ -38,7 +38,13 @@ static int emit_file(FILE *out, const char *path, int index)
             fclose(in);
             return 1;
         }
-        fprintf(out, "%s%d,", n % 24 == 0 ? "\n    " : "", c);
+        /* Bytes above 127 as character constants ('\xc2'): as ints they
+         * would not fit a signed char (-Wconversion). */
+        const char *sep = n % 24 == 0 ? "\n    " : "";
+        if (c < 128)
+            fprintf(out, "%s%d,", sep, c);
+        else
+            fprintf(out, "%s'\\x%02x',", sep, (unsigned)c);
         n++;
     }
     fprintf(out, "\n    0};\n\n");

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/unconst.h"
 #include "http/http_internal.h"
 
 const char *hc__error_code_for_status(unsigned status)
@@ -83,8 +84,9 @@ struct MHD_Response *hc__json_response(json_t *doc)
         if (!resp)
             free(text);
     } else {
-        resp = MHD_create_response_from_buffer(
-            sizeof oom_body - 1, (void *)oom_body, MHD_RESPMEM_PERSISTENT);
+        resp = MHD_create_response_from_buffer(sizeof oom_body - 1,
+                                               hc__unconst(oom_body),
+                                               MHD_RESPMEM_PERSISTENT);
     }
     if (resp) {
         MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,

@@ -11,9 +11,7 @@
 
 #include "json/json_build.h"
 
-#ifdef HC_HAVE_ANALYSES
 #include "json/analysis_json.h"
-#endif
 
 
 /* results.json in the order of schema/api-v1.md "Results".  Returns a new
@@ -77,12 +75,8 @@ json_t *hc_results_to_json(const hc_spec *spec, const hc_system *sys,
                  json_integer(sum->stiffest_contact));
     hc__json_set(&ok, r, "resumed", json_boolean(sum->resumed));
 
-#ifdef HC_HAVE_ANALYSES
     if (analyses && hc_analysis_results_add_json(analyses, r) != 0)
         ok = 0;
-#else
-    (void)analyses;
-#endif
     return hc__json_built(r, ok);
 }
 

@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "common/sha256.h"
+#include "common/unconst.h"
 #include "json/json_build.h"
 
 #define PATH_MAX_LEN HC_ERROR_FIELD_MAX
@@ -107,7 +108,7 @@ static int check_object(const json_t *v, const char *path,
         return fail(err, path, "expected an object, got %s", got_name(v));
     const char *key;
     json_t *value;
-    json_object_foreach((json_t *)v, key, value) {
+    json_object_foreach((json_t *)hc__unconst(v), key, value) {
         bool known = false;
         for (size_t i = 0; allowed[i]; i++)
             if (strcmp(key, allowed[i]) == 0)

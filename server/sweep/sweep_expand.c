@@ -290,10 +290,10 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
             pj = json_deep_copy(json_array_get(req->specs, p));
             if (pj && !json_is_string(json_object_get(pj, "name"))) {
                 char name[HC_SPEC_NAME_MAX] = "";
-                char idx[24];
-                snprintf(idx, sizeof idx, " [%zu]", p);
-                append_utf8(name, sizeof name - strlen(idx), ex->name);
-                strcat(name, idx);
+                char suffix[24];
+                snprintf(suffix, sizeof suffix, " [%zu]", p);
+                append_utf8(name, sizeof name - strlen(suffix), ex->name);
+                strcat(name, suffix);
                 json_object_set_new(pj, "name", json_string(name));
             }
             if (pj)

@@ -140,6 +140,10 @@ int hc_sweep_set_path(json_t *root, const char *path, json_t *value,
     int rc = hc_sweep_check_value(path, value, err);
     if (rc != HC_OK)
         return rc;
+    /* Known to exist now: hc_sweep_check_value refused unknown paths. */
+    const path_entry *entry = find_path(path);
+    if (!entry)
+        return hc_error_set(err, HC_EINVAL, NULL, "unknown path %s", path);
     if (!json_is_object(root))
         return hc_error_set(err, HC_EINVAL, NULL, "the spec is not an object");
 
@@ -183,7 +187,7 @@ int hc_sweep_set_path(json_t *root, const char *path, json_t *value,
 
     /* An integral real (38.0) for an integer field is stored as an integer:
      * the spec parser is strict about the JSON type. */
-    json_t *stored = json_is_real(value) && find_path(path)->kind == PK_INTEGER
+    json_t *stored = json_is_real(value) && entry->kind == PK_INTEGER
                          ? json_integer((json_int_t)json_real_value(value))
                          : json_incref(value);
     if (!stored || json_object_set_new(obj, seg, stored) != 0)

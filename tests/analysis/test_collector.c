@@ -101,7 +101,7 @@ static void buffers_are_bounded(void **state)
     assert_int_equal(a.stride, 1024);
     assert_true(a.rows * a.stride + a.pending == total);
     for (size_t r = 0; r < a.rows; r++)
-        assert_true(fabs(a.data[r] - ((double)(r * a.stride) + (a.stride - 1) / 2.0)) < 1e-9);
+        assert_true(fabs(a.data[r] - ((double)(r * a.stride) + (double)(a.stride - 1) / 2.0)) < 1e-9);
     for (size_t r = 0; r < b.rows; r++)
         assert_true(b.data[r] == (double)(r * b.stride));
     assert_true((b.rows - 1) * b.stride < total && b.rows * b.stride >= total);

@@ -224,7 +224,7 @@ static void ergodicity_of_independent_grains(void **state)
     for (int k = 0; k < ROWS; k++) {
         t[k] = 10.0 * k;
         for (int i = 0; i < G; i++)
-            e[(size_t)k * G + i] = gsl_ran_exponential(rng, 1e-7);
+            e[(size_t)(k * G + i)] = gsl_ran_exponential(rng, 1e-7);
     }
     assert_int_equal(hc_ergodicity_omega(e, ROWS, G, om), HC_OK);
     hc_ergodicity_result r = {.grains = G};
@@ -236,7 +236,7 @@ static void ergodicity_of_independent_grains(void **state)
 
     for (int k = 0; k < ROWS; k++)
         for (int i = 0; i < G; i++)
-            e[(size_t)k * G + i] = 1e-7 * (1.0 + 0.5 * sin(i)) +
+            e[(size_t)(k * G + i)] = 1e-7 * (1.0 + 0.5 * sin(i)) +
                                    gsl_ran_gaussian(rng, 1e-8);
     assert_int_equal(hc_ergodicity_omega(e, ROWS, G, om), HC_OK);
     assert_int_equal(hc_ergodicity_exponent(t, om, ROWS, &r), HC_OK);

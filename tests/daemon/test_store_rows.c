@@ -54,7 +54,7 @@ static void test_roundtrip_bit_exact(void **state)
     for (int r = 0; r < ROWS; r++) {
         steps[r] = 7 * (int64_t)r + 3;
         data[3 * r] = 0.25 * r;
-        data[3 * r + 1] = tricky[r % nt];
+        data[3 * r + 1] = tricky[(size_t)r % nt];
         data[3 * r + 2] = sin(r) * 1e-9;
     }
     /* Three chunks of unequal size, one of them empty (skipped). */
@@ -185,7 +185,7 @@ static void test_decimation_keeps_extremes(void **state)
     }
     data[3 * 31337 + 1] = 42.0;
     data[3 * 77777 + 2] = -17.0;
-    for (int k = 0; k * 4096 < ROWS; k++) {
+    for (size_t k = 0; k * 4096 < ROWS; k++) {
         size_t n = ROWS - k * 4096 < 4096 ? ROWS - k * 4096 : 4096;
         hc_store_chunk c = {0, 3, n, steps + 4096 * k, data + 3 * 4096 * k};
         assert_int_equal(hc_store_append(f->db, f->job, &c, 1, NULL, &err), HC_OK);
@@ -207,7 +207,7 @@ static void test_decimation_keeps_extremes(void **state)
         assert_true(rows.nrows <= max_points[k]);
         assert_true(rows.nrows >= 1);
         /* The global extremes of every column survive... */
-        for (int c = 1; c < 3; c++) {
+        for (size_t c = 1; c < 3; c++) {
             int saw_min = 0, saw_max = 0;
             for (size_t i = 0; i < rows.nrows; i++) {
                 saw_min |= rows.data[3 * i + c] == gmin[c];
@@ -266,7 +266,7 @@ static void test_decimation_wide_stream(void **state)
         steps[r] = r;
         data[(size_t)r * NC] = r;
         for (int c = 1; c < NC; c++)
-            data[(size_t)r * NC + c] = 0.001 * ((r * 31 + c * 17) % 997);
+            data[(size_t)(r * NC + c)] = 0.001 * ((r * 31 + c * 17) % 997);
     }
     data[(size_t)1234 * NC + 77] = 9.0;     /* the peak of the matrix */
     data[(size_t)2345 * NC + 5] = -3.0;     /* its minimum */

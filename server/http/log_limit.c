@@ -87,17 +87,20 @@ void hc__log_vlimited(hc__log_limiter *l, const char *fmt, va_list ap)
             line[i] = '?';
     double now = hc__now_monotonic();
     pthread_mutex_lock(&l->mu);
-    log_kind *k = NULL;
-    for (int i = 0; i < HC_LOG_KINDS && !k; i++)
-        if (l->kinds[i].key == fmt || !l->kinds[i].key ||
-            i == HC_LOG_KINDS - 1)
+    /* This kind's slot, else the first free one, else the shared last. */
+    log_kind *k = &l->kinds[HC_LOG_KINDS - 1];
+    for (int i = 0; i < HC_LOG_KINDS - 1; i++)
+        if (l->kinds[i].key == fmt || !l->kinds[i].key) {
             k = &l->kinds[i];
+            break;
+        }
     if (k->key != fmt && k->key)
         summarise(l, k);   /* the shared last slot changes kind */
     if (k->key != fmt) {
         k->key = fmt;
         k->window_start = now;
-        k->printed = k->suppressed = 0;
+        k->printed = 0;
+        k->suppressed = 0;
     }
     if (now - k->window_start >= HC_LOG_WINDOW_S) {
         summarise(l, k);

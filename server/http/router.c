@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "common/unconst.h"
 #include "http/handlers.h"
 
 /* Query parameters of the routes that take any (NULL-terminated lists);
@@ -192,7 +193,7 @@ static const char *unknown_key(const json_t *obj, const char *const *allowed)
 {
     const char *key;
     json_t *value;
-    json_object_foreach((json_t *)obj, key, value)
+    json_object_foreach((json_t *)hc__unconst(obj), key, value)
     {
         bool known = false;
         for (const char *const *a = allowed; *a && !known; a++)

@@ -12,8 +12,8 @@
  * written, so a failed run never leaves a results.json behind, nor a
  * stream that is not its own.
  *
- * Exit codes (commands.h): 0 success, 1 I/O error writing DIR, 2 invalid
- * spec or usage, 3 failed run.
+ * Exit codes (common/exit_codes.h, the client's): 0 success, 1 failed run,
+ * 2 invalid spec or usage, 3 I/O error writing DIR.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -203,10 +203,8 @@ static int sink_series(void *ctx, const hc_sample *s)
         note_io_error(c, path);
         return 1;
     }
-#ifdef HC_HAVE_ANALYSES
     if (c->collector && hc_collector_series(c->collector, s) != 0)
         return 1;
-#endif
     return 0;
 }
 
@@ -244,13 +242,9 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         note_io_error(c, path);
         return 1;
     }
-#ifdef HC_HAVE_ANALYSES
     if (c->collector &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
-#else
-    (void)step;
-#endif
     return 0;
 }
 
@@ -538,7 +532,7 @@ int hc_cmd_run(int argc, char **argv)
         return HC_EXIT_USAGE;
     }
 
-    int status = HC_EXIT_RUN_FAILED;
+    int status = HC_EXIT_JOB_FAILED;
     hc_error err;
     hc_error_clear(&err);
     run_ctx ctx;
@@ -573,23 +567,19 @@ int hc_cmd_run(int argc, char **argv)
     /* 2. The record plan (widened by what the analyses need) and the run. */
     hc_record_plan plan;
     hc_record_plan_from_spec(spec, &plan);
-#ifdef HC_HAVE_ANALYSES
     hc_analysis_extend_plan(spec, &plan);
-#endif
     if (!(sim = hc_sim_new(spec, &plan, &err))) {
         fprintf(stderr, "hertzchaind: %s%s\n",
                 err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
-        status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_RUN_FAILED;
+        status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_JOB_FAILED;
         goto done;
     }
-#ifdef HC_HAVE_ANALYSES
     if (hc_analysis_selected(spec) != 0 &&
         !(ctx.collector = hc_collector_new(spec, hc_sim_system(sim),
                                            hc_sim_plan(sim), &err))) {
         fprintf(stderr, "hertzchaind: %s\n", err.message);
         goto done;
     }
-#endif
 
     /* 3. DIR: stale outputs go first, then the streams open. */
     if (make_dirs(out_dir) != 0) {
@@ -627,17 +617,16 @@ int hc_cmd_run(int argc, char **argv)
     }
     if (rc != HC_OK) {
         fprintf(stderr, "hertzchaind: run failed: %s\n", err.message);
-        status = HC_EXIT_RUN_FAILED;
+        status = HC_EXIT_JOB_FAILED;
         goto done;
     }
     const hc_run_summary *sum = hc_sim_summary(sim);
 
-#ifdef HC_HAVE_ANALYSES
     /* 4. Analyses, from what the collector kept. */
     if (ctx.collector) {
         if (hc_analysis_run(ctx.collector, sum, &analyses, &err) != HC_OK) {
             fprintf(stderr, "hertzchaind: analyses failed: %s\n", err.message);
-            status = HC_EXIT_RUN_FAILED;
+            status = HC_EXIT_JOB_FAILED;
             goto done;
         }
         if (write_curves(&ctx, analyses) != 0) {
@@ -645,9 +634,6 @@ int hc_cmd_run(int argc, char **argv)
             goto done;
         }
     }
-#else
-    (void)write_curves;
-#endif
 
     /* 5. results.json last: its presence means success. */
     if (!(results = hc_results_to_json(spec, hc_sim_system(sim), sum,
@@ -679,12 +665,8 @@ done:
     if (ctx.grain_velocities)
         fclose(ctx.grain_velocities);
     json_decref(results);
-#ifdef HC_HAVE_ANALYSES
     hc_analysis_results_free(analyses);
     hc_collector_free(ctx.collector);
-#else
-    (void)analyses;
-#endif
     hc_sim_free(sim);
     free(spec);
     free(text);

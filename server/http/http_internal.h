@@ -12,7 +12,9 @@
 #ifndef HC_HTTP_INTERNAL_H
 #define HC_HTTP_INTERNAL_H
 
+#include <stdarg.h>
 #include <stdbool.h>
+#include <stdio.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <pthread.h>
@@ -33,6 +35,67 @@
 typedef struct hc__request hc__request;
 typedef struct hc__metrics hc__metrics;
 
+/* ---- rate-limited logging (log_limit.c) ------------------------------ */
+
+typedef struct hc__log_limiter hc__log_limiter;
+
+/* A limiter writing to out; NULL on allocation failure. */
+hc__log_limiter *hc__log_limiter_new(FILE *out);
+/* Print the pending summaries and free.  Accepts NULL. */
+void hc__log_limiter_free(hc__log_limiter *l);
+/* Log one line ("hertzchaind: " + text): at most a few lines of one kind
+ * (one format string) per 10 s, the rest counted and summarised. */
+void hc__log_limited(hc__log_limiter *l, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+void hc__log_vlimited(hc__log_limiter *l, const char *fmt, va_list ap);
+/* Print the summaries of windows that have closed (called every tick). */
+void hc__log_limiter_tick(hc__log_limiter *l);
+/* libmicrohttpd's MHD_OPTION_EXTERNAL_LOGGER; cls is the limiter. */
+void hc__log_mhd(void *cls, const char *fmt, va_list ap);
+
+/* ---- the connection guard (conn_guard.c) ----------------------------- */
+
+typedef struct hc__conn_limits {
+    unsigned max_connections;   /* open at once; more get 503 and close */
+    double header_timeout_s;    /* accept (or end of the previous request)
+                                   to complete headers */
+    double body_timeout_s;      /* complete headers to complete body */
+    bool tls;                   /* no canned plain-text replies */
+} hc__conn_limits;
+
+typedef struct hc__conn_stats {
+    unsigned open;              /* counted connections now */
+    unsigned long refused;      /* over max_connections */
+    unsigned long cut_headers;  /* closed past the header deadline */
+    unsigned long cut_body;     /* closed past the body deadline */
+} hc__conn_stats;
+
+typedef struct hc__conn_guard hc__conn_guard;
+
+/* Start the guard and its sweeper thread; NULL on failure.  log must
+ * outlive it. */
+hc__conn_guard *hc__conn_guard_new(const hc__conn_limits *limits,
+                                   hc__log_limiter *log);
+/* Stop the sweeper and free (after MHD_stop_daemon).  Accepts NULL. */
+void hc__conn_guard_free(hc__conn_guard *g);
+/* MHD_OPTION_NOTIFY_CONNECTION; cls is the guard. */
+void hc__conn_guard_notify(void *cls, struct MHD_Connection *conn,
+                           void **socket_context,
+                           enum MHD_ConnectionNotificationCode code);
+/* The request's headers are complete: its body deadline starts.  False
+ * when the connection was refused or already cut (drop it). */
+bool hc__conn_guard_headers_done(hc__conn_guard *g,
+                                 struct MHD_Connection *conn);
+/* The body is complete: no deadline while the handler and reply run. */
+void hc__conn_guard_body_done(hc__conn_guard *g, struct MHD_Connection *conn);
+/* The reply was sent: the next request's header deadline starts. */
+void hc__conn_guard_request_done(hc__conn_guard *g,
+                                 struct MHD_Connection *conn);
+void hc__conn_guard_stats(hc__conn_guard *g, hc__conn_stats *out);
+
 /* The server context: everything a handler may reach, none of it global. */
 struct hc_http_server {
     struct MHD_Daemon *daemon;
@@ -43,6 +106,8 @@ struct hc_http_server {
     hc_store_pool *dbs;            /* connections for handler threads */
     hc_pool *pool;                 /* borrowed */
     hc__metrics *metrics;
+    hc__log_limiter *log;          /* repeated lines summarised */
+    hc__conn_guard *guard;         /* connection cap and deadlines */
     size_t nroutes;
     /* Event streams (sse.c): every open one is on this list; the pump
      * thread resumes a suspended one when its job changed.  lock guards
@@ -71,9 +136,22 @@ void hc__sse_pump_stop(hc_http_server *srv);
  * the connection (only when MHD itself failed). */
 typedef enum MHD_Result (*hc__handler)(hc__request *rq);
 
+/* How a route's body is unpacked (hc__route_run). */
+typedef enum hc__body_rule {
+    HC_BODY_NONE = 0,   /* no body is read */
+    HC_BODY_SPEC,       /* a v1 spec: the handler parses the text with the
+                           spec parser, which rejects unknown fields */
+    HC_BODY_SWEEP,      /* a sweep request (extra fields welcome) or, when
+                           it has "scene", a sweep by scene whose fields
+                           must all be in body_fields; parsed into rq->json */
+    HC_BODY_FIELDS      /* an object of body_fields only; into rq->json */
+} hc__body_rule;
+
 /* One row of the static routing table.  Path patterns are literal segments
  * and the placeholders {id} (a positive decimal job id) and {name} (a user
- * name); a path that matches a pattern with another method answers 405. */
+ * name); a path that matches a pattern with another method answers 405.
+ * Fields after label may be left out of an initializer: no query
+ * parameters, no body. */
 typedef struct hc__route {
     const char *method;
     const char *pattern;
@@ -81,10 +159,21 @@ typedef struct hc__route {
     bool auth;          /* needs a valid Bearer token */
     bool json_body;     /* takes a JSON body: Content-Type must say so */
     const char *label;  /* the route's name in /metrics */
+    const char *const *query;       /* the query parameters it takes,
+                                       NULL-terminated; NULL: none */
+    hc__body_rule body;
+    const char *const *body_fields; /* HC_BODY_FIELDS / _SWEEP: the fields
+                                       allowed, NULL-terminated */
 } hc__route;
 
 /* The routing table and its length (router.c); static and read-only. */
 const hc__route *hc__routes(size_t *count);
+
+/* Run rq->route's handler once the row's declarations hold: every query
+ * parameter is one the row names (else 400 naming the first unknown one),
+ * and a body the row unpacks is a JSON object (rq->json, freed after the
+ * handler) without unknown fields (else 400 naming the field). */
+enum MHD_Result hc__route_run(hc__request *rq);
 
 typedef enum hc__route_match {
     HC_ROUTE_FOUND = 0,
@@ -121,6 +210,8 @@ struct hc__request {
     bool body_too_large;
 
     const hc__route *route;
+    json_t *json;                     /* the parsed body of a route whose
+                                         row unpacks it (hc__route_run) */
     int64_t id;                       /* {id} of the path, or 0 */
     char name[HC_HTTP_NAME_MAX];      /* {name} of the path, or "" */
     hc__user user;
@@ -177,15 +268,16 @@ enum MHD_Result hc__reply_owned(hc__request *rq, unsigned status,
                                 const char *content_type, char *data,
                                 size_t len);
 
-/* Reply to a failed store or pool call: HC_EINVAL → 400 naming err->field,
- * HC_STORE_ENOTFOUND → 404, ECONFLICT → 409, EUNAUTHORIZED → 401,
- * EBUSY / HC_JOBS_ESTOPPING → 503, HC_JOBS_ETOO_MANY → 429,
- * HC_JOBS_ETOO_LARGE → 413 (messages kept: they state the limits), anything
- * else → 500 with the detail logged on stderr, not sent. */
+/* Reply to a failed call of any layer with the status, API code and detail
+ * its row of the status table says (common/status.h: e.g. HC_EINVAL → 400
+ * naming err->field, HC_STORE_ENOTFOUND → 404, HC_JOBS_ETOO_MANY → 429 with
+ * the message stating the limit); a code whose row says INTERNAL is a 500
+ * whose name and detail go to stderr, not to the client. */
 enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
                                       const hc_error *err);
 
-/* The error code string of a status ("not_found" for 404). */
+/* The error code string of a status ("not_found" for 404): the API code of
+ * the HTTP layer's row for it in the status table. */
 const char *hc__error_code_for_status(unsigned status);
 
 /* ---- query strings (query.c) --------------------------------------- */
@@ -240,6 +332,13 @@ bool hc__content_type_is_json(struct MHD_Connection *conn);
 /* Parse the body as a JSON object; replies 400 (with the position of a
  * syntax error) and returns NULL otherwise.  New reference. */
 json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
+
+/* Check that every key of the object body is in allowed (NULL-terminated);
+ * else reply 400 naming the first unknown one as a JSON pointer ("/nmae"),
+ * with the allowed fields in the message (as the spec parser does), and
+ * return false (router.c). */
+bool hc__body_only(hc__request *rq, const json_t *body,
+                   const char *const *allowed, enum MHD_Result *ret);
 
 /* ---- time ------------------------------------------------------------ */
 

@@ -239,7 +239,7 @@ static void stderrs(const double x[ERFC_PARAMS],
 /* The residuals' correlation in the errors: the Jacobian and residuals of
  * the scaled problem at x, then the Newey–West covariance.  HC_ENOMEM or
  * HC_OK. */
-static int hac(const erfc_data *d, const hc__nlin_solution *sol,
+static int hac(erfc_data *d, const hc__nlin_solution *sol,
                double cov[HC__NLIN_MAX_P][HC__NLIN_MAX_P], size_t *bandwidth,
                double *tau_int)
 {
@@ -253,8 +253,8 @@ static int hac(const erfc_data *d, const hc__nlin_solution *sol,
     gsl_vector_const_view xv = gsl_vector_const_view_array(sol->x, ERFC_PARAMS);
     gsl_vector_view rv = gsl_vector_view_array(r, n);
     gsl_matrix_view Jv = gsl_matrix_view_array(J, n, ERFC_PARAMS);
-    erfc_f(&xv.vector, (void *)d, &rv.vector);
-    erfc_df(&xv.vector, (void *)d, &Jv.matrix);
+    erfc_f(&xv.vector, d, &rv.vector);
+    erfc_df(&xv.vector, d, &Jv.matrix);
     double A[HC__NLIN_MAX_P][HC__NLIN_MAX_P];
     memcpy(A, sol->cov, sizeof A);
     *bandwidth = hc__hac_covariance(J, r, n, ERFC_PARAMS, A, cov);

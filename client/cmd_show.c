@@ -70,6 +70,14 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     if (results && json_is_object(results)) {
         fputs("results:\n", f);
         hc__print_readable(f, results, NULL, 2);
+        /* The errors above are one trajectory's (results "uncertainties"):
+         * say where the chaotic spread is measured. */
+        if (json_is_string(json_object_get(results, "uncertainties")))
+            fprintf(f, "note: every stderr above is this run's own (its "
+                       "correlation in time included); none includes the "
+                       "chaotic spread between trajectories. For that run "
+                       "an ensemble: a sweep with --replicas K (hertzchain help "
+                       "sweep)\n");
     }
 }
 

@@ -111,8 +111,11 @@ try {
     check(r.jobs && r.jobs.length === p.runs.length && p.runs.every((run, i) => r.jobs[i].id === run.job_id && r.jobs[i].href === `#/job/${run.job_id}`),
       `row ${p.point}: the job links are its runs' job ids`, JSON.stringify(r.jobs));
   }
-  check(cols.includes('tau_star_us') && cols.includes('impulse_slope_left_kn') && !cols.includes('dct_peak_hz'),
-    'result columns: those with values (no DCT peak without a listed grain)', cols.join());
+  // τ* has a column only where some run's erfc fit converged: a 3000 µs
+  // N = 10 run shows no relaxation Eq. (3) describes, and is refused.
+  const anyTau = sweep.points.some((p) => p.results.tau_star_us && p.results.tau_star_us.n > 0);
+  check(cols.includes('tau_star_us') === anyTau && cols.includes('kappa_final') && cols.includes('impulse_slope_left_kn') && !cols.includes('dct_peak_hz'),
+    'result columns: those with values (no DCT peak without a listed grain, τ* only where a fit converged)', cols.join());
   // a link leads to that job's page
   const firstJob = sweep.points[0].runs[0].job_id;
   await page.click(`#sweep-table a[data-job="${firstJob}"]`);

@@ -223,6 +223,33 @@ try {
     check(/p\/\(p\+2\)/.test(vir.sub) && /p = 2\.5/.test(vir.sub) && !/n\/\(n\+2\)|n = /.test(vir.sub + vir.param) && /p\/\(p\+2\)/.test(vir.param),
       'the job page calls the contact exponent p', `${vir.sub} | ${vir.param}`);
   }
+  // the wall-impulse lines are the server's stored fits: intercept + slope·t
+  // of results.json over the late window, nothing before it
+  {
+    const wi = results.wall_impulse;
+    const lateFrom = wi.late_start_us ?? results.late_start_us;
+    check(Number.isFinite(lateFrom) && lateFrom > 0, 'results name the late window', String(lateFrom));
+    const lines = await page.evaluate(() => {
+      const u = document.querySelector('#plot-wall_impulse .hc-plot')._uplot;
+      return { labels: u.series.map((x) => x.label), data: u.data };
+    });
+    const bad = [];
+    let drawnPts = 0;
+    for (const [k, sideName] of [[3, 'left'], [4, 'right']]) {
+      const q = wi[sideName];
+      const f = lines.data[k];
+      check(lines.labels[k] === `${sideName} fit` && f, `the ${sideName} wall's fit line is drawn`, JSON.stringify(lines.labels));
+      if (!f) continue;
+      lines.data[0].forEach((t, i) => {
+        if (t < lateFrom) { if (f[i] !== null) bad.push([sideName, t, f[i], 'before the window']); return; }
+        if (f[i] === null) return;       // past the stored curve's last row
+        drawnPts++;
+        const want = q.intercept + q.slope * t;
+        if (Math.abs(f[i] - want) > 1e-9 * Math.abs(want)) bad.push([sideName, t, f[i], want]);
+      });
+    }
+    check(bad.length === 0 && drawnPts > 20, 'the wall-impulse fit lines are intercept + slope·t over the late window', JSON.stringify({ drawnPts, bad: bad.slice(0, 3) }));
+  }
   // issue 16: readable ticks: each label is its tick, no "0.2e5"
   {
     const ticks = await page.evaluate(() => {

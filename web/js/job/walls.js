@@ -1,9 +1,12 @@
 // Contacts and the walls: grain–grain / grain–wall contacts in compression
-// (paper Fig. 7a, c) and the cumulative wall impulse with the late-window
-// linear fit the server made (Figs. 7b, d and 8).
+// (paper Figs. 7a, c) and the cumulative wall impulse with the late-window
+// linear fit the server made (Figs. 7b, d and 8), drawn from the fitted
+// curves it stored (wall_impulse_left/right: t_us, impulse_mg_mm_us,
+// fit_mg_mm_us) over the window it fitted.
 
+import * as api from '../api.js';
 import { el } from '../dom.js';
-import { linePlot, addDownloads, column } from '../plot.js';
+import { linePlot, addDownloads, column, interpolateAt } from '../plot.js';
 import { pick, sectionState, paramTable } from './common.js';
 
 async function contacts(ctx) {
@@ -43,9 +46,17 @@ async function wallImpulse(ctx) {
   const L = st.ok ? side('left') : null, R = st.ok ? side('right') : null;
   const lateFrom = pick(s, 'late_start_us') ?? r.late_start_us;
   await ctx.guard(c, async () => {
+    // the stored fit line of each wall that has one
+    const fitOf = async (q, side) => {
+      if (!q || !ctx.curves.includes(`wall_impulse_${side}`)) return null;
+      const curve = await api.get(`${base}/curves/wall_impulse_${side}`);
+      const t = column(curve, 't_us'), y = column(curve, 'fit_mg_mm_us');
+      return t && y ? { t, y } : null;
+    };
+    const fits = [await fitOf(L, 'left'), await fitOf(R, 'right')];
     const extra = [];
-    if (L) extra.push({ label: 'left fit', color: '#56b4e9', width: 2, dash: [6, 4] });
-    if (R) extra.push({ label: 'right fit', color: '#e69f00', width: 2, dash: [6, 4] });
+    if (fits[0]) extra.push({ label: 'left fit', color: '#56b4e9', width: 2, dash: [6, 4] });
+    if (fits[1]) extra.push({ label: 'right fit', color: '#e69f00', width: 2, dash: [6, 4] });
     const plot = await linePlot(c.body, {
       xlabel: 't (µs)', ylabel: 'I (mg·mm/µs = mN·s)', zoomFetch: true,
       series: [{ label: 'left wall' }, { label: 'right wall' }].concat(extra),
@@ -53,9 +64,9 @@ async function wallImpulse(ctx) {
         const d = await ctx.loadSeries(w);
         const t = column(d, 't_us'), il = column(d, 'impulse_left'), ir = column(d, 'impulse_right');
         if (!t || !il || !ir) return null;
-        // the server's straight line (intercept + slope·t) over the window it fitted
-        const fit = (q) => t.map((x) => (lateFrom === undefined || x >= lateFrom ? q.intercept + q.slope * x : null));
-        return [t, il, ir].concat(L ? [fit(L)] : [], R ? [fit(R)] : []);
+        // the server's line over the window it fitted
+        const line = (f) => t.map((x) => (lateFrom === undefined || x >= lateFrom ? interpolateAt(f.t, f.y, x) : null));
+        return [t, il, ir].concat(fits.filter(Boolean).map(line));
       },
     });
     if (plot) addDownloads(c.buttons, `${ctx.name}-wall-impulse`, { route: `${base}/series`, query: plot.window, png: ctx.pngOf(c, title) });

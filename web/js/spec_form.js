@@ -75,7 +75,7 @@ function materialPicker(pointer, value, materials, inherit) {
   const r = numInput(pointer + '/density_mg_mm3', c.density_mg_mm3, { size: 7 });
   const custom = el('span', { class: 'custom' }, field('Y (GPa)', y), field('σ', s), field('ρ (mg/mm³)', r));
   const info = el('small', { class: 'mat-info' });
-  sel.value = typeof value === 'string' ? value : value && typeof value === 'object' ? '__custom' : inherit ? '' : 'stainless_steel';
+  sel.value = typeof value === 'string' ? value : value && typeof value === 'object' ? '__custom' : inherit ? '' : (materials[0]?.name ?? '');
   const get = () => {
     if (sel.value === '') return undefined;
     if (sel.value === '__custom') return { youngs_modulus_gpa: numberOf(y.value), poisson_ratio: numberOf(s.value), density_mg_mm3: numberOf(r.value) };
@@ -130,7 +130,9 @@ function rowList(pointer, values, make, addLabel, blank) {
 }
 
 // A wall: by material, by D_w directly, or absent.
-function wallPicker(pointer, value, materials) {
+// fallback: the material a wall picker starts from (the server's default
+// chain material).
+function wallPicker(pointer, value, materials, fallback) {
   const v = value || {};
   const kind = el('select', { 'data-pointer': pointer },
     el('option', { value: 'chain' }, "chain's material (homogeneous)"),
@@ -138,7 +140,7 @@ function wallPicker(pointer, value, materials) {
     el('option', { value: 'd' }, 'prefactor D_w'),
     el('option', { value: 'absent' }, 'absent (free end)'));
   kind.value = value === undefined ? 'chain' : v.absent ? 'absent' : v.d_prefactor !== undefined ? 'd' : 'material';
-  const mat = materialPicker(pointer + '/material', v.material ?? 'stainless_steel', materials, null);
+  const mat = materialPicker(pointer + '/material', v.material ?? fallback, materials, null);
   const d = numInput(pointer + '/d_prefactor', v.d_prefactor, { size: 8 });
   const matBox = el('span', {}, mat.node);
   const dBox = el('span', {}, field('D_w (mm·µs²/mg)', d, 'paper: 0.0041 … 75; 19 ≈ rubber'));
@@ -185,8 +187,8 @@ export function specForm(initial, tables) {
   }, '+ segment of other grains', () => ({}));
 
   const walls = s.walls || {};
-  const left = wallPicker('/walls/left', walls.left, materials);
-  const right = wallPicker('/walls/right', walls.right, materials);
+  const left = wallPicker('/walls/left', walls.left, materials, dflt.chain?.material);
+  const right = wallPicker('/walls/right', walls.right, materials, dflt.chain?.material);
 
   const kicks = rowList('/kicks', s.kicks ?? dkicks.map((k) => Object.assign({}, k)), (i, v) => {
     v = v || {};

@@ -9,6 +9,7 @@
 
 #include <curl/curl.h>
 
+#include "common/textbuf.h"
 #include "hc_config.h"
 
 /* Connecting to a loopback or LAN server should take milliseconds; ten
@@ -30,54 +31,22 @@ struct hc__http {
     char errbuf[CURL_ERROR_SIZE];
 };
 
-/* A growable byte buffer with a hard maximum. */
-typedef struct hc__buf {
-    char *data;
-    size_t len, cap, max;
-    bool overflow;
-} hc__buf;
-
 /* Where a streamed body goes: the file on 2xx, a capped buffer otherwise. */
 typedef struct hc__sink {
     CURL *curl;
     FILE *file;
-    hc__buf error_body;
+    hc__textbuf error_body;
     int decided;            /* 0 not yet, 1 file, 2 error buffer */
     bool write_failed;
 } hc__sink;
 
-/* Append n bytes to b, refusing to grow past b->max. */
-static bool buf_append(hc__buf *b, const char *p, size_t n)
-{
-    if (b->len + n + 1 > b->max) {
-        b->overflow = true;
-        return false;
-    }
-    if (b->len + n + 1 > b->cap) {
-        size_t cap = b->cap ? b->cap : 4096;
-        while (cap < b->len + n + 1)
-            cap *= 2;
-        if (cap > b->max)
-            cap = b->max;
-        char *d = realloc(b->data, cap);
-        if (!d)
-            return false;
-        b->data = d;
-        b->cap = cap;
-    }
-    memcpy(b->data + b->len, p, n);
-    b->len += n;
-    b->data[b->len] = '\0';
-    return true;
-}
-
-/* libcurl write callback into an hc__buf; returning less than asked makes
+/* libcurl write callback into an hc__textbuf; returning less than asked makes
  * libcurl abort the transfer (CURLE_WRITE_ERROR). */
 static size_t write_to_buf(char *p, size_t size, size_t nmemb, void *ud)
 {
-    hc__buf *b = ud;
+    hc__textbuf *b = ud;
     size_t n = size * nmemb;
-    return buf_append(b, p, n) ? n : 0;
+    return hc__textbuf_append(b, p, n) ? n : 0;
 }
 
 /* libcurl write callback of a stream: decides on the first chunk, from the
@@ -93,7 +62,7 @@ static size_t write_to_sink(char *p, size_t size, size_t nmemb, void *ud)
         s->decided = (status >= 200 && status < 300) ? 1 : 2;
     }
     if (s->decided == 2)
-        return buf_append(&s->error_body, p, n) ? n : 0;
+        return hc__textbuf_append(&s->error_body, p, n) ? n : 0;
     if (n && fwrite(p, 1, n, s->file) != n) {
         s->write_failed = true;
         return 0;
@@ -164,7 +133,7 @@ static void copy_str(char *dst, size_t cap, const char *src)
 
 /* Fill fail from an error reply: the API's {"error":{code,message,field}}
  * when the body is one, otherwise the status line and the first bytes. */
-static int fail_from_reply(hc__http *h, long status, const hc__buf *body,
+static int fail_from_reply(hc__http *h, long status, const hc__textbuf *body,
                            const char *method, const char *path,
                            hc__failure *fail)
 {
@@ -273,7 +242,7 @@ static int request_json(hc__http *h, const char *method, const char *path,
                         hc__failure *fail)
 {
     struct curl_slist *headers = NULL;
-    hc__buf reply = {.max = HC__HTTP_MAX_JSON};
+    hc__textbuf reply = {.max = HC__HTTP_MAX_JSON};
     *out = NULL;
     int rc = prepare(h, method, path, NULL, body ? "application/json" : NULL,
                      &headers, fail);
@@ -291,7 +260,7 @@ static int request_json(hc__http *h, const char *method, const char *path,
     long status = 0;
     curl_easy_getinfo(h->curl, CURLINFO_RESPONSE_CODE, &status);
     if (cc != CURLE_OK) {
-        if (reply.overflow)
+        if (reply.over_max)
             rc = hc__failf_raw(fail, HC__EXIT_SERVER,
                                "%s %s: reply larger than %u MiB", method, path,
                                HC__HTTP_MAX_JSON >> 20);
@@ -312,7 +281,7 @@ static int request_json(hc__http *h, const char *method, const char *path,
                            path, jerr.text);
 done:
     curl_slist_free_all(headers);
-    free(reply.data);
+    hc__textbuf_finish(&reply);
     return rc;
 }
 
@@ -362,6 +331,6 @@ int hc__http_get_to_file(hc__http *h, const char *path, const char *accept,
                            "GET %s: writing the output failed", path);
 done:
     curl_slist_free_all(headers);
-    free(sink.error_body.data);
+    hc__textbuf_finish(&sink.error_body);
     return rc;
 }

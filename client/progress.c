@@ -7,6 +7,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/clock.h"
+
 #define HC__BAR_WIDTH 24
 
 void hc__progress_init(hc__progress *p, FILE *out, bool enabled)
@@ -95,13 +97,6 @@ void hc__progress_format(const json_t *job, bool with_job, char *buf,
                  rate, eta);
 }
 
-/* Milliseconds from a to b. */
-static double ms_between(const struct timespec *a, const struct timespec *b)
-{
-    return (double)(b->tv_sec - a->tv_sec) * 1e3 +
-           (double)(b->tv_nsec - a->tv_nsec) / 1e6;
-}
-
 /* Draw the line over the previous one ("\r" then erase to end of line). */
 static void draw(hc__progress *p, const json_t *job)
 {
@@ -116,9 +111,9 @@ void hc__progress_update(hc__progress *p, const json_t *job)
 {
     if (!p->enabled)
         return;
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (p->have_last && ms_between(&p->last, &now) < HC__PROGRESS_MIN_INTERVAL_MS)
+    double now = hc__now_monotonic();
+    if (p->have_last &&
+        (now - p->last) * 1e3 < HC__PROGRESS_MIN_INTERVAL_MS)
         return;
     p->last = now;
     p->have_last = true;

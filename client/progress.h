@@ -11,7 +11,6 @@
 
 #include <stdbool.h>
 #include <stdio.h>
-#include <time.h>
 
 #include <jansson.h>
 
@@ -22,7 +21,7 @@ typedef struct hc__progress {
     bool enabled;
     bool drawn;             /* a line is on screen without its newline */
     bool have_last;
-    struct timespec last;   /* CLOCK_MONOTONIC time of the last redraw */
+    double last;            /* hc__now_monotonic() of the last redraw */
 } hc__progress;
 
 /* Set p up to draw on out when enabled.  Does not allocate. */

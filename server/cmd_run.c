@@ -26,6 +26,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "common/clock.h"
+#include "common/textbuf.h"
 #include "commands.h"
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
@@ -51,14 +53,6 @@ typedef struct run_ctx {
     double last_progress_s;
 } run_ctx;
 
-/* Seconds on the monotonic clock, for rate-limiting the progress line. */
-static double monotonic_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Remember the first I/O failure (errno of the failed call) on path. */
 static void note_io_error(run_ctx *c, const char *path)
 {
@@ -75,44 +69,24 @@ static char *read_all(const char *path, size_t *len)
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
     if (!f)
         return NULL;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap + 1);
+    hc__textbuf b;
+    hc__textbuf_init(&b, SPEC_MAX_BYTES);
+    char chunk[4096];
+    size_t got;
     errno = 0;
-    while (buf) {
-        size_t got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0)
+    while ((got = fread(chunk, 1, sizeof chunk, f)) > 0)
+        if (!hc__textbuf_append(&b, chunk, got))
             break;
-        if (n == cap) {
-            if (cap >= SPEC_MAX_BYTES) {
-                free(buf);
-                buf = NULL;
-                errno = EFBIG;
-                break;
-            }
-            cap *= 2;
-            char *bigger = realloc(buf, cap + 1);
-            if (!bigger) {
-                free(buf);
-                buf = NULL;
-            }
-            buf = bigger;
-        }
-    }
     /* fread leaves errno of the failed read (EISDIR for a directory). */
     int failed = ferror(f), read_errno = errno ? errno : EIO;
     if (f != stdin)
         fclose(f);
-    if (buf && failed) {
-        free(buf);
-        errno = read_errno;
+    if (b.failed || failed) {
+        hc__textbuf_finish(&b);
+        errno = b.over_max ? EFBIG : b.failed ? ENOMEM : read_errno;
         return NULL;
     }
-    if (buf) {
-        buf[n] = '\0';
-        *len = n;
-    }
-    return buf;
+    return hc__textbuf_take(&b, len);
 }
 
 /* mkdir -p: create dir and its missing parents.  0 or -1 with errno. */
@@ -257,7 +231,7 @@ static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
     run_ctx *c = ctx;
     if (c->quiet)
         return 0;
-    double now = monotonic_seconds();
+    double now = hc__now_monotonic();
     bool last = p->step >= p->steps_total;
     if (!last && now - c->last_progress_s < (c->tty ? 0.2 : 1.0))
         return 0;

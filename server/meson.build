@@ -1,7 +1,7 @@
 # The pure library first (engine, then analyses: no HTTP, JSON or SQL in
 # them), then the modules around it, then the daemon that links them all.
+subdir('common')     # hc_common_dep  (clock, text buffer, sha256, status table)
 subdir('engine')     # hc_engine_dep
-subdir('common')     # hc_common_dep  (sha256, small helpers shared by daemon modules)
 subdir('analysis')   # hc_analysis_dep
 subdir('json')       # hc_json_dep    (jansson <-> C structs)
 subdir('sweep')      # hc_sweep_dep   (sweep requests, expansion, tables, fits)

@@ -5,6 +5,8 @@
  */
 #include "analysis/analysis_internal.h"
 
+#include "common/clock.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -457,14 +459,6 @@ static int run_ergodicity(const hc_collector *c, hc_analysis_results *r)
     return dst ? HC_OK : HC_ENOMEM;
 }
 
-/* Seconds on the monotonic clock. */
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* See the header. */
 int hc_analysis_run(const hc_collector *c, const hc_run_summary *summary,
                     hc_analysis_results **out, hc_error *err)
@@ -476,7 +470,7 @@ int hc_analysis_run(const hc_collector *c, const hc_run_summary *summary,
     /* Process-wide, idempotent (see hc__gsl_quiet): a GSL failure inside a
      * fit must come back as a status, never abort the daemon. */
     hc__gsl_quiet();
-    double t0 = now_seconds();
+    double t0 = hc__now_monotonic();
     hc_analysis_results *r = calloc(1, sizeof *r);
     if (!r)
         return hc_error_set(err, HC_ENOMEM, NULL, "hc_analysis_run: out of memory");
@@ -517,7 +511,7 @@ int hc_analysis_run(const hc_collector *c, const hc_run_summary *summary,
     for (int id = 0; id < HC_ANALYSIS_COUNT; id++)
         if ((sel & BIT(id)) && st[id]->code == HC_OK)
             r->computed |= BIT(id);
-    r->analysis_seconds = now_seconds() - t0;
+    r->analysis_seconds = hc__now_monotonic() - t0;
     *out = r;
     return HC_OK;
 }

@@ -1,7 +1,11 @@
-# Small helpers shared by the daemon modules (no engine library, no I/O
-# libraries; status.c reads the engine's error table from its header).
+# The one home of the small helpers shared by the engine, the daemon's
+# modules, the client and the tests: the monotonic clock, the growable
+# text buffer with a hard maximum and the escaping that writes into it,
+# SHA-256, the status table.  No engine library, no I/O libraries, no I/O
+# but clock_gettime (so the pure engine and analyses may link it);
+# status.c reads the engine's error table from its header.
 hc_common_lib = static_library('hc_common',
-  files('sha256.c', 'status.c'),
+  files('clock.c', 'sha256.c', 'status.c', 'textbuf.c'),
   include_directories : inc)
 # Build tool: text files of schema/ as C tables (embedded_file.h).
 hc_embed_files = executable('hc_embed_files', 'embed_files.c', native : true)

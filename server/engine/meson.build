@@ -8,6 +8,6 @@ hc_engine_c_args = ['-O3', '-fno-math-errno', '-ffp-contract=off']
 hc_engine_lib = static_library('hc_engine', hc_engine_sources,
   include_directories : inc,
   c_args : hc_engine_c_args,
-  dependencies : [m_dep])
+  dependencies : [hc_common_dep, m_dep])
 hc_engine_dep = declare_dependency(link_with : hc_engine_lib,
-  include_directories : inc, dependencies : [m_dep])
+  include_directories : inc, dependencies : [hc_common_dep, m_dep])

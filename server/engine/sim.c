@@ -24,6 +24,7 @@
  * arithmetic is many times slower.  The force neglected is below 1e-45 of
  * the peak force, far below the last bit of any recorded number.
  */
+#include "common/clock.h"
 #include "hertzchain/sim.h"
 
 #include <float.h>
@@ -375,13 +376,6 @@ static int64_t next_due(const stream_clock *c, int64_t step)
     return q * c->stride;
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* ------------------------------------------------------------------ */
 
 hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
@@ -648,7 +642,7 @@ int hc_sim_run(hc_sim *s, const hc_sink *sink, hc_error *err)
     int64_t prog_every = sink && sink->progress_every_steps > 0
                              ? sink->progress_every_steps
                              : (int64_t)fmax(1.0, 1e6 / s->n);
-    double t0 = now_seconds();
+    double t0 = hc__now_monotonic();
     int64_t start_step = s->step;
 
     if (s->emitted_through < 0) {
@@ -674,7 +668,7 @@ int hc_sim_run(hc_sim *s, const hc_sink *sink, hc_error *err)
         s->emitted_through = s->step;
         if (sink && sink->progress && (due(&prog, s->step) || s->step == s->steps)) {
             hc_progress p;
-            double el = now_seconds() - t0;
+            double el = hc__now_monotonic() - t0;
             fill_progress(s, &p, el, s->step - start_step);
             if (sink->progress(sink->ctx, s, &p)) {
                 rc = hc_error_set(err, HC_ECANCELLED, NULL,
@@ -686,7 +680,7 @@ int hc_sim_run(hc_sim *s, const hc_sink *sink, hc_error *err)
     }
     rc = HC_OK;
 out:;
-    double el = now_seconds() - t0;
+    double el = hc__now_monotonic() - t0;
     hc_run_summary *sum = &s->sum;
     sum->wall_seconds += el;
     int64_t done = s->step - start_step;

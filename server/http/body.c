@@ -32,8 +32,9 @@ bool hc__content_type_is_json(struct MHD_Connection *conn)
 json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret)
 {
     json_error_t jerr;
-    json_t *doc = json_loadb(rq->body ? rq->body : "", rq->body_len,
-                             JSON_REJECT_DUPLICATES, &jerr);
+    const char *text = rq->body.data ? rq->body.data : "";
+    json_t *doc = json_loadb(text, rq->body.len, JSON_REJECT_DUPLICATES,
+                             &jerr);
     if (!doc) {
         *ret = hc__reply_error(rq, 400, "bad_request", NULL,
                                "the body is not valid JSON: %s (line %d, "

@@ -59,8 +59,8 @@ enum MHD_Result hc__handle_job_submit(hc__request *rq)
         return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_spec_from_text(rq->body ? rq->body : "", rq->body_len, spec,
-                               &err);
+    const char *text = rq->body.data ? rq->body.data : "";
+    int rc = hc_spec_from_text(text, rq->body.len, spec, &err);
     if (rc != HC_OK) {
         free(spec);
         if (rc == HC_EINVAL)

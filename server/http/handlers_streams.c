@@ -30,31 +30,17 @@ static void put_number(hc__textbuf *b, double x, bool csv)
         hc__textbuf_append(b, "null", 4);
 }
 
-/* Append s as a JSON string (column names: plain identifiers, but quote
- * and backslash are escaped all the same). */
-static void put_json_string(hc__textbuf *b, const char *s)
-{
-    hc__textbuf_append(b, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            hc__textbuf_append(b, "\\", 1);
-        if ((unsigned char)*s >= 0x20)
-            hc__textbuf_append(b, s, 1);
-    }
-    hc__textbuf_append(b, "\"", 1);
-}
-
 /* The column-oriented document of schema/api-v1.md. */
 static void write_json(hc__textbuf *b, int64_t job_id, const char *stream,
                        const hc_store_rows *rows)
 {
     hc__textbuf_printf(b, "{\"job_id\":%lld,\"stream\":", (long long)job_id);
-    put_json_string(b, stream);
+    hc__textbuf_json_string(b, stream);
     hc__textbuf_append(b, ",\"columns\":[", 12);
     for (size_t c = 0; c < rows->ncols; c++) {
         if (c)
             hc__textbuf_append(b, ",", 1);
-        put_json_string(b, rows->columns[c]);
+        hc__textbuf_json_string(b, rows->columns[c]);
     }
     hc__textbuf_append(b, "],\"data\":[", 10);
     for (size_t c = 0; c < rows->ncols; c++) {
@@ -91,19 +77,6 @@ static void write_csv(hc__textbuf *b, const hc_store_rows *rows)
     }
 }
 
-/* Whether the client asked for CSV through its Accept header. */
-static bool accepts_csv(struct MHD_Connection *conn)
-{
-    const char *a = MHD_lookup_connection_value(conn, MHD_HEADER_KIND,
-                                                MHD_HTTP_HEADER_ACCEPT);
-    if (!a)
-        return false;
-    /* text/csv named before any JSON type wins. */
-    const char *csv = strstr(a, "text/csv");
-    const char *json = strstr(a, "application/json");
-    return csv && (!json || csv < json);
-}
-
 /* GET /v1/jobs/{id}/<stream>: parse the window, read, decimate, reply. */
 static enum MHD_Result reply_stream(hc__request *rq, int stream)
 {
@@ -118,7 +91,7 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
         !hc__query_int(rq, "max_points", 2000, 0, 1000000000, &max_points,
                        &ret) ||
         !hc__query_choice(rq, "format", formats,
-                          accepts_csv(rq->conn) ? 1 : 0, &format, &ret))
+                          hc__accepts_csv(rq) ? 1 : 0, &format, &ret))
         return ret;
     if (!has_from)
         from_us = -INFINITY;

@@ -404,24 +404,13 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
     return reply_sweep(rq, 201, id, true);
 }
 
-/* Whether the client asked for CSV through its Accept header (text/csv
- * named before any JSON type), as the stream routes read it. */
-static bool accepts_csv(struct MHD_Connection *conn)
-{
-    const char *a = MHD_lookup_connection_value(conn, MHD_HEADER_KIND,
-                                                MHD_HTTP_HEADER_ACCEPT);
-    const char *csv = a ? strstr(a, "text/csv") : NULL;
-    const char *json = a ? strstr(a, "application/json") : NULL;
-    return csv && (!json || csv < json);
-}
-
 /* GET /v1/sweeps/{id}: the sweep object, or its table as CSV. */
 enum MHD_Result hc__handle_sweep_get(hc__request *rq)
 {
     enum MHD_Result ret;
     static const char *const formats[] = {"json", "csv", NULL};
     int format;
-    if (!hc__query_choice(rq, "format", formats, accepts_csv(rq->conn) ? 1 : 0,
+    if (!hc__query_choice(rq, "format", formats, hc__accepts_csv(rq) ? 1 : 0,
                           &format, &ret))
         return ret;
     hc_sweep_row row;

@@ -22,6 +22,8 @@
 #include <jansson.h>
 #include <microhttpd.h>
 
+#include "common/clock.h"
+#include "common/textbuf.h"
 #include "http/http_server.h"
 #include "jobs/jobs.h"
 #include "store/store.h"
@@ -204,9 +206,10 @@ struct hc__request {
     const char *method;
     const char *path;
 
-    /* The body, accumulated up to HC_HTTP_BODY_MAX (+1 byte to tell). */
-    char *body;
-    size_t body_len, body_cap;
+    /* The body, kept up to HC_HTTP_BODY_MAX bytes (body.data is NULL for
+     * an empty body); body_seen counts every byte received, kept or not. */
+    hc__textbuf body;
+    size_t body_seen;
     bool body_too_large;
 
     const hc__route *route;
@@ -303,6 +306,10 @@ bool hc__query_choice(hc__request *rq, const char *name,
                       const char *const *choices, int def, int *index,
                       enum MHD_Result *ret);
 
+/* Whether rq's Accept header asks for CSV: text/csv named before any
+ * application/json (the default of ?format= on the CSV-capable routes). */
+bool hc__accepts_csv(const hc__request *rq);
+
 /* ---- auth (auth.c) ------------------------------------------------ */
 
 /* Extract the token of an "Authorization: Bearer TOKEN" header value into
@@ -340,11 +347,6 @@ json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
 bool hc__body_only(hc__request *rq, const json_t *body,
                    const char *const *allowed, enum MHD_Result *ret);
 
-/* ---- time ------------------------------------------------------------ */
-
-/* Seconds on the monotonic clock. */
-double hc__now_monotonic(void);
-
 /* ---- static files (static_files.c) ---------------------------------- */
 
 /* The content type of a file name by extension, never NULL. */
@@ -371,27 +373,8 @@ void hc__metrics_observe(hc__metrics *m, int route, unsigned status,
                          double seconds);
 
 /* Append the request metrics in Prometheus text format to a growable
- * buffer (see hc__textbuf).  Returns false on allocation failure. */
-struct hc__textbuf;
-bool hc__metrics_write(hc__metrics *m, struct hc__textbuf *out);
+ * buffer (common/textbuf.h).  Returns false on allocation failure. */
+bool hc__metrics_write(hc__metrics *m, hc__textbuf *out);
 
-/* A growable text buffer with a hard maximum (curl's dynbuf). */
-typedef struct hc__textbuf {
-    char *data;
-    size_t len, cap, max;
-    bool failed;        /* an append failed: out of memory or over max */
-} hc__textbuf;
-
-void hc__textbuf_init(hc__textbuf *b, size_t max);
-/* Append formatted text; on failure sets b->failed and returns false. */
-bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-bool hc__textbuf_append(hc__textbuf *b, const char *s, size_t len);
-/* Hand the buffer to the caller (who frees it) and reset b. */
-char *hc__textbuf_take(hc__textbuf *b, size_t *len);
-void hc__textbuf_finish(hc__textbuf *b);
 
 #endif

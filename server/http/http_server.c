@@ -46,13 +46,6 @@
 /* listen(2)'s backlog (the kernel caps it at net.core.somaxconn). */
 #define HC_HTTP_BACKLOG 1024
 
-double hc__now_monotonic(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 bool hc__server_stopping(hc_http_server *srv)
 {
     pthread_mutex_lock(&srv->lock);
@@ -283,6 +276,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
             return MHD_NO;
         rq->srv = srv;
         rq->conn = conn;
+        /* Up to HC_HTTP_BODY_MAX bytes of text, plus the NUL. */
+        hc__textbuf_init(&rq->body, HC_HTTP_BODY_MAX + 1);
         rq->method = method;
         rq->path = url;
         rq->t_start = hc__now_monotonic();
@@ -305,30 +300,15 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
     if (*upload_data_size) {
         size_t n = *upload_data_size;
         *upload_data_size = 0;
-        if (rq->body_too_large) {
-            rq->body_len += n;   /* counted, not kept */
-            return rq->body_len > HC_HTTP_DISCARD_MAX ? MHD_NO : MHD_YES;
-        }
-        if (rq->body_len + n > HC_HTTP_BODY_MAX) {
+        rq->body_seen += n;
+        if (rq->body_too_large)  /* counted, not kept */
+            return rq->body_seen > HC_HTTP_DISCARD_MAX ? MHD_NO : MHD_YES;
+        if (!hc__textbuf_append(&rq->body, upload_data, n)) {
+            if (!rq->body.over_max)
+                return MHD_NO;   /* out of memory */
             rq->body_too_large = true;
-            free(rq->body);
-            rq->body = NULL;
-            rq->body_len += n;
-            return MHD_YES;
+            hc__textbuf_finish(&rq->body);
         }
-        if (rq->body_len + n + 1 > rq->body_cap) {
-            size_t cap = rq->body_cap ? rq->body_cap : 4096;
-            while (cap < rq->body_len + n + 1)
-                cap *= 2;
-            char *b = realloc(rq->body, cap);
-            if (!b)
-                return MHD_NO;
-            rq->body = b;
-            rq->body_cap = cap;
-        }
-        memcpy(rq->body + rq->body_len, upload_data, n);
-        rq->body_len += n;
-        rq->body[rq->body_len] = '\0';
         return MHD_YES;
     }
 
@@ -358,7 +338,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn,
     if (rq->status)
         hc__metrics_observe(srv->metrics, rq->metric_route, rq->status,
                             hc__now_monotonic() - rq->t_start);
-    free(rq->body);
+    hc__textbuf_finish(&rq->body);
     free(rq);
     *con_cls = NULL;
 }

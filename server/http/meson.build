@@ -2,7 +2,7 @@
 # static files.  A static library so that the daemon and the tests link the
 # same objects.
 hc_http_lib = static_library('hc_http',
-  files('http_server.c', 'router.c', 'reply.c', 'textbuf.c', 'query.c',
+  files('http_server.c', 'router.c', 'reply.c', 'query.c',
         'body.c', 'auth.c', 'static_files.c', 'metrics.c', 'job_json.c',
         'handlers_jobs.c', 'handlers_streams.c', 'handlers_users.c',
         'handlers_misc.c', 'sse.c', 'handlers_sweeps.c', 'conn_guard.c',

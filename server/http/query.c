@@ -137,3 +137,12 @@ bool hc__query_choice(hc__request *rq, const char *name,
                            name, v, list);
     return false;
 }
+
+bool hc__accepts_csv(const hc__request *rq)
+{
+    const char *a = MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND,
+                                                MHD_HTTP_HEADER_ACCEPT);
+    const char *csv = a ? strstr(a, "text/csv") : NULL;
+    const char *json = a ? strstr(a, "application/json") : NULL;
+    return csv && (!json || csv < json);
+}

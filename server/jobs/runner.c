@@ -22,6 +22,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/clock.h"
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 #include "json/spec_json.h"
@@ -35,14 +36,6 @@
 #define HC__CHUNK_BYTES (4u << 20)
 /* Progress-interval re-tuning is allowed this many times per job. */
 #define HC__MAX_RETUNES 8
-
-/* Monotonic clock in seconds (intervals only). */
-static double mono_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Pending rows of one stream. */
 typedef struct stream_buf {
@@ -265,7 +258,7 @@ static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
 {
     run_ctx *c = ctx;
     hc_pool *pool = c->pool;
-    double now = mono_seconds();
+    double now = hc__now_monotonic();
     c->calls++;
     c->progress.steps = p->step;
     c->progress.steps_total = p->steps_total;
@@ -636,13 +629,13 @@ void hc__run_job(hc__worker *w, int64_t id)
     c.every = (int64_t)(1e9 / c.hz / (20.0 + (double)n));
     if (c.every < 1)
         c.every = 1;
-    c.last_ckpt_s = mono_seconds();
+    c.last_ckpt_s = hc__now_monotonic();
     hc_sink sink = {&c, sink_series, sink_vector, sink_progress, 0};
     int rc;
     for (;;) {
         sink.progress_every_steps = c.every;
         c.calls = 0;
-        c.run_started_s = mono_seconds();
+        c.run_started_s = hc__now_monotonic();
         c.retune = false;
         rc = hc_sim_run(sim, &sink, &err);
         if (rc == HC_ECANCELLED && c.retune && !c.cancelled && !c.stopped

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/textbuf.h"
 #include "json/json_build.h"
 
 static const hc_sweep_column k_columns[] = {
@@ -149,58 +150,18 @@ json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
     return rows;
 }
 
-/* A growing text buffer for the CSV. */
-typedef struct sbuf {
-    char *s;
-    size_t len, cap;
-    bool failed;
-} sbuf;
-
-/* Appends n bytes; on allocation failure marks the buffer failed. */
-static void sb_put(sbuf *b, const char *t, size_t n)
-{
-    if (b->failed)
-        return;
-    if (b->len + n + 1 > b->cap) {
-        size_t cap = b->cap ? b->cap : 1024;
-        while (cap < b->len + n + 1)
-            cap *= 2;
-        char *s = realloc(b->s, cap);
-        if (!s) {
-            b->failed = true;
-            return;
-        }
-        b->s = s;
-        b->cap = cap;
-    }
-    memcpy(b->s + b->len, t, n);
-    b->len += n;
-    b->s[b->len] = '\0';
-}
-
-/* Appends a NUL-terminated string. */
-static void sb_str(sbuf *b, const char *t) { sb_put(b, t, strlen(t)); }
-
-/* A CSV cell: quoted (RFC 4180) when it holds a comma, quote or newline. */
-static void sb_cell(sbuf *b, const char *t)
-{
-    if (!strpbrk(t, ",\"\r\n")) {
-        sb_str(b, t);
-        return;
-    }
-    sb_str(b, "\"");
-    for (const char *c = t; *c; c++)
-        sb_str(b, *c == '"' ? "\"\"" : (char[2]){*c, '\0'});
-    sb_str(b, "\"");
-}
+/* The CSV's hard maximum: a row is a few hundred bytes of numbers plus the
+ * axis values (one spec field each), so even HC_SWEEP_MAX_RUNS points stay
+ * far below it; past it the table is refused like an allocation failure. */
+#define SWEEP_CSV_MAX ((size_t)256 << 20)
 
 /* Appends x by %.10g, or nothing (an empty cell) when it is not finite. */
-static void sb_num(sbuf *b, double x)
+static void put_num(hc__textbuf *b, double x)
 {
     char tmp[40] = "";
     if (isfinite(x))
         snprintf(tmp, sizeof tmp, "%.10g", x);
-    sb_str(b, tmp);
+    hc__textbuf_puts(b, tmp);
 }
 
 /* The table as CSV; see sweep.h. */
@@ -209,69 +170,70 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
     static const char *const derived_cols[] = {
         "n", "rho_d_us2_mm2", "d_w_left_mm_us2_mg", "d_w_right_mm_us2_mg",
         "rho_d_w_left_us2_mm2", "rho_d_w_right_us2_mm2", "homogeneous"};
-    sbuf b = {0};
-    sb_str(&b, "point");
+    hc__textbuf b;
+    hc__textbuf_init(&b, SWEEP_CSV_MAX);
+    hc__textbuf_puts(&b, "point");
     for (size_t a = 0; a < ex->n_axes; a++) {
-        sb_str(&b, ",");
-        sb_cell(&b, ex->axis_labels[a]);
+        hc__textbuf_puts(&b, ",");
+        hc__textbuf_csv_cell(&b, ex->axis_labels[a]);
     }
     for (size_t i = 0; i < sizeof derived_cols / sizeof derived_cols[0]; i++) {
-        sb_str(&b, ",");
-        sb_str(&b, derived_cols[i]);
+        hc__textbuf_puts(&b, ",");
+        hc__textbuf_puts(&b, derived_cols[i]);
     }
     for (size_t c = 0; c < N_COLUMNS; c++) {
-        sb_str(&b, ",");
-        sb_str(&b, k_columns[c].name);
-        sb_str(&b, ",");
-        sb_str(&b, k_columns[c].name);
-        sb_str(&b, "_std,");
-        sb_str(&b, k_columns[c].name);
-        sb_str(&b, "_median");
+        hc__textbuf_puts(&b, ",");
+        hc__textbuf_puts(&b, k_columns[c].name);
+        hc__textbuf_puts(&b, ",");
+        hc__textbuf_puts(&b, k_columns[c].name);
+        hc__textbuf_puts(&b, "_std,");
+        hc__textbuf_puts(&b, k_columns[c].name);
+        hc__textbuf_puts(&b, "_median");
     }
-    sb_str(&b, ",replicas_with_results\r\n");
+    hc__textbuf_puts(&b, ",replicas_with_results\r\n");
 
     hc_sweep_stat stats[N_COLUMNS];
     for (size_t p = 0; p < ex->n_points; p++) {
         char tmp[32];
         snprintf(tmp, sizeof tmp, "%zu", p);
-        sb_str(&b, tmp);
+        hc__textbuf_puts(&b, tmp);
         for (size_t a = 0; a < ex->n_axes; a++) {
             char *vt = hc__sweep_value_text(json_array_get(ex->points[p].values, a));
-            sb_str(&b, ",");
-            sb_cell(&b, vt ? vt : "");
+            hc__textbuf_puts(&b, ",");
+            hc__textbuf_csv_cell(&b, vt ? vt : "");
             free(vt);
         }
         const hc_sweep_derived *d = &ex->points[p].derived;
         snprintf(tmp, sizeof tmp, ",%d,", d->n);
-        sb_str(&b, tmp);
-        sb_num(&b, d->rho_d);
-        sb_str(&b, ",");
-        sb_num(&b, d->d_w_left);
-        sb_str(&b, ",");
-        sb_num(&b, d->d_w_right);
-        sb_str(&b, ",");
-        sb_num(&b, d->rho_d_w_left);
-        sb_str(&b, ",");
-        sb_num(&b, d->rho_d_w_right);
-        sb_str(&b, d->homogeneous ? ",true" : ",false");
+        hc__textbuf_puts(&b, tmp);
+        put_num(&b, d->rho_d);
+        hc__textbuf_puts(&b, ",");
+        put_num(&b, d->d_w_left);
+        hc__textbuf_puts(&b, ",");
+        put_num(&b, d->d_w_right);
+        hc__textbuf_puts(&b, ",");
+        put_num(&b, d->rho_d_w_left);
+        hc__textbuf_puts(&b, ",");
+        put_num(&b, d->rho_d_w_right);
+        hc__textbuf_puts(&b, d->homogeneous ? ",true" : ",false");
         hc_sweep_point_stats(ex, p, results, stats);
         size_t with = 0;
         for (int k = 0; results && k < ex->replicas; k++)
             with += results[p * (size_t)ex->replicas + (size_t)k] != NULL;
         for (size_t c = 0; c < N_COLUMNS; c++) {
-            sb_str(&b, ",");
-            sb_num(&b, stats[c].mean);
-            sb_str(&b, ",");
-            sb_num(&b, stats[c].std);
-            sb_str(&b, ",");
-            sb_num(&b, stats[c].median);
+            hc__textbuf_puts(&b, ",");
+            put_num(&b, stats[c].mean);
+            hc__textbuf_puts(&b, ",");
+            put_num(&b, stats[c].std);
+            hc__textbuf_puts(&b, ",");
+            put_num(&b, stats[c].median);
         }
         snprintf(tmp, sizeof tmp, ",%zu\r\n", with);
-        sb_str(&b, tmp);
+        hc__textbuf_puts(&b, tmp);
     }
     if (b.failed) {
-        free(b.s);
+        hc__textbuf_finish(&b);
         return NULL;
     }
-    return b.s;
+    return hc__textbuf_take(&b, NULL);
 }

@@ -19,6 +19,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/clock.h"
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 
@@ -86,13 +87,6 @@ static int col_vector(void *ctx, hc_stream st, int64_t step, double t,
     return hc_collector_vector(ctx, st, step, t, v, n);
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The reference scene with all analyses: (integration s, analysis s). */
 static void analysis_cost(double tolerance)
 {
@@ -109,24 +103,24 @@ static void analysis_cost(double tolerance)
     kt_sink k = {NULL, 0, 0, 0};
     hc_sim *sim = hc_sim_new(s, &bare, &err);
     hc_sink sink = {&k, on_series, NULL, NULL, 0};
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     if (hc_sim_run(sim, &sink, &err))
         exit(1);
-    double bare_s = now_s() - t0;
+    double bare_s = hc__now_monotonic() - t0;
     hc_sim_free(sim);
 
     sim = hc_sim_new(s, &plan, &err);
     hc_collector *c = hc_collector_new(s, hc_sim_system(sim), &plan, &err);
     hc_sink csink = {c, col_series, col_vector, NULL, 0};
-    t0 = now_s();
+    t0 = hc__now_monotonic();
     if (hc_sim_run(sim, &csink, &err))
         exit(1);
-    double run_s = now_s() - t0;
+    double run_s = hc__now_monotonic() - t0;
     hc_analysis_results *res = NULL;
-    t0 = now_s();
+    t0 = hc__now_monotonic();
     if (hc_analysis_run(c, hc_sim_summary(sim), &res, &err))
         exit(1);
-    double an_s = now_s() - t0;
+    double an_s = hc__now_monotonic() - t0;
     printf("  tolerance %g: bare run %.3f s; with every analysis's recording "
            "and collector %.3f s (+%.1f %%); analyses afterwards %.3f s "
            "(%.1f %% of the bare run)\n",

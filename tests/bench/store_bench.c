@@ -11,18 +11,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "common/clock.h"
 #include "store/store.h"
 #include "store/store_internal.h"
 
 static const char HASH[] =
     "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void die(const char *what, const hc_error *err)
 {
@@ -44,7 +38,7 @@ static void remove_db(const char *path)
 static double bench_states(hc_store *db, int64_t owner, int jobs)
 {
     hc_error err;
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     for (int i = 0; i < jobs; i++) {
         int64_t id;
         if (hc_store_job_insert(db, owner, "b", "{}", HASH, false, 1, &id, &err)
@@ -53,7 +47,7 @@ static double bench_states(hc_store *db, int64_t owner, int jobs)
                                    &err))
             die("state transition", &err);
     }
-    return (now_s() - t0) / (3.0 * jobs);
+    return (hc__now_monotonic() - t0) / (3.0 * jobs);
 }
 
 /* Append `chunks` series chunks of 4096 rows x 12 columns to job id. */
@@ -63,7 +57,7 @@ static double bench_chunks(hc_store *db, int64_t id, int chunks, int64_t *step)
     static int64_t steps[ROWS];
     static double data[ROWS * NC];
     hc_error err;
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     for (int c = 0; c < chunks; c++) {
         for (int r = 0; r < ROWS; r++) {
             steps[r] = *step;
@@ -76,7 +70,7 @@ static double bench_chunks(hc_store *db, int64_t id, int chunks, int64_t *step)
         if (hc_store_append(db, id, &ch, 1, NULL, &err))
             die("append", &err);
     }
-    return (now_s() - t0) / chunks;
+    return (hc__now_monotonic() - t0) / chunks;
 }
 
 static void set_sync(hc_store *db, const char *mode)
@@ -141,7 +135,7 @@ int main(int argc, char **argv)
         }
         hc_store_chunk ch = {0, 12, 100, steps, data};
         hc_store_checkpoint cp = {step, ck, size, NULL};
-        double t0 = now_s();
+        double t0 = hc__now_monotonic();
         for (int k = 0; k < 5; k++) {
             cp.step = steps[99];
             if (hc_store_append(db, job, &ch, 1, &cp, &err))
@@ -152,7 +146,7 @@ int main(int argc, char **argv)
             }
         }
         printf("checkpoint of n = %6d grains (%7zu bytes) + 100 rows: %7.3f ms\n",
-               ns[i], size, (now_s() - t0) / 5 * 1e3);
+               ns[i], size, (hc__now_monotonic() - t0) / 5 * 1e3);
         free(ck);
     }
 
@@ -160,23 +154,23 @@ int main(int argc, char **argv)
     while (step < 1000000)
         bench_chunks(db, job, 1, &step);
     hc_store_rows rows;
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     if (hc_store_rows_read(db, job, 0, -INFINITY, INFINITY, 2000, &rows, &err))
         die("read", &err);
-    double t_dec = now_s() - t0;
+    double t_dec = hc__now_monotonic() - t0;
     printf("decimated read of %zu rows to %zu points: %.1f ms\n", rows.total_rows,
            rows.nrows, t_dec * 1e3);
     hc_store_rows_clear(&rows);
-    t0 = now_s();
+    t0 = hc__now_monotonic();
     if (hc_store_rows_read(db, job, 0, 100000, 110000, 2000, &rows, &err))
         die("read", &err);
     printf("decimated read of a %zu-row window to %zu points: %.2f ms\n",
-           rows.total_rows, rows.nrows, (now_s() - t0) * 1e3);
+           rows.total_rows, rows.nrows, (hc__now_monotonic() - t0) * 1e3);
     hc_store_rows_clear(&rows);
 
     /* GET /v1/jobs/{id}: one job read with its spec. */
     int reps = 20000;
-    t0 = now_s();
+    t0 = hc__now_monotonic();
     for (int i = 0; i < reps; i++) {
         hc_job j;
         if (hc_store_job_get(db, job, true, &j, &err))
@@ -184,14 +178,14 @@ int main(int argc, char **argv)
         hc_job_clear(&j);
     }
     printf("hc_store_job_get: %.2f us per call (one connection)\n",
-           (now_s() - t0) / reps * 1e6);
-    t0 = now_s();
+           (hc__now_monotonic() - t0) / reps * 1e6);
+    t0 = hc__now_monotonic();
     for (int i = 0; i < reps; i++) {
         hc_user who;
         if (hc_store_authenticate(db, token, &who, &err))
             die("auth", &err);
     }
-    printf("hc_store_authenticate: %.2f us per call\n", (now_s() - t0) / reps * 1e6);
+    printf("hc_store_authenticate: %.2f us per call\n", (hc__now_monotonic() - t0) / reps * 1e6);
     hc_store_close(db);
     remove_db(path);
     return 0;

@@ -28,6 +28,7 @@
 
 #include <jansson.h>
 
+#include "common/clock.h"
 #include "hc_config.h"
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
@@ -53,14 +54,6 @@ static int feed_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
                                values, count);
 }
 
-/* Monotonic seconds. */
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Runs one JSON spec to its results.json object (new reference), or NULL
  * with a message on stderr.  *wall_s gets run + analysis wall time. */
 static json_t *run_spec(const json_t *spec_json, double *wall_s)
@@ -71,7 +64,7 @@ static json_t *run_spec(const json_t *spec_json, double *wall_s)
     hc_sim *sim = NULL;
     hc_collector *col = NULL;
     hc_analysis_results *an = NULL;
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     if (!spec || hc_spec_from_json(spec_json, spec, &err) != HC_OK) {
         fprintf(stderr, "sweep_bench: bad spec: %s\n", spec ? err.message : "oom");
         goto out;
@@ -94,7 +87,7 @@ static json_t *run_spec(const json_t *spec_json, double *wall_s)
     }
     results = hc_results_to_json(spec, hc_sim_system(sim), hc_sim_summary(sim), an);
 out:
-    *wall_s = now_s() - t0;
+    *wall_s = hc__now_monotonic() - t0;
     hc_analysis_results_free(an);
     hc_collector_free(col);
     hc_sim_free(sim);

@@ -13,16 +13,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/clock.h"
 #include "hc_test_util.h"
 #include "jobs/jobs.h"
 #include "store/store.h"
-
-static double tj_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void tj_sleep_ms(int ms)
 {
@@ -43,8 +37,8 @@ static hc_spec *tj_spec(int n, double t_end_us)
  * the state (or -1 on timeout). */
 static int tj_wait_final(hc_store *db, int64_t id, double timeout_s)
 {
-    double end = tj_now() + timeout_s;
-    while (tj_now() < end) {
+    double end = hc__now_monotonic() + timeout_s;
+    while (hc__now_monotonic() < end) {
         hc_job job;
         hc_error err;
         if (hc_store_job_get(db, id, false, &job, &err) != HC_OK)

@@ -184,8 +184,8 @@ static void test_cancel_running_and_progress(void **state)
     uint64_t seen = 0;
     double first_fraction = -1;
     int updates = 0;
-    double t0 = tj_now();
-    while (updates < 5 && tj_now() - t0 < 30) {
+    double t0 = hc__now_monotonic();
+    while (updates < 5 && hc__now_monotonic() - t0 < 30) {
         if (!hc_pool_wait(pool, id, seen, 2000, &live))
             fail_msg("the job left the pool");
         if (live.version == seen)
@@ -205,13 +205,13 @@ static void test_cancel_running_and_progress(void **state)
     assert_true(live.progress.eta_s > 0);
     assert_true(live.progress.steps_total > live.progress.steps);
     assert_true(live.progress.t_us > 0);
-    double rate = (double)(updates - 1) / (tj_now() - t0);
+    double rate = (double)(updates - 1) / (hc__now_monotonic() - t0);
     (void)rate;
 
-    double c0 = tj_now();
+    double c0 = hc__now_monotonic();
     assert_int_equal(hc_pool_cancel(pool, f->db, id, &err), HC_OK);
     assert_int_equal(tj_wait_final(f->db, id, 10), HC_JOB_CANCELLED);
-    double latency = tj_now() - c0;
+    double latency = hc__now_monotonic() - c0;
     printf("# cancel of a running job took %.3f s\n", latency);
     assert_true(latency < 1.0);
     hc_job job;
@@ -426,8 +426,8 @@ static int allocation_child(const char *path)
         /* Wait without allocating: the job leaves the pool's memory once
          * its final state is stored. */
         hc_job_live live;
-        double t0 = tj_now();
-        while (hc_pool_live(pool, bad, &live) && tj_now() - t0 < 60)
+        double t0 = hc__now_monotonic();
+        while (hc_pool_live(pool, bad, &live) && hc__now_monotonic() - t0 < 60)
             tj_sleep_ms(5);
         setrlimit(RLIMIT_AS, &old);
         int st = tj_wait_final(db, bad, 10);

@@ -63,11 +63,11 @@ static int setup(void **state)
     if (!db || !pool)
         return -1;
     hc_spec *spec = resume_spec();
-    double t0 = tj_now();
+    double t0 = hc__now_monotonic();
     if (hc_pool_submit(pool, db, &u, spec, &f->ref_id, &err) != HC_OK
         || tj_wait_final(db, f->ref_id, 300) != HC_JOB_SUCCEEDED)
         return -1;
-    f->ref_seconds = tj_now() - t0;
+    f->ref_seconds = hc__now_monotonic() - t0;
     printf("# reference run: %.2f s\n", f->ref_seconds);
     hc_pool_free(pool);
     hc_store_close(db);
@@ -231,9 +231,9 @@ static void test_kill_9_and_resume(void **state)
              "SELECT (SELECT count(*) FROM chunks c WHERE c.job_id = k.job_id"
              " AND c.step_from > k.step) FROM checkpoints k WHERE k.job_id = 1"
              " AND k.step > 0");
-    double t0 = tj_now();
+    double t0 = hc__now_monotonic();
     int64_t beyond = -1;
-    while (tj_now() - t0 < 120) {
+    while (hc__now_monotonic() - t0 < 120) {
         if (access(d.db, F_OK) == 0
             && tsc_sql_int(d.db, "SELECT count(*) FROM sqlite_master"
                                  " WHERE name = 'checkpoints'") == 1
@@ -278,9 +278,9 @@ static void test_kill_before_first_checkpoint(void **state)
     hc_spec *spec = resume_spec();
     pid_t pid = fork_running_pool(d.db, &u, spec, 3600);   /* never, in this run */
     /* Rows flushed (full chunks) but no checkpoint yet. */
-    double t0 = tj_now();
+    double t0 = hc__now_monotonic();
     int64_t chunks = 0;
-    while (tj_now() - t0 < 120) {
+    while (hc__now_monotonic() - t0 < 120) {
         if (access(d.db, F_OK) == 0
             && tsc_sql_int(d.db, "SELECT count(*) FROM sqlite_master"
                                  " WHERE name = 'chunks'") == 1
@@ -316,15 +316,15 @@ static void test_graceful_stop_and_resume(void **state)
     int64_t id;
     assert_int_equal(hc_pool_submit(pool, db, &u, spec, &id, &err), HC_OK);
     hc_job_live live = {0};
-    double t0 = tj_now();
-    while (tj_now() - t0 < 60) {
+    double t0 = hc__now_monotonic();
+    while (hc__now_monotonic() - t0 < 60) {
         assert_true(hc_pool_wait(pool, id, live.version, 1000, &live));
         if (live.state == HC_JOB_RUNNING && live.progress.fraction > 0.3)
             break;
     }
-    double s0 = tj_now();
+    double s0 = hc__now_monotonic();
     hc_pool_stop(pool);
-    printf("# graceful stop took %.3f s\n", tj_now() - s0);
+    printf("# graceful stop took %.3f s\n", hc__now_monotonic() - s0);
     hc_pool_free(pool);
     /* Left running, checkpointed, with no row beyond the checkpoint. */
     hc_job job;

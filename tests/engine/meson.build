@@ -18,7 +18,7 @@ endforeach
 hc_engine_plain_lib = static_library('hc_engine_plain', hc_engine_sources,
   include_directories : inc,
   c_args : hc_engine_c_args + ['-DHC_NO_TARGET_CLONES'],
-  dependencies : [m_dep])
+  dependencies : [hc_common_dep, m_dep])
 hc_test_util_plain_lib = static_library('hc_test_util_plain',
   files('../lib/hc_test_util.c'),
   include_directories : inc, link_with : hc_engine_plain_lib)
@@ -27,7 +27,7 @@ fingerprint_clones = executable('engine_fingerprint', 'engine_fingerprint.c',
 fingerprint_plain = executable('engine_fingerprint_plain', 'engine_fingerprint.c',
   include_directories : [inc, include_directories('../lib')],
   link_with : [hc_test_util_plain_lib, hc_engine_plain_lib],
-  dependencies : [m_dep])
+  dependencies : [hc_common_dep, m_dep])
 if python3.found()
   test('engine_clones_agree', python3,
     args : ['-c', '''

@@ -1,8 +1,16 @@
-# tests/spec — the job-spec module, SHA-256, and `hertzchaind run`.
+# tests/spec — the job-spec module, the common helpers (SHA-256, text
+# buffer, clock), and `hertzchaind run`.
 test_sha256 = executable('test_sha256', 'test_sha256.c',
   include_directories : inc,
   dependencies : [hc_common_dep, cmocka_dep])
 test('sha256', test_sha256, protocol : 'tap', env : cmocka_env, suite : 'spec')
+
+# The shared text buffer and escaping of server/common (used by the daemon
+# and the client), read back by independent parsers.
+test_textbuf = executable('test_textbuf', 'test_textbuf.c',
+  include_directories : inc,
+  dependencies : [hc_common_dep, jansson_dep, cmocka_dep])
+test('textbuf', test_textbuf, protocol : 'tap', env : cmocka_env, suite : 'spec')
 
 test_spec_json = executable('test_spec_json', 'test_spec_json.c',
   include_directories : inc,

@@ -1,14 +1,13 @@
-/* hertzchain — a growable text buffer with a hard maximum (curl's dynbuf),
- * for /metrics, CSV and event-stream text.
+/* hertzchain — the growable text buffer with a hard maximum (textbuf.h).
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  */
+#include "common/textbuf.h"
+
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#include "http/http_internal.h"
 
 void hc__textbuf_init(hc__textbuf *b, size_t max)
 {
@@ -16,15 +15,18 @@ void hc__textbuf_init(hc__textbuf *b, size_t max)
     b->len = b->cap = 0;
     b->max = max;
     b->failed = false;
+    b->over_max = false;
 }
 
-/* Make room for extra more bytes plus a NUL; false past max or on ENOMEM. */
+/* Make room for extra more bytes plus a NUL; false past max or on ENOMEM.
+ * The first test keeps len + extra + 1 from wrapping. */
 static bool reserve(hc__textbuf *b, size_t extra)
 {
     if (b->failed)
         return false;
-    if (extra > b->max || b->len + extra + 1 > b->max) {
+    if (extra >= b->max || b->len + extra + 1 > b->max) {
         b->failed = true;
+        b->over_max = true;
         return false;
     }
     size_t need = b->len + extra + 1;
@@ -32,7 +34,7 @@ static bool reserve(hc__textbuf *b, size_t extra)
         return true;
     size_t cap = b->cap ? b->cap : 256;
     while (cap < need)
-        cap *= 2;
+        cap *= 2;           /* cannot wrap: need <= max and cap < 2 * need */
     if (cap > b->max)
         cap = b->max;
     char *d = realloc(b->data, cap);
@@ -55,6 +57,11 @@ bool hc__textbuf_append(hc__textbuf *b, const char *s, size_t len)
     return true;
 }
 
+bool hc__textbuf_puts(hc__textbuf *b, const char *s)
+{
+    return hc__textbuf_append(b, s, strlen(s));
+}
+
 bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
 {
     char small[512];
@@ -75,6 +82,40 @@ bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
     va_end(ap);
     b->len += (size_t)n;
     return true;
+}
+
+bool hc__textbuf_csv_cell(hc__textbuf *b, const char *s)
+{
+    if (!strpbrk(s, ",\"\r\n"))
+        return hc__textbuf_puts(b, s);
+    hc__textbuf_append(b, "\"", 1);
+    for (const char *c = s; *c; c++) {
+        const char *q = strchr(c, '"');
+        size_t run = q ? (size_t)(q - c) : strlen(c);
+        hc__textbuf_append(b, c, run);
+        if (!q)
+            break;
+        hc__textbuf_append(b, "\"\"", 2);
+        c = q;
+    }
+    return hc__textbuf_append(b, "\"", 1);
+}
+
+bool hc__textbuf_json_string(hc__textbuf *b, const char *s)
+{
+    hc__textbuf_append(b, "\"", 1);
+    for (const char *c = s; *c; c++) {
+        unsigned char u = (unsigned char)*c;
+        if (u == '"' || u == '\\') {
+            char esc[2] = {'\\', *c};
+            hc__textbuf_append(b, esc, 2);
+        } else if (u < 0x20) {
+            hc__textbuf_printf(b, "\\u%04x", (unsigned)u);
+        } else {
+            hc__textbuf_append(b, c, 1);
+        }
+    }
+    return hc__textbuf_append(b, "\"", 1);
 }
 
 char *hc__textbuf_take(hc__textbuf *b, size_t *len)

@@ -145,20 +145,29 @@ static int parse_axis(hc__cli *cli, const char *arg, json_t **out)
     return *out ? 0 : hc__failf(cli, HC__EXIT_SERVER, "out of memory");
 }
 
-/* A cell "mean ± std" of a results column of a point row. */
+/* A cell "mean ± stderr (n)" of a results column of a point row: the
+ * stderr is std/sqrt(n) over the replicas, or with one replica that run's
+ * own (marked "run": it lacks the chaotic spread). */
 static void stat_cell(const json_t *row, const char *col, char *buf, size_t cap)
 {
     const json_t *st = json_object_get(json_object_get(row, "results"), col);
-    const json_t *mean = json_object_get(st, "mean"), *sd = json_object_get(st, "std");
+    const json_t *mean = json_object_get(st, "mean"), *se = json_object_get(st, "stderr");
+    const char *from = json_string_value(json_object_get(st, "stderr_from"));
+    long long n = (long long)json_integer_value(json_object_get(st, "n"));
     if (!json_is_number(mean)) {
         snprintf(buf, cap, "-");
         return;
     }
-    if (json_is_number(sd))
-        snprintf(buf, cap, "%.4g ± %.2g", json_number_value(mean),
-                 json_number_value(sd));
+    if (json_is_number(se))
+        snprintf(buf, cap, "%.4g ± %.2g (%s)", json_number_value(mean),
+                 json_number_value(se),
+                 from && strcmp(from, "run") == 0 ? "run" : "");
     else
         snprintf(buf, cap, "%.4g", json_number_value(mean));
+    /* "(n)" with the count of replicas, or "(run)" for a run's own error. */
+    size_t len = strlen(buf);
+    if (len >= 2 && strcmp(buf + len - 2, "()") == 0)
+        snprintf(buf + len - 2, cap - (len - 2), "(n %lld)", n);
 }
 
 static const char *const k_show_cols[] = {"tau_star_us", "sigma_us", "kappa_final",
@@ -239,13 +248,18 @@ static void print_sweep(FILE *f, const json_t *sw)
         if (!header)
             fprintf(f, "\nfits (y = prefactor x^exponent):\n");
         header = true;
-        fprintf(f, "  %-24s exponent %.4g ± %.2g, prefactor %.4g, R² %.3f, %lld points\n",
+        fprintf(f, "  %-24s exponent %.4g ± %.2g, prefactor %.4g, R² %.3f, %lld points, %s",
                 json_string_value(json_object_get(fit, "name")),
                 json_number_value(json_object_get(fit, "exponent")),
                 json_number_value(json_object_get(fit, "exponent_stderr")),
                 json_number_value(json_object_get(fit, "prefactor")),
                 json_number_value(json_object_get(fit, "r2")),
-                (long long)json_integer_value(json_object_get(fit, "points")));
+                (long long)json_integer_value(json_object_get(fit, "points")),
+                json_is_true(json_object_get(fit, "weighted")) ? "weighted" : "unweighted");
+        const json_t *chi = json_object_get(fit, "chi2_dof");
+        if (json_is_number(chi))
+            fprintf(f, ", chi²/dof %.2f", json_number_value(chi));
+        fputc('\n', f);
     }
     const json_t *failed = json_object_get(sw, "failed");
     const json_t *fl;
@@ -656,96 +670,141 @@ int hc__cmd_submit_scene(hc__cli *cli, int argc, char **argv)
 }
 
 /* The mean over the sweep's points of a results column's means, NAN when
- * no point has it. */
-static double points_mean(const json_t *sw, const char *col)
+ * no point has it; *err (may be NULL) its error sqrt(sum stderr_i^2)/n
+ * (NAN when a point has none). */
+static double points_mean_err(const json_t *sw, const char *col, double *err)
 {
-    double sum = 0;
+    double sum = 0, var = 0;
     int n = 0;
     size_t i;
     const json_t *p;
     json_array_foreach(json_object_get(sw, "points"), i, p) {
-        const json_t *m = json_object_get(
-            json_object_get(json_object_get(p, "results"), col), "mean");
+        const json_t *st = json_object_get(json_object_get(p, "results"), col);
+        const json_t *m = json_object_get(st, "mean"), *se = json_object_get(st, "stderr");
         if (json_is_number(m)) {
             sum += json_number_value(m);
+            var += json_is_number(se) ? json_number_value(se) * json_number_value(se)
+                                      : NAN;
             n++;
         }
     }
+    if (err)
+        *err = n ? sqrt(var) / n : NAN;
     return n ? sum / n : NAN;
 }
 
-/* A results column's mean at the point whose wall prefactor is d_w. */
-static double at_d_w(const json_t *sw, double d_w, const char *col)
+static double points_mean(const json_t *sw, const char *col)
+{
+    return points_mean_err(sw, col, NULL);
+}
+
+/* A results column's mean and stderr at the point whose wall prefactor is
+ * d_w. */
+static double at_d_w(const json_t *sw, double d_w, const char *col, double *err)
 {
     size_t i;
     const json_t *p;
+    *err = NAN;
     json_array_foreach(json_object_get(sw, "points"), i, p) {
         const json_t *d = json_object_get(json_object_get(p, "derived"),
                                           "d_w_right_mm_us2_mg");
         if (json_is_number(d) && fabs(json_number_value(d) - d_w) < 1e-12) {
-            const json_t *m = json_object_get(
-                json_object_get(json_object_get(p, "results"), col), "mean");
+            const json_t *st = json_object_get(json_object_get(p, "results"), col);
+            const json_t *m = json_object_get(st, "mean"), *se = json_object_get(st, "stderr");
+            if (json_is_number(se))
+                *err = json_number_value(se);
             return json_is_number(m) ? json_number_value(m) : NAN;
         }
     }
     return NAN;
 }
 
-/* "exponent ± stderr" of a computed fit, or why it is missing. */
-static void fit_text(const json_t *sw, const char *name, char *buf, size_t cap)
+/* A fit of the sweep by name, or NULL. */
+static const json_t *find_fit(const json_t *sw, const char *name)
 {
     size_t i;
     const json_t *f;
-    snprintf(buf, cap, "no such fit");
-    json_array_foreach(json_object_get(sw, "fits"), i, f) {
-        if (strcmp(json_string_value(json_object_get(f, "name")), name) != 0)
-            continue;
-        if (json_is_true(json_object_get(f, "computed")))
-            snprintf(buf, cap, "exponent %.3g ± %.2g (R² %.2f, %lld points)",
-                     json_number_value(json_object_get(f, "exponent")),
-                     json_number_value(json_object_get(f, "exponent_stderr")),
-                     json_number_value(json_object_get(f, "r2")),
-                     (long long)json_integer_value(json_object_get(f, "points")));
-        else
-            snprintf(buf, cap, "not computed: %s",
-                     json_string_value(json_object_get(f, "message")));
-    }
+    json_array_foreach(json_object_get(sw, "fits"), i, f)
+        if (strcmp(json_string_value(json_object_get(f, "name")), name) == 0)
+            return f;
+    return NULL;
 }
 
-/* The paper's stated numbers per scene, each beside this sweep's value. */
+/* One claim of the paper beside the measured value ± its error and whether
+ * they agree: the value agrees when it lies within [lo - 2 err, hi + 2 err]
+ * (lo..hi: the paper's stated value or range, with its own precision). */
+static void claim(const char *paper, double x, double err, double lo, double hi,
+                  const char *what)
+{
+    char here[96];
+    if (!isfinite(x))
+        snprintf(here, sizeof here, "no value");
+    else if (isfinite(err))
+        snprintf(here, sizeof here, "%s %.4g ± %.2g", what, x, err);
+    else
+        snprintf(here, sizeof here, "%s %.4g (no error)", what, x);
+    const char *agree = !isfinite(x) ? "-"
+                        : !isfinite(err) ? (x >= lo && x <= hi ? "yes (no error)" : "no (no error)")
+                        : x >= lo - 2.0 * err && x <= hi + 2.0 * err ? "yes" : "no";
+    printf("%-48s | %-34s | %s\n", paper, here, agree);
+}
+
+/* A claim about a fitted exponent: within [lo, hi] at 2 stderr, or why the
+ * fit is missing. */
+static void claim_fit(const char *paper, const json_t *sw, const char *name,
+                      double lo, double hi)
+{
+    const json_t *f = find_fit(sw, name);
+    if (!f || !json_is_true(json_object_get(f, "computed"))) {
+        printf("%-48s | %-34s | -\n", paper,
+               f ? json_string_value(json_object_get(f, "message")) : "no such fit");
+        return;
+    }
+    claim(paper, json_number_value(json_object_get(f, "exponent")),
+          json_number_value(json_object_get(f, "exponent_stderr")), lo, hi, "exponent");
+}
+
+/* The paper's stated numbers per scene, each beside this sweep's value ±
+ * its error and whether they agree at 2 errors.  The errors are
+ * std/sqrt(n) over the replicas (chaotic spread included) or, with one
+ * replica, a run's own (which lacks it). */
 static void print_paper(const char *scene, const json_t *sw)
 {
-    char f1[200], f2[200];
-    printf("\npaper                                         | here\n");
+    double e;
+    printf("\n%-48s | %-34s | agrees (2 errors)\n", "paper", "here");
     if (strcmp(scene, "wall-softness") == 0 || strcmp(scene, "reference-dw19") == 0) {
-        printf("rebound delay ~1600 us for D_w = 19            | dwell_us %.4g\n",
-               at_d_w(sw, 19.0, "dwell_us"));
-        printf("late K/E = 5/9 = 0.556                         | ke_fraction %.4g (mean)\n",
-               points_mean(sw, "ke_fraction"));
-        printf("kappa(t->inf) ~ 0.15 for N = 38                | kappa_final %.4g (mean)\n",
-               points_mean(sw, "kappa_final"));
-        printf("N kT/2 = measured KE (ratio 1)                 | ke_ratio %.4g (mean)\n",
-               points_mean(sw, "ke_ratio"));
-        fit_text(sw, "tau_star_vs_rho_d_w", f1, sizeof f1);
-        fit_text(sw, "impulse_slope_vs_d_w", f2, sizeof f2);
-        printf("tau* grows as the walls soften                 | tau*(rho D_w): %s\n", f1);
-        printf("impulse slope falls as the walls soften        | slope(D_w): %s\n", f2);
+        double x = at_d_w(sw, 19.0, "dwell_us", &e);
+        /* Read off Fig. 1: the paper gives no precision; 10 %. */
+        claim("rebound delay ~1600 us for D_w = 19 (Fig. 1)", x, e, 1440, 1760, "dwell_us");
+        x = points_mean_err(sw, "ke_fraction", &e);
+        claim("late K/E = 5/9 = 0.556", x, e, 5.0 / 9.0, 5.0 / 9.0, "ke_fraction");
+        x = points_mean_err(sw, "kappa_final", &e);
+        claim("kappa(t->inf) ~ 15 % for N = 38", x, e, 0.145, 0.155, "kappa_final");
+        x = points_mean_err(sw, "ke_ratio", &e);
+        claim("N kT/2 = measured KE (ratio 1, Fig. 6b)", x, e, 1.0, 1.0, "ke_ratio");
+        claim_fit("tau* grows as the walls soften (Fig. 4b)", sw, "tau_star_vs_rho_d_w",
+                  0.0, INFINITY);
+        claim_fit("sigma grows as the walls soften (Fig. 4a)", sw, "sigma_vs_rho_d_w",
+                  0.0, INFINITY);
+        claim_fit("impulse slope falls as the walls soften (7b)", sw,
+                  "impulse_slope_vs_d_w", -INFINITY, 0.0);
     } else if (strcmp(scene, "homogeneous-materials") == 0) {
-        fit_text(sw, "tau_star_vs_rho_d", f1, sizeof f1);
-        fit_text(sw, "sigma_vs_rho_d", f2, sizeof f2);
-        printf("tau* a power law of rho D (Fig. 4d)            | %s\n", f1);
-        printf("sigma a power law of rho D (Fig. 4c)           | %s\n", f2);
-        printf("contacts independent of the material (Fig. 7c) | grain-grain %.4g (mean)\n",
-               points_mean(sw, "contacts_grain_grain_mean"));
+        /* A homogeneous chain's times scale with its contact time,
+         * (rho D)^(2/5); the paper fits power laws (Fig. 4c-d). */
+        claim_fit("tau* ~ (rho D)^(2/5) (Fig. 4d)", sw, "tau_star_vs_rho_d", 0.4, 0.4);
+        claim_fit("sigma ~ (rho D)^(2/5) (Fig. 4c)", sw, "sigma_vs_rho_d", 0.4, 0.4);
+        double x = points_mean_err(sw, "ke_ratio", &e);
+        claim("N kT/2 = measured KE (ratio 1, Fig. 6d)", x, e, 1.0, 1.0, "ke_ratio");
     } else if (strncmp(scene, "chain-length", 12) == 0) {
-        fit_text(sw, "kappa_final_vs_n", f1, sizeof f1);
-        printf("kappa(t->inf) ~ N^-0.5                         | %s\n", f1);
+        /* "approximately": the paper's lines have slope -1/2; +-0.05. */
+        claim_fit("kappa(t->inf) ~ N^-0.5 (Fig. 5b/d)", sw, "kappa_final_vs_n", -0.55, -0.45);
     } else if (strcmp(scene, "toy-n39") == 0) {
-        printf("DCT of grain 19: one band in 4000-5000 Hz      | peak %.4g Hz\n",
-               points_mean(sw, "dct_peak_hz"));
+        claim("DCT of grain 19: one band in 4000-5000 Hz", points_mean(sw, "dct_peak_hz"),
+              NAN, 4000, 5000, "peak Hz");
     } else if (strcmp(scene, "toy-n40") == 0) {
-        printf("DCT of grain 21: bands near 4000 and 1000 Hz   | peak %.4g Hz (largest band)\n",
-               points_mean(sw, "dct_peak_hz"));
+        double x = points_mean(sw, "dct_peak_hz");
+        claim("DCT of grain 21: bands near 4000 and 1000 Hz", x, NAN,
+              x < 2500 ? 500 : 3000, x < 2500 ? 1500 : 5000, "peak Hz");
     }
 }
 

@@ -164,6 +164,7 @@ int hc_sweep_check_value(const char *path, const json_t *value,
 typedef struct hc_sweep_column {
     const char *name;
     const char *results_path;        /* dotted, in results.json */
+    const char *stderr_path;         /* the run's own stderr of it, or NULL */
 } hc_sweep_column;
 
 const hc_sweep_column *hc_sweep_columns(size_t *count);
@@ -171,6 +172,12 @@ const hc_sweep_column *hc_sweep_columns(size_t *count);
 /* Statistics of one column over a point's replicas. */
 typedef struct hc_sweep_stat {
     double mean, std;                /* std: sample std (n-1), NAN if n < 2 */
+    /* The error of the mean: std/sqrt(n) over the replicas when n >= 2
+     * (it includes the chaotic spread); with one replica, that run's own
+     * stderr (correlation in time only, see results "uncertainties"), NAN
+     * when the column has none.  stderr_from says which. */
+    double stderr;
+    const char *stderr_from;         /* "replicas", "run" or NULL */
     double median;                   /* NAN if n == 0 */
     size_t n;                        /* replicas with a finite value */
 } hc_sweep_stat;

@@ -2,9 +2,16 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * Each fit takes the per-point medians (over replicas) of one result column
- * against one derived quantity, over the points it applies to, and calls
- * the analysis library's hc_power_law_fit (a line through ln x, ln y).
+ * Each fit takes one result column per point against one derived quantity,
+ * over the points it applies to, and calls the analysis library's power-law
+ * fit (a line through ln x, ln y) through the per-point medians over the
+ * replicas (one replica's outlier does not move a median).  When every
+ * point has an error, the fit is weighted by them and the exponent's error
+ * includes them (scaled up by sqrt(chi^2/dof) when the points scatter more
+ * than their errors say): the error of a median of n replicas is
+ * sqrt(pi/2) std/sqrt(n) (its asymptotic efficiency against the mean for
+ * normal scatter), with one replica that run's own stderr; otherwise the
+ * fit is unweighted.
  * Fits are taken over every applicable point of the sweep: a product sweep
  * (D_w x N) mixes figures, so one figure's axis at a time gives the
  * paper's fits.
@@ -112,6 +119,8 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
     double *xs = malloc((ex->n_points + 1) * sizeof *xs);
     double *ys = malloc((ex->n_points + 1) * sizeof *ys);
     double *sorted = malloc((ex->n_points + 1) * sizeof *sorted);
+    double *ms = malloc((ex->n_points + 1) * sizeof *ms);
+    double *es = malloc((ex->n_points + 1) * sizeof *es);
     /* y_columns: the table columns y is taken from (averaged over the two
      * walls where there are two). */
     json_t *o = json_pack("{s:s, s:s, s:s, s:[s], s:s}", "name", f->name, "x",
@@ -120,7 +129,7 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
     if (o && f->y_columns[1])
         json_array_append_new(json_object_get(o, "y_columns"),
                               json_string(f->y_columns[1]));
-    if (!xs || !ys || !sorted || !o) {
+    if (!xs || !ys || !sorted || !ms || !es || !o) {
         json_decref(o);
         o = NULL;
         goto out;
@@ -134,13 +143,21 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
             continue;
         double x = point_x(d, f->x);
         hc_sweep_point_stats(ex, p, results, stats);
-        double sum = 0.0;
-        int k = 0;
+        double sum = 0.0, msum = 0.0, evar = 0.0;
+        int k = 0, km = 0;
         for (int j = 0; j < 2 && f->y_columns[j]; j++) {
-            double v = stats[column_index(f->y_columns[j])].median;
-            if (isfinite(v)) {
-                sum += v;
+            const hc_sweep_stat *st = &stats[column_index(f->y_columns[j])];
+            if (isfinite(st->median)) {
+                sum += st->median;
                 k++;
+            }
+            if (isfinite(st->median)) {
+                double se = st->stderr;            /* NaN when missing */
+                if (st->stderr_from && strcmp(st->stderr_from, "replicas") == 0)
+                    se *= 1.2533141373155003 /* sqrt(pi/2) */;
+                msum += st->median;
+                evar += se * se;
+                km++;
             }
         }
         double y = k ? sum / k : NAN;
@@ -149,6 +166,9 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
             continue;
         xs[n] = x;
         ys[n] = y;
+        /* The mean of two walls' values has the error sqrt(e1^2+e2^2)/2. */
+        ms[n] = km ? msum / km : NAN;
+        es[n] = km ? sqrt(evar) / km : NAN;
         sorted[n] = x;
         n++;
     }
@@ -166,8 +186,16 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
                          x_name(f->x), subset_name(f->subset), distinct));
         goto out;
     }
+    bool weighted = true;
+    for (size_t i = 0; i < n; i++)
+        weighted = weighted && isfinite(ms[i]) && ms[i] > 0.0 &&
+                   isfinite(es[i]) && es[i] > 0.0;
     hc_power_law_result r;
-    if (hc_power_law_fit(xs, ys, n, &r) != HC_OK) {
+    int frc = weighted ? hc_power_law_fit_weighted(xs, ms, es, n, &r)
+                       : hc_power_law_fit(xs, ys, n, &r);
+    json_object_set_new(o, "y_from", json_string(weighted ? "median ± its error (weighted)"
+                                                          : "median (unweighted)"));
+    if (frc != HC_OK) {
         json_object_set_new(o, "computed", json_false());
         json_object_set_new(o, "message", json_string(r.status.message));
         goto out;
@@ -179,7 +207,12 @@ static json_t *one_fit(const hc_sweep_expansion *ex, json_t *const *results,
                                                   : json_null());
     json_object_set_new(o, "prefactor", json_real(r.prefactor));
     json_object_set_new(o, "r2", isfinite(r.r2) ? json_real(r.r2) : json_null());
+    json_object_set_new(o, "weighted", json_boolean(r.weighted));
+    json_object_set_new(o, "chi2_dof", isfinite(r.chi2_dof) ? json_real(r.chi2_dof)
+                                                            : json_null());
 out:
+    free(es);
+    free(ms);
     free(xs);
     free(ys);
     free(sorted);

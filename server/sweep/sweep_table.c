@@ -7,7 +7,9 @@
  * Results come from each run's results.json (server/json/results_json.c
  * and analysis_json.c): a section whose "computed" is false, a null or a
  * missing value gives no number, and the row's n says how many replicas
- * did.
+ * did.  Each cell is mean ± stderr with n: stderr = std/sqrt(n) over the
+ * replicas (the chaotic spread included), or one run's own stderr when
+ * there is one replica (stderr_from says which).
  */
 #include "sweep/sweep.h"
 #include "sweep/sweep_internal.h"
@@ -21,25 +23,30 @@
 #include "json/json_build.h"
 
 static const hc_sweep_column k_columns[] = {
-    {"tau_star_us", "erfc_fit.tau_star_us"},
-    {"sigma_us", "erfc_fit.sigma_us"},
-    {"r2", "erfc_fit.r2"},
-    {"v_b_mm_us", "erfc_fit.v_b_mm_us"},
-    {"kappa_final", "ke_fluctuation.kappa_final"},
-    {"ke_fraction", "energy_partition.ke_fraction"},
-    {"kt_j", "maxwell_boltzmann.kt_j"},
-    {"ke_ratio", "maxwell_boltzmann.ke_ratio"},
-    {"contacts_grain_grain_mean", "contacts.grain_grain_mean"},
-    {"contacts_grain_wall_mean", "contacts.grain_wall_mean"},
-    {"impulse_slope_left_kn", "wall_impulse.left.slope"},
-    {"impulse_slope_right_kn", "wall_impulse.right.slope"},
-    {"overlap_32_left_mm1_5", "wall_impulse.left.overlap_32"},
-    {"overlap_32_right_mm1_5", "wall_impulse.right.overlap_32"},
-    {"dwell_us", "wall_rebound.dwell_us"},
-    {"ergodicity_exponent", "ergodicity.exponent"},
-    {"dct_peak_hz", "dct.0.peak_hz"},
-    {"energy_max_rel_error", "energy.max_rel_error"},
-    {"wall_seconds", "wall_seconds"},
+    {"tau_star_us", "erfc_fit.tau_star_us", "erfc_fit.stderr.tau_star_us"},
+    {"sigma_us", "erfc_fit.sigma_us", "erfc_fit.stderr.sigma_us"},
+    {"r2", "erfc_fit.r2", NULL},
+    {"v_b_mm_us", "erfc_fit.v_b_mm_us", "erfc_fit.stderr.v_b_mm_us"},
+    {"kappa_final", "ke_fluctuation.kappa_final", "ke_fluctuation.kappa_stderr"},
+    {"ke_fraction", "energy_partition.ke_fraction",
+     "energy_partition.ke_fraction_stderr"},
+    {"kt_j", "maxwell_boltzmann.kt_j", "maxwell_boltzmann.kt_stderr_j"},
+    {"ke_ratio", "maxwell_boltzmann.ke_ratio", "maxwell_boltzmann.ke_ratio_stderr"},
+    {"contacts_grain_grain_mean", "contacts.grain_grain_mean",
+     "contacts.grain_grain_stderr"},
+    {"contacts_grain_wall_mean", "contacts.grain_wall_mean",
+     "contacts.grain_wall_stderr"},
+    {"impulse_slope_left_kn", "wall_impulse.left.slope",
+     "wall_impulse.left.slope_stderr"},
+    {"impulse_slope_right_kn", "wall_impulse.right.slope",
+     "wall_impulse.right.slope_stderr"},
+    {"overlap_32_left_mm1_5", "wall_impulse.left.overlap_32", NULL},
+    {"overlap_32_right_mm1_5", "wall_impulse.right.overlap_32", NULL},
+    {"dwell_us", "wall_rebound.dwell_us", NULL},
+    {"ergodicity_exponent", "ergodicity.exponent", "ergodicity.exponent_stderr"},
+    {"dct_peak_hz", "dct.0.peak_hz", NULL},
+    {"energy_max_rel_error", "energy.max_rel_error", NULL},
+    {"wall_seconds", "wall_seconds", NULL},
 };
 
 #define N_COLUMNS (sizeof k_columns / sizeof k_columns[0])
@@ -53,10 +60,10 @@ const hc_sweep_column *hc_sweep_columns(size_t *count)
 
 /* Walks a dotted path through objects (and arrays by index); a section
  * marked "computed": false on the way yields NAN. */
-double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
+static double value_at(const json_t *results, const char *path)
 {
     char buf[128];
-    snprintf(buf, sizeof buf, "%s", c->results_path);
+    snprintf(buf, sizeof buf, "%s", path);
     const json_t *cur = results;
     char *save = NULL;
     for (char *seg = strtok_r(buf, ".", &save); seg && cur;
@@ -80,6 +87,11 @@ double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
     return isfinite(v) ? v : NAN;
 }
 
+double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
+{
+    return value_at(results, c->results_path);
+}
+
 /* qsort order of doubles, ascending. */
 static int cmp_double(const void *a, const void *b)
 {
@@ -97,11 +109,15 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
     double vals[HC_SWEEP_MAX_REPLICAS];
     for (size_t c = 0; c < N_COLUMNS; c++) {
         size_t n = 0;
+        double run_se = NAN;
         for (int k = 0; results && k < ex->replicas; k++) {
             const json_t *r = results[p * (size_t)ex->replicas + (size_t)k];
             double v = r ? hc_sweep_result_value(r, &k_columns[c]) : NAN;
-            if (!isnan(v))
+            if (!isnan(v)) {
                 vals[n++] = v;
+                if (k_columns[c].stderr_path)
+                    run_se = value_at(r, k_columns[c].stderr_path);
+            }
         }
         double sum = 0.0, sum2 = 0.0;
         for (size_t i = 0; i < n; i++)
@@ -112,6 +128,13 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
         qsort(vals, n, sizeof vals[0], cmp_double);
         stats[c].mean = mean;
         stats[c].std = n >= 2 ? sqrt(sum2 / (double)(n - 1)) : NAN;
+        if (n >= 2) {
+            stats[c].stderr = stats[c].std / sqrt((double)n);
+            stats[c].stderr_from = "replicas";
+        } else {
+            stats[c].stderr = n == 1 ? run_se : NAN;
+            stats[c].stderr_from = isfinite(stats[c].stderr) ? "run" : NULL;
+        }
         stats[c].median = n == 0       ? NAN
                           : n % 2 == 1 ? vals[n / 2]
                                        : 0.5 * (vals[n / 2 - 1] + vals[n / 2]);
@@ -132,12 +155,16 @@ json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
                             json_array_get(ex->points[p].values, a));
         hc_sweep_point_stats(ex, p, results, stats);
         for (size_t c = 0; res && c < N_COLUMNS; c++)
-            json_object_set_new(res, k_columns[c].name,
-                                json_pack("{s:o, s:o, s:o, s:I}", "mean",
-                                          hc__json_real_or_null(stats[c].mean), "std",
-                                          hc__json_real_or_null(stats[c].std), "median",
-                                          hc__json_real_or_null(stats[c].median), "n",
-                                          (json_int_t)stats[c].n));
+            json_object_set_new(
+                res, k_columns[c].name,
+                json_pack("{s:o, s:o, s:o, s:o, s:o, s:I}", "mean",
+                          hc__json_real_or_null(stats[c].mean), "stderr",
+                          hc__json_real_or_null(stats[c].stderr), "stderr_from",
+                          stats[c].stderr_from ? json_string(stats[c].stderr_from)
+                                               : json_null(),
+                          "std", hc__json_real_or_null(stats[c].std), "median",
+                          hc__json_real_or_null(stats[c].median), "n",
+                          (json_int_t)stats[c].n));
         json_t *row = json_pack(
             "{s:I, s:o, s:o, s:o}", "point", (json_int_t)p, "values", values,
             "derived", hc__sweep_derived_to_json(&ex->points[p].derived),
@@ -186,6 +213,8 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
         hc__textbuf_puts(&b, k_columns[c].name);
         hc__textbuf_puts(&b, ",");
         hc__textbuf_puts(&b, k_columns[c].name);
+        hc__textbuf_puts(&b, "_stderr,");
+        hc__textbuf_puts(&b, k_columns[c].name);
         hc__textbuf_puts(&b, "_std,");
         hc__textbuf_puts(&b, k_columns[c].name);
         hc__textbuf_puts(&b, "_median");
@@ -223,6 +252,8 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
         for (size_t c = 0; c < N_COLUMNS; c++) {
             hc__textbuf_puts(&b, ",");
             put_num(&b, stats[c].mean);
+            hc__textbuf_puts(&b, ",");
+            put_num(&b, stats[c].stderr);
             hc__textbuf_puts(&b, ",");
             put_num(&b, stats[c].std);
             hc__textbuf_puts(&b, ",");

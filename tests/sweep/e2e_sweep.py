@@ -86,13 +86,29 @@ def test_dw_sweep_api_and_client(exe, tmp):
     slopes = [0.5 * (p["results"]["impulse_slope_left_kn"]["mean"]
                      + p["results"]["impulse_slope_right_kn"]["mean"]) for p in pts]
     check(slopes[0] > slopes[2], "impulse slope falls with D_w: %s" % slopes)
-    # The fit, recomputed independently: least squares on the logs.
+    # The fit, recomputed independently: least squares on the logs, each
+    # point weighted by its error (one replica: the run's own stderr of
+    # each wall's slope; the mean of two walls has sqrt(eL^2 + eR^2)/2),
+    # the exponent's error scaled up by sqrt(chi^2/dof) when above 1.
     fit = [f for f in sw["fits"] if f["name"] == "impulse_slope_vs_d_w"][0]
     check(fit["computed"] and fit["points"] == 3, "impulse fit computed: %s" % fit)
-    expo, logpre = np.polyfit(np.log(DW), np.log(slopes), 1)
-    check(abs(fit["exponent"] - expo) < 1e-9 and
-          abs(math.log(fit["prefactor"]) - logpre) < 1e-9,
-          "server exponent %r vs numpy %r" % (fit["exponent"], expo))
+    errs = [0.5 * math.hypot(p["results"]["impulse_slope_left_kn"]["stderr"],
+                             p["results"]["impulse_slope_right_kn"]["stderr"])
+            for p in pts]
+    check(all(p["results"]["impulse_slope_left_kn"]["stderr_from"] == "run"
+              for p in pts), "one replica: the run's own error")
+    sig_ln = np.array(errs) / np.array(slopes)
+    (expo, logpre), cov = np.polyfit(np.log(DW), np.log(slopes), 1,
+                                     w=1.0 / sig_ln, cov="unscaled")
+    resid = (np.log(slopes) - (logpre + expo * np.log(DW))) / sig_ln
+    chi2_dof = float(resid @ resid) / (len(DW) - 2)
+    se = math.sqrt(cov[0][0] * max(1.0, chi2_dof))
+    check(fit["weighted"] and abs(fit["exponent"] - expo) < 1e-9 and
+          abs(math.log(fit["prefactor"]) - logpre) < 1e-9 and
+          abs(fit["exponent_stderr"] / se - 1) < 1e-6 and
+          abs(fit["chi2_dof"] / chi2_dof - 1) < 1e-6,
+          "server exponent %r ± %r vs numpy %r ± %r" % (fit["exponent"],
+                                                        fit["exponent_stderr"], expo, se))
     check(expo < 0, "impulse slope exponent negative")
     kappa = [f for f in sw["fits"] if f["name"] == "kappa_final_vs_n"][0]
     check(not kappa["computed"] and "3 or more" in kappa["message"],

@@ -470,6 +470,9 @@ static void test_table(void **state)
     assert_double_equal(st[col("tau_star_us")].mean, 12.0, 1e-12);
     assert_double_equal(st[col("tau_star_us")].std, 2.0, 1e-12);
     assert_double_equal(st[col("tau_star_us")].median, 12.0, 0);
+    /* The error of the mean over replicas: std / sqrt(n). */
+    assert_double_equal(st[col("tau_star_us")].stderr, 2.0 / sqrt(3.0), 1e-12);
+    assert_string_equal(st[col("tau_star_us")].stderr_from, "replicas");
     /* The third replica's kappa was not computed: two values. */
     assert_int_equal(st[col("kappa_final")].n, 2);
     assert_double_equal(st[col("kappa_final")].mean, 0.25, 1e-12);
@@ -481,6 +484,9 @@ static void test_table(void **state)
     assert_int_equal(st[col("tau_star_us")].n, 1);
     assert_double_equal(st[col("tau_star_us")].mean, 100.0, 0);
     assert_true(isnan(st[col("tau_star_us")].std));
+    /* One replica whose results carry no stderr: no error at all. */
+    assert_true(isnan(st[col("tau_star_us")].stderr));
+    assert_null(st[col("tau_star_us")].stderr_from);
 
     json_t *table = hc_sweep_table_json(ex, res);
     assert_int_equal(json_array_size(table), 2);
@@ -506,7 +512,8 @@ static void test_table(void **state)
     /* Header: point, the axes, the derived columns, X and X_std. */
     assert_true(strncmp(csv, "point,walls.left.d_prefactor+walls.right.d_prefactor,"
                              "record.grain_velocities,n,rho_d_us2_mm2,", 86) == 0);
-    assert_non_null(strstr(csv, ",tau_star_us,tau_star_us_std,tau_star_us_median,"));
+    assert_non_null(strstr(csv, ",tau_star_us,tau_star_us_stderr,tau_star_us_std,"
+                                "tau_star_us_median,"));
     char *line1 = strstr(csv, "\r\n") + 2;
     /* An array value is written as compact JSON, quoted for its comma. */
     assert_true(strncmp(line1, "0,5,\"[19,21]\",38,", 17) == 0);
@@ -525,8 +532,8 @@ static void test_table(void **state)
     assert_int_equal(line, 3);
     assert_int_equal(cells[0], cells[1]);
     assert_int_equal(cells[0], cells[2]);
-    /* Row 0's tau: 12, its std 2, its median 12. */
-    assert_non_null(strstr(line1, ",12,2,12,"));
+    /* Row 0's tau: 12, its stderr 2/sqrt 3, its std 2, its median 12. */
+    assert_non_null(strstr(line1, ",12,1.154700538,2,12,"));
     free(csv);
 
     for (int i = 0; i < 6; i++)
@@ -647,6 +654,46 @@ static void test_fits_known_exponents(void **state)
                         0.999 * 5000 * pow(ex->points[0].derived.rho_d_w_left, 0.2), 1e-9);
     free(st);
     for (int i = 0; i < 12; i++)
+        json_decref(rr[i]);
+    hc_sweep_expansion_free(ex);
+}
+
+/* With replicas, a fit goes through the points' medians weighted by their
+ * errors (sqrt(pi/2) std/sqrt(n)): replicas at 0.95, 1, 1.05, 1 x 5000
+ * (rho D_w)^0.2 give the exponent exactly and its error the analytic one
+ * of a line through ln y with those (relative) errors, chi^2 = 0. */
+static void test_fits_weighted_by_replica_errors(void **state)
+{
+    (void)state;
+    hc_sweep_expansion *ex = expand_ok(
+        "{\"name\": \"w\", \"base\": " BASE_STEEL ", \"axes\": [{\"paths\": "
+        "[\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
+        " \"values\": [0.05, 0.5, 5, 19, 75]}], \"replicas\": 4}");
+    const double fac[4] = {0.95, 1.0, 1.05, 1.0};
+    json_t *rr[20];
+    double lx[5], mean_lx = 0.0;
+    for (size_t r = 0; r < 20; r++) {
+        double x = ex->points[r / 4].derived.rho_d_w_left;
+        rr[r] = fake_results(5000 * pow(x, 0.2) * fac[r % 4], 10, 0.15, true, 1e-3);
+    }
+    for (size_t p = 0; p < 5; p++) {
+        lx[p] = log(ex->points[p].derived.rho_d_w_left);
+        mean_lx += lx[p] / 5;
+    }
+    double sxx = 0.0;
+    for (size_t p = 0; p < 5; p++)
+        sxx += (lx[p] - mean_lx) * (lx[p] - mean_lx);
+    /* sd of the factors (n - 1), over sqrt(4): the relative error. */
+    double sd = sqrt((0.05 * 0.05 * 2) / 3.0), rel = 1.2533141373155003 /* sqrt(pi/2) */ * sd / 2.0;
+    json_t *fits = hc_sweep_fits_json(ex, rr);
+    const json_t *f = fit_named(fits, "tau_star_vs_rho_d_w");
+    assert_true(json_is_true(json_object_get(f, "weighted")));
+    assert_double_equal(json_real_value(json_object_get(f, "exponent")), 0.2, 1e-9);
+    assert_double_equal(json_real_value(json_object_get(f, "exponent_stderr")),
+                        rel / sqrt(sxx), 1e-9);
+    assert_true(json_real_value(json_object_get(f, "chi2_dof")) < 1e-9);
+    json_decref(fits);
+    for (int i = 0; i < 20; i++)
         json_decref(rr[i]);
     hc_sweep_expansion_free(ex);
 }
@@ -788,6 +835,7 @@ int main(void)
         cmocka_unit_test(test_paths_match_schema),
         cmocka_unit_test(test_table),
         cmocka_unit_test(test_fits_known_exponents),
+        cmocka_unit_test(test_fits_weighted_by_replica_errors),
         cmocka_unit_test(test_stored_round_trip),
         cmocka_unit_test(test_scenes),
     };

@@ -95,6 +95,11 @@ int hc__config_resolve(hc__cli *cli);
 /* The token file's path ($XDG_CONFIG_HOME or ~/.config + /hertzchain/token),
  * newly allocated, or NULL when neither variable is usable. */
 char *hc__config_token_path(void);
+/* The token file the daemon at url wrote for its address
+ * (.../hertzchain/tokens/HOST_PORT, port 80/443 when the URL gives none),
+ * with as_host in place of the URL's host when not NULL; malloc'ed, NULL
+ * when the URL has no usable host. */
+char *hc__config_server_token_path(const char *url, const char *as_host);
 
 /* The HTTP handle of cli, resolving configuration and creating it on first
  * use.  Returns NULL with cli->fail set on failure.  Borrowed. */

@@ -3,9 +3,13 @@
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
  * Server: --server URL, then HERTZCHAIN_URL, then http://127.0.0.1:8080.
- * Token: --token T, then HERTZCHAIN_TOKEN, then the file the daemon writes on
- * first start ($XDG_CONFIG_HOME/hertzchain/token, else
- * ~/.config/hertzchain/token).  The first one present wins.
+ * Token: --token T, then HERTZCHAIN_TOKEN, then the file the daemon wrote
+ * for the server's address ($XDG_CONFIG_HOME/hertzchain/tokens/HOST_PORT,
+ * e.g. tokens/127.0.0.1_8080; for "localhost" also the loopback
+ * addresses' files), then the single file of the account's first server
+ * ($XDG_CONFIG_HOME/hertzchain/token).  Else ~/.config for
+ * $XDG_CONFIG_HOME.  The first one present wins, so several servers on one
+ * account each get their own token.
  */
 #include <ctype.h>
 #include <errno.h>
@@ -19,7 +23,9 @@
 /* A token is one line of printable ASCII; anything longer is not one. */
 #define HC__TOKEN_MAX 512
 
-char *hc__config_token_path(void)
+/* The config folder's file rest ("/hertzchain/token"), malloc'ed; NULL
+ * when neither XDG_CONFIG_HOME nor HOME is usable. */
+static char *config_file(const char *rest)
 {
     const char *xdg = getenv("XDG_CONFIG_HOME");
     const char *home = getenv("HOME");
@@ -27,18 +33,80 @@ char *hc__config_token_path(void)
     /* The XDG spec says a relative XDG_CONFIG_HOME is invalid and ignored. */
     if (xdg && xdg[0] == '/') {
         base = xdg;
-        tail = "/hertzchain/token";
+        tail = "";
     } else if (home && home[0]) {
         base = home;
-        tail = "/.config/hertzchain/token";
+        tail = "/.config";
     } else {
         return NULL;
     }
-    size_t n = strlen(base) + strlen(tail) + 1;
+    size_t n = strlen(base) + strlen(tail) + strlen(rest) + 1;
     char *p = malloc(n);
     if (p)
-        snprintf(p, n, "%s%s", base, tail);
+        snprintf(p, n, "%s%s%s", base, tail, rest);
     return p;
+}
+
+char *hc__config_token_path(void)
+{
+    return config_file("/hertzchain/token");
+}
+
+char *hc__config_server_token_path(const char *url, const char *as_host)
+{
+    const char *p = strstr(url, "://");
+    if (!p)
+        return NULL;
+    bool https = strncmp(url, "https", 5) == 0;
+    p += 3;
+    const char *end = p + strcspn(p, "/?#");
+    const char *at = memchr(p, '@', (size_t)(end - p));
+    if (at)
+        p = at + 1;   /* user:password@ is not part of the address */
+    char host[128];
+    const char *port = NULL;
+    size_t hl;
+    if (*p == '[') {
+        const char *close = memchr(p, ']', (size_t)(end - p));
+        if (!close)
+            return NULL;
+        hl = (size_t)(close - p - 1);
+        if (hl >= sizeof host)
+            return NULL;
+        memcpy(host, p + 1, hl);
+        if (close + 1 < end && close[1] == ':')
+            port = close + 2;
+    } else {
+        const char *colon = memchr(p, ':', (size_t)(end - p));
+        hl = (size_t)((colon ? colon : end) - p);
+        if (hl >= sizeof host)
+            return NULL;
+        memcpy(host, p, hl);
+        if (colon)
+            port = colon + 1;
+    }
+    host[hl] = '\0';
+    char portbuf[8];
+    size_t pl = port ? (size_t)(end - port) : 0;
+    if (!port || pl == 0)
+        snprintf(portbuf, sizeof portbuf, "%s", https ? "443" : "80");
+    else if (pl < sizeof portbuf)
+        snprintf(portbuf, sizeof portbuf, "%.*s", (int)pl, port);
+    else
+        return NULL;
+    if (strspn(portbuf, "0123456789") != strlen(portbuf))
+        return NULL;
+    if (as_host)
+        snprintf(host, sizeof host, "%s", as_host);
+    for (char *c = host; *c; c++)
+        *c = (char)tolower((unsigned char)*c);
+    /* A file name, never a path: no '/', no leading '.'. */
+    if (!host[0] || host[0] == '.' ||
+        strspn(host, "abcdefghijklmnopqrstuvwxyz0123456789.-:") != strlen(host))
+        return NULL;
+    char rest[200];
+    snprintf(rest, sizeof rest, "/hertzchain/tokens/%s_%s", host, portbuf);
+    return config_file(rest);
 }
 
 /* Copy s without leading/trailing whitespace; NULL on allocation failure. */
@@ -152,16 +220,36 @@ int hc__config_resolve(hc__cli *cli)
             return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
         return check_token(cli, cli->token, cli->token_source);
     }
-    char *path = hc__config_token_path();
-    if (!path)
-        return 0;
-    int rc = read_token_file(cli, path, &cli->token);
-    if (!rc && cli->token) {
-        cli->token_source = "the token file";
-        rc = check_token(cli, cli->token, path);
+    /* This server's own file first, then the account's first server's. */
+    bool localhost = false;
+    {
+        char *h = hc__config_server_token_path(cli->server, NULL);
+        char *l = hc__config_server_token_path(cli->server, "localhost");
+        localhost = h && l && strcmp(h, l) == 0;
+        free(h);
+        free(l);
     }
-    free(path);
-    return rc;
+    const char *const hosts[] = {NULL, localhost ? "127.0.0.1" : NULL,
+                                 localhost ? "::1" : NULL};
+    for (int i = 0; i < 4; i++) {
+        if (i > 0 && i < 3 && !hosts[i])
+            continue;
+        char *path = i < 3 ? hc__config_server_token_path(cli->server,
+                                                          hosts[i])
+                           : hc__config_token_path();
+        if (!path)
+            continue;
+        int rc = read_token_file(cli, path, &cli->token);
+        if (!rc && cli->token) {
+            cli->token_source = i < 3 ? "this server's token file"
+                                      : "the token file";
+            rc = check_token(cli, cli->token, path);
+        }
+        free(path);
+        if (rc || cli->token)
+            return rc;
+    }
+    return 0;
 }
 
 hc__http *hc__cli_http(hc__cli *cli)

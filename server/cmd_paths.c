@@ -51,6 +51,42 @@ bool hc__token_file_path(char *buf, size_t len)
                     len);
 }
 
+bool hc__server_token_file_path(const char *url, char *buf, size_t len)
+{
+    const char *p = strstr(url, "://");
+    if (!p)
+        return false;
+    p += 3;
+    char host[128];
+    const char *port;
+    if (*p == '[') {
+        const char *close = strchr(p, ']');
+        if (!close || close[1] != ':' || (size_t)(close - p - 1) >= sizeof host)
+            return false;
+        memcpy(host, p + 1, (size_t)(close - p - 1));
+        host[close - p - 1] = '\0';
+        port = close + 2;
+    } else {
+        const char *colon = strrchr(p, ':');
+        if (!colon || (size_t)(colon - p) >= sizeof host)
+            return false;
+        memcpy(host, p, (size_t)(colon - p));
+        host[colon - p] = '\0';
+        port = colon + 1;
+    }
+    if (strcmp(host, "0.0.0.0") == 0)
+        snprintf(host, sizeof host, "127.0.0.1");
+    else if (strcmp(host, "::") == 0)
+        snprintf(host, sizeof host, "::1");
+    if (!host[0] || strspn(host, "0123456789abcdefABCDEF.:") != strlen(host))
+        return false;
+    if (!port[0] || strspn(port, "0123456789") != strlen(port))
+        return false;
+    char rest[200];
+    snprintf(rest, sizeof rest, "hertzchain/tokens/%s_%s", host, port);
+    return xdg_path("XDG_CONFIG_HOME", ".config", rest, buf, len);
+}
+
 bool hc__make_parent_dirs(const char *path)
 {
     char dir[4096];
@@ -81,27 +117,33 @@ bool hc__make_parent_dirs(const char *path)
     return true;
 }
 
-bool hc__write_token_file(const char *path, const char *token)
+int hc__write_token_file(const char *path, const char *token)
 {
     if (!hc__make_parent_dirs(path))
-        return false;
+        return -1;
     char tmp[4200];
     snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd < 0) {
         fprintf(stderr, "hertzchaind: cannot write %s: %s\n", tmp,
                 strerror(errno));
-        return false;
+        return -1;
     }
     size_t n = strlen(token);
     bool ok = write(fd, token, n) == (ssize_t)n && write(fd, "\n", 1) == 1 &&
               fsync(fd) == 0;
     ok = close(fd) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) {
+    /* link(2), unlike rename(2), fails when the name exists: a token file
+     * already there (another server's) is never replaced, and a reader
+     * never sees a half-written one. */
+    int rc = -1;
+    if (ok && link(tmp, path) == 0)
+        rc = 1;
+    else if (ok && errno == EEXIST)
+        rc = 0;
+    else
         fprintf(stderr, "hertzchaind: cannot write %s: %s\n", path,
                 strerror(errno));
-        unlink(tmp);
-        return false;
-    }
-    return true;
+    unlink(tmp);
+    return rc;
 }

@@ -4,8 +4,10 @@
  *
  *   database  $XDG_DATA_HOME/hertzchain/hertzchain.db
  *             (else ~/.local/share/hertzchain/hertzchain.db)
- *   token     $XDG_CONFIG_HOME/hertzchain/token
- *             (else ~/.config/hertzchain/token), mode 0600
+ *   tokens    $XDG_CONFIG_HOME/hertzchain/tokens/HOST_PORT, one per
+ *             server address (else under ~/.config), and the single
+ *             $XDG_CONFIG_HOME/hertzchain/token of the account's first
+ *             server; mode 0600, never overwritten
  */
 #ifndef HC_CMD_PATHS_H
 #define HC_CMD_PATHS_H
@@ -24,8 +26,16 @@ bool hc__token_file_path(char *buf, size_t len);
  * message on stderr on failure. */
 bool hc__make_parent_dirs(const char *path);
 
-/* Write token plus a newline to path with mode 0600, atomically (a
- * temporary file renamed over it); false with a message on stderr. */
-bool hc__write_token_file(const char *path, const char *token);
+/* The token file of the server at url ("http://127.0.0.1:8080" →
+ * ".../hertzchain/tokens/127.0.0.1_8080"; a wildcard address is written
+ * as the loopback one the local client uses).  The client computes the
+ * same name from the URL it talks to (client/config.c).  False when the
+ * URL has no usable host and port or no config folder is known. */
+bool hc__server_token_file_path(const char *url, char *buf, size_t len);
+
+/* Write token plus a newline to path with mode 0600, complete or not at
+ * all, and never over an existing file.  1 written, 0 the file existed
+ * (left as it was), -1 error (message on stderr). */
+int hc__write_token_file(const char *path, const char *token);
 
 #endif

@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 
@@ -35,6 +36,7 @@ typedef struct serve_args {
     double max_job_size;         /* 0: default */
     double checkpoint_every_s;   /* 0: default */
     bool example;                /* --example: the README's main job */
+    bool init;                   /* --init: make a new database */
     unsigned max_connections;    /* 0: HC_HTTP_MAX_CONNECTIONS */
     unsigned max_per_address;    /* 0: HC_HTTP_MAX_PER_ADDRESS */
     double header_timeout_s;     /* 0: HC_HTTP_HEADER_TIMEOUT_S */
@@ -85,15 +87,29 @@ static void serve_usage(FILE *out)
             "reply (default 10)\n"
             "  --body-timeout S     and its body S seconds after the headers "
             "(default 60)\n"
+            "  --init               make a new database at --db (missing or "
+            "0 bytes; never\n"
+            "                       over an existing one); without it a "
+            "missing --db is an\n"
+            "                       error, while the default path is created "
+            "on first use\n"
             "  --example            on a database without jobs, run the "
             "paper's steel-grain/\n"
             "                       rubber-wall chain and print where to "
             "see it\n"
             "\n"
-            "On an empty database an admin user is created; its token is "
+            "On a new database an admin user is created; its token is "
             "printed once and\n"
-            "written to $XDG_CONFIG_HOME/hertzchain/token (else "
-            "~/.config/hertzchain/token, mode 0600).\n"
+            "written, mode 0600, to $XDG_CONFIG_HOME/hertzchain/tokens/"
+            "HOST_PORT (else under\n"
+            "~/.config) and to .../hertzchain/token when that does not exist "
+            "yet; an existing\n"
+            "token file is never overwritten.  A 0-byte or non-SQLite file "
+            "is refused, and a\n"
+            "database failing PRAGMA quick_check (bounded to 5 s) too "
+            "(hertzchaind check\n"
+            "--db PATH runs the full integrity_check).  Files are created "
+            "0600, folders 0700.\n"
             "SIGTERM or SIGINT: stop accepting, checkpoint running jobs, "
             "exit 0; the next\n"
             "start resumes them.\n");
@@ -147,6 +163,8 @@ static int parse_args(int argc, char **argv, serve_args *a)
         double x;
         if (strcmp(argv[i], "--example") == 0) {
             a->example = true;
+        } else if (strcmp(argv[i], "--init") == 0) {
+            a->init = true;
         } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             serve_usage(stdout);
             return HC_EXIT_OK;
@@ -244,6 +262,64 @@ static unsigned fit_connections(unsigned asked)
     return fit;
 }
 
+/* Seconds on the monotonic clock. */
+static double monotonic_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The bounded start-up check: PRAGMA quick_check for at most this long
+ * (about 1 GiB of database on this machine; a larger one is checked in
+ * part and the full check left to `hertzchaind check`). */
+#define HC_START_CHECK_S 5.0
+
+/* Refuse a damaged database before anything writes to it. */
+static bool check_at_start(const char *db_path)
+{
+    hc_error err;
+    hc_error_clear(&err);
+    bool finished = false;
+    double t0 = monotonic_s();
+    if (hc_store_check_integrity(db_path, HC_START_CHECK_S, &finished,
+                                 &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind serve: %s\n", err.message);
+        return false;
+    }
+    if (!finished)
+        fprintf(stderr, "hertzchaind serve: warning: PRAGMA quick_check of "
+                        "%s did not finish in %.0f s and was stopped; run "
+                        "hertzchaind check --db %s (daemon stopped) for the "
+                        "full check\n",
+                db_path, HC_START_CHECK_S, db_path);
+    else if (monotonic_s() - t0 > 1.0)
+        fprintf(stderr, "hertzchaind serve: quick_check of %s: ok (%.1f s)\n",
+                db_path, monotonic_s() - t0);
+    return true;
+}
+
+/* A database made before files were created 0600 may be readable by
+ * others: say so and take the group's and others' bits away (its -wal and
+ * -shm, made by SQLite with the database's mode, follow). */
+static void tighten_mode(const char *db_path)
+{
+    struct stat st;
+    if (stat(db_path, &st) == 0 && (st.st_mode & 077) &&
+        chmod(db_path, st.st_mode & 0700) == 0)
+        fprintf(stderr, "hertzchaind serve: %s was mode %04o; now %04o "
+                        "(readable by this account only)\n",
+                db_path, (unsigned)(st.st_mode & 07777),
+                (unsigned)(st.st_mode & 0700));
+    char side[4200];
+    static const char *const ext[] = {"-wal", "-shm"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(side, sizeof side, "%s%s", db_path, ext[i]);
+        if (stat(side, &st) == 0 && (st.st_mode & 077))
+            chmod(side, st.st_mode & 0700);
+    }
+}
+
 /* Whether path is a folder. */
 static bool is_dir(const char *path)
 {
@@ -253,7 +329,7 @@ static bool is_dir(const char *path)
 
 /* First start: create the admin user, print its token once and write it to
  * the token file.  False on a database error. */
-static bool bootstrap_admin(hc_store *db)
+static bool bootstrap_admin(hc_store *db, const char *url)
 {
     char token[HC_TOKEN_HEX_LEN + 1];
     bool created = false;
@@ -272,11 +348,29 @@ static bool bootstrap_admin(hc_store *db)
     printf("created user \"admin\" (administrator) on this new database\n"
            "admin token: %s\n",
            token);
+    /* One file for this server's address, where the client looks first
+     * for the URL it talks to, and the single file of earlier versions
+     * when there is none yet (the first server of this account).  Neither
+     * is ever overwritten: another server's token stays valid. */
     char path[4096];
+    bool written = false;
+    if (hc__server_token_file_path(url, path, sizeof path)) {
+        int w = hc__write_token_file(path, token);
+        if (w > 0) {
+            printf("token written to %s (mode 0600)\n", path);
+            written = true;
+        } else if (w == 0) {
+            printf("%s exists (another database served here before?) and is "
+                   "left as it is: use the token above for this server\n",
+                   path);
+        }
+    }
     if (hc__token_file_path(path, sizeof path) &&
-        hc__write_token_file(path, token))
+        hc__write_token_file(path, token) > 0) {
         printf("token written to %s (mode 0600)\n", path);
-    else
+        written = true;
+    }
+    if (!written)
         printf("the token was NOT written to a file: keep the line above\n");
     memset(token, 0, sizeof token);
     fflush(stdout);
@@ -290,13 +384,30 @@ int hc_cmd_serve(int argc, char **argv)
     if (rc >= 0)
         return rc;
 
+    /* Every file and folder this daemon creates (the database, its -wal
+     * and -shm, token files) is for this account only. */
+    umask(077);
     char db_path[4096];
     if (a.db) {
         snprintf(db_path, sizeof db_path, "%s", a.db);
     } else if (!hc__default_db_path(db_path, sizeof db_path)) {
         return HC_EXIT_USAGE;
     }
-    if (!hc__make_parent_dirs(db_path))
+    /* A missing database is made only on request (--init) or at the
+     * default path, where the README's first command starts: a typo in
+     * --db must not quietly make a new database with a new admin. */
+    bool is_new = false;
+    hc_error err;
+    hc_error_clear(&err);
+    if (hc_store_check_file(db_path,
+                            a.init ? HC_STORE_FILE_INIT
+                                   : a.db ? HC_STORE_FILE_EXISTING
+                                          : HC_STORE_FILE_OR_NEW,
+                            &is_new, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind serve: %s\n", err.message);
+        return err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
+    }
+    if (is_new && !hc__make_parent_dirs(db_path))
         return HC_EXIT_IO;
     const char *web = a.web;
     if (!web)
@@ -316,13 +427,14 @@ int hc_cmd_serve(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
 
     int exit_code = HC_EXIT_IO;
-    hc_error err;
-    hc_error_clear(&err);
     hc_store_lock *lock = hc_store_lock_new(db_path, &err);
     if (!lock) {
         fprintf(stderr, "hertzchaind serve: %s\n", err.message);
         goto fail;
     }
+    if (!is_new && !check_at_start(db_path))
+        goto fail_lock;
+    tighten_mode(db_path);
     hc_store *db = hc_store_open(db_path, &err);
     if (!db) {
         fprintf(stderr, "hertzchaind serve: %s: %s\n", db_path, err.message);
@@ -365,7 +477,7 @@ int hc_cmd_serve(int argc, char **argv)
     }
     /* Only now, with the address bound, may a first start create the admin
      * (a daemon that cannot listen leaves an empty database empty). */
-    if (!bootstrap_admin(db))
+    if (!bootstrap_admin(db, hc_http_server_url(srv)))
         goto fail_srv;
     hc_pool_stats st;
     hc_pool_stats_get(pool, &st);

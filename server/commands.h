@@ -24,4 +24,8 @@ int hc_cmd_serve(int argc, char **argv);
 int hc_cmd_user(int argc, char **argv);
 int hc_cmd_token(int argc, char **argv);
 
+/* `hertzchaind check [--db PATH]`: PRAGMA integrity_check
+ * (server/cmd_check.c). */
+int hc_cmd_check(int argc, char **argv);
+
 #endif

@@ -27,12 +27,15 @@ static const command commands[] = {
     {"run", hc_cmd_run, "SPEC.json|- --out DIR [--quiet]",
      "run a job spec in this process and write its results to DIR"},
     {"serve", hc_cmd_serve,
-     "[--listen HOST:PORT] [--db PATH] [--workers N] [--web DIR]",
+     "[--listen HOST:PORT] [--db PATH] [--init] [--workers N] [--web DIR] "
+     "…",
      "run the shared job server (HTTP API, worker pool, SQLite store)"},
     {"user", hc_cmd_user, "add NAME [--admin] | list | revoke NAME [--db PATH]",
      "manage users directly on the database (also while serving)"},
     {"token", hc_cmd_token, "new NAME [--db PATH]",
      "issue another token for a user"},
+    {"check", hc_cmd_check, "[--db PATH]",
+     "run SQLite's full integrity check on the database"},
     {"version", cmd_version, "", "print the version and the engine version"},
     {"help", cmd_help, "", "print this help"},
 };

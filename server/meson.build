@@ -16,6 +16,7 @@ hertzchaind_sources = files(
   'serve_example.c',
   'cmd_user.c',
   'cmd_paths.c',
+  'cmd_check.c',
 )
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources,

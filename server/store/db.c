@@ -9,7 +9,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -58,11 +60,35 @@ uint64_t hc__get_le64(const unsigned char *p)
 /* The lock                                                            */
 
 struct hc_store_lock {
-    int fd;
-    char *path;
+    int fd;                      /* the database file itself, flock'ed */
 };
 
-/* Take an exclusive fcntl lock on "<db_path>.lock"; see store.h. */
+/* The pid holding a flock on (dev, ino), from /proc/locks; 0 when it
+ * cannot be told (informative only: the lock itself is the truth). */
+static long flock_holder(dev_t dev, ino_t ino)
+{
+    FILE *f = fopen("/proc/locks", "re");
+    if (!f)
+        return 0;
+    char line[256];
+    long pid = 0;
+    while (!pid && fgets(line, sizeof line, f)) {
+        char kind[16];
+        long p;
+        unsigned maj, min;
+        unsigned long long inode;
+        /* "1: FLOCK  ADVISORY  WRITE 1234 08:01:5678 0 EOF" */
+        if (sscanf(line, "%*d: %15s %*s %*s %ld %x:%x:%llu", kind, &p, &maj,
+                   &min, &inode) == 5 &&
+            strcmp(kind, "FLOCK") == 0 && maj == major(dev) &&
+            min == minor(dev) && inode == (unsigned long long)ino)
+            pid = p;
+    }
+    fclose(f);
+    return pid;
+}
+
+/* Take an exclusive flock on the database file itself; see store.h. */
 hc_store_lock *hc_store_lock_new(const char *db_path, hc_error *err)
 {
     if (!db_path || !*db_path) {
@@ -74,68 +100,233 @@ hc_store_lock *hc_store_lock_new(const char *db_path, hc_error *err)
         hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         return NULL;
     }
-    size_t len = strlen(db_path) + sizeof ".lock";
-    lock->path = malloc(len);
-    if (!lock->path) {
-        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    /* The lock belongs to the file, not to the name: a symlink, a hard
+     * link or a bind mount of the same database opens the same inode and
+     * meets the same lock.  flock locks are independent of the POSIX
+     * record locks SQLite takes on the file (and not dropped when SQLite
+     * closes one of its descriptors, as a POSIX lock of ours would be). */
+    lock->fd = open(db_path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (lock->fd < 0) {
+        hc_error_set(err, HC_EIO, NULL, "cannot open database %s: %s",
+                     db_path, strerror(errno));
         goto fail_lock;
     }
-    snprintf(lock->path, len, "%s.lock", db_path);
-    lock->fd = open(lock->path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (lock->fd < 0) {
-        hc_error_set(err, HC_EIO, NULL, "cannot open lock file %s: %s",
-                     lock->path, strerror(errno));
-        goto fail_path;
-    }
-    struct flock fl = {0};
-    fl.l_type = F_WRLCK;
-    fl.l_whence = SEEK_SET;
-    if (fcntl(lock->fd, F_SETLK, &fl) != 0) {
-        if (errno == EACCES || errno == EAGAIN) {
-            struct flock who = {0};
-            who.l_type = F_WRLCK;
-            who.l_whence = SEEK_SET;
-            long pid = 0;
-            if (fcntl(lock->fd, F_GETLK, &who) == 0 && who.l_type != F_UNLCK)
-                pid = (long)who.l_pid;
-            hc_error_set(err, HC_STORE_ELOCKED, NULL,
-                         "database %s is in use by another hertzchaind "
-                         "(pid %ld); stop it first or use another --db",
-                         db_path, pid);
-        } else {
-            hc_error_set(err, HC_EIO, NULL, "cannot lock %s: %s", lock->path,
-                         strerror(errno));
-        }
+    struct stat st;
+    if (fstat(lock->fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        hc_error_set(err, HC_EIO, NULL, "database %s is not a regular file",
+                     db_path);
         goto fail_fd;
     }
-    /* The pid is informative only (the lock itself is the truth). */
-    char pid[32];
-    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
-    if (ftruncate(lock->fd, 0) != 0 || pwrite(lock->fd, pid, (size_t)n, 0) != n) {
-        hc_error_set(err, HC_EIO, NULL, "cannot write %s: %s", lock->path,
-                     strerror(errno));
+    if (flock(lock->fd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EWOULDBLOCK) {
+            long pid = flock_holder(st.st_dev, st.st_ino);
+            char who[48] = "";
+            if (pid > 0)
+                snprintf(who, sizeof who, " (pid %ld)", pid);
+            hc_error_set(err, HC_STORE_ELOCKED, NULL,
+                         "database %s (device %u:%u, inode %llu) is in use by "
+                         "another hertzchaind%s, under this or another path; "
+                         "stop it first or use another --db",
+                         db_path, major(st.st_dev), minor(st.st_dev),
+                         (unsigned long long)st.st_ino, who);
+        } else {
+            hc_error_set(err, HC_EIO, NULL, "cannot lock %s: %s", db_path,
+                         strerror(errno));
+        }
         goto fail_fd;
     }
     return lock;
 
 fail_fd:
     close(lock->fd);
-fail_path:
-    free(lock->path);
 fail_lock:
     free(lock);
     return NULL;
 }
 
-/* Closing the descriptor drops the lock; the file stays (removing it would
- * race with a daemon that just opened it). */
+/* Closing the descriptor drops the lock. */
 void hc_store_lock_free(hc_store_lock *lock)
 {
     if (!lock)
         return;
     close(lock->fd);
-    free(lock->path);
     free(lock);
+}
+
+/* ------------------------------------------------------------------ */
+/* What is at the path, before anything writes it                       */
+
+/* The 16 bytes every SQLite 3 database file starts with. */
+static const char sqlite_magic[16] = "SQLite format 3";
+
+int hc_store_check_file(const char *path, hc_store_file_mode mode,
+                        bool *is_new, hc_error *err)
+{
+    bool fresh = false;
+    if (is_new)
+        *is_new = false;
+    struct stat st;
+    if (stat(path, &st) != 0) {
+        if (errno != ENOENT)
+            return hc_error_set(err, HC_EIO, NULL, "cannot stat %s: %s",
+                                path, strerror(errno));
+        if (mode == HC_STORE_FILE_EXISTING)
+            return hc_error_set(err, HC_EINVAL, "--db",
+                                "there is no database at %s (a typo?); "
+                                "hertzchaind serve --init --db %s creates a "
+                                "new one",
+                                path, path);
+        fresh = true;
+    } else if (!S_ISREG(st.st_mode)) {
+        return hc_error_set(err, HC_EIO, NULL,
+                            "%s is not a regular file: not a database", path);
+    } else if (st.st_size == 0) {
+        /* A truncated database looks like this: never silently start a
+         * new one with a new admin over it. */
+        if (mode != HC_STORE_FILE_INIT)
+            return hc_error_set(err, HC_EIO, NULL,
+                                "%s is empty (0 bytes): not a database. If it "
+                                "was one, it was truncated: restore it from a "
+                                "backup. To make a new database there, start "
+                                "with --init",
+                                path);
+        fresh = true;
+    } else {
+        int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+        if (fd < 0)
+            return hc_error_set(err, HC_EIO, NULL, "cannot open %s: %s",
+                                path, strerror(errno));
+        char head[16];
+        ssize_t n = pread(fd, head, sizeof head, 0);
+        close(fd);
+        if (n != (ssize_t)sizeof head ||
+            memcmp(head, sqlite_magic, sizeof head) != 0)
+            return hc_error_set(err, HC_EIO, NULL,
+                                "%s is not an SQLite database (%lld bytes "
+                                "without the SQLite header); hertzchaind "
+                                "leaves it alone, with or without --init",
+                                path, (long long)st.st_size);
+        /* An SQLite file of another program: migrating it would write our
+         * tables into it. */
+        sqlite3 *db = NULL;
+        int rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL);
+        sqlite3_stmt *q = NULL;
+        int tables = -1, ours = 0;
+        if (rc == SQLITE_OK &&
+            sqlite3_prepare_v2(db,
+                               "SELECT count(*), "
+                               "count(*) FILTER (WHERE name = "
+                               "'schema_migrations') FROM sqlite_master "
+                               "WHERE type = 'table'",
+                               -1, &q, NULL) == SQLITE_OK &&
+            sqlite3_step(q) == SQLITE_ROW) {
+            tables = sqlite3_column_int(q, 0);
+            ours = sqlite3_column_int(q, 1);
+        }
+        char msg[200];
+        snprintf(msg, sizeof msg, "%s", db ? sqlite3_errmsg(db) : "?");
+        sqlite3_finalize(q);
+        sqlite3_close(db);
+        if (tables < 0)
+            return hc_error_set(err, HC_EIO, NULL,
+                                "database %s is damaged: its schema cannot "
+                                "be read (%s). Stop here: restore a backup, "
+                                "or recover what can be read with sqlite3 %s "
+                                ".recover | sqlite3 RECOVERED.db and serve "
+                                "RECOVERED.db",
+                                path, msg, path);
+        if (tables > 0 && !ours)
+            return hc_error_set(err, HC_EIO, NULL,
+                                "%s is an SQLite database of another program "
+                                "(%d tables, no schema_migrations); "
+                                "hertzchaind leaves it alone",
+                                path, tables);
+        if (mode == HC_STORE_FILE_INIT)
+            return hc_error_set(err, HC_EINVAL, "--init",
+                                "--init: %s is already a database; start "
+                                "without --init to serve it",
+                                path);
+    }
+    if (is_new)
+        *is_new = fresh;
+    return HC_OK;
+}
+
+/* sqlite3_progress_handler: stop once the deadline (monotonic s) passed. */
+static int past_deadline(void *arg)
+{
+    const double *deadline = arg;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec > *deadline;
+}
+
+int hc_store_check_integrity(const char *path, double max_seconds,
+                             bool *finished, hc_error *err)
+{
+    *finished = false;
+    sqlite3 *db = NULL;
+    int rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL);
+    if (rc != SQLITE_OK) {
+        hc_error_set(err, HC_EIO, NULL, "cannot open %s: %s", path,
+                     db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+        sqlite3_close(db);
+        return HC_EIO;
+    }
+    double deadline = 0;
+    if (max_seconds > 0) {
+        struct timespec ts;
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        deadline = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec + max_seconds;
+        sqlite3_progress_handler(db, 10000, past_deadline, &deadline);
+    }
+    sqlite3_stmt *q = NULL;
+    /* At most 10 problems: enough to judge, bounded to print. */
+    const char *sql = max_seconds > 0 ? "PRAGMA quick_check(10)"
+                                      : "PRAGMA integrity_check(10)";
+    char problems[HC_ERROR_MESSAGE_MAX / 2] = "";
+    size_t used = 0;
+    int step = SQLITE_ERROR;
+    bool ok = false;
+    if (sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK) {
+        int rows = 0;
+        while ((step = sqlite3_step(q)) == SQLITE_ROW) {
+            const char *line = (const char *)sqlite3_column_text(q, 0);
+            if (rows++ == 0 && line && strcmp(line, "ok") == 0)
+                ok = true;
+            else if (line && used + 4 < sizeof problems) {
+                int k = snprintf(problems + used, sizeof problems - used,
+                                 "%s%s", used ? "; " : "", line);
+                if (k > 0)
+                    used += (size_t)k;
+                if (used >= sizeof problems)
+                    used = sizeof problems - 1;
+            }
+        }
+    }
+    char msg[200];
+    snprintf(msg, sizeof msg, "%s", sqlite3_errmsg(db));
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    if (step == SQLITE_INTERRUPT)
+        return HC_OK;   /* out of time: not finished, not a verdict */
+    if (step != SQLITE_DONE) {
+        /* A database too damaged to even run the check ("database disk
+         * image is malformed") is damaged. */
+        snprintf(problems, sizeof problems, "%s", msg);
+        ok = false;
+    }
+    *finished = true;
+    if (ok && !problems[0])
+        return HC_OK;
+    return hc_error_set(err, HC_EIO, NULL,
+                        "database %s is damaged (%s: %s). Stop here: restore "
+                        "a backup, or recover what can be read with "
+                        "sqlite3 %s .recover | sqlite3 RECOVERED.db and "
+                        "serve RECOVERED.db",
+                        path, max_seconds > 0 ? "quick_check"
+                                              : "integrity_check",
+                        problems, path);
 }
 
 /* ------------------------------------------------------------------ */

@@ -18,9 +18,11 @@
  * records them in the table schema_migrations(version, name, applied_us).
  * A database whose schema is newer than the binary is refused.
  *
- * Single daemon: hc_store_lock_new takes an exclusive POSIX record lock
- * (fcntl F_SETLK) on "<db>.lock"; a second daemon on the same database gets
- * HC_STORE_ELOCKED with a message naming the pid that holds it.  The
+ * Single daemon: hc_store_lock_new takes an exclusive flock on the
+ * database file itself, so the lock follows the file's identity (device and
+ * inode) whatever path, link or mount reaches it; a second daemon on the
+ * same database gets HC_STORE_ELOCKED with a message naming the pid that
+ * holds it.  The
  * command-line user tools do not take the lock: WAL lets them write while
  * the daemon runs.
  *
@@ -70,18 +72,44 @@ char *hc_store_time_iso(int64_t t_us, char *buf);
 
 typedef struct hc_store_lock hc_store_lock;
 
-/* Take the exclusive lock on "<db_path>.lock" (created 0600 when missing)
- * and write our pid into it.  Returns NULL with HC_STORE_ELOCKED and a
- * message like "database ./hertzchain.db is in use by another hertzchaind
- * (pid 1234); stop it first" when another process holds it, or HC_EIO.
+/* Take an exclusive flock on the database file itself (created 0600,
+ * empty, when missing; callers check first whether it may be created).
+ * Returns NULL with HC_STORE_ELOCKED and a message like "database
+ * ./hertzchain.db (device 8:1, inode 1234) is in use by another hertzchaind
+ * (pid 1234), under this or another path; stop it first" when another open
+ * file holds it (another process, or another call in this one), or HC_EIO.
  * The lock lasts until hc_store_lock_free or the process ends (kill -9
- * included: the kernel drops fcntl locks).  Note: POSIX record locks are
- * per process, so a second call in the SAME process succeeds; tests check
- * the refusal from a forked child. */
+ * included: the kernel drops it with the descriptor). */
 hc_store_lock *hc_store_lock_new(const char *db_path, hc_error *err);
 
 /* Release the lock.  Accepts NULL. */
 void hc_store_lock_free(hc_store_lock *lock);
+
+/* What may be at a database path before a daemon serves it. */
+typedef enum hc_store_file_mode {
+    HC_STORE_FILE_EXISTING,   /* only an existing hertzchain database */
+    HC_STORE_FILE_OR_NEW,     /* that, or nothing yet (created) */
+    HC_STORE_FILE_INIT        /* --init: nothing yet or a 0-byte file,
+                                 never an existing database */
+} hc_store_file_mode;
+
+/* Check, before anything opens or writes it, that path holds what mode
+ * allows: a regular file starting with SQLite's header and, when it has
+ * tables, hertzchain's schema_migrations among them.  *is_new (may be
+ * NULL) tells whether a new database will be made there.  Refusals are
+ * HC_EINVAL (a usage matter: nothing there, --init on a database) or
+ * HC_EIO (a 0-byte, non-SQLite or foreign file), each with a message that
+ * says what was found and what to do; nothing is written. */
+int hc_store_check_file(const char *path, hc_store_file_mode mode,
+                        bool *is_new, hc_error *err);
+
+/* PRAGMA quick_check (max_seconds > 0: stopped after that long) or, with
+ * max_seconds == 0, the full PRAGMA integrity_check, on a connection of its
+ * own opened read-only.  HC_OK with *finished false when the time ran out;
+ * HC_EIO when the database is damaged, the message quoting the first
+ * problems and naming the repair. */
+int hc_store_check_integrity(const char *path, double max_seconds,
+                             bool *finished, hc_error *err);
 
 /* ------------------------------------------------------------------ */
 /* Connections                                                          */

@@ -238,7 +238,7 @@ class Daemon:
         self.lines = []
         self.proc = subprocess.Popen(
             [DAEMON, "serve", "--listen", "127.0.0.1:0",
-             "--db", os.path.join(tmp, "t.db"), "--workers", "2"],
+             "--db", os.path.join(tmp, "t.db"), "--init", "--workers", "2"],
             env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             text=True)
         self.url = None

@@ -56,6 +56,8 @@ class Daemon:
     def start(self, timeout=20):
         args = [self.exe, "serve", "--listen", "127.0.0.1:0", "--db",
                 self.db, "--workers", str(self.workers)] + self.extra
+        if not os.path.exists(self.db):
+            args.append("--init")   # an explicit --db is never made up
         if self.web:
             args += ["--web", self.web]
         self.proc = subprocess.Popen(args, stdout=subprocess.PIPE,

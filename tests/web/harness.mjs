@@ -55,7 +55,7 @@ export async function openHarness({ tmpPrefix, expectedErrorUrl }) {
   });
 
   // Start the daemon and wait for its "listening on http://127.0.0.1:PORT".
-  const proc = spawn(daemon, ['serve', '--listen', '127.0.0.1:0', '--db', path.join(tmp, 't.db'), '--web', webDir],
+  const proc = spawn(daemon, ['serve', '--listen', '127.0.0.1:0', '--db', path.join(tmp, 't.db'), '--init', '--web', webDir],
     { env, stdio: ['ignore', 'pipe', 'pipe'] });
   let daemonLog = '';
   const base = await new Promise((resolve, reject) => {

@@ -154,14 +154,47 @@ async def slowloris(port, sources, hold_s):
     return result
 
 
-def run_slowloris(d, sources, hold_s):
+def time_to_refusal(port, src):
+    """Seconds from connect until the server closes a connection from src
+    (blocking socket: no event loop of ours in the figure); None if it
+    stayed open 5 s."""
+    t0 = time.monotonic()
+    s = socket.create_connection(("127.0.0.1", port), timeout=5,
+                                 source_address=(src, 0))
+    try:
+        s.sendall(b"GET /v1/health HTTP/1.1\r\n")
+        while s.recv(4096):
+            pass
+    except socket.timeout:
+        return None
+    except OSError:
+        pass
+    finally:
+        s.close()
+    return time.monotonic() - t0
+
+
+def run_slowloris(d, sources, hold_s, refusal_probe_from=None):
     prober = Prober(d.port)
     prober.start()
     time.sleep(0.5)
+    refusals = []
+
+    def probe_refusals():
+        time.sleep(3.0)       # the slow connections are all in by now
+        for _ in range(20):
+            refusals.append(time_to_refusal(d.port, refusal_probe_from))
+            time.sleep(0.05)
+
+    t = threading.Thread(target=probe_refusals, daemon=True)
+    if refusal_probe_from:
+        t.start()
     result = asyncio.run(slowloris(d.port, sources, hold_s))
+    if refusal_probe_from:
+        t.join()
     prober.stop.set()
     prober.join()
-    return result, prober.samples
+    return result, prober.samples, refusals
 
 
 def summarise(result):
@@ -188,7 +221,8 @@ def check_health(samples, what):
 def test_slowloris_one_address(exe, tmp):
     raise_nofile(SLOW + 200)
     d = Daemon(exe, tmp).start()
-    result, samples = run_slowloris(d, ["127.0.0.2"] * SLOW, 14.0)
+    result, samples, refusals = run_slowloris(d, ["127.0.0.2"] * SLOW, 14.0,
+                                              "127.0.0.2")
     kinds = summarise(result)
     print("# one address: %s" % {k: len(v) for k, v in kinds.items()})
     held = kinds.get("closed_408", [])
@@ -203,12 +237,14 @@ def test_slowloris_one_address(exe, tmp):
     check(len(held) >= 120, "only %d connections were held (cap 128)"
           % len(held))
     check(len(refused) == SLOW - len(held), "kinds: %s" % kinds.keys())
-    print("# refused: p50 %.0f ms, p99 %.0f ms after connect; held ones "
-          "closed with 408 after %.2f..%.2f s"
+    check(None not in refusals, "a 129th connection was held: %s" % refusals)
+    print("# refused: the asyncio client saw p50 %.0f ms, p99 %.0f ms after "
+          "starting 1000 connects at once; a blocking probe during the attack "
+          "max %.1f ms (20 tries); held ones closed with 408 after "
+          "%.2f..%.2f s"
           % (1e3 * percentile(refused, 0.5), 1e3 * percentile(refused, 0.99),
-             min(held), max(held)))
-    check(percentile(refused, 0.99) < 1.0, "refusals are slow: p99 %.2f s"
-          % percentile(refused, 0.99))
+             1e3 * max(refusals), min(held), max(held)))
+    check(max(refusals) < 0.5, "refusals are slow: %s" % refusals)
     # The deadline is not moved by the header line sent every second.
     check(min(held) >= 9.5 and max(held) <= 12.0,
           "408s came after %.2f..%.2f s, the deadline is 10 s"
@@ -230,7 +266,7 @@ def test_slowloris_many_addresses(exe, tmp):
     raise_nofile(SLOW + 200)
     d = Daemon(exe, tmp).start()
     sources = ["127.0.3.%d" % (1 + k % 100) for k in range(SLOW)]
-    result, samples = run_slowloris(d, sources, 6.0)
+    result, samples, _ = run_slowloris(d, sources, 6.0)
     kinds = summarise(result)
     print("# 100 addresses x 10: %s" % {k: len(v) for k, v in kinds.items()})
     check(len(kinds.get("held_to_end", [])) == SLOW,

@@ -140,10 +140,13 @@ int hc__cmd_user(hc__cli *cli, int argc, char **argv)
         else if (!token)
             rc = hc__failf(cli, HC__EXIT_SERVER,
                            "POST /v1/users: the reply has no token");
-        else
+        else {
+            char safe[256];
             printf("user %s created%s; its token (shown once):\n%s\n",
                    a.pos[1], json_is_true(json_object_get(reply, "admin"))
-                                 ? " (admin)" : "", token);
+                                 ? " (admin)" : "",
+                   hc__safe(safe, sizeof safe, token, ""));
+        }
     } else {
         if ((rc = user_path(cli, h, a.pos[1], "/revoke", path, sizeof path)) ||
             (rc = hc__http_post_json(h, path, NULL, 0, &reply, &cli->fail)))
@@ -194,8 +197,10 @@ int hc__cmd_token(hc__cli *cli, int argc, char **argv)
     else if (!token)
         rc = hc__failf(cli, HC__EXIT_SERVER, "POST %s: the reply has no token",
                        path);
-    else
-        printf("%s\n", token);
+    else {
+        char safe[256];
+        printf("%s\n", hc__safe(safe, sizeof safe, token, ""));
+    }
 done:
     json_decref(reply);
     hc__args_free(&a);

@@ -43,7 +43,8 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
             break;
         if (!cli->json) {
             const char *state = json_string_value(json_object_get(job, "state"));
-            printf("%ld %s\n", ids[i], state ? state : "?");
+            char st[64];
+            printf("%ld %s\n", ids[i], hc__safe(st, sizeof st, state, "?"));
         }
         json_array_append_new(jobs, job);
     }

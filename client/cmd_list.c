@@ -68,7 +68,7 @@ static int print_table(hc__cli *cli, const json_t *jobs)
         char id[32], name[160], owner[96], state[32], prog[16], created[40];
         hc__fmt_scalar(json_object_get(job, "id"), id, sizeof id);
         const char *nm = json_string_value(json_object_get(job, "name"));
-        snprintf(name, sizeof name, "%s", nm && *nm ? nm : "-");
+        hc__safe(name, sizeof name, nm && *nm ? nm : NULL, "-");
         hc__fmt_scalar(json_object_get(job, "owner"), owner, sizeof owner);
         hc__fmt_scalar(json_object_get(job, "state"), state, sizeof state);
         if (json_is_true(json_object_get(job, "cached")))

@@ -92,7 +92,9 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
             !(json_is_object(v) || json_is_array(v)))
             continue;
         const json_t *computed = json_object_get(v, "computed");
-        fprintf(f, "%s%s%s", any ? ", " : "  analyses: ", k,
+        char key[256];
+        fprintf(f, "%s%s%s", any ? ", " : "  analyses: ",
+                hc__safe(key, sizeof key, k, ""),
                 json_is_false(computed) ? " (not computed)" : "");
         any = true;
     }

@@ -170,11 +170,12 @@ static const char *const k_show_cols[] = {"tau_star_us", "sigma_us", "kappa_fina
 static void print_sweep(FILE *f, const json_t *sw)
 {
     const json_t *prog = json_object_get(sw, "progress");
+    char name[512], state[64], owner[160];
     fprintf(f, "sweep %lld  %s  (%s)  owner %s\n",
             (long long)json_integer_value(json_object_get(sw, "id")),
-            json_string_value(json_object_get(sw, "name")),
-            json_string_value(json_object_get(sw, "state")),
-            json_string_value(json_object_get(sw, "owner")));
+            hc__safe(name, sizeof name, json_string_value(json_object_get(sw, "name")), "-"),
+            hc__safe(state, sizeof state, json_string_value(json_object_get(sw, "state")), "?"),
+            hc__safe(owner, sizeof owner, json_string_value(json_object_get(sw, "owner")), "?"));
     fprintf(f, "runs: %lld done of %lld (%lld succeeded, %lld failed, %lld cancelled, "
                "%lld running, %lld queued), %.0f %%\n",
             (long long)json_integer_value(json_object_get(prog, "done")),
@@ -212,8 +213,8 @@ static void print_sweep(FILE *f, const json_t *sw)
             hc__fmt_scalar(json_object_get(json_object_get(row, "derived"),
                                            "rho_d_w_right_us2_mm2"),
                            cells[1 + na], 64);
-            snprintf(cells[2 + na], 64, "%s",
-                     json_string_value(json_object_get(row, "state")));
+            hc__safe(cells[2 + na], 64,
+                     json_string_value(json_object_get(row, "state")), "?");
             for (size_t c = 0; c < N_SHOW; c++)
                 stat_cell(row, k_show_cols[c], cells[3 + na + c], 64);
             if (t)
@@ -239,8 +240,10 @@ static void print_sweep(FILE *f, const json_t *sw)
         if (!header)
             fprintf(f, "\nfits (y = prefactor x^exponent):\n");
         header = true;
+        char fname[160];
         fprintf(f, "  %-24s exponent %.4g ± %.2g, prefactor %.4g, R² %.3f, %lld points\n",
-                json_string_value(json_object_get(fit, "name")),
+                hc__safe(fname, sizeof fname,
+                         json_string_value(json_object_get(fit, "name")), "?"),
                 json_number_value(json_object_get(fit, "exponent")),
                 json_number_value(json_object_get(fit, "exponent_stderr")),
                 json_number_value(json_object_get(fit, "prefactor")),
@@ -252,12 +255,13 @@ static void print_sweep(FILE *f, const json_t *sw)
     json_array_foreach(failed, i, fl) {
         if (i == 0)
             fprintf(f, "\nfailed runs:\n");
-        char job[32];
+        char job[32], error[1024];
         hc__fmt_scalar(json_object_get(fl, "job_id"), job, sizeof job);
         fprintf(f, "  point %lld replica %lld (job %s): %s\n",
                 (long long)json_integer_value(json_object_get(fl, "point")),
                 (long long)json_integer_value(json_object_get(fl, "replica")), job,
-                json_string_value(json_object_get(fl, "error")));
+                hc__safe(error, sizeof error,
+                         json_string_value(json_object_get(fl, "error")), "?"));
     }
 }
 
@@ -282,8 +286,9 @@ static int sweep_wait(hc__cli *cli, long id, json_t **out)
         const char *state = json_string_value(json_object_get(sw, "state"));
         const json_t *prog = json_object_get(sw, "progress");
         if (tty) {
+            char st[64];
             fprintf(stderr, "\rsweep %ld: %s, %lld of %lld runs done, %.0f %%   ", id,
-                    state, (long long)json_integer_value(json_object_get(prog, "done")),
+                    hc__safe(st, sizeof st, state, "?"), (long long)json_integer_value(json_object_get(prog, "done")),
                     (long long)json_integer_value(json_object_get(prog, "runs")),
                     100.0 * json_number_value(json_object_get(prog, "fraction")));
             fflush(stderr);
@@ -324,6 +329,37 @@ static int parse_id(hc__cli *cli, hc__args *a, const char *what, long *id)
     return hc__parse_job_id(cli, a->pos[0], id);
 }
 
+/* The server's CSV on stdout: byte for byte into a pipe or a file; on a
+ * terminal line by line with control characters inside cells escaped
+ * (hc__safe), so a text cell holding ESC cannot drive the terminal. */
+static int csv_to_stdout(hc__cli *cli, hc__http *h, const char *path)
+{
+    if (!isatty(STDOUT_FILENO))
+        return hc__http_get_to_file(h, path, "text/csv", stdout, &cli->fail);
+    FILE *tmp = tmpfile();
+    if (!tmp)
+        return hc__failf(cli, HC__EXIT_SERVER, "cannot create a temporary file");
+    int rc = hc__http_get_to_file(h, path, "text/csv", tmp, &cli->fail);
+    if (!rc) {
+        rewind(tmp);
+        char line[4096], safe[4 * sizeof line];
+        while (fgets(line, sizeof line, tmp)) {
+            size_t n = strlen(line);
+            bool eol = n && line[n - 1] == '\n';
+            line[n - eol] = '\0';
+            if (eol && n > 1 && line[n - 2] == '\r')
+                line[n - 2] = '\0';
+            fputs(hc__safe(safe, sizeof safe, line, ""), stdout);
+            if (eol)
+                fputc('\n', stdout);
+        }
+        if (ferror(tmp) || fflush(stdout) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+    }
+    fclose(tmp);
+    return rc;
+}
+
 /* `sweep show ID [--csv]`. */
 static int cmd_show(hc__cli *cli, int argc, char **argv)
 {
@@ -339,8 +375,7 @@ static int cmd_show(hc__cli *cli, int argc, char **argv)
     if (hc__args_has(&a, "csv")) {
         snprintf(path, sizeof path, "/v1/sweeps/%ld?format=csv", id);
         hc__http *h = hc__cli_http(cli);
-        rc = h ? hc__http_get_to_file(h, path, "text/csv", stdout, &cli->fail)
-               : cli->fail.exit_code;
+        rc = h ? csv_to_stdout(cli, h, path) : cli->fail.exit_code;
     } else {
         snprintf(path, sizeof path, "/v1/sweeps/%ld", id);
         json_t *sw;
@@ -383,9 +418,12 @@ static int cmd_cancel(hc__cli *cli, int argc, char **argv)
         if (!(rc = post_json(cli, path, NULL, &sw))) {
             if (cli->json)
                 hc__print_json(sw);
-            else
+            else {
+                char state[64];
                 printf("sweep %ld: %s\n", id,
-                       json_string_value(json_object_get(sw, "state")));
+                       hc__safe(state, sizeof state,
+                                json_string_value(json_object_get(sw, "state")), "?"));
+            }
             json_decref(sw);
         }
     }
@@ -457,13 +495,15 @@ static int cmd_scenes(hc__cli *cli, int argc, char **argv)
         } else {
             size_t i;
             const json_t *s;
-            json_array_foreach(json_object_get(doc, "scenes"), i, s)
+            json_array_foreach(json_object_get(doc, "scenes"), i, s) {
+                char nm[128], kind[32], fig[128], title[512];
                 printf("%-26s %-5s %3lld runs  %s\n    %s\n",
-                       json_string_value(json_object_get(s, "name")),
-                       json_string_value(json_object_get(s, "kind")),
+                       hc__safe(nm, sizeof nm, json_string_value(json_object_get(s, "name")), "?"),
+                       hc__safe(kind, sizeof kind, json_string_value(json_object_get(s, "kind")), "?"),
                        (long long)json_integer_value(json_object_get(s, "runs")),
-                       json_string_value(json_object_get(s, "figure")),
-                       json_string_value(json_object_get(s, "title")));
+                       hc__safe(fig, sizeof fig, json_string_value(json_object_get(s, "figure")), "-"),
+                       hc__safe(title, sizeof title, json_string_value(json_object_get(s, "title")), "-"));
+            }
         }
         json_decref(doc);
     }
@@ -706,9 +746,12 @@ static void fit_text(const json_t *sw, const char *name, char *buf, size_t cap)
                      json_number_value(json_object_get(f, "exponent_stderr")),
                      json_number_value(json_object_get(f, "r2")),
                      (long long)json_integer_value(json_object_get(f, "points")));
-        else
+        else {
+            char msg[512];
             snprintf(buf, cap, "not computed: %s",
-                     json_string_value(json_object_get(f, "message")));
+                     hc__safe(msg, sizeof msg,
+                              json_string_value(json_object_get(f, "message")), "?"));
+        }
     }
 }
 

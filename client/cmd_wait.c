@@ -145,9 +145,10 @@ static void print_outcome(const json_t *job)
     json_int_t id = json_integer_value(json_object_get(job, "id"));
     const char *state = json_string_value(json_object_get(job, "state"));
     const char *error = json_string_value(json_object_get(job, "error"));
-    printf("%lld %s", (long long)id, state ? state : "?");
+    char st[64], err[1024];
+    printf("%lld %s", (long long)id, hc__safe(st, sizeof st, state, "?"));
     if (error)
-        printf(": %s", error);
+        printf(": %s", hc__safe(err, sizeof err, error, ""));
     if (json_is_true(json_object_get(job, "cached")))
         printf(" (cached)");
     putchar('\n');

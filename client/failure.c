@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "client.h"
+#include "table.h"
 
 /* Fill fail from a va_list; returns exit_code. */
 static int vfail(hc__failure *fail, int exit_code, const char *fmt,
@@ -48,22 +49,27 @@ int hc__usage(hc__cli *cli, const char *fmt, ...)
     return rc;
 }
 
+/* The message, field, code and hint may come from the server's reply: all
+ * of it is escaped (hc__safe), so an error cannot drive the terminal or
+ * forge a second line either.  The client's own messages hold no control
+ * characters, so escaping leaves them unchanged. */
 void hc__failure_print(const hc__failure *fail)
 {
     if (!fail->message[0])
         return;
-    fprintf(stderr, "hertzchain: %s", fail->message);
+    char buf[4 * sizeof fail->message];
+    fprintf(stderr, "hertzchain: %s", hc__safe(buf, sizeof buf, fail->message, ""));
     if (fail->field[0] || fail->http_status) {
         fputs(" (", stderr);
         if (fail->field[0])
-            fprintf(stderr, "field %s%s", fail->field,
+            fprintf(stderr, "field %s%s", hc__safe(buf, sizeof buf, fail->field, ""),
                     fail->http_status ? "; " : "");
         if (fail->http_status)
             fprintf(stderr, "HTTP %ld%s%s", fail->http_status,
-                    fail->code[0] ? " " : "", fail->code);
+                    fail->code[0] ? " " : "", hc__safe(buf, sizeof buf, fail->code, ""));
         fputc(')', stderr);
     }
     fputc('\n', stderr);
     if (fail->hint[0])
-        fprintf(stderr, "hertzchain: hint: %s\n", fail->hint);
+        fprintf(stderr, "hertzchain: hint: %s\n", hc__safe(buf, sizeof buf, fail->hint, ""));
 }

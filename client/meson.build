@@ -1,5 +1,6 @@
 # The CLI client (issue 5): a thin layer over the daemon's HTTP API
-# (schema/api-v1.md), libcurl + jansson only.  It does not link the engine:
+# (schema/api-v1.md), libcurl + jansson (+ server/common's text_safe for
+# escaping what it prints).  It does not link the engine:
 # the materials list and every check of a spec come from the server.
 hertzchain_sources = files(
   'main.c',
@@ -22,5 +23,5 @@ hertzchain_sources = files(
 
 hertzchain = executable('hertzchain', hertzchain_sources,
   include_directories : [config_inc],
-  dependencies : [curl_dep, jansson_dep, m_dep],
+  dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep],
   install : true)

@@ -7,6 +7,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "table.h"
+
 #define HC__BAR_WIDTH 24
 
 void hc__progress_init(hc__progress *p, FILE *out, bool enabled)
@@ -87,9 +89,11 @@ void hc__progress_format(const json_t *job, bool with_job, char *buf,
         fmt_duration(eta_s, d, sizeof d);
         snprintf(eta, sizeof eta, "  ETA %s", d);
     }
+    char st[32];
     if (with_job)
         snprintf(buf, cap, "job %lld %-9s [%s] %5.1f%%%s%s%s", (long long)id,
-                 state ? state : "?", bar, 100.0 * frac, tpart, rate, eta);
+                 hc__safe(st, sizeof st, state, "?"), bar, 100.0 * frac, tpart,
+                 rate, eta);
     else
         snprintf(buf, cap, "[%s] %5.1f%%%s%s%s", bar, 100.0 * frac, tpart,
                  rate, eta);

@@ -8,16 +8,29 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/text_safe.h"
+
 struct hc__table {
     size_t ncols;
     size_t nrows, cap;      /* rows, header included as row 0 */
     char **cells;           /* nrows * ncols owned strings */
 };
 
-/* Copy s, or "-" for NULL. */
+/* Copy s escaped for a terminal, or "-" for NULL.  Escaping is idempotent,
+ * so cells already formatted by hc__fmt_scalar come out the same. */
 static char *cell_dup(const char *s)
 {
-    return strdup(s ? s : "-");
+    return hc_text_escape_dup(s ? s : "-");
+}
+
+const char *hc__safe(char *buf, size_t cap, const char *s,
+                     const char *none_text)
+{
+    if (!s)
+        snprintf(buf, cap, "%s", none_text);
+    else
+        hc_text_escape(buf, cap, s);
+    return buf;
 }
 
 hc__table *hc__table_new(size_t ncols, const char *const *headers)
@@ -117,7 +130,7 @@ void hc__fmt_scalar(const json_t *v, char *buf, size_t cap)
     else if (json_is_string(v) && json_string_length(v) == 0)
         snprintf(buf, cap, "\"\"");
     else if (json_is_string(v))
-        snprintf(buf, cap, "%s", json_string_value(v));
+        hc_text_escape(buf, cap, json_string_value(v));
     else if (json_is_integer(v))
         snprintf(buf, cap, "%" JSON_INTEGER_FORMAT, json_integer_value(v));
     else if (json_is_real(v))
@@ -144,10 +157,12 @@ static bool all_scalars(const json_t *a)
     return true;
 }
 
-/* Print "indent key: " then the rest of a line. */
+/* Print "indent key: " then the rest of a line; the key path is built
+ * from the reply's member names, so it is escaped too. */
 static void line_start(FILE *f, int indent, const char *key)
 {
-    fprintf(f, "%*s%s: ", indent, "", key);
+    char safe[512];
+    fprintf(f, "%*s%s: ", indent, "", hc__safe(safe, sizeof safe, key, ""));
 }
 
 void hc__print_readable(FILE *f, const json_t *v, const char *prefix,

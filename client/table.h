@@ -19,7 +19,8 @@ hc__table *hc__table_new(size_t ncols, const char *const *headers);
 /* Free a table; accepts NULL. */
 void hc__table_free(hc__table *t);
 
-/* Append a row of ncols cells (copied; NULL prints as "-").  Returns 0, or
+/* Append a row of ncols cells (copied with their control characters
+ * escaped, see hc__safe; NULL prints as "-").  Returns 0, or
  * -1 on allocation failure. */
 int hc__table_add(hc__table *t, const char *const *cells);
 
@@ -27,7 +28,17 @@ int hc__table_add(hc__table *t, const char *const *cells);
  * cell and separated by two spaces. */
 void hc__table_print(const hc__table *t, FILE *f);
 
-/* Format a JSON scalar for a human into buf: strings as is ("" when empty),
+/* Text from the server for a human: s with its control characters escaped
+ * (hc_text_escape: ESC, BEL, CR, LF, other C0/C1, DEL, bidi controls,
+ * bytes that are not UTF-8) into buf, or none_text when s is NULL.
+ * Returns buf.  Every string the client prints from a reply goes through
+ * here or through hc__fmt_scalar / the table, so that no reply can drive
+ * the terminal or forge a line. */
+const char *hc__safe(char *buf, size_t cap, const char *s,
+                     const char *none_text);
+
+/* Format a JSON scalar for a human into buf: strings escaped (hc__safe; ""
+ * when empty),
  * reals with %g (six significant digits), integers exactly, null as "-". */
 void hc__fmt_scalar(const json_t *v, char *buf, size_t cap);
 

@@ -1,6 +1,7 @@
-# Small helpers shared by the daemon modules (no engine, no I/O libraries).
+# Small helpers shared by the daemon modules and the client (no engine, no
+# I/O libraries): sha256, text_safe (terminal escaping, CSV guards).
 hc_common_lib = static_library('hc_common',
-  files('sha256.c'),
+  files('sha256.c', 'text_safe.c'),
   include_directories : inc)
 # Build tool: text files of schema/ as C tables (embedded_file.h).
 hc_embed_files = executable('hc_embed_files', 'embed_files.c', native : true)

@@ -231,8 +231,13 @@ static uint64_t run_hash(const hc_sim *s)
  * the processor has is picked at load time.  Every operation in it is an
  * IEEE add, multiply or sqrt on independent elements (no reductions, no
  * FMA: -ffp-contract=off), so every variant gives the same bits. */
+/* Not under ThreadSanitizer: gcc's clone resolver is an ifunc, run by the
+ * dynamic loader while it relocates the program, before libtsan has set up
+ * its state, and TSan instruments it (__tsan_func_entry), so every TSan
+ * binary died with SIGSEGV in advance[resolver] at start-up.  TSan's
+ * build then runs the default (SSE2) variant, which gives the same bits. */
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) &&           \
-    !defined(HC_NO_TARGET_CLONES)
+    !defined(HC_NO_TARGET_CLONES) && !defined(__SANITIZE_THREAD__)
 #define HC_HOT_CLONES __attribute__((target_clones("avx512f", "avx", "default")))
 #else
 #define HC_HOT_CLONES

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/text_safe.h"
 #include "json/json_build.h"
 
 static const hc_sweep_column k_columns[] = {
@@ -181,14 +182,21 @@ static void sb_put(sbuf *b, const char *t, size_t n)
 /* Appends a NUL-terminated string. */
 static void sb_str(sbuf *b, const char *t) { sb_put(b, t, strlen(t)); }
 
-/* A CSV cell: quoted (RFC 4180) when it holds a comma, quote or newline. */
+/* A CSV text cell: quoted (RFC 4180) when it holds a comma, quote or
+ * newline, and led by "'" when a spreadsheet would evaluate it (it starts
+ * with =, +, -, @, TAB or CR and is not a number; hc_csv_cell_needs_guard):
+ * axis labels and values come from the request, so "=HYPERLINK(…)" must
+ * stay text, while "-0.5" or "1e-3" stay numbers. */
 static void sb_cell(sbuf *b, const char *t)
 {
+    bool guard = hc_csv_cell_needs_guard(t);
     if (!strpbrk(t, ",\"\r\n")) {
+        if (guard)
+            sb_str(b, "'");
         sb_str(b, t);
         return;
     }
-    sb_str(b, "\"");
+    sb_str(b, guard ? "\"'" : "\"");
     for (const char *c = t; *c; c++)
         sb_str(b, *c == '"' ? "\"\"" : (char[2]){*c, '\0'});
     sb_str(b, "\"");

@@ -15,3 +15,11 @@ if python3.found()
     is_parallel : false,
     timeout : 600)
 endif
+
+# The escaping of what the CLI prints and the CSV formula guard
+# (server/common/text_safe.c), as a unit.
+test_text_safe = executable('test_text_safe', 'test_text_safe.c',
+  include_directories : inc,
+  dependencies : [hc_common_dep, cmocka_dep])
+test('text_safe', test_text_safe, protocol : 'tap', env : cmocka_env,
+  suite : 'client')

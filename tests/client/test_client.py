@@ -505,6 +505,47 @@ class ServerTest(unittest.TestCase):
         if len(every["jobs"]) > 2:
             self.assertIsNotNone(first["next_cursor"])
 
+    def test_control_characters_from_the_server_are_escaped(self):
+        # A job name holding ESC (clear screen, set the title), BEL, CR and
+        # LF: printed raw it would drive the terminal and forge a line of
+        # the table ("99 forged root succeeded").  The API keeps the name
+        # as given; the CLI shows it escaped, and --json stays valid JSON
+        # with the exact name.
+        name = "evil\x1b[2J\x1b]0;owned\x07\rOK\n99 forged root succeeded\x7f\u009b"
+        r = self.ok("submit", "--n", "3", "--t-end", "50", "--dt", "0.01",
+                    "--wall-d", "19", "--name", name, "--json")
+        jid = r.json()["id"]
+        self.ok("wait", str(jid))
+        raw = ("\x1b", "\x07", "\r", "\x7f", "\u009b")
+        escaped = ("evil\\x1b[2J\\x1b]0;owned\\x07\\rOK\\n"
+                   "99 forged root succeeded\\x7f\\u009b")
+        listing = self.ok("list").out
+        show = self.ok("show", str(jid)).out
+        for out in (listing, show):
+            for c in raw:
+                self.assertNotIn(c, out)
+            self.assertIn(escaped, out)
+        # One line per job and no forged row: the name's LF is not a line.
+        rows = [l for l in listing.splitlines()[2:] if l.strip()]
+        self.assertFalse([l for l in rows if l.startswith("99 ")], listing)
+        self.assertRegex(listing, r"(?m)^%d +%s +" % (jid, re.escape(escaped)))
+        self.assertRegex(show, r"(?m)^  name: +%s$" % re.escape(escaped))
+        # Machine output is JSON with the name byte for byte.
+        j = self.ok("list", "--json").json()
+        self.assertIn(name, [x.get("name") for x in j["jobs"]])
+        self.assertEqual(self.ok("show", str(jid), "--json").json()["job"]["name"],
+                         name)
+        # The server's error replies reach stderr escaped too: it names the
+        # unknown member (field and message) as the request spelled it.
+        spec = self.write_spec("ctl-field.json",
+                               {"chain": {"n": 3}, "t_end_us": 10,
+                                "bad\x1b[31m\rkey": 1})
+        bad = self.hc("submit", spec)
+        self.assertEqual(bad.rc, 2, bad)
+        self.assertNotIn("\x1b", bad.err)
+        self.assertNotIn("\r", bad.err)
+        self.assertIn("bad\\x1b[31m\\rkey", bad.err)
+
     # -- streams -----------------------------------------------------------
 
     def read_csv(self, path):

@@ -535,6 +535,92 @@ static void test_table(void **state)
     hc_sweep_expansion_free(ex);
 }
 
+/* The i-th CSV cell (0-based) of a line, RFC 4180 quotes removed, into
+ * out.  Returns false past the line's end. */
+static bool csv_cell(const char *line, size_t i, char *out, size_t cap)
+{
+    size_t k = 0, n = 0;
+    bool quoted = false;
+    for (const char *c = line; *c; c++) {
+        if (quoted) {
+            if (*c == '"' && c[1] == '"') {
+                c++;
+            } else if (*c == '"') {
+                quoted = false;
+                continue;
+            }
+        } else if (*c == '"') {
+            quoted = true;
+            continue;
+        } else if (*c == ',' || *c == '\r') {
+            if (k++ == i) {
+                out[n] = '\0';
+                return true;
+            }
+            if (*c == '\r')
+                return false;
+            continue;
+        }
+        if (k == i && n + 1 < cap)
+            out[n++] = *c;
+    }
+    return false;
+}
+
+/* Text cells a spreadsheet would evaluate (=, +, -, @, TAB, CR first) are
+ * led by "'" (OWASP's advice against CSV injection); numbers, negative ones
+ * and exponents included, and ordinary text are written as they are. */
+static void test_csv_neutralises_formulas(void **state)
+{
+    (void)state;
+    static const char *const names[][2] = {
+        {"=1+1", "'=1+1"},
+        {"@SUM(A1:A9)", "'@SUM(A1:A9)"},
+        {"+cmd|' /C calc'!A0", "'+cmd|' /C calc'!A0"},
+        {"-2+3", "'-2+3"},
+        {"=HYPERLINK(\\\"http://x\\\"),\\\"y\\\"", "'=HYPERLINK(\"http://x\"),\"y\""},
+        {"\\tSUM", "'\tSUM"},
+        {"-1.5e-3", "-1.5e-3"},
+        {"steel, N=38", "steel, N=38"},
+    };
+    const size_t n = sizeof names / sizeof names[0];
+    char text[2048];
+    size_t len = (size_t)snprintf(text, sizeof text,
+        "{\"name\": \"csv\", \"base\": " BASE_STEEL ", \"axes\": ["
+        "{\"paths\": [\"name\"], \"values\": [");
+    for (size_t i = 0; i < n; i++)
+        len += (size_t)snprintf(text + len, sizeof text - len, "%s\"%s\"",
+                                i ? ", " : "", names[i][0]);
+    snprintf(text + len, sizeof text - len, "]}]}");
+    hc_sweep_expansion *ex = expand_ok(text);
+    assert_int_equal(ex->n_runs, n);
+    /* Negative impulse slopes: their mean must stay a number. */
+    json_t **res = calloc(n, sizeof *res);
+    for (size_t i = 0; i < n; i++)
+        res[i] = fake_results(10, 1, 0.2, true, -2.5e-3);
+    char *csv = hc_sweep_table_csv(ex, res);
+    assert_non_null(csv);
+    size_t slope_cell = 0;
+    char cell[256];
+    for (size_t c = 0; csv_cell(csv, c, cell, sizeof cell); c++)
+        if (strcmp(cell, "impulse_slope_right_kn") == 0)
+            slope_cell = c;
+    assert_true(slope_cell > 0);
+    const char *line = csv;
+    for (size_t i = 0; i < n; i++) {
+        line = strstr(line, "\r\n") + 2;
+        assert_true(csv_cell(line, 1, cell, sizeof cell));
+        assert_string_equal(cell, names[i][1]);
+        assert_true(csv_cell(line, slope_cell, cell, sizeof cell));
+        assert_string_equal(cell, "-0.0025");
+    }
+    free(csv);
+    for (size_t i = 0; i < n; i++)
+        json_decref(res[i]);
+    free(res);
+    hc_sweep_expansion_free(ex);
+}
+
 static const json_t *fit_named(const json_t *fits, const char *name)
 {
     size_t i;
@@ -787,6 +873,7 @@ int main(void)
         cmocka_unit_test(test_errors_name_the_field),
         cmocka_unit_test(test_paths_match_schema),
         cmocka_unit_test(test_table),
+        cmocka_unit_test(test_csv_neutralises_formulas),
         cmocka_unit_test(test_fits_known_exponents),
         cmocka_unit_test(test_stored_round_trip),
         cmocka_unit_test(test_scenes),

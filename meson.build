@@ -29,6 +29,19 @@ cmocka_dep = dependency('cmocka', required : get_option('tests'))
 
 inc = include_directories('include', 'server')
 
+# -Dfuzz=true: libFuzzer targets (tests/fuzz).  Every object gets coverage
+# instrumentation and ASan + UBSan (undefined behaviour aborts, so the
+# fuzzer sees it as a crash); only the targets link libFuzzer's main.
+if get_option('fuzz')
+  if cc.get_id() != 'clang'
+    error('-Dfuzz=true needs clang: CC=clang meson setup build-fuzz -Dfuzz=true')
+  endif
+  fuzz_flags = ['-fsanitize=address,undefined', '-fno-sanitize-recover=all',
+                '-fno-omit-frame-pointer']
+  add_project_arguments(fuzz_flags + ['-fsanitize=fuzzer-no-link'], language : 'c')
+  add_project_link_arguments(fuzz_flags, language : 'c')
+endif
+
 conf = configuration_data()
 conf.set_quoted('HC_VERSION', meson.project_version())
 conf.set_quoted('HC_SOURCE_WEB_DIR', meson.project_source_root() / 'web')
@@ -42,6 +55,9 @@ subdir('server')
 subdir('client')
 if get_option('tests')
   subdir('tests')
+endif
+if get_option('fuzz')
+  subdir('tests/fuzz')
 endif
 
 install_subdir('web', install_dir : get_option('datadir') / 'hertzchain')

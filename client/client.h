@@ -78,9 +78,9 @@ int hc__failf_raw(hc__failure *fail, int exit_code, const char *fmt, ...)
 #endif
     ;
 
-/* Print fail on stderr as "hertzchain: message (field F; HTTP S code)" plus
+/* Print fail on f (main: stderr) as "hertzchain: message (field F; HTTP S code)" plus
  * the hint on its own line. */
-void hc__failure_print(const hc__failure *fail);
+void hc__failure_print(const hc__failure *fail, FILE *f);
 
 /* ---- configuration (config.c) -------------------------------------- */
 

@@ -53,23 +53,23 @@ int hc__usage(hc__cli *cli, const char *fmt, ...)
  * of it is escaped (hc__safe), so an error cannot drive the terminal or
  * forge a second line either.  The client's own messages hold no control
  * characters, so escaping leaves them unchanged. */
-void hc__failure_print(const hc__failure *fail)
+void hc__failure_print(const hc__failure *fail, FILE *f)
 {
     if (!fail->message[0])
         return;
     char buf[4 * sizeof fail->message];
-    fprintf(stderr, "hertzchain: %s", hc__safe(buf, sizeof buf, fail->message, ""));
+    fprintf(f, "hertzchain: %s", hc__safe(buf, sizeof buf, fail->message, ""));
     if (fail->field[0] || fail->http_status) {
-        fputs(" (", stderr);
+        fputs(" (", f);
         if (fail->field[0])
-            fprintf(stderr, "field %s%s", hc__safe(buf, sizeof buf, fail->field, ""),
+            fprintf(f, "field %s%s", hc__safe(buf, sizeof buf, fail->field, ""),
                     fail->http_status ? "; " : "");
         if (fail->http_status)
-            fprintf(stderr, "HTTP %ld%s%s", fail->http_status,
+            fprintf(f, "HTTP %ld%s%s", fail->http_status,
                     fail->code[0] ? " " : "", hc__safe(buf, sizeof buf, fail->code, ""));
-        fputc(')', stderr);
+        fputc(')', f);
     }
-    fputc('\n', stderr);
+    fputc('\n', f);
     if (fail->hint[0])
-        fprintf(stderr, "hertzchain: hint: %s\n", hc__safe(buf, sizeof buf, fail->hint, ""));
+        fprintf(f, "hertzchain: hint: %s\n", hc__safe(buf, sizeof buf, fail->hint, ""));
 }

@@ -164,7 +164,7 @@ static void copy_str(char *dst, size_t cap, const char *src)
 
 /* Fill fail from an error reply: the API's {"error":{code,message,field}}
  * when the body is one, otherwise the status line and the first bytes. */
-static int fail_from_reply(hc__http *h, long status, const hc__buf *body,
+static int fail_from_reply(const char *base, long status, const hc__buf *body,
                            const char *method, const char *path,
                            hc__failure *fail)
 {
@@ -186,8 +186,9 @@ static int fail_from_reply(hc__http *h, long status, const hc__buf *body,
         /* Not the API's error document (a proxy, an old server): say what
          * came back without dumping an arbitrary body. */
         snprintf(fail->message, sizeof fail->message,
-                 "%s %s%s answered HTTP %ld%s%.200s", method, h->base, path,
+                 "%s %s%s answered HTTP %ld%s%.*s", method, base, path,
                  status, body->len ? ": " : "",
+                 (int)(body->len < 200 ? body->len : 200),
                  body->len ? body->data : "");
     }
     if (status == 401)
@@ -267,6 +268,24 @@ oom:
     return hc__failf_raw(fail, HC__EXIT_SERVER, "out of memory");
 }
 
+int hc__http_reply_parse(const char *base, const char *method,
+                         const char *path, long status, const char *data,
+                         size_t len, json_t **out, hc__failure *fail)
+{
+    *out = NULL;
+    if (status < 200 || status >= 300) {
+        hc__buf body = {.data = (char *)data, .len = data ? len : 0};
+        return fail_from_reply(base, status, &body, method, path, fail);
+    }
+    json_error_t jerr;
+    *out = json_loadb(data ? data : "", data ? len : 0, JSON_DECODE_ANY, &jerr);
+    if (!*out)
+        return hc__failf_raw(fail, HC__EXIT_SERVER,
+                             "%s %s: the server's reply is not JSON (%s)",
+                             method, path, jerr.text);
+    return 0;
+}
+
 /* Perform a request whose reply is JSON held in memory. */
 static int request_json(hc__http *h, const char *method, const char *path,
                         const char *body, size_t len, json_t **out,
@@ -299,17 +318,8 @@ static int request_json(hc__http *h, const char *method, const char *path,
             rc = fail_from_curl(h, cc, path, fail);
         goto done;
     }
-    if (status < 200 || status >= 300) {
-        rc = fail_from_reply(h, status, &reply, method, path, fail);
-        goto done;
-    }
-    json_error_t jerr;
-    *out = json_loadb(reply.data ? reply.data : "", reply.len,
-                      JSON_DECODE_ANY, &jerr);
-    if (!*out)
-        rc = hc__failf_raw(fail, HC__EXIT_SERVER,
-                           "%s %s: the server's reply is not JSON (%s)", method,
-                           path, jerr.text);
+    rc = hc__http_reply_parse(h->base, method, path, status, reply.data,
+                              reply.len, out, fail);
 done:
     curl_slist_free_all(headers);
     free(reply.data);
@@ -350,7 +360,7 @@ int hc__http_get_to_file(hc__http *h, const char *path, const char *accept,
         goto done;
     }
     if (status >= 300 || (cc == CURLE_OK && status < 200)) {
-        rc = fail_from_reply(h, status, &sink.error_body, "GET", path, fail);
+        rc = fail_from_reply(h->base, status, &sink.error_body, "GET", path, fail);
         goto done;
     }
     if (cc != CURLE_OK) {

@@ -43,6 +43,17 @@ int hc__http_get_json(hc__http *h, const char *path, json_t **out,
 int hc__http_post_json(hc__http *h, const char *path, const char *body,
                        size_t len, json_t **out, hc__failure *fail);
 
+/* What a reply of status with len bytes of body (data, not necessarily
+ * NUL-terminated) means: a 2xx body parsed as JSON into *out (a new
+ * reference), returning 0; otherwise fail filled from the API's error
+ * document (or the status and the first bytes when the body is not one)
+ * and its exit code returned.  base, method and path only name the request
+ * in messages.  The seam the fuzz target tests/fuzz/fuzz_client_reply.c
+ * drives with arbitrary bytes. */
+int hc__http_reply_parse(const char *base, const char *method,
+                         const char *path, long status, const char *data,
+                         size_t len, json_t **out, hc__failure *fail);
+
 /* GET path and stream a 2xx reply body into f as it arrives (nothing of
  * the body is held in memory).  accept is the Accept header or NULL.
  * An error reply is read into memory (capped) and reported instead; f is

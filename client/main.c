@@ -171,7 +171,7 @@ int main(int argc, char **argv)
     if (fflush(stdout) != 0 && rc == 0)
         rc = hc__failf(&cli, HC__EXIT_SERVER, "writing the output failed");
     if (rc)
-        hc__failure_print(&cli.fail);
+        hc__failure_print(&cli.fail, stderr);
     hc__http_free(cli.http);
     free(cli.server);
     free(cli.token);

@@ -2,8 +2,7 @@
 # (schema/api-v1.md), libcurl + jansson (+ server/common's text_safe for
 # escaping what it prints).  It does not link the engine:
 # the materials list and every check of a spec come from the server.
-hertzchain_sources = files(
-  'main.c',
+hc_client_sources = files(
   'failure.c',
   'args.c',
   'config.c',
@@ -21,7 +20,15 @@ hertzchain_sources = files(
   'cmd_sweep.c',
 )
 
-hertzchain = executable('hertzchain', hertzchain_sources,
+# Everything but main() as a static library, so that the fuzz target of the
+# reply handling (tests/fuzz) links the very objects the CLI runs.
+hc_client_lib = static_library('hc_client', hc_client_sources,
   include_directories : [config_inc],
-  dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep],
+  dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep])
+hc_client_dep = declare_dependency(link_with : hc_client_lib,
+  include_directories : [config_inc, include_directories('.')],
+  dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep])
+
+hertzchain = executable('hertzchain', 'main.c',
+  dependencies : [hc_client_dep],
   install : true)

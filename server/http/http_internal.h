@@ -190,6 +190,13 @@ const char *hc__error_code_for_status(unsigned status);
 
 /* ---- query strings (query.c) --------------------------------------- */
 
+/* The value checks behind hc__query_int / hc__query_double, without a
+ * connection (so tests/fuzz can drive them): whether v is a whole decimal
+ * integer (strtoll, nothing after it, no overflow), or a finite number
+ * (strtod, nothing after it, no ERANGE).  *out only set on true. */
+bool hc__query_text_int(const char *v, long long *out);
+bool hc__query_text_double(const char *v, double *out);
+
 /* Check that every query parameter is one of allowed (NULL-terminated);
  * else reply 400 naming the first unknown one and return false. */
 bool hc__query_only(hc__request *rq, const char *const *allowed,

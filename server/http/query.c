@@ -60,6 +60,28 @@ bool hc__query_only(hc__request *rq, const char *const *allowed,
     return false;
 }
 
+bool hc__query_text_int(const char *v, long long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long long x = strtoll(v, &end, 10);
+    if (v[0] == '\0' || *end != '\0' || errno == ERANGE)
+        return false;
+    *out = x;
+    return true;
+}
+
+bool hc__query_text_double(const char *v, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double x = strtod(v, &end);
+    if (v[0] == '\0' || *end != '\0' || errno == ERANGE || !isfinite(x))
+        return false;
+    *out = x;
+    return true;
+}
+
 bool hc__query_int(hc__request *rq, const char *name, int64_t def,
                    int64_t min, int64_t max, int64_t *out,
                    enum MHD_Result *ret)
@@ -70,10 +92,8 @@ bool hc__query_int(hc__request *rq, const char *name, int64_t def,
         *out = def;
         return true;
     }
-    char *end = NULL;
-    errno = 0;
-    long long x = strtoll(v, &end, 10);
-    if (v[0] == '\0' || *end != '\0' || errno == ERANGE) {
+    long long x;
+    if (!hc__query_text_int(v, &x)) {
         *ret = hc__reply_error(rq, 400, "bad_request", name,
                                "query parameter %s: '%s' is not an integer",
                                name, v);
@@ -98,10 +118,8 @@ bool hc__query_double(hc__request *rq, const char *name, double *out,
     *present = v != NULL;
     if (!v)
         return true;
-    char *end = NULL;
-    errno = 0;
-    double x = strtod(v, &end);
-    if (v[0] == '\0' || *end != '\0' || errno == ERANGE || !isfinite(x)) {
+    double x;
+    if (!hc__query_text_double(v, &x)) {
         *ret = hc__reply_error(rq, 400, "bad_request", name,
                                "query parameter %s: '%s' is not a finite "
                                "number",

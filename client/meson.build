@@ -23,10 +23,10 @@ hc_client_sources = files(
 # Everything but main() as a static library, so that the fuzz target of the
 # reply handling (tests/fuzz) links the very objects the CLI runs.
 hc_client_lib = static_library('hc_client', hc_client_sources,
-  include_directories : [config_inc],
+  include_directories : [inc, config_inc],
   dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep])
 hc_client_dep = declare_dependency(link_with : hc_client_lib,
-  include_directories : [config_inc, include_directories('.')],
+  include_directories : [inc, config_inc, include_directories('.')],
   dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep])
 
 hertzchain = executable('hertzchain', 'main.c',

@@ -1,7 +1,8 @@
-# Small helpers shared by the daemon modules and the client (no engine, no
-# I/O libraries): sha256, text_safe (terminal escaping, CSV guards).
+# Small helpers shared by the daemon modules and the client (no engine
+# library, no I/O libraries; status.c reads the engine's error table from
+# its header): sha256, status, text_safe (terminal escaping, CSV guards).
 hc_common_lib = static_library('hc_common',
-  files('sha256.c', 'text_safe.c'),
+  files('sha256.c', 'status.c', 'text_safe.c'),
   include_directories : inc)
 # Build tool: text files of schema/ as C tables (embedded_file.h).
 hc_embed_files = executable('hc_embed_files', 'embed_files.c', native : true)

@@ -4,7 +4,7 @@
 # real hertzchaind on 127.0.0.1:0 with a fresh SQLite file.
 if python3.found()
   foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300],
-               ['e2e_example', 300]]
+               ['e2e_example', 300], ['e2e_connections', 240]]
     test(t[0], python3,
       args : [files(t[0] + '.py'), hertzchaind],
       suite : 'e2e',
@@ -36,3 +36,12 @@ test_http_router = executable('test_http_router', files('test_http_router.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# The one status table of every layer (server/common/status.h): stable
+# stored values, one name per code, replies as api-v1.md lists them.
+test_status_table = executable('test_status_table',
+  files('test_status_table.c'),
+  include_directories : inc,
+  dependencies : [hc_common_dep, cmocka_dep])
+test('status_table', test_status_table, protocol : 'tap', env : cmocka_env,
+  args : [files('../../schema/api-v1.md')], suite : 'http')

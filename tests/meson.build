@@ -9,6 +9,7 @@ subdir('spec')
 subdir('analysis')
 subdir('sweep')
 subdir('daemon')
+subdir('fault')      # injected I/O faults and allocation failures
 subdir('client')
 subdir('web')
 subdir('bench')

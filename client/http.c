@@ -164,15 +164,16 @@ static void copy_str(char *dst, size_t cap, const char *src)
 
 /* Fill fail from an error reply: the API's {"error":{code,message,field}}
  * when the body is one, otherwise the status line and the first bytes. */
-static int fail_from_reply(const char *base, long status, const hc__buf *body,
-                           const char *method, const char *path,
+static int fail_from_reply(const char *base, long status, const char *data,
+                           size_t len, const char *method, const char *path,
                            hc__failure *fail)
 {
     fail->http_status = status;
     fail->exit_code = hc__http_exit_for_status(status);
     fail->code[0] = fail->field[0] = fail->hint[0] = '\0';
-    json_t *root = body->len ? json_loadb(body->data, body->len, 0, NULL)
-                             : NULL;
+    if (!data)
+        len = 0;
+    json_t *root = len ? json_loadb(data, len, 0, NULL) : NULL;
     json_t *err = root ? json_object_get(root, "error") : NULL;
     const char *msg = err ? json_string_value(json_object_get(err, "message"))
                           : NULL;
@@ -187,9 +188,8 @@ static int fail_from_reply(const char *base, long status, const hc__buf *body,
          * came back without dumping an arbitrary body. */
         snprintf(fail->message, sizeof fail->message,
                  "%s %s%s answered HTTP %ld%s%.*s", method, base, path,
-                 status, body->len ? ": " : "",
-                 (int)(body->len < 200 ? body->len : 200),
-                 body->len ? body->data : "");
+                 status, len ? ": " : "", (int)(len < 200 ? len : 200),
+                 len ? data : "");
     }
     if (status == 401)
         copy_str(fail->hint, sizeof fail->hint,
@@ -274,8 +274,7 @@ int hc__http_reply_parse(const char *base, const char *method,
 {
     *out = NULL;
     if (status < 200 || status >= 300) {
-        hc__buf body = {.data = (char *)data, .len = data ? len : 0};
-        return fail_from_reply(base, status, &body, method, path, fail);
+        return fail_from_reply(base, status, data, len, method, path, fail);
     }
     json_error_t jerr;
     *out = json_loadb(data ? data : "", data ? len : 0, JSON_DECODE_ANY, &jerr);
@@ -360,7 +359,8 @@ int hc__http_get_to_file(hc__http *h, const char *path, const char *accept,
         goto done;
     }
     if (status >= 300 || (cc == CURLE_OK && status < 200)) {
-        rc = fail_from_reply(h->base, status, &sink.error_body, "GET", path, fail);
+        rc = fail_from_reply(h->base, status, sink.error_body.data,
+                             sink.error_body.len, "GET", path, fail);
         goto done;
     }
     if (cc != CURLE_OK) {

@@ -7,6 +7,8 @@
 #   tests/fuzz/run.sh BUILD_DIR --runs N      # long run: N executions per target
 #   (both: whichever comes first)
 #   [--only TARGET] [--out DIR]               # one target; where to keep logs
+#   [--timeout S]                             # one input's limit (default 10 s;
+#                                             # more at nice 19 on a busy machine)
 #
 # BUILD_DIR is a clang build with -Dfuzz=true:
 #   CC=clang meson setup build-fuzz -Dfuzz=true -Dtests=false -Db_lundef=false
@@ -19,13 +21,14 @@ set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:?usage: run.sh BUILD_DIR (--seconds S | --runs N) [--only T] [--out DIR]}
 shift
-seconds="" runs="" only="" out=""
+seconds="" runs="" only="" out="" timeout=10
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=$2; shift 2 ;;
     --runs) runs=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --timeout) timeout=$2; shift 2 ;;
     *) echo "run.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -57,8 +60,9 @@ for t in $targets; do
   limit=()
   [ -n "$runs" ] && limit+=(-runs="$runs")
   [ -n "$seconds" ] && limit+=(-max_total_time="$seconds")
-  # -timeout: one input running 10 s is a hang; -rss_limit_mb: a blow-up.
-  "$bin" "${limit[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+  # -timeout: one input running that long is a hang; -rss_limit_mb: a
+  # blow-up.
+  "$bin" "${limit[@]}" -timeout="$timeout" -rss_limit_mb=2048 -max_len=16384 \
     -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
     "$work/corpus" > "$work/log" 2>&1
   rc=$?

@@ -50,7 +50,11 @@ if get_option('fuzz')
   endif
   fuzz_flags = ['-fsanitize=address,undefined', '-fno-sanitize-recover=all',
                 '-fno-omit-frame-pointer']
-  add_project_arguments(fuzz_flags + ['-fsanitize=fuzzer-no-link'], language : 'c')
+  # clang's -Wsign-conversion (implied by -Wconversion) also flags enum to
+  # int conversions that gcc's does not; the tree is kept clean for gcc, the
+  # warnings' reference, so the clang-only fuzz build leaves that one out.
+  add_project_arguments(fuzz_flags + ['-fsanitize=fuzzer-no-link',
+                                      '-Wno-sign-conversion'], language : 'c')
   add_project_link_arguments(fuzz_flags, language : 'c')
 endif
 

@@ -23,6 +23,8 @@ gsl_dep = dependency('gsl')
 fftw_dep = dependency('fftw3')
 jansson_dep = dependency('jansson')
 sqlite_dep = dependency('sqlite3')
+# Stored chunks are compressed with zstd (server/store/chunk_codec.c).
+zstd_dep = dependency('libzstd')
 mhd_dep = dependency('libmicrohttpd')
 curl_dep = dependency('libcurl')
 cmocka_dep = dependency('cmocka', required : get_option('tests'))

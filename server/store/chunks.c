@@ -1,6 +1,6 @@
 /* hertzchain — recorded streams: declaration, chunked appends together
- * with checkpoints, truncation for a resume, replay cursors and windowed,
- * decimated reads.
+ * with checkpoints, truncation for a resume, replay cursors, windowed and
+ * decimated reads, and snapshot readers for streamed replies.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -15,6 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "store/chunk_codec.h"
+#include "store/decimate.h"
 #include "store/store_internal.h"
 
 static const char *const stream_names[HC_STORE_STREAM_COUNT] = {
@@ -43,33 +45,6 @@ static int check_stream(int stream, hc_error *err)
         return hc_error_set(err, HC_EINVAL, "stream", "stream: %d is unknown",
                             stream);
     return HC_OK;
-}
-
-/* Whether int64/double bytes in memory are little-endian (IEEE doubles
- * share the integers' byte order on every platform we build for). */
-static bool host_is_little_endian(void)
-{
-    const uint16_t one = 1;
-    unsigned char first;
-    memcpy(&first, &one, 1);
-    return first == 1;
-}
-
-/* The double stored little-endian at p. */
-static double get_double(const unsigned char *p)
-{
-    uint64_t bits = hc__get_le64(p);
-    double d;
-    memcpy(&d, &bits, sizeof d);
-    return d;
-}
-
-/* Store d little-endian at p (8 bytes). */
-static void put_double(unsigned char *p, double d)
-{
-    uint64_t bits;
-    memcpy(&bits, &d, sizeof bits);
-    hc__put_le64(p, bits);
 }
 
 /* Column names joined by '\n' (names never contain one), malloc'ed. */
@@ -163,6 +138,8 @@ out:
 }
 
 /* Inside a transaction: append one non-empty chunk. */
+/* Inside a transaction: append one non-empty chunk, encoded in the current
+ * format, with its meta row (format and summary). */
 static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
                         hc_error *err)
 {
@@ -173,6 +150,8 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
     static const char sql_ins[] =
         "INSERT INTO chunks(job_id, stream, seq, step_from, step_to, t_from_us,"
         " t_to_us, nrows, steps, data) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
+    static const char sql_meta[] =
+        "INSERT INTO chunk_meta(chunk_id, format, summary) VALUES (?, ?, ?)";
     int rc = check_stream(c->stream, err);
     if (rc != HC_OK)
         return rc;
@@ -211,45 +190,48 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
         return hc_error_set(err, HC_EINVAL, "chunks",
                             "chunks: %zu rows of %zu columns is too large",
                             c->nrows, c->ncols);
-    size_t nvals = c->nrows * c->ncols;
-    unsigned char *steps = malloc(8 * c->nrows);
-    unsigned char *data = malloc(8 * nvals);
-    if (!steps || !data) {
-        free(steps);
-        free(data);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
-    if (host_is_little_endian()) {
-        memcpy(steps, c->steps, 8 * c->nrows);
-        memcpy(data, c->data, 8 * nvals);
-    } else {
-        for (size_t r = 0; r < c->nrows; r++)
-            hc__put_le64(steps + 8 * r, (uint64_t)c->steps[r]);
-        for (size_t i = 0; i < nvals; i++)
-            put_double(data + 8 * i, c->data[i]);
-    }
+    hc__chunk_blobs b;
+    if ((rc = hc__chunk_encode(c->steps, c->data, c->nrows, c->ncols, &b, err))
+        != HC_OK)
+        return rc;
     st = hc__stmt(db, sql_ins, err);
     if (!st) {
         rc = err ? err->code : HC_EIO;
-    } else {
-        sqlite3_bind_int64(st, 1, job_id);
-        sqlite3_bind_int(st, 2, c->stream);
-        sqlite3_bind_int64(st, 3, seq);
-        sqlite3_bind_int64(st, 4, c->steps[0]);
-        sqlite3_bind_int64(st, 5, c->steps[c->nrows - 1]);
-        sqlite3_bind_double(st, 6, c->data[0]);
-        sqlite3_bind_double(st, 7, c->data[(c->nrows - 1) * c->ncols]);
-        sqlite3_bind_int64(st, 8, (sqlite3_int64)c->nrows);
-        if ((rc = hc__bind_blob(db, st, 9, steps, 8 * c->nrows, "chunks: steps",
-                                err)) == HC_OK
-            && (rc = hc__bind_blob(db, st, 10, data, 8 * nvals, "chunks: data",
-                                   err)) == HC_OK)
-            rc = hc__exec_stmt(db, st, "append chunk", err);
-        /* The blobs were bound SQLITE_STATIC: unbind before freeing. */
-        sqlite3_clear_bindings(st);
+        goto out;
     }
-    free(steps);
-    free(data);
+    sqlite3_bind_int64(st, 1, job_id);
+    sqlite3_bind_int(st, 2, c->stream);
+    sqlite3_bind_int64(st, 3, seq);
+    sqlite3_bind_int64(st, 4, c->steps[0]);
+    sqlite3_bind_int64(st, 5, c->steps[c->nrows - 1]);
+    sqlite3_bind_double(st, 6, c->data[0]);
+    sqlite3_bind_double(st, 7, c->data[(c->nrows - 1) * c->ncols]);
+    sqlite3_bind_int64(st, 8, (sqlite3_int64)c->nrows);
+    if ((rc = hc__bind_blob(db, st, 9, b.steps, b.steps_len, "chunks: steps",
+                            err)) == HC_OK
+        && (rc = hc__bind_blob(db, st, 10, b.data, b.data_len, "chunks: data",
+                               err)) == HC_OK)
+        rc = hc__exec_stmt(db, st, "append chunk", err);
+    /* The blobs were bound SQLITE_STATIC: unbind before freeing. */
+    sqlite3_clear_bindings(st);
+    if (rc != HC_OK)
+        goto out;
+    sqlite3_int64 chunk_id = sqlite3_last_insert_rowid(db->db);
+    st = hc__stmt(db, sql_meta, err);
+    if (!st) {
+        rc = err ? err->code : HC_EIO;
+        goto out;
+    }
+    sqlite3_bind_int64(st, 1, chunk_id);
+    sqlite3_bind_int(st, 2, HC__CHUNK_FORMAT_CURRENT);
+    if (b.summary)
+        rc = hc__bind_blob(db, st, 3, b.summary, b.summary_len,
+                           "chunks: summary", err);
+    if (rc == HC_OK)
+        rc = hc__exec_stmt(db, st, "append chunk summary", err);
+    sqlite3_clear_bindings(st);
+out:
+    hc__chunk_blobs_free(&b);
     return rc;
 }
 
@@ -392,13 +374,13 @@ fail:
     hc__rollback(db);
     return rc;
 }
-
 /* ------------------------------------------------------------------ */
 /* Cursors                                                              */
 
 struct hc_store_cursor {
     hc_store *db;
     sqlite3_stmt *st;       /* chunks of the stream by seq; own statement */
+    hc__chunk_decoder *dec;
     int stream;
     size_t ncols;
     size_t nrows, row;      /* rows of the current chunk, next row */
@@ -441,44 +423,54 @@ static int stream_info(hc_store *db, int64_t job_id, int stream,
     return status;
 }
 
-/* Decode the current row of a chunk query (columns nrows, steps, data) into
- * the cursor's buffers; HC_EIO when the blobs do not match nrows. */
-static int decode_chunk(struct hc_store_cursor *c, sqlite3_stmt *st,
-                        int col_nrows, hc_error *err)
+/* Room for nrows rows of ncols values in *data (and steps when steps is
+ * not NULL); *cap counts rows.  A damaged nrows must not wrap the sizes. */
+static int reserve_rows(int64_t **steps, double **data, size_t *cap,
+                        size_t nrows, size_t ncols, hc_error *err)
 {
-    size_t nrows = (size_t)sqlite3_column_int64(st, col_nrows);
-    const unsigned char *steps = sqlite3_column_blob(st, col_nrows + 1);
-    size_t nsteps = (size_t)sqlite3_column_bytes(st, col_nrows + 1);
-    const unsigned char *data = sqlite3_column_blob(st, col_nrows + 2);
-    size_t ndata = (size_t)sqlite3_column_bytes(st, col_nrows + 2);
-    /* A damaged nrows must not wrap the size products below. */
-    if (nrows == 0 || nrows > SIZE_MAX / 8 / c->ncols || nsteps != 8 * nrows
-        || ndata != 8 * nrows * c->ncols)
+    if (nrows <= *cap)
+        return HC_OK;
+    if (nrows > SIZE_MAX / 8 / ncols)
         return hc_error_set(err, HC_EIO, NULL,
-                            "database: a %s chunk is damaged (%zu rows, %zu "
-                            "and %zu bytes)", stream_names[c->stream], nrows,
-                            nsteps, ndata);
-    if (nrows > c->cap_rows) {
-        int64_t *ns = realloc(c->steps, nrows * sizeof *ns);
-        if (ns)
-            c->steps = ns;
-        double *nd = ns ? realloc(c->data, nrows * c->ncols * sizeof *nd) : NULL;
-        if (nd)
-            c->data = nd;
-        if (!ns || !nd)
+                            "database: a chunk of %zu rows is damaged", nrows);
+    if (steps) {
+        int64_t *ns = realloc(*steps, nrows * sizeof *ns);
+        if (!ns)
             return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-        c->cap_rows = nrows;
+        *steps = ns;
     }
-    if (host_is_little_endian()) {
-        /* The stored layout is the host's: one copy, no per-value work. */
-        memcpy(c->steps, steps, 8 * nrows);
-        memcpy(c->data, data, 8 * nrows * c->ncols);
-    } else {
-        for (size_t r = 0; r < nrows; r++)
-            c->steps[r] = (int64_t)hc__get_le64(steps + 8 * r);
-        for (size_t i = 0; i < nrows * c->ncols; i++)
-            c->data[i] = get_double(data + 8 * i);
-    }
+    double *nd = realloc(*data, nrows * ncols * sizeof *nd);
+    if (!nd)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    *data = nd;
+    *cap = nrows;
+    return HC_OK;
+}
+
+/* Decode the current row of the cursor's query (nrows, steps, data,
+ * format) into its buffers. */
+static int decode_chunk(struct hc_store_cursor *c, hc_error *err)
+{
+    sqlite3_stmt *st = c->st;
+    size_t nrows = (size_t)sqlite3_column_int64(st, 0);
+    const void *steps = sqlite3_column_blob(st, 1);
+    size_t nsteps = (size_t)sqlite3_column_bytes(st, 1);
+    const void *data = sqlite3_column_blob(st, 2);
+    size_t ndata = (size_t)sqlite3_column_bytes(st, 2);
+    int format = sqlite3_column_int(st, 3);
+    if (nrows == 0)
+        return hc_error_set(err, HC_EIO, NULL, "database: an empty %s chunk",
+                            stream_names[c->stream]);
+    int rc = reserve_rows(&c->steps, &c->data, &c->cap_rows, nrows, c->ncols,
+                          err);
+    if (rc == HC_OK)
+        rc = hc__chunk_decode_steps(c->dec, format, steps, nsteps, nrows,
+                                    c->steps, err);
+    if (rc == HC_OK)
+        rc = hc__chunk_decode_rows(c->dec, format, data, ndata, nrows,
+                                   c->ncols, c->data, err);
+    if (rc != HC_OK)
+        return rc;
     c->nrows = nrows;
     c->row = 0;
     return HC_OK;
@@ -490,7 +482,8 @@ hc_store_cursor *hc_store_cursor_new(hc_store *db, int64_t job_id, int stream,
     if (check_stream(stream, err) != HC_OK)
         return NULL;
     hc_store_cursor *c = calloc(1, sizeof *c);
-    if (!c) {
+    if (!c || !(c->dec = hc__chunk_decoder_new())) {
+        free(c);
         hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         return NULL;
     }
@@ -499,8 +492,10 @@ hc_store_cursor *hc_store_cursor_new(hc_store *db, int64_t job_id, int stream,
     if (stream_info(db, job_id, stream, &c->ncols, NULL, err) != HC_OK)
         goto fail;
     if (sqlite3_prepare_v2(db->db,
-                           "SELECT nrows, steps, data FROM chunks"
-                           " WHERE job_id = ? AND stream = ? ORDER BY seq",
+                           "SELECT c.nrows, c.steps, c.data,"
+                           " coalesce(m.format, 0) FROM chunks c"
+                           " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
+                           " WHERE c.job_id = ? AND c.stream = ? ORDER BY c.seq",
                            -1, &c->st, NULL) != SQLITE_OK) {
         hc__sql_error(db, "read chunks", err);
         goto fail;
@@ -529,7 +524,7 @@ int hc_store_cursor_next(hc_store_cursor *c, int64_t *step,
         }
         if (rc != SQLITE_ROW)
             return hc__sql_error(c->db, "read chunks", err);
-        if ((rc = decode_chunk(c, c->st, 0, err)) != HC_OK)
+        if ((rc = decode_chunk(c, err)) != HC_OK)
             return rc;
     }
     *step = c->steps[c->row];
@@ -543,6 +538,7 @@ void hc_store_cursor_free(hc_store_cursor *c)
     if (!c)
         return;
     sqlite3_finalize(c->st);
+    hc__chunk_decoder_free(c->dec);
     free(c->steps);
     free(c->data);
     free(c);
@@ -571,182 +567,512 @@ int hc_store_stream_foreach(hc_store *db, int64_t job_id, int stream,
 }
 
 /* ------------------------------------------------------------------ */
-/* Windowed, decimated reads                                            */
+/* Windows: the chunks of a stream that overlap [from, to]              */
 
-/* A scan over the rows of a stream with from <= t <= to, in time order.
- * Chunks entirely inside the window are counted from their metadata
- * without decoding when only counting. */
-typedef struct window_scan {
-    struct hc_store_cursor cur;   /* decode buffers (cur.st unused) */
-    sqlite3_stmt *st;
-    int64_t data_id;
-    double from, to;
-} window_scan;
-
-typedef int (*row_visit)(void *ctx, size_t index, const double *row);
-/* For a chunk entirely inside the window holding rows [first, first+n):
- * whether the visit needs any of them (NULL: always). */
-typedef bool (*chunk_need)(void *ctx, size_t first, size_t n);
-
-/* Visit every row in the window; index counts rows in the window from 0.
- * With visit == NULL only count (*count) and find the first and last t. */
-static int scan_window(hc_store *db, window_scan *w, row_visit visit,
-                       chunk_need need, void *ctx, size_t *count,
-                       double *t_first, double *t_last, hc_error *err)
-{
-    sqlite3_stmt *st = w->st;
-    sqlite3_reset(st);
-    size_t index = 0;
-    bool any = false;
-    int rc;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-        double t_from = sqlite3_column_double(st, 0);
-        double t_to = sqlite3_column_double(st, 1);
-        size_t nrows = (size_t)sqlite3_column_int64(st, 2);
-        bool inside = t_from >= w->from && t_to <= w->to;
-        if (visit && inside && need && !need(ctx, index, nrows)) {
-            index += nrows;
-            continue;
-        }
-        if (!visit && inside) {
-            if (!any && t_first)
-                *t_first = t_from;
-            if (t_last)
-                *t_last = t_to;
-            any = true;
-            index += nrows;
-            continue;
-        }
-        int status = decode_chunk(&w->cur, st, 2, err);
-        if (status != HC_OK)
-            return status;
-        size_t ncols = w->cur.ncols;
-        for (size_t r = 0; r < w->cur.nrows; r++) {
-            const double *row = w->cur.data + r * ncols;
-            if (row[0] < w->from || row[0] > w->to)
-                continue;
-            if (visit) {
-                if ((status = visit(ctx, index, row)) != HC_OK)
-                    return status;
-            } else {
-                if (!any && t_first)
-                    *t_first = row[0];
-                if (t_last)
-                    *t_last = row[0];
-                any = true;
-            }
-            index++;
-        }
-    }
-    if (rc != SQLITE_DONE)
-        return hc__sql_error(db, "read chunks", err);
-    if (count)
-        *count = index;
-    return HC_OK;
-}
-
-/* Per-bin extremes: for each tracked key k of each bin, the value and
- * index of the row holding the minimum and the maximum. */
-typedef struct extremes {
-    size_t nbins, nkeys;        /* nkeys = ncols - 1, or 1 when wide */
-    bool wide;
-    double t0, span;
-    size_t ncols;
-    double *minv, *maxv;        /* [nbins * nkeys] */
-    size_t *mini, *maxi;        /* SIZE_MAX: no finite value yet */
-} extremes;
-
-/* The bin of time t: equal-time bins over [t0, t0 + span], clamped. */
-static size_t bin_of(const extremes *x, double t)
-{
-    if (!(x->span > 0))
-        return 0;
-    double f = (t - x->t0) / x->span * (double)x->nbins;
-    if (!(f >= 0))
-        return 0;
-    size_t b = (size_t)f;
-    return b >= x->nbins ? x->nbins - 1 : b;
-}
-
-/* Note row index as the slot's minimum / maximum when v beats them
- * (strictly: the earliest row wins ties); non-finite values never do. */
-static void track(extremes *x, size_t slot, double v, size_t index)
-{
-    if (!isfinite(v))
-        return;
-    if (x->mini[slot] == SIZE_MAX || v < x->minv[slot]) {
-        x->minv[slot] = v;
-        x->mini[slot] = index;
-    }
-    if (x->maxi[slot] == SIZE_MAX || v > x->maxv[slot]) {
-        x->maxv[slot] = v;
-        x->maxi[slot] = index;
-    }
-}
-
-/* Pass 2 of a decimated read: track the extremes of every value column
- * of the row in its bin (wide streams: one key, any column). */
-static int visit_extremes(void *ctx, size_t index, const double *row)
-{
-    extremes *x = ctx;
-    size_t b = bin_of(x, row[0]);
-    if (x->wide) {
-        for (size_t c = 1; c < x->ncols; c++)
-            track(x, b, row[c], index);
-    } else {
-        for (size_t c = 1; c < x->ncols; c++)
-            track(x, b * x->nkeys + (c - 1), row[c], index);
-    }
-    return HC_OK;
-}
-
-/* Output collector: rows whose index is in the sorted list keep[]. */
-typedef struct collect {
-    const size_t *keep;         /* NULL: keep every row */
-    size_t nkeep, next;
-    size_t ncols;
-    double *out;
+/* One chunk as the window's list query gives it.  t_us increases within
+ * a stream (rows are in step order), so a chunk whose first and last t
+ * are in the window is inside it whole. */
+typedef struct chunk_ref {
+    int64_t id;
     size_t nrows;
-} collect;
+    int format;
+    const void *summary;    /* valid until the list statement moves on */
+    size_t summary_len;
+    bool inside;
+} chunk_ref;
 
-/* Pass 3: copy the row into the output when it is kept. */
-static int visit_collect(void *ctx, size_t index, const double *row)
+/* The statements and buffers of reads over one window.  The statements
+ * are the window's own (prepared, not cached): a reader keeps them across
+ * the calls of a streamed reply. */
+typedef struct window {
+    hc_store *db;
+    int64_t data_id;
+    int stream;
+    size_t ncols;
+    double from, to;
+    sqlite3_stmt *list;     /* chunks in the window, in seq order */
+    sqlite3_stmt *blob;     /* a chunk's steps and data by id */
+    hc__chunk_decoder *dec;
+    double *rows;           /* a decoded chunk, row-major */
+    size_t cap_rows;
+    double *col, *tcol;     /* one decoded column, and t_us */
+    size_t cap_col;
+} window;
+
+static void window_close(window *w)
 {
-    collect *c = ctx;
-    if (c->keep) {
-        while (c->next < c->nkeep && c->keep[c->next] < index)
-            c->next++;
-        if (c->next >= c->nkeep || c->keep[c->next] != index)
-            return HC_OK;
-        c->next++;
+    sqlite3_finalize(w->list);
+    sqlite3_finalize(w->blob);
+    hc__chunk_decoder_free(w->dec);
+    free(w->rows);
+    free(w->col);
+    free(w->tcol);
+    memset(w, 0, sizeof *w);
+}
+
+static int window_open(window *w, hc_store *db, int64_t data_id, int stream,
+                       size_t ncols, double from, double to, hc_error *err)
+{
+    memset(w, 0, sizeof *w);
+    w->db = db;
+    w->data_id = data_id;
+    w->stream = stream;
+    w->ncols = ncols;
+    w->from = from;
+    w->to = to;
+    if (!(w->dec = hc__chunk_decoder_new()))
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    if (sqlite3_prepare_v2(db->db,
+                           "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows,"
+                           " coalesce(m.format, 0), m.summary FROM chunks c"
+                           " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
+                           " WHERE c.job_id = ? AND c.stream = ?"
+                           " AND c.t_to_us >= ? AND c.t_from_us <= ?"
+                           " ORDER BY c.seq", -1, &w->list, NULL) != SQLITE_OK
+        || sqlite3_prepare_v2(db->db,
+                              "SELECT steps, data FROM chunks WHERE id = ?",
+                              -1, &w->blob, NULL) != SQLITE_OK) {
+        int rc = hc__sql_error(db, "read chunks", err);
+        window_close(w);
+        return rc;
     }
-    memcpy(c->out + c->nrows * c->ncols, row, c->ncols * sizeof *row);
-    c->nrows++;
+    /* SQLite compares REAL with ±inf correctly; clamp for safety. */
+    sqlite3_bind_int64(w->list, 1, data_id);
+    sqlite3_bind_int(w->list, 2, stream);
+    sqlite3_bind_double(w->list, 3, from < -1e300 ? -1e300 : from);
+    sqlite3_bind_double(w->list, 4, to > 1e300 ? 1e300 : to);
     return HC_OK;
 }
 
-/* Whether a keep index falls in [first, first+n) (keep[] is sorted). */
-static bool collect_need(void *ctx, size_t first, size_t n)
+static void window_rewind(window *w)
 {
-    collect *c = ctx;
-    if (!c->keep)
-        return true;
-    size_t lo = c->next, hi = c->nkeep;
-    while (lo < hi) {
-        size_t mid = (lo + hi) / 2;
-        if (c->keep[mid] < first)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo < c->nkeep && c->keep[lo] < first + n;
+    sqlite3_reset(w->list);
 }
 
-/* qsort order of size_t. */
-static int cmp_size(const void *a, const void *b)
+/* The next chunk of the window: *got false at the end. */
+static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
 {
-    size_t x = *(const size_t *)a, y = *(const size_t *)b;
-    return x < y ? -1 : x > y;
+    int rc = sqlite3_step(w->list);
+    *got = false;
+    if (rc == SQLITE_DONE)
+        return HC_OK;
+    if (rc != SQLITE_ROW)
+        return hc__sql_error(w->db, "read chunks", err);
+    ch->id = sqlite3_column_int64(w->list, 0);
+    double t_from = sqlite3_column_double(w->list, 1);
+    double t_to = sqlite3_column_double(w->list, 2);
+    int64_t n = sqlite3_column_int64(w->list, 3);
+    ch->format = sqlite3_column_int(w->list, 4);
+    ch->summary = sqlite3_column_blob(w->list, 5);
+    ch->summary_len = (size_t)sqlite3_column_bytes(w->list, 5);
+    if (n < 1)
+        return hc_error_set(err, HC_EIO, NULL, "database: a %s chunk has %lld "
+                            "rows", stream_names[w->stream], (long long)n);
+    ch->nrows = (size_t)n;
+    ch->inside = t_from >= w->from && t_to <= w->to;
+    *got = true;
+    return HC_OK;
+}
+
+/* Fetch a chunk's blobs (valid until the blob statement is reset). */
+static int window_blobs(window *w, const chunk_ref *ch, const void **data,
+                        size_t *len, hc_error *err)
+{
+    sqlite3_reset(w->blob);
+    sqlite3_bind_int64(w->blob, 1, ch->id);
+    int rc = sqlite3_step(w->blob);
+    if (rc != SQLITE_ROW) {
+        sqlite3_reset(w->blob);
+        return rc == SQLITE_DONE
+                   ? hc_error_set(err, HC_EIO, NULL, "database: chunk %lld "
+                                  "vanished", (long long)ch->id)
+                   : hc__sql_error(w->db, "read chunk", err);
+    }
+    *data = sqlite3_column_blob(w->blob, 1);
+    *len = (size_t)sqlite3_column_bytes(w->blob, 1);
+    return HC_OK;
+}
+
+/* Decode every row of a chunk into w->rows. */
+static int window_decode_rows(window *w, const chunk_ref *ch, hc_error *err)
+{
+    int rc = reserve_rows(NULL, &w->rows, &w->cap_rows, ch->nrows, w->ncols,
+                          err);
+    const void *data;
+    size_t len;
+    if (rc == HC_OK)
+        rc = window_blobs(w, ch, &data, &len, err);
+    if (rc == HC_OK)
+        rc = hc__chunk_decode_rows(w->dec, ch->format, data, len, ch->nrows,
+                                   w->ncols, w->rows, err);
+    sqlite3_reset(w->blob);
+    return rc;
+}
+
+/* Decode column col of a chunk into w->col and, when the chunk is not
+ * inside the window, t_us into w->tcol. */
+static int window_decode_col(window *w, const chunk_ref *ch, size_t col,
+                             hc_error *err)
+{
+    if (ch->nrows > w->cap_col) {
+        double *c = realloc(w->col, ch->nrows * sizeof *c);
+        if (c)
+            w->col = c;
+        double *t = c ? realloc(w->tcol, ch->nrows * sizeof *t) : NULL;
+        if (t)
+            w->tcol = t;
+        if (!t)
+            return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        w->cap_col = ch->nrows;
+    }
+    const void *data;
+    size_t len;
+    int rc = window_blobs(w, ch, &data, &len, err);
+    if (rc == HC_OK)
+        rc = hc__chunk_decode_column(w->dec, ch->format, data, len, ch->nrows,
+                                     w->ncols, col, w->col, err);
+    if (rc == HC_OK && !ch->inside)
+        rc = hc__chunk_decode_column(w->dec, ch->format, data, len, ch->nrows,
+                                     w->ncols, 0, w->tcol, err);
+    sqlite3_reset(w->blob);
+    return rc;
+}
+
+/* Rows of the window: every row of the chunks inside it, t_us tested in
+ * the (at most two) chunks at its edges. */
+static int window_count(window *w, size_t *total, hc_error *err)
+{
+    window_rewind(w);
+    size_t n = 0;
+    for (;;) {
+        chunk_ref ch;
+        bool got;
+        int rc = window_next(w, &ch, &got, err);
+        if (rc != HC_OK)
+            return rc;
+        if (!got)
+            break;
+        if (ch.inside) {
+            n += ch.nrows;
+            continue;
+        }
+        if ((rc = window_decode_col(w, &ch, 0, err)) != HC_OK)
+            return rc;
+        for (size_t r = 0; r < ch.nrows; r++)
+            n += w->col[r] >= w->from && w->col[r] <= w->to;
+    }
+    window_rewind(w);
+    *total = n;
+    return HC_OK;
+}
+
+/* ------------------------------------------------------------------ */
+/* Decimation over a window (decimate.h), from summaries where it can   */
+
+/* A decimated read is refused above this many values (max_points times
+ * columns): its rows are held in memory.  Per-column keys are used up to
+ * this many max_points x keys (the decimator's units cost 64 bytes per
+ * key and unit, at most 2 max_points + 1 units). */
+#define HC__DECIM_VALUES_MAX ((size_t)1 << 22)
+#define HC__DECIM_KEYS_MAX ((size_t)1 << 19)
+
+/* Whether a chunk is fed to the decimator from its summary: it is inside
+ * the window, has one with the keys wanted, and its blocks are no longer
+ * than a unit (so that units stay <= 2 unit_rows and >= K/2 of them). */
+static bool use_summary(const window *w, const chunk_ref *ch,
+                        const hc__summary *s, bool percol, uint64_t unit_rows)
+{
+    return ch->inside && ch->format == HC__CHUNK_FORMAT_Z1 && ch->summary
+           && s->block_rows <= unit_rows
+           && (!percol || s->nkeys == w->ncols - 1);
+}
+
+static int damaged_summary(const window *w, hc_error *err)
+{
+    return hc_error_set(err, HC_EIO, NULL, "database: a %s chunk's summary is "
+                        "damaged", stream_names[w->stream]);
+}
+
+/* The smallest and largest finite value column of a summary row. */
+static void row_extremes(const unsigned char *vals, size_t ncols, double *lo,
+                         double *hi, bool *any)
+{
+    *any = false;
+    for (size_t c = 1; c < ncols; c++) {
+        double v = hc__get_f64(vals + 8 * c);
+        if (!isfinite(v))
+            continue;
+        if (!*any || v < *lo)
+            *lo = v;
+        if (!*any || v > *hi)
+            *hi = v;
+        *any = true;
+    }
+}
+
+/* Feed every block of a chunk's summary (rows base + r) to d. */
+static int feed_summary(const window *w, hc__summary *s, uint64_t base,
+                        hc__decim *d, double *minv, uint64_t *mini,
+                        double *maxv, uint64_t *maxi, hc_error *err)
+{
+    size_t ncols = w->ncols, dk = hc__decim_nkeys(d);
+    hc__summary_block b;
+    uint32_t fed = 0;
+    while (hc__summary_next(s, &b)) {
+        uint32_t prev = 0;
+        for (uint32_t i = 0; i < b.nd; i++) {
+            uint32_t r = hc__get_le32(b.rows + 4 * i);
+            if (r < b.first || r >= b.first + b.nrows || (i && r <= prev))
+                return damaged_summary(w, err);
+            prev = r;
+        }
+        for (size_t k = 0; k < dk; k++)
+            mini[k] = maxi[k] = HC__DECIM_NONE;
+        for (uint32_t k = 0; k < s->nkeys; k++) {
+            for (int e = 0; e < 2; e++) {
+                uint32_t slot = hc__get_le32(b.slots + 8 * k + 4 * e);
+                if (slot == HC__SUMMARY_NONE)
+                    continue;
+                if (slot >= b.nd)
+                    return damaged_summary(w, err);
+                const unsigned char *vals = b.values + 8 * ncols * slot;
+                uint64_t row = base + hc__get_le32(b.rows + 4 * slot);
+                double v;
+                if (s->nkeys == ncols - 1) {
+                    v = hc__get_f64(vals + 8 * (k + 1));
+                } else {
+                    double lo = 0, hi = 0;
+                    bool any;
+                    row_extremes(vals, ncols, &lo, &hi, &any);
+                    if (!any)
+                        return damaged_summary(w, err);
+                    v = e ? hi : lo;
+                }
+                size_t dkey = dk == 1 ? 0 : k;
+                /* Lexicographic (value, row): the earliest row wins. */
+                if (e == 0 && (mini[dkey] == HC__DECIM_NONE || v < minv[dkey]
+                               || (v == minv[dkey] && row < mini[dkey]))) {
+                    minv[dkey] = v;
+                    mini[dkey] = row;
+                }
+                if (e == 1 && (maxi[dkey] == HC__DECIM_NONE || v > maxv[dkey]
+                               || (v == maxv[dkey] && row < maxi[dkey]))) {
+                    maxv[dkey] = v;
+                    maxi[dkey] = row;
+                }
+            }
+        }
+        int rc = hc__decim_block(d, base + b.first, b.nrows, minv, mini, maxv,
+                                 maxi, err);
+        if (rc != HC_OK)
+            return rc;
+        fed += b.nrows;
+    }
+    if (s->left != 0)
+        return damaged_summary(w, err);
+    (void)fed;
+    return HC_OK;
+}
+
+/* Copy the rows of keep[*ki..] that fall in [base, base + nrows) from a
+ * chunk's summary into out (rows at *at); false when one is missing. */
+static bool collect_summary(const window *w, hc__summary *s, uint64_t base,
+                            const uint64_t *keep, size_t nkeep, size_t *ki,
+                            double *out, size_t *at)
+{
+    size_t ncols = w->ncols;
+    hc__summary_block b;
+    while (*ki < nkeep && hc__summary_next(s, &b)) {
+        uint64_t end = base + b.first + b.nrows;
+        while (*ki < nkeep && keep[*ki] < end) {
+            uint64_t r = keep[*ki] - base;
+            bool found = false;
+            for (uint32_t i = 0; i < b.nd && !found; i++) {
+                if (hc__get_le32(b.rows + 4 * i) != r)
+                    continue;
+                const unsigned char *vals = b.values + 8 * ncols * i;
+                for (size_t c = 0; c < ncols; c++)
+                    out[*at * ncols + c] = hc__get_f64(vals + 8 * c);
+                found = true;
+            }
+            if (!found)
+                return false;
+            (*at)++;
+            (*ki)++;
+        }
+    }
+    return true;
+}
+
+/* Pass 1: feed the window to a decimator; pass 2: fetch the kept rows. */
+static int window_decimate(window *w, size_t total, size_t K,
+                           hc_store_rows *out, hc_error *err)
+{
+    size_t ncols = w->ncols, m = ncols - 1;
+    if (K > HC__DECIM_VALUES_MAX / ncols)
+        return hc_error_set(err, HC_EINVAL, "max_points",
+                            "max_points: %zu points of %zu columns is over "
+                            "the limit of %zu values for a decimated read; "
+                            "ask for at most %zu, or max_points=0 for every "
+                            "row (streamed)", K, ncols, HC__DECIM_VALUES_MAX,
+                            HC__DECIM_VALUES_MAX / ncols);
+    bool percol = m >= 1 && 2 * m <= K && K <= HC__DECIM_KEYS_MAX / m;
+    uint64_t unit_rows = total / K ? total / K : 1;
+    hc__decim *d = hc__decim_new(ncols, !percol, unit_rows);
+    size_t dk = percol ? m : 1;
+    double *minv = malloc(dk * sizeof *minv), *maxv = malloc(dk * sizeof *maxv);
+    uint64_t *mini = malloc(dk * sizeof *mini), *maxi = malloc(dk * sizeof *maxi);
+    uint64_t *keep = NULL, *bins = NULL;
+    size_t nkeep = 0, nbins = 0;
+    int rc = HC_OK;
+    if (!d || !minv || !maxv || !mini || !maxi) {
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto out;
+    }
+    window_rewind(w);
+    uint64_t base = 0;
+    for (;;) {
+        chunk_ref ch;
+        bool got;
+        if ((rc = window_next(w, &ch, &got, err)) != HC_OK)
+            goto out;
+        if (!got)
+            break;
+        hc__summary s = {0};
+        if (ch.inside && ch.format == HC__CHUNK_FORMAT_Z1 && ch.summary
+            && (rc = hc__summary_open(w->dec, ch.summary, ch.summary_len,
+                                      ch.nrows, ncols, &s, err)) != HC_OK)
+            goto out;
+        if (use_summary(w, &ch, &s, percol, unit_rows)) {
+            if ((rc = feed_summary(w, &s, base, d, minv, mini, maxv, maxi,
+                                   err)) != HC_OK)
+                goto out;
+            base += ch.nrows;
+            continue;
+        }
+        if ((rc = window_decode_rows(w, &ch, err)) != HC_OK)
+            goto out;
+        for (size_t r = 0; r < ch.nrows; r++) {
+            const double *row = w->rows + r * ncols;
+            if (!ch.inside && (row[0] < w->from || row[0] > w->to))
+                continue;
+            if ((rc = hc__decim_row(d, base++, row, err)) != HC_OK)
+                goto out;
+        }
+    }
+    bool reached;
+    if ((rc = hc__decim_choose(d, K, false, &keep, &nkeep, &bins, &nbins,
+                               &reached, err)) != HC_OK)
+        goto out;
+    out->wide = !percol;
+    if (!reached && percol) {
+        out->wide = true;
+        free(keep);
+        free(bins);
+        if ((rc = hc__decim_choose(d, K, true, &keep, &nkeep, &bins, &nbins,
+                                   &reached, err)) != HC_OK)
+            goto out;
+    }
+    out->data = malloc((nkeep ? nkeep : 1) * ncols * sizeof *out->data);
+    if (!out->data) {
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        goto out;
+    }
+    /* Pass 2, the same chunks in the same snapshot. */
+    window_rewind(w);
+    base = 0;
+    size_t ki = 0, at = 0;
+    while (ki < nkeep) {
+        chunk_ref ch;
+        bool got;
+        if ((rc = window_next(w, &ch, &got, err)) != HC_OK)
+            goto out;
+        if (!got)
+            break;
+        if (ch.inside && keep[ki] >= base + ch.nrows) {
+            base += ch.nrows;
+            continue;
+        }
+        hc__summary s = {0};
+        if (ch.inside && ch.format == HC__CHUNK_FORMAT_Z1 && ch.summary
+            && (rc = hc__summary_open(w->dec, ch.summary, ch.summary_len,
+                                      ch.nrows, ncols, &s, err)) != HC_OK)
+            goto out;
+        if (use_summary(w, &ch, &s, percol, unit_rows)) {
+            size_t ki0 = ki, at0 = at;
+            if (collect_summary(w, &s, base, keep, nkeep, &ki, out->data, &at)) {
+                base += ch.nrows;
+                continue;
+            }
+            ki = ki0;   /* not there (cannot happen): decode instead */
+            at = at0;
+        }
+        if ((rc = window_decode_rows(w, &ch, err)) != HC_OK)
+            goto out;
+        for (size_t r = 0; r < ch.nrows && ki < nkeep; r++) {
+            const double *row = w->rows + r * ncols;
+            if (!ch.inside && (row[0] < w->from || row[0] > w->to))
+                continue;
+            if (keep[ki] == base) {
+                memcpy(out->data + at * ncols, row, ncols * sizeof *row);
+                at++;
+                ki++;
+            }
+            base++;
+        }
+    }
+    if (at != nkeep) {
+        rc = hc_error_set(err, HC_EIO, NULL, "database: the %s stream changed "
+                          "during a read", stream_names[w->stream]);
+        goto out;
+    }
+    out->nrows = nkeep;
+    out->decimated = true;
+    out->bin_first = bins;
+    out->nbins = nbins;
+    bins = NULL;
+out:
+    window_rewind(w);
+    hc__decim_free(d);
+    free(minv);
+    free(maxv);
+    free(mini);
+    free(maxi);
+    free(keep);
+    free(bins);
+    return rc;
+}
+
+/* Every row of the window into out->data (total rows). */
+static int window_all(window *w, size_t total, hc_store_rows *out,
+                      hc_error *err)
+{
+    size_t ncols = w->ncols;
+    if (total > SIZE_MAX / 8 / ncols)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    out->data = malloc((total ? total : 1) * ncols * sizeof *out->data);
+    if (!out->data)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    window_rewind(w);
+    size_t at = 0;
+    int rc = HC_OK;
+    for (;;) {
+        chunk_ref ch;
+        bool got;
+        if ((rc = window_next(w, &ch, &got, err)) != HC_OK || !got)
+            break;
+        if ((rc = window_decode_rows(w, &ch, err)) != HC_OK)
+            break;
+        for (size_t r = 0; r < ch.nrows && at < total; r++) {
+            const double *row = w->rows + r * ncols;
+            if (!ch.inside && (row[0] < w->from || row[0] > w->to))
+                continue;
+            memcpy(out->data + at++ * ncols, row, ncols * sizeof *row);
+        }
+    }
+    window_rewind(w);
+    out->nrows = at;
+    return rc;
 }
 
 /* Split the joined column names into rows->columns. */
@@ -778,99 +1104,28 @@ void hc_store_rows_clear(hc_store_rows *rows)
         free(rows->columns[i]);
     free(rows->columns);
     free(rows->data);
+    free(rows->bin_first);
     memset(rows, 0, sizeof *rows);
 }
 
-/* The decimation proper, inside the read transaction. */
-static int read_rows(hc_store *db, window_scan *w, size_t max_points,
-                     hc_store_rows *out, hc_error *err)
-{
-    size_t total = 0;
-    double t_first = 0, t_last = 0;
-    int rc = scan_window(db, w, NULL, NULL, NULL, &total, &t_first, &t_last,
-                         err);
-    if (rc != HC_OK)
-        return rc;
-    out->total_rows = total;
-    size_t ncols = out->ncols;
-    collect col = {.ncols = ncols};
-    extremes x = {0};
-    size_t *keep = NULL;
-    size_t cap = total;
-    if (max_points > 0 && total > max_points) {
-        x.ncols = ncols;
-        x.t0 = t_first;
-        x.span = t_last - t_first;
-        size_t m = ncols > 1 ? ncols - 1 : 1;
-        x.wide = 2 * m > max_points;
-        x.nkeys = x.wide ? 1 : m;
-        x.nbins = x.wide ? max_points / 2 : max_points / (2 * m);
-        if (x.nbins < 1)
-            x.nbins = 1;
-        size_t slots = x.nbins * x.nkeys;
-        x.minv = malloc(slots * sizeof *x.minv);
-        x.maxv = malloc(slots * sizeof *x.maxv);
-        x.mini = malloc(slots * sizeof *x.mini);
-        x.maxi = malloc(slots * sizeof *x.maxi);
-        keep = malloc(2 * slots * sizeof *keep);
-        if (!x.minv || !x.maxv || !x.mini || !x.maxi || !keep) {
-            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-            goto out;
-        }
-        for (size_t i = 0; i < slots; i++)
-            x.mini[i] = x.maxi[i] = SIZE_MAX;
-        if ((rc = scan_window(db, w, visit_extremes, NULL, &x, NULL, NULL,
-                              NULL, err)) != HC_OK)
-            goto out;
-        size_t nkeep = 0;
-        for (size_t i = 0; i < slots; i++) {
-            if (x.mini[i] != SIZE_MAX)
-                keep[nkeep++] = x.mini[i];
-            if (x.maxi[i] != SIZE_MAX)
-                keep[nkeep++] = x.maxi[i];
-        }
-        qsort(keep, nkeep, sizeof *keep, cmp_size);
-        size_t u = 0;
-        for (size_t i = 0; i < nkeep; i++)
-            if (u == 0 || keep[u - 1] != keep[i])
-                keep[u++] = keep[i];
-        col.keep = keep;
-        col.nkeep = u;
-        cap = u;
-        out->decimated = true;
-    }
-    if (cap > 0) {
-        col.out = malloc(cap * ncols * sizeof *col.out);
-        if (!col.out) {
-            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-            goto out;
-        }
-        if ((rc = scan_window(db, w, visit_collect, collect_need, &col, NULL,
-                              NULL, NULL, err)) != HC_OK) {
-            free(col.out);
-            goto out;
-        }
-    }
-    out->data = col.out;
-    out->nrows = col.nrows;
-out:
-    free(x.minv);
-    free(x.maxv);
-    free(x.mini);
-    free(x.maxi);
-    free(keep);
-    return rc;
-}
+/* ------------------------------------------------------------------ */
+/* Readers: one snapshot of one window                                  */
 
-int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
-                       double from_us, double to_us, size_t max_points,
-                       hc_store_rows *out, hc_error *err)
+struct hc_store_reader {
+    hc_store *db;
+    window w;
+    hc_store_rows info;     /* columns, counts; rows only when decimated */
+    bool in_txn;
+    bool rows_done;         /* decimated rows handed out */
+    int col;                /* column being read, -1 none */
+    bool col_done;
+    double *batch;          /* a column of decimated rows */
+};
+
+/* Check the arguments of a windowed read. */
+static int check_window(int stream, double from_us, double to_us,
+                        hc_error *err)
 {
-    static const char sql_window[] =
-        "SELECT t_from_us, t_to_us, nrows, steps, data FROM chunks"
-        " WHERE job_id = ? AND stream = ? AND t_to_us >= ? AND t_from_us <= ?"
-        " ORDER BY seq";
-    memset(out, 0, sizeof *out);
     int rc = check_stream(stream, err);
     if (rc != HC_OK)
         return rc;
@@ -881,46 +1136,204 @@ int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
     if (from_us > to_us)
         return hc_error_set(err, HC_EINVAL, "from_us",
                             "from_us: %g is after to_us = %g", from_us, to_us);
-    /* One read transaction: the three passes see the same rows even while
-     * the job appends. */
-    if (sqlite3_exec(db->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)
-        return hc__sql_error(db, "begin read", err);
-    window_scan w = {0};
-    char *joined = NULL;
-    if ((rc = hc__data_job(db, job_id, &w.data_id, err)) != HC_OK)
-        goto out;
-    out->job_id = w.data_id;
-    out->stream = stream;
-    if ((rc = stream_info(db, w.data_id, stream, &out->ncols, &joined, err))
-        != HC_OK)
-        goto out;
-    if ((rc = split_columns(out, joined, err)) != HC_OK)
-        goto out;
-    w.cur.ncols = out->ncols;
-    w.cur.stream = stream;
-    w.from = from_us;
-    w.to = to_us;
-    w.st = hc__stmt(db, sql_window, err);
-    if (!w.st) {
-        rc = err ? err->code : HC_EIO;
-        goto out;
-    }
-    /* SQLite compares REAL with ±inf correctly; clamp for safety. */
-    sqlite3_bind_int64(w.st, 1, w.data_id);
-    sqlite3_bind_int(w.st, 2, stream);
-    sqlite3_bind_double(w.st, 3, from_us < -1e300 ? -1e300 : from_us);
-    sqlite3_bind_double(w.st, 4, to_us > 1e300 ? 1e300 : to_us);
-    rc = read_rows(db, &w, max_points, out, err);
-    sqlite3_reset(w.st);
-out:
+    return HC_OK;
+}
+
+void hc_store_reader_close(hc_store_reader *r)
+{
+    if (!r)
+        return;
+    window_close(&r->w);
     /* Ending a read transaction cannot lose data; if COMMIT fails anyway
      * the connection must still not stay inside it. */
-    if (sqlite3_exec(db->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
-        hc__rollback(db);
+    if (r->in_txn
+        && sqlite3_exec(r->db->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
+        hc__rollback(r->db);
+    hc_store_rows_clear(&r->info);
+    free(r->batch);
+    free(r);
+}
+
+hc_store_reader *hc_store_reader_open(hc_store *db, int64_t job_id, int stream,
+                                      double from_us, double to_us,
+                                      size_t max_points, bool keep_rows,
+                                      hc_error *err)
+{
+    if (check_window(stream, from_us, to_us, err) != HC_OK)
+        return NULL;
+    hc_store_reader *r = calloc(1, sizeof *r);
+    if (!r) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        return NULL;
+    }
+    r->db = db;
+    r->col = -1;
+    /* One read transaction from here to hc_store_reader_close: every pass
+     * (count, decimation, each column of a JSON reply) sees the same rows,
+     * even while the job appends or the job is deleted meanwhile. */
+    if (sqlite3_exec(db->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK) {
+        hc__sql_error(db, "begin read", err);
+        free(r);
+        return NULL;
+    }
+    r->in_txn = true;
+    hc_store_rows *info = &r->info;
+    char *joined = NULL;
+    int64_t data_id;
+    int rc;
+    if ((rc = hc__data_job(db, job_id, &data_id, err)) != HC_OK)
+        goto fail;
+    info->job_id = data_id;
+    info->stream = stream;
+    if ((rc = stream_info(db, data_id, stream, &info->ncols, &joined, err))
+        != HC_OK || (rc = split_columns(info, joined, err)) != HC_OK)
+        goto fail;
+    if (info->ncols < 1) {
+        rc = hc_error_set(err, HC_EIO, NULL, "database: a stream without "
+                          "columns");
+        goto fail;
+    }
+    if ((rc = window_open(&r->w, db, data_id, stream, info->ncols, from_us,
+                          to_us, err)) != HC_OK)
+        goto fail;
+    if ((rc = window_count(&r->w, &info->total_rows, err)) != HC_OK)
+        goto fail;
+    if (max_points > 0 && info->total_rows > max_points) {
+        if (max_points < 2) {
+            rc = hc_error_set(err, HC_EINVAL, "max_points",
+                              "max_points: %zu is below the minimum of 2 (or "
+                              "0 for every row)", max_points);
+            goto fail;
+        }
+        if ((rc = window_decimate(&r->w, info->total_rows, max_points, info,
+                                  err)) != HC_OK)
+            goto fail;
+    } else if (keep_rows) {
+        if ((rc = window_all(&r->w, info->total_rows, info, err)) != HC_OK)
+            goto fail;
+    } else {
+        info->nrows = info->total_rows;
+    }
     free(joined);
-    free(w.cur.steps);
-    free(w.cur.data);
-    if (rc != HC_OK)
-        hc_store_rows_clear(out);
-    return rc;
+    return r;
+
+fail:
+    free(joined);
+    hc_store_reader_close(r);
+    return NULL;
+}
+
+const hc_store_rows *hc_store_reader_info(const hc_store_reader *r)
+{
+    return &r->info;
+}
+
+int hc_store_reader_rows(hc_store_reader *r, const double **rows, size_t *n,
+                         hc_error *err)
+{
+    *rows = NULL;
+    *n = 0;
+    if (r->info.data) {
+        if (!r->rows_done) {
+            *rows = r->info.data;
+            *n = r->info.nrows;
+            r->rows_done = true;
+        }
+        return HC_OK;
+    }
+    window *w = &r->w;
+    r->col = -1;
+    for (;;) {
+        chunk_ref ch;
+        bool got;
+        int rc = window_next(w, &ch, &got, err);
+        if (rc != HC_OK || !got)
+            return rc;
+        if ((rc = window_decode_rows(w, &ch, err)) != HC_OK)
+            return rc;
+        size_t k = 0, ncols = w->ncols;
+        for (size_t i = 0; i < ch.nrows; i++) {
+            const double *row = w->rows + i * ncols;
+            if (!ch.inside && (row[0] < w->from || row[0] > w->to))
+                continue;
+            if (k != i)
+                memmove(w->rows + k * ncols, row, ncols * sizeof *row);
+            k++;
+        }
+        if (k > 0) {
+            *rows = w->rows;
+            *n = k;
+            return HC_OK;
+        }
+    }
+}
+
+int hc_store_reader_column(hc_store_reader *r, size_t col,
+                           const double **values, size_t *n, hc_error *err)
+{
+    *values = NULL;
+    *n = 0;
+    if (col >= r->info.ncols)
+        return hc_error_set(err, HC_EINVAL, "col", "col: %zu of %zu columns",
+                            col, r->info.ncols);
+    if (r->col != (int)col) {
+        window_rewind(&r->w);
+        r->col = (int)col;
+        r->col_done = false;
+    }
+    if (r->col_done)
+        return HC_OK;
+    if (r->info.data) {
+        size_t nr = r->info.nrows, ncols = r->info.ncols;
+        if (!r->batch && nr
+            && !(r->batch = malloc(nr * sizeof *r->batch)))
+            return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        for (size_t i = 0; i < nr; i++)
+            r->batch[i] = r->info.data[i * ncols + col];
+        *values = r->batch;
+        *n = nr;
+        r->col_done = true;
+        return HC_OK;
+    }
+    window *w = &r->w;
+    for (;;) {
+        chunk_ref ch;
+        bool got;
+        int rc = window_next(w, &ch, &got, err);
+        if (rc != HC_OK)
+            return rc;
+        if (!got) {
+            r->col_done = true;
+            return HC_OK;
+        }
+        if ((rc = window_decode_col(w, &ch, col, err)) != HC_OK)
+            return rc;
+        size_t k = ch.nrows;
+        if (!ch.inside) {
+            k = 0;
+            for (size_t i = 0; i < ch.nrows; i++)
+                if (w->tcol[i] >= w->from && w->tcol[i] <= w->to)
+                    w->col[k++] = w->col[i];
+        }
+        if (k > 0) {
+            *values = w->col;
+            *n = k;
+            return HC_OK;
+        }
+    }
+}
+
+int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
+                       double from_us, double to_us, size_t max_points,
+                       hc_store_rows *out, hc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    hc_store_reader *r = hc_store_reader_open(db, job_id, stream, from_us,
+                                              to_us, max_points, true, err);
+    if (!r)
+        return err ? err->code : HC_EIO;
+    *out = r->info;
+    memset(&r->info, 0, sizeof r->info);
+    hc_store_reader_close(r);
+    return HC_OK;
 }

@@ -431,23 +431,35 @@ typedef struct hc_store_rows {
     double *data;           /* [nrows * ncols] row-major, malloc'ed */
     size_t total_rows;      /* rows in the window before decimation */
     bool decimated;
+    bool wide;              /* decimated with one key: any column */
+    size_t nbins;           /* decimated: the bins, each given by the */
+    uint64_t *bin_first;    /* number of its first row in the window
+                               (rows counted from 0), malloc'ed */
 } hc_store_rows;
 
 /* Read the rows of a job's stream with from_us <= t_us <= to_us (pass
  * -INFINITY/INFINITY or any wider bounds for the whole run; from > to is
  * HC_EINVAL naming "from_us").  A cached job's rows are those of the job it
  * was served from.
- * Decimation (max_points > 0 and more rows than that in the window): the
- * window is split into B = max(1, max_points / (2 * (ncols - 1))) bins of
- * equal time; each bin keeps, for every column but t_us, the row holding its
- * minimum and the row holding its maximum (earliest on ties), each row once,
- * in time order.  So the global minimum and maximum of every column survive,
- * and nrows <= max_points always.  A stream too wide for that (2 * (ncols -
- * 1) > max_points, e.g. ke_density of a long chain) uses max_points / 2 bins
- * instead, each keeping the row that holds the bin's smallest value of any
- * column and the row that holds its largest.  max_points = 0 returns every
- * row.  The read runs in one read transaction (a consistent snapshot while
- * the job goes on writing).
+ * Decimation (max_points = K > 0 and more than K rows in the window; K = 1
+ * is HC_EINVAL naming "max_points", the minimum being 2): between ceil(K/2)
+ * and K rows, in time order, each once.  The window's rows are split into
+ * bins of consecutive rows (bin_first); each bin keeps, for every column
+ * but t_us, the row holding its minimum and the row holding its maximum
+ * (finite values; the earliest row wins ties; a bin with no finite value
+ * keeps its first row).  Bins are refined by halving until at least
+ * ceil(K/2) rows are kept (store/decimate.h says why the count then lands
+ * in [ceil(K/2), K]).  When the columns are too many for K (2 * (ncols - 1)
+ * > K, e.g. ke_density of a long chain with a small K), or per-column
+ * extremes cannot reach ceil(K/2) rows, each bin keeps instead the row of
+ * its smallest and the row of its largest value of any column ("wide").
+ * K * ncols above 4194304 is refused (HC_EINVAL naming "max_points": the
+ * kept rows are held in memory).  Chunks inside the window are decimated
+ * from their stored min/max summaries without decoding their data, so the
+ * cost grows with the number of chunks, not of rows, once a bin spans at
+ * least a summary block (256 rows for the series).
+ * max_points = 0 returns every row.  The read runs in one read transaction
+ * (a consistent snapshot while the job goes on writing).
  * Memory: one chunk plus the output.  HC_STORE_ENOTFOUND when the job or
  * the stream does not exist (a job that recorded no rows of a declared
  * stream yields nrows = 0).  The caller frees *out with
@@ -456,6 +468,36 @@ int hc_store_rows_read(hc_store *db, int64_t job_id, int stream,
                        double from_us, double to_us, size_t max_points,
                        hc_store_rows *out, hc_error *err);
 void hc_store_rows_clear(hc_store_rows *rows);   /* accepts NULL */
+
+/* The same read, for a streamed reply: a snapshot of one window that is
+ * handed out chunk by chunk, so that memory stays one chunk (plus the kept
+ * rows of a decimated read) whatever the window's size.
+ * hc_store_reader_open begins a read transaction on db that lasts until
+ * hc_store_reader_close: db must be used by nothing else meanwhile (a
+ * streamed reply holds its own connection from the pool, on the one thread
+ * at a time that libmicrohttpd calls it from).  Inside that snapshot every
+ * pass sees the same rows, even if the job appends, resumes or is deleted
+ * meanwhile.  keep_rows: load every row into the info's data (what
+ * hc_store_rows_read does); otherwise only decimated rows are loaded.
+ * NULL with err filled on the errors of hc_store_rows_read. */
+typedef struct hc_store_reader hc_store_reader;
+hc_store_reader *hc_store_reader_open(hc_store *db, int64_t job_id, int stream,
+                                      double from_us, double to_us,
+                                      size_t max_points, bool keep_rows,
+                                      hc_error *err);
+/* Columns, total_rows, nrows (the points the reply will hold), decimated;
+ * valid until close. */
+const hc_store_rows *hc_store_reader_info(const hc_store_reader *r);
+/* The next rows, row-major (*n of them, valid until the next call); *n = 0
+ * at the end. */
+int hc_store_reader_rows(hc_store_reader *r, const double **rows, size_t *n,
+                         hc_error *err);
+/* The next values of column col; asking for another column than the last
+ * call's starts again from the window's first row. *n = 0 at the end. */
+int hc_store_reader_column(hc_store_reader *r, size_t col,
+                           const double **values, size_t *n, hc_error *err);
+/* End the snapshot and free.  Accepts NULL. */
+void hc_store_reader_close(hc_store_reader *r);
 
 /* ------------------------------------------------------------------ */
 /* Results and curves (reads follow cached_from)                       */

@@ -95,12 +95,11 @@ static void test_roundtrip_bit_exact(void **state)
         assert_memory_equal(row, data + 3 * r, 3 * sizeof *row);
     }
     hc_store_cursor_free(cur);
-    /* Little-endian on disk whatever the host: first t of chunk 2 is
-     * 0.25 * 4096 = 1024.0 = 0x4090000000000000. */
-    char *hex = tsc_sql_text(f->d.db, "SELECT hex(substr(data, 1, 8)) FROM chunks"
-                                      " WHERE seq = 1");
-    assert_string_equal(hex, "0000000000009040");
-    free(hex);
+    /* Both chunks are stored compressed (format 1, chunk_codec.h) with a
+     * summary; test_store_chunks checks the formats themselves. */
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunk_meta"
+                                          " WHERE format = 1"
+                                          " AND summary IS NOT NULL"), 2);
     free(steps);
     free(data);
 }

@@ -3,10 +3,14 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * Why this transform: neighbouring samples of a smooth signal share their
- * sign, exponent and leading mantissa bits, so XOR with the previous value
- * leaves mostly zero high bytes; the byte shuffle puts each byte position of
- * a column together, where zstd finds the runs.  Measured on the full-rate
+ * Why these transforms: neighbouring samples of a smooth signal share
+ * their sign, exponent and leading mantissa bits, so the difference of
+ * their bit patterns (as 64-bit integers, wrapping) has mostly zero high
+ * bytes — for a monotone column like t_us or a cumulative impulse nearly
+ * all of them; the byte shuffle puts each byte position of a column
+ * together, where zstd finds the runs.  Columns that jump (the KE density
+ * of grains a wave has not reached, small counts) compress better without
+ * the difference, so each column keeps the smaller of the two.  Measured on the full-rate
  * reference job (README, "Storage"): t_us, steps and the integer columns
  * shrink by one to two orders of magnitude, the float columns by 1.3-3x.
  * Every step is a bijection on the bits, so decoding is exact.
@@ -246,11 +250,13 @@ int hc__chunk_encode(const int64_t *steps, const double *data, size_t nrows,
                             "encoded", nrows, ncols);
     uint64_t *words = malloc(nrows * sizeof *words);
     unsigned char *planes = malloc(8 * nrows);
-    size_t head = 8 + 4 * ncols;
-    size_t cap = head + ncols * ZSTD_compressBound(8 * nrows);
+    size_t head = 8 + 5 * ncols;
+    size_t bound = ZSTD_compressBound(8 * nrows);
+    size_t cap = head + ncols * bound;
     unsigned char *dbuf = malloc(cap);
+    unsigned char *tmp = malloc(bound);
     int rc = HC_OK;
-    if (!words || !planes || !dbuf) {
+    if (!words || !planes || !dbuf || !tmp) {
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         goto out;
     }
@@ -265,22 +271,33 @@ int hc__chunk_encode(const int64_t *steps, const double *data, size_t nrows,
     put_le32(dbuf + 4, (uint32_t)nrows);
     size_t at = head;
     for (size_t c = 0; c < ncols; c++) {
-        uint64_t prev = 0;
-        for (size_t r = 0; r < nrows; r++) {
-            uint64_t b = bits_of(data[r * ncols + c]);
-            words[r] = b ^ prev;
-            prev = b;
+        /* Each column keeps the smaller of its two transforms: the plain
+         * shuffle is written in place, the difference into tmp. */
+        size_t len[2];
+        for (int t = 0; t < 2; t++) {
+            uint64_t prev = 0;
+            for (size_t r = 0; r < nrows; r++) {
+                uint64_t bits = bits_of(data[r * ncols + c]);
+                words[r] = t ? bits - prev : bits;
+                prev = bits;
+            }
+            shuffle(words, nrows, planes);
+            len[t] = t ? ZSTD_compress(tmp, bound, planes, 8 * nrows,
+                                       HC__CHUNK_ZSTD_LEVEL)
+                       : ZSTD_compress(dbuf + at, cap - at, planes, 8 * nrows,
+                                       HC__CHUNK_ZSTD_LEVEL);
+            if (ZSTD_isError(len[t])) {
+                rc = hc_error_set(err, HC_EIO, NULL, "zstd: %s",
+                                  ZSTD_getErrorName(len[t]));
+                goto out;
+            }
         }
-        shuffle(words, nrows, planes);
-        size_t len = ZSTD_compress(dbuf + at, cap - at, planes, 8 * nrows,
-                                   HC__CHUNK_ZSTD_LEVEL);
-        if (ZSTD_isError(len)) {
-            rc = hc_error_set(err, HC_EIO, NULL, "zstd: %s",
-                              ZSTD_getErrorName(len));
-            goto out;
-        }
-        put_le32(dbuf + 8 + 4 * c, (uint32_t)len);
-        at += len;
+        int pick = len[1] < len[0];
+        if (pick)
+            memcpy(dbuf + at, tmp, len[1]);
+        dbuf[8 + 4 * ncols + c] = pick ? HC__XFORM_SUB : HC__XFORM_NONE;
+        put_le32(dbuf + 8 + 4 * c, (uint32_t)len[pick]);
+        at += len[pick];
     }
     out->data = dbuf;
     out->data_len = at;
@@ -298,6 +315,7 @@ out:
     free(words);
     free(planes);
     free(dbuf);
+    free(tmp);
     if (rc != HC_OK)
         hc__chunk_blobs_free(out);
     return rc;
@@ -405,31 +423,37 @@ static int z1_header(const void *blob, size_t len, size_t nrows, size_t ncols,
                      const unsigned char **frames, hc_error *err)
 {
     const unsigned char *p = blob;
-    size_t head = 8 + 4 * ncols;
+    size_t head = 8 + 5 * ncols;
     if (len < head || hc__get_le32(p) != ncols || hc__get_le32(p + 4) != nrows)
         return damaged(err, "data header");
     size_t total = head;
-    for (size_t c = 0; c < ncols; c++)
+    for (size_t c = 0; c < ncols; c++) {
         total += hc__get_le32(p + 8 + 4 * c);
+        unsigned char x = p[8 + 4 * ncols + c];
+        if (x != HC__XFORM_NONE && x != HC__XFORM_SUB)
+            return damaged(err, "data header");
+    }
     if (total != len)
         return damaged(err, "data header");
     *frames = p + head;
     return HC_OK;
 }
 
-/* Decode the frame of column col (at p, of length flen) into d->words as
- * the values' bits. */
+/* Decode the frame of a column (at p, of length flen, transform xform)
+ * into d->words as the values' bits. */
 static int z1_column(hc__chunk_decoder *d, const unsigned char *p, size_t flen,
-                     size_t nrows, hc_error *err)
+                     int xform, size_t nrows, hc_error *err)
 {
     int rc = decompress_exact(d, p, flen, 8 * nrows, "data", err);
     if (rc != HC_OK)
         return rc;
     unshuffle(d->buf, nrows, d->words);
-    uint64_t prev = 0;
-    for (size_t r = 0; r < nrows; r++) {
-        prev ^= d->words[r];
-        d->words[r] = prev;
+    if (xform == HC__XFORM_SUB) {
+        uint64_t prev = 0;
+        for (size_t r = 0; r < nrows; r++) {
+            prev += d->words[r];
+            d->words[r] = prev;
+        }
     }
     return HC_OK;
 }
@@ -452,8 +476,10 @@ int hc__chunk_decode_rows(hc__chunk_decoder *d, int format, const void *blob,
     const unsigned char *frame;
     int rc = z1_header(blob, len, nrows, ncols, &frame, err);
     for (size_t c = 0; rc == HC_OK && c < ncols; c++) {
-        size_t flen = hc__get_le32((const unsigned char *)blob + 8 + 4 * c);
-        if ((rc = z1_column(d, frame, flen, nrows, err)) != HC_OK)
+        const unsigned char *h = blob;
+        size_t flen = hc__get_le32(h + 8 + 4 * c);
+        if ((rc = z1_column(d, frame, flen, h[8 + 4 * ncols + c], nrows, err))
+            != HC_OK)
             break;
         for (size_t r = 0; r < nrows; r++)
             out[r * ncols + c] = double_of(d->words[r]);
@@ -488,8 +514,8 @@ int hc__chunk_decode_column(hc__chunk_decoder *d, int format,
     const unsigned char *lens = (const unsigned char *)blob + 8;
     for (size_t c = 0; c < col; c++)
         frame += hc__get_le32(lens + 4 * c);
-    if ((rc = z1_column(d, frame, hc__get_le32(lens + 4 * col), nrows, err))
-        != HC_OK)
+    if ((rc = z1_column(d, frame, hc__get_le32(lens + 4 * col),
+                        lens[4 * ncols + col], nrows, err)) != HC_OK)
         return rc;
     for (size_t r = 0; r < nrows; r++)
         out[r] = double_of(d->words[r]);

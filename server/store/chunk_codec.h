@@ -14,11 +14,13 @@
  * Format 1:
  *   steps   one zstd frame of the byte-shuffled little-endian deltas
  *           (steps[0], steps[1] - steps[0], ...)
- *   data    u32 ncols, u32 nrows, ncols * u32 frame lengths, then one zstd
- *           frame per column: the column's values XOR-ed with the previous
- *           row's (the first with 0), byte-shuffled (plane b holds byte b of
- *           every value).  A column decodes alone (a JSON reply goes column
- *           by column; a window's edge needs only t_us).
+ *   data    u32 ncols, u32 nrows, ncols * u32 frame lengths, ncols * u8
+ *           transforms, then one zstd frame per column: the column's 64-bit
+ *           patterns, as they are (transform 0) or as the wrapping
+ *           difference from the previous row's (transform 1; the first
+ *           from 0), byte-shuffled (plane b holds byte b of every value).
+ *           The encoder keeps the smaller.  A column decodes alone (a JSON
+ *           reply goes column by column; a window's edge needs only t_us).
  *   summary one zstd frame (below), or none when the stream has only t_us.
  * All integers little-endian.  Decoding gives the stored bits back exactly.
  *
@@ -57,6 +59,9 @@
 /* zstd's level: 3 is its default, and the measured trade-off (README). */
 #define HC__CHUNK_ZSTD_LEVEL 3
 #define HC__SUMMARY_NONE UINT32_MAX
+/* Per-column transforms of format 1. */
+#define HC__XFORM_NONE 0
+#define HC__XFORM_SUB 1
 
 /* The encoded blobs of one chunk, malloc'ed (hc__chunk_blobs_free). */
 typedef struct hc__chunk_blobs {

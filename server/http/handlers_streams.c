@@ -3,9 +3,29 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * The text is written directly (not through a jansson tree): a whole
- * million-row series asked for with max_points=0 costs its text and the
- * rows, not a DOM of a million objects.  Numbers are printed with %.17g,
+ * A stream reply is streamed: the handler opens a snapshot reader
+ * (hc_store_reader) on a database connection of its own, which it takes
+ * from the request (rq->db, so dispatch does not give it back), and
+ * libmicrohttpd's content-reader callback writes the text chunk by chunk.
+ * Memory per download is the reader's one decoded chunk, the connection's
+ * page cache and about 64 KiB of text, whatever the reply's size (a
+ * decimated reply also holds its kept rows, at most 4194304 values).
+ *
+ * The connection: an hc_store is used by one thread at a time.  MHD calls a
+ * connection's callbacks — the handler, the content reader and the free
+ * callback — from the one thread that owns that connection, so the reader's
+ * connection is used by that thread alone until the free callback closes
+ * the reader (ending its read transaction) and returns the connection to
+ * the pool.  The snapshot: every pass of the reply (the count, the
+ * decimation, each column of a JSON document) reads inside one read
+ * transaction, so a job that appends, resumes or is deleted meanwhile
+ * changes nothing in a download already started (WAL keeps the snapshot's
+ * pages until the read ends; a stalled client is cut by MHD's 120 s
+ * inactivity timeout).  An error after the first bytes (a damaged chunk)
+ * ends the transfer without its terminating chunk, so the client sees a
+ * truncated download, never a short one that looks complete.
+ *
+ * Numbers are printed as %.17g (hc__format_g17, the same bytes faster),
  * which round-trips every double exactly, so two runs with bit-identical
  * rows give byte-identical documents.
  */
@@ -18,78 +38,8 @@
 #include "http/handlers.h"
 #include "http/job_json.h"
 
-/* Largest stream document we build (a whole long run at max_points=0). */
-#define HC_STREAM_TEXT_MAX ((size_t)2 << 30)
-
-/* Append a double as JSON/CSV text: %.17g, or null/empty when not finite. */
-static void put_number(hc__textbuf *b, double x, bool csv)
-{
-    if (isfinite(x))
-        hc__textbuf_printf(b, "%.17g", x);
-    else if (!csv)
-        hc__textbuf_append(b, "null", 4);
-}
-
-/* Append s as a JSON string (column names: plain identifiers, but quote
- * and backslash are escaped all the same). */
-static void put_json_string(hc__textbuf *b, const char *s)
-{
-    hc__textbuf_append(b, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            hc__textbuf_append(b, "\\", 1);
-        if ((unsigned char)*s >= 0x20)
-            hc__textbuf_append(b, s, 1);
-    }
-    hc__textbuf_append(b, "\"", 1);
-}
-
-/* The column-oriented document of schema/api-v1.md. */
-static void write_json(hc__textbuf *b, int64_t job_id, const char *stream,
-                       const hc_store_rows *rows)
-{
-    hc__textbuf_printf(b, "{\"job_id\":%lld,\"stream\":", (long long)job_id);
-    put_json_string(b, stream);
-    hc__textbuf_append(b, ",\"columns\":[", 12);
-    for (size_t c = 0; c < rows->ncols; c++) {
-        if (c)
-            hc__textbuf_append(b, ",", 1);
-        put_json_string(b, rows->columns[c]);
-    }
-    hc__textbuf_append(b, "],\"data\":[", 10);
-    for (size_t c = 0; c < rows->ncols; c++) {
-        hc__textbuf_append(b, c ? ",[" : "[", c ? 2 : 1);
-        for (size_t r = 0; r < rows->nrows; r++) {
-            if (r)
-                hc__textbuf_append(b, ",", 1);
-            put_number(b, rows->data[r * rows->ncols + c], false);
-        }
-        hc__textbuf_append(b, "]", 1);
-    }
-    hc__textbuf_printf(b, "],\"points\":%zu,\"total_points\":%zu,"
-                          "\"decimated\":%s}",
-                       rows->nrows, rows->total_rows,
-                       rows->decimated ? "true" : "false");
-}
-
-/* CSV: a header row of the column names, one row per point. */
-static void write_csv(hc__textbuf *b, const hc_store_rows *rows)
-{
-    for (size_t c = 0; c < rows->ncols; c++) {
-        if (c)
-            hc__textbuf_append(b, ",", 1);
-        hc__textbuf_append(b, rows->columns[c], strlen(rows->columns[c]));
-    }
-    hc__textbuf_append(b, "\n", 1);
-    for (size_t r = 0; r < rows->nrows; r++) {
-        for (size_t c = 0; c < rows->ncols; c++) {
-            if (c)
-                hc__textbuf_append(b, ",", 1);
-            put_number(b, rows->data[r * rows->ncols + c], true);
-        }
-        hc__textbuf_append(b, "\n", 1);
-    }
-}
+/* Text is produced in pieces of about this size. */
+#define HC_STREAM_PIECE ((size_t)64 << 10)
 
 /* Whether the client asked for CSV through its Accept header. */
 static bool accepts_csv(struct MHD_Connection *conn)
@@ -104,7 +54,255 @@ static bool accepts_csv(struct MHD_Connection *conn)
     return csv && (!json || csv < json);
 }
 
-/* GET /v1/jobs/{id}/<stream>: parse the window, read, decimate, reply. */
+typedef enum phase {
+    PHASE_HEAD,         /* header row / document opening */
+    PHASE_BODY,         /* rows (CSV) or the current column (JSON) */
+    PHASE_TAIL,         /* document closing */
+    PHASE_DONE
+} phase;
+
+/* One streamed reply: owns the reader and its connection. */
+typedef struct stream_reply {
+    hc_store_pool *dbs;
+    hc_store *db;
+    hc_store_reader *rd;
+    bool csv;
+    int64_t job_id;
+    const char *stream;
+    phase ph;
+    size_t col;             /* JSON: the column being written */
+    bool col_open;          /* JSON: its '[' is written */
+    bool first_value;       /* JSON: no value of the column yet */
+    const double *batch;    /* rows or values not yet written */
+    size_t batch_n, batch_at;
+    char *text;             /* produced, not yet sent: [sent, len) */
+    size_t len, sent, cap;
+} stream_reply;
+
+/* Append n bytes (the caller made room). */
+static void put(stream_reply *sr, const char *s, size_t n)
+{
+    memcpy(sr->text + sr->len, s, n);
+    sr->len += n;
+}
+
+/* Append a double: %.17g, or null (JSON) / nothing (CSV) when not finite. */
+static void put_number(stream_reply *sr, double x)
+{
+    if (isfinite(x))
+        sr->len += hc__format_g17(x, sr->text + sr->len);
+    else if (!sr->csv)
+        put(sr, "null", 4);
+}
+
+/* Make room for n more bytes of text. */
+static bool room(stream_reply *sr, size_t n)
+{
+    if (sr->len + n <= sr->cap)
+        return true;
+    size_t cap = sr->cap ? sr->cap : HC_STREAM_PIECE;
+    while (cap < sr->len + n)
+        cap *= 2;
+    char *t = realloc(sr->text, cap);
+    if (!t)
+        return false;
+    sr->text = t;
+    sr->cap = cap;
+    return true;
+}
+
+/* Append s as a JSON string (column names: plain identifiers, but quote
+ * and backslash are escaped all the same). */
+static bool put_json_string(stream_reply *sr, const char *s)
+{
+    if (!room(sr, 2 * strlen(s) + 2))
+        return false;
+    put(sr, "\"", 1);
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            put(sr, "\\", 1);
+        if ((unsigned char)*s >= 0x20)
+            put(sr, s, 1);
+    }
+    put(sr, "\"", 1);
+    return true;
+}
+
+/* The opening: CSV's header row, or the JSON document up to "data":[. */
+static bool produce_head(stream_reply *sr)
+{
+    const hc_store_rows *info = hc_store_reader_info(sr->rd);
+    if (sr->csv) {
+        for (size_t c = 0; c < info->ncols; c++) {
+            size_t n = strlen(info->columns[c]);
+            if (!room(sr, n + 1))
+                return false;
+            if (c)
+                put(sr, ",", 1);
+            put(sr, info->columns[c], n);
+        }
+        if (!room(sr, 1))
+            return false;
+        put(sr, "\n", 1);
+        return true;
+    }
+    char head[96];
+    int n = snprintf(head, sizeof head, "{\"job_id\":%lld,\"stream\":",
+                     (long long)sr->job_id);
+    if (!room(sr, (size_t)n + 16))
+        return false;
+    put(sr, head, (size_t)n);
+    if (!put_json_string(sr, sr->stream) || !room(sr, 16))
+        return false;
+    put(sr, ",\"columns\":[", 12);
+    for (size_t c = 0; c < info->ncols; c++) {
+        if (!room(sr, 1))
+            return false;
+        if (c)
+            put(sr, ",", 1);
+        if (!put_json_string(sr, info->columns[c]))
+            return false;
+    }
+    if (!room(sr, 16))
+        return false;
+    put(sr, "],\"data\":[", 10);
+    return true;
+}
+
+/* The closing of the JSON document. */
+static bool produce_tail(stream_reply *sr)
+{
+    const hc_store_rows *info = hc_store_reader_info(sr->rd);
+    char tail[128];
+    int n = snprintf(tail, sizeof tail,
+                     "],\"points\":%zu,\"total_points\":%zu,"
+                     "\"decimated\":%s}", info->nrows, info->total_rows,
+                     info->decimated ? "true" : "false");
+    if (!room(sr, (size_t)n))
+        return false;
+    put(sr, tail, (size_t)n);
+    return true;
+}
+
+/* Produce about a piece of text (or everything that is left).  Returns
+ * HC_OK, or a status with err filled (the reply is then cut). */
+static int produce(stream_reply *sr, hc_error *err)
+{
+    const hc_store_rows *info = hc_store_reader_info(sr->rd);
+    size_t ncols = info->ncols;
+    while (sr->len < HC_STREAM_PIECE && sr->ph != PHASE_DONE) {
+        if (sr->ph == PHASE_HEAD) {
+            if (!produce_head(sr))
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            sr->ph = PHASE_BODY;
+            continue;
+        }
+        if (sr->ph == PHASE_TAIL) {
+            if (!sr->csv && !produce_tail(sr))
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            sr->ph = PHASE_DONE;
+            continue;
+        }
+        if (sr->batch_at == sr->batch_n) {
+            int rc;
+            sr->batch_at = 0;
+            if (sr->csv) {
+                rc = hc_store_reader_rows(sr->rd, &sr->batch, &sr->batch_n,
+                                          err);
+                if (rc != HC_OK)
+                    return rc;
+                if (sr->batch_n == 0)
+                    sr->ph = PHASE_TAIL;
+                continue;
+            }
+            if (sr->col == ncols) {
+                sr->ph = PHASE_TAIL;
+                continue;
+            }
+            if (!sr->col_open) {
+                if (!room(sr, 2))
+                    return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                put(sr, sr->col ? ",[" : "[", sr->col ? 2 : 1);
+                sr->col_open = true;
+                sr->first_value = true;
+            }
+            rc = hc_store_reader_column(sr->rd, sr->col, &sr->batch,
+                                        &sr->batch_n, err);
+            if (rc != HC_OK)
+                return rc;
+            if (sr->batch_n == 0) {
+                if (!room(sr, 1))
+                    return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                put(sr, "]", 1);
+                sr->col++;
+                sr->col_open = false;
+            }
+            continue;
+        }
+        if (sr->csv) {
+            /* One row: ncols numbers of at most 24 bytes, commas, newline. */
+            if (!room(sr, ncols * (HC_NUM_TEXT_MAX + 1) + 1))
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            const double *row = sr->batch + sr->batch_at * ncols;
+            for (size_t c = 0; c < ncols; c++) {
+                if (c)
+                    put(sr, ",", 1);
+                put_number(sr, row[c]);
+            }
+            put(sr, "\n", 1);
+            sr->batch_at++;
+        } else {
+            if (!room(sr, HC_NUM_TEXT_MAX + 1))
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            if (!sr->first_value)
+                put(sr, ",", 1);
+            sr->first_value = false;
+            put_number(sr, sr->batch[sr->batch_at++]);
+        }
+    }
+    return HC_OK;
+}
+
+/* MHD's content reader: copy produced text into buf, producing more when
+ * it runs out. */
+static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
+{
+    (void)pos;
+    stream_reply *sr = cls;
+    if (sr->sent == sr->len) {
+        sr->len = sr->sent = 0;
+        if (sr->ph == PHASE_DONE)
+            return MHD_CONTENT_READER_END_OF_STREAM;
+        hc_error err;
+        hc_error_clear(&err);
+        if (produce(sr, &err) != HC_OK) {
+            fprintf(stderr, "hertzchaind: job %lld %s download cut: %s\n",
+                    (long long)sr->job_id, sr->stream, err.message);
+            return MHD_CONTENT_READER_END_WITH_ERROR;
+        }
+        if (sr->len == 0)
+            return MHD_CONTENT_READER_END_OF_STREAM;
+    }
+    size_t n = sr->len - sr->sent;
+    if (n > max)
+        n = max;
+    memcpy(buf, sr->text + sr->sent, n);
+    sr->sent += n;
+    return (ssize_t)n;
+}
+
+/* MHD's free callback, on the connection's thread: end the snapshot and
+ * give the connection back. */
+static void stream_free(void *cls)
+{
+    stream_reply *sr = cls;
+    hc_store_reader_close(sr->rd);
+    hc_store_pool_put(sr->dbs, sr->db);
+    free(sr->text);
+    free(sr);
+}
+
+/* GET /v1/jobs/{id}/<stream>: parse the window, open a snapshot, stream. */
 static enum MHD_Result reply_stream(hc__request *rq, int stream)
 {
     enum MHD_Result ret;
@@ -123,6 +321,10 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
         !hc__query_choice(rq, "format", formats,
                           accepts_csv(rq->conn) ? 1 : 0, &format, &ret))
         return ret;
+    if (max_points == 1)
+        return hc__reply_error(rq, 400, "bad_request", "max_points",
+                               "max_points: 1 is below the minimum of 2 (0 "
+                               "asks for every row)");
     if (!has_from)
         from_us = -INFINITY;
     if (!has_to)
@@ -135,40 +337,41 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
     if (!hc__job_require_visible(rq, &ret))
         return ret;
 
-    hc_store_rows rows;
-    memset(&rows, 0, sizeof rows);
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_rows_read(rq->db, rq->id, stream, from_us, to_us,
-                                (size_t)max_points, &rows, &err);
-    if (rc == HC_STORE_ENOTFOUND)
+    hc_store_reader *rd = hc_store_reader_open(rq->db, rq->id, stream, from_us,
+                                               to_us, (size_t)max_points,
+                                               false, &err);
+    if (!rd && err.code == HC_STORE_ENOTFOUND)
         return hc__reply_error(rq, 404, "not_found", NULL,
                                "job %lld recorded no %s", (long long)rq->id,
                                hc_store_stream_name(stream));
-    if (rc != HC_OK)
-        return hc__reply_store_error(rq, rc, &err);
-
-    hc__textbuf b;
-    hc__textbuf_init(&b, HC_STREAM_TEXT_MAX);
-    if (format == 1)
-        write_csv(&b, &rows);
-    else
-        write_json(&b, rq->id, hc_store_stream_name(stream), &rows);
-    hc_store_rows_clear(&rows);
-    if (b.failed) {
-        hc__textbuf_finish(&b);
-        return hc__reply_error(rq, 413, "too_large", "max_points",
-                               "the window is too large to send at once; "
-                               "ask for fewer points or a narrower window");
-    }
-    size_t len;
-    char *text = hc__textbuf_take(&b, &len);
-    if (!text)
+    if (!rd)
+        return hc__reply_store_error(rq, err.code, &err);
+    stream_reply *sr = calloc(1, sizeof *sr);
+    if (!sr) {
+        hc_store_reader_close(rd);
         return MHD_NO;
-    return hc__reply_owned(rq, 200,
-                           format == 1 ? "text/csv; charset=utf-8"
-                                       : "application/json",
-                           text, len);
+    }
+    sr->dbs = rq->srv->dbs;
+    sr->db = rq->db;
+    sr->rd = rd;
+    sr->csv = format == 1;
+    sr->job_id = rq->id;
+    sr->stream = hc_store_stream_name(stream);
+    /* The reply owns the connection from here (dispatch skips NULL). */
+    rq->db = NULL;
+    struct MHD_Response *resp = MHD_create_response_from_callback(
+        MHD_SIZE_UNKNOWN, HC_STREAM_PIECE, stream_read, sr, stream_free);
+    if (!resp) {
+        stream_free(sr);
+        return MHD_NO;
+    }
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
+                            sr->csv ? "text/csv; charset=utf-8"
+                                    : "application/json");
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+    return hc__reply(rq, 200, resp);
 }
 
 enum MHD_Result hc__handle_job_series(hc__request *rq)

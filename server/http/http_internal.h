@@ -241,6 +241,15 @@ bool hc__content_type_is_json(struct MHD_Connection *conn);
  * syntax error) and returns NULL otherwise.  New reference. */
 json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
 
+/* ---- numbers as text (num_text.c) ------------------------------------ */
+
+/* Room for any double as %.17g text with its NUL. */
+#define HC_NUM_TEXT_MAX 32
+
+/* Write v into out exactly as snprintf("%.17g") would (the stream replies'
+ * number format: it round-trips every double); returns the length. */
+size_t hc__format_g17(double v, char out[HC_NUM_TEXT_MAX]);
+
 /* ---- time ------------------------------------------------------------ */
 
 /* Seconds on the monotonic clock. */

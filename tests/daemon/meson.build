@@ -37,3 +37,10 @@ test_http_router = executable('test_http_router', files('test_http_router.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# The stream replies' number text: byte for byte printf("%.17g").
+test_num_text = executable('test_num_text', files('test_num_text.c'),
+  include_directories : [inc, config_inc],
+  dependencies : [hc_http_dep, cmocka_dep])
+test('num_text', test_num_text, protocol : 'tap', env : cmocka_env,
+  suite : 'http')

@@ -24,3 +24,13 @@ store_bench = executable('store_bench', 'store_bench.c',
   include_directories : inc,
   dependencies : [hc_store_dep])
 benchmark('store', store_bench, suite : 'store', timeout : 300)
+
+# Stored and streamed series: compression ratio of a full-rate job, four
+# concurrent full downloads (RSS, MB/s), decimated reads of 10^6 rows, RSS
+# after the load test (meson test --benchmark --suite stream).
+if python3.found()
+  benchmark('stream', python3,
+    args : [files('stream_bench.py'), hertzchaind],
+    suite : 'stream',
+    timeout : 1800)
+endif

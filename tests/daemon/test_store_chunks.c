@@ -146,6 +146,14 @@ static void test_compressed_roundtrip_every_bit(void **state)
     }
     assert_int_equal(at, last + 1);
     hc_store_reader_close(rd);
+
+    /* Deleting chunks (a resume's truncation) deletes their meta rows:
+     * no summary outlives its chunk. */
+    assert_int_equal(hc_store_truncate(f->db, f->job, steps[4096], &err), HC_OK);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunks"), 2);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunk_meta"), 2);
+    assert_int_equal(hc_store_truncate(f->db, f->job, -1, &err), HC_OK);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunk_meta"), 0);
     free(steps);
     free(data);
 }

@@ -4,7 +4,7 @@
 # real hertzchaind on 127.0.0.1:0 with a fresh SQLite file.
 if python3.found()
   foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300],
-               ['e2e_example', 300]]
+               ['e2e_example', 300], ['e2e_connections', 240]]
     test(t[0], python3,
       args : [files(t[0] + '.py'), hertzchaind],
       suite : 'e2e',
@@ -37,6 +37,27 @@ test_http_router = executable('test_http_router', files('test_http_router.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('http_router', test_http_router, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# Every route of the table, end to end: unknown query parameters are 400s
+# naming them, declared ones are accepted, strict bodies name their unknown
+# fields.  The routes come from the daemon's own table (route_table_dump).
+route_table_dump = executable('route_table_dump', files('route_table_dump.c'),
+  include_directories : [inc, config_inc],
+  dependencies : [hc_http_dep])
+if python3.found()
+  test('e2e_routes', python3,
+    args : [files('e2e_routes.py'), hertzchaind, route_table_dump],
+    suite : 'e2e', timeout : 240, is_parallel : false)
+endif
+
+# The one status table of every layer (server/common/status.h): stable
+# stored values, one name per code, replies as api-v1.md lists them.
+test_status_table = executable('test_status_table',
+  files('test_status_table.c'),
+  include_directories : inc,
+  dependencies : [hc_common_dep, cmocka_dep])
+test('status_table', test_status_table, protocol : 'tap', env : cmocka_env,
+  args : [files('../../schema/api-v1.md')], suite : 'http')
 
 # The stream replies' number text: byte for byte printf("%.17g").
 test_num_text = executable('test_num_text', files('test_num_text.c'),

@@ -22,12 +22,6 @@
 
 #include "store/chunk_codec.h"
 
-uint32_t hc__get_le32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16
-           | (uint32_t)p[3] << 24;
-}
-
 static void put_le32(unsigned char *p, uint32_t v)
 {
     for (int i = 0; i < 4; i++)
@@ -46,14 +40,6 @@ static void put_le64(unsigned char *p, uint64_t v)
 {
     for (int i = 0; i < 8; i++)
         p[i] = (unsigned char)(v >> (8 * i));
-}
-
-double hc__get_f64(const unsigned char *p)
-{
-    uint64_t bits = get_le64(p);
-    double d;
-    memcpy(&d, &bits, sizeof d);
-    return d;
 }
 
 static uint64_t bits_of(double d)

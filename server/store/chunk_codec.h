@@ -46,6 +46,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "hertzchain/error.h"
 
@@ -122,8 +123,21 @@ int hc__summary_open(hc__chunk_decoder *d, const void *blob, size_t len,
 /* The next block, or false at the end. */
 bool hc__summary_next(hc__summary *s, hc__summary_block *b);
 
-/* Little-endian accessors of the summary's fields. */
-uint32_t hc__get_le32(const unsigned char *p);
-double hc__get_f64(const unsigned char *p);
+/* Little-endian accessors of the summary's fields (inline: a decimated
+ * read calls them for every key of every block). */
+static inline uint32_t hc__get_le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16
+           | (uint32_t)p[3] << 24;
+}
+
+static inline double hc__get_f64(const unsigned char *p)
+{
+    uint64_t v = (uint64_t)hc__get_le32(p)
+                 | (uint64_t)hc__get_le32(p + 4) << 32;
+    double d;
+    memcpy(&d, &v, sizeof d);
+    return d;
+}
 
 #endif

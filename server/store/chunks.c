@@ -591,6 +591,7 @@ typedef struct window {
     size_t ncols;
     double from, to;
     sqlite3_stmt *list;     /* chunks in the window, in seq order */
+    sqlite3_stmt *list_sum; /* the same with their summaries */
     sqlite3_stmt *blob;     /* a chunk's steps and data by id */
     hc__chunk_decoder *dec;
     double *rows;           /* a decoded chunk, row-major */
@@ -602,6 +603,7 @@ typedef struct window {
 static void window_close(window *w)
 {
     sqlite3_finalize(w->list);
+    sqlite3_finalize(w->list_sum);
     sqlite3_finalize(w->blob);
     hc__chunk_decoder_free(w->dec);
     free(w->rows);
@@ -622,13 +624,21 @@ static int window_open(window *w, hc_store *db, int64_t data_id, int stream,
     w->to = to;
     if (!(w->dec = hc__chunk_decoder_new()))
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    if (sqlite3_prepare_v2(db->db,
-                           "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows,"
-                           " coalesce(m.format, 0), m.summary FROM chunks c"
-                           " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
-                           " WHERE c.job_id = ? AND c.stream = ?"
-                           " AND c.t_to_us >= ? AND c.t_from_us <= ?"
-                           " ORDER BY c.seq", -1, &w->list, NULL) != SQLITE_OK
+    /* Summaries are read only by decimation: the other passes must not
+     * pull their pages through the cache. */
+    static const char sql_list[] =
+        "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"
+        " NULL FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
+        " WHERE c.job_id = ? AND c.stream = ? AND c.t_to_us >= ?"
+        " AND c.t_from_us <= ? ORDER BY c.seq";
+    static const char sql_list_sum[] =
+        "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"
+        " m.summary FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
+        " WHERE c.job_id = ? AND c.stream = ? AND c.t_to_us >= ?"
+        " AND c.t_from_us <= ? ORDER BY c.seq";
+    if (sqlite3_prepare_v2(db->db, sql_list, -1, &w->list, NULL) != SQLITE_OK
+        || sqlite3_prepare_v2(db->db, sql_list_sum, -1, &w->list_sum, NULL)
+               != SQLITE_OK
         || sqlite3_prepare_v2(db->db,
                               "SELECT steps, data FROM chunks WHERE id = ?",
                               -1, &w->blob, NULL) != SQLITE_OK) {
@@ -637,34 +647,41 @@ static int window_open(window *w, hc_store *db, int64_t data_id, int stream,
         return rc;
     }
     /* SQLite compares REAL with ±inf correctly; clamp for safety. */
-    sqlite3_bind_int64(w->list, 1, data_id);
-    sqlite3_bind_int(w->list, 2, stream);
-    sqlite3_bind_double(w->list, 3, from < -1e300 ? -1e300 : from);
-    sqlite3_bind_double(w->list, 4, to > 1e300 ? 1e300 : to);
+    for (int i = 0; i < 2; i++) {
+        sqlite3_stmt *st = i ? w->list_sum : w->list;
+        sqlite3_bind_int64(st, 1, data_id);
+        sqlite3_bind_int(st, 2, stream);
+        sqlite3_bind_double(st, 3, from < -1e300 ? -1e300 : from);
+        sqlite3_bind_double(st, 4, to > 1e300 ? 1e300 : to);
+    }
     return HC_OK;
 }
 
 static void window_rewind(window *w)
 {
     sqlite3_reset(w->list);
+    sqlite3_reset(w->list_sum);
 }
 
-/* The next chunk of the window: *got false at the end. */
-static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
+/* The next chunk of the window (with its summary when sum): *got false at
+ * the end.  A pass uses one of the two lists throughout. */
+static int window_next_in(window *w, bool sum, chunk_ref *ch, bool *got,
+                          hc_error *err)
 {
-    int rc = sqlite3_step(w->list);
+    sqlite3_stmt *list = sum ? w->list_sum : w->list;
+    int rc = sqlite3_step(list);
     *got = false;
     if (rc == SQLITE_DONE)
         return HC_OK;
     if (rc != SQLITE_ROW)
         return hc__sql_error(w->db, "read chunks", err);
-    ch->id = sqlite3_column_int64(w->list, 0);
-    double t_from = sqlite3_column_double(w->list, 1);
-    double t_to = sqlite3_column_double(w->list, 2);
-    int64_t n = sqlite3_column_int64(w->list, 3);
-    ch->format = sqlite3_column_int(w->list, 4);
-    ch->summary = sqlite3_column_blob(w->list, 5);
-    ch->summary_len = (size_t)sqlite3_column_bytes(w->list, 5);
+    ch->id = sqlite3_column_int64(list, 0);
+    double t_from = sqlite3_column_double(list, 1);
+    double t_to = sqlite3_column_double(list, 2);
+    int64_t n = sqlite3_column_int64(list, 3);
+    ch->format = sqlite3_column_int(list, 4);
+    ch->summary = sqlite3_column_blob(list, 5);
+    ch->summary_len = (size_t)sqlite3_column_bytes(list, 5);
     if (n < 1)
         return hc_error_set(err, HC_EIO, NULL, "database: a %s chunk has %lld "
                             "rows", stream_names[w->stream], (long long)n);
@@ -672,6 +689,11 @@ static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
     ch->inside = t_from >= w->from && t_to <= w->to;
     *got = true;
     return HC_OK;
+}
+
+static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
+{
+    return window_next_in(w, false, ch, got, err);
 }
 
 /* Fetch a chunk's blobs (valid until the blob statement is reset). */
@@ -775,6 +797,15 @@ static int window_count(window *w, size_t *total, hc_error *err)
  * key and unit, at most 2 max_points + 1 units). */
 #define HC__DECIM_VALUES_MAX ((size_t)1 << 22)
 #define HC__DECIM_KEYS_MAX ((size_t)1 << 19)
+/* Decompressed summaries kept from pass 1 for pass 2, up to this many
+ * bytes (past it, pass 2 reads and decompresses them again). */
+#define HC__DECIM_CACHE_MAX ((size_t)16 << 20)
+
+/* A summary kept from pass 1: its decompressed blocks and header. */
+typedef struct kept_summary {
+    unsigned char *bytes;   /* NULL: not kept */
+    hc__summary s;          /* p, end point into bytes */
+} kept_summary;
 
 /* Whether a chunk is fed to the decimator from its summary: it is inside
  * the window, has one with the keys wanted, and its blocks are no longer
@@ -924,6 +955,8 @@ static int window_decimate(window *w, size_t total, size_t K,
     uint64_t *mini = malloc(dk * sizeof *mini), *maxi = malloc(dk * sizeof *maxi);
     uint64_t *keep = NULL, *bins = NULL;
     size_t nkeep = 0, nbins = 0;
+    kept_summary *kept = NULL;
+    size_t nkept = 0, cap_kept = 0, kept_bytes = 0;
     int rc = HC_OK;
     if (!d || !minv || !maxv || !mini || !maxi) {
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
@@ -931,19 +964,43 @@ static int window_decimate(window *w, size_t total, size_t K,
     }
     window_rewind(w);
     uint64_t base = 0;
+    bool missed = false;    /* a summary fed in pass 1 was not kept */
     for (;;) {
         chunk_ref ch;
         bool got;
-        if ((rc = window_next(w, &ch, &got, err)) != HC_OK)
+        if ((rc = window_next_in(w, true, &ch, &got, err)) != HC_OK)
             goto out;
         if (!got)
             break;
+        if (nkept == cap_kept) {
+            size_t cap = cap_kept ? 2 * cap_kept : 64;
+            kept_summary *k = realloc(kept, cap * sizeof *k);
+            if (!k) {
+                rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                goto out;
+            }
+            kept = k;
+            cap_kept = cap;
+        }
+        kept_summary *ks = &kept[nkept++];
+        ks->bytes = NULL;
         hc__summary s = {0};
         if (ch.inside && ch.format == HC__CHUNK_FORMAT_Z1 && ch.summary
             && (rc = hc__summary_open(w->dec, ch.summary, ch.summary_len,
                                       ch.nrows, ncols, &s, err)) != HC_OK)
             goto out;
         if (use_summary(w, &ch, &s, percol, unit_rows)) {
+            size_t len = (size_t)(s.end - s.p);
+            if (kept_bytes + len <= HC__DECIM_CACHE_MAX
+                && (ks->bytes = malloc(len ? len : 1))) {
+                memcpy(ks->bytes, s.p, len);
+                ks->s = s;
+                ks->s.p = ks->bytes;
+                ks->s.end = ks->bytes + len;
+                kept_bytes += len;
+            } else {
+                missed = true;
+            }
             if ((rc = feed_summary(w, &s, base, d, minv, mini, maxv, maxi,
                                    err)) != HC_OK)
                 goto out;
@@ -982,10 +1039,11 @@ static int window_decimate(window *w, size_t total, size_t K,
     window_rewind(w);
     base = 0;
     size_t ki = 0, at = 0;
-    while (ki < nkeep) {
+    for (size_t ci = 0; ki < nkeep; ci++) {
         chunk_ref ch;
         bool got;
-        if ((rc = window_next(w, &ch, &got, err)) != HC_OK)
+        /* The summaries again only when pass 1 could not keep them all. */
+        if ((rc = window_next_in(w, missed, &ch, &got, err)) != HC_OK)
             goto out;
         if (!got)
             break;
@@ -994,11 +1052,16 @@ static int window_decimate(window *w, size_t total, size_t K,
             continue;
         }
         hc__summary s = {0};
-        if (ch.inside && ch.format == HC__CHUNK_FORMAT_Z1 && ch.summary
-            && (rc = hc__summary_open(w->dec, ch.summary, ch.summary_len,
-                                      ch.nrows, ncols, &s, err)) != HC_OK)
+        bool from_kept = ci < nkept && kept[ci].bytes;
+        if (from_kept) {
+            s = kept[ci].s;     /* fresh iteration state: p at the start */
+        } else if (ch.inside && ch.format == HC__CHUNK_FORMAT_Z1 && ch.summary
+                   && (rc = hc__summary_open(w->dec, ch.summary,
+                                             ch.summary_len, ch.nrows, ncols,
+                                             &s, err)) != HC_OK) {
             goto out;
-        if (use_summary(w, &ch, &s, percol, unit_rows)) {
+        }
+        if (from_kept || use_summary(w, &ch, &s, percol, unit_rows)) {
             size_t ki0 = ki, at0 = at;
             if (collect_summary(w, &s, base, keep, nkeep, &ki, out->data, &at)) {
                 base += ch.nrows;
@@ -1032,6 +1095,9 @@ static int window_decimate(window *w, size_t total, size_t K,
     out->nbins = nbins;
     bins = NULL;
 out:
+    for (size_t i = 0; i < nkept; i++)
+        free(kept[i].bytes);
+    free(kept);
     window_rewind(w);
     hc__decim_free(d);
     free(minv);
@@ -1113,6 +1179,7 @@ void hc_store_rows_clear(hc_store_rows *rows)
 
 struct hc_store_reader {
     hc_store *db;
+    sqlite3_int64 mmap_saved;   /* the connection's mmap_size, restored */
     window w;
     hc_store_rows info;     /* columns, counts; rows only when decimated */
     bool in_txn;
@@ -1139,6 +1206,26 @@ static int check_window(int stream, double from_us, double to_us,
     return HC_OK;
 }
 
+/* The connection's mmap_size (PRAGMA), or -1 when it cannot be read. */
+static sqlite3_int64 mmap_size(hc_store *db)
+{
+    sqlite3_stmt *st = NULL;
+    sqlite3_int64 v = -1;
+    if (sqlite3_prepare_v2(db->db, "PRAGMA mmap_size", -1, &st, NULL)
+            == SQLITE_OK
+        && sqlite3_step(st) == SQLITE_ROW)
+        v = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    return v;
+}
+
+static void set_mmap_size(hc_store *db, sqlite3_int64 v)
+{
+    char sql[64];
+    snprintf(sql, sizeof sql, "PRAGMA mmap_size = %lld", (long long)v);
+    sqlite3_exec(db->db, sql, NULL, NULL, NULL);
+}
+
 void hc_store_reader_close(hc_store_reader *r)
 {
     if (!r)
@@ -1149,6 +1236,8 @@ void hc_store_reader_close(hc_store_reader *r)
     if (r->in_txn
         && sqlite3_exec(r->db->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
         hc__rollback(r->db);
+    if (r->mmap_saved > 0)
+        set_mmap_size(r->db, r->mmap_saved);
     hc_store_rows_clear(&r->info);
     free(r->batch);
     free(r);
@@ -1168,6 +1257,15 @@ hc_store_reader *hc_store_reader_open(hc_store *db, int64_t job_id, int stream,
     }
     r->db = db;
     r->col = -1;
+    /* No memory map while a reader reads: the pages of a map that a
+     * download walks stay resident in the daemon (RSS) until it is
+     * unmapped, the whole window's worth of them, in every pooled
+     * connection that served one.  Through the page cache instead, a
+     * reader holds at most its cache (2 MiB) whatever it reads; setting the
+     * size to 0 unmaps at once. */
+    r->mmap_saved = mmap_size(db);
+    if (r->mmap_saved > 0)
+        set_mmap_size(db, 0);
     /* One read transaction from here to hc_store_reader_close: every pass
      * (count, decimation, each column of a JSON reply) sees the same rows,
      * even while the job appends or the job is deleted meanwhile. */

@@ -24,6 +24,14 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU time of this thread, in seconds. */
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static void die(const char *what, const hc_error *err)
 {
     fprintf(stderr, "store_bench: %s: %s\n", what, err ? err->message : "");
@@ -160,14 +168,27 @@ int main(int argc, char **argv)
     while (step < 1000000)
         bench_chunks(db, job, 1, &step);
     hc_store_rows rows;
+    /* The fastest of ten: the figure of an unloaded moment. */
+    double t_dec = INFINITY, c_dec = INFINITY;
+    size_t total = 0, points = 0;
+    for (int rep = 0; rep < 10; rep++) {
+        double c = cpu_s();
+        double t = now_s();
+        if (hc_store_rows_read(db, job, 0, -INFINITY, INFINITY, 2000, &rows,
+                               &err))
+            die("read", &err);
+        t = now_s() - t;
+        c = cpu_s() - c;
+        t_dec = t < t_dec ? t : t_dec;
+        c_dec = c < c_dec ? c : c_dec;
+        total = rows.total_rows;
+        points = rows.nrows;
+        hc_store_rows_clear(&rows);
+    }
+    printf("decimated read of %zu rows to %zu points: %.1f ms wall, %.1f ms "
+           "CPU (fastest of 10; the CPU time is what a loaded machine does "
+           "not inflate)\n", total, points, t_dec * 1e3, c_dec * 1e3);
     double t0 = now_s();
-    if (hc_store_rows_read(db, job, 0, -INFINITY, INFINITY, 2000, &rows, &err))
-        die("read", &err);
-    double t_dec = now_s() - t0;
-    printf("decimated read of %zu rows to %zu points: %.1f ms\n", rows.total_rows,
-           rows.nrows, t_dec * 1e3);
-    hc_store_rows_clear(&rows);
-    t0 = now_s();
     if (hc_store_rows_read(db, job, 0, 100000, 110000, 2000, &rows, &err))
         die("read", &err);
     printf("decimated read of a %zu-row window to %zu points: %.2f ms\n",

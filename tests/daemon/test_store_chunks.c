@@ -545,6 +545,68 @@ static void test_decimation_wide_and_windows(void **state)
     free(data);
 }
 
+/* A reader's snapshot outlives a deletion: a download that started before
+ * its job's rows were deleted (another connection, as DELETE /v1/jobs/{id}
+ * or a resume's truncation does it) still gets every row it counted, in
+ * both passes of a JSON reply; a reader opened after the deletion sees
+ * none. */
+static void test_reader_snapshot_survives_deletion(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    static const char *const cols[] = {"t_us", "a"};
+    assert_int_equal(hc_store_stream_declare(f->db, f->job, 0, cols, 2, &err),
+                     HC_OK);
+    enum { N = 20000 };
+    static double data[2 * N];
+    for (int r = 0; r < N; r++) {
+        data[2 * r] = r;
+        data[2 * r + 1] = cos(r);
+    }
+    store_irregular(f, 0, data, N, 2);
+    hc_store_reader *rd = hc_store_reader_open(f->db, f->job, 0, -INFINITY,
+                                               INFINITY, 0, false, &err);
+    assert_non_null(rd);
+    const double *v;
+    size_t n, got = 0;
+    assert_int_equal(hc_store_reader_column(rd, 0, &v, &n, &err), HC_OK);
+    assert_true(n > 0 && n < N);
+    got += n;
+
+    /* Another connection deletes every chunk of the job. */
+    hc_store *other = hc_store_open(f->d.db, &err);
+    assert_non_null(other);
+    assert_int_equal(hc_store_truncate(other, f->job, -1, &err), HC_OK);
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunks"), 0);
+
+    for (;;) {
+        assert_int_equal(hc_store_reader_column(rd, 0, &v, &n, &err), HC_OK);
+        if (n == 0)
+            break;
+        for (size_t i = 0; i < n; i++)
+            assert_true(v[i] == (double)(got + i));
+        got += n;
+    }
+    assert_int_equal(got, N);
+    got = 0;
+    for (;;) {
+        assert_int_equal(hc_store_reader_column(rd, 1, &v, &n, &err), HC_OK);
+        if (n == 0)
+            break;
+        assert_memory_equal(&v[0], &data[2 * got + 1], 8);
+        got += n;
+    }
+    assert_int_equal(got, N);
+    hc_store_reader_close(rd);
+
+    hc_store_reader *after = hc_store_reader_open(other, f->job, 0, -INFINITY,
+                                                  INFINITY, 0, false, &err);
+    assert_non_null(after);
+    assert_int_equal(hc_store_reader_info(after)->total_rows, 0);
+    hc_store_reader_close(after);
+    hc_store_close(other);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -557,6 +619,8 @@ int main(void)
                                         setup, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_decimation_wide_and_windows, setup,
                                         tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_reader_snapshot_survives_deletion,
+                                        setup, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

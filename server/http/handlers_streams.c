@@ -38,22 +38,8 @@
 #include "http/handlers.h"
 #include "http/job_json.h"
 
-<<<<<<< HEAD
 /* Text is produced in pieces of about this size. */
 #define HC_STREAM_PIECE ((size_t)64 << 10)
-
-/* Whether the client asked for CSV through its Accept header. */
-static bool accepts_csv(struct MHD_Connection *conn)
-{
-    const char *a = MHD_lookup_connection_value(conn, MHD_HEADER_KIND,
-                                                MHD_HTTP_HEADER_ACCEPT);
-    if (!a)
-        return false;
-    /* text/csv named before any JSON type wins. */
-    const char *csv = strstr(a, "text/csv");
-    const char *json = strstr(a, "application/json");
-    return csv && (!json || csv < json);
-}
 
 typedef enum phase {
     PHASE_HEAD,         /* header row / document opening */
@@ -304,68 +290,6 @@ static void stream_free(void *cls)
 }
 
 /* GET /v1/jobs/{id}/<stream>: parse the window, open a snapshot, stream. */
-=======
-/* Largest stream document we build (a whole long run at max_points=0). */
-#define HC_STREAM_TEXT_MAX ((size_t)2 << 30)
-
-/* Append a double as JSON/CSV text: %.17g, or null/empty when not finite. */
-static void put_number(hc__textbuf *b, double x, bool csv)
-{
-    if (isfinite(x))
-        hc__textbuf_printf(b, "%.17g", x);
-    else if (!csv)
-        hc__textbuf_append(b, "null", 4);
-}
-
-/* The column-oriented document of schema/api-v1.md. */
-static void write_json(hc__textbuf *b, int64_t job_id, const char *stream,
-                       const hc_store_rows *rows)
-{
-    hc__textbuf_printf(b, "{\"job_id\":%lld,\"stream\":", (long long)job_id);
-    hc__textbuf_json_string(b, stream);
-    hc__textbuf_append(b, ",\"columns\":[", 12);
-    for (size_t c = 0; c < rows->ncols; c++) {
-        if (c)
-            hc__textbuf_append(b, ",", 1);
-        hc__textbuf_json_string(b, rows->columns[c]);
-    }
-    hc__textbuf_append(b, "],\"data\":[", 10);
-    for (size_t c = 0; c < rows->ncols; c++) {
-        hc__textbuf_append(b, c ? ",[" : "[", c ? 2 : 1);
-        for (size_t r = 0; r < rows->nrows; r++) {
-            if (r)
-                hc__textbuf_append(b, ",", 1);
-            put_number(b, rows->data[r * rows->ncols + c], false);
-        }
-        hc__textbuf_append(b, "]", 1);
-    }
-    hc__textbuf_printf(b, "],\"points\":%zu,\"total_points\":%zu,"
-                          "\"decimated\":%s}",
-                       rows->nrows, rows->total_rows,
-                       rows->decimated ? "true" : "false");
-}
-
-/* CSV: a header row of the column names, one row per point. */
-static void write_csv(hc__textbuf *b, const hc_store_rows *rows)
-{
-    for (size_t c = 0; c < rows->ncols; c++) {
-        if (c)
-            hc__textbuf_append(b, ",", 1);
-        hc__textbuf_append(b, rows->columns[c], strlen(rows->columns[c]));
-    }
-    hc__textbuf_append(b, "\n", 1);
-    for (size_t r = 0; r < rows->nrows; r++) {
-        for (size_t c = 0; c < rows->ncols; c++) {
-            if (c)
-                hc__textbuf_append(b, ",", 1);
-            put_number(b, rows->data[r * rows->ncols + c], true);
-        }
-        hc__textbuf_append(b, "\n", 1);
-    }
-}
-
-/* GET /v1/jobs/{id}/<stream>: parse the window, read, decimate, reply. */
->>>>>>> main
 static enum MHD_Result reply_stream(hc__request *rq, int stream)
 {
     enum MHD_Result ret;

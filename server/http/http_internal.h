@@ -347,7 +347,6 @@ json_t *hc__body_object(hc__request *rq, enum MHD_Result *ret);
 bool hc__body_only(hc__request *rq, const json_t *body,
                    const char *const *allowed, enum MHD_Result *ret);
 
-<<<<<<< HEAD
 /* ---- numbers as text (num_text.c) ------------------------------------ */
 
 /* Room for any double as %.17g text with its NUL. */
@@ -357,13 +356,6 @@ bool hc__body_only(hc__request *rq, const json_t *body,
  * number format: it round-trips every double); returns the length. */
 size_t hc__format_g17(double v, char out[HC_NUM_TEXT_MAX]);
 
-/* ---- time ------------------------------------------------------------ */
-
-/* Seconds on the monotonic clock. */
-double hc__now_monotonic(void);
-
-=======
->>>>>>> main
 /* ---- static files (static_files.c) ---------------------------------- */
 
 /* The content type of a file name by extension, never NULL. */

@@ -540,9 +540,11 @@ int hc_cmd_run(int argc, char **argv)
 
     /* 2. The record plan (widened by what the analyses need) and the run. */
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
-    hc_analysis_extend_plan(spec, &plan);
-    if (!(sim = hc_sim_new(spec, &plan, &err))) {
+    if (hc_record_plan_from_spec(spec, &plan, &err) == HC_OK) {
+        hc_analysis_extend_plan(spec, &plan);
+        sim = hc_sim_new(spec, &plan, &err);
+    }
+    if (!sim) {
         fprintf(stderr, "hertzchaind: %s%s\n",
                 err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
         status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_JOB_FAILED;

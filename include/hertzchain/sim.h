@@ -44,8 +44,12 @@ typedef struct hc_record_plan {
     double energies_every_us;               /* per-grain energies */
 } hc_record_plan;
 
-/* The plan the spec's own "record" section asks for. */
-void hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan);
+/* The plan the spec's own "record" section asks for.  Returns HC_OK, or
+ * HC_EINVAL with err naming the field (a NULL argument, a listed-grain
+ * count outside 0 … HC_MAX_LISTED_GRAINS, a grain outside 1 … n); *plan is
+ * then all zero. */
+int hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan,
+                             hc_error *err);
 
 /* One row of the series.  Units: t in µs, energies in J (mg·mm²/µs²),
  * speeds in mm/µs, forces in mg·mm/µs² (= kN), impulses in mg·mm/µs
@@ -135,14 +139,20 @@ typedef struct hc_sim hc_sim;
  * README and tested): dt = C * sqrt(tol) * t_c_min, with t_c_min the natural
  * time of the stiffest contact at the largest kick speed, then shortened so
  * that the series interval is a whole number of steps.  Returns the dt in
- * µs; fills *t_c_min_us and *stiffest (either may be NULL). */
+ * µs; fills *t_c_min_us and *stiffest (either may be NULL).  NaN (and
+ * stiffest -1) when sys or spec is NULL, sys is not of spec's chain, or
+ * tolerance is not a number > 0. */
 double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
                            double tolerance, double *t_c_min_us,
                            int *stiffest);
 
-/* Create a run of a checked spec with a record plan.  Chooses dt, sets the
- * initial state (grains at rest, barely touching, kicks applied).  Returns
- * NULL with err filled on invalid input or allocation failure. */
+/* Create a run of a spec with a record plan.  Checks both first (the spec
+ * with hc_spec_check; the plan's listed-grain count before any listed
+ * grain is read, every listed grain, every interval finite and >= 0, the
+ * late fraction in [0, 1]), then chooses dt and sets the initial state
+ * (grains at rest, barely touching, kicks applied).  Returns NULL with err
+ * filled (HC_EINVAL naming the field) on invalid input, HC_ENOMEM on
+ * allocation failure. */
 hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
                    hc_error *err);
 

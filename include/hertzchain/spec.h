@@ -176,7 +176,8 @@ void hc_spec_init(hc_spec *spec);
 int hc_spec_check(const hc_spec *spec, hc_error *err);
 
 /* The radius and material of grain i (1-based), segments applied (a later
- * segment wins where segments overlap). */
+ * segment wins where segments overlap); the chain's own for an i that no
+ * segment covers.  Never reads past segments[], whatever n_segments. */
 double hc_spec_grain_radius(const hc_spec *spec, int i);
 const hc_material *hc_spec_grain_material(const hc_spec *spec, int i);
 

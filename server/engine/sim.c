@@ -148,6 +148,16 @@ static double stiffest_contact(const hc_system *sys, const hc_spec *spec,
 double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
                            double tolerance, double *t_c_min_us, int *stiffest)
 {
+    if (t_c_min_us)
+        *t_c_min_us = NAN;
+    if (stiffest)
+        *stiffest = -1;
+    /* max_kick_speed reads kicks[] up to n_kicks; the system must be this
+     * spec's chain (same n) for the contacts to be the spec's. */
+    if (!sys || !spec || !(tolerance > 0) || !isfinite(tolerance) ||
+        sys->n != spec->n || spec->n_kicks < 0 ||
+        spec->n_kicks > HC_MAX_KICKS)
+        return NAN;
     int j;
     double tc = stiffest_contact(sys, spec, &j);
     if (t_c_min_us)
@@ -376,27 +386,66 @@ static int64_t next_due(const stream_clock *c, int64_t step)
     return q * c->stride;
 }
 
+/* The plan's ranges, checked before anything is read through them: the
+ * listed-grain count first (it bounds grains[]), then each listed grain
+ * against the chain (spec->n is checked here too, since the spec itself
+ * is checked only afterwards by hc_system_new), every interval (finite,
+ * >= 0) and the late fraction ([0, 1]).  HC_OK or HC_EINVAL naming the
+ * field. */
+static int check_plan(const hc_spec *spec, const hc_record_plan *plan,
+                      hc_error *err)
+{
+    const char *gv = "/record/grain_velocities";
+    if (plan->n_grains < 0 || plan->n_grains > HC_MAX_LISTED_GRAINS)
+        return hc_error_set(err, HC_EINVAL, gv,
+                            "%s: %d grains listed, the limit is 0 … %d", gv,
+                            plan->n_grains, HC_MAX_LISTED_GRAINS);
+    if (spec->n < 1 || spec->n > HC_MAX_GRAINS)
+        return hc_error_set(err, HC_EINVAL, "/chain/n",
+                            "/chain/n: %d is outside 1 … %d", spec->n,
+                            HC_MAX_GRAINS);
+    for (int i = 0; i < plan->n_grains; i++)
+        if (plan->grains[i] < 1 || plan->grains[i] > spec->n)
+            return hc_error_set(err, HC_EINVAL, gv,
+                                "%s/%d: grain %d does not exist (1 … %d)", gv,
+                                i, plan->grains[i], spec->n);
+    const struct {
+        const char *field;
+        double value;
+    } intervals[] = {
+        {"/record/every_us", plan->series_every_us},
+        {"/record/ke_density_every_us", plan->ke_density_every_us},
+        {"/record/grain_velocities_every_us", plan->grains_every_us},
+        {"record plan: late_every_us", plan->late_every_us},
+        {"record plan: energies_every_us", plan->energies_every_us},
+    };
+    for (size_t k = 0; k < sizeof intervals / sizeof intervals[0]; k++)
+        if (!(intervals[k].value >= 0) || !isfinite(intervals[k].value))
+            return hc_error_set(err, HC_EINVAL, intervals[k].field,
+                                "%s: %g is not an interval >= 0 µs",
+                                intervals[k].field, intervals[k].value);
+    if (!(plan->late_fraction >= 0 && plan->late_fraction <= 1))
+        return hc_error_set(err, HC_EINVAL, "/record/late_fraction",
+                            "/record/late_fraction: %g is outside [0, 1]",
+                            plan->late_fraction);
+    return HC_OK;
+}
+
 /* ------------------------------------------------------------------ */
 
 hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
                    hc_error *err)
 {
+    if (!spec || !plan) {
+        hc_error_set(err, HC_EINVAL, NULL, "hc_sim_new: %s is NULL",
+                     spec ? "plan" : "spec");
+        return NULL;
+    }
+    if (check_plan(spec, plan, err) != HC_OK)
+        return NULL;
     hc_system *sys = hc_system_new(spec, err);
     if (!sys)
         return NULL;
-    for (int i = 0; i < plan->n_grains; i++)
-        if (plan->grains[i] < 1 || plan->grains[i] > spec->n) {
-            hc_error_set(err, HC_EINVAL, "/record/grain_velocities",
-                         "/record/grain_velocities: grain %d does not exist",
-                         plan->grains[i]);
-            goto fail_sys;
-        }
-    if (plan->n_grains < 0 || plan->n_grains > HC_MAX_LISTED_GRAINS) {
-        hc_error_set(err, HC_EINVAL, "/record/grain_velocities",
-                     "/record/grain_velocities: at most %d grains",
-                     HC_MAX_LISTED_GRAINS);
-        goto fail_sys;
-    }
 
     hc_sim *s = calloc(1, sizeof *s);
     if (!s)
@@ -488,7 +537,6 @@ fail_sim:
 fail_nomem:
     hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a chain of %d grains",
                  spec->n);
-fail_sys:
     hc_system_free(sys);
     return NULL;
 }
@@ -511,7 +559,7 @@ void hc_sim_free(hc_sim *s)
 
 int hc_sim_set_overlap_floor(hc_sim *s, double relative)
 {
-    if (s->emitted_through >= 0 || !(relative >= 0) || relative > 1e-6)
+    if (!s || s->emitted_through >= 0 || !(relative >= 0) || relative > 1e-6)
         return HC_EINVAL;
     s->overlap_floor_mm = s->overlap_floor_mm / OVERLAP_FLOOR_REL * relative;
     s->run_hash = run_hash(s);
@@ -524,6 +572,8 @@ const hc_record_plan *hc_sim_plan(const hc_sim *s) { return &s->plan; }
 
 int hc_sim_state(const hc_sim *s, double *u_mm, double *v_mm_us)
 {
+    if (!s)
+        return HC_EINVAL;
     for (int i = 0; i < s->n; i++) {
         if (u_mm)
             u_mm[i] = s->ue[i + 1];
@@ -638,6 +688,8 @@ static void fill_progress(const hc_sim *s, hc_progress *p, double elapsed,
 
 int hc_sim_run(hc_sim *s, const hc_sink *sink, hc_error *err)
 {
+    if (!s)
+        return hc_error_set(err, HC_EINVAL, NULL, "hc_sim_run: sim is NULL");
     int rc;
     int64_t prog_every = sink && sink->progress_every_steps > 0
                              ? sink->progress_every_steps
@@ -715,7 +767,7 @@ size_t hc_sim_checkpoint_size(const hc_sim *s)
 
 int hc_sim_checkpoint_save(const hc_sim *s, void *buf, size_t size)
 {
-    if (size < hc_sim_checkpoint_size(s))
+    if (!s || !buf || size < hc_sim_checkpoint_size(s))
         return HC_EINVAL;
     ck_header h;
     memset(&h, 0, sizeof h);
@@ -743,6 +795,10 @@ int hc_sim_checkpoint_load(hc_sim *s, const void *buf, size_t size,
                            hc_error *err)
 {
     ck_header h;
+    if (!s || !buf)
+        return hc_error_set(err, HC_EINVAL, NULL,
+                            "hc_sim_checkpoint_load: %s is NULL",
+                            s ? "the buffer" : "the sim");
     if (size != hc_sim_checkpoint_size(s))
         return hc_error_set(err, HC_ECHECKPOINT, NULL,
                             "checkpoint has %zu bytes, this run needs %zu",

@@ -333,7 +333,11 @@ int hc_spec_check(const hc_spec *s, hc_error *err)
 /* The last segment that covers grain i, or NULL. */
 static const hc_segment *segment_of(const hc_spec *s, int i, int want_radius)
 {
-    for (int k = s->n_segments - 1; k >= 0; k--) {
+    /* An unchecked spec may carry any count: never read past segments[]. */
+    int count = s->n_segments < 0               ? 0
+                : s->n_segments > HC_MAX_SEGMENTS ? HC_MAX_SEGMENTS
+                                                  : s->n_segments;
+    for (int k = count - 1; k >= 0; k--) {
         const hc_segment *g = &s->segments[k];
         if (i >= g->first && i <= g->last &&
             (want_radius ? g->has_radius : g->has_material))

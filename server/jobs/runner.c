@@ -37,6 +37,25 @@
 /* Progress-interval re-tuning is allowed this many times per job. */
 #define HC__MAX_RETUNES 8
 
+/* The buffers below are indexed by the store's stream numbers, and the
+ * engine's vector callback hands its hc_stream straight to them (and the
+ * store's numbers back to the collector on resume): the two numberings
+ * must be one.  The series, which the engine sends through its own
+ * callback, is the store's stream 0 and no hc_stream. */
+_Static_assert(HC_STORE_STREAM_SERIES == 0, "the series is stream 0");
+_Static_assert(HC_STORE_STREAM_KE_DENSITY == (int)HC_STREAM_KE_DENSITY,
+               "store and engine number the KE density alike");
+_Static_assert(HC_STORE_STREAM_GRAIN_VELOCITIES ==
+                   (int)HC_STREAM_GRAIN_VELOCITIES,
+               "store and engine number the grain velocities alike");
+_Static_assert(HC_STORE_STREAM_LATE_VELOCITIES ==
+                   (int)HC_STREAM_LATE_VELOCITIES,
+               "store and engine number the late velocities alike");
+_Static_assert(HC_STORE_STREAM_GRAIN_ENERGIES == (int)HC_STREAM_GRAIN_ENERGIES,
+               "store and engine number the grain energies alike");
+_Static_assert(HC_STORE_STREAM_COUNT == (int)HC_STREAM_GRAIN_ENERGIES + 1,
+               "every engine stream has a store stream, and no more");
+
 /* Pending rows of one stream. */
 typedef struct stream_buf {
     bool on;
@@ -600,7 +619,8 @@ void hc__run_job(hc__worker *w, int64_t id)
         != HC_OK)
         goto failed;
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
+    if (hc_record_plan_from_spec(spec, &plan, &err) != HC_OK)
+        goto failed;
     hc_analysis_extend_plan(spec, &plan);
     bool resumed;
     sim = open_sim(&c, spec, &plan, &resumed, &err);

@@ -204,6 +204,8 @@ typedef enum hc_job_state {
     HC_JOB_CANCELLED = 4
 } hc_job_state;
 #define HC_JOB_STATE_COUNT 5
+_Static_assert(HC_JOB_CANCELLED + 1 == HC_JOB_STATE_COUNT,
+               "HC_JOB_STATE_COUNT counts every hc_job_state (state names)");
 
 /* "queued", "running", … ; "unknown" out of range. */
 const char *hc_job_state_name(int state);

@@ -21,7 +21,10 @@ hc_analysis_results *hcta_run(const hc_spec *spec, hc_run_summary *sum)
     hc_error err;
     hc_error_clear(&err);
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
+    if (hc_record_plan_from_spec(spec, &plan, &err) != HC_OK) {
+        fprintf(stderr, "# hc_record_plan_from_spec: %s\n", err.message);
+        return NULL;
+    }
     hc_analysis_extend_plan(spec, &plan);
     hc_sim *sim = hc_sim_new(spec, &plan, &err);
     if (!sim) {

@@ -49,7 +49,7 @@ static void plan_is_extended_by_needs_only(void **state)
     hc_record_plan p;
     s->analyses_given = true;
     s->analyses = HC_ANALYSIS_BIT(HC_ANALYSIS_ERFC_FIT);
-    hc_record_plan_from_spec(s, &p);
+    assert_int_equal(hc_record_plan_from_spec(s, &p, NULL), HC_OK);
     hc_record_plan before = p;
     hc_analysis_extend_plan(s, &p);
     assert_memory_equal(&p, &before, sizeof p);     /* erfc needs the series only */
@@ -58,7 +58,7 @@ static void plan_is_extended_by_needs_only(void **state)
     s->analyses = HC_ANALYSIS_BIT(HC_ANALYSIS_DCT) |
                   HC_ANALYSIS_BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN) |
                   HC_ANALYSIS_BIT(HC_ANALYSIS_ERGODICITY);
-    hc_record_plan_from_spec(s, &p);
+    assert_int_equal(hc_record_plan_from_spec(s, &p, NULL), HC_OK);
     hc_analysis_extend_plan(s, &p);
     assert_true(p.grains_every_us <= 50.0);         /* Nyquist 10 kHz */
     assert_true(p.late_every_us > 0.0 && p.late_fraction > 0.0);
@@ -67,7 +67,7 @@ static void plan_is_extended_by_needs_only(void **state)
 
     s->analyses_given = false;                      /* default set */
     s->record.grain_velocities_every_us = 1.0;
-    hc_record_plan_from_spec(s, &p);
+    assert_int_equal(hc_record_plan_from_spec(s, &p, NULL), HC_OK);
     hc_analysis_extend_plan(s, &p);
     assert_true(p.grains_every_us == 1.0);          /* finer stays */
     assert_true(p.series_every_us <= 10.0);         /* tau/10 */
@@ -126,7 +126,7 @@ static void feed(synth *z, unsigned long seed, bool big)
     z->spec = make_spec();
     z->sys = hc_system_new(z->spec, &err);
     assert_non_null(z->sys);
-    hc_record_plan_from_spec(z->spec, &z->plan);
+    assert_int_equal(hc_record_plan_from_spec(z->spec, &z->plan, NULL), HC_OK);
     hc_analysis_extend_plan(z->spec, &z->plan);
     z->c = hc_collector_new(z->spec, z->sys, &z->plan, &err);
     assert_non_null(z->c);
@@ -359,7 +359,7 @@ static void bad_input_is_reported(void **state)
     hc_system *sys = hc_system_new(s, &err);
     assert_non_null(sys);
     hc_record_plan p;
-    hc_record_plan_from_spec(s, &p);
+    assert_int_equal(hc_record_plan_from_spec(s, &p, NULL), HC_OK);
     assert_null(hc_collector_new(NULL, sys, &p, &err));
     assert_int_equal(err.code, HC_EINVAL);
     assert_non_null(strstr(err.message, "NULL"));

@@ -57,8 +57,11 @@ static hc_spec *reference(double t_end, double dt)
 static hc_run_summary run(hc_spec *s, kt_sink *k, double floor_rel)
 {
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
     hc_error err;
+    if (hc_record_plan_from_spec(s, &plan, &err) != HC_OK) {
+        fprintf(stderr, "%s\n", err.message);
+        exit(1);
+    }
     hc_sim *sim = hc_sim_new(s, &plan, &err);
     if (!sim) {
         fprintf(stderr, "%s\n", err.message);
@@ -95,7 +98,10 @@ static void analysis_cost(double tolerance)
     s->record.n_grain_velocities = 1;
     s->record.grain_velocities[0] = 19;
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    if (hc_record_plan_from_spec(s, &plan, NULL) != HC_OK) {
+        fprintf(stderr, "engine_bench: the reference plan is invalid\n");
+        exit(1);
+    }
     hc_record_plan bare = plan;
     hc_analysis_extend_plan(s, &plan);
     hc_error err;

@@ -70,7 +70,10 @@ static json_t *run_spec(const json_t *spec_json, double *wall_s)
         goto out;
     }
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
+    if (hc_record_plan_from_spec(spec, &plan, &err) != HC_OK) {
+        fprintf(stderr, "sweep_bench: %s\n", err.message);
+        goto out;
+    }
     hc_analysis_extend_plan(spec, &plan);
     if (!(sim = hc_sim_new(spec, &plan, &err)) ||
         !(col = hc_collector_new(spec, hc_sim_system(sim), hc_sim_plan(sim),

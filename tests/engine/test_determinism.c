@@ -72,13 +72,13 @@ static void recording_more_does_not_change_the_trajectory(void **state)
     hct_recorder_init(&fine);
     hc_error err;
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     plan.ke_density_every_us = 0;
     plan.n_grains = 0;
     plan.late_every_us = 0;
     plan.series_every_us = 2.0;
     assert_int_equal(hct_run(s, &plan, &coarse, NULL, &err), HC_OK);
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     plan.energies_every_us = 3.0;
     plan.series_every_us = 1.0;
     assert_int_equal(hct_run(s, &plan, &fine, NULL, &err), HC_OK);
@@ -136,7 +136,7 @@ static void resuming_from_a_checkpoint_is_bit_identical(void **state)
     (void)state;
     hc_spec *s = scene();
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     plan.energies_every_us = 5.0;
     hc_error err;
 
@@ -183,7 +183,7 @@ static void a_cancelled_run_goes_on_where_it_stopped(void **state)
     hct_recorder_init(&parts);
     assert_int_equal(hct_run(s, NULL, &whole, NULL, &err), HC_OK);
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     hc_sim *sim = hc_sim_new(s, &plan, &err);
     parts.cancel_after = 3;
     hc_sink sink = hct_recorder_sink(&parts);
@@ -203,7 +203,7 @@ static void a_checkpoint_of_another_run_is_refused(void **state)
     (void)state;
     hc_spec *s = scene();
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     hc_error err;
     hc_sim *a = hc_sim_new(s, &plan, &err);
     size_t size = hc_sim_checkpoint_size(a);

@@ -22,7 +22,7 @@ static hc_sim *new_sim(const hc_spec *spec, hc_record_plan *plan)
 {
     hc_record_plan own;
     if (!plan) {
-        hc_record_plan_from_spec(spec, &own);
+        assert_int_equal(hc_record_plan_from_spec(spec, &own, NULL), HC_OK);
         plan = &own;
     }
     hc_error err;

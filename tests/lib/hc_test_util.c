@@ -109,7 +109,9 @@ int hct_run(const hc_spec *spec, const hc_record_plan *plan,
 {
     hc_record_plan own;
     if (!plan) {
-        hc_record_plan_from_spec(spec, &own);
+        int rc = hc_record_plan_from_spec(spec, &own, err);
+        if (rc != HC_OK)
+            return rc;
         plan = &own;
     }
     hc_sim *sim = hc_sim_new(spec, plan, err);

@@ -805,7 +805,7 @@ static json_t *run_results(const char *single_quoted, hc_run_summary *sum_out)
     hc_spec *s = parse_ok(single_quoted);
     hc_record_plan plan;
     hc_error err;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     hc_sim *sim = hc_sim_new(s, &plan, &err);
     if (!sim)
         fail_msg("hc_sim_new: %s", err.message);

@@ -42,7 +42,11 @@ int main(int argc, char **argv)
         }
         gsl_rng_free(rng);
         hc_erfc_fit_result e;
-        hc_erfc_fit(t, y, N, &e);
+        if (hc_erfc_fit(t, y, N, &e) != HC_OK) {
+            fprintf(stderr, "erfc_export: the fit failed: %s\n",
+                    e.status.message);
+            return 1;
+        }
         print_fit(&e);
         for (int i = 0; i < N; i++)
             printf("%.17g,%.17g\n", t[i], y[i]);

@@ -23,6 +23,8 @@ typedef struct job {
     int id;
     double peak_hz[ROUNDS];
     double tau_us[ROUNDS];
+    int dct_rc[ROUNDS], fit_rc[ROUNDS];   /* what each call returned */
+    char fit_message[HC_SECTION_MESSAGE_MAX];
 } job;
 
 /* Round r of job id: a DCT of a cosine and an erfc fit, both depending on
@@ -41,10 +43,13 @@ static void *work(void *arg)
                    0.01 * sin(0.7 * i * (j->id + 1));
         }
         hc_dct_result d = {0};
-        hc_dct_spectrum(x, N, dt, 200.0, HC_DCT_SMOOTHING_HZ, NULL, NULL, NULL, &d);
+        j->dct_rc[r] = hc_dct_spectrum(x, N, dt, 200.0, HC_DCT_SMOOTHING_HZ,
+                                       NULL, NULL, NULL, &d);
         j->peak_hz[r] = d.peak_hz;
         hc_erfc_fit_result e;
-        hc_erfc_fit(t, y, N, &e);
+        j->fit_rc[r] = hc_erfc_fit(t, y, N, &e);
+        if (j->fit_rc[r] != HC_OK)
+            memcpy(j->fit_message, e.status.message, sizeof j->fit_message);
         j->tau_us[r] = e.tau_star_us;
     }
     return NULL;
@@ -62,9 +67,22 @@ static void concurrent_equals_serial(void **state)
     for (int k = 0; k < THREADS; k++)
         assert_int_equal(pthread_create(&th[k], NULL, work, &par[k]), 0);
     for (int k = 0; k < THREADS; k++)
-        pthread_join(th[k], NULL);
+        assert_int_equal(pthread_join(th[k], NULL), 0);
     for (int k = 0; k < THREADS; k++)
         for (int r = 0; r < ROUNDS; r++) {
+            /* every call succeeded, on its own thread and serially */
+            const job *both[2] = {&serial[k], &par[k]};
+            for (int b = 0; b < 2; b++) {
+                if (both[b]->dct_rc[r] != HC_OK)
+                    fail_msg("job %d round %d (%s): DCT returned %s", k, r,
+                             b ? "threaded" : "serial",
+                             hc_status_name(both[b]->dct_rc[r]));
+                if (both[b]->fit_rc[r] != HC_OK)
+                    fail_msg("job %d round %d (%s): erfc fit returned %s: %s",
+                             k, r, b ? "threaded" : "serial",
+                             hc_status_name(both[b]->fit_rc[r]),
+                             both[b]->fit_message);
+            }
             assert_true(isfinite(serial[k].peak_hz[r]) && isfinite(serial[k].tau_us[r]));
             assert_memory_equal(&serial[k].peak_hz[r], &par[k].peak_hz[r], sizeof(double));
             assert_memory_equal(&serial[k].tau_us[r], &par[k].tau_us[r], sizeof(double));

@@ -67,8 +67,10 @@ static hc_run_summary run(hc_spec *s, kt_sink *k, double floor_rel)
         fprintf(stderr, "%s\n", err.message);
         exit(1);
     }
-    if (floor_rel >= 0)
-        hc_sim_set_overlap_floor(sim, floor_rel);
+    if (floor_rel >= 0 && hc_sim_set_overlap_floor(sim, floor_rel) != HC_OK) {
+        fprintf(stderr, "engine_bench: overlap floor %g refused\n", floor_rel);
+        exit(1);
+    }
     hc_sink sink = {k, on_series, NULL, NULL, 0};
     if (hc_sim_run(sim, &sink, &err)) {
         fprintf(stderr, "run failed: %s\n", err.message);

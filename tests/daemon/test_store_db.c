@@ -312,7 +312,7 @@ static void test_concurrent_connections(void **state)
     }
     int errors = 0;
     for (int i = 0; i < THREADS; i++) {
-        pthread_join(th[i], NULL);
+        assert_int_equal(pthread_join(th[i], NULL), 0);
         if (h[i].errors)
             fprintf(stderr, "thread %d: %d errors, first: %s\n", i, h[i].errors,
                     h[i].first_error);

@@ -252,7 +252,7 @@ static void concurrent_runs_give_the_same_bits(void **state)
         assert_int_equal(pthread_create(&th[i], NULL, run_in_thread, &t[i]), 0);
     }
     for (int i = 0; i < 3; i++) {
-        pthread_join(th[i], NULL);
+        assert_int_equal(pthread_join(th[i], NULL), 0);
         assert_int_equal(t[i].rc, HC_OK);
     }
     assert_same_recording(&t[0].rec, &t[1].rec);

@@ -41,7 +41,7 @@ static void two_equal_grains_without_walls_exchange_velocities(void **state)
     hc_error err;
     assert_int_equal(hc_sim_run(sim, NULL, &err), HC_OK);
     double v[2];
-    hc_sim_state(sim, NULL, v);
+    assert_int_equal(hc_sim_state(sim, NULL, v), HC_OK);
     /* Equal masses, elastic contact: grain 1 stops, grain 2 leaves at v0. */
     assert_true(fabs(v[0]) < 1e-9 * V0);
     assert_true(fabs(v[1] - V0) < 1e-9 * V0);
@@ -169,7 +169,7 @@ static int probe_momentum(void *ctx, hc_sim *sim, const hc_progress *pr)
 {
     (void)pr;
     momentum_probe *mp = ctx;
-    hc_sim_state(sim, NULL, mp->v);
+    assert_int_equal(hc_sim_state(sim, NULL, mp->v), HC_OK);
     double p = 0;
     for (int i = 0; i < mp->n; i++)
         p += mp->m[i] * mp->v[i];

@@ -156,13 +156,13 @@ int hc__sql_error(hc_store *db, const char *context, hc_error *err)
 sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err)
 {
     int free_slot = -1;
-    for (int i = 0; i < HC__STMT_CACHE; i++) {
-        if (db->cache[i].sql == sql) {
-            sqlite3_reset(db->cache[i].stmt);
-            sqlite3_clear_bindings(db->cache[i].stmt);
-            return db->cache[i].stmt;
+    for (int i = 0; i < HC__LEGACY_STMT_CACHE; i++) {
+        if (db->legacy[i].sql == sql) {
+            sqlite3_reset(db->legacy[i].stmt);
+            sqlite3_clear_bindings(db->legacy[i].stmt);
+            return db->legacy[i].stmt;
         }
-        if (!db->cache[i].sql && free_slot < 0)
+        if (!db->legacy[i].sql && free_slot < 0)
             free_slot = i;
     }
     sqlite3_stmt *st = NULL;
@@ -172,24 +172,203 @@ sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err)
         return NULL;
     }
     if (free_slot >= 0) {
-        db->cache[free_slot].sql = sql;
-        db->cache[free_slot].stmt = st;
+        db->legacy[free_slot].sql = sql;
+        db->legacy[free_slot].stmt = st;
         return st;
     }
-    /* The cache is sized for every statement of the store; running out is
-     * a programming error, reported rather than leaked. */
+    /* Sized for chunks.c's statements; running out is a programming error,
+     * reported rather than leaked. */
     sqlite3_finalize(st);
     hc_error_set(err, HC_EINTERNAL, NULL, "database: statement cache full");
     return NULL;
 }
 
+/* ---- the statement idiom (store_internal.h) ------------------------- */
+
+static const char *const k_stmt_sql[HC__STMT_COUNT] = {
+#define HC__STMT_SQL(name, sql) sql,
+    HC__STORE_STATEMENTS(HC__STMT_SQL)
+#undef HC__STMT_SQL
+};
+
+static const char *const k_stmt_name[HC__STMT_COUNT] = {
+#define HC__STMT_NAME(name, sql) #name,
+    HC__STORE_STATEMENTS(HC__STMT_NAME)
+#undef HC__STMT_NAME
+};
+
+int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
+{
+    memset(q, 0, sizeof *q);
+    q->db = db;
+    q->id = id;
+    q->err = err;
+    if ((int)id < 0 || id >= HC__STMT_COUNT)
+        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
+                                    "database: no statement %d", (int)id);
+    sqlite3_stmt *st = db->stmts[id];
+    if (!st) {
+        if (sqlite3_prepare_v3(db->db, k_stmt_sql[id], -1,
+                               SQLITE_PREPARE_PERSISTENT, &st,
+                               NULL) != SQLITE_OK) {
+            char context[64];
+            snprintf(context, sizeof context, "prepare %s", k_stmt_name[id]);
+            return q->rc = hc__sql_error(db, context, err);
+        }
+        /* The bound mask has 64 bits. */
+        if (sqlite3_bind_parameter_count(st) > 64) {
+            sqlite3_finalize(st);
+            return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
+                                        "database: statement %s has more "
+                                        "than 64 parameters",
+                                        k_stmt_name[id]);
+        }
+        db->stmts[id] = st;
+    } else {
+        sqlite3_reset(st);
+        sqlite3_clear_bindings(st);
+    }
+    q->st = st;
+    return HC_OK;
+}
+
+int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
+{
+    int rc = hc__begin(db, err);
+    if (rc != HC_OK) {
+        memset(q, 0, sizeof *q);
+        return q->rc = rc;
+    }
+    if ((rc = hc__q_open(q, db, id, err)) != HC_OK)
+        hc__rollback(db);
+    return rc;
+}
+
+/* The index of parameter name in q's statement, or 0 after a failure (the
+ * unknown name is the failure then). */
+static int q_param(hc__query *q, const char *name)
+{
+    if (q->rc != HC_OK)
+        return 0;
+    int i = sqlite3_bind_parameter_index(q->st, name);
+    if (i == 0)
+        q->rc = hc_error_set(q->err, HC_EINTERNAL, NULL,
+                             "database: statement %s has no parameter %s",
+                             k_stmt_name[q->id], name);
+    return i;
+}
+
+/* Record the outcome of binding parameter i (name) of value field. */
+static void q_bound(hc__query *q, int i, int src, const char *name,
+                    const char *field)
+{
+    if (src == SQLITE_OK) {
+        q->bound |= (uint64_t)1 << (i - 1);
+        return;
+    }
+    /* As hc__sql_error maps them; a wrong index or misuse is ours. */
+    int code = src == SQLITE_NOMEM                          ? HC_ENOMEM
+               : src == SQLITE_RANGE || src == SQLITE_MISUSE ? HC_EINTERNAL
+                                                             : HC_EIO;
+    q->rc = hc_error_set(q->err, code, field,
+                         "database: binding %s of %s%s%s%s: %s",
+                         name, k_stmt_name[q->id], field ? " (" : "",
+                         field ? field : "",
+                         field ? ")" : "", sqlite3_errstr(src));
+}
+
+void hc__q_i64(hc__query *q, const char *name, int64_t v)
+{
+    int i = q_param(q, name);
+    if (i)
+        q_bound(q, i, sqlite3_bind_int64(q->st, i, v), name, NULL);
+}
+
+void hc__q_f64(hc__query *q, const char *name, double v)
+{
+    int i = q_param(q, name);
+    if (i)
+        q_bound(q, i, sqlite3_bind_double(q->st, i, v), name, NULL);
+}
+
+void hc__q_null(hc__query *q, const char *name)
+{
+    int i = q_param(q, name);
+    if (i)
+        q_bound(q, i, sqlite3_bind_null(q->st, i), name, NULL);
+}
+
+void hc__q_text(hc__query *q, const char *name, const char *text,
+                const char *field)
+{
+    int i = q_param(q, name);
+    if (i)
+        q_bound(q, i,
+                text ? sqlite3_bind_text(q->st, i, text, -1, SQLITE_TRANSIENT)
+                     : sqlite3_bind_null(q->st, i),
+                name, field);
+}
+
+void hc__q_blob(hc__query *q, const char *name, const void *data,
+                size_t size, const char *field)
+{
+    int i = q_param(q, name);
+    /* The blob stays the caller's until the statement has been stepped
+     * and its bindings cleared (the next hc__q_open). */
+    if (i)
+        q_bound(q, i, sqlite3_bind_blob64(q->st, i, data, size, SQLITE_STATIC),
+                name, field);
+}
+
+void hc__q_progress(hc__query *q, const hc_job_progress *p)
+{
+    if (!p) {
+        static const char *const names[] = {
+            ":steps", ":steps_total", ":fraction", ":t_us", ":steps_per_s",
+            ":eta_s", ":energy_rel_error"};
+        for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
+            hc__q_null(q, names[k]);
+        return;
+    }
+    hc__q_i64(q, ":steps", p->steps);
+    hc__q_i64(q, ":steps_total", p->steps_total);
+    hc__q_f64(q, ":fraction", p->fraction);
+    hc__q_f64(q, ":t_us", p->t_us);
+    hc__q_f64(q, ":steps_per_s", p->steps_per_s);
+    hc__q_f64(q, ":eta_s", p->eta_s);
+    hc__q_f64(q, ":energy_rel_error", p->energy_rel_error);
+}
+
+int hc__q_ready(hc__query *q)
+{
+    if (q->rc != HC_OK)
+        return q->rc;
+    int n = sqlite3_bind_parameter_count(q->st);
+    for (int i = 1; i <= n; i++)
+        if (!(q->bound & ((uint64_t)1 << (i - 1)))) {
+            const char *name = sqlite3_bind_parameter_name(q->st, i);
+            return q->rc = hc_error_set(q->err, HC_EINTERNAL, NULL,
+                                        "database: statement %s: parameter "
+                                        "%s was not bound",
+                                        k_stmt_name[q->id],
+                                        name ? name : "?");
+        }
+    return HC_OK;
+}
+
+int hc__q_exec(hc__query *q, const char *context)
+{
+    int rc = hc__q_ready(q);
+    if (rc != HC_OK)
+        return rc;
+    return hc__exec_stmt(q->db, q->st, context, q->err);
+}
+
 int hc__begin(hc_store *db, hc_error *err)
 {
-    static const char sql[] = "BEGIN IMMEDIATE";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    return hc__exec_stmt(db, st, "begin", err);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_BEGIN, err);
+    return rc == HC_OK ? hc__q_exec(&q, "begin") : rc;
 }
 
 int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
@@ -207,11 +386,10 @@ int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
 
 int hc__commit(hc_store *db, hc_error *err)
 {
-    static const char sql[] = "COMMIT";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    int rc = hc__exec_stmt(db, st, "commit", err);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_COMMIT, err);
+    if (rc == HC_OK)
+        rc = hc__q_exec(&q, "commit");
     if (rc != HC_OK)
         hc__rollback(db);
     return rc;
@@ -292,11 +470,11 @@ int hc_store_schema_latest(void)
 
 int hc_store_schema_version(hc_store *db, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT coalesce(max(version), 0) FROM schema_migrations";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
+    hc__query q;
+    if (hc__q_open(&q, db, HC__STMT_SCHEMA_VERSION, err) != HC_OK ||
+        hc__q_ready(&q) != HC_OK)
         return -1;
+    sqlite3_stmt *st = q.st;
     int version = -1;
     if (sqlite3_step(st) == SQLITE_ROW)
         version = sqlite3_column_int(st, 0);
@@ -507,9 +685,10 @@ void hc_store_close(hc_store *db)
 {
     if (!db)
         return;
-    for (int i = 0; i < HC__STMT_CACHE; i++)
-        if (db->cache[i].stmt)
-            sqlite3_finalize(db->cache[i].stmt);
+    for (int i = 0; i < HC__STMT_COUNT; i++)
+        sqlite3_finalize(db->stmts[i]);     /* NULL is a no-op */
+    for (int i = 0; i < HC__LEGACY_STMT_CACHE; i++)
+        sqlite3_finalize(db->legacy[i].stmt);
     if (db->db)
         sqlite3_close(db->db);
     free(db->path);

@@ -56,15 +56,9 @@ void hc_job_list_free(hc_job *jobs, size_t count)
 
 /* Columns read by read_job, in order; spec_json last so the list query can
  * leave it out. */
-#define JOB_COLUMNS                                                           \
-    "j.id, j.owner_id, u.name, j.name, j.state, j.created_us, j.started_us, " \
-    "j.finished_us, j.spec_hash, j.cache, j.size, j.cached_from, "            \
-    "j.error_code, j.error, j.steps, j.steps_total, j.fraction, j.t_us, "     \
-    "j.steps_per_s, j.eta_s, j.energy_rel_error, "                            \
-    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1)"
-#define JOB_FROM " FROM jobs j JOIN users u ON u.id = j.owner_id "
+/* read_job reads the columns of HC__JOB_COLUMNS (statements.h). */
 
-/* Fill out from a row of JOB_COLUMNS [+ spec_json]; HC_ENOMEM on failure
+/* Fill out from a row of HC__JOB_COLUMNS (statements.h) [+ spec_json]; HC_ENOMEM on failure
  * (out is then cleared). */
 static int read_job(sqlite3_stmt *st, bool with_spec, hc_job *out,
                     hc_error *err)
@@ -140,17 +134,17 @@ static int check_insert_args(const char *name, const char *spec_json,
 }
 
 /* The two inserts' common part, in one transaction: check the arguments
- * and the owner, run sql with ?1 owner_id, ?2 name, ?3 now, ?4 spec_hash,
- * ?5 size, ?6 spec_json and ?7 p7 bound, and return the new id.  When
- * copies (a cache hit: p7 is the source job) an insert of no row means
- * the source is not a succeeded job: HC_STORE_ECONFLICT.  Any failure
- * rolls the transaction back. */
-static int insert_job(hc_store *db, const char *sql, const char *context,
-                      int64_t owner_id, const char *name,
+ * and the owner, run JOB_INSERT (cache: the job's cache flag) or, when
+ * from_id > 0, JOB_INSERT_CACHED (a cache hit copying job from_id), and
+ * return the new id.  A cached insert of no row means the source is not a
+ * succeeded job: HC_STORE_ECONFLICT.  Any failure rolls the transaction
+ * back. */
+static int insert_job(hc_store *db, int64_t owner_id, const char *name,
                       const char *spec_json, const char *spec_hash,
-                      double size, int64_t p7, bool copies,
+                      double size, bool cache, int64_t from_id,
                       int64_t *id_out, hc_error *err)
 {
+    bool copies = from_id > 0;
     int rc = check_insert_args(name, spec_json, spec_hash, size, err);
     if (rc != HC_OK)
         return rc;
@@ -158,23 +152,26 @@ static int insert_job(hc_store *db, const char *sql, const char *context,
         return rc;
     if ((rc = check_owner(db, owner_id, err)) != HC_OK)
         goto fail;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_double(st, 5, size);
-    sqlite3_bind_int64(st, 7, p7);
-    if ((rc = hc__bind_text(db, st, 2, name, "/name", err)) != HC_OK
-        || (rc = hc__bind_text(db, st, 4, spec_hash, "spec_hash", err)) != HC_OK
-        || (rc = hc__bind_text(db, st, 6, spec_json, "spec_json", err)) != HC_OK
-        || (rc = hc__exec_stmt(db, st, context, err)) != HC_OK)
+    hc__query q;
+    hc__q_open(&q, db, copies ? HC__STMT_JOB_INSERT_CACHED
+                              : HC__STMT_JOB_INSERT, err);
+    hc__q_i64(&q, ":owner_id", owner_id);
+    hc__q_text(&q, ":name", name, "/name");
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    hc__q_text(&q, ":spec_hash", spec_hash, "spec_hash");
+    hc__q_f64(&q, ":size", size);
+    hc__q_text(&q, ":spec_json", spec_json, "spec_json");
+    if (copies)
+        hc__q_i64(&q, ":from_id", from_id);
+    else
+        hc__q_i64(&q, ":cache", cache ? 1 : 0);
+    if ((rc = hc__q_exec(&q, copies ? "insert cached job" : "insert job"))
+        != HC_OK)
         goto fail;
     if (copies && sqlite3_changes(db->db) != 1) {
         rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "job %lld is not a succeeded job", (long long)p7);
+                          "job %lld is not a succeeded job",
+                          (long long)from_id);
         goto fail;
     }
     int64_t id = sqlite3_last_insert_rowid(db->db);
@@ -194,11 +191,8 @@ int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
                         bool cache, double size, int64_t *id_out,
                         hc_error *err)
 {
-    static const char sql[] =
-        "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache,"
-        " size, spec_json) VALUES (?1, ?2, 'queued', ?3, ?4, ?7, ?5, ?6)";
-    return insert_job(db, sql, "insert job", owner_id, name, spec_json,
-                      spec_hash, size, cache ? 1 : 0, false, id_out, err);
+    return insert_job(db, owner_id, name, spec_json, spec_hash, size, cache,
+                      0, id_out, err);
 }
 
 int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
@@ -207,34 +201,29 @@ int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
                                int64_t from_id, int64_t *id_out,
                                hc_error *err)
 {
-    /* The results and the final progress are copied (small); the rows and
-     * curves are read through cached_from. */
-    static const char sql[] =
-        "INSERT INTO jobs(owner_id, name, state, created_us, started_us,"
-        " finished_us, spec_hash, cache, size, cached_from, steps, steps_total,"
-        " fraction, t_us, steps_per_s, eta_s, energy_rel_error, spec_json,"
-        " results_json) "
-        "SELECT ?1, ?2, 'succeeded', ?3, ?3, ?3, ?4, 1, ?5, id, steps,"
-        " steps_total, fraction, t_us, 0, 0, energy_rel_error, ?6, results_json"
-        " FROM jobs WHERE id = ?7 AND state = 'succeeded'";
-    return insert_job(db, sql, "insert cached job", owner_id, name, spec_json,
-                      spec_hash, size, from_id, true, id_out, err);
+    if (from_id <= 0)
+        return hc_error_set(err, HC_EINVAL, "from_id",
+                            "from_id: %lld is not a job id",
+                            (long long)from_id);
+    return insert_job(db, owner_id, name, spec_json, spec_hash, size, true,
+                      from_id, id_out, err);
 }
 
 int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
                              int64_t *id_out, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT id FROM jobs WHERE spec_hash = ? AND state = 'succeeded'"
-        " AND cached_from IS NULL ORDER BY id DESC LIMIT 1";
     *id_out = 0;
     if (!spec_hash)
         return hc_error_set(err, HC_EINVAL, "spec_hash", "spec_hash: missing");
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_text(st, 1, spec_hash, -1, SQLITE_TRANSIENT);
-    int rc = sqlite3_step(st);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_FIND_CACHED, err);
+    hc__q_text(&q, ":spec_hash", spec_hash, "spec_hash");
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
+    rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW)
         *id_out = sqlite3_column_int64(st, 0);
@@ -247,16 +236,17 @@ int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
 int hc_store_job_get(hc_store *db, int64_t id, bool with_spec, hc_job *out,
                      hc_error *err)
 {
-    static const char sql_spec[] =
-        "SELECT " JOB_COLUMNS ", j.spec_json" JOB_FROM "WHERE j.id = ?";
-    static const char sql_nospec[] =
-        "SELECT " JOB_COLUMNS JOB_FROM "WHERE j.id = ?";
     memset(out, 0, sizeof *out);
-    sqlite3_stmt *st = hc__stmt(db, with_spec ? sql_spec : sql_nospec, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, id);
-    int rc = sqlite3_step(st);
+    hc__query q;
+    int rc = hc__q_open(&q, db, with_spec ? HC__STMT_JOB_GET_WITH_SPEC
+                                          : HC__STMT_JOB_GET, err);
+    hc__q_i64(&q, ":id", id);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
+    rc = sqlite3_step(st);
     int status;
     if (rc == SQLITE_ROW)
         status = read_job(st, with_spec, out, err);
@@ -273,12 +263,6 @@ int hc_store_job_list(hc_store *db, const hc_job_filter *filter,
                       hc_job **out, size_t *count, int64_t *next_cursor,
                       hc_error *err)
 {
-    /* Walks the rowid downwards from the cursor and filters: pages are
-     * small and the newest jobs come first. */
-    static const char sql[] =
-        "SELECT " JOB_COLUMNS JOB_FROM
-        "WHERE j.id < ?3 AND (?1 = 0 OR j.owner_id = ?1)"
-        " AND (?2 IS NULL OR j.state = ?2) ORDER BY j.id DESC LIMIT ?4";
     *out = NULL;
     *count = 0;
     *next_cursor = 0;
@@ -289,14 +273,18 @@ int hc_store_job_list(hc_store *db, const hc_job_filter *filter,
         return hc_error_set(err, HC_EINVAL, "state", "state: unknown");
     if (filter->cursor < 0)
         return hc_error_set(err, HC_EINVAL, "cursor", "cursor: must be >= 0");
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, filter->owner_id);
-    if (filter->state >= 0)
-        sqlite3_bind_text(st, 2, state_names[filter->state], -1, SQLITE_STATIC);
-    sqlite3_bind_int64(st, 3, filter->cursor > 0 ? filter->cursor : INT64_MAX);
-    sqlite3_bind_int64(st, 4, (sqlite3_int64)limit + 1);
+    hc__query q;
+    int qrc = hc__q_open(&q, db, HC__STMT_JOB_LIST, err);
+    hc__q_i64(&q, ":owner_id", filter->owner_id);
+    hc__q_text(&q, ":state",
+               filter->state >= 0 ? state_names[filter->state] : NULL, NULL);
+    hc__q_i64(&q, ":cursor", filter->cursor > 0 ? filter->cursor : INT64_MAX);
+    hc__q_i64(&q, ":limit", (int64_t)limit + 1);
+    if (qrc == HC_OK)
+        qrc = hc__q_ready(&q);
+    if (qrc != HC_OK)
+        return qrc;
+    sqlite3_stmt *st = q.st;
     hc_job *jobs = calloc(limit + 1, sizeof *jobs);
     if (!jobs) {
         sqlite3_reset(st);
@@ -334,16 +322,16 @@ int hc_store_job_list(hc_store *db, const hc_job_filter *filter,
 int hc_store_job_counts(hc_store *db, int64_t owner_id,
                         int64_t counts[HC_JOB_STATE_COUNT], hc_error *err)
 {
-    static const char sql[] =
-        "SELECT state, count(*) FROM jobs WHERE (?1 = 0 OR owner_id = ?1)"
-        " GROUP BY state";
     for (int i = 0; i < HC_JOB_STATE_COUNT; i++)
         counts[i] = 0;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, owner_id);
-    int rc;
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_COUNT_BY_STATE, err);
+    hc__q_i64(&q, ":owner_id", owner_id);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         int s = hc_job_state_from_name((const char *)sqlite3_column_text(st, 0));
         if (s >= 0)
@@ -358,14 +346,15 @@ int hc_store_job_counts(hc_store *db, int64_t owner_id,
 int hc_store_job_queued_count(hc_store *db, int64_t owner_id,
                               int64_t *count, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT count(*) FROM jobs WHERE owner_id = ? AND state = 'queued'";
     *count = 0;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, owner_id);
-    int status = HC_OK;
+    hc__query q;
+    int status = hc__q_open(&q, db, HC__STMT_JOB_QUEUED_COUNT, err);
+    hc__q_i64(&q, ":owner_id", owner_id);
+    if (status == HC_OK)
+        status = hc__q_ready(&q);
+    if (status != HC_OK)
+        return status;
+    sqlite3_stmt *st = q.st;
     if (sqlite3_step(st) == SQLITE_ROW)
         *count = sqlite3_column_int64(st, 0);
     else
@@ -378,21 +367,22 @@ int hc_store_job_ids_in_state(hc_store *db, hc_job_state state,
                               int64_t **ids, int64_t **owners, size_t *count,
                               hc_error *err)
 {
-    static const char sql[] =
-        "SELECT id, owner_id FROM jobs WHERE state = ? ORDER BY id";
     *ids = NULL;
     if (owners)
         *owners = NULL;
     *count = 0;
     if ((int)state < 0 || state >= HC_JOB_STATE_COUNT)
         return hc_error_set(err, HC_EINVAL, "state", "state: unknown");
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_text(st, 1, state_names[state], -1, SQLITE_STATIC);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_IDS_IN_STATE, err);
+    hc__q_text(&q, ":state", state_names[state], "state");
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
     int64_t *a = NULL, *b = NULL;
     size_t n = 0, cap = 0;
-    int rc;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         if (n == cap) {
             size_t ncap = cap ? 2 * cap : 64;
@@ -444,18 +434,21 @@ static int transition_refused(hc_store *db, int64_t id, const char *from,
     return rc;
 }
 
-/* One guarded UPDATE in its own transaction: sql binds ?1 = id and ?2 =
- * now; no row changed means the job was not in state from. */
-static int transition(hc_store *db, const char *sql, int64_t id,
-                      const char *from, const char *to, hc_error *err)
+/* One guarded UPDATE in its own transaction: the statement takes :id and,
+ * when stamped, :now_us; no row changed means the job was not in state
+ * from. */
+static int transition(hc_store *db, hc__stmt_id stmt, bool stamped,
+                      int64_t id, const char *from, const char *to,
+                      hc_error *err)
 {
-    sqlite3_stmt *st;
-    int rc = hc__begin_stmt(db, sql, &st, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, stmt, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_bind_int64(st, 1, id);
-    sqlite3_bind_int64(st, 2, hc_store_now_us());
-    if ((rc = hc__exec_stmt(db, st, to, err)) != HC_OK)
+    hc__q_i64(&q, ":id", id);
+    if (stamped)
+        hc__q_i64(&q, ":now_us", hc_store_now_us());
+    if ((rc = hc__q_exec(&q, to)) != HC_OK)
         goto fail;
     if (sqlite3_changes(db->db) != 1) {
         rc = transition_refused(db, id, from, to, err);
@@ -470,26 +463,20 @@ fail:
 
 int hc_store_job_start(hc_store *db, int64_t id, hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE jobs SET state = 'running', started_us = coalesce(started_us, ?2)"
-        " WHERE id = ?1 AND state = 'queued'";
-    return transition(db, sql, id, "queued", "running", err);
+    return transition(db, HC__STMT_JOB_START, true, id, "queued", "running",
+                      err);
 }
 
 int hc_store_job_cancel_queued(hc_store *db, int64_t id, hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE jobs SET state = 'cancelled', finished_us = ?2"
-        " WHERE id = ?1 AND state = 'queued'";
-    return transition(db, sql, id, "queued", "cancelled", err);
+    return transition(db, HC__STMT_JOB_CANCEL_QUEUED, true, id, "queued",
+                      "cancelled", err);
 }
 
 int hc_store_job_requeue(hc_store *db, int64_t id, hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE jobs SET state = 'queued', steps_per_s = 0"
-        " WHERE id = ?1 AND state = 'running'";
-    return transition(db, sql, id, "running", "queued", err);
+    return transition(db, HC__STMT_JOB_REQUEUE, false, id, "running",
+                      "queued", err);
 }
 
 int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
@@ -497,15 +484,6 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
                         const char *error_message,
                         const hc_job_progress *progress, hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE jobs SET state = ?2, finished_us = ?3, results_json = ?4,"
-        " error_code = ?5, error = ?6,"
-        " steps = coalesce(?7, steps), steps_total = coalesce(?8, steps_total),"
-        " fraction = coalesce(?9, fraction), t_us = coalesce(?10, t_us),"
-        " steps_per_s = coalesce(?11, steps_per_s), eta_s = coalesce(?12, eta_s),"
-        " energy_rel_error = coalesce(?13, energy_rel_error)"
-        " WHERE id = ?1 AND state = 'running'";
-    static const char sql_ckpt[] = "DELETE FROM checkpoints WHERE job_id = ?";
     if (!hc_job_state_final(state))
         return hc_error_set(err, HC_EINVAL, "state",
                             "state: %s is not a final state",
@@ -513,41 +491,34 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
     if (state == HC_JOB_SUCCEEDED && !results_json)
         return hc_error_set(err, HC_EINVAL, "results_json",
                             "results_json: a succeeded job needs results");
-    sqlite3_stmt *st;
-    int rc = hc__begin_stmt(db, sql, &st, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_JOB_FINISH, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_bind_int64(st, 1, id);
-    sqlite3_bind_text(st, 2, state_names[state], -1, SQLITE_STATIC);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_int(st, 5, state == HC_JOB_FAILED ? error_code : 0);
-    if (state == HC_JOB_SUCCEEDED
-        && (rc = hc__bind_text(db, st, 4, results_json, "results_json", err))
-               != HC_OK)
-        goto fail;
-    if (state == HC_JOB_FAILED
-        && (rc = hc__bind_text(db, st, 6,
-                               error_message ? error_message : "failed",
-                               "error_message", err)) != HC_OK)
-        goto fail;
-    if (progress && hc__bind_progress(st, 7, progress) != SQLITE_OK) {
-        rc = hc__sql_error(db, "progress", err);
-        goto fail;
-    }
-    if ((rc = hc__exec_stmt(db, st, "finish job", err)) != HC_OK)
+    /* Only a succeeded job keeps results, only a failed one an error. */
+    hc__q_i64(&q, ":id", id);
+    hc__q_text(&q, ":state", state_names[state], "state");
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    hc__q_text(&q, ":results_json",
+               state == HC_JOB_SUCCEEDED ? results_json : NULL,
+               "results_json");
+    hc__q_i64(&q, ":error_code", state == HC_JOB_FAILED ? error_code : 0);
+    hc__q_text(&q, ":error",
+               state != HC_JOB_FAILED ? NULL
+               : error_message        ? error_message
+                                      : "failed",
+               "error_message");
+    hc__q_progress(&q, progress);
+    if ((rc = hc__q_exec(&q, "finish job")) != HC_OK)
         goto fail;
     if (sqlite3_changes(db->db) != 1) {
         rc = transition_refused(db, id, "running", hc_job_state_name(state),
                                 err);
         goto fail;
     }
-    st = hc__stmt(db, sql_ckpt, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, id);
-    if ((rc = hc__exec_stmt(db, st, "delete checkpoint", err)) != HC_OK)
+    hc__q_open(&q, db, HC__STMT_JOB_CHECKPOINT_DELETE, err);
+    hc__q_i64(&q, ":job_id", id);
+    if ((rc = hc__q_exec(&q, "delete checkpoint")) != HC_OK)
         goto fail;
     return hc__commit(db, err);
 
@@ -559,13 +530,15 @@ fail:
 int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
                  hc_error *err)
 {
-    static const char sql[] =
-        "SELECT coalesce(cached_from, id) FROM jobs WHERE id = ?";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, job_id);
-    int rc = sqlite3_step(st);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_DATA_ID, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
+    rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW)
         *data_id = sqlite3_column_int64(st, 0);
@@ -581,20 +554,18 @@ int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
 int hc_store_curve_put(hc_store *db, int64_t job_id, const char *name,
                        const char *json, hc_error *err)
 {
-    static const char sql[] =
-        "INSERT OR REPLACE INTO curves(job_id, name, json) VALUES (?, ?, ?)";
     if (!name || !*name)
         return hc_error_set(err, HC_EINVAL, "name", "name: must not be empty");
     if (!json)
         return hc_error_set(err, HC_EINVAL, "json", "json: missing");
-    sqlite3_stmt *st;
-    int rc = hc__begin_stmt(db, sql, &st, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_CURVE_PUT, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_bind_int64(st, 1, job_id);
-    if ((rc = hc__bind_text(db, st, 2, name, "name", err)) != HC_OK
-        || (rc = hc__bind_text(db, st, 3, json, "json", err)) != HC_OK
-        || (rc = hc__exec_stmt(db, st, "store curve", err)) != HC_OK)
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_text(&q, ":name", name, "name");
+    hc__q_text(&q, ":json", json, "json");
+    if ((rc = hc__q_exec(&q, "store curve")) != HC_OK)
         goto fail;
     return hc__commit(db, err);
 
@@ -606,13 +577,16 @@ fail:
 int hc_store_results_get(hc_store *db, int64_t job_id, char **json,
                          hc_error *err)
 {
-    static const char sql[] = "SELECT state, results_json FROM jobs WHERE id = ?";
     *json = NULL;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, job_id);
-    int rc = sqlite3_step(st);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_RESULTS_GET, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
+    rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW) {
         const char *state = (const char *)sqlite3_column_text(st, 0);
@@ -641,33 +615,33 @@ void hc_store_names_free(char **names, size_t count)
     free(names);
 }
 
-/* The cached statement sql over a job's recorded data, with ?1 bound to
+/* The statement stmt over a job's recorded data, with :job_id bound to
  * the job that holds it (job_id or its cached_from): the opening of every
  * curve read.  HC_STORE_ENOTFOUND when the job is missing. */
-static int data_stmt(hc_store *db, int64_t job_id, const char *sql,
-                     sqlite3_stmt **st, hc_error *err)
+static int data_query(hc_store *db, int64_t job_id, hc__stmt_id stmt,
+                      hc__query *q, hc_error *err)
 {
     int64_t data_id;
     int rc = hc__data_job(db, job_id, &data_id, err);
     if (rc != HC_OK)
         return rc;
-    if (!(*st = hc__stmt(db, sql, err)))
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(*st, 1, data_id);
-    return HC_OK;
+    rc = hc__q_open(q, db, stmt, err);
+    hc__q_i64(q, ":job_id", data_id);
+    return rc;
 }
 
 int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
                         size_t *count, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT name FROM curves WHERE job_id = ? ORDER BY name";
     *names = NULL;
     *count = 0;
-    sqlite3_stmt *st;
-    int rc = data_stmt(db, job_id, sql, &st, err);
+    hc__query q;
+    int rc = data_query(db, job_id, HC__STMT_CURVE_LIST, &q, err);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
     if (rc != HC_OK)
         return rc;
+    sqlite3_stmt *st = q.st;
     char **list = NULL;
     size_t n = 0, cap = 0;
     int oom = 0;
@@ -703,17 +677,17 @@ int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
 int hc_store_curve_get(hc_store *db, int64_t job_id, const char *name,
                        char **json, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT json FROM curves WHERE job_id = ? AND name = ?";
     *json = NULL;
     if (!name)
         return hc_error_set(err, HC_EINVAL, "name", "name: missing");
-    sqlite3_stmt *st;
-    int rc = data_stmt(db, job_id, sql, &st, err);
+    hc__query q;
+    int rc = data_query(db, job_id, HC__STMT_CURVE_GET, &q, err);
     if (rc != HC_OK)
         return rc;
-    if ((rc = hc__bind_text(db, st, 2, name, "name", err)) != HC_OK)
+    hc__q_text(&q, ":name", name, "name");
+    if ((rc = hc__q_ready(&q)) != HC_OK)
         return rc;
+    sqlite3_stmt *st = q.st;
     rc = sqlite3_step(st);
     int status = HC_OK;
     if (rc == SQLITE_ROW) {

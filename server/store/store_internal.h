@@ -7,24 +7,84 @@
 
 #include <sqlite3.h>
 
+#include <stdint.h>
+
+#include "store/statements.h"
 #include "store/store.h"
 
-/* Prepared statements kept per connection, keyed by the address of the
- * (static) SQL text.  Enough slots for every statement the store uses. */
-#define HC__STMT_CACHE 48
+/* chunks.c's statements, until it joins the statement list: keyed by the
+ * address of their static SQL text.  It uses 13 of them (room for the
+ * chunk work in progress to add some). */
+#define HC__LEGACY_STMT_CACHE 32
 
 struct hc_store {
     sqlite3 *db;
     char *path;
+    /* One prepared statement per listed statement (statements.h), made on
+     * first use: sized at compile time, it cannot overflow. */
+    sqlite3_stmt *stmts[HC__STMT_COUNT];
     struct {
         const char *sql;
         sqlite3_stmt *stmt;
-    } cache[HC__STMT_CACHE];
+    } legacy[HC__LEGACY_STMT_CACHE];
 };
 
-/* The cached statement for sql (a string literal, compared by address),
- * reset and with bindings cleared; NULL with err filled on failure.  The
- * statement stays owned by the connection. */
+/* ---- the statement idiom --------------------------------------------
+ *
+ *     hc__query q;
+ *     int rc = hc__q_open(&q, db, HC__STMT_JOB_GET, err);
+ *     hc__q_i64(&q, ":id", id);
+ *     if (rc == HC_OK)
+ *         rc = hc__q_ready(&q);       // every bind checked here, once
+ *     ... sqlite3_step(q.st) ...
+ *
+ * The binds are sticky: after the first failure (an unknown name, a bind
+ * SQLite refused, or an open that failed) the others do nothing, and
+ * hc__q_ready / hc__q_exec return that failure.  A name the statement does
+ * not have, and a parameter never bound, are HC_EINTERNAL naming the
+ * statement and the parameter: programming errors, caught by every test
+ * that runs the statement. */
+typedef struct hc__query {
+    hc_store *db;
+    sqlite3_stmt *st;       /* owned by the connection; NULL if open failed */
+    hc__stmt_id id;
+    hc_error *err;
+    int rc;                 /* HC_OK or the first failure */
+    uint64_t bound;         /* bit i-1: parameter i was bound */
+} hc__query;
+
+/* The listed statement id, reset and unbound, into q.  Returns HC_OK or
+ * the status of the failed prepare (also kept in q->rc). */
+int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
+/* hc__begin, then hc__q_open: the opening of every one-statement write.
+ * On failure nothing is left open (rolled back) and the status returned. */
+int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
+
+/* Bind by name (":name").  text/blob with SQLITE_TRANSIENT (text) or
+ * SQLITE_STATIC (blob: the caller keeps it alive until the statement is
+ * stepped); NULL text binds SQL NULL.  field names the value in the error
+ * of a bind SQLite refused (SQLITE_NOMEM, SQLITE_TOOBIG). */
+void hc__q_i64(hc__query *q, const char *name, int64_t v);
+void hc__q_f64(hc__query *q, const char *name, double v);
+void hc__q_null(hc__query *q, const char *name);
+void hc__q_text(hc__query *q, const char *name, const char *text,
+                const char *field);
+void hc__q_blob(hc__query *q, const char *name, const void *data,
+                size_t size, const char *field);
+/* The seven progress parameters (HC__PROGRESS_SET's names), or NULL for
+ * each when p is NULL. */
+void hc__q_progress(hc__query *q, const hc_job_progress *p);
+
+/* HC_OK when every parameter of the statement is bound and no bind
+ * failed; otherwise that status, err filled. */
+int hc__q_ready(hc__query *q);
+/* hc__q_ready, then step until DONE (context names the operation in a
+ * SQLite error) and reset. */
+int hc__q_exec(hc__query *q, const char *context);
+
+/* chunks.c only (see HC__LEGACY_STMT_CACHE): the cached statement for sql
+ * (a string literal, compared by address), reset and unbound; NULL with
+ * err filled on failure. */
 sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err);
 
 /* Fill err from the connection's last SQLite error (context names the
@@ -35,9 +95,9 @@ int hc__sql_error(hc_store *db, const char *context, hc_error *err);
 /* BEGIN IMMEDIATE / COMMIT / ROLLBACK.  rollback never fails (it is the
  * unwinding path) and is a no-op outside a transaction. */
 int hc__begin(hc_store *db, hc_error *err);
-/* hc__begin, then the cached statement for sql into *st: the opening of
- * every one-statement write.  On failure nothing is left open (the
- * transaction is rolled back) and the status is returned. */
+/* chunks.c only, until it joins the statement list (use hc__q_begin):
+ * hc__begin, then the cached statement for sql into *st.  On failure
+ * nothing is left open (rolled back) and the status is returned. */
 int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
                    hc_error *err);
 int hc__commit(hc_store *db, hc_error *err);
@@ -47,7 +107,9 @@ void hc__rollback(hc_store *db);
 int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
                   hc_error *err);
 
-/* Bind the seven fields of p (steps, steps_total, fraction, t_us,
+/* chunks.c only, until it joins the statement list (use hc__q_progress,
+ * hc__q_text, hc__q_blob).
+ * Bind the seven fields of p (steps, steps_total, fraction, t_us,
  * steps_per_s, eta_s, energy_rel_error) to parameters first .. first+6:
  * the job-progress columns, in that order, wherever they are written.
  * SQLITE_OK, or the code of the first bind that failed. */

@@ -87,10 +87,6 @@ static void read_user(sqlite3_stmt *st, hc_user *out)
     out->created_us = sqlite3_column_int64(st, 4);
 }
 
-static const char sql_user_by_name[] =
-    "SELECT id, name, admin, revoked, created_us FROM users WHERE name = ?";
-static const char sql_user_by_id[] =
-    "SELECT id, name, admin, revoked, created_us FROM users WHERE id = ?";
 
 /* Step st (a query of read_user's columns, bound) for its one row: HC_OK
  * with *out filled (when out != NULL); HC_STORE_ENOTFOUND, err untouched,
@@ -115,20 +111,21 @@ static int step_user(hc_store *db, sqlite3_stmt *st, const char *context,
     return status;
 }
 
-/* Look a user up with one of the two statements above. */
-static int user_lookup(hc_store *db, const char *sql, const char *name,
-                       int64_t id, hc_user *out, hc_error *err)
+/* Look a user up by name (when name is not NULL) or by id. */
+static int user_lookup(hc_store *db, const char *name, int64_t id,
+                       hc_user *out, hc_error *err)
 {
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    int rc = HC_OK;
+    hc__query q;
+    int rc = hc__q_open(&q, db, name ? HC__STMT_USER_BY_NAME
+                                     : HC__STMT_USER_BY_ID, err);
     if (name)
-        rc = hc__bind_text(db, st, 1, name, "/name", err);
+        hc__q_text(&q, ":name", name, "/name");
     else
-        sqlite3_bind_int64(st, 1, id);
+        hc__q_i64(&q, ":id", id);
     if (rc == HC_OK)
-        rc = step_user(db, st, "read user", out, err);
+        rc = hc__q_ready(&q);
+    if (rc == HC_OK)
+        rc = step_user(db, q.st, "read user", out, err);
     if (rc == HC_STORE_ENOTFOUND && name)
         return hc_error_set(err, HC_STORE_ENOTFOUND, "/name",
                             "no user named '%s'", name);
@@ -143,13 +140,13 @@ int hc_store_user_get(hc_store *db, const char *name, hc_user *out,
 {
     if (!name)
         return hc_error_set(err, HC_EINVAL, "/name", "/name: missing");
-    return user_lookup(db, sql_user_by_name, name, 0, out, err);
+    return user_lookup(db, name, 0, out, err);
 }
 
 int hc_store_user_get_by_id(hc_store *db, int64_t id, hc_user *out,
                             hc_error *err)
 {
-    return user_lookup(db, sql_user_by_id, NULL, id, out, err);
+    return user_lookup(db, NULL, id, out, err);
 }
 
 /* Inside a transaction: store the hash of a fresh token for user_id and
@@ -157,21 +154,19 @@ int hc_store_user_get_by_id(hc_store *db, int64_t id, hc_user *out,
 static int insert_token(hc_store *db, int64_t user_id,
                         char token_out[HC_TOKEN_HEX_LEN + 1], hc_error *err)
 {
-    static const char sql[] =
-        "INSERT INTO tokens(user_id, hash, created_us) VALUES (?, ?, ?)";
     char token[HC_TOKEN_HEX_LEN + 1];
     int rc = random_token(token, err);
     if (rc != HC_OK)
         return rc;
     char hash[HC_SHA256_HEX_SIZE];
     hc_sha256_hex_of(token, HC_TOKEN_HEX_LEN, hash);
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, user_id);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    if ((rc = hc__bind_text(db, st, 2, hash, "token hash", err)) == HC_OK)
-        rc = hc__exec_stmt(db, st, "insert token", err);
+    hc__query q;
+    rc = hc__q_open(&q, db, HC__STMT_TOKEN_INSERT, err);
+    hc__q_i64(&q, ":user_id", user_id);
+    hc__q_text(&q, ":hash", hash, "token hash");
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    if (rc == HC_OK)
+        rc = hc__q_exec(&q, "insert token");
     if (rc == HC_OK)
         memcpy(token_out, token, sizeof token);
     return rc;
@@ -182,20 +177,18 @@ static int insert_user(hc_store *db, const char *name, bool admin,
                        char token_out[HC_TOKEN_HEX_LEN + 1], hc_user *user_out,
                        hc_error *err)
 {
-    static const char sql[] =
-        "INSERT INTO users(name, admin, revoked, created_us) VALUES (?, ?, 0, ?)";
-    int rc = user_lookup(db, sql_user_by_name, name, 0, NULL, NULL);
+    int rc = user_lookup(db, name, 0, NULL, NULL);
     if (rc == HC_OK)
         return hc_error_set(err, HC_STORE_ECONFLICT, "/name",
                             "/name: a user named '%s' exists already", name);
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
     int64_t now = hc_store_now_us();
-    sqlite3_bind_int(st, 2, admin ? 1 : 0);
-    sqlite3_bind_int64(st, 3, now);
-    if ((rc = hc__bind_text(db, st, 1, name, "/name", err)) == HC_OK)
-        rc = hc__exec_stmt(db, st, "insert user", err);
+    hc__query q;
+    rc = hc__q_open(&q, db, HC__STMT_USER_INSERT, err);
+    hc__q_text(&q, ":name", name, "/name");
+    hc__q_i64(&q, ":admin", admin ? 1 : 0);
+    hc__q_i64(&q, ":now_us", now);
+    if (rc == HC_OK)
+        rc = hc__q_exec(&q, "insert user");
     if (rc != HC_OK)
         return rc;
     int64_t id = sqlite3_last_insert_rowid(db->db);
@@ -235,16 +228,17 @@ int hc_store_user_add(hc_store *db, const char *name, bool admin,
 int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
                        hc_error *err)
 {
-    static const char sql[] =
-        "SELECT id, name, admin, revoked, created_us FROM users ORDER BY name";
     *out = NULL;
     *count = 0;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_USER_LIST, err);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
     hc_user *users = NULL;
     size_t n = 0, cap = 0;
-    int rc;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         if (n == cap) {
             size_t ncap = cap ? 2 * cap : 16;
@@ -272,28 +266,23 @@ int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
 int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
                          hc_error *err)
 {
-    static const char sql_mark[] = "UPDATE users SET revoked = 1 WHERE id = ?";
-    static const char sql_tokens[] = "DELETE FROM tokens WHERE user_id = ?";
     if (!name)
         return hc_error_set(err, HC_EINVAL, "/name", "/name: missing");
     int rc = hc__begin(db, err);
     if (rc != HC_OK)
         return rc;
     hc_user user;
-    rc = user_lookup(db, sql_user_by_name, name, 0, &user, err);
+    rc = user_lookup(db, name, 0, &user, err);
     if (rc != HC_OK)
         goto fail;
-    sqlite3_stmt *st = hc__stmt(db, sql_mark, err);
-    if (!st)
-        goto fail_code;
-    sqlite3_bind_int64(st, 1, user.id);
-    if ((rc = hc__exec_stmt(db, st, "revoke user", err)) != HC_OK)
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_USER_REVOKE, err);
+    hc__q_i64(&q, ":id", user.id);
+    if ((rc = hc__q_exec(&q, "revoke user")) != HC_OK)
         goto fail;
-    st = hc__stmt(db, sql_tokens, err);
-    if (!st)
-        goto fail_code;
-    sqlite3_bind_int64(st, 1, user.id);
-    if ((rc = hc__exec_stmt(db, st, "delete tokens", err)) != HC_OK)
+    hc__q_open(&q, db, HC__STMT_TOKENS_DELETE, err);
+    hc__q_i64(&q, ":user_id", user.id);
+    if ((rc = hc__q_exec(&q, "delete tokens")) != HC_OK)
         goto fail;
     rc = hc__commit(db, err);
     if (rc == HC_OK && out) {
@@ -302,8 +291,6 @@ int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
     }
     return rc;
 
-fail_code:
-    rc = err ? err->code : HC_EIO;
 fail:
     hc__rollback(db);
     return rc;
@@ -320,7 +307,7 @@ int hc_store_token_new(hc_store *db, const char *name,
     if (rc != HC_OK)
         return rc;
     hc_user user;
-    rc = user_lookup(db, sql_user_by_name, name, 0, &user, err);
+    rc = user_lookup(db, name, 0, &user, err);
     if (rc == HC_OK && user.revoked)
         rc = hc_error_set(err, HC_STORE_ECONFLICT, "/name",
                           "user '%s' is revoked", name);
@@ -336,10 +323,6 @@ int hc_store_token_new(hc_store *db, const char *name,
 int hc_store_authenticate(hc_store *db, const char *token, hc_user *out,
                           hc_error *err)
 {
-    static const char sql[] =
-        "SELECT u.id, u.name, u.admin, u.revoked, u.created_us "
-        "FROM tokens t JOIN users u ON u.id = t.user_id "
-        "WHERE t.hash = ? AND u.revoked = 0";
     /* The format check keeps junk away from the hash and the query; the
      * message is the same whatever was wrong. */
     int well_formed = token && strlen(token) == HC_TOKEN_HEX_LEN;
@@ -350,12 +333,13 @@ int hc_store_authenticate(hc_store *db, const char *token, hc_user *out,
         return hc_error_set(err, HC_STORE_EUNAUTHORIZED, NULL, "invalid token");
     char hash[HC_SHA256_HEX_SIZE];
     hc_sha256_hex_of(token, HC_TOKEN_HEX_LEN, hash);
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    int rc = hc__bind_text(db, st, 1, hash, "token hash", err);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_TOKEN_AUTHENTICATE, err);
+    hc__q_text(&q, ":hash", hash, "token hash");
     if (rc == HC_OK)
-        rc = step_user(db, st, "authenticate", out, err);
+        rc = hc__q_ready(&q);
+    if (rc == HC_OK)
+        rc = step_user(db, q.st, "authenticate", out, err);
     if (rc == HC_STORE_ENOTFOUND)
         return hc_error_set(err, HC_STORE_EUNAUTHORIZED, NULL, "invalid token");
     return rc;
@@ -365,14 +349,16 @@ int hc_store_bootstrap(hc_store *db, const char *admin_name, bool *created,
                        char token_out[HC_TOKEN_HEX_LEN + 1], hc_user *user_out,
                        hc_error *err)
 {
-    static const char sql_count[] = "SELECT count(*) FROM users";
     *created = false;
     int rc = hc_store_user_name_check(admin_name, "admin_name", err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st;
-    if ((rc = hc__begin_stmt(db, sql_count, &st, err)) != HC_OK)
+    hc__query q;
+    if ((rc = hc__q_begin(&q, db, HC__STMT_USER_COUNT, err)) != HC_OK)
         return rc;
+    if ((rc = hc__q_ready(&q)) != HC_OK)
+        goto fail;
+    sqlite3_stmt *st = q.st;
     int64_t users = -1;
     if (sqlite3_step(st) == SQLITE_ROW)
         users = sqlite3_column_int64(st, 0);

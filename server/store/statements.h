@@ -1,0 +1,157 @@
+/* hertzchain — every cached statement of the store, by name.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * One X-macro list, X(NAME, SQL), from which the statement ids
+ * (HC__STMT_NAME) and the size of each connection's statement cache
+ * (HC__STMT_COUNT) are generated: a statement that is not listed cannot be
+ * run through the cache, and the cache cannot overflow.  Parameters are
+ * named (:name) and bound by name through hc__q_* (store_internal.h),
+ * which fails loudly — an internal error naming the statement and the
+ * parameter — on a name the statement does not have, on a failed bind,
+ * and on a parameter left unbound.  A parameter means one thing in one
+ * statement; the same value keeps the same name across statements
+ * (:id, :job_id, :owner_id, :now_us, :state, …).
+ *
+ * Adding a statement: a row here (in the section of its source file), then
+ * hc__q_open(&q, db, HC__STMT_NAME, err) where it runs.
+ */
+#ifndef HC_STORE_STATEMENTS_H
+#define HC_STORE_STATEMENTS_H
+
+/* The columns read_job (jobs_table.c) reads, in its order. */
+#define HC__JOB_COLUMNS                                                       \
+    "j.id, j.owner_id, u.name, j.name, j.state, j.created_us, j.started_us, " \
+    "j.finished_us, j.spec_hash, j.cache, j.size, j.cached_from, "            \
+    "j.error_code, j.error, j.steps, j.steps_total, j.fraction, j.t_us, "     \
+    "j.steps_per_s, j.eta_s, j.energy_rel_error, "                            \
+    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1)"
+#define HC__JOB_FROM " FROM jobs j JOIN users u ON u.id = j.owner_id "
+#define HC__USER_COLUMNS "id, name, admin, revoked, created_us"
+
+/* The seven job-progress columns and their parameters (hc__q_progress). */
+#define HC__PROGRESS_SET                                                      \
+    "steps = :steps, steps_total = :steps_total, fraction = :fraction,"      \
+    " t_us = :t_us, steps_per_s = :steps_per_s, eta_s = :eta_s,"             \
+    " energy_rel_error = :energy_rel_error"
+
+/* db.c: transactions and the schema version. */
+#define HC__DB_STATEMENTS(X)                                                  \
+    X(BEGIN, "BEGIN IMMEDIATE")                                               \
+    X(COMMIT, "COMMIT")                                                       \
+    X(SCHEMA_VERSION,                                                         \
+      "SELECT coalesce(max(version), 0) FROM schema_migrations")
+
+/* users.c: users and tokens. */
+#define HC__USERS_STATEMENTS(X)                                               \
+    X(USER_BY_NAME,                                                           \
+      "SELECT " HC__USER_COLUMNS " FROM users WHERE name = :name")            \
+    X(USER_BY_ID, "SELECT " HC__USER_COLUMNS " FROM users WHERE id = :id")    \
+    X(USER_INSERT,                                                            \
+      "INSERT INTO users(name, admin, revoked, created_us)"                   \
+      " VALUES (:name, :admin, 0, :now_us)")                                  \
+    X(USER_LIST, "SELECT " HC__USER_COLUMNS " FROM users ORDER BY name")      \
+    X(USER_COUNT, "SELECT count(*) FROM users")                               \
+    X(USER_REVOKE, "UPDATE users SET revoked = 1 WHERE id = :id")             \
+    X(TOKEN_INSERT,                                                           \
+      "INSERT INTO tokens(user_id, hash, created_us)"                         \
+      " VALUES (:user_id, :hash, :now_us)")                                   \
+    X(TOKENS_DELETE, "DELETE FROM tokens WHERE user_id = :user_id")           \
+    X(TOKEN_AUTHENTICATE,                                                     \
+      "SELECT u.id, u.name, u.admin, u.revoked, u.created_us"                 \
+      " FROM tokens t JOIN users u ON u.id = t.user_id"                       \
+      " WHERE t.hash = :hash AND u.revoked = 0")
+
+/* jobs_table.c: jobs, their results and curves. */
+#define HC__JOBS_STATEMENTS(X)                                                \
+    X(JOB_INSERT,                                                             \
+      "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache," \
+      " size, spec_json) VALUES (:owner_id, :name, 'queued', :now_us,"       \
+      " :spec_hash, :cache, :size, :spec_json)")                              \
+    /* The results and the final progress are copied (small); the rows    \
+     * and curves are read through cached_from. */                            \
+    X(JOB_INSERT_CACHED,                                                      \
+      "INSERT INTO jobs(owner_id, name, state, created_us, started_us,"       \
+      " finished_us, spec_hash, cache, size, cached_from, steps, steps_total," \
+      " fraction, t_us, steps_per_s, eta_s, energy_rel_error, spec_json,"     \
+      " results_json) "                                                       \
+      "SELECT :owner_id, :name, 'succeeded', :now_us, :now_us, :now_us,"      \
+      " :spec_hash, 1, :size, id, steps, steps_total, fraction, t_us, 0, 0,"  \
+      " energy_rel_error, :spec_json, results_json"                           \
+      " FROM jobs WHERE id = :from_id AND state = 'succeeded'")               \
+    X(JOB_FIND_CACHED,                                                        \
+      "SELECT id FROM jobs WHERE spec_hash = :spec_hash"                      \
+      " AND state = 'succeeded' AND cached_from IS NULL"                      \
+      " ORDER BY id DESC LIMIT 1")                                            \
+    X(JOB_GET, "SELECT " HC__JOB_COLUMNS HC__JOB_FROM "WHERE j.id = :id")     \
+    X(JOB_GET_WITH_SPEC,                                                      \
+      "SELECT " HC__JOB_COLUMNS ", j.spec_json" HC__JOB_FROM                  \
+      "WHERE j.id = :id")                                                     \
+    /* Walks the rowid downwards from the cursor and filters: pages are   \
+     * small and the newest jobs come first.  :owner_id 0 is everyone's,  \
+     * a NULL :state every state. */                                          \
+    X(JOB_LIST,                                                               \
+      "SELECT " HC__JOB_COLUMNS HC__JOB_FROM                                  \
+      "WHERE j.id < :cursor AND (:owner_id = 0 OR j.owner_id = :owner_id)"    \
+      " AND (:state IS NULL OR j.state = :state)"                             \
+      " ORDER BY j.id DESC LIMIT :limit")                                     \
+    X(JOB_COUNT_BY_STATE,                                                     \
+      "SELECT state, count(*) FROM jobs"                                      \
+      " WHERE (:owner_id = 0 OR owner_id = :owner_id) GROUP BY state")        \
+    X(JOB_QUEUED_COUNT,                                                       \
+      "SELECT count(*) FROM jobs WHERE owner_id = :owner_id"                  \
+      " AND state = 'queued'")                                                \
+    X(JOB_IDS_IN_STATE,                                                       \
+      "SELECT id, owner_id FROM jobs WHERE state = :state ORDER BY id")       \
+    X(JOB_START,                                                              \
+      "UPDATE jobs SET state = 'running',"                                    \
+      " started_us = coalesce(started_us, :now_us)"                           \
+      " WHERE id = :id AND state = 'queued'")                                 \
+    X(JOB_CANCEL_QUEUED,                                                      \
+      "UPDATE jobs SET state = 'cancelled', finished_us = :now_us"            \
+      " WHERE id = :id AND state = 'queued'")                                 \
+    X(JOB_REQUEUE,                                                            \
+      "UPDATE jobs SET state = 'queued', steps_per_s = 0"                     \
+      " WHERE id = :id AND state = 'running'")                                \
+    /* A NULL progress parameter keeps the stored value. */                   \
+    X(JOB_FINISH,                                                             \
+      "UPDATE jobs SET state = :state, finished_us = :now_us,"                \
+      " results_json = :results_json, error_code = :error_code,"              \
+      " error = :error,"                                                      \
+      " steps = coalesce(:steps, steps),"                                     \
+      " steps_total = coalesce(:steps_total, steps_total),"                   \
+      " fraction = coalesce(:fraction, fraction),"                            \
+      " t_us = coalesce(:t_us, t_us),"                                        \
+      " steps_per_s = coalesce(:steps_per_s, steps_per_s),"                   \
+      " eta_s = coalesce(:eta_s, eta_s),"                                     \
+      " energy_rel_error = coalesce(:energy_rel_error, energy_rel_error)"     \
+      " WHERE id = :id AND state = 'running'")                                \
+    X(JOB_CHECKPOINT_DELETE,                                                  \
+      "DELETE FROM checkpoints WHERE job_id = :job_id")                       \
+    X(JOB_DATA_ID,                                                            \
+      "SELECT coalesce(cached_from, id) FROM jobs WHERE id = :job_id")        \
+    X(JOB_RESULTS_GET,                                                        \
+      "SELECT state, results_json FROM jobs WHERE id = :job_id")              \
+    X(CURVE_PUT,                                                              \
+      "INSERT OR REPLACE INTO curves(job_id, name, json)"                     \
+      " VALUES (:job_id, :name, :json)")                                      \
+    X(CURVE_LIST,                                                             \
+      "SELECT name FROM curves WHERE job_id = :job_id ORDER BY name")         \
+    X(CURVE_GET,                                                              \
+      "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")
+
+/* Every listed statement.  sweeps.c (HC__SWEEPS_STATEMENTS) and chunks.c
+ * join here when they move to the idiom. */
+#define HC__STORE_STATEMENTS(X)                                               \
+    HC__DB_STATEMENTS(X)                                                      \
+    HC__USERS_STATEMENTS(X)                                                   \
+    HC__JOBS_STATEMENTS(X)
+
+typedef enum hc__stmt_id {
+#define HC__STMT_ENUM(name, sql) HC__STMT_##name,
+    HC__STORE_STATEMENTS(HC__STMT_ENUM)
+#undef HC__STMT_ENUM
+    HC__STMT_COUNT
+} hc__stmt_id;
+
+#endif

@@ -569,24 +569,14 @@ static int migrate(hc_store *db, hc_error *err)
                               msg ? msg : "error");
             goto fail;
         }
-        sqlite3_stmt *ins = NULL;
-        if (sqlite3_prepare_v2(db->db,
-                               "INSERT INTO schema_migrations(version, name, "
-                               "applied_us) VALUES (?, ?, ?)",
-                               -1, &ins, NULL) != SQLITE_OK) {
-            rc = hc__sql_error(db, "record migration", err);
+        /* Prepared now that the migrations made schema_migrations. */
+        hc__query q;
+        hc__q_open(&q, db, HC__STMT_MIGRATION_RECORD, err);
+        hc__q_i64(&q, ":version", v);
+        hc__q_text(&q, ":name", m->name, "migration name");
+        hc__q_i64(&q, ":now_us", hc_store_now_us());
+        if ((rc = hc__q_exec(&q, "record migration")) != HC_OK)
             goto fail;
-        }
-        sqlite3_bind_int(ins, 1, v);
-        sqlite3_bind_int64(ins, 3, hc_store_now_us());
-        int done = sqlite3_bind_text(ins, 2, m->name, -1, SQLITE_STATIC)
-                           == SQLITE_OK
-                       ? sqlite3_step(ins) : SQLITE_ERROR;
-        sqlite3_finalize(ins);
-        if (done != SQLITE_DONE) {
-            rc = hc__sql_error(db, "record migration", err);
-            goto fail;
-        }
     }
     return hc__commit(db, err);
 

@@ -40,7 +40,10 @@
     X(BEGIN, "BEGIN IMMEDIATE")                                               \
     X(COMMIT, "COMMIT")                                                       \
     X(SCHEMA_VERSION,                                                         \
-      "SELECT coalesce(max(version), 0) FROM schema_migrations")
+      "SELECT coalesce(max(version), 0) FROM schema_migrations")            \
+    X(MIGRATION_RECORD,                                                       \
+      "INSERT INTO schema_migrations(version, name, applied_us)"              \
+      " VALUES (:version, :name, :now_us)")
 
 /* users.c: users and tokens. */
 #define HC__USERS_STATEMENTS(X)                                               \

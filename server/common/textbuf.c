@@ -3,6 +3,7 @@
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  */
 #include "common/textbuf.h"
+#include "common/text_safe.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -86,9 +87,16 @@ bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
 
 bool hc__textbuf_csv_cell(hc__textbuf *b, const char *s)
 {
-    if (!strpbrk(s, ",\"\r\n"))
+    /* A text cell a spreadsheet would evaluate (=, +, -, @, TAB, CR first,
+     * not a number) is led by "'": sweep axis labels and values come from
+     * the request, so "=HYPERLINK(...)" must stay text (issue 12). */
+    bool guard = hc_csv_cell_needs_guard(s);
+    if (!strpbrk(s, ",\"\r\n")) {
+        if (guard)
+            hc__textbuf_append(b, "'", 1);
         return hc__textbuf_puts(b, s);
-    hc__textbuf_append(b, "\"", 1);
+    }
+    hc__textbuf_append(b, guard ? "\"'" : "\"", guard ? 2 : 1);
     for (const char *c = s; *c; c++) {
         const char *q = strchr(c, '"');
         size_t run = q ? (size_t)(q - c) : strlen(c);

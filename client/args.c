@@ -27,15 +27,18 @@ static bool take_global(hc__cli *cli, const char *arg, const char *value,
         cli->quiet = true;
     } else if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0) {
         cli->help = true;
-    } else if (strcmp(arg, "--server") == 0 || strcmp(arg, "--token") == 0) {
+    } else if (strcmp(arg, "--server") == 0 || strcmp(arg, "--token") == 0 ||
+               strcmp(arg, "--cacert") == 0) {
         if (!value) {
             *rc = hc__usage(cli, "%s needs a value", arg);
             return true;
         }
         if (arg[2] == 's')
             cli->server_arg = value;
-        else
+        else if (arg[2] == 't')
             cli->token_arg = value;
+        else
+            cli->cacert_arg = value;
         *used_value = true;
     } else {
         *is_global = false;

@@ -50,6 +50,7 @@ typedef struct hc__cli {
     const char *token_source; /* "--token", "HERTZCHAIN_TOKEN", a path, or NULL */
     const char *server_arg; /* raw --server value (borrowed from argv) */
     const char *token_arg;  /* raw --token value (borrowed from argv) */
+    const char *cacert_arg; /* raw --cacert value (borrowed from argv) */
     bool json;              /* --json: machine output on stdout */
     bool quiet;             /* -q: no progress bar */
     bool help;              /* --help seen */

@@ -259,7 +259,18 @@ hc__http *hc__cli_http(hc__cli *cli)
     if (hc__config_resolve(cli) != 0)
         return NULL;
     cli->http = hc__http_new(cli->server, cli->token);
-    if (!cli->http)
+    if (!cli->http) {
         hc__failf(cli, HC__EXIT_SERVER, "cannot start libcurl (out of memory?)");
+        return NULL;
+    }
+    /* --cacert FILE, else HERTZCHAIN_CACERT: the CA of a server whose
+     * certificate is self-signed (README, "TLS"). */
+    const char *ca = cli->cacert_arg;
+    if (!ca || !*ca)
+        ca = getenv("HERTZCHAIN_CACERT");
+    if (ca && *ca && !hc__http_set_cacert(cli->http, ca)) {
+        hc__failf(cli, HC__EXIT_SERVER, "out of memory");
+        return NULL;
+    }
     return cli->http;
 }

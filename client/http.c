@@ -28,6 +28,7 @@ struct hc__http {
     CURL *curl;
     char *base;
     char *auth_header;      /* "Authorization: Bearer …" or NULL */
+    char *cacert;           /* CA file to trust (https), or NULL */
     char errbuf[CURL_ERROR_SIZE];
 };
 
@@ -96,10 +97,18 @@ fail:
     return NULL;
 }
 
+bool hc__http_set_cacert(hc__http *h, const char *path)
+{
+    free(h->cacert);
+    h->cacert = path ? strdup(path) : NULL;
+    return !path || h->cacert;
+}
+
 void hc__http_free(hc__http *h)
 {
     if (!h)
         return;
+    free(h->cacert);
     free(h->auth_header);
     free(h->base);
     curl_easy_cleanup(h->curl);
@@ -204,6 +213,10 @@ static int prepare(hc__http *h, const char *method, const char *path,
     curl_easy_setopt(h->curl, CURLOPT_USERAGENT, "hertzchain/" HC_VERSION);
     curl_easy_setopt(h->curl, CURLOPT_PROTOCOLS_STR, "http,https");
     curl_easy_setopt(h->curl, CURLOPT_FOLLOWLOCATION, 0L);
+    /* https: the peer and its name are always verified; --cacert only
+     * says which CA to trust (never "trust anything"). */
+    if (h->cacert)
+        curl_easy_setopt(h->curl, CURLOPT_CAINFO, h->cacert);
     curl_easy_setopt(h->curl, CURLOPT_ACCEPT_ENCODING, "");
     struct curl_slist *list = NULL, *next;
     if (h->auth_header) {

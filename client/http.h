@@ -25,6 +25,11 @@
  * hc__http_free. */
 hc__http *hc__http_new(const char *base_url, const char *token);
 
+/* Trust the CA certificates of the PEM file path (for a server with a
+ * self-signed certificate) instead of the system's; copied.  False on
+ * allocation failure. */
+bool hc__http_set_cacert(hc__http *h, const char *path);
+
 /* Free a handle; accepts NULL. */
 void hc__http_free(hc__http *h);
 

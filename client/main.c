@@ -54,8 +54,12 @@ static const char global_help[] =
     "Global options (before or after the command):\n"
     "  --server URL   the server (else HERTZCHAIN_URL, else " HC__DEFAULT_SERVER ")\n"
     "  --token T      the bearer token (else HERTZCHAIN_TOKEN, else the file\n"
-    "                 $XDG_CONFIG_HOME/hertzchain/token or\n"
-    "                 ~/.config/hertzchain/token that hertzchaind writes)\n"
+    "                 hertzchaind wrote for this server's address,\n"
+    "                 ~/.config/hertzchain/tokens/HOST_PORT, else\n"
+    "                 ~/.config/hertzchain/token; $XDG_CONFIG_HOME for\n"
+    "                 ~/.config when set)\n"
+    "  --cacert FILE  trust this CA (PEM) for an https:// server, e.g. a\n"
+    "                 self-signed certificate (else HERTZCHAIN_CACERT)\n"
     "  --json         machine output (JSON) on stdout\n"
     "  -q, --quiet    no progress bar\n"
     "  -h, --help     help of the command\n"
@@ -109,14 +113,15 @@ static bool asks_help(int argc, char **argv)
 static int run(hc__cli *cli, int argc, char **argv)
 {
     /* Global options before the command: everything up to the first word
-     * that is not an option or the value of --server/--token. */
+     * that is not an option or the value of --server/--token/--cacert. */
     int k = 1;
     while (k < argc && argv[k][0] == '-' && strcmp(argv[k], "-") != 0) {
         if (strcmp(argv[k], "--version") == 0) {
             printf("hertzchain %s\n", HC_VERSION);
             return 0;
         }
-        if (strcmp(argv[k], "--server") == 0 || strcmp(argv[k], "--token") == 0)
+        if (strcmp(argv[k], "--server") == 0 ||
+            strcmp(argv[k], "--token") == 0 || strcmp(argv[k], "--cacert") == 0)
             k++;
         k++;
     }

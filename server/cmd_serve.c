@@ -37,6 +37,9 @@ typedef struct serve_args {
     double checkpoint_every_s;   /* 0: default */
     bool example;                /* --example: the README's main job */
     bool init;                   /* --init: make a new database */
+    bool metrics_public;         /* --metrics-public */
+    const char *tls_cert;        /* --tls-cert FILE (PEM) */
+    const char *tls_key;         /* --tls-key FILE (PEM) */
     unsigned max_connections;    /* 0: HC_HTTP_MAX_CONNECTIONS */
     unsigned max_per_address;    /* 0: HC_HTTP_MAX_PER_ADDRESS */
     double header_timeout_s;     /* 0: HC_HTTP_HEADER_TIMEOUT_S */
@@ -54,6 +57,8 @@ static void serve_usage(FILE *out)
             "[--max-connections-per-address N]\n"
             "                         [--header-timeout S] [--body-timeout "
             "S]\n"
+            "                         [--tls-cert FILE --tls-key FILE] "
+            "[--metrics-public] [--init]\n"
             "\n"
             "  --listen HOST:PORT   numeric address to listen on (default "
             "127.0.0.1:8080;\n"
@@ -93,6 +98,12 @@ static void serve_usage(FILE *out)
             "missing --db is an\n"
             "                       error, while the default path is created "
             "on first use\n"
+            "  --tls-cert FILE      serve HTTPS with this PEM certificate "
+            "(chain) ...\n"
+            "  --tls-key FILE       ... and its PEM private key (both or "
+            "neither)\n"
+            "  --metrics-public     serve /metrics without a token (default: "
+            "an admin's token)\n"
             "  --example            on a database without jobs, run the "
             "paper's steel-grain/\n"
             "                       rubber-wall chain and print where to "
@@ -165,6 +176,14 @@ static int parse_args(int argc, char **argv, serve_args *a)
             a->example = true;
         } else if (strcmp(argv[i], "--init") == 0) {
             a->init = true;
+        } else if (strcmp(argv[i], "--metrics-public") == 0) {
+            a->metrics_public = true;
+        } else if ((v = option_value(argc, argv, &i, "--tls-cert",
+                                     &missing))) {
+            a->tls_cert = v;
+        } else if ((v = option_value(argc, argv, &i, "--tls-key",
+                                     &missing))) {
+            a->tls_key = v;
         } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             serve_usage(stdout);
             return HC_EXIT_OK;
@@ -320,6 +339,38 @@ static void tighten_mode(const char *db_path)
     }
 }
 
+/* The whole of a small file (a PEM key or certificate) as a string, or
+ * NULL with a message naming the flag. */
+static char *read_pem(const char *flag, const char *path)
+{
+    FILE *f = fopen(path, "re");
+    if (!f) {
+        fprintf(stderr, "hertzchaind serve: %s %s: %s\n", flag, path,
+                strerror(errno));
+        return NULL;
+    }
+    const size_t max = (size_t)1 << 20;
+    char *buf = malloc(max + 1);
+    size_t n = buf ? fread(buf, 1, max + 1, f) : 0;
+    fclose(f);
+    if (!buf || n == 0 || n > max || !strstr(buf, "-----BEGIN ")) {
+        fprintf(stderr, "hertzchaind serve: %s %s: %s\n", flag, path,
+                !buf ? "out of memory"
+                : n > max ? "larger than 1 MiB: not a PEM file"
+                          : "not a PEM file (no -----BEGIN line)");
+        free(buf);
+        return NULL;
+    }
+    buf[n] = '\0';
+    return buf;
+}
+
+/* Whether a --listen address is on the loopback interface. */
+static bool is_loopback(const char *listen)
+{
+    return strncmp(listen, "127.", 4) == 0 || strncmp(listen, "[::1]", 5) == 0;
+}
+
 /* Whether path is a folder. */
 static bool is_dir(const char *path)
 {
@@ -384,6 +435,11 @@ int hc_cmd_serve(int argc, char **argv)
     if (rc >= 0)
         return rc;
 
+    if (!a.tls_cert != !a.tls_key) {
+        fprintf(stderr, "hertzchaind serve: --tls-cert and --tls-key go "
+                        "together\n");
+        return HC_EXIT_USAGE;
+    }
     /* Every file and folder this daemon creates (the database, its -wal
      * and -shm, token files) is for this account only. */
     umask(077);
@@ -458,6 +514,12 @@ int hc_cmd_serve(int argc, char **argv)
         goto fail_db;
     }
 
+    char *cert_pem = NULL, *key_pem = NULL;
+    if (a.tls_cert && (!(cert_pem = read_pem("--tls-cert", a.tls_cert)) ||
+                       !(key_pem = read_pem("--tls-key", a.tls_key)))) {
+        exit_code = HC_EXIT_USAGE;
+        goto fail_pool;
+    }
     hc_http_config hc = {
         .listen = a.listen,
         .db_path = db_path,
@@ -468,8 +530,15 @@ int hc_cmd_serve(int argc, char **argv)
         .max_per_address = a.max_per_address,
         .header_timeout_s = a.header_timeout_s,
         .body_timeout_s = a.body_timeout_s,
+        .tls_cert_pem = cert_pem,
+        .tls_key_pem = key_pem,
+        .metrics_public = a.metrics_public,
     };
     hc_http_server *srv = hc_http_server_new(&hc, &err);
+    if (key_pem)
+        memset(key_pem, 0, strlen(key_pem));   /* MHD has its own copy */
+    free(key_pem);
+    free(cert_pem);
     if (!srv) {
         fprintf(stderr, "hertzchaind serve: %s\n", err.message);
         exit_code = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
@@ -484,6 +553,15 @@ int hc_cmd_serve(int argc, char **argv)
     printf("hertzchaind %s: database %s, %d worker%s, web %s\n", HC_VERSION,
            db_path, st.workers, st.workers == 1 ? "" : "s",
            hc.web_dir ? hc.web_dir : "(none)");
+    if (!is_loopback(a.listen) && !a.tls_cert)
+        fprintf(stderr,
+                "hertzchaind serve: WARNING: listening on %s beyond loopback "
+                "without TLS: tokens, specs and results cross the network in "
+                "clear text, and anyone on the path can read them and take "
+                "over accounts with a token they saw. Serve HTTPS "
+                "(--tls-cert/--tls-key) or put a TLS reverse proxy in front "
+                "and listen on 127.0.0.1 (README, \"TLS\").\n",
+                a.listen);
     printf("listening on %s\n", hc_http_server_url(srv));
     fflush(stdout);
     if (a.example)

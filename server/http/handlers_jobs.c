@@ -28,6 +28,7 @@ static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     hc__job_overlay_live(rq->srv, &job);
+    hc__job_hide_foreign_source(rq->db, &job);
     size_t len;
     char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
@@ -115,6 +116,7 @@ enum MHD_Result hc__handle_job_list(hc__request *rq)
     json_t *arr = json_array();
     for (size_t i = 0; i < count; i++) {
         hc__job_overlay_live(rq->srv, &jobs[i]);
+        hc__job_hide_foreign_source(rq->db, &jobs[i]);
         json_array_append_new(arr, hc__job_to_json(&jobs[i], false));
     }
     hc_job_list_free(jobs, count);
@@ -129,6 +131,7 @@ enum MHD_Result hc__handle_job_get(hc__request *rq)
     hc_job job;
     if (!hc__job_load_visible(rq, true, &job, &ret))
         return ret;
+    hc__job_hide_foreign_source(rq->db, &job);
     size_t len;
     char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);

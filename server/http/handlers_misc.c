@@ -45,6 +45,19 @@ enum MHD_Result hc__handle_analyses(hc__request *rq)
 
 enum MHD_Result hc__handle_metrics(hc__request *rq)
 {
+    /* Job counts, users' activity and request rates are the operator's
+     * business: an admin token unless the operator opened them (for a
+     * scraper on a trusted network). */
+    if (!rq->srv->metrics_public) {
+        enum MHD_Result ret;
+        if (!hc__authenticate(rq, &ret))
+            return ret;
+        if (!rq->user.admin)
+            return hc__reply_error(rq, 403, "forbidden", NULL,
+                                   "/metrics needs an administrator's token "
+                                   "(or a daemon started with "
+                                   "--metrics-public)");
+    }
     hc_pool_stats st;
     hc_pool_stats_get(rq->srv->pool, &st);
     int64_t counts[HC_JOB_STATE_COUNT];

@@ -110,6 +110,9 @@ struct hc_http_server {
     hc__metrics *metrics;
     hc__log_limiter *log;          /* repeated lines summarised */
     hc__conn_guard *guard;         /* connection cap and deadlines */
+    struct hc__auth_limiter *auth_limit;   /* failed tokens per address */
+    bool metrics_public;           /* /metrics without a token */
+    bool tls;                      /* serving HTTPS */
     size_t nroutes;
     /* Event streams (sse.c): every open one is on this list; the pump
      * thread resumes a suspended one when its job changed.  lock guards
@@ -321,6 +324,15 @@ bool hc__bearer_token(const char *header, char *token, size_t len);
 /* Authenticate rq (its Authorization header against the store); fills
  * rq->user.  Returns true, or replies 401 and returns false. */
 bool hc__authenticate(hc__request *rq, enum MHD_Result *ret);
+
+/* Failed authentications per client address (auth.c): a bucket of
+ * HC_AUTH_BURST failures refilled at HC_AUTH_PER_MINUTE a minute; an
+ * address with an empty bucket gets 429 with Retry-After, without its
+ * token being looked at, until the bucket refills. */
+#define HC_AUTH_BURST 10
+#define HC_AUTH_PER_MINUTE 10
+struct hc__auth_limiter *hc__auth_limiter_new(void);
+void hc__auth_limiter_free(struct hc__auth_limiter *l);   /* accepts NULL */
 
 /* Fill *u with the authenticated caller (rq->user) as the pool and the
  * store want it. */

@@ -27,10 +27,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
+#include "common/unconst.h"
 #include "http/handlers.h"
 
 /* A body that keeps coming after it passed the cap (chunked, no
@@ -257,6 +259,32 @@ static bool content_length(struct MHD_Connection *conn, unsigned long long *n)
     return cl[0] != '\0' && *end == '\0' && errno == 0;
 }
 
+/* MHD_get_connection_values' iterator: count the Content-Length headers
+ * and whether their values differ (req smuggling: two parsers of the same
+ * bytes must never disagree on where the body ends). */
+typedef struct cl_count {
+    unsigned n;
+    bool differ;
+    bool chunked;
+    const char *first;
+} cl_count;
+
+static enum MHD_Result count_cl(void *cls, enum MHD_ValueKind kind,
+                                const char *key, const char *value)
+{
+    (void)kind;
+    cl_count *c = cls;
+    if (strcasecmp(key, MHD_HTTP_HEADER_CONTENT_LENGTH) == 0) {
+        if (c->n++ == 0)
+            c->first = value;
+        else if (strcmp(c->first ? c->first : "", value ? value : "") != 0)
+            c->differ = true;
+    } else if (strcasecmp(key, MHD_HTTP_HEADER_TRANSFER_ENCODING) == 0) {
+        c->chunked = true;
+    }
+    return MHD_YES;
+}
+
 /* MHD's access handler: called once with the headers, once per body piece,
  * and once more at the end of the body. */
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
@@ -285,6 +313,22 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn,
         hc__routes(&nroutes);
         rq->metric_route = HC_METRIC_UNMATCHED(nroutes);
         *con_cls = rq;
+        /* A body whose length two headers state differently (or a length
+         * beside chunked encoding) is refused before any of it is read. */
+        cl_count cl = {0};
+        MHD_get_connection_values(conn, MHD_HEADER_KIND, count_cl, &cl);
+        if (cl.differ || (cl.n && cl.chunked)) {
+            struct MHD_Response *resp = hc__error_response(
+                "bad_request", NULL,
+                cl.differ ? "conflicting Content-Length headers"
+                          : "Content-Length together with "
+                            "Transfer-Encoding");
+            if (!resp)
+                return MHD_NO;
+            MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION,
+                                    "close");
+            return hc__reply(rq, 400, resp);
+        }
         /* The cap is checked before a single body byte is read. */
         unsigned long long declared;
         if (content_length(conn, &declared) && declared > HC_HTTP_BODY_MAX) {
@@ -378,9 +422,13 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
         .body_timeout_s = cfg->body_timeout_s > 0 ? cfg->body_timeout_s
                                                   : HC_HTTP_BODY_TIMEOUT_S,
     };
+    srv->tls = cfg->tls_cert_pem && cfg->tls_key_pem;
+    srv->metrics_public = cfg->metrics_public;
+    limits.tls = srv->tls;
     unsigned per_address =
         cfg->max_per_address ? cfg->max_per_address : HC_HTTP_MAX_PER_ADDRESS;
     if (!(srv->log = hc__log_limiter_new(stderr)) ||
+        !(srv->auth_limit = hc__auth_limiter_new()) ||
         !(srv->guard = hc__conn_guard_new(&limits, srv->log))) {
         hc_error_set(err, HC_ENOMEM, NULL, "cannot start the connection "
                                            "guard");
@@ -399,7 +447,17 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
     if (srv->listen_fd < 0)
         goto fail_dbs;
     srv->port = bound_port(srv->listen_fd);
-    snprintf(srv->url, sizeof srv->url, "http://%s:%u", host, srv->port);
+    snprintf(srv->url, sizeof srv->url, "%s://%s:%u",
+             srv->tls ? "https" : "http", host, srv->port);
+    /* TLS (GnuTLS inside libmicrohttpd): the key and certificate are
+     * given as PEM text; MHD copies what it needs at start. */
+    struct MHD_OptionItem tls_opts[] = {
+        {MHD_OPTION_HTTPS_MEM_KEY, 0, hc__unconst(cfg->tls_key_pem)},
+        {MHD_OPTION_HTTPS_MEM_CERT, 0, hc__unconst(cfg->tls_cert_pem)},
+        {MHD_OPTION_END, 0, NULL},
+    };
+    if (!srv->tls)
+        tls_opts[0].option = MHD_OPTION_END;
 
     /* A small pool of epoll threads serves every connection; an event
      * stream with nothing to send suspends its connection instead of
@@ -412,7 +470,7 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
                          limits.max_connections / 4 + 64 * HC_HTTP_THREADS;
     srv->daemon = MHD_start_daemon(
         MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
-            MHD_USE_ERROR_LOG,
+            MHD_USE_ERROR_LOG | (srv->tls ? MHD_USE_TLS : 0),
         0, NULL, NULL, on_request, srv,
         /* First, so that every message of MHD goes through it. */
         MHD_OPTION_EXTERNAL_LOGGER, hc__log_mhd, srv->log,
@@ -421,10 +479,14 @@ hc_http_server *hc_http_server_new(const hc_http_config *cfg, hc_error *err)
         srv, MHD_OPTION_NOTIFY_CONNECTION, hc__conn_guard_notify, srv->guard,
         MHD_OPTION_CONNECTION_LIMIT, mhd_limit,
         MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_address,
-        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120, MHD_OPTION_END);
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120, MHD_OPTION_ARRAY,
+        tls_opts, MHD_OPTION_END);
     if (!srv->daemon) {
         hc_error_set(err, HC_EIO, "--listen",
-                     "libmicrohttpd could not start on %s", cfg->listen);
+                     "libmicrohttpd could not start on %s%s", cfg->listen,
+                     srv->tls ? " (is the key the certificate's, are both "
+                                "PEM?)"
+                              : "");
         goto fail_fd;
     }
     if (hc__sse_pump_start(srv) != 0) {
@@ -439,6 +501,7 @@ fail_fd:
 fail_dbs:
     hc_store_pool_free(srv->dbs);
 fail_guard:
+    hc__auth_limiter_free(srv->auth_limit);
     hc__conn_guard_free(srv->guard);
     hc__log_limiter_free(srv->log);
     hc__metrics_free(srv->metrics);
@@ -476,6 +539,7 @@ void hc_http_server_free(hc_http_server *srv)
     if (s != MHD_INVALID_SOCKET)
         close(s);
     hc_store_pool_free(srv->dbs);
+    hc__auth_limiter_free(srv->auth_limit);
     hc__conn_guard_free(srv->guard);
     hc__log_limiter_free(srv->log);
     hc__metrics_free(srv->metrics);

@@ -10,6 +10,7 @@
 #ifndef HC_HTTP_SERVER_H
 #define HC_HTTP_SERVER_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "hertzchain/error.h"
@@ -34,6 +35,10 @@ typedef struct hc_http_config {
                                     (or of the previous reply); 0: default */
     double body_timeout_s;       /* body complete within this of the
                                     headers; 0: default */
+    const char *tls_cert_pem;    /* PEM text of the certificate (chain) and */
+    const char *tls_key_pem;     /* its key: both, to serve HTTPS; NULL:
+                                    plain HTTP */
+    bool metrics_public;         /* /metrics without an admin token */
 } hc_http_config;
 
 /* Defaults of the connection limits (README, "Limits"). */

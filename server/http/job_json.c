@@ -76,7 +76,7 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
     json_object_set_new(doc, "started_at", time_or_null(job->started_us));
     json_object_set_new(doc, "finished_at", time_or_null(job->finished_us));
     json_object_set_new(doc, "cached", json_boolean(job->cached_from != 0));
-    if (job->cached_from)
+    if (job->cached_from > 0)
         json_object_set_new(doc, "cached_from",
                             json_integer(job->cached_from));
     json_object_set_new(doc, "error",
@@ -153,4 +153,19 @@ bool hc__job_require_visible(hc__request *rq, enum MHD_Result *ret)
         return false;
     hc_job_clear(&job);
     return true;
+}
+
+void hc__job_hide_foreign_source(hc_store *db, hc_job *job)
+{
+    if (job->cached_from <= 0)
+        return;
+    hc_job src;
+    memset(&src, 0, sizeof src);
+    hc_error err;
+    hc_error_clear(&err);
+    /* Unreadable counts as foreign: reveal nothing when unsure. */
+    if (hc_store_job_get(db, job->cached_from, false, &src, &err) != HC_OK ||
+        src.owner_id != job->owner_id)
+        job->cached_from = -1;
+    hc_job_clear(&src);
 }

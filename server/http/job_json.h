@@ -18,6 +18,12 @@ void hc__job_overlay_live(hc_http_server *srv, hc_job *job);
  * reference (NULL only on allocation failure). */
 json_t *hc__job_to_json(const hc_job *job, bool with_spec);
 
+/* A cache hit names the job it reused (cached_from) only when that job has
+ * the same owner: another user's job id (and through it their spec and
+ * owner name) is never revealed.  Otherwise job->cached_from becomes -1:
+ * still "cached": true, without "cached_from".  One read of db. */
+void hc__job_hide_foreign_source(hc_store *db, hc_job *job);
+
 /* The job object as JSON text (malloc'ed, the caller frees; *len its
  * length); with_spec adds the stored spec verbatim as the last member.
  * NULL on allocation failure. */

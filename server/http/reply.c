@@ -22,11 +22,29 @@ const char *hc__error_code_for_status(unsigned status)
     return status >= 500 ? "internal" : "bad_request";
 }
 
+/* Headers every reply carries, the web UI's files and the API alike: the
+ * UI loads only its own scripts and styles (no inline ones: it has none),
+ * no page may frame it (clickjacking), no type sniffing, no Referer with
+ * job ids leaving the page.  The API's replies are never cached. */
+static void add_security_headers(hc__request *rq, struct MHD_Response *r)
+{
+    MHD_add_response_header(r, "Content-Security-Policy",
+                            "default-src 'self'; frame-ancestors 'none'");
+    MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
+    MHD_add_response_header(r, "X-Frame-Options", "DENY");
+    MHD_add_response_header(r, "Referrer-Policy", "no-referrer");
+    bool static_file = rq->metric_route == HC_METRIC_STATIC(rq->srv->nroutes);
+    if (!static_file &&
+        !MHD_get_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL))
+        MHD_add_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+}
+
 enum MHD_Result hc__reply(hc__request *rq, unsigned status,
                           struct MHD_Response *response)
 {
     if (!response)
         return MHD_NO;
+    add_security_headers(rq, response);
     rq->status = status;
     enum MHD_Result r = MHD_queue_response(rq->conn, status, response);
     MHD_destroy_response(response);

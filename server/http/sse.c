@@ -85,6 +85,8 @@ static void queue_state_from_db(sse_stream *st)
     hc_job job;
     memset(&job, 0, sizeof job);
     int rc = hc_store_job_get(db, st->job_id, true, &job, &err);
+    if (rc == HC_OK)
+        hc__job_hide_foreign_source(db, &job);
     hc_store_pool_put(st->srv->dbs, db);
     if (rc != HC_OK) {
         queue_event(st, "error",

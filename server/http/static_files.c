@@ -2,9 +2,15 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * Only files under the web folder are reachable: a path with an empty,
- * "." or ".." segment, a hidden segment or a backslash is 404 before any
- * file system access, and only regular files are sent.
+ * Only regular files under the web folder are reachable: a path with an
+ * empty, "." or ".." segment, a hidden segment or a backslash is 404
+ * before any file system access; then the path is walked one segment at a
+ * time with openat(O_NOFOLLOW) from the web folder, so a symlink anywhere
+ * below it (to /etc/passwd, or to a folder outside) is 404, and the last
+ * segment is opened O_NONBLOCK and fstat'ed: a FIFO, a device or a socket
+ * is 404 and never blocks a connection thread (opening a FIFO for reading
+ * without O_NONBLOCK waits for a writer).  The web folder itself may be a
+ * symlink (an installed layout); nothing below it may.
  */
 #include <fcntl.h>
 #include <stdio.h>
@@ -71,6 +77,40 @@ static bool safe_path(const char *path)
     }
 }
 
+/* Open rel ("js/app.js", already checked by safe_path) below dir, never
+ * following a symlink and never blocking; -1 when any segment is missing,
+ * a symlink, or not a folder where one is needed. */
+static int open_below(const char *dir, const char *rel)
+{
+    int at = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (at < 0)
+        return -1;
+    char seg[256];
+    for (;;) {
+        size_t len = strcspn(rel, "/");
+        if (len >= sizeof seg) {
+            close(at);
+            return -1;
+        }
+        memcpy(seg, rel, len);
+        seg[len] = '\0';
+        bool last = rel[len] == '\0';
+        int flags = O_RDONLY | O_NOFOLLOW | O_CLOEXEC |
+                    (last ? O_NONBLOCK | O_NOCTTY : O_DIRECTORY);
+        int next = openat(at, seg, flags);
+        close(at);
+        if (next < 0 || last) {
+            /* A regular file does not care about O_NONBLOCK; clear it so
+             * that MHD's reads of the file behave as always. */
+            if (next >= 0)
+                fcntl(next, F_SETFL, 0);
+            return next;
+        }
+        at = next;
+        rel += len + 1;
+    }
+}
+
 enum MHD_Result hc__serve_static(hc__request *rq, const char *web_dir)
 {
     const char *path = rq->path;
@@ -79,11 +119,7 @@ enum MHD_Result hc__serve_static(hc__request *rq, const char *web_dir)
     if (!web_dir || !safe_path(path))
         return hc__reply_error(rq, 404, "not_found", NULL, "no such file");
 
-    char full[4096];
-    int k = snprintf(full, sizeof full, "%s%s", web_dir, path);
-    if (k < 0 || (size_t)k >= sizeof full)
-        return hc__reply_error(rq, 404, "not_found", NULL, "no such file");
-    int fd = open(full, O_RDONLY | O_CLOEXEC);
+    int fd = open_below(web_dir, path + 1);
     if (fd < 0)
         return hc__reply_error(rq, 404, "not_found", NULL, "no such file");
     struct stat st;
@@ -101,6 +137,5 @@ enum MHD_Result hc__serve_static(hc__request *rq, const char *web_dir)
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
                             hc__content_type_for(path));
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-cache");
-    MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
     return hc__reply(rq, 200, resp);
 }

@@ -74,7 +74,8 @@ class Daemon:
             self.stdout_lines.append(line)
             if line.startswith("admin token: "):
                 self.admin_token = line.split(": ", 1)[1].strip()
-            if line.startswith("listening on http://127.0.0.1:"):
+            if line.startswith(("listening on http://127.0.0.1:",
+                                "listening on https://127.0.0.1:")):
                 self.port = int(line.rsplit(":", 1)[1])
                 break
         else:

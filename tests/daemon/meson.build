@@ -11,6 +11,9 @@ if python3.found()
       timeout : t[1],
       is_parallel : false)
   endforeach
+  test('e2e_hardening', python3,
+    args : [files('e2e_hardening.py'), hertzchaind, hertzchain],
+    suite : 'e2e', timeout : 240, is_parallel : false)
   test('e2e_files', python3,
     args : [files('e2e_files.py'), hertzchaind, hertzchain],
     suite : 'e2e', timeout : 240, is_parallel : false)

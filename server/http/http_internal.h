@@ -329,7 +329,7 @@ bool hc__authenticate(hc__request *rq, enum MHD_Result *ret);
  * HC_AUTH_BURST failures refilled at HC_AUTH_PER_MINUTE a minute; an
  * address with an empty bucket gets 429 with Retry-After, without its
  * token being looked at, until the bucket refills. */
-#define HC_AUTH_BURST 10
+#define HC_AUTH_BURST 30
 #define HC_AUTH_PER_MINUTE 10
 struct hc__auth_limiter *hc__auth_limiter_new(void);
 void hc__auth_limiter_free(struct hc__auth_limiter *l);   /* accepts NULL */

@@ -212,8 +212,8 @@ def test_failed_auth_limited_per_address(exe, tmp):
     d = Daemon(exe, tmp).start()
     bad = "0" * 64
     statuses = [get_from(d.port, "/v1/me", "127.0.0.7", token=bad)[0]
-                for _ in range(10)]
-    check(statuses == [401] * 10, "the first ten guesses: %s" % statuses)
+                for _ in range(30)]
+    check(statuses == [401] * 30, "the first 30 guesses: %s" % statuses)
     t0 = time.monotonic()
     n429 = 0
     while time.monotonic() - t0 < 1.0:       # a second of guessing
@@ -227,7 +227,7 @@ def test_failed_auth_limited_per_address(exe, tmp):
     check(st == 429, "the valid token from the blocked address: %d" % st)
     st, _, _ = get_from(d.port, "/v1/me", "127.0.0.8", token=d.admin_token)
     check(st == 200, "another address: %d" % st)
-    print("# 10 failures allowed, then %d guesses in 1 s all 429 "
+    print("# 30 failures allowed, then %d guesses in 1 s all 429 "
           "(Retry-After %s s)" % (n429, h["retry-after"]))
     d.stop()
     # One line per kind, not one per guess, in the log.

@@ -8,6 +8,7 @@
  */
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "commands.h"
 #include "hc_config.h"
@@ -91,6 +92,11 @@ int main(int argc, char **argv)
         name = "help";
     else if (strcmp(name, "--version") == 0)
         name = "version";
+    /* The commands that create or write the database (and token files)
+     * make them for this account only, -wal and -shm included; `run`
+     * writes the user's own result files with the user's umask. */
+    if (strcmp(name, "run") != 0)
+        umask(077);
     for (size_t i = 0; i < N_COMMANDS; i++)
         if (strcmp(name, commands[i].name) == 0)
             return commands[i].run(argc - 1, argv + 1);

@@ -101,6 +101,24 @@ enum MHD_Result hc__handle_metrics(hc__request *rq)
         (long long)st.jobs_started, (long long)st.jobs_succeeded,
         (long long)st.jobs_failed, (long long)st.jobs_cancelled,
         (long long)st.cache_hits);
+    hc__conn_stats cs;
+    hc__conn_guard_stats(rq->srv->guard, &cs);
+    hc__textbuf_printf(
+        &b,
+        "# HELP hertzchain_http_connections Open HTTP connections (counted "
+        "against --max-connections).\n"
+        "# TYPE hertzchain_http_connections gauge\n"
+        "hertzchain_http_connections %u\n"
+        "# HELP hertzchain_http_connections_refused_total Connections refused "
+        "at the connection limit.\n"
+        "# TYPE hertzchain_http_connections_refused_total counter\n"
+        "hertzchain_http_connections_refused_total %lu\n"
+        "# HELP hertzchain_http_connections_cut_total Connections closed at a "
+        "request deadline, by phase.\n"
+        "# TYPE hertzchain_http_connections_cut_total counter\n"
+        "hertzchain_http_connections_cut_total{phase=\"headers\"} %lu\n"
+        "hertzchain_http_connections_cut_total{phase=\"body\"} %lu\n",
+        cs.open, cs.refused, cs.cut_headers, cs.cut_body);
     if (!hc__metrics_write(rq->srv->metrics, &b) || b.failed) {
         hc__textbuf_finish(&b);
         return hc__reply_error(rq, 500, "internal", NULL, "out of memory");

@@ -23,13 +23,20 @@ const char *hc__error_code_for_status(unsigned status)
 }
 
 /* Headers every reply carries, the web UI's files and the API alike: the
- * UI loads only its own scripts and styles (no inline ones: it has none),
- * no page may frame it (clickjacking), no type sniffing, no Referer with
- * job ids leaving the page.  The API's replies are never cached. */
+ * UI runs only its own scripts (no inline script, no eval), loads nothing
+ * from elsewhere, no page may frame it (clickjacking), no type sniffing,
+ * no Referer with job ids leaving the page.  Styles may be inline and
+ * images data:/blob: URLs because the UI and uPlot set style attributes
+ * and draw PNG previews that way (the browser tests fail without); that
+ * allows CSS, never script.  The API's replies are never cached. */
+#define HC_HTTP_CSP                                                         \
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; " \
+    "img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "         \
+    "frame-ancestors 'none'"
+
 static void add_security_headers(hc__request *rq, struct MHD_Response *r)
 {
-    MHD_add_response_header(r, "Content-Security-Policy",
-                            "default-src 'self'; frame-ancestors 'none'");
+    MHD_add_response_header(r, "Content-Security-Policy", HC_HTTP_CSP);
     MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
     MHD_add_response_header(r, "X-Frame-Options", "DENY");
     MHD_add_response_header(r, "Referrer-Policy", "no-referrer");

@@ -523,7 +523,9 @@ def test_static_health_materials_metrics(exe, tmp):
 
     j = d.api("POST", "/v1/jobs", spec(n=5, t_end_us=200.0), expect=201)
     d.wait_state(j["id"], ("succeeded",))
-    st, resp, text = d.request("GET", "/metrics")
+    # /metrics is the operator's: an admin token (e2e_hardening checks the
+    # 401/403 and --metrics-public).
+    st, resp, text = d.request("GET", "/metrics", token=d.admin_token)
     check(st == 200 and resp.getheader("Content-Type").startswith(
         "text/plain"), st)
     check('hertzchain_jobs{state="succeeded"} 1' in text, text[:400])

@@ -350,6 +350,9 @@ def test_global_cap_refuses_with_503(exe, tmp):
     time.sleep(0.5)
     st, _, doc = d.request("GET", "/v1/health")
     check(st == 200, "health after the idle ones closed: %d" % st)
+    st, _, text = d.request("GET", "/metrics", token=d.admin_token)
+    check(st == 200 and "hertzchain_http_connections_refused_total 1" in text,
+          "the refusals are counted: %s" % text[-600:])
     check(d.stop() == 0, "daemon exit")
 
 

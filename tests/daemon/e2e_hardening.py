@@ -29,6 +29,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from e2e_util import Daemon, check, error_of, run_tests, spec  # noqa: E402
 
 CLIENT = None
+# Scripts only from the daemon itself; inline styles and data:/blob:
+# images because the web UI uses them (README, "Security").
+CSP = ("default-src 'self'; script-src 'self'; style-src 'self' "
+       "'unsafe-inline'; img-src 'self' data: blob:; object-src 'none'; "
+       "base-uri 'none'; frame-ancestors 'none'")
 
 
 def get_from(port, path, src, token=None, timeout=10):
@@ -196,8 +201,7 @@ def test_security_headers_everywhere(exe, tmp):
              ("/metrics", d.admin_token, True)]
     for path, tok, api in cases:
         st, h, _ = get_from(d.port, path, "127.0.0.1", token=tok)
-        check(h.get("content-security-policy") ==
-              "default-src 'self'; frame-ancestors 'none'",
+        check(h.get("content-security-policy") == CSP,
               "%s (%d): CSP %r" % (path, st, h.get("content-security-policy")))
         check(h.get("x-content-type-options") == "nosniff", path)
         check(h.get("referrer-policy") == "no-referrer", path)

@@ -43,6 +43,8 @@ typedef struct run_ctx {
     FILE *ke_density;
     FILE *grain_velocities;
     hc_collector *collector;        /* NULL without analyses */
+    const hc_sim *sim;              /* for hc_sim_sample_purpose */
+    hc_series_envelope env;         /* vmax since the last stored row */
     /* The first write error, reported after the run stops. */
     int io_errno;
     char io_path[PATH_LEN + 32];
@@ -187,10 +189,18 @@ static void close_out(run_ctx *c, FILE **f, const char *name)
 }
 
 /* Write one series row; numbers as %.17g so that they read back exactly. */
-static int sink_series(void *ctx, const hc_sample *s)
+static int sink_series(void *ctx, const hc_sample *sample)
 {
     run_ctx *c = ctx;
+    /* The same rows as the daemon stores: the store clock's samples, with
+     * vmax the envelope since the previous one; the analyses get theirs. */
+    unsigned why = hc_sim_sample_purpose(c->sim, HC_STREAM_SERIES,
+                                         sample->step);
+    hc_sample row;
+    const hc_sample *s = &row;
     if (c->series &&
+        hc_series_envelope_push(&c->env, sample,
+                                (why & HC_PURPOSE_STORE) != 0, &row) &&
         fprintf(c->series,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%.17g,%.17g,%.17g,"
                 "%.17g\n",
@@ -204,7 +214,8 @@ static int sink_series(void *ctx, const hc_sample *s)
         return 1;
     }
 #ifdef HC_HAVE_ANALYSES
-    if (c->collector && hc_collector_series(c->collector, s) != 0)
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
+        hc_collector_series(c->collector, sample) != 0)
         return 1;
 #endif
     return 0;
@@ -231,7 +242,10 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
     run_ctx *c = ctx;
     FILE *f = NULL;
     const char *name = NULL;
-    if (stream == HC_STREAM_KE_DENSITY) {
+    unsigned why = hc_sim_sample_purpose(c->sim, stream, step);
+    if (!(why & HC_PURPOSE_STORE)) {
+        /* analysed only */
+    } else if (stream == HC_STREAM_KE_DENSITY) {
         f = c->ke_density;
         name = "ke_density.csv";
     } else if (stream == HC_STREAM_GRAIN_VELOCITIES) {
@@ -245,7 +259,7 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         return 1;
     }
 #ifdef HC_HAVE_ANALYSES
-    if (c->collector &&
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
 #else
@@ -609,6 +623,8 @@ int hc_cmd_run(int argc, char **argv)
         goto done;
     }
 
+    ctx.sim = sim;
+    hc_series_envelope_init(&ctx.env);
     hc_sink sink = {
         .ctx = &ctx,
         .series = sink_series,

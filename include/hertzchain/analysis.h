@@ -6,7 +6,8 @@
  *
  * Flow:  hc_analysis_extend_plan() widens a record plan by exactly what the
  * selected analyses need; an hc_collector receives the same samples as the
- * run's sink (the daemon replays stored samples into it after a resume) and
+ * run's sink at the analyses' rate (the daemon checkpoints its state with
+ * hc_collector_state_save and loads it on a resume) and
  * keeps only what the analyses need, at the resolution they need;
  * hc_analysis_run() computes every selected section.
  *
@@ -330,6 +331,21 @@ void hc_collector_free(hc_collector *c);   /* accepts NULL */
 int hc_collector_series(hc_collector *c, const hc_sample *s);
 int hc_collector_vector(hc_collector *c, hc_stream stream, int64_t step,
                         double t_us, const double *values, size_t count);
+
+/* The collector's state as bytes, for a checkpoint: what it has gathered
+ * (bounded by the caps of analysis_internal.h), bit for bit, so that a
+ * collector created for the same spec, system and plan and loaded from it
+ * goes on exactly as the saved one would have.  The stored streams are
+ * decimated and can no longer rebuild it by replay.
+ *   hc_collector_state_size: the bytes hc_collector_state_save writes now;
+ *   hc_collector_state_save: HC_EINVAL when size is too small;
+ *   hc_collector_state_load: into a fresh collector; HC_ECHECKPOINT when
+ *     the bytes belong to another configuration or are damaged (the
+ *     collector is then unusable: free it), HC_ENOMEM. */
+size_t hc_collector_state_size(const hc_collector *c);
+int hc_collector_state_save(const hc_collector *c, void *buf, size_t size);
+int hc_collector_state_load(hc_collector *c, const void *buf, size_t size,
+                            hc_error *err);
 
 struct hc__curve_slot;
 

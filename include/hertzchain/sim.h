@@ -28,24 +28,85 @@ extern "C" {
 
 /* Bumped whenever a change can alter any recorded number; part of the
  * daemon's cache key and of every checkpoint. */
-#define HC_ENGINE_VERSION "hertzchain-engine-1"
+#define HC_ENGINE_VERSION "hertzchain-engine-2"
+
+/* The series interval the analyses consume (unless the stored series is
+ * finer): they see the run at this rate whatever is stored. */
+#define HC_ANALYSIS_RATE_US 1.0
 
 /* What the engine records, in µs of simulated time; 0 switches a stream
- * off.  Built from the spec's "record" section (hc_record_plan_from_spec)
- * and widened by what the requested analyses need. */
+ * off.  Built from the spec's "record" section (hc_record_plan_from_spec:
+ * what is STORED) and given the analyses' own rates by
+ * hc_analysis_extend_plan (what is ANALYSED, never stored unless the spec
+ * asks).  The engine emits a sample at every step where either clock of a
+ * stream fires; hc_sim_sample_purpose tells a sink which. */
 typedef struct hc_record_plan {
-    double series_every_us;
-    double ke_density_every_us;
+    double series_every_us;                 /* stored series */
+    double ke_density_every_us;             /* stored only */
     int n_grains;                           /* listed grains, 1-based */
     int grains[HC_MAX_LISTED_GRAINS];
-    double grains_every_us;
+    double grains_every_us;                 /* stored listed velocities */
     double late_fraction;                   /* late window = last fraction */
     double late_every_us;                   /* all velocities in the window */
-    double energies_every_us;               /* per-grain energies */
+    bool late_stored;                       /* the spec asked for them */
+    double energies_every_us;               /* per-grain energies (analysed
+                                               only) */
+    double series_analysis_every_us;        /* series the analyses see */
+    double grains_analysis_every_us;        /* listed velocities they see */
 } hc_record_plan;
 
 /* The plan the spec's own "record" section asks for. */
 void hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan);
+
+/* The default "record" section of a spec, from a row budget: what the
+ * figures need, not what the engine can produce (the analyses see the run
+ * at their own rate whatever is stored).  For each field not in given (a
+ * mask of HC_RECORD_GIVEN_*), with t = t_end_us:
+ *   every_us             1 µs when t <= 20 000 µs, else the smallest
+ *                        1-2-5 value >= t / 20 000 (<= 20 001 rows);
+ *   ke_density_every_us  rows = min(4 000, 256 000 / n) (<= 2 MB raw),
+ *                        every = the smallest 1-2-5 value >= t / rows and
+ *                        >= 1 µs; off when rows < 100 (n > 2 560);
+ *   grain_velocities_every_us  the series interval.
+ * A field the spec gives is kept exactly (and counted at submission). */
+#define HC_RECORD_GIVEN_EVERY 1u
+#define HC_RECORD_GIVEN_KE_DENSITY 2u
+#define HC_RECORD_GIVEN_GRAINS_EVERY 4u
+#define HC_BUDGET_SERIES_ROWS 20000.0
+#define HC_BUDGET_KE_ROWS 4000.0
+#define HC_BUDGET_KE_VALUES 256000.0
+#define HC_BUDGET_KE_MIN_ROWS 100.0
+void hc_record_budget_apply(hc_spec *spec, unsigned given);
+
+/* What a run will store and how much work it is, from the spec and its
+ * (extended) plan alone, without running it: the rows of every stream the
+ * engine will emit, counted with the very clocks hc_sim_new sets up.
+ * Bytes are raw (8 per value and 8 per row for its step), an upper bound
+ * of what the store writes (it may compress). */
+typedef struct hc_stream_cost {
+    int64_t rows;               /* stored rows (0: not stored) */
+    int64_t analysed_rows;      /* rows the analyses are fed */
+    size_t ncols;               /* values per row, t_us included */
+    double bytes;               /* stored bytes, raw */
+} hc_stream_cost;
+
+typedef struct hc_record_cost {
+    double dt_us;
+    int64_t steps;
+    double grain_steps;         /* n x steps: the job-size limit's measure */
+    hc_stream_cost streams[5];  /* indexed by hc_stream */
+    double stream_bytes;        /* sum over the stored streams */
+    double checkpoint_bytes;    /* the integrator's checkpoint */
+} hc_record_cost;
+
+/* Name of a stream ("series", "ke_density", "grain_velocities",
+ * "late_velocities", "grain_energies"); NULL out of range. */
+const char *hc_stream_name(int stream);
+
+/* Fill *out for spec (checked here: HC_EINVAL naming the field) with plan.
+ * Allocates and frees the chain's system (O(n)); HC_ENOMEM. */
+int hc_record_cost_predict(const hc_spec *spec, const hc_record_plan *plan,
+                           hc_record_cost *out, hc_error *err);
 
 /* One row of the series.  Units: t in µs, energies in J (mg·mm²/µs²),
  * speeds in mm/µs, forces in mg·mm/µs² (= kN), impulses in mg·mm/µs
@@ -69,6 +130,7 @@ typedef struct hc_sample {
 const char *const *hc_sample_columns(size_t *count);
 
 typedef enum hc_stream {
+    HC_STREAM_SERIES = 0,           /* the hc_sample rows */
     HC_STREAM_KE_DENSITY = 1,       /* n values: KE_i / E_total */
     HC_STREAM_GRAIN_VELOCITIES = 2, /* plan.n_grains values, mm/µs */
     HC_STREAM_LATE_VELOCITIES = 3,  /* n values, mm/µs */
@@ -125,6 +187,8 @@ typedef struct hc_run_summary {
     /* Intervals actually used, whole multiples of dt (0 = off). */
     double series_every_us, ke_density_every_us, grains_every_us,
         late_every_us, energies_every_us;
+    /* The rates the analyses saw (0 = that stream fed no analysis). */
+    double series_analysis_every_us, grains_analysis_every_us;
     double late_start_us;        /* first time of the late window */
     bool resumed;                /* started from a checkpoint */
 } hc_run_summary;
@@ -163,6 +227,30 @@ int hc_sim_set_overlap_floor(hc_sim *sim, double relative);
  * a dt that would work.  May be called again after HC_ECANCELLED to go on
  * from where it stopped. */
 int hc_sim_run(hc_sim *sim, const hc_sink *sink, hc_error *err);
+
+/* Why the sample of stream (an hc_stream) at step is emitted: a mask of
+ * HC_PURPOSE_STORE (a row of the stored stream) and HC_PURPOSE_ANALYSE
+ * (the analyses' rate).  0 when neither clock fires there.  Sinks call it
+ * from their callbacks to route a sample. */
+#define HC_PURPOSE_STORE 1u
+#define HC_PURPOSE_ANALYSE 2u
+unsigned hc_sim_sample_purpose(const hc_sim *sim, int stream, int64_t step);
+
+/* The stored series' vmax_mm_us is an envelope: the largest |v_max| of
+ * every sample emitted since the previous stored row (the analyses' rate,
+ * 1 µs by default), with the grain that had it, so a decimated series
+ * keeps every spike of Fig. 3.  Feed every series sample in step order;
+ * returns true when s is a stored row and then fills *out (s with the
+ * envelope in vmax_mm_us/vmax_grain) and starts the next interval.  The
+ * state is two numbers: a checkpoint saves it (hc_series_envelope is
+ * plain data). */
+typedef struct hc_series_envelope {
+    double vmax_mm_us;          /* -1: nothing since the last stored row */
+    int vmax_grain;
+} hc_series_envelope;
+void hc_series_envelope_init(hc_series_envelope *e);
+bool hc_series_envelope_push(hc_series_envelope *e, const hc_sample *s,
+                             bool stored, hc_sample *out);
 
 /* Read-only views; valid until hc_sim_free. */
 const hc_system *hc_sim_system(const hc_sim *sim);

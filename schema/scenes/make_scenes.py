@@ -24,6 +24,13 @@ ten times finer dt):
     delta_max = (mu v^2 / 2a)^(2/5), mu ~ rho R^3, a ~ 1/D); the series
     interval grows with it (at most 10 us) so that every run keeps about the
     same number of samples.
+  * what is STORED is what the figures need, not what the analyses see
+    (they read every run at 1 us whatever is stored; README "Storage"):
+    a sweep's runs store the series at ~2000 rows (the plots are 2000 px
+    wide; vmax_mm_us is an envelope, so Fig. 3 keeps every spike) and the
+    KE density at <= 1000 rows and <= 10^5 values (Figs. 1, 2, 9 as an
+    image); single-spec scenes keep the budget's defaults (20 000 series
+    rows, 4000 KE-density rows).
 """
 import json
 import math
@@ -76,15 +83,28 @@ def round_up(x, digits=2):
 STEEL_RHO_D = rho_d(193, 0.305, 7.82)
 
 
-def steel_base(name, t_end=T_END_STEEL):
+SWEEP_SERIES_ROWS = 2000
+SWEEP_KE_ROWS = 1000
+SWEEP_KE_VALUES = 100000
+
+
+def sweep_record(t_end, n):
+    """What a sweep run stores: ~2000 series rows, <= 1000 KE-density rows
+    and <= 10^5 KE-density values (n grains per row)."""
+    ke_rows = min(SWEEP_KE_ROWS, SWEEP_KE_VALUES // n)
+    return {"every_us": round_up(t_end / SWEEP_SERIES_ROWS),
+            "ke_density_every_us": round_up(t_end / ke_rows),
+            "late_fraction": 0.1}
+
+
+def steel_base(name, t_end=T_END_STEEL, n_max=N):
     return {
         "name": name,
         "chain": {"n": N, "radius_mm": R, "material": "stainless_steel"},
         "kicks": [{"grain": 1, "velocity_mm_us": V0}],
         "t_end_us": t_end,
         "tolerance": TOL,
-        "record": {"every_us": 1.0, "ke_density_every_us": 10.0,
-                   "late_fraction": 0.1},
+        "record": sweep_record(t_end, n_max),
     }
 
 
@@ -120,15 +140,14 @@ def homogeneous_sweep():
     for name, y, s, rho in MATERIALS:
         rd = rho_d(y, s, rho)
         scale = max(1.0, (rd / STEEL_RHO_D) ** 0.4)
-        every = float(min(10, max(1, round(scale))))
+        t_end = float(round_up(T_END_STEEL * scale))
         spec = {
             "name": "homogeneous %s N=38" % name,
             "chain": {"n": N, "radius_mm": R, "material": name},
             "kicks": [{"grain": 1, "velocity_mm_us": V0}],
-            "t_end_us": float(round_up(T_END_STEEL * scale)),
+            "t_end_us": t_end,
             "tolerance": TOL,
-            "record": {"every_us": every, "ke_density_every_us": 10.0 * every,
-                       "late_fraction": 0.1},
+            "record": sweep_record(t_end, N),
         }
         specs.append(spec)
     return scene(
@@ -147,7 +166,7 @@ def homogeneous_sweep():
 
 
 def chain_length_sweep(walls):
-    base = steel_base("steel, chain length", t_end=500000.0)
+    base = steel_base("steel, chain length", t_end=500000.0, n_max=300)
     if walls:
         base["walls"] = {"left": {"d_prefactor": 19.0},
                          "right": {"d_prefactor": 19.0}}
@@ -187,13 +206,16 @@ def toy(n, soft, grain, figure, bands):
          "kicks": [{"grain": 1, "velocity_mm_us": V0},
                    {"grain": n, "velocity_mm_us": -V0}],
          "t_end_us": 100000.0, "tolerance": TOL,
-         "record": {"every_us": 1.0, "ke_density_every_us": 10.0,
-                    "grain_velocities": [grain]},
+         # The budget's defaults (5 us series, 25 us KE density for Fig. 9);
+         # the DCT reads grain %d at 1 us online whatever is stored.
+         "record": {"grain_velocities": [grain]},
          "analysis_options": {"dct_window_us": 100000.0, "dct_cut_hz": 200.0}})
 
 
 def reference():
     base = steel_base("stainless steel N=38, D_w = 19 walls (reference)")
+    # A single run: the budget's defaults (20 000 series rows, 4000 KE rows).
+    base["record"] = {"late_fraction": 0.1}
     base["walls"] = {"left": {"d_prefactor": 19.0},
                      "right": {"d_prefactor": 19.0}}
     return scene(

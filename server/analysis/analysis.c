@@ -73,21 +73,32 @@ void hc_analysis_extend_plan(const hc_spec *spec, hc_record_plan *plan)
     const unsigned late_users =
         BIT(HC_ANALYSIS_ENERGY_PARTITION) | BIT(HC_ANALYSIS_CONTACTS) |
         BIT(HC_ANALYSIS_WALL_IMPULSE) | BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN);
-    if ((sel & series_users) && !(plan->series_every_us > 0.0))
-        plan->series_every_us = 1.0;
+    /* The analyses see the series at HC_ANALYSIS_RATE_US (or the stored
+     * interval when that is finer), whatever is stored. */
+    if (sel & series_users) {
+        double rate = HC_ANALYSIS_RATE_US;
+        if (plan->series_every_us > 0.0 && plan->series_every_us < rate)
+            rate = plan->series_every_us;
+        plan->series_analysis_every_us = rate;
+    }
     if (sel & BIT(HC_ANALYSIS_KE_FLUCTUATION)) {
         /* sigma_K needs several samples per interval. */
         double tau = spec->analysis_options.ke_interval_us > 0.0
                          ? spec->analysis_options.ke_interval_us : 100.0;
-        at_most(&plan->series_every_us, tau / KE_SAMPLES_PER_INTERVAL);
+        at_most(&plan->series_analysis_every_us, tau / KE_SAMPLES_PER_INTERVAL);
     }
     if ((sel & late_users) &&
         !(plan->late_fraction > 0.0 && plan->late_fraction <= 1.0))
         plan->late_fraction = 0.1;
     if ((sel & BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN)) && !(plan->late_every_us > 0.0))
         plan->late_every_us = plan->late_fraction * t_end / LATE_SNAPSHOTS;
-    if ((sel & BIT(HC_ANALYSIS_DCT)) && plan->n_grains > 0)
-        at_most(&plan->grains_every_us, DCT_MAX_INTERVAL_US);
+    if ((sel & BIT(HC_ANALYSIS_DCT)) && plan->n_grains > 0) {
+        double rate = HC_ANALYSIS_RATE_US;
+        if (plan->grains_every_us > 0.0 && plan->grains_every_us < rate)
+            rate = plan->grains_every_us;
+        at_most(&rate, DCT_MAX_INTERVAL_US);
+        plan->grains_analysis_every_us = rate;
+    }
     if ((sel & BIT(HC_ANALYSIS_ERGODICITY)) && !(plan->energies_every_us > 0.0))
         plan->energies_every_us = t_end / ENERGY_SAMPLES;
 }

@@ -106,7 +106,7 @@ hc_collector *hc_collector_new(const hc_spec *spec, const hc_system *sys,
     c->r_end_mm[0] = sys->radius_mm[0];
     c->r_end_mm[1] = sys->radius_mm[sys->n - 1];
     c->far_wall = far_wall_of(spec, sys);
-    c->n_listed = plan->grains_every_us > 0.0 ? plan->n_grains : 0;
+    c->n_listed = plan->grains_analysis_every_us > 0.0 ? plan->n_grains : 0;
     if (c->n_listed > HC_MAX_LISTED_GRAINS)
         c->n_listed = HC_MAX_LISTED_GRAINS;
     memcpy(c->listed, plan->grains, (size_t)c->n_listed * sizeof(int));

@@ -34,5 +34,9 @@ void hc_record_plan_from_spec(const hc_spec *spec, hc_record_plan *plan)
                                     : r->every_us;
     plan->late_fraction = r->late_fraction;
     plan->late_every_us = r->late_velocities ? r->every_us : 0;
+    plan->late_stored = r->late_velocities;
     plan->energies_every_us = 0;
+    /* hc_analysis_extend_plan sets what the analyses consume. */
+    plan->series_analysis_every_us = 0;
+    plan->grains_analysis_every_us = 0;
 }

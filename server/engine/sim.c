@@ -25,6 +25,7 @@
  * the peak force, far below the last bit of any recorded number.
  */
 #include "hertzchain/sim.h"
+#include "engine/engine_internal.h"
 
 #include <float.h>
 #include <math.h>
@@ -68,10 +69,9 @@ static inline double ksum_value(const ksum *k)
     return k->s + k->c;
 }
 
-typedef struct stream_clock {
-    int64_t stride;     /* steps between samples; 0 = off */
-    int64_t first;      /* first step that may be sampled */
-} stream_clock;
+/* stride: steps between samples (0 = off); first: the first step that may
+ * be sampled. */
+typedef hc__clock stream_clock;
 
 struct hc_sim {
     hc_system *sys;
@@ -102,7 +102,9 @@ struct hc_sim {
     double energy0;
 
     int64_t emitted_through; /* last step whose samples went out; -1 none */
-    stream_clock series, ke_density, grains, late, energies, check;
+    /* series/grains: the stored streams' clocks; *_an: the analyses'. */
+    stream_clock series, series_an, ke_density, grains, grains_an, late,
+        energies, check;
     uint64_t run_hash;       /* identifies (system, dt, plan) in checkpoints */
 };
 
@@ -156,7 +158,12 @@ double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
     if (!isfinite(tc)) /* a single free grain: no contact at all */
         tc = spec->t_end_us;
     double dt = HC_DT_RULE_C * sqrt(tolerance) * tc;
-    double every = spec->record.every_us;
+    /* The analyses' series rate (or the stored series when finer) is a
+     * whole number of steps; a coarser stored interval is rounded to whole
+     * steps like every other one. */
+    double every = spec->record.every_us > 0
+                       ? fmin(spec->record.every_us, HC_ANALYSIS_RATE_US)
+                       : 0;
     if (every > 0 && dt < every)
         dt = every / ceil(every / dt);
     if (dt > spec->t_end_us)
@@ -217,11 +224,13 @@ static uint64_t run_hash(const hc_sim *s)
     h = fnv1a(h, &s->overlap_floor_mm, sizeof s->overlap_floor_mm);
     h = fnv1a(h, s->kc, sizeof(double) * ((size_t)s->n + 1));
     h = fnv1a(h, s->dtm, sizeof(double) * (size_t)s->n);
-    const stream_clock *c[] = {&s->series, &s->ke_density, &s->grains,
-                               &s->late, &s->energies, &s->check};
+    const stream_clock *c[] = {&s->series,   &s->series_an, &s->ke_density,
+                               &s->grains,   &s->grains_an, &s->late,
+                               &s->energies, &s->check};
     for (size_t i = 0; i < sizeof c / sizeof c[0]; i++)
         h = fnv1a(h, c[i], sizeof *c[i]);
     h = fnv1a(h, s->plan.grains, sizeof(int) * (size_t)s->plan.n_grains);
+    h = fnv1a(h, &s->plan.late_stored, sizeof s->plan.late_stored);
     return h;
 }
 
@@ -382,6 +391,50 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* See engine_internal.h. */
+void hc__sim_timing(const hc_system *sys, const hc_spec *spec,
+                    const hc_record_plan *plan, hc__timing *t)
+{
+    memset(t, 0, sizeof *t);
+    double tc = 0;
+    int stiff = -1;
+    if (spec->dt_us > 0) {
+        t->dt = spec->dt_us;
+        tc = stiffest_contact(sys, spec, &stiff);
+    } else {
+        t->dt = hc_dt_for_tolerance(sys, spec, spec->tolerance, &tc, &stiff);
+    }
+    double dt = t->dt;
+    t->t_contact_min_us = tc;
+    t->stiffest = stiff;
+    t->steps = (int64_t)ceil(spec->t_end_us / dt * (1.0 - 1e-12));
+    if (t->steps < 1)
+        t->steps = 1;
+    double late_start_us = (1.0 - plan->late_fraction) * (double)t->steps * dt;
+    int64_t late_first = (int64_t)ceil(late_start_us / dt - 1e-9);
+    bool listed = plan->n_grains > 0;
+    t->series = clock_for(plan->series_every_us, dt, 0, NULL);
+    t->series_an = clock_for(plan->series_analysis_every_us, dt, 0, NULL);
+    t->ke_density = clock_for(plan->ke_density_every_us, dt, 0, NULL);
+    t->grains = clock_for(listed ? plan->grains_every_us : 0, dt, 0, NULL);
+    t->grains_an = clock_for(listed ? plan->grains_analysis_every_us : 0, dt,
+                             0, NULL);
+    t->late = clock_for(plan->late_every_us, dt, late_first, NULL);
+    t->energies = clock_for(plan->energies_every_us, dt, 0, NULL);
+    /* Energy checks about 20 times per natural contact time, so that the
+     * maximum error within a collision is seen. */
+    double check_us = isfinite(tc) ? tc / 20.0 : spec->t_end_us;
+    t->check = clock_for(fmax(check_us, dt), dt, 0, NULL);
+}
+
+int64_t hc__clock_count(const hc__clock *c, int64_t steps)
+{
+    if (c->stride <= 0 || c->first > steps)
+        return 0;
+    int64_t from = (c->first + c->stride - 1) / c->stride;
+    return steps / c->stride - from + 1;
+}
+
 /* ------------------------------------------------------------------ */
 
 hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
@@ -427,22 +480,20 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
     s->mass = sys->mass_mg;
 
     hc_run_summary *sum = &s->sum;
-    double tc = 0;
-    int stiff = -1;
+    hc__timing tm;
+    hc__sim_timing(sys, spec, plan, &tm);
+    double tc = tm.t_contact_min_us;
+    int stiff = tm.stiffest;
+    s->dt = tm.dt;
     if (spec->dt_us > 0) {
-        s->dt = spec->dt_us;
-        tc = stiffest_contact(sys, spec, &stiff);
         sum->tolerance = 0;
         sum->energy_guard = GUARD_GIVEN_DT;
     } else {
-        s->dt = hc_dt_for_tolerance(sys, spec, spec->tolerance, &tc, &stiff);
         sum->tolerance = spec->tolerance;
         sum->energy_guard = fmin(GUARD_GIVEN_DT,
                                  GUARD_TOLERANCE_FACTOR * spec->tolerance);
     }
-    s->steps = (int64_t)ceil(spec->t_end_us / s->dt * (1.0 - 1e-12));
-    if (s->steps < 1)
-        s->steps = 1;
+    s->steps = tm.steps;
     for (int j = 0; j <= n; j++)
         s->kc[j] = s->p * sys->a[j];
     for (int i = 0; i < n; i++)
@@ -457,22 +508,22 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
     s->energy0 = sys->total_energy_j;
     s->emitted_through = -1;
 
-    double late_start_us = (1.0 - plan->late_fraction) * (double)s->steps * s->dt;
-    int64_t late_first = (int64_t)ceil(late_start_us / s->dt - 1e-9);
-    s->series = clock_for(plan->series_every_us, s->dt, 0, &sum->series_every_us);
-    s->ke_density = clock_for(plan->ke_density_every_us, s->dt, 0,
-                              &sum->ke_density_every_us);
-    s->grains = clock_for(plan->n_grains > 0 ? plan->grains_every_us : 0, s->dt,
-                          0, &sum->grains_every_us);
-    s->late = clock_for(plan->late_every_us, s->dt, late_first,
-                        &sum->late_every_us);
-    s->energies = clock_for(plan->energies_every_us, s->dt, 0,
-                            &sum->energies_every_us);
-    /* Energy checks about 20 times per natural contact time, so that the
-     * maximum error within a collision is seen. */
-    double check_us = isfinite(tc) ? tc / 20.0 : spec->t_end_us;
-    s->check = clock_for(fmax(check_us, s->dt), s->dt, 0, NULL);
-    sum->late_start_us = (double)late_first * s->dt;
+    s->series = tm.series;
+    s->series_an = tm.series_an;
+    s->ke_density = tm.ke_density;
+    s->grains = tm.grains;
+    s->grains_an = tm.grains_an;
+    s->late = tm.late;
+    s->energies = tm.energies;
+    s->check = tm.check;
+    sum->series_every_us = (double)s->series.stride * s->dt;
+    sum->series_analysis_every_us = (double)s->series_an.stride * s->dt;
+    sum->ke_density_every_us = (double)s->ke_density.stride * s->dt;
+    sum->grains_every_us = (double)s->grains.stride * s->dt;
+    sum->grains_analysis_every_us = (double)s->grains_an.stride * s->dt;
+    sum->late_every_us = (double)s->late.stride * s->dt;
+    sum->energies_every_us = (double)s->energies.stride * s->dt;
+    sum->late_start_us = (double)s->late.first * s->dt;
 
     sum->dt_us = s->dt;
     sum->steps = s->steps;
@@ -524,6 +575,52 @@ int hc_sim_set_overlap_floor(hc_sim *s, double relative)
     return HC_OK;
 }
 
+unsigned hc_sim_sample_purpose(const hc_sim *s, int stream, int64_t step)
+{
+    switch (stream) {
+    case HC_STREAM_SERIES:
+        return (due(&s->series, step) ? HC_PURPOSE_STORE : 0u) |
+               (due(&s->series_an, step) ? HC_PURPOSE_ANALYSE : 0u);
+    case HC_STREAM_GRAIN_VELOCITIES:
+        return (due(&s->grains, step) ? HC_PURPOSE_STORE : 0u) |
+               (due(&s->grains_an, step) ? HC_PURPOSE_ANALYSE : 0u);
+    case HC_STREAM_KE_DENSITY:
+        return due(&s->ke_density, step) ? HC_PURPOSE_STORE : 0u;
+    case HC_STREAM_LATE_VELOCITIES:
+        return due(&s->late, step)
+                   ? HC_PURPOSE_ANALYSE |
+                         (s->plan.late_stored ? HC_PURPOSE_STORE : 0u)
+                   : 0u;
+    case HC_STREAM_GRAIN_ENERGIES:
+        return due(&s->energies, step) ? HC_PURPOSE_ANALYSE : 0u;
+    default:
+        return 0u;
+    }
+}
+
+void hc_series_envelope_init(hc_series_envelope *e)
+{
+    e->vmax_mm_us = -1.0;
+    e->vmax_grain = 0;
+}
+
+bool hc_series_envelope_push(hc_series_envelope *e, const hc_sample *s,
+                             bool stored, hc_sample *out)
+{
+    /* Strictly larger: on a tie the earlier sample (and its grain) stays. */
+    if (s->vmax_mm_us > e->vmax_mm_us) {
+        e->vmax_mm_us = s->vmax_mm_us;
+        e->vmax_grain = s->vmax_grain;
+    }
+    if (!stored)
+        return false;
+    *out = *s;
+    out->vmax_mm_us = e->vmax_mm_us;
+    out->vmax_grain = e->vmax_grain;
+    hc_series_envelope_init(e);
+    return true;
+}
+
 const hc_system *hc_sim_system(const hc_sim *s) { return s->sys; }
 const hc_run_summary *hc_sim_summary(const hc_sim *s) { return &s->sum; }
 const hc_record_plan *hc_sim_plan(const hc_sim *s) { return &s->plan; }
@@ -559,10 +656,10 @@ static int unstable(hc_sim *s, hc_error *err, double rel)
 static int emit(hc_sim *s, const hc_sink *sink, hc_error *err)
 {
     int64_t st = s->step;
-    bool need_series = due(&s->series, st);
+    bool need_series = due(&s->series, st) || due(&s->series_an, st);
     bool need_check = due(&s->check, st) || st == s->steps;
     bool need_ked = due(&s->ke_density, st);
-    bool need_grains = due(&s->grains, st);
+    bool need_grains = due(&s->grains, st) || due(&s->grains_an, st);
     bool need_late = due(&s->late, st);
     bool need_en = due(&s->energies, st);
     if (!(need_series || need_check || need_ked || need_grains || need_late ||
@@ -660,9 +757,9 @@ int hc_sim_run(hc_sim *s, const hc_sink *sink, hc_error *err)
     stream_clock prog = {prog_every, 0};
     while (s->step < s->steps) {
         int64_t next = s->steps;
-        const stream_clock *clocks[] = {&s->series, &s->ke_density, &s->grains,
-                                        &s->late, &s->energies, &s->check,
-                                        &prog};
+        const stream_clock *clocks[] = {
+            &s->series, &s->series_an, &s->ke_density, &s->grains,
+            &s->grains_an, &s->late, &s->energies, &s->check, &prog};
         for (size_t i = 0; i < sizeof clocks / sizeof clocks[0]; i++) {
             int64_t d = next_due(clocks[i], s->step);
             if (d < next)

@@ -10,11 +10,15 @@
  *  - A checkpoint is written in the same transaction as every row pending
  *    at its step, so the stored rows are exactly those with step <= the
  *    checkpoint step (plus, after it, whole chunks that a resume deletes).
- *  - On resume the collector receives the stored rows in the engine's own
- *    order (by step; at one step the series first, then the vector streams
- *    by stream id, as sim.c emits them), then the new rows: it sees the very
- *    sequence an uninterrupted run would have fed it, so the results are
- *    bit-identical.
+ *  - What is stored and what the analyses see are separate clocks of the
+ *    engine (hc_sim_sample_purpose): the stored streams follow the spec's
+ *    record section (a row budget by default), the collector gets the
+ *    analyses' rate.  The stored series' vmax_mm_us is the envelope of
+ *    every sample since the previous stored row (hc_series_envelope).
+ *  - The stored rows cannot rebuild the collector, so a checkpoint holds
+ *    the integrator, the collector's state and the envelope together
+ *    (ckpt_header); a resume loads all three, and the run goes on exactly
+ *    as an uninterrupted one: bit-identical results and rows.
  */
 #include <math.h>
 #include <stdio.h>
@@ -56,10 +60,12 @@ typedef struct run_ctx {
     hc_pool *pool;
     hc_store *db;
     int64_t id;
+    const hc_sim *sim;      /* the run, for hc_sim_sample_purpose */
     hc_collector *col;
+    hc_series_envelope env; /* vmax since the last stored series row */
     stream_buf bufs[HC_STORE_STREAM_COUNT];
     void *ckpt;
-    size_t ckpt_size;
+    size_t ckpt_size, ckpt_used;
     double last_ckpt_s;
     double hz;
     int64_t every;          /* progress_every_steps in use */
@@ -105,6 +111,82 @@ static void buf_free(stream_buf *b)
     memset(b, 0, sizeof *b);
 }
 
+/* A job's checkpoint: this header, the integrator's checkpoint
+ * (hc_sim_checkpoint_save) and the collector's state
+ * (hc_collector_state_save), back to back. */
+#define CKPT_MAGIC 0x4b524348u /* "HCRK" */
+#define CKPT_VERSION 1u
+typedef struct ckpt_header {
+    uint32_t magic, version;
+    uint64_t sim_bytes, collector_bytes;
+    double env_vmax_mm_us;
+    int64_t env_vmax_grain;
+} ckpt_header;
+
+/* Compose the checkpoint of sim and c->col into c->ckpt (grown as needed;
+ * c->ckpt_used its length). */
+static int checkpoint_build(run_ctx *c, const hc_sim *sim, hc_error *err)
+{
+    size_t ssize = hc_sim_checkpoint_size(sim);
+    size_t csize = hc_collector_state_size(c->col);
+    size_t size = sizeof(ckpt_header) + ssize + csize;
+    if (size > c->ckpt_size) {
+        void *grown = realloc(c->ckpt, size);
+        if (!grown)
+            return hc_error_set(err, HC_ENOMEM, NULL,
+                                "out of memory for a checkpoint of %zu bytes",
+                                size);
+        c->ckpt = grown;
+        c->ckpt_size = size;
+    }
+    ckpt_header h;
+    memset(&h, 0, sizeof h);
+    h.magic = CKPT_MAGIC;
+    h.version = CKPT_VERSION;
+    h.sim_bytes = ssize;
+    h.collector_bytes = csize;
+    h.env_vmax_mm_us = c->env.vmax_mm_us;
+    h.env_vmax_grain = c->env.vmax_grain;
+    unsigned char *p = c->ckpt;
+    memcpy(p, &h, sizeof h);
+    int rc = hc_sim_checkpoint_save(sim, p + sizeof h, ssize);
+    if (rc == HC_OK)
+        rc = hc_collector_state_save(c->col, p + sizeof h + ssize, csize);
+    if (rc != HC_OK)
+        return hc_error_set(err, rc, NULL, "cannot save a checkpoint");
+    c->ckpt_used = size;
+    return HC_OK;
+}
+
+/* Load a checkpoint built by checkpoint_build into a fresh sim and
+ * collector.  HC_ECHECKPOINT when it does not fit them (another engine
+ * build, another format, damage): the caller starts over. */
+static int checkpoint_load(run_ctx *c, hc_sim *sim, const void *data,
+                           size_t size, hc_error *err)
+{
+    ckpt_header h;
+    if (size < sizeof h)
+        return hc_error_set(err, HC_ECHECKPOINT, NULL,
+                            "checkpoint of %zu bytes is too short", size);
+    memcpy(&h, data, sizeof h);
+    if (h.magic != CKPT_MAGIC || h.version != CKPT_VERSION ||
+        h.sim_bytes > size - sizeof h ||
+        h.collector_bytes != size - sizeof h - h.sim_bytes)
+        return hc_error_set(err, HC_ECHECKPOINT, NULL,
+                            "not a job checkpoint of version %u",
+                            CKPT_VERSION);
+    const unsigned char *p = (const unsigned char *)data + sizeof h;
+    int rc = hc_sim_checkpoint_load(sim, p, (size_t)h.sim_bytes, err);
+    if (rc == HC_OK)
+        rc = hc_collector_state_load(c->col, p + h.sim_bytes,
+                                     (size_t)h.collector_bytes, err);
+    if (rc != HC_OK)
+        return rc;
+    c->env.vmax_mm_us = h.env_vmax_mm_us;
+    c->env.vmax_grain = (int)h.env_vmax_grain;
+    return HC_OK;
+}
+
 /* Write every pending row and, when ckpt_step >= 0, the checkpoint of sim
  * at that step, in one transaction. */
 static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
@@ -126,21 +208,12 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
     hc_store_checkpoint cp;
     hc_store_checkpoint *cpp = NULL;
     if (ckpt_step >= 0) {
-        size_t size = hc_sim_checkpoint_size(sim);
-        if (size > c->ckpt_size) {
-            void *grown = realloc(c->ckpt, size);
-            if (!grown)
-                return hc_error_set(err, HC_ENOMEM, NULL,
-                                    "out of memory for a checkpoint");
-            c->ckpt = grown;
-            c->ckpt_size = size;
-        }
-        int rc = hc_sim_checkpoint_save(sim, c->ckpt, size);
+        int rc = checkpoint_build(c, sim, err);
         if (rc != HC_OK)
-            return hc_error_set(err, rc, NULL, "cannot save a checkpoint");
+            return rc;
         cp.step = ckpt_step;
         cp.data = c->ckpt;
-        cp.size = size;
+        cp.size = c->ckpt_used;
         cp.progress = &c->progress;
         cpp = &cp;
     }
@@ -186,38 +259,24 @@ static void sample_row(const hc_sample *s, double *row)
     row[11] = s->impulse_right;
 }
 
-/* Inverse of sample_row (the counts are small integers: exact). */
-static void row_sample(int64_t step, const double *row, hc_sample *s)
-{
-    memset(s, 0, sizeof *s);
-    s->step = step;
-    s->t_us = row[0];
-    s->kinetic_j = row[1];
-    s->potential_j = row[2];
-    s->total_j = row[3];
-    s->vmax_mm_us = row[4];
-    s->vmax_grain = (int)row[5];
-    s->contacts_grain_grain = (int)row[6];
-    s->contacts_grain_wall = (int)row[7];
-    s->force_left = row[8];
-    s->force_right = row[9];
-    s->impulse_left = row[10];
-    s->impulse_right = row[11];
-}
-
-/* hc_sink.series: buffer the row for the store and feed the collector. */
+/* hc_sink.series: a stored row (with the vmax envelope) goes to the
+ * store's buffer, an analysed one to the collector. */
 static int sink_series(void *ctx, const hc_sample *s)
 {
     run_ctx *c = ctx;
-    if (c->bufs[HC_STORE_STREAM_SERIES].on) {
+    unsigned why = hc_sim_sample_purpose(c->sim, HC_STREAM_SERIES, s->step);
+    hc_sample stored;
+    if (c->bufs[HC_STORE_STREAM_SERIES].on &&
+        hc_series_envelope_push(&c->env, s, (why & HC_PURPOSE_STORE) != 0,
+                                &stored)) {
         double *row = reserve_row(c, HC_STORE_STREAM_SERIES, s->step);
         if (!row) {
             c->failed = true;
             return 1;
         }
-        sample_row(s, row);
+        sample_row(&stored, row);
     }
-    if (hc_collector_series(c->col, s) != 0) {
+    if ((why & HC_PURPOSE_ANALYSE) && hc_collector_series(c->col, s) != 0) {
         hc_error_set(&c->err, HC_ENOMEM, NULL,
                      "out of memory in the analyses' collector");
         c->failed = true;
@@ -232,24 +291,29 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
 {
     run_ctx *c = ctx;
     int s = (int)stream;
-    if (s < 1 || s >= HC_STORE_STREAM_COUNT || !c->bufs[s].on
-        || c->bufs[s].ncols != count + 1) {
+    unsigned why = hc_sim_sample_purpose(c->sim, s, step);
+    if (s < 1 || s >= HC_STORE_STREAM_COUNT
+        || (c->bufs[s].on && c->bufs[s].ncols != count + 1)
+        || ((why & HC_PURPOSE_STORE) && !c->bufs[s].on)) {
         hc_error_set(&c->err, HC_EINTERNAL, NULL,
                      "the engine sent %zu values on stream %d, which was "
                      "declared with %zu", count, s,
-                     s >= 1 && s < HC_STORE_STREAM_COUNT ? c->bufs[s].ncols - 1
-                                                          : 0);
+                     s >= 1 && s < HC_STORE_STREAM_COUNT && c->bufs[s].on
+                         ? c->bufs[s].ncols - 1 : 0);
         c->failed = true;
         return 1;
     }
-    double *row = reserve_row(c, s, step);
-    if (!row) {
-        c->failed = true;
-        return 1;
+    if (why & HC_PURPOSE_STORE) {
+        double *row = reserve_row(c, s, step);
+        if (!row) {
+            c->failed = true;
+            return 1;
+        }
+        row[0] = t_us;
+        memcpy(row + 1, values, count * sizeof *values);
     }
-    row[0] = t_us;
-    memcpy(row + 1, values, count * sizeof *values);
-    if (hc_collector_vector(c->col, stream, step, t_us, values, count) != 0) {
+    if ((why & HC_PURPOSE_ANALYSE) &&
+        hc_collector_vector(c->col, stream, step, t_us, values, count) != 0) {
         hc_error_set(&c->err, HC_ENOMEM, NULL,
                      "out of memory in the analyses' collector");
         c->failed = true;
@@ -318,54 +382,6 @@ static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
     return 0;
 }
 
-/* Merge the stored streams by step (series before vectors at one step)
- * and feed them to the collector. */
-static int replay(run_ctx *c, hc_error *err)
-{
-    hc_store_cursor *cur[HC_STORE_STREAM_COUNT] = {0};
-    const double *row[HC_STORE_STREAM_COUNT] = {0};
-    int64_t step[HC_STORE_STREAM_COUNT] = {0};
-    size_t ncols[HC_STORE_STREAM_COUNT] = {0};
-    int rc = HC_OK;
-    for (int s = 0; s < HC_STORE_STREAM_COUNT && rc == HC_OK; s++) {
-        if (!c->bufs[s].on)
-            continue;
-        cur[s] = hc_store_cursor_new(c->db, c->id, s, err);
-        if (!cur[s])
-            rc = err->code;
-        else
-            rc = hc_store_cursor_next(cur[s], &step[s], &row[s], &ncols[s], err);
-    }
-    while (rc == HC_OK) {
-        int best = -1;
-        for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
-            if (row[s] && (best < 0 || step[s] < step[best]))
-                best = s;
-        if (best < 0)
-            break;
-        int fed;
-        if (best == HC_STORE_STREAM_SERIES) {
-            hc_sample smp;
-            row_sample(step[best], row[best], &smp);
-            fed = hc_collector_series(c->col, &smp);
-        } else {
-            fed = hc_collector_vector(c->col, (hc_stream)best, step[best],
-                                      row[best][0], row[best] + 1,
-                                      ncols[best] - 1);
-        }
-        if (fed != 0) {
-            rc = hc_error_set(err, HC_ENOMEM, NULL,
-                              "out of memory replaying the stored rows");
-            break;
-        }
-        rc = hc_store_cursor_next(cur[best], &step[best], &row[best],
-                                  &ncols[best], err);
-    }
-    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
-        hc_store_cursor_free(cur[s]);
-    return rc;
-}
-
 /* Column names of a vector stream: t_us, then prefix<i>suffix for each
  * grain i of grains (or 1..n when grains is NULL).  Malloc'ed array of
  * malloc'ed strings, count + 1 entries. */
@@ -423,10 +439,11 @@ static int declare_streams(run_ctx *c, const hc_sim *sim, hc_error *err)
         {HC_STORE_STREAM_GRAIN_VELOCITIES,
          sum->grains_every_us > 0 && plan->n_grains > 0, "v", "_mm_us",
          plan->grains, (size_t)plan->n_grains},
-        {HC_STORE_STREAM_LATE_VELOCITIES, sum->late_every_us > 0, "v", "_mm_us",
-         NULL, (size_t)n},
-        {HC_STORE_STREAM_GRAIN_ENERGIES, sum->energies_every_us > 0, "e", "_j",
-         NULL, (size_t)n},
+        /* Stored only when the spec asks; the per-grain energies are the
+         * analyses' alone (ergodicity). */
+        {HC_STORE_STREAM_LATE_VELOCITIES,
+         sum->late_every_us > 0 && plan->late_stored, "v", "_mm_us", NULL,
+         (size_t)n},
     };
     for (size_t i = 0; i < sizeof vec / sizeof vec[0]; i++) {
         if (!vec[i].on)
@@ -507,16 +524,21 @@ static void finish(run_ctx *c, hc_job_state state, const char *results,
     pthread_mutex_unlock(&c->pool->mu);
 }
 
-/* Open the sim, from its checkpoint when there is a usable one; prepare
- * the stored rows accordingly.  *resumed tells which. */
+/* Open the sim and the collector, from the job's checkpoint when there
+ * is a usable one; prepare the stored rows accordingly (those after the
+ * checkpoint, or all of them, deleted).  *resumed tells which. */
 static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
                         const hc_record_plan *plan, bool *resumed,
                         hc_error *err)
 {
     *resumed = false;
+    hc_series_envelope_init(&c->env);
     hc_sim *sim = hc_sim_new(spec, plan, err);
     if (!sim)
         return NULL;
+    c->col = hc_collector_new(spec, hc_sim_system(sim), hc_sim_plan(sim), err);
+    if (!c->col)
+        goto fail;
     void *data = NULL;
     size_t size = 0;
     int64_t step = -1;
@@ -525,18 +547,26 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
         goto fail;
     if (data) {
         hc_error lerr;
-        if (hc_sim_checkpoint_load(sim, data, size, &lerr) == HC_OK) {
+        hc_error_clear(&lerr);
+        if (checkpoint_load(c, sim, data, size, &lerr) == HC_OK) {
             *resumed = true;
         } else {
             /* Another engine build or a damaged checkpoint: start over
-             * (correct, only slower).  The sim may be half-loaded. */
+             * (correct, only slower).  Both may be half-loaded. */
             fprintf(stderr, "hertzchaind: job %lld: checkpoint not usable (%s); "
                     "running it from the start\n", (long long)c->id,
                     lerr.message);
+            hc_collector_free(c->col);
+            c->col = NULL;
             hc_sim_free(sim);
+            hc_series_envelope_init(&c->env);
             sim = hc_sim_new(spec, plan, err);
             if (!sim)
-                goto fail;
+                goto fail_data;
+            c->col = hc_collector_new(spec, hc_sim_system(sim),
+                                      hc_sim_plan(sim), err);
+            if (!c->col)
+                goto fail_data;
         }
         free(data);
         data = NULL;
@@ -545,8 +575,11 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
         goto fail;
     return sim;
 
-fail:
+fail_data:
     free(data);
+fail:
+    hc_collector_free(c->col);
+    c->col = NULL;
     hc_sim_free(sim);
     return NULL;
 }
@@ -613,12 +646,8 @@ void hc__run_job(hc__worker *w, int64_t id)
     sim = open_sim(&c, spec, &plan, &resumed, &err);
     if (!sim)
         goto failed;
+    c.sim = sim;
     if (declare_streams(&c, sim, &err) != HC_OK)
-        goto failed;
-    c.col = hc_collector_new(spec, hc_sim_system(sim), hc_sim_plan(sim), &err);
-    if (!c.col)
-        goto failed;
-    if (resumed && replay(&c, &err) != HC_OK)
         goto failed;
     /* Cancelled while it was being prepared: do not integrate at all. */
     pthread_mutex_lock(&pool->mu);

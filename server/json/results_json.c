@@ -65,6 +65,11 @@ json_t *hc_results_to_json(const hc_spec *spec, const hc_system *sys,
     hc__json_set(&ok, iv, "late", hc__json_real_or_null(sum->late_every_us));
     hc__json_set(&ok, iv, "energies",
                  hc__json_real_or_null(sum->energies_every_us));
+    /* What the analyses saw: full rate, whatever was stored. */
+    hc__json_set(&ok, iv, "series_analysed",
+                 hc__json_real_or_null(sum->series_analysis_every_us));
+    hc__json_set(&ok, iv, "grain_velocities_analysed",
+                 hc__json_real_or_null(sum->grains_analysis_every_us));
     hc__json_set(&ok, r, "intervals_us", iv);
     hc__json_set(&ok, r, "late_start_us",
                  hc__json_real_or_null(sum->late_start_us));

@@ -447,7 +447,8 @@ static int parse_kicks(const json_t *v, hc_spec *s, hc_error *err)
 }
 
 /* "record": the streams and their intervals. */
-static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
+static int parse_record(const json_t *v, hc_spec *s, unsigned *given,
+                        hc_error *err)
 {
     const char *path = "/record";
     static const char *const keys[] = {
@@ -455,11 +456,13 @@ static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
         "grain_velocities_every_us", "late_fraction", "late_velocities",
         NULL};
     hc_record *r = &s->record;
-    bool gv_every_given = false;
+    bool gv_every_given = false, every_given = false, ke_given = false;
     int rc = check_object(v, path, keys, err);
-    if (rc || (rc = opt_number(v, path, "every_us", &r->every_us, NULL, err)) ||
+    if (rc ||
+        (rc = opt_number(v, path, "every_us", &r->every_us, &every_given,
+                         err)) ||
         (rc = opt_number(v, path, "ke_density_every_us",
-                         &r->ke_density_every_us, NULL, err)) ||
+                         &r->ke_density_every_us, &ke_given, err)) ||
         (rc = opt_number(v, path, "grain_velocities_every_us",
                          &r->grain_velocities_every_us, &gv_every_given,
                          err)) ||
@@ -467,11 +470,13 @@ static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
                          err)) ||
         (rc = opt_bool(v, path, "late_velocities", &r->late_velocities, err)))
         return rc;
-    /* The listed grains' interval defaults to the series interval (absent
-     * or 0 both mean that, as in hc_record_plan_from_spec); it is stored
-     * resolved so that the canonical form shows the interval used. */
-    if (!gv_every_given || r->grain_velocities_every_us == 0)
-        r->grain_velocities_every_us = r->every_us;
+    /* What is absent comes from the row budget (hc_record_budget_apply,
+     * once t_end_us is known); the listed grains' interval defaults to the
+     * series interval (absent or 0 both mean that).  Stored resolved, so
+     * that the canonical form shows the intervals used. */
+    *given = (every_given ? HC_RECORD_GIVEN_EVERY : 0u) |
+             (ke_given ? HC_RECORD_GIVEN_KE_DENSITY : 0u) |
+             (gv_every_given ? HC_RECORD_GIVEN_GRAINS_EVERY : 0u);
     const json_t *g = json_object_get(v, "grain_velocities");
     if (!g)
         return HC_OK;
@@ -627,12 +632,12 @@ static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
     }
 
     const json_t *rec = json_object_get(root, "record");
+    unsigned given = 0;
     if (rec)
-        rc = parse_record(rec, s, err);
-    else
-        s->record.grain_velocities_every_us = s->record.every_us;
+        rc = parse_record(rec, s, &given, err);
     if (rc)
         return rc;
+    hc_record_budget_apply(s, given);
     const json_t *an = json_object_get(root, "analyses");
     if (an && (rc = parse_analyses(an, s, err)))
         return rc;

@@ -52,7 +52,12 @@ static void plan_is_extended_by_needs_only(void **state)
     hc_record_plan_from_spec(s, &p);
     hc_record_plan before = p;
     hc_analysis_extend_plan(s, &p);
-    assert_memory_equal(&p, &before, sizeof p);     /* erfc needs the series only */
+    /* erfc needs the series only, at the analyses' rate; what is stored
+     * is not touched. */
+    assert_true(p.series_analysis_every_us ==
+                fmin(HC_ANALYSIS_RATE_US, s->record.every_us));
+    before.series_analysis_every_us = p.series_analysis_every_us;
+    assert_memory_equal(&p, &before, sizeof p);
 
     s->record.grain_velocities_every_us = 200.0;
     s->analyses = HC_ANALYSIS_BIT(HC_ANALYSIS_DCT) |
@@ -60,7 +65,8 @@ static void plan_is_extended_by_needs_only(void **state)
                   HC_ANALYSIS_BIT(HC_ANALYSIS_ERGODICITY);
     hc_record_plan_from_spec(s, &p);
     hc_analysis_extend_plan(s, &p);
-    assert_true(p.grains_every_us <= 50.0);         /* Nyquist 10 kHz */
+    assert_true(p.grains_analysis_every_us <= 50.0); /* Nyquist 10 kHz */
+    assert_true(p.grains_every_us == 200.0);         /* stored as asked */
     assert_true(p.late_every_us > 0.0 && p.late_fraction > 0.0);
     assert_true(fabs(p.energies_every_us - T_END / 10000.0) < 1e-12);
     assert_true(p.ke_density_every_us == 0.0);      /* nobody needs it */
@@ -69,8 +75,8 @@ static void plan_is_extended_by_needs_only(void **state)
     s->record.grain_velocities_every_us = 1.0;
     hc_record_plan_from_spec(s, &p);
     hc_analysis_extend_plan(s, &p);
-    assert_true(p.grains_every_us == 1.0);          /* finer stays */
-    assert_true(p.series_every_us <= 10.0);         /* tau/10 */
+    assert_true(p.grains_analysis_every_us == 1.0); /* finer stays */
+    assert_true(p.series_analysis_every_us <= 10.0); /* tau/10 */
     unsigned def = hc_analysis_default_set(s);
     assert_true(def & HC_ANALYSIS_BIT(HC_ANALYSIS_DCT));
     s->record.n_grain_velocities = 0;

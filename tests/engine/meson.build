@@ -4,6 +4,7 @@ engine_tests = {
   'determinism' : 'test_determinism.c',
   'dt_rule' : 'test_dt_rule.c',
   'extremes' : 'test_extremes.c',
+  'storage' : 'test_storage.c',
 }
 foreach name, src : engine_tests
   exe = executable('test_engine_' + name, src,

@@ -197,7 +197,7 @@ def test_failed_run(tmp):
         f.write("mine")
     rc, so, se = run(["run", "-", "--out", out, "--quiet"],
                      stdin='{"chain": {"n": 10}, "t_end_us": 2000,'
-                           ' "dt_us": 10}')
+                           ' "dt_us": 10, "record": {"ke_density_every_us": 0}}')
     check(rc == 3, "an unstable run exits 3, got %d" % rc)
     check("run failed:" in se and "dt_us" in se,
           "the failure message suggests a dt: %r" % se.strip())

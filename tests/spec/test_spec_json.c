@@ -152,8 +152,11 @@ static void test_defaults(void **state)
     assert_true(s->contact_exponent == 2.5);
     assert_true(s->dt_us == 0);
     assert_true(s->tolerance == HC_DEFAULT_TOLERANCE);
+    /* The row budget (hc_record_budget_apply): t_end 500 us is within
+     * 20 000 series rows at 1 us; 10 grains get 4 000 KE-density rows,
+     * 500/4000 = 0.125 us, raised to the 1 us floor. */
     assert_true(s->record.every_us == 1.0);
-    assert_true(s->record.ke_density_every_us == 0);
+    assert_true(s->record.ke_density_every_us == 1.0);
     assert_int_equal(s->record.n_grain_velocities, 0);
     assert_true(s->record.grain_velocities_every_us == 1.0);
     assert_true(s->record.late_fraction == 0.1);
@@ -856,7 +859,11 @@ static void test_results_json(void **state)
     assert_true(json_is_null(json_object_get(r, "tolerance")));
     json_t *iv = json_object_get(r, "intervals_us");
     assert_true(num(iv, "series") == 1.0);
-    assert_true(num(iv, "ke_density") == 0.0);
+    /* The row budget's KE density: 2 grains, 200 us / 4000 rows, raised
+     * to the 1 us floor, a whole number of dt = 0.01 steps. */
+    assert_true(fabs(num(iv, "ke_density") - 1.0) < 1e-12);
+    /* No analyses ran: nothing was analysed. */
+    assert_true(num(iv, "series_analysed") == 0.0);
     assert_true(num(r, "t_contact_min_us") == sum.t_contact_min_us);
     assert_string_equal(json_string_value(json_object_get(r,
                                                           "stiffest_contact")),

@@ -217,6 +217,8 @@ int hc__cmd_series(hc__cli *cli, int argc, char **argv);
 int hc__cmd_ke_density(hc__cli *cli, int argc, char **argv);
 int hc__cmd_grain_velocities(hc__cli *cli, int argc, char **argv);
 int hc__cmd_cancel(hc__cli *cli, int argc, char **argv);
+int hc__cmd_delete(hc__cli *cli, int argc, char **argv);
+int hc__cmd_me(hc__cli *cli, int argc, char **argv);
 int hc__cmd_materials(hc__cli *cli, int argc, char **argv);
 int hc__cmd_health(hc__cli *cli, int argc, char **argv);
 int hc__cmd_user(hc__cli *cli, int argc, char **argv);
@@ -226,6 +228,6 @@ extern const char hc__usage_submit[], hc__usage_list[], hc__usage_show[],
     hc__usage_wait[], hc__usage_results[], hc__usage_series[],
     hc__usage_ke_density[], hc__usage_grain_velocities[],
     hc__usage_cancel[], hc__usage_materials[], hc__usage_health[],
-    hc__usage_user[], hc__usage_token[];
+    hc__usage_user[], hc__usage_token[], hc__usage_delete[], hc__usage_me[];
 
 #endif

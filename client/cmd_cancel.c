@@ -1,4 +1,4 @@
-/* hertzchain — `hertzchain cancel ID...`.
+/* hertzchain — `hertzchain cancel ID...` and `hertzchain delete ID...`.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -49,6 +49,52 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
     }
     if (!rc && cli->json)
         rc = hc__print_jobs_json(cli, jobs);
+    json_decref(jobs);
+    free(ids);
+    hc__args_free(&a);
+    return rc;
+}
+
+const char hc__usage_delete[] =
+    "usage: hertzchain delete ID... [--json]\n"
+    "\n"
+    "Delete jobs with everything they stored (a running job is cancelled\n"
+    "first); the space returns to your storage quota at once.  Jobs served\n"
+    "from the cache of a deleted job keep their results.  Prints \"ID\n"
+    "deleted\" per job (--json: {\"deleted\": [ID…]}).  Stops at the first\n"
+    "refusal (an unknown job: exit 2).\n";
+
+int hc__cmd_delete(hc__cli *cli, int argc, char **argv)
+{
+    hc__args a;
+    int rc = hc__args_parse(cli, "delete", NULL, 0, argc, argv, &a);
+    if (rc)
+        return rc;
+    long *ids = NULL;
+    json_t *jobs = NULL;
+    rc = hc__job_ids_parse(cli, "delete", &a, &ids, &jobs);
+    hc__http *h = rc ? NULL : hc__cli_http(cli);
+    if (!rc && !h)
+        rc = cli->fail.exit_code;
+    json_t *done = json_array();
+    for (int i = 0; i < a.npos && !rc; i++) {
+        char path[64];
+        json_t *reply;
+        snprintf(path, sizeof path, "/v1/jobs/%ld", ids[i]);
+        if ((rc = hc__http_delete_json(h, path, &reply, &cli->fail)))
+            break;
+        json_decref(reply);
+        if (!cli->json)
+            printf("%ld deleted\n", ids[i]);
+        json_array_append_new(done, json_integer(ids[i]));
+    }
+    if (!rc && cli->json) {
+        json_t *doc = json_pack("{s:O}", "deleted", done);
+        if (hc__print_json(doc) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+        json_decref(doc);
+    }
+    json_decref(done);
     json_decref(jobs);
     free(ids);
     hc__args_free(&a);

@@ -1,4 +1,5 @@
-/* hertzchain — `hertzchain materials` and `hertzchain health`.
+/* hertzchain — `hertzchain materials`, `hertzchain health` and
+ * `hertzchain me`.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -106,6 +107,76 @@ int hc__cmd_health(hc__cli *cli, int argc, char **argv)
     if (!rc && (!status || strcmp(status, "ok") != 0))
         rc = hc__failf(cli, HC__EXIT_SERVER, "the server reports status '%s'",
                        status ? status : "(none)");
+    json_decref(reply);
+    return rc;
+}
+
+const char hc__usage_me[] =
+    "usage: hertzchain me [--json]\n"
+    "\n"
+    "Who the token belongs to, what you store and use, and your limits:\n"
+    "stored and reserved bytes against your storage quota, CPU seconds of\n"
+    "your jobs, jobs queued and running, the per-job limits.\n";
+
+/* "1.23 GiB" (binary prefixes, as the daemon's flags) of a JSON number. */
+static void fmt_bytes(json_t *v, char *buf, size_t len)
+{
+    double b = json_number_value(v);
+    static const char *const unit[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB"};
+    int u = 0;
+    while (b >= 1024.0 && u < 5) {
+        b /= 1024.0;
+        u++;
+    }
+    snprintf(buf, len, "%.3g %s", b, unit[u]);
+}
+
+int hc__cmd_me(hc__cli *cli, int argc, char **argv)
+{
+    json_t *reply = NULL;
+    int rc = get_simple(cli, "me", "/v1/me", argc, argv, &reply);
+    if (rc)
+        return rc;
+    if (cli->json) {
+        if (hc__print_json(reply) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+        json_decref(reply);
+        return rc;
+    }
+    json_t *st = json_object_get(reply, "storage");
+    json_t *jobs = json_object_get(reply, "jobs");
+    json_t *lim = json_object_get(reply, "limits");
+    char stored[32], reserved[32], quota[32], job_max[32], disk[32];
+    fmt_bytes(json_object_get(st, "stored_bytes"), stored, sizeof stored);
+    fmt_bytes(json_object_get(st, "reserved_bytes"), reserved, sizeof reserved);
+    fmt_bytes(json_object_get(st, "quota_bytes"), quota, sizeof quota);
+    fmt_bytes(json_object_get(lim, "max_job_storage_bytes"), job_max,
+              sizeof job_max);
+    fmt_bytes(json_object_get(lim, "min_free_disk_bytes"), disk, sizeof disk);
+    double q = json_number_value(json_object_get(st, "quota_bytes"));
+    double used = json_number_value(json_object_get(st, "stored_bytes")) +
+                  json_number_value(json_object_get(st, "reserved_bytes"));
+    printf("user:        %s%s\n",
+           json_string_value(json_object_get(reply, "name")),
+           json_is_true(json_object_get(reply, "admin")) ? " (admin)" : "");
+    printf("storage:     %s stored, %s reserved by queued/running jobs, "
+           "quota %s%s (%.1f%% used)\n",
+           stored, reserved, quota,
+           json_is_true(json_object_get(st, "quota_default")) ? " (default)"
+                                                              : "",
+           q > 0 ? 100.0 * used / q : 0.0);
+    printf("cpu:         %.1f s\n",
+           json_number_value(json_object_get(reply, "cpu_seconds")));
+    printf("jobs:        %lld queued, %lld running, %lld in all\n",
+           (long long)json_integer_value(json_object_get(jobs, "queued")),
+           (long long)json_integer_value(json_object_get(jobs, "running")),
+           (long long)json_integer_value(json_object_get(jobs, "total")));
+    printf("limits:      %s per job, %.3g grain-steps per job, %lld queued "
+           "jobs, %s free disk kept\n",
+           job_max,
+           json_number_value(json_object_get(lim, "max_job_size_grain_steps")),
+           (long long)json_integer_value(json_object_get(lim, "max_queued_jobs")),
+           disk);
     json_decref(reply);
     return rc;
 }

@@ -31,6 +31,7 @@ const char hc__usage_sweep[] =
     "       hertzchain sweep wait ID\n"
     "       hertzchain sweep list\n"
     "       hertzchain sweep cancel ID\n"
+    "       hertzchain sweep delete ID\n"
     "       hertzchain sweep scenes [NAME]\n"
     "\n"
     "Run SPEC.json (the base) at every combination of the axes: one job per\n"
@@ -393,6 +394,31 @@ static int cmd_cancel(hc__cli *cli, int argc, char **argv)
     return rc;
 }
 
+/* `sweep delete ID`: the sweep and every job of it. */
+static int cmd_delete(hc__cli *cli, int argc, char **argv)
+{
+    hc__args a;
+    int rc = hc__args_parse(cli, "sweep delete", NULL, 0, argc, argv, &a);
+    long id = 0;
+    if (!rc && !(rc = parse_id(cli, &a, "delete", &id))) {
+        char path[80];
+        snprintf(path, sizeof path, "/v1/sweeps/%ld", id);
+        hc__http *h = hc__cli_http(cli);
+        json_t *reply = NULL;
+        if (!h)
+            rc = cli->fail.exit_code;
+        else if (!(rc = hc__http_delete_json(h, path, &reply, &cli->fail))) {
+            if (cli->json)
+                hc__print_json(reply);
+            else
+                printf("sweep %ld deleted\n", id);
+        }
+        json_decref(reply);
+    }
+    hc__args_free(&a);
+    return rc;
+}
+
 /* `sweep list`. */
 static int cmd_list(hc__cli *cli, int argc, char **argv)
 {
@@ -554,7 +580,8 @@ int hc__cmd_sweep(hc__cli *cli, int argc, char **argv)
         const char *name;
         hc__command_fn fn;
     } subs[] = {{"show", cmd_show},     {"wait", cmd_wait},
-                {"cancel", cmd_cancel}, {"list", cmd_list},
+                {"cancel", cmd_cancel}, {"delete", cmd_delete},
+                {"list", cmd_list},
                 {"scenes", cmd_scenes}};
     if (argc > 0)
         for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++)

@@ -260,6 +260,8 @@ static int prepare(hc__http *h, const char *method, const char *path,
     curl_easy_setopt(h->curl, CURLOPT_HTTPHEADER, list);
     if (strcmp(method, "POST") == 0)
         curl_easy_setopt(h->curl, CURLOPT_POST, 1L);
+    else if (strcmp(method, "DELETE") == 0)
+        curl_easy_setopt(h->curl, CURLOPT_CUSTOMREQUEST, "DELETE");
     *headers = list;
     return 0;
 oom:
@@ -326,6 +328,12 @@ int hc__http_post_json(hc__http *h, const char *path, const char *body,
                        size_t len, json_t **out, hc__failure *fail)
 {
     return request_json(h, "POST", path, body, len, out, fail);
+}
+
+int hc__http_delete_json(hc__http *h, const char *path, json_t **out,
+                         hc__failure *fail)
+{
+    return request_json(h, "DELETE", path, NULL, 0, out, fail);
 }
 
 int hc__http_get_to_file(hc__http *h, const char *path, const char *accept,

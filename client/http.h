@@ -43,6 +43,10 @@ int hc__http_get_json(hc__http *h, const char *path, json_t **out,
 int hc__http_post_json(hc__http *h, const char *path, const char *body,
                        size_t len, json_t **out, hc__failure *fail);
 
+/* DELETE path and parse the JSON reply into *out.  Same convention. */
+int hc__http_delete_json(hc__http *h, const char *path, json_t **out,
+                         hc__failure *fail);
+
 /* GET path and stream a 2xx reply body into f as it arrives (nothing of
  * the body is held in memory).  accept is the Accept header or NULL.
  * An error reply is read into memory (capped) and reported instead; f is

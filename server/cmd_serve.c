@@ -33,6 +33,9 @@ typedef struct serve_args {
     int64_t max_queued;          /* 0: default */
     double max_job_size;         /* 0: default */
     double checkpoint_every_s;   /* 0: default */
+    double max_job_storage_mb;   /* 0: default */
+    double storage_quota_gb;     /* 0: default */
+    double min_free_disk_mb;     /* 0: default */
     bool example;                /* --example: the README's main job */
 } serve_args;
 
@@ -43,6 +46,8 @@ static void serve_usage(FILE *out)
             "[--workers N] [--web DIR] [--example]\n"
             "                         [--max-queued N] [--max-job-size "
             "GRAIN_STEPS] [--checkpoint-every S]\n"
+            "                         [--max-job-storage-mb MB] "
+            "[--storage-quota-gb GB] [--min-free-disk-mb MB]\n"
             "\n"
             "  --listen HOST:PORT   numeric address to listen on (default "
             "127.0.0.1:8080;\n"
@@ -63,6 +68,13 @@ static void serve_usage(FILE *out)
             "more answer 413)\n"
             "  --checkpoint-every S wall seconds between checkpoints of a "
             "running job (default 5)\n"
+            "  --max-job-storage-mb MB  predicted storage per job (default "
+            "512; more answer 413)\n"
+            "  --storage-quota-gb GB    storage per user unless set with "
+            "`user quota` (default 10)\n"
+            "  --min-free-disk-mb MB    free disk kept beside the database "
+            "(default 1024)\n"
+            "                       (MB = 2^20 bytes, GB = 2^30)\n"
             "  --example            on a database without jobs, run the "
             "paper's steel-grain/\n"
             "                       rubber-wall chain and print where to "
@@ -155,6 +167,21 @@ static int parse_args(int argc, char **argv, serve_args *a)
             if (!parse_positive("--max-job-size", v, 1e18, &x))
                 return HC_EXIT_USAGE;
             a->max_job_size = x;
+        } else if ((v = option_value(argc, argv, &i, "--max-job-storage-mb",
+                                     &missing))) {
+            if (!parse_positive("--max-job-storage-mb", v, 1e12, &x))
+                return HC_EXIT_USAGE;
+            a->max_job_storage_mb = x;
+        } else if ((v = option_value(argc, argv, &i, "--storage-quota-gb",
+                                     &missing))) {
+            if (!parse_positive("--storage-quota-gb", v, 1e9, &x))
+                return HC_EXIT_USAGE;
+            a->storage_quota_gb = x;
+        } else if ((v = option_value(argc, argv, &i, "--min-free-disk-mb",
+                                     &missing))) {
+            if (!parse_positive("--min-free-disk-mb", v, 1e12, &x))
+                return HC_EXIT_USAGE;
+            a->min_free_disk_mb = x;
         } else if ((v = option_value(argc, argv, &i, "--checkpoint-every",
                                      &missing))) {
             if (!parse_positive("--checkpoint-every", v, 3600, &x))
@@ -269,6 +296,22 @@ int hc_cmd_serve(int argc, char **argv)
         pc.max_job_size = a.max_job_size;
     if (a.checkpoint_every_s > 0)
         pc.checkpoint_every_s = a.checkpoint_every_s;
+    if (a.max_job_storage_mb > 0)
+        pc.max_job_storage_bytes = a.max_job_storage_mb * 1048576.0;
+    if (a.storage_quota_gb > 0)
+        pc.storage_quota_bytes = a.storage_quota_gb * 1073741824.0;
+    if (a.min_free_disk_mb > 0)
+        pc.min_free_disk_bytes = a.min_free_disk_mb * 1048576.0;
+    /* Freed pages returned to the file system: an older database switches
+     * to incremental auto-vacuum once, before the workers open it. */
+    bool vacuumed = false;
+    if (hc_store_vacuum_setup(db, &vacuumed, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind serve: %s: %s\n", db_path, err.message);
+        goto fail_db;
+    }
+    if (vacuumed)
+        printf("hertzchaind: %s switched to incremental auto-vacuum (one "
+               "VACUUM)\n", db_path);
     hc_pool *pool = hc_pool_new(&pc, &err);
     if (!pool) {
         fprintf(stderr, "hertzchaind serve: cannot start the workers: %s\n",

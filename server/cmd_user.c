@@ -23,6 +23,8 @@ static void user_usage(FILE *out)
             "usage: hertzchaind user add NAME [--admin] [--db PATH]\n"
             "       hertzchaind user list [--db PATH]\n"
             "       hertzchaind user revoke NAME [--db PATH]\n"
+            "       hertzchaind user quota NAME --storage-gb GB|default "
+            "[--db PATH]\n"
             "       hertzchaind token new NAME [--db PATH]\n"
             "\n"
             "Work directly on the database (default "
@@ -30,13 +32,17 @@ static void user_usage(FILE *out)
             "also while the daemon runs.  add and token new print the new "
             "token once;\n"
             "only its hash is stored.  revoke deletes every token of the "
-            "user at once.\n");
+            "user at once.\n"
+            "quota sets the user's storage quota (GB = 2^30 bytes; default: "
+            "the daemon's\n"
+            "--storage-quota-gb); list shows what each user stores.\n");
 }
 
 typedef struct user_args {
     const char *name;   /* the NAME operand, or NULL */
     const char *db;
     bool admin;
+    const char *storage_gb; /* quota: the --storage-gb value */
 } user_args;
 
 /* Parse [NAME] [--admin] [--db PATH] after the sub-command; returns -1 to
@@ -50,6 +56,14 @@ static int parse(int argc, char **argv, int first, bool want_name,
             return HC_EXIT_OK;
         } else if (strcmp(argv[i], "--admin") == 0 && allow_admin) {
             a->admin = true;
+        } else if (strcmp(argv[i], "--storage-gb") == 0 &&
+                   strcmp(argv[first - 1], "quota") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "hertzchaind: --storage-gb needs a number of "
+                                "GB or 'default'\n");
+                return HC_EXIT_USAGE;
+            }
+            a->storage_gb = argv[++i];
         } else if (strcmp(argv[i], "--db") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "hertzchaind: --db needs a path\n");
@@ -125,6 +139,27 @@ static int run(const char *what, hc_store *db, const user_args *a)
                         "working):\n",
                 a->name);
         printf("%s\n", token);
+    } else if (strcmp(what, "quota") == 0) {
+        int64_t bytes = -1;
+        if (strcmp(a->storage_gb, "default") != 0) {
+            char *end;
+            double gb = strtod(a->storage_gb, &end);
+            if (end == a->storage_gb || *end || !(gb >= 0) || gb > 1e9) {
+                fprintf(stderr, "hertzchaind: --storage-gb: '%s' is not a "
+                                "number of GB in 0 … 1e9 or 'default'\n",
+                        a->storage_gb);
+                return HC_EXIT_USAGE;
+            }
+            bytes = (int64_t)(gb * 1073741824.0);
+        }
+        rc = hc_store_user_set_quota(db, a->name, bytes, &err);
+        if (rc != HC_OK)
+            return report(&err, rc);
+        if (bytes < 0)
+            printf("%s: the daemon's default storage quota\n", a->name);
+        else
+            printf("%s: storage quota %s GB (%lld bytes)\n", a->name,
+                   a->storage_gb, (long long)bytes);
     } else if (strcmp(what, "revoke") == 0) {
         rc = hc_store_user_revoke(db, a->name, &u, &err);
         if (rc != HC_OK)
@@ -136,14 +171,22 @@ static int run(const char *what, hc_store *db, const user_args *a)
         rc = hc_store_user_list(db, &users, &n, &err);
         if (rc != HC_OK)
             return report(&err, rc);
-        printf("%-24s %-6s %-8s %s\n", "NAME", "ADMIN", "REVOKED",
-               "CREATED");
+        printf("%-24s %-6s %-8s %-20s %14s %10s %10s\n", "NAME", "ADMIN",
+               "REVOKED", "CREATED", "STORED_BYTES", "QUOTA_GB", "CPU_S");
         for (size_t i = 0; i < n; i++) {
-            char t[HC_STORE_TIME_ISO_LEN];
-            printf("%-24s %-6s %-8s %s\n", users[i].name,
+            char t[HC_STORE_TIME_ISO_LEN], q[32];
+            hc_user_usage us;
+            if (hc_store_user_usage(db, users[i].id, &us, &err) != HC_OK)
+                memset(&us, 0, sizeof us);
+            if (us.quota_bytes < 0)
+                snprintf(q, sizeof q, "default");
+            else
+                snprintf(q, sizeof q, "%.4g", (double)us.quota_bytes / 1073741824.0);
+            printf("%-24s %-6s %-8s %-20s %14lld %10s %10.1f\n", users[i].name,
                    users[i].admin ? "yes" : "no",
                    users[i].revoked ? "yes" : "no",
-                   hc_store_time_iso(users[i].created_us, t));
+                   hc_store_time_iso(users[i].created_us, t),
+                   (long long)us.stored_bytes, q, us.cpu_seconds);
         }
         free(users);
     }
@@ -180,8 +223,20 @@ int hc_cmd_user(int argc, char **argv)
         return user_command("list", argc, argv, 2, false, false);
     if (strcmp(argv[1], "revoke") == 0)
         return user_command("revoke", argc, argv, 2, true, false);
+    if (strcmp(argv[1], "quota") == 0) {
+        user_args a = {0};
+        int rc = parse(argc, argv, 2, true, false, &a);
+        if (rc >= 0)
+            return rc;
+        if (!a.storage_gb) {
+            fprintf(stderr, "hertzchaind: user quota NAME --storage-gb "
+                            "GB|default\n");
+            return HC_EXIT_USAGE;
+        }
+        return user_command("quota", argc, argv, 2, true, false);
+    }
     fprintf(stderr, "hertzchaind user: unknown sub-command '%s' (add, list, "
-                    "revoke)\n",
+                    "revoke, quota)\n",
             argv[1]);
     return HC_EXIT_USAGE;
 }

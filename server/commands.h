@@ -24,4 +24,8 @@ int hc_cmd_serve(int argc, char **argv);
 int hc_cmd_user(int argc, char **argv);
 int hc_cmd_token(int argc, char **argv);
 
+/* `hertzchaind prune --older-than DAYS [--state S,…] [--db PATH]`
+ * (server/cmd_prune.c). */
+int hc_cmd_prune(int argc, char **argv);
+
 #endif

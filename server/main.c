@@ -29,10 +29,15 @@ static const command commands[] = {
     {"serve", hc_cmd_serve,
      "[--listen HOST:PORT] [--db PATH] [--workers N] [--web DIR]",
      "run the shared job server (HTTP API, worker pool, SQLite store)"},
-    {"user", hc_cmd_user, "add NAME [--admin] | list | revoke NAME [--db PATH]",
+    {"user", hc_cmd_user,
+     "add NAME [--admin] | list | revoke NAME | quota NAME --storage-gb GB "
+     "[--db PATH]",
      "manage users directly on the database (also while serving)"},
     {"token", hc_cmd_token, "new NAME [--db PATH]",
      "issue another token for a user"},
+    {"prune", hc_cmd_prune,
+     "--older-than DAYS [--state succeeded,failed,cancelled] [--db PATH]",
+     "delete old finished jobs and return the freed pages"},
     {"version", cmd_version, "", "print the version and the engine version"},
     {"help", cmd_help, "", "print this help"},
 };

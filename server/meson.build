@@ -15,6 +15,7 @@ hertzchaind_sources = files(
   'cmd_serve.c',
   'serve_example.c',
   'cmd_user.c',
+  'cmd_prune.c',
   'cmd_paths.c',
 )
 

@@ -343,6 +343,15 @@ int hc_collector_vector(hc_collector *c, hc_stream stream, int64_t step,
  *     the bytes belong to another configuration or are damaged (the
  *     collector is then unusable: free it), HC_ENOMEM. */
 size_t hc_collector_state_size(const hc_collector *c);
+/* Upper bounds, in bytes, from a run's predicted rows (cost: see
+ * hc_record_cost_predict, with the plan hc_analysis_extend_plan made):
+ * *state_bytes of hc_collector_state_size at any point of the run, and
+ * *output_bytes of results.json and every curve as stored JSON text (at
+ * most 26 characters per number).  Pure arithmetic on the caps of
+ * analysis_internal.h. */
+void hc_analysis_storage_bound(const hc_spec *spec,
+                               const hc_record_cost *cost,
+                               double *state_bytes, double *output_bytes);
 int hc_collector_state_save(const hc_collector *c, void *buf, size_t size);
 int hc_collector_state_load(hc_collector *c, const void *buf, size_t size,
                             hc_error *err);

@@ -16,6 +16,7 @@
  */
 #include "analysis/analysis_internal.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -236,4 +237,59 @@ int hc_collector_state_load(hc_collector *c, const void *buf, size_t size,
                             "the analyses' checkpoint (%zu bytes) belongs to "
                             "another run or is damaged", size);
     return HC_OK;
+}
+
+/* Rows a decimating buffer of cap rows holds after seeing `in` rows. */
+static double held(double in, double cap)
+{
+    return in < cap ? in : cap;
+}
+
+void hc_analysis_storage_bound(const hc_spec *spec,
+                               const hc_record_cost *cost,
+                               double *state_bytes, double *output_bytes)
+{
+    unsigned sel = hc_analysis_selected(spec);
+    double n = spec->n;
+    double k = spec->record.n_grain_velocities;
+    double ser = (double)cost->streams[HC_STREAM_SERIES].analysed_rows;
+    double late = (double)cost->streams[HC_STREAM_LATE_VELOCITIES].analysed_rows;
+    double gv = (double)cost->streams[HC_STREAM_GRAIN_VELOCITIES].analysed_rows;
+    double en = (double)cost->streams[HC_STREAM_GRAIN_ENERGIES].analysed_rows;
+    double tau = spec->analysis_options.ke_interval_us > 0
+                     ? spec->analysis_options.ke_interval_us : 100.0;
+    double intervals = spec->t_end_us / tau + 2.0;
+    double late_rows = floor((double)HC__LATE_VALUES_CAP / n);
+    double dct_rows = floor((double)HC__DCT_VALUES_CAP / (k + 1.0));
+    /* Values (8 bytes each) the collector holds, with every analysis on:
+     * the buffers at their caps or their input, whichever is smaller. */
+    double v = 0;
+    v += 2 * held(ser, HC__VMAX_CAP);
+    v += 2 * intervals;                      /* sigma_K and its index */
+    v += 3 * held(ser, HC__IMPULSE_CAP);
+    v += 2 * held(ser, HC__REBOUND_CAP);
+    v += n * held(late, late_rows < 2 ? 2 : late_rows);
+    v += (k + 1) * held(gv, dct_rows);
+    v += 2 * held(en, HC__OMEGA_CAP);
+    v += 2 * n + 8 * 24;                     /* e_sum, e_bar, accumulators */
+    *state_bytes = 8.0 * v + 4096.0;         /* + headers and scalars */
+    /* Curves (analysis.c): erfc every kept vmax row, ke_fluctuation one row
+     * per interval, the thinned impulse, rebound and Omega curves, the
+     * histogram, one DCT spectrum row per kept sample of each grain. */
+    double c = 0;
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_ERFC_FIT))
+        c += 3 * held(ser, HC__VMAX_CAP);
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_KE_FLUCTUATION))
+        c += 3 * intervals;
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_WALL_IMPULSE))
+        c += 2 * 3 * held(ser, 4097);
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_WALL_REBOUND))
+        c += 2 * held(ser, 4097);
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN))
+        c += 3 * (spec->analysis_options.histogram_bins + 1);
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_DCT))
+        c += 3 * k * held(gv, dct_rows);
+    if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_ERGODICITY))
+        c += 2 * held(en, 4097);
+    *output_bytes = 26.0 * c + 65536.0;      /* + results.json */
 }

@@ -73,6 +73,12 @@
       FIELD)                                                                  \
     X(HC_JOBS_ESTOPPING, 202, "the server is shutting down", 503,             \
       "unavailable", MESSAGE)                                                 \
+    X(HC_JOBS_ESTORAGE, 203, "the job would store more than the per-job "     \
+      "limit", 413, "storage_limit", FIELD)                                   \
+    X(HC_JOBS_EQUOTA, 204, "the owner's storage quota would be exceeded",     \
+      413, "quota_exceeded", FIELD)                                           \
+    X(HC_JOBS_EDISK, 205, "too little free disk for the job", 413,            \
+      "insufficient_storage", FIELD)                                          \
     /* http (server/http): replies the HTTP layer makes itself; one row per  \
      * status, so that a status alone names its API code */                  \
     X(HC_HTTP_EBADREQUEST, 300, "bad request", 400, "bad_request", FIELD)     \

@@ -21,6 +21,7 @@ enum MHD_Result hc__handle_job_submit(hc__request *rq);
 enum MHD_Result hc__handle_job_list(hc__request *rq);
 enum MHD_Result hc__handle_job_get(hc__request *rq);
 enum MHD_Result hc__handle_job_cancel(hc__request *rq);
+enum MHD_Result hc__handle_job_delete(hc__request *rq);
 enum MHD_Result hc__handle_job_results(hc__request *rq);
 
 /* handlers_streams.c */
@@ -38,6 +39,7 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq);
 enum MHD_Result hc__handle_sweep_list(hc__request *rq);
 enum MHD_Result hc__handle_sweep_get(hc__request *rq);
 enum MHD_Result hc__handle_sweep_cancel(hc__request *rq);
+enum MHD_Result hc__handle_sweep_delete(hc__request *rq);
 enum MHD_Result hc__handle_scene_list(hc__request *rq);
 enum MHD_Result hc__handle_scene_get(hc__request *rq);
 
@@ -47,5 +49,6 @@ enum MHD_Result hc__handle_user_list(hc__request *rq);
 enum MHD_Result hc__handle_user_add(hc__request *rq);
 enum MHD_Result hc__handle_user_revoke(hc__request *rq);
 enum MHD_Result hc__handle_user_token(hc__request *rq);
+enum MHD_Result hc__handle_user_quota(hc__request *rq);
 
 #endif

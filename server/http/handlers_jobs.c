@@ -159,6 +159,23 @@ enum MHD_Result hc__handle_job_cancel(hc__request *rq)
     return reply_job(rq, 200, rq->id, false);
 }
 
+/* DELETE /v1/jobs/{id}: owner or admin; a running job is cancelled
+ * first; everything it stored goes and the pages are returned. */
+enum MHD_Result hc__handle_job_delete(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret) || !hc__job_require_visible(rq, &ret))
+        return ret;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_pool_delete(rq->srv->pool, rq->db, rq->id, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_json(rq, 200, json_pack("{s:I, s:b}", "id",
+                                             (json_int_t)rq->id, "deleted", 1));
+}
+
 enum MHD_Result hc__handle_job_results(hc__request *rq)
 {
     enum MHD_Result ret;

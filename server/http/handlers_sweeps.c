@@ -361,6 +361,36 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
                                "the server is shutting down; submit again later");
     }
 
+    /* The sweep's storage as a whole, before anything is stored. */
+    hc_user caller;
+    hc__caller_as_user(rq, &caller);
+    hc_job_cost *costs = calloc(ex->n_runs ? ex->n_runs : 1, sizeof *costs);
+    hc_spec *cspec = malloc(sizeof *cspec);
+    rc = costs && cspec ? HC_OK
+                        : hc_error_set(&err, HC_ENOMEM, NULL, "out of memory");
+    for (size_t r = 0; r < ex->n_runs && rc == HC_OK; r++) {
+        rc = hc_spec_from_json(ex->runs[r].spec, cspec, &err);
+        if (rc == HC_OK)
+            rc = hc_job_cost_predict(cspec, &costs[r], &err);
+    }
+    if (rc == HC_OK) {
+        char what[64];
+        snprintf(what, sizeof what, "the sweep's %zu runs", ex->n_runs);
+        rc = hc_pool_storage_check(rq->srv->pool, rq->db, &caller, costs,
+                                   ex->n_runs, what, &err);
+    }
+    free(costs);
+    free(cspec);
+    if (rc != HC_OK) {
+        hc_sweep_request_free(req);
+        hc_sweep_expansion_free(ex);
+        json_decref(req_json);
+        if (rc == HC_EINVAL)
+            return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
+                                   err.message);
+        return hc__reply_store_error(rq, rc, &err);
+    }
+
     json_t *stored = hc_sweep_expansion_to_json(ex);
     char *req_text = json_dumps(req_json, JSON_COMPACT);
     char *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;
@@ -523,6 +553,27 @@ enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
     }
     hc_sweep_runs_free(runs, n);
     return reply_sweep(rq, 200, rq->id, false);
+}
+
+/* DELETE /v1/sweeps/{id}: owner or admin; its runs are cancelled, then
+ * the sweep and every job of it deleted. */
+enum MHD_Result hc__handle_sweep_delete(hc__request *rq)
+{
+    enum MHD_Result ret;
+    static const char *const none[] = {NULL};
+    if (!hc__query_only(rq, none, &ret))
+        return ret;
+    hc_sweep_row row;
+    if (!load_visible(rq, false, &row, &ret))
+        return ret;
+    hc_sweep_row_clear(&row);
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_pool_sweep_delete(rq->srv->pool, rq->db, rq->id, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_json(rq, 200, json_pack("{s:I, s:b}", "id",
+                                             (json_int_t)rq->id, "deleted", 1));
 }
 
 /* A scene's listing entry: its envelope without the body, and how many

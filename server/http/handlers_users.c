@@ -31,11 +31,56 @@ static bool require_admin(hc__request *rq, enum MHD_Result *ret)
     return false;
 }
 
+/* A user's usage and the limits that apply to them:
+ * {"storage": {"stored_bytes", "reserved_bytes", "quota_bytes",
+ *  "quota_default"}, "cpu_seconds", "jobs": {"queued", "running", "total"},
+ *  "limits": {...}}; NULL on a database error (err filled). */
+static json_t *usage_json(hc__request *rq, int64_t user_id, int *rc,
+                          hc_error *err)
+{
+    hc_user_usage u;
+    *rc = hc_store_user_usage(rq->db, user_id, &u, err);
+    if (*rc != HC_OK)
+        return NULL;
+    const hc_pool_config *cfg = hc_pool_config_of(rq->srv->pool);
+    return json_pack(
+        "{s:{s:I, s:I, s:I, s:b}, s:f, s:{s:I, s:I, s:I},"
+        " s:{s:I, s:f, s:I, s:I}}",
+        "storage", "stored_bytes", (json_int_t)u.stored_bytes,
+        "reserved_bytes", (json_int_t)u.reserved_bytes, "quota_bytes",
+        (json_int_t)hc_pool_quota_of(rq->srv->pool, &u), "quota_default",
+        u.quota_bytes < 0, "cpu_seconds", u.cpu_seconds, "jobs", "queued",
+        (json_int_t)u.queued, "running", (json_int_t)u.running, "total",
+        (json_int_t)u.jobs, "limits", "max_job_storage_bytes",
+        (json_int_t)cfg->max_job_storage_bytes, "max_job_size_grain_steps",
+        cfg->max_job_size, "max_queued_jobs",
+        (json_int_t)cfg->max_queued_per_user, "min_free_disk_bytes",
+        (json_int_t)cfg->min_free_disk_bytes);
+}
+
+/* Merge the members of src into dst (both objects); consumes src. */
+static json_t *merged(json_t *dst, json_t *src)
+{
+    if (dst && src)
+        json_object_update(dst, src);
+    json_decref(src);
+    return dst;
+}
+
 enum MHD_Result hc__handle_me(hc__request *rq)
 {
+    hc_error err;
+    hc_error_clear(&err);
+    int rc;
+    json_t *usage = usage_json(rq, rq->user.id, &rc, &err);
+    if (!usage)
+        return rc != HC_OK ? hc__reply_store_error(rq, rc, &err)
+                           : hc__reply_error(rq, 500, "internal", NULL,
+                                             "out of memory");
     return hc__reply_json(rq, 200,
-                          json_pack("{s:s, s:b}", "name", rq->user.name,
-                                    "admin", rq->user.admin));
+                          merged(json_pack("{s:s, s:b}", "name", rq->user.name,
+                                           "admin", rq->user.admin),
+                                 usage));
 }
 
 enum MHD_Result hc__handle_user_list(hc__request *rq)
@@ -51,9 +96,15 @@ enum MHD_Result hc__handle_user_list(hc__request *rq)
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     json_t *arr = json_array();
-    for (size_t i = 0; i < count; i++)
-        json_array_append_new(arr, user_to_json(&users[i]));
+    for (size_t i = 0; i < count && rc == HC_OK; i++) {
+        json_t *usage = usage_json(rq, users[i].id, &rc, &err);
+        json_array_append_new(arr, merged(user_to_json(&users[i]), usage));
+    }
     free(users);
+    if (rc != HC_OK) {
+        json_decref(arr);
+        return hc__reply_store_error(rq, rc, &err);
+    }
     return hc__reply_json(rq, 200, json_pack("{s:o}", "users", arr));
 }
 
@@ -139,4 +190,50 @@ enum MHD_Result hc__handle_user_token(hc__request *rq)
         json_pack("{s:s, s:s}", "name", rq->name, "token", token);
     memset(token, 0, sizeof token);
     return hc__reply_json(rq, 201, doc);
+}
+
+/* POST /v1/users/{name}/quota {"storage_gb": X} (X >= 0, or null for the
+ * daemon's default): admins only. */
+enum MHD_Result hc__handle_user_quota(hc__request *rq)
+{
+    enum MHD_Result ret;
+    if (!require_admin(rq, &ret))
+        return ret;
+    json_t *body = hc__body_object(rq, &ret);
+    if (!body)
+        return ret;
+    const char *key;
+    json_t *value;
+    json_object_foreach(body, key, value)
+    {
+        if (strcmp(key, "storage_gb") != 0) {
+            char field[80];
+            snprintf(field, sizeof field, "/%.60s", key);
+            ret = hc__reply_error(rq, 400, "bad_request", field,
+                                  "%s: unknown field (a quota has storage_gb)",
+                                  field);
+            json_decref(body);
+            return ret;
+        }
+    }
+    json_t *gb = json_object_get(body, "storage_gb");
+    double v = json_is_number(gb) ? json_number_value(gb) : -1;
+    bool ok = (gb && json_is_null(gb)) || (json_is_number(gb) && v >= 0 &&
+                                           v <= 1e9);
+    json_decref(body);
+    if (!ok)
+        return hc__reply_error(rq, 400, "bad_request", "/storage_gb",
+                               "/storage_gb: required, a number of GB in "
+                               "0 … 1e9, or null for the daemon's default");
+    hc_error err;
+    hc_error_clear(&err);
+    hc_user u;
+    int rc = hc_store_user_get(rq->db, rq->name, &u, &err);
+    if (rc == HC_OK)
+        rc = hc_store_user_set_quota(rq->db, rq->name,
+                                     v < 0 ? -1 : (int64_t)(v * 1073741824.0), &err);
+    json_t *usage = rc == HC_OK ? usage_json(rq, u.id, &rc, &err) : NULL;
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_json(rq, 200, merged(user_to_json(&u), usage));
 }

@@ -19,6 +19,8 @@ static const hc__route routes[] = {
     {"GET", "/v1/jobs", hc__handle_job_list, true, false, "job_list"},
     {"POST", "/v1/jobs", hc__handle_job_submit, true, true, "job_submit"},
     {"GET", "/v1/jobs/{id}", hc__handle_job_get, true, false, "job_get"},
+    {"DELETE", "/v1/jobs/{id}", hc__handle_job_delete, true, false,
+     "job_delete"},
     {"POST", "/v1/jobs/{id}/cancel", hc__handle_job_cancel, true, false,
      "job_cancel"},
     {"GET", "/v1/jobs/{id}/events", hc__handle_job_events, true, false,
@@ -38,6 +40,8 @@ static const hc__route routes[] = {
     {"GET", "/v1/sweeps", hc__handle_sweep_list, true, false, "sweep_list"},
     {"POST", "/v1/sweeps", hc__handle_sweep_submit, true, true, "sweep_submit"},
     {"GET", "/v1/sweeps/{id}", hc__handle_sweep_get, true, false, "sweep_get"},
+    {"DELETE", "/v1/sweeps/{id}", hc__handle_sweep_delete, true, false,
+     "sweep_delete"},
     {"POST", "/v1/sweeps/{id}/cancel", hc__handle_sweep_cancel, true, false,
      "sweep_cancel"},
     {"GET", "/v1/scenes", hc__handle_scene_list, true, false, "scene_list"},
@@ -48,6 +52,8 @@ static const hc__route routes[] = {
      "user_revoke"},
     {"POST", "/v1/users/{name}/tokens", hc__handle_user_token, true, false,
      "user_token"},
+    {"POST", "/v1/users/{name}/quota", hc__handle_user_quota, true, true,
+     "user_quota"},
     {"GET", "/metrics", hc__handle_metrics, false, false, "metrics"},
 };
 

@@ -37,6 +37,7 @@
 #include <stdint.h>
 
 #include "hertzchain/error.h"
+#include "hertzchain/sim.h"
 #include "hertzchain/spec.h"
 #include "store/store.h"
 
@@ -48,14 +49,23 @@ extern "C" {
  * one status table (common/status.h): HC_JOBS_ETOO_MANY (per-user
  * queued-jobs limit reached → 429 too_many_jobs), HC_JOBS_ETOO_LARGE
  * (grains × steps above the limit → 413 too_large), HC_JOBS_ESTOPPING (the
- * pool is shutting down → 503 unavailable).  Their messages state the
- * limit. */
+ * pool is shutting down → 503 unavailable), HC_JOBS_ESTORAGE (a job's
+ * predicted storage above --max-job-storage-mb → 413 storage_limit),
+ * HC_JOBS_EQUOTA (its owner's storage quota → 413 quota_exceeded),
+ * HC_JOBS_EDISK (the free-disk floor → 413 insufficient_storage).  Their
+ * messages state the limit, the predicted figure and what is at fault. */
 
 typedef struct hc_pool_config {
     const char *db_path;         /* required; the pool copies it */
     int workers;                 /* >= 1; default: online CPUs */
     int64_t max_queued_per_user; /* default 1000 */
     double max_job_size;         /* grains × steps, default 1e11 */
+    double max_job_storage_bytes;/* predicted bytes per job, default 512 MiB */
+    double storage_quota_bytes;  /* per user unless set for the user
+                                    (hc_store_user_set_quota), default
+                                    10 GiB */
+    double min_free_disk_bytes;  /* free space kept on the database's file
+                                    system, default 1 GiB */
     double checkpoint_every_s;   /* wall seconds between checkpoints,
                                     default 5 */
     double progress_hz;          /* target progress callbacks per second
@@ -70,6 +80,9 @@ typedef struct hc_pool_config {
 void hc_pool_config_init(hc_pool_config *cfg);
 
 typedef struct hc_pool hc_pool;
+
+/* The pool's configuration (its limits), valid until hc_pool_free. */
+const hc_pool_config *hc_pool_config_of(const hc_pool *pool);
 
 /* Open the pool: re-queue jobs left 'running', load every queued job into
  * the owners' queues, start the workers.  The caller holds the daemon lock
@@ -143,6 +156,47 @@ typedef struct hc_pool_stats {
     bool stopping, paused;
 } hc_pool_stats;
 void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out);
+
+/* What a job will cost, from its spec alone (hc_record_cost_predict with
+ * the plan the analyses extend): the raw bytes of every stored stream, an
+ * upper bound of its checkpoint (integrator + analyses' state) and of its
+ * curves and results, their total, and the grain-steps.  largest is the
+ * stored stream (an hc_stream) with the most bytes, field its spec field
+ * ("/record/every_us"…), so a refusal names what to change. */
+typedef struct hc_job_cost {
+    hc_record_cost record;
+    double checkpoint_bytes;
+    double output_bytes;
+    double total_bytes;
+    int largest;
+    const char *field;
+} hc_job_cost;
+int hc_job_cost_predict(const hc_spec *spec, hc_job_cost *out, hc_error *err);
+
+/* Check n jobs (a sweep: together) against the storage limits before
+ * anything is written: each job's total against max_job_storage_bytes
+ * (HC_JOBS_ESTORAGE naming its largest stream), their sum against the
+ * user's remaining quota (HC_JOBS_EQUOTA: stored + reserved + this > quota)
+ * and against the free disk above the floor (HC_JOBS_EDISK).  Messages
+ * name the stream, the predicted bytes and the limit.  what names the
+ * thing checked in the messages ("the job", "the sweep's 50 runs"). */
+int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
+                          const hc_job_cost *costs, size_t n,
+                          const char *what, hc_error *err);
+
+/* The storage quota that applies to a user's usage (their own, or the
+ * pool's default). */
+double hc_pool_quota_of(const hc_pool *pool, const hc_user_usage *u);
+
+/* Delete a job: a queued one is cancelled, a running one cancelled and
+ * waited for (at most ~10 s), then hc_store_job_delete and the freed
+ * pages returned.  HC_STORE_ENOTFOUND; HC_STORE_EBUSY when a running job
+ * did not stop in time (nothing deleted). */
+int hc_pool_delete(hc_pool *pool, hc_store *db, int64_t job_id,
+                   hc_error *err);
+/* The same for a sweep and every job of it. */
+int hc_pool_sweep_delete(hc_pool *pool, hc_store *db, int64_t sweep_id,
+                         hc_error *err);
 
 /* Size of a job as the limit measures it: grains × steps, with the steps
  * from the time step the engine would choose (hc_dt_for_tolerance when

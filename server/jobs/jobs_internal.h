@@ -41,6 +41,15 @@ bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
 bool hc__sched_remove(hc__sched *s, int64_t id);
 
 /* ------------------------------------------------------------------ */
+/* Storage (storage.c) */
+
+/* "1.15 GiB (1234567890 bytes)" into buf; returns buf. */
+const char *hc__bytes_text(double b, char buf[64]);
+/* Bytes free to unprivileged users on the file system of the database's
+ * directory; -1 when it cannot be told (then no check is made). */
+double hc__free_disk_bytes(const char *db_path);
+
+/* ------------------------------------------------------------------ */
 /* The pool (pool.c) */
 
 /* A job the pool holds in memory: queued or running. */

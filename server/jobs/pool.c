@@ -29,6 +29,9 @@ void hc_pool_config_init(hc_pool_config *cfg)
     cfg->workers = cpus > 0 ? (int)cpus : 1;
     cfg->max_queued_per_user = 1000;
     cfg->max_job_size = 1e11;
+    cfg->max_job_storage_bytes = 512.0 * 1024 * 1024;
+    cfg->storage_quota_bytes = 10.0 * 1024 * 1024 * 1024;
+    cfg->min_free_disk_bytes = 1024.0 * 1024 * 1024;
     cfg->checkpoint_every_s = 5.0;
     cfg->progress_hz = 20.0;
     cfg->start_paused = false;
@@ -192,6 +195,8 @@ hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
         return NULL;
     }
     if (!(cfg->max_job_size > 0) || cfg->max_queued_per_user < 1
+        || !(cfg->max_job_storage_bytes > 0) || !(cfg->storage_quota_bytes >= 0)
+        || !(cfg->min_free_disk_bytes >= 0)
         || !(cfg->checkpoint_every_s > 0) || !(cfg->progress_hz > 0)) {
         hc_error_set(err, HC_EINVAL, "limits",
                      "max_job_size, max_queued_per_user, checkpoint_every_s "
@@ -321,6 +326,11 @@ void hc_pool_free(hc_pool *pool)
     free(pool);
 }
 
+const hc_pool_config *hc_pool_config_of(const hc_pool *pool)
+{
+    return &pool->cfg;
+}
+
 void hc_pool_pause(hc_pool *pool)
 {
     pthread_mutex_lock(&pool->mu);
@@ -339,40 +349,16 @@ void hc_pool_resume(hc_pool *pool)
 /* ------------------------------------------------------------------ */
 /* Submission                                                            */
 
-int hc_job_size(const hc_spec *spec, double *size, hc_error *err)
-{
-    *size = 0;
-    int rc = hc_spec_check(spec, err);
-    if (rc != HC_OK)
-        return rc;
-    double dt = spec->dt_us;
-    if (!(dt > 0)) {
-        hc_system *sys = hc_system_new(spec, err);
-        if (!sys)
-            return err ? err->code : HC_ENOMEM;
-        dt = hc_dt_for_tolerance(sys, spec, spec->tolerance, NULL, NULL);
-        hc_system_free(sys);
-    }
-    if (!(dt > 0) || !isfinite(dt))
-        return hc_error_set(err, HC_EINVAL, "/tolerance",
-                            "/tolerance: no usable time step for this spec");
-    /* The engine's own step count (sim.c): ceil with a relative slack. */
-    double steps = ceil(spec->t_end_us / dt * (1.0 - 1e-12));
-    if (steps < 1)
-        steps = 1;
-    *size = (double)spec->n * steps;
-    return HC_OK;
-}
-
 int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                    const hc_spec *spec, int64_t *job_id, hc_error *err)
 {
     if (!user || !spec || !db)
         return hc_error_set(err, HC_EINVAL, NULL, "submit: missing argument");
-    double size;
-    int rc = hc_job_size(spec, &size, err);
+    hc_job_cost cost;
+    int rc = hc_job_cost_predict(spec, &cost, err);
     if (rc != HC_OK)
         return rc;
+    double size = cost.record.grain_steps;
     if (size > pool->cfg.max_job_size)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
                             "the job has %.3g grain-steps (n = %d grains x "
@@ -420,6 +406,11 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                 goto out;
         }
     }
+    /* Before anything is written: the storage it would take (a cache hit
+     * above stores only its results copy). */
+    if ((rc = hc_pool_storage_check(pool, db, user, &cost, 1, "the job",
+                                    err)) != HC_OK)
+        goto out;
     int64_t queued = 0;
     if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK)
         goto out;
@@ -433,6 +424,14 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     if ((rc = hc_store_job_insert(db, user->id, spec->name, spec_json, hash,
                                   spec->cache, size, &id, err)) != HC_OK)
         goto out;
+    /* Reserved against the quota from now on (under submit_mu, so the
+     * next submission's check sees it). */
+    if ((rc = hc_store_job_set_predicted(db, id, (int64_t)ceil(cost.total_bytes),
+                                         err)) != HC_OK) {
+        hc_error e2;
+        hc_store_job_cancel_queued(db, id, &e2);
+        goto out;
+    }
     pthread_mutex_lock(&pool->mu);
     rc = enqueue_locked(pool, user->id, id);
     pthread_mutex_unlock(&pool->mu);

@@ -60,6 +60,10 @@ typedef struct run_ctx {
     hc_pool *pool;
     hc_store *db;
     int64_t id;
+    int64_t owner_id;
+    const char *owner;
+    double next_limits_s;   /* when to check the quota and disk again */
+    bool over_limit;        /* a check failed: write nothing more */
     const hc_sim *sim;      /* the run, for hc_sim_sample_purpose */
     hc_collector *col;
     hc_series_envelope env; /* vmax since the last stored series row */
@@ -109,6 +113,48 @@ static void buf_free(stream_buf *b)
     free(b->steps);
     free(b->data);
     memset(b, 0, sizeof *b);
+}
+
+/* Before writing `bytes` more: the owner's storage quota and the disk's
+ * free-space floor, checked at most once a second (a query and a statvfs).
+ * A job that would cross either fails cleanly: c->err says which, nothing
+ * more is written, and what it stored stays. */
+static int check_limits(run_ctx *c, double bytes)
+{
+    if (c->over_limit)
+        return c->err.code;
+    double now = mono_seconds();
+    if (now < c->next_limits_s)
+        return HC_OK;
+    c->next_limits_s = now + 1.0;
+    const hc_pool_config *cfg = &c->pool->cfg;
+    char b1[64], b2[64], b3[64];
+    double free_b = hc__free_disk_bytes(cfg->db_path);
+    if (free_b >= 0 && free_b - bytes < cfg->min_free_disk_bytes) {
+        c->over_limit = true;
+        return hc_error_set(&c->err, HC_JOBS_EDISK, NULL,
+                            "stopped: the database's disk has %s free, below "
+                            "the floor of %s (--min-free-disk-mb); the rows "
+                            "stored so far are kept",
+                            hc__bytes_text(free_b, b1),
+                            hc__bytes_text(cfg->min_free_disk_bytes, b2));
+    }
+    hc_user_usage u;
+    hc_error e;
+    if (hc_store_user_usage(c->db, c->owner_id, &u, &e) != HC_OK)
+        return HC_OK; /* the write itself will report a database error */
+    double quota = hc_pool_quota_of(c->pool, &u);
+    if ((double)u.stored_bytes + bytes > quota) {
+        c->over_limit = true;
+        return hc_error_set(&c->err, HC_JOBS_EQUOTA, NULL,
+                            "stopped: user '%s' holds %s, and %s more would "
+                            "cross the storage quota of %s; the rows stored "
+                            "so far are kept",
+                            c->owner, hc__bytes_text((double)u.stored_bytes, b1),
+                            hc__bytes_text(bytes, b2),
+                            hc__bytes_text(quota, b3));
+    }
+    return HC_OK;
 }
 
 /* A job's checkpoint: this header, the integrator's checkpoint
@@ -219,6 +265,14 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
     }
     if (n == 0 && !cpp)
         return HC_OK;
+    double bytes = cpp ? (double)cpp->size : 0;
+    for (size_t i = 0; i < n; i++)
+        bytes += 8.0 * (double)chunks[i].nrows * (double)(chunks[i].ncols + 1);
+    if (check_limits(c, bytes) != HC_OK) {
+        if (err != &c->err)
+            *err = c->err;
+        return c->err.code;
+    }
     int rc = hc_store_append(c->db, c->id, chunks, n, cpp, err);
     if (rc != HC_OK)
         return rc;
@@ -234,7 +288,9 @@ static double *reserve_row(run_ctx *c, int stream, int64_t step)
     stream_buf *b = &c->bufs[stream];
     if (b->nrows == b->cap_rows) {
         hc_store_chunk ch = {stream, b->ncols, b->nrows, b->steps, b->data};
-        if (hc_store_append(c->db, c->id, &ch, 1, NULL, &c->err) != HC_OK)
+        if (check_limits(c, 8.0 * (double)b->nrows * (double)(b->ncols + 1))
+                != HC_OK
+            || hc_store_append(c->db, c->id, &ch, 1, NULL, &c->err) != HC_OK)
             return NULL;
         b->nrows = 0;
     }
@@ -593,6 +649,8 @@ void hc__run_job(hc__worker *w, int64_t id)
     c.db = w->db;
     c.id = id;
     c.hz = pool->cfg.progress_hz;
+    struct timespec cpu0;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
     hc_error err;
     hc_error_clear(&err);
     hc_job job;
@@ -616,6 +674,8 @@ void hc__run_job(hc__worker *w, int64_t id)
                 err.message);
         goto out;
     }
+    c.owner_id = job.owner_id;
+    c.owner = job.owner;
     /* Already cancelled or finished behind the queue's back: skip. */
     if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
         goto out;
@@ -714,12 +774,23 @@ failed:
     if (started) {
         /* Keep what was recorded: a failed run's rows are still useful. */
         hc_error ferr;
-        if (sim && !c.failed)
+        if (sim && !c.failed && !c.over_limit)
             flush(&c, sim, -1, &ferr);
         finish(&c, HC_JOB_FAILED, NULL, err.code ? err.code : HC_EINTERNAL,
                err.message[0] ? err.message : "the job failed");
     }
 out:
+    if (started) {
+        /* The worker's CPU time on this attempt, for the owner's account. */
+        struct timespec cpu1;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+        double cpu = (double)(cpu1.tv_sec - cpu0.tv_sec) +
+                     1e-9 * (double)(cpu1.tv_nsec - cpu0.tv_nsec);
+        hc_error cerr;
+        if (hc_store_job_add_cpu(c.db, id, cpu, &cerr) != HC_OK)
+            fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
+                    "seconds: %s\n", (long long)id, cpu, cerr.message);
+    }
     pthread_mutex_lock(&pool->mu);
     hc__live_remove(pool, id);
     pthread_mutex_unlock(&pool->mu);

@@ -467,7 +467,11 @@ hc_store *hc_store_open(const char *path, hc_error *err)
      * users, chunk+checkpoint transactions) is fsynced before the call
      * returns.  Writes are few and large (chunks of thousands of rows), so
      * the cost is one fsync per transaction; see the store benchmark. */
-    if (pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
+    /* Incremental auto-vacuum, so that deleted jobs' pages are reused or
+     * returned (hc_store_reclaim).  Takes effect on a new, empty database;
+     * an older one switches with hc_store_vacuum_setup. */
+    if (pragma(db, "PRAGMA auto_vacuum = INCREMENTAL", err) != HC_OK
+        || pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
         || pragma(db, "PRAGMA synchronous = FULL", err) != HC_OK
         || pragma(db, "PRAGMA foreign_keys = ON", err) != HC_OK
         /* Reads of chunk BLOBs through a memory map instead of one pread

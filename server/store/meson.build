@@ -7,6 +7,7 @@
 hc_migration_files = files(
   '../../schema/migrations/0001_init.sql',
   '../../schema/migrations/0002_sweeps.sql',
+  '../../schema/migrations/0003_storage.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -15,7 +16,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
   command : [hc_embed_files, '--numbered', '@OUTPUT@', 'hc__migrations', '.sql', '@INPUT@'])
 
 hc_store_lib = static_library('hc_store',
-  files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'sweeps.c'), hc_migrations_c,
+  files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'sweeps.c', 'usage.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 

@@ -472,6 +472,63 @@ void hc_store_names_free(char **names, size_t count);
 int hc_store_curve_get(hc_store *db, int64_t job_id, const char *name,
                        char **json, hc_error *err);
 
+/* ------------------------------------------------------------------ */
+/* Storage accounting, quotas, deletion (usage.c)                       */
+
+/* What a user holds and uses.  stored_bytes: the bytes their jobs hold in
+ * the database now (streams as stored, curves, results, checkpoints: kept
+ * exact by triggers); reserved_bytes: what their queued and running jobs
+ * may still write (predicted minus stored); quota_bytes: the user's own
+ * storage quota, or -1 for the daemon's default; cpu_seconds: worker CPU
+ * time of every attempt of every job. */
+typedef struct hc_user_usage {
+    int64_t stored_bytes;
+    int64_t reserved_bytes;
+    int64_t quota_bytes;
+    double cpu_seconds;
+    int64_t queued, running, jobs;
+} hc_user_usage;
+
+/* HC_STORE_ENOTFOUND when no such user. */
+int hc_store_user_usage(hc_store *db, int64_t user_id, hc_user_usage *out,
+                        hc_error *err);
+/* Bytes every job holds, summed. */
+int hc_store_total_bytes(hc_store *db, int64_t *bytes, hc_error *err);
+/* Set a user's storage quota (bytes >= 0, or -1: the daemon's default).
+ * HC_STORE_ENOTFOUND naming "/name", HC_EINVAL for a negative quota. */
+int hc_store_user_set_quota(hc_store *db, const char *name,
+                            int64_t quota_bytes, hc_error *err);
+/* The predicted storage of a job (bytes, from its spec at submission). */
+int hc_store_job_set_predicted(hc_store *db, int64_t id, int64_t bytes,
+                               hc_error *err);
+/* Add worker CPU seconds to a job. */
+int hc_store_job_add_cpu(hc_store *db, int64_t id, double seconds,
+                         hc_error *err);
+
+/* Delete a job in a final state with everything it stored, in one
+ * transaction.  Its cache hits keep their results: the oldest inherits
+ * the data and becomes the source of the others.  A sweep run whose job
+ * is deleted shows as failed ("the job was deleted").
+ * HC_STORE_ENOTFOUND; HC_STORE_ECONFLICT when queued or running (the pool
+ * cancels first: hc_pool_delete). */
+int hc_store_job_delete(hc_store *db, int64_t id, hc_error *err);
+/* Delete a sweep and every job of it (all final), in one transaction. */
+int hc_store_sweep_delete(hc_store *db, int64_t sweep_id, hc_error *err);
+/* Ids of final jobs finished before finished_before_us whose state is in
+ * state_mask (bits 1 << hc_job_state); *ids malloc'ed (free()). */
+int hc_store_job_ids_to_prune(hc_store *db, int64_t finished_before_us,
+                              unsigned state_mask, int64_t **ids,
+                              size_t *count, hc_error *err);
+
+/* Freed pages: databases use auto_vacuum = INCREMENTAL (new ones from
+ * their first open).  hc_store_vacuum_setup switches an older database
+ * once, with a VACUUM (*vacuumed tells whether it ran; call it before
+ * other connections are busy).  hc_store_reclaim returns the free pages
+ * to the file system (PRAGMA incremental_vacuum); *freed_pages may be
+ * NULL.  Pages freed and not reclaimed are reused by later writes. */
+int hc_store_vacuum_setup(hc_store *db, bool *vacuumed, hc_error *err);
+int hc_store_reclaim(hc_store *db, int64_t *freed_pages, hc_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -183,8 +183,8 @@ class OfflineTest(unittest.TestCase):
         r = self.hc("help")
         self.assertEqual(r.rc, 0, r)
         commands = ["submit", "list", "show", "wait", "results", "series",
-                    "ke-density", "grain-velocities", "cancel", "materials",
-                    "health", "user", "token"]
+                    "ke-density", "grain-velocities", "cancel", "delete",
+                    "materials", "health", "me", "user", "token"]
         for cmd in commands:
             with self.subTest(cmd=cmd):
                 self.assertRegex(r.out, r"\n  %s " % re.escape(cmd))
@@ -567,9 +567,12 @@ class ServerTest(unittest.TestCase):
         return proc.returncode, usage.ru_maxrss  # KiB on Linux
 
     def test_large_download_streams_to_the_file(self):
-        # 200 000 series rows (~40 MB of CSV): 5 grains at dt = 0.05 µs.
+        # 200 000 series rows (~40 MB of CSV): 5 grains at dt = 0.05 µs,
+        # the series asked for every 1 µs (the row budget's default would
+        # keep 20 000).
         r = self.ok("submit", "--n", "5", "--t-end", "200000", "--dt", "0.05",
-                    "--wall-d", "19", "--wait", "--json")
+                    "--wall-d", "19", "--record-every", "1", "--wait",
+                    "--json")
         jid = str(r.json()["job"]["id"])
         big = os.path.join(self.tmp, "big.csv")
         small = os.path.join(self.tmp, "small.csv")
@@ -660,6 +663,29 @@ class ServerTest(unittest.TestCase):
         self.assertIn("cancelled: it has no results", r.err)
         c = self.ok("cancel", str(self.job_id))
         self.assertEqual(c.out, "%d succeeded\n" % self.job_id)
+
+    def test_me_shows_usage_and_delete_frees_it(self):
+        r = self.ok("submit", "--n", "8", "--t-end", "2000", "--wait",
+                    "--json", "--name", "to delete")
+        jid = str(r.json()["job"]["id"])
+        me = self.ok("me", "--json").json()
+        self.assertGreater(me["storage"]["stored_bytes"], 0, me)
+        human = self.ok("me").out
+        self.assertRegex(human, r"storage: +[0-9.]+ \S*B stored")
+        self.assertIn("quota", human)
+        self.assertRegex(human, r"jobs: +\d+ queued, \d+ running")
+        before = me["storage"]["stored_bytes"]
+        d = self.ok("delete", jid)
+        self.assertEqual(d.out, "%s deleted\n" % jid)
+        after = self.ok("me", "--json").json()["storage"]["stored_bytes"]
+        self.assertLess(after, before)
+        r = self.hc("show", jid)
+        self.assertEqual(r.rc, 2, r)          # gone: an unknown job
+        r = self.hc("delete", jid)
+        self.assertEqual(r.rc, 2, r)
+        self.assertIn("HTTP 404", r.err)
+        r = self.hc("sweep", "delete", "999999")
+        self.assertEqual(r.rc, 2, r)
 
     def test_failing_job_is_exit_1_with_its_error(self):
         # dt = 20 µs against a steel-steel contact of ~60 µs: the energy

@@ -183,10 +183,10 @@ def test_error_paths(exe, tmp):
         check(st == 404 and error_of(doc)["code"] == "not_found",
               "%s -> %d" % (path, st))
     # 405, with Allow.
-    st, resp, doc = d.request("DELETE", "/v1/jobs/%d" % ok["id"],
-                              token=d.admin_token)
+    st, resp, doc = d.request("PUT", "/v1/jobs/%d" % ok["id"],
+                              body={}, token=d.admin_token)
     check(st == 405 and error_of(doc)["code"] == "method_not_allowed", st)
-    check(resp.getheader("Allow") == "GET", resp.getheader("Allow"))
+    check(resp.getheader("Allow") == "GET, DELETE", resp.getheader("Allow"))
     st, resp, doc = d.request("PUT", "/v1/jobs", body={}, token=d.admin_token)
     check(st == 405 and "POST" in resp.getheader("Allow"), st)
 
@@ -346,7 +346,8 @@ def test_limits(exe, tmp):
 def test_users_isolated(exe, tmp):
     d = Daemon(exe, tmp).start()
     me = d.api("GET", "/v1/me")
-    check(me == {"name": "admin", "admin": True}, me)
+    check(me["name"] == "admin" and me["admin"] is True, me)
+    check(me["storage"]["stored_bytes"] == 0 and me["jobs"]["total"] == 0, me)
     alice = d.api("POST", "/v1/users", {"name": "alice"}, expect=201)
     bob = d.api("POST", "/v1/users", {"name": "bob", "admin": False},
                 expect=201)

@@ -61,9 +61,9 @@ static void wrong_method_is_405_with_the_allowed_ones(void **state)
 {
     (void)state;
     char allow[64];
-    assert_int_equal(find("DELETE", "/v1/jobs/3", NULL, NULL, NULL, allow),
+    assert_int_equal(find("PUT", "/v1/jobs/3", NULL, NULL, NULL, allow),
                      HC_ROUTE_WRONG_METHOD);
-    assert_string_equal(allow, "GET");
+    assert_string_equal(allow, "GET, DELETE");
     assert_int_equal(find("PUT", "/v1/jobs", NULL, NULL, NULL, allow),
                      HC_ROUTE_WRONG_METHOD);
     assert_string_equal(allow, "GET, POST");

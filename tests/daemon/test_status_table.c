@@ -41,6 +41,9 @@ static void stored_values_are_stable(void **state)
         {200, "HC_JOBS_ETOO_MANY"},
         {201, "HC_JOBS_ETOO_LARGE"},
         {202, "HC_JOBS_ESTOPPING"},
+        {203, "HC_JOBS_ESTORAGE"},
+        {204, "HC_JOBS_EQUOTA"},
+        {205, "HC_JOBS_EDISK"},
     };
     for (size_t i = 0; i < sizeof pinned / sizeof pinned[0]; i++)
         assert_string_equal(hc_server_status_name(pinned[i].code),
@@ -66,7 +69,7 @@ static void engine_rows_agree_with_the_engine(void **state)
 static void unknown_codes_are_internal(void **state)
 {
     (void)state;
-    static const int unknown[] = {-1, 11, 99, 106, 199, 203, 399, 100000};
+    static const int unknown[] = {-1, 11, 99, 106, 199, 206, 399, 100000};
     for (size_t i = 0; i < sizeof unknown / sizeof unknown[0]; i++) {
         const hc_status_row *r = hc_status_row_of(unknown[i]);
         assert_string_equal(r->name, "HC_EUNKNOWN");
@@ -145,6 +148,12 @@ static void jobs_codes_reply_their_limits(void **state)
     assert_int_equal(hc_status_row_of(HC_JOBS_ETOO_MANY)->http, 429);
     assert_int_equal(hc_status_row_of(HC_JOBS_ETOO_LARGE)->http, 413);
     assert_int_equal(hc_status_row_of(HC_JOBS_ESTOPPING)->http, 503);
+    /* Storage refusals are the client's to fix: 4xx naming the field. */
+    assert_int_equal(hc_status_row_of(HC_JOBS_ESTORAGE)->http, 413);
+    assert_int_equal(hc_status_row_of(HC_JOBS_EQUOTA)->http, 413);
+    assert_int_equal(hc_status_row_of(HC_JOBS_EDISK)->http, 413);
+    assert_int_equal(hc_status_row_of(HC_JOBS_EQUOTA)->reply,
+                     HC_STATUS_REPLY_FIELD);
     assert_int_equal(hc_status_row_of(HC_JOBS_ETOO_MANY)->reply,
                      HC_STATUS_REPLY_MESSAGE);
     assert_int_equal(hc_status_row_of(HC_STORE_EUNAUTHORIZED)->reply,

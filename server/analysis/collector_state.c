@@ -15,6 +15,7 @@
  * the three can never disagree on the layout.
  */
 #include "analysis/analysis_internal.h"
+#include "common/unconst.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -207,8 +208,9 @@ static void walk(walker *w, hc_collector *c)
 size_t hc_collector_state_size(const hc_collector *c)
 {
     walker w = {0};
-    /* Counting only reads c. */
-    walk(&w, (hc_collector *)c);
+    /* Counting and saving only read c (walk writes into it only when
+     * w.in is set). */
+    walk(&w, hc__unconst(c));
     return w.pos;
 }
 
@@ -217,7 +219,7 @@ int hc_collector_state_save(const hc_collector *c, void *buf, size_t size)
     if (!buf || size < hc_collector_state_size(c))
         return HC_EINVAL;
     walker w = {.out = buf, .size = size};
-    walk(&w, (hc_collector *)c);
+    walk(&w, hc__unconst(c));
     return HC_OK;
 }
 

@@ -113,38 +113,17 @@ enum MHD_Result hc__handle_user_add(hc__request *rq)
     enum MHD_Result ret;
     if (!require_admin(rq, &ret))
         return ret;
-    json_t *body = hc__body_object(rq, &ret);
-    if (!body)
-        return ret;
-
-    /* Strict: exactly {"name": string, "admin"?: bool}. */
-    const char *key;
-    json_t *value;
-    json_object_foreach(body, key, value)
-    {
-        if (strcmp(key, "name") != 0 && strcmp(key, "admin") != 0) {
-            char field[80];
-            snprintf(field, sizeof field, "/%.60s", key);
-            ret = hc__reply_error(rq, 400, "bad_request", field,
-                                  "%s: unknown field (a user has name and "
-                                  "admin)",
-                                  field);
-            json_decref(body);
-            return ret;
-        }
-    }
+    /* The route's row declares the body: {"name": string, "admin"?: bool},
+     * nothing else (checked by hc__route_run). */
+    const json_t *body = rq->json;
     json_t *jname = json_object_get(body, "name");
     json_t *jadmin = json_object_get(body, "admin");
-    if (!json_is_string(jname)) {
-        json_decref(body);
+    if (!json_is_string(jname))
         return hc__reply_error(rq, 400, "bad_request", "/name",
                                "/name: required, a string");
-    }
-    if (jadmin && !json_is_boolean(jadmin)) {
-        json_decref(body);
+    if (jadmin && !json_is_boolean(jadmin))
         return hc__reply_error(rq, 400, "bad_request", "/admin",
                                "/admin: must be true or false");
-    }
     char token[HC_TOKEN_HEX_LEN + 1];
     hc_user u;
     hc_error err;
@@ -152,7 +131,6 @@ enum MHD_Result hc__handle_user_add(hc__request *rq)
     int rc = hc_store_user_add(rq->db, json_string_value(jname),
                                jadmin && json_is_true(jadmin), token, &u,
                                &err);
-    json_decref(body);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     json_t *doc = json_pack("{s:s, s:b, s:s}", "name", u.name, "admin",
@@ -192,38 +170,21 @@ enum MHD_Result hc__handle_user_token(hc__request *rq)
     return hc__reply_json(rq, 201, doc);
 }
 
-/* POST /v1/users/{name}/quota {"storage_gb": X} (X >= 0, or null for the
- * daemon's default): admins only. */
+/* POST /v1/users/{name}/quota {"storage_gb": X} (GiB, X >= 0, or null for
+ * the daemon's default): admins only.  The route's row admits only that
+ * field (rq->json). */
 enum MHD_Result hc__handle_user_quota(hc__request *rq)
 {
     enum MHD_Result ret;
     if (!require_admin(rq, &ret))
         return ret;
-    json_t *body = hc__body_object(rq, &ret);
-    if (!body)
-        return ret;
-    const char *key;
-    json_t *value;
-    json_object_foreach(body, key, value)
-    {
-        if (strcmp(key, "storage_gb") != 0) {
-            char field[80];
-            snprintf(field, sizeof field, "/%.60s", key);
-            ret = hc__reply_error(rq, 400, "bad_request", field,
-                                  "%s: unknown field (a quota has storage_gb)",
-                                  field);
-            json_decref(body);
-            return ret;
-        }
-    }
-    json_t *gb = json_object_get(body, "storage_gb");
+    json_t *gb = json_object_get(rq->json, "storage_gb");
     double v = json_is_number(gb) ? json_number_value(gb) : -1;
     bool ok = (gb && json_is_null(gb)) || (json_is_number(gb) && v >= 0 &&
                                            v <= 1e9);
-    json_decref(body);
     if (!ok)
         return hc__reply_error(rq, 400, "bad_request", "/storage_gb",
-                               "/storage_gb: required, a number of GB in "
+                               "/storage_gb: required, a number of GiB in "
                                "0 … 1e9, or null for the daemon's default");
     hc_error err;
     hc_error_clear(&err);
@@ -231,7 +192,8 @@ enum MHD_Result hc__handle_user_quota(hc__request *rq)
     int rc = hc_store_user_get(rq->db, rq->name, &u, &err);
     if (rc == HC_OK)
         rc = hc_store_user_set_quota(rq->db, rq->name,
-                                     v < 0 ? -1 : (int64_t)(v * 1073741824.0), &err);
+                                     v < 0 ? -1 : (int64_t)(v * 1073741824.0),
+                                     &err);
     json_t *usage = rc == HC_OK ? usage_json(rq, u.id, &rc, &err) : NULL;
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);

@@ -192,7 +192,7 @@ static void stored_vmax_is_the_envelope_of_the_full_rate(void **state)
         /* The full-rate rows in (prev, step]. */
         double vmax = -1;
         int grain = 0;
-        const hc_sample *here = NULL;
+        size_t at = a.n_samples;
         for (; j < a.n_samples && a.samples[j].step <= out.step; j++) {
             if (a.samples[j].step <= prev)
                 continue;
@@ -200,9 +200,10 @@ static void stored_vmax_is_the_envelope_of_the_full_rate(void **state)
                 vmax = a.samples[j].vmax_mm_us;
                 grain = a.samples[j].vmax_grain;
             }
-            here = &a.samples[j];
+            at = j;
         }
-        assert_non_null(here);
+        assert_true(at < a.n_samples);
+        const hc_sample *here = &a.samples[at];
         assert_int_equal(here->step, out.step);
         assert_true(out.vmax_mm_us == vmax);
         assert_int_equal(out.vmax_grain, grain);

@@ -179,7 +179,10 @@ int hc_job_cost_predict(const hc_spec *spec, hc_job_cost *out, hc_error *err);
  * user's remaining quota (HC_JOBS_EQUOTA: stored + reserved + this > quota)
  * and against the free disk above the floor (HC_JOBS_EDISK).  Messages
  * name the stream, the predicted bytes and the limit.  what names the
- * thing checked in the messages ("the job", "the sweep's 50 runs"). */
+ * thing checked in the messages ("the job", "the sweep's 50 runs").  With
+ * n > 1 (a sweep), a run over a per-job limit (storage or grain-steps) is
+ * left out: the pool refuses it alone when it is submitted (a failed run,
+ * the others go on). */
 int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
                           const hc_job_cost *costs, size_t n,
                           const char *what, hc_error *err);

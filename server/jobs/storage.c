@@ -103,11 +103,18 @@ int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
 {
     char b1[64], b2[64], b3[64], b4[64];
     double total = 0;
-    size_t worst = 0;
+    size_t worst = n;
     for (size_t i = 0; i < n; i++) {
         const hc_job_cost *c = &costs[i];
+        bool alone_too_big = c->total_bytes > pool->cfg.max_job_storage_bytes ||
+                             c->record.grain_steps > pool->cfg.max_job_size;
+        /* A sweep's run over a per-job limit is refused on its own when
+         * the pool submits it (a failed run; the others go on), so it
+         * neither counts towards the sweep's total nor sinks the sweep. */
+        if (n > 1 && alone_too_big)
+            continue;
         total += c->total_bytes;
-        if (c->total_bytes > costs[worst].total_bytes)
+        if (worst == n || c->total_bytes > costs[worst].total_bytes)
             worst = i;
         if (c->total_bytes > pool->cfg.max_job_storage_bytes) {
             const hc_stream_cost *s = &c->record.streams[c->largest];
@@ -127,7 +134,7 @@ int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
                 (long long)s->rows, s->ncols);
         }
     }
-    if (n == 0)
+    if (worst == n)
         return HC_OK;
     const hc_job_cost *w = &costs[worst];
     hc_user_usage u;

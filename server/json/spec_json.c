@@ -946,15 +946,37 @@ json_t *hc_spec_defaults_to_json(void)
     free(s);
     if (!spec)
         return NULL;
+    /* The stored intervals depend on t_end_us and n (the row budget,
+     * hc_record_budget_apply): not single values, so they are given as the
+     * budget's rule instead. */
+    json_t *rec = json_object_get(spec, "record");
     int ok = json_object_del(spec, "name") == 0 &&
              json_object_del(spec, "t_end_us") == 0 &&
-             json_object_del(json_object_get(spec, "chain"), "n") == 0;
+             json_object_del(json_object_get(spec, "chain"), "n") == 0 &&
+             json_object_del(rec, "every_us") == 0 &&
+             json_object_del(rec, "ke_density_every_us") == 0 &&
+             json_object_del(rec, "grain_velocities_every_us") == 0;
     json_t *required = json_array();
     hc__json_append(&ok, required, json_string("/chain/n"));
     hc__json_append(&ok, required, json_string("/t_end_us"));
+    json_t *fields = json_array();
+    hc__json_append(&ok, fields, json_string("/record/every_us"));
+    hc__json_append(&ok, fields, json_string("/record/ke_density_every_us"));
+    hc__json_append(&ok, fields,
+                    json_string("/record/grain_velocities_every_us"));
+    json_t *budget = json_object();
+    hc__json_set(&ok, budget, "series_rows", json_real(HC_BUDGET_SERIES_ROWS));
+    hc__json_set(&ok, budget, "ke_density_rows", json_real(HC_BUDGET_KE_ROWS));
+    hc__json_set(&ok, budget, "ke_density_values",
+                 json_real(HC_BUDGET_KE_VALUES));
+    hc__json_set(&ok, budget, "ke_density_min_rows",
+                 json_real(HC_BUDGET_KE_MIN_ROWS));
+    hc__json_set(&ok, budget, "min_every_us", json_real(HC_ANALYSIS_RATE_US));
+    hc__json_set(&ok, budget, "fields", fields);
     json_t *root = json_object();
     hc__json_set(&ok, root, "spec", spec);
     hc__json_set(&ok, root, "required", required);
+    hc__json_set(&ok, root, "record_budget", budget);
     return hc__json_built(root, ok);
 }
 

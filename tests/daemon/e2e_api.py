@@ -577,9 +577,14 @@ def test_spec_tables(exe, tmp):
     check(df["kicks"] == [{"grain": 1, "velocity_mm_us": V0}], df["kicks"])
     check(df["contact_exponent"] == 2.5 and df["tolerance"] == 1e-8
           and "dt_us" not in df, df)
-    check(df["record"]["every_us"] == 1.0
-          and df["record"]["late_fraction"] == 0.1
-          and df["record"]["ke_density_every_us"] == 0, df["record"])
+    check(df["record"]["late_fraction"] == 0.1
+          and "every_us" not in df["record"]
+          and "ke_density_every_us" not in df["record"], df["record"])
+    # The stored intervals come from the row budget (t_end and n).
+    bud = dd["record_budget"]
+    check(bud["series_rows"] == 20000 and bud["ke_density_rows"] == 4000
+          and bud["ke_density_values"] == 256000 and bud["min_every_us"] == 1
+          and "/record/every_us" in bud["fields"], bud)
     check(df["analysis_options"] == {
         "ke_interval_us": 100, "dct_window_us": 100000, "dct_cut_hz": 200,
         "histogram_bins": 60, "rebound_fraction": 0.1},
@@ -587,10 +592,18 @@ def test_spec_tables(exe, tmp):
     job = d.api("POST", "/v1/jobs", {"chain": {"n": 7}, "t_end_us": 300.0},
                 expect=201)
     stored = job["spec"]
+    # 300 us within 20 000 rows at 1 us; 7 grains: 4000 KE rows, 300/4000
+    # raised to the 1 us floor.
+    check(stored["record"]["every_us"] == 1.0
+          and stored["record"]["ke_density_every_us"] == 1.0
+          and stored["record"]["grain_velocities_every_us"] == 1.0,
+          stored["record"])
     for key, value in df.items():
-        if key == "chain":
-            check(all(stored["chain"][k] == v for k, v in value.items())
-                  and stored["chain"]["n"] == 7, stored["chain"])
+        if key in ("chain", "record"):
+            check(all(stored[key][k] == v for k, v in value.items()),
+                  "default %s: served %r, applied %r" % (key, value,
+                                                         stored[key]))
+            check(key != "chain" or stored["chain"]["n"] == 7, stored[key])
         else:
             check(stored[key] == value, "default %s: served %r, applied %r"
                   % (key, value, stored[key]))

@@ -28,4 +28,8 @@ int hc_cmd_token(int argc, char **argv);
  * (server/cmd_prune.c). */
 int hc_cmd_prune(int argc, char **argv);
 
+/* `hertzchaind check [--db PATH]`: PRAGMA integrity_check
+ * (server/cmd_check.c). */
+int hc_cmd_check(int argc, char **argv);
+
 #endif

@@ -27,7 +27,8 @@ static const command commands[] = {
     {"run", hc_cmd_run, "SPEC.json|- --out DIR [--quiet]",
      "run a job spec in this process and write its results to DIR"},
     {"serve", hc_cmd_serve,
-     "[--listen HOST:PORT] [--db PATH] [--workers N] [--web DIR]",
+     "[--listen HOST:PORT] [--db PATH] [--init] [--workers N] [--web DIR] "
+     "…",
      "run the shared job server (HTTP API, worker pool, SQLite store)"},
     {"user", hc_cmd_user,
      "add NAME [--admin] | list | revoke NAME | quota NAME --storage-gb GB "
@@ -38,6 +39,8 @@ static const command commands[] = {
     {"prune", hc_cmd_prune,
      "--older-than DAYS [--state succeeded,failed,cancelled] [--db PATH]",
      "delete old finished jobs and return the freed pages"},
+    {"check", hc_cmd_check, "[--db PATH]",
+     "run SQLite's full integrity check on the database"},
     {"version", cmd_version, "", "print the version and the engine version"},
     {"help", cmd_help, "", "print this help"},
 };

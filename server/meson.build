@@ -17,6 +17,7 @@ hertzchaind_sources = files(
   'cmd_user.c',
   'cmd_prune.c',
   'cmd_paths.c',
+  'cmd_check.c',
 )
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources,

@@ -3,7 +3,7 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * jobs.stored_bytes is kept exact by the triggers of migration 3 in the
+ * jobs.stored_bytes is kept exact by the triggers of migration 4 in the
  * transaction of every write, so the sums here are the truth without
  * scanning BLOBs.  Deletion is one transaction per job (or per sweep): a
  * failure leaves everything as it was.
@@ -390,7 +390,7 @@ int hc_store_vacuum_setup(hc_store *db, bool *vacuumed, hc_error *err)
     int rc = pragma_int(db, "PRAGMA auto_vacuum", &mode, err);
     if (rc != HC_OK || mode == 2)
         return rc;
-    /* A database made before migration 3 (or by an old sqlite3 shell)
+    /* A database made before migration 4 (or by an old sqlite3 shell)
      * has auto_vacuum NONE; the mode only changes with a VACUUM, which
      * rewrites the file once (it needs as much free space as the file). */
     int64_t dummy;

@@ -16,7 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from e2e_util import Daemon, check, error_of, run_tests, spec  # noqa: E402
 
 TABLES = ("users", "tokens", "jobs", "checkpoints", "streams", "chunks",
-          "curves", "sweeps", "sweep_runs")
+          "chunk_meta", "curves", "sweeps", "sweep_runs")
 
 # The requests that wrote hundreds of MB to GB (items 1 and 3).
 RUNAWAY_KE = {"chain": {"n": 100000}, "t_end_us": 1000, "dt_us": 0.001,
@@ -51,6 +51,8 @@ def held_bytes(db, job_id):
     try:
         q = [("SELECT coalesce(sum(length(steps) + length(data)), 0) FROM "
               "chunks WHERE job_id = ?"),
+             ("SELECT coalesce(sum(length(m.summary)), 0) FROM chunk_meta m "
+              "JOIN chunks c ON c.id = m.chunk_id WHERE c.job_id = ?"),
              "SELECT coalesce(sum(length(json)), 0) FROM curves WHERE job_id = ?",
              "SELECT coalesce(sum(length(data)), 0) FROM checkpoints WHERE job_id = ?",
              "SELECT coalesce(length(results_json), 0) FROM jobs WHERE id = ?"]

@@ -1,7 +1,8 @@
--- hertzchain daemon schema, migration 3: storage accounting and quotas.
+-- hertzchain daemon schema, migration 4: storage accounting and quotas.
 --
 -- jobs.stored_bytes is what a job holds in the database: its chunks
--- (steps + data BLOBs as stored), curves, results and checkpoint.  Triggers
+-- (steps + data BLOBs as stored, and their summaries in chunk_meta),
+-- curves, results and checkpoint.  Triggers
 -- keep it exact in the transaction of every write, so no writer can forget
 -- it (and whatever a chunk's encoding, its stored length counts).  A cache
 -- hit holds only its results copy.  jobs.predicted_bytes is the upper
@@ -21,6 +22,9 @@ ALTER TABLE jobs ADD COLUMN cpu_seconds REAL NOT NULL DEFAULT 0;
 UPDATE jobs SET stored_bytes =
       coalesce((SELECT sum(length(steps) + length(data)) FROM chunks
                 WHERE chunks.job_id = jobs.id), 0)
+    + coalesce((SELECT sum(coalesce(length(m.summary), 0)) FROM chunk_meta m
+                JOIN chunks c ON c.id = m.chunk_id
+                WHERE c.job_id = jobs.id), 0)
     + coalesce((SELECT sum(length(json)) FROM curves
                 WHERE curves.job_id = jobs.id), 0)
     + coalesce((SELECT length(data) FROM checkpoints
@@ -41,10 +45,40 @@ CREATE TRIGGER chunks_bytes_update AFTER UPDATE OF job_id, steps, data
     ON chunks BEGIN
     UPDATE jobs SET stored_bytes = stored_bytes - length(OLD.steps)
                                    - length(OLD.data)
+        - coalesce((SELECT length(summary) FROM chunk_meta
+                    WHERE chunk_id = OLD.id), 0)
      WHERE id = OLD.job_id;
     UPDATE jobs SET stored_bytes = stored_bytes + length(NEW.steps)
                                    + length(NEW.data)
+        + coalesce((SELECT length(summary) FROM chunk_meta
+                    WHERE chunk_id = NEW.id), 0)
      WHERE id = NEW.job_id;
+END;
+
+-- A chunk's summary (chunk_meta, migration 3) counts for the chunk's job.
+-- Deleting a chunk deletes its summary first, while the chunk still names
+-- its job (the foreign key's cascade would run after the chunk is gone).
+CREATE TRIGGER chunks_meta_first BEFORE DELETE ON chunks BEGIN
+    DELETE FROM chunk_meta WHERE chunk_id = OLD.id;
+END;
+CREATE TRIGGER chunk_meta_bytes_insert AFTER INSERT ON chunk_meta BEGIN
+    UPDATE jobs SET stored_bytes = stored_bytes
+                                   + coalesce(length(NEW.summary), 0)
+     WHERE id = (SELECT job_id FROM chunks WHERE id = NEW.chunk_id);
+END;
+CREATE TRIGGER chunk_meta_bytes_delete AFTER DELETE ON chunk_meta BEGIN
+    UPDATE jobs SET stored_bytes = stored_bytes
+                                   - coalesce(length(OLD.summary), 0)
+     WHERE id = (SELECT job_id FROM chunks WHERE id = OLD.chunk_id);
+END;
+CREATE TRIGGER chunk_meta_bytes_update AFTER UPDATE OF summary, chunk_id
+    ON chunk_meta BEGIN
+    UPDATE jobs SET stored_bytes = stored_bytes
+                                   - coalesce(length(OLD.summary), 0)
+     WHERE id = (SELECT job_id FROM chunks WHERE id = OLD.chunk_id);
+    UPDATE jobs SET stored_bytes = stored_bytes
+                                   + coalesce(length(NEW.summary), 0)
+     WHERE id = (SELECT job_id FROM chunks WHERE id = NEW.chunk_id);
 END;
 
 -- Curves and checkpoints are written with INSERT OR REPLACE, whose

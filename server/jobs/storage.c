@@ -33,9 +33,11 @@ int hc_job_cost_predict(const hc_spec *spec, hc_job_cost *out, hc_error *err)
 {
     memset(out, 0, sizeof *out);
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
+    int rc = hc_record_plan_from_spec(spec, &plan, err);
+    if (rc != HC_OK)
+        return rc;
     hc_analysis_extend_plan(spec, &plan);
-    int rc = hc_record_cost_predict(spec, &plan, &out->record, err);
+    rc = hc_record_cost_predict(spec, &plan, &out->record, err);
     if (rc != HC_OK)
         return rc;
     double state, outputs;

@@ -57,7 +57,7 @@ static void open_run(runner *r, const hc_spec *spec)
 {
     hc_error err;
     r->spec = spec;
-    hc_record_plan_from_spec(spec, &r->plan);
+    assert_int_equal(hc_record_plan_from_spec(spec, &r->plan, NULL), HC_OK);
     hc_analysis_extend_plan(spec, &r->plan);
     r->sim = hc_sim_new(spec, &r->plan, &err);
     assert_non_null(r->sim);

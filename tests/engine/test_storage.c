@@ -66,7 +66,7 @@ static void prediction_matches_hand_computed_sizes(void **state)
     s->record.grain_velocities[0] = 19;
     s->record.grain_velocities_every_us = 5.0;
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     hc_record_cost c;
     hc_error err;
     assert_int_equal(hc_record_cost_predict(s, &plan, &c, &err), HC_OK);
@@ -85,7 +85,7 @@ static void prediction_matches_hand_computed_sizes(void **state)
      * step of dt = 0.001 for 1000 us: 10^6 + 1 rows of 100 001 values. */
     hc_spec *big = hct_spec(100000, "stainless_steel", 1000.0, 0.001, 0);
     big->record.ke_density_every_us = 1e-6;
-    hc_record_plan_from_spec(big, &plan);
+    assert_int_equal(hc_record_plan_from_spec(big, &plan, NULL), HC_OK);
     assert_int_equal(hc_record_cost_predict(big, &plan, &c, &err), HC_OK);
     assert_int_equal(c.streams[HC_STREAM_KE_DENSITY].rows, 1000001);
     assert_true(c.streams[HC_STREAM_KE_DENSITY].bytes ==
@@ -111,7 +111,7 @@ static void prediction_counts_the_rows_a_run_stores(void **state)
     s->record.grain_velocities[0] = 6;
     s->record.grain_velocities_every_us = 13.0;
     hc_record_plan plan;
-    hc_record_plan_from_spec(s, &plan);
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     plan.series_analysis_every_us = 1.0;
     plan.grains_analysis_every_us = 1.0;
     hc_record_cost c;
@@ -160,7 +160,7 @@ static void stored_vmax_is_the_envelope_of_the_full_rate(void **state)
     hc_spec *s = hct_spec(20, "stainless_steel", 4000.0, 0.0, 1e-6);
     hct_walls_prefactor(s, 19.0);
     hc_record_plan full;
-    hc_record_plan_from_spec(s, &full); /* every 1 us */
+    assert_int_equal(hc_record_plan_from_spec(s, &full, NULL), HC_OK);
     hct_recorder a;
     hct_recorder_init(&a);
     hc_error err;
@@ -169,7 +169,7 @@ static void stored_vmax_is_the_envelope_of_the_full_rate(void **state)
 
     s->record.every_us = 40.0;
     hc_record_plan dec;
-    hc_record_plan_from_spec(s, &dec);
+    assert_int_equal(hc_record_plan_from_spec(s, &dec, NULL), HC_OK);
     dec.series_analysis_every_us = 1.0;
     hct_recorder b;
     hct_recorder_init(&b);

@@ -48,6 +48,10 @@ int hc__http_get_json(hc__http *h, const char *path, json_t **out,
 int hc__http_post_json(hc__http *h, const char *path, const char *body,
                        size_t len, json_t **out, hc__failure *fail);
 
+/* DELETE path and parse the JSON reply into *out.  Same convention. */
+int hc__http_delete_json(hc__http *h, const char *path, json_t **out,
+                         hc__failure *fail);
+
 /* What a reply of status with len bytes of body (data, not necessarily
  * NUL-terminated) means: a 2xx body parsed as JSON into *out (a new
  * reference), returning 0; otherwise fail filled from the API's error

@@ -45,6 +45,8 @@ typedef struct run_ctx {
     FILE *ke_density;
     FILE *grain_velocities;
     hc_collector *collector;        /* NULL without analyses */
+    const hc_sim *sim;              /* for hc_sim_sample_purpose */
+    hc_series_envelope env;         /* vmax since the last stored row */
     /* The first write error, reported after the run stops. */
     int io_errno;
     char io_path[PATH_LEN + 32];
@@ -161,10 +163,18 @@ static void close_out(run_ctx *c, FILE **f, const char *name)
 }
 
 /* Write one series row; numbers as %.17g so that they read back exactly. */
-static int sink_series(void *ctx, const hc_sample *s)
+static int sink_series(void *ctx, const hc_sample *sample)
 {
     run_ctx *c = ctx;
+    /* The same rows as the daemon stores: the store clock's samples, with
+     * vmax the envelope since the previous one; the analyses get theirs. */
+    unsigned why = hc_sim_sample_purpose(c->sim, HC_STREAM_SERIES,
+                                         sample->step);
+    hc_sample row;
+    const hc_sample *s = &row;
     if (c->series &&
+        hc_series_envelope_push(&c->env, sample,
+                                (why & HC_PURPOSE_STORE) != 0, &row) &&
         fprintf(c->series,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%.17g,%.17g,%.17g,"
                 "%.17g\n",
@@ -177,7 +187,8 @@ static int sink_series(void *ctx, const hc_sample *s)
         note_io_error(c, path);
         return 1;
     }
-    if (c->collector && hc_collector_series(c->collector, s) != 0)
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
+        hc_collector_series(c->collector, sample) != 0)
         return 1;
     return 0;
 }
@@ -203,7 +214,10 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
     run_ctx *c = ctx;
     FILE *f = NULL;
     const char *name = NULL;
-    if (stream == HC_STREAM_KE_DENSITY) {
+    unsigned why = hc_sim_sample_purpose(c->sim, stream, step);
+    if (!(why & HC_PURPOSE_STORE)) {
+        /* analysed only */
+    } else if (stream == HC_STREAM_KE_DENSITY) {
         f = c->ke_density;
         name = "ke_density.csv";
     } else if (stream == HC_STREAM_GRAIN_VELOCITIES) {
@@ -216,7 +230,7 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         note_io_error(c, path);
         return 1;
     }
-    if (c->collector &&
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
     return 0;
@@ -540,9 +554,11 @@ int hc_cmd_run(int argc, char **argv)
 
     /* 2. The record plan (widened by what the analyses need) and the run. */
     hc_record_plan plan;
-    hc_record_plan_from_spec(spec, &plan);
-    hc_analysis_extend_plan(spec, &plan);
-    if (!(sim = hc_sim_new(spec, &plan, &err))) {
+    if (hc_record_plan_from_spec(spec, &plan, &err) == HC_OK) {
+        hc_analysis_extend_plan(spec, &plan);
+        sim = hc_sim_new(spec, &plan, &err);
+    }
+    if (!sim) {
         fprintf(stderr, "hertzchaind: %s%s\n",
                 err.code == HC_EINVAL ? "invalid spec: " : "", err.message);
         status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_JOB_FAILED;
@@ -573,6 +589,8 @@ int hc_cmd_run(int argc, char **argv)
         goto done;
     }
 
+    ctx.sim = sim;
+    hc_series_envelope_init(&ctx.env);
     hc_sink sink = {
         .ctx = &ctx,
         .series = sink_series,

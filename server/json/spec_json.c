@@ -448,7 +448,8 @@ static int parse_kicks(const json_t *v, hc_spec *s, hc_error *err)
 }
 
 /* "record": the streams and their intervals. */
-static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
+static int parse_record(const json_t *v, hc_spec *s, unsigned *given,
+                        hc_error *err)
 {
     const char *path = "/record";
     static const char *const keys[] = {
@@ -456,11 +457,13 @@ static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
         "grain_velocities_every_us", "late_fraction", "late_velocities",
         NULL};
     hc_record *r = &s->record;
-    bool gv_every_given = false;
+    bool gv_every_given = false, every_given = false, ke_given = false;
     int rc = check_object(v, path, keys, err);
-    if (rc || (rc = opt_number(v, path, "every_us", &r->every_us, NULL, err)) ||
+    if (rc ||
+        (rc = opt_number(v, path, "every_us", &r->every_us, &every_given,
+                         err)) ||
         (rc = opt_number(v, path, "ke_density_every_us",
-                         &r->ke_density_every_us, NULL, err)) ||
+                         &r->ke_density_every_us, &ke_given, err)) ||
         (rc = opt_number(v, path, "grain_velocities_every_us",
                          &r->grain_velocities_every_us, &gv_every_given,
                          err)) ||
@@ -468,11 +471,13 @@ static int parse_record(const json_t *v, hc_spec *s, hc_error *err)
                          err)) ||
         (rc = opt_bool(v, path, "late_velocities", &r->late_velocities, err)))
         return rc;
-    /* The listed grains' interval defaults to the series interval (absent
-     * or 0 both mean that, as in hc_record_plan_from_spec); it is stored
-     * resolved so that the canonical form shows the interval used. */
-    if (!gv_every_given || r->grain_velocities_every_us == 0)
-        r->grain_velocities_every_us = r->every_us;
+    /* What is absent comes from the row budget (hc_record_budget_apply,
+     * once t_end_us is known); the listed grains' interval defaults to the
+     * series interval (absent or 0 both mean that).  Stored resolved, so
+     * that the canonical form shows the intervals used. */
+    *given = (every_given ? HC_RECORD_GIVEN_EVERY : 0u) |
+             (ke_given ? HC_RECORD_GIVEN_KE_DENSITY : 0u) |
+             (gv_every_given ? HC_RECORD_GIVEN_GRAINS_EVERY : 0u);
     const json_t *g = json_object_get(v, "grain_velocities");
     if (!g)
         return HC_OK;
@@ -628,12 +633,12 @@ static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
     }
 
     const json_t *rec = json_object_get(root, "record");
+    unsigned given = 0;
     if (rec)
-        rc = parse_record(rec, s, err);
-    else
-        s->record.grain_velocities_every_us = s->record.every_us;
+        rc = parse_record(rec, s, &given, err);
     if (rc)
         return rc;
+    hc_record_budget_apply(s, given);
     const json_t *an = json_object_get(root, "analyses");
     if (an && (rc = parse_analyses(an, s, err)))
         return rc;
@@ -941,15 +946,37 @@ json_t *hc_spec_defaults_to_json(void)
     free(s);
     if (!spec)
         return NULL;
+    /* The stored intervals depend on t_end_us and n (the row budget,
+     * hc_record_budget_apply): not single values, so they are given as the
+     * budget's rule instead. */
+    json_t *rec = json_object_get(spec, "record");
     int ok = json_object_del(spec, "name") == 0 &&
              json_object_del(spec, "t_end_us") == 0 &&
-             json_object_del(json_object_get(spec, "chain"), "n") == 0;
+             json_object_del(json_object_get(spec, "chain"), "n") == 0 &&
+             json_object_del(rec, "every_us") == 0 &&
+             json_object_del(rec, "ke_density_every_us") == 0 &&
+             json_object_del(rec, "grain_velocities_every_us") == 0;
     json_t *required = json_array();
     hc__json_append(&ok, required, json_string("/chain/n"));
     hc__json_append(&ok, required, json_string("/t_end_us"));
+    json_t *fields = json_array();
+    hc__json_append(&ok, fields, json_string("/record/every_us"));
+    hc__json_append(&ok, fields, json_string("/record/ke_density_every_us"));
+    hc__json_append(&ok, fields,
+                    json_string("/record/grain_velocities_every_us"));
+    json_t *budget = json_object();
+    hc__json_set(&ok, budget, "series_rows", json_real(HC_BUDGET_SERIES_ROWS));
+    hc__json_set(&ok, budget, "ke_density_rows", json_real(HC_BUDGET_KE_ROWS));
+    hc__json_set(&ok, budget, "ke_density_values",
+                 json_real(HC_BUDGET_KE_VALUES));
+    hc__json_set(&ok, budget, "ke_density_min_rows",
+                 json_real(HC_BUDGET_KE_MIN_ROWS));
+    hc__json_set(&ok, budget, "min_every_us", json_real(HC_ANALYSIS_RATE_US));
+    hc__json_set(&ok, budget, "fields", fields);
     json_t *root = json_object();
     hc__json_set(&ok, root, "spec", spec);
     hc__json_set(&ok, root, "required", required);
+    hc__json_set(&ok, root, "record_budget", budget);
     return hc__json_built(root, ok);
 }
 

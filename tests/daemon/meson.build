@@ -4,7 +4,8 @@
 # real hertzchaind on 127.0.0.1:0 with a fresh SQLite file.
 if python3.found()
   foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300],
-               ['e2e_example', 300], ['e2e_connections', 240]]
+               ['e2e_example', 300], ['e2e_connections', 240],
+               ['e2e_storage', 300]]
     test(t[0], python3,
       args : [files(t[0] + '.py'), hertzchaind],
       suite : 'e2e',
@@ -26,7 +27,7 @@ test_store_common = static_library('test_store_common',
   include_directories : inc,
   dependencies : [hc_store_dep, sqlite_dep])
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
-             'test_store_chunks',
+             'test_store_stmts', 'test_store_chunks',
              'test_jobs_pool', 'test_jobs_resume']
   exe = executable(t, files(t + '.c'),
     include_directories : inc,

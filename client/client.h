@@ -50,6 +50,7 @@ typedef struct hc__cli {
     const char *token_source; /* "--token", "HERTZCHAIN_TOKEN", a path, or NULL */
     const char *server_arg; /* raw --server value (borrowed from argv) */
     const char *token_arg;  /* raw --token value (borrowed from argv) */
+    const char *cacert_arg; /* raw --cacert value (borrowed from argv) */
     bool json;              /* --json: machine output on stdout */
     bool quiet;             /* -q: no progress bar */
     bool help;              /* --help seen */
@@ -222,6 +223,8 @@ int hc__cmd_series(hc__cli *cli, int argc, char **argv);
 int hc__cmd_ke_density(hc__cli *cli, int argc, char **argv);
 int hc__cmd_grain_velocities(hc__cli *cli, int argc, char **argv);
 int hc__cmd_cancel(hc__cli *cli, int argc, char **argv);
+int hc__cmd_delete(hc__cli *cli, int argc, char **argv);
+int hc__cmd_me(hc__cli *cli, int argc, char **argv);
 int hc__cmd_materials(hc__cli *cli, int argc, char **argv);
 int hc__cmd_health(hc__cli *cli, int argc, char **argv);
 int hc__cmd_user(hc__cli *cli, int argc, char **argv);
@@ -231,6 +234,6 @@ extern const char hc__usage_submit[], hc__usage_list[], hc__usage_show[],
     hc__usage_wait[], hc__usage_results[], hc__usage_series[],
     hc__usage_ke_density[], hc__usage_grain_velocities[],
     hc__usage_cancel[], hc__usage_materials[], hc__usage_health[],
-    hc__usage_user[], hc__usage_token[];
+    hc__usage_user[], hc__usage_token[], hc__usage_delete[], hc__usage_me[];
 
 #endif

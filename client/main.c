@@ -34,6 +34,8 @@ static const hc__command commands[] = {
     {"grain-velocities", "download the velocities of a job's listed grains",
      hc__usage_grain_velocities, hc__cmd_grain_velocities},
     {"cancel", "cancel jobs", hc__usage_cancel, hc__cmd_cancel},
+    {"delete", "delete jobs and what they stored", hc__usage_delete,
+     hc__cmd_delete},
     {"sweep", "run, show, wait for or cancel a sweep; list the scenes",
      hc__usage_sweep, hc__cmd_sweep},
     {"report", "run the paper's scenes and print their tables beside the paper",
@@ -42,6 +44,8 @@ static const hc__command commands[] = {
      hc__cmd_materials},
     {"health", "check that the server is up", hc__usage_health,
      hc__cmd_health},
+    {"me", "who you are, what you store and use, your limits", hc__usage_me,
+     hc__cmd_me},
     {"user", "admin: add, list or revoke users", hc__usage_user,
      hc__cmd_user},
     {"token", "admin: create a new token for a user", hc__usage_token,
@@ -54,8 +58,12 @@ static const char global_help[] =
     "Global options (before or after the command):\n"
     "  --server URL   the server (else HERTZCHAIN_URL, else " HC__DEFAULT_SERVER ")\n"
     "  --token T      the bearer token (else HERTZCHAIN_TOKEN, else the file\n"
-    "                 $XDG_CONFIG_HOME/hertzchain/token or\n"
-    "                 ~/.config/hertzchain/token that hertzchaind writes)\n"
+    "                 hertzchaind wrote for this server's address,\n"
+    "                 ~/.config/hertzchain/tokens/HOST_PORT, else\n"
+    "                 ~/.config/hertzchain/token; $XDG_CONFIG_HOME for\n"
+    "                 ~/.config when set)\n"
+    "  --cacert FILE  trust this CA (PEM) for an https:// server, e.g. a\n"
+    "                 self-signed certificate (else HERTZCHAIN_CACERT)\n"
     "  --json         machine output (JSON) on stdout\n"
     "  -q, --quiet    no progress bar\n"
     "  -h, --help     help of the command\n"
@@ -109,14 +117,15 @@ static bool asks_help(int argc, char **argv)
 static int run(hc__cli *cli, int argc, char **argv)
 {
     /* Global options before the command: everything up to the first word
-     * that is not an option or the value of --server/--token. */
+     * that is not an option or the value of --server/--token/--cacert. */
     int k = 1;
     while (k < argc && argv[k][0] == '-' && strcmp(argv[k], "-") != 0) {
         if (strcmp(argv[k], "--version") == 0) {
             printf("hertzchain %s\n", HC_VERSION);
             return 0;
         }
-        if (strcmp(argv[k], "--server") == 0 || strcmp(argv[k], "--token") == 0)
+        if (strcmp(argv[k], "--server") == 0 ||
+            strcmp(argv[k], "--token") == 0 || strcmp(argv[k], "--cacert") == 0)
             k++;
         k++;
     }

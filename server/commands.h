@@ -24,6 +24,10 @@ int hc_cmd_serve(int argc, char **argv);
 int hc_cmd_user(int argc, char **argv);
 int hc_cmd_token(int argc, char **argv);
 
+/* `hertzchaind prune --older-than DAYS [--state S,…] [--db PATH]`
+ * (server/cmd_prune.c). */
+int hc_cmd_prune(int argc, char **argv);
+
 /* `hertzchaind check [--db PATH]`: PRAGMA integrity_check
  * (server/cmd_check.c). */
 int hc_cmd_check(int argc, char **argv);

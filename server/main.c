@@ -8,6 +8,7 @@
  */
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "commands.h"
 #include "hc_config.h"
@@ -30,10 +31,15 @@ static const command commands[] = {
      "[--listen HOST:PORT] [--db PATH] [--init] [--workers N] [--web DIR] "
      "…",
      "run the shared job server (HTTP API, worker pool, SQLite store)"},
-    {"user", hc_cmd_user, "add NAME [--admin] | list | revoke NAME [--db PATH]",
+    {"user", hc_cmd_user,
+     "add NAME [--admin] | list | revoke NAME | quota NAME --storage-gb GB "
+     "[--db PATH]",
      "manage users directly on the database (also while serving)"},
     {"token", hc_cmd_token, "new NAME [--db PATH]",
      "issue another token for a user"},
+    {"prune", hc_cmd_prune,
+     "--older-than DAYS [--state succeeded,failed,cancelled] [--db PATH]",
+     "delete old finished jobs and return the freed pages"},
     {"check", hc_cmd_check, "[--db PATH]",
      "run SQLite's full integrity check on the database"},
     {"version", cmd_version, "", "print the version and the engine version"},
@@ -91,6 +97,11 @@ int main(int argc, char **argv)
         name = "help";
     else if (strcmp(name, "--version") == 0)
         name = "version";
+    /* The commands that create or write the database (and token files)
+     * make them for this account only, -wal and -shm included; `run`
+     * writes the user's own result files with the user's umask. */
+    if (strcmp(name, "run") != 0)
+        umask(077);
     for (size_t i = 0; i < N_COMMANDS; i++)
         if (strcmp(name, commands[i].name) == 0)
             return commands[i].run(argc - 1, argv + 1);

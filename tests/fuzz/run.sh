@@ -68,7 +68,9 @@ for t in $targets; do
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$work/log" | tail -1)
-  crashes=$(find "$work/artifacts" -type f | wc -l)
+  # crash-, leak-, timeout-, oom- files; slow-unit- ones (an input over 10 s
+  # on a busy machine) are kept but are no failure.
+  crashes=$(find "$work/artifacts" -type f ! -name 'slow-unit-*' | wc -l)
   if [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ]; then crashes=1; fi
   printf '%-20s %12s %10s %8s %s\n' "$t" "${execs:-?}" "${rate:-?}" "$crashes" "$work/log"
   if [ "$rc" -ne 0 ] || [ "$crashes" -ne 0 ]; then

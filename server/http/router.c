@@ -28,6 +28,7 @@ static const char *const q_page[] = {"limit", "cursor", NULL};
 
 /* Body fields of the strict object bodies. */
 static const char *const b_user[] = {"name", "admin", NULL};
+static const char *const b_quota[] = {"storage_gb", NULL};
 /* A sweep given by scene: {"scene", and these replacing the scene's}. */
 static const char *const b_scene[] = {"scene", "name", "replicas",
                                       "replica_perturbation", "replica_mode",
@@ -52,6 +53,8 @@ static const hc__route routes[] = {
      HC_BODY_SPEC, NULL},
     {"GET", "/v1/jobs/{id}", hc__handle_job_get, true, false, "job_get", NULL,
      HC_BODY_NONE, NULL},
+    {"DELETE", "/v1/jobs/{id}", hc__handle_job_delete, true, false,
+     "job_delete", NULL, HC_BODY_NONE, NULL},
     {"POST", "/v1/jobs/{id}/cancel", hc__handle_job_cancel, true, false,
      "job_cancel", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/events", hc__handle_job_events, true, false,
@@ -75,6 +78,8 @@ static const hc__route routes[] = {
      NULL, HC_BODY_SWEEP, b_scene},
     {"GET", "/v1/sweeps/{id}", hc__handle_sweep_get, true, false, "sweep_get",
      q_sweep_get, HC_BODY_NONE, NULL},
+    {"DELETE", "/v1/sweeps/{id}", hc__handle_sweep_delete, true, false,
+     "sweep_delete", NULL, HC_BODY_NONE, NULL},
     {"POST", "/v1/sweeps/{id}/cancel", hc__handle_sweep_cancel, true, false,
      "sweep_cancel", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/scenes", hc__handle_scene_list, true, false, "scene_list",
@@ -89,6 +94,8 @@ static const hc__route routes[] = {
      "user_revoke", NULL, HC_BODY_NONE, NULL},
     {"POST", "/v1/users/{name}/tokens", hc__handle_user_token, true, false,
      "user_token", NULL, HC_BODY_NONE, NULL},
+    {"POST", "/v1/users/{name}/quota", hc__handle_user_quota, true, true,
+     "user_quota", NULL, HC_BODY_FIELDS, b_quota},
     {"GET", "/metrics", hc__handle_metrics, false, false, "metrics", NULL,
      HC_BODY_NONE, NULL},
 };

@@ -191,6 +191,12 @@ void hc__print_job(FILE *f, const struct json_t *job, bool with_spec,
  * energy errors, timings) and the names of the analysis sections. */
 void hc__print_results_summary(FILE *f, long id, const struct json_t *results);
 
+/* After a submission with --wait (cmd_submit.c; submit --scene too): print
+ * the id line, wait for job id, print the final job and the results
+ * summary (--json: {"job", "results"}).  0, 1 when the job failed or was
+ * cancelled, or another exit code with cli->fail set. */
+int hc__submit_wait_print(hc__cli *cli, long id);
+
 /* ---- commands (cmd_*.c) --------------------------------------------- */
 
 typedef int (*hc__command_fn)(hc__cli *cli, int argc, char **argv);

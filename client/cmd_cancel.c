@@ -4,10 +4,14 @@
  *
  * The server stops a running job within a second and keeps what it
  * recorded; a finished job is returned unchanged, so cancelling twice is
- * harmless and exits 0.
+ * harmless and exits 0.  The reply to the cancel request still says
+ * "running" (the worker notices the flag at its next check), so the client
+ * polls until the state is final and prints that: "cancelled", or
+ * "succeeded" when the job finished first.
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include <jansson.h>
 
@@ -20,8 +24,38 @@ const char hc__usage_cancel[] =
     "\n"
     "Cancel jobs: a queued job never starts, a running one stops within a\n"
     "second and keeps what it recorded, a finished one is left as it is.\n"
-    "Prints each job's state afterwards (--json: {\"jobs\": [job…]}).\n"
+    "Prints each job's final state once the cancel took effect (cancelled,\n"
+    "or succeeded/failed when it finished first; --json: {\"jobs\": [job…]}\n"
+    "with the final job objects).  A job that has not stopped after 30 s is\n"
+    "printed with its state then and \"(cancel requested)\".\n"
     "Exit status 0 when every request was accepted.\n";
+
+/* How long cancel waits for a running job to reach a final state: the
+ * server promises about a second; the margin is for a loaded machine. */
+#define HC__CANCEL_WAIT_MS 30000
+#define HC__CANCEL_POLL_MS 100
+
+/* Poll job id until its state is final or the deadline passed; *job (the
+ * cancel reply on entry) is replaced by the newest object.  0 or an exit
+ * code with cli->fail set. */
+static int await_final(hc__cli *cli, long id, json_t **job)
+{
+    for (int waited = 0; waited < HC__CANCEL_WAIT_MS;
+         waited += HC__CANCEL_POLL_MS) {
+        if (hc__job_state_final(
+                json_string_value(json_object_get(*job, "state"))))
+            return 0;
+        struct timespec ts = {0, HC__CANCEL_POLL_MS * 1000000L};
+        nanosleep(&ts, NULL);
+        json_t *now;
+        int rc = hc__job_get(cli, id, &now);
+        if (rc)
+            return rc;
+        json_decref(*job);
+        *job = now;
+    }
+    return 0;
+}
 
 int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
 {
@@ -35,17 +69,24 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
     hc__http *h = rc ? NULL : hc__cli_http(cli);
     if (!rc && !h)
         rc = cli->fail.exit_code;
+    /* Every cancel is sent first, so that the jobs stop together. */
     for (int i = 0; i < a.npos && !rc; i++) {
         char path[64];
         json_t *job;
         snprintf(path, sizeof path, "/v1/jobs/%ld/cancel", ids[i]);
         if ((rc = hc__http_post_json(h, path, NULL, 0, &job, &cli->fail)))
             break;
-        if (!cli->json) {
-            const char *state = json_string_value(json_object_get(job, "state"));
-            printf("%ld %s\n", ids[i], state ? state : "?");
-        }
         json_array_append_new(jobs, job);
+    }
+    for (int i = 0; i < a.npos && !rc; i++) {
+        json_t *job = json_incref(json_array_get(jobs, (size_t)i));
+        rc = await_final(cli, ids[i], &job);
+        if (!rc && !cli->json) {
+            const char *state = json_string_value(json_object_get(job, "state"));
+            printf("%ld %s%s\n", ids[i], state ? state : "?",
+                   hc__job_state_final(state) ? "" : " (cancel requested)");
+        }
+        json_array_set_new(jobs, (size_t)i, job);
     }
     if (!rc && cli->json)
         rc = hc__print_jobs_json(cli, jobs);

@@ -41,9 +41,11 @@ const char hc__usage_results[] =
     "\n"                                                                      \
     "  --from-us A, --to-us B  time window in µs (inclusive; default all)\n"  \
     "  --max-points K          decimate to about K points keeping each bin's\n" \
-    "                          min and max (default 2000; 0 = every point)\n"  \
-    "  -o FILE                 write to FILE (replaced only when the download\n" \
-    "                          completed; - is stdout)\n"                      \
+    "                          min and max (0 = every point); the default is\n" \
+    "                          every point with -o FILE, the server's 2000\n"  \
+    "                          on stdout\n"                                    \
+    "  -o FILE                 write the complete data to FILE (replaced only\n" \
+    "                          when the download completed; - is stdout)\n"    \
     "\n"                                                                      \
     "The data is streamed to the output as it arrives, never held whole.\n"
 
@@ -158,13 +160,18 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
         (rc = add_query(cli, h, path, sizeof path, "to_us", "--to-us", v,
                         false)))
         goto done;
-    if ((v = hc__args_get(&a, "max-points")) &&
-        (rc = add_query(cli, h, path, sizeof path, "max_points",
-                        "--max-points", v, true)))
+    const char *file = hc__args_get(&a, "output");
+    bool to_file = file && strcmp(file, "-") != 0;
+    /* A file is for analysis: every recorded point unless --max-points
+     * says otherwise.  The terminal keeps the server's default decimation
+     * (a screenful, not hundreds of MiB). */
+    if (!(v = hc__args_get(&a, "max-points")) && to_file)
+        v = "0";
+    if (v && (rc = add_query(cli, h, path, sizeof path, "max_points",
+                             "--max-points", v, true)))
         goto done;
 
-    const char *file = hc__args_get(&a, "output");
-    if (!file || strcmp(file, "-") == 0) {
+    if (!to_file) {
         rc = hc__http_get_to_file(h, path, csv ? "text/csv" : "application/json",
                                   stdout, &cli->fail);
         goto done;

@@ -2,6 +2,7 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -73,6 +74,112 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     }
 }
 
+/* The number at key of obj, or NAN when absent or not a number. */
+static double num(const json_t *obj, const char *key)
+{
+    const json_t *v = json_object_get(obj, key);
+    return json_is_number(v) ? json_number_value(v) : NAN;
+}
+
+/* "  label" padded to 12 display columns (labels hold τ, σ, κ: UTF-8). */
+static void label_start(FILE *f, const char *label)
+{
+    size_t w = 0;
+    for (const char *c = label; *c; c++)
+        w += ((unsigned char)*c & 0xC0) != 0x80;
+    fprintf(f, "  %s", label);
+    for (; w < 11; w++)
+        fputc(' ', f);
+    fputc(' ', f);
+}
+
+/* "  label  value ± err unit[, extra]" when value is a number; the error
+ * only when it is one too. */
+static void headline(FILE *f, const char *label, double value, double err,
+                     const char *unit, const char *extra)
+{
+    if (isnan(value))
+        return;
+    label_start(f, label);
+    fprintf(f, "%.6g", value);
+    if (!isnan(err))
+        fprintf(f, " ± %.2g", err);
+    fprintf(f, "%s%s%s%s\n", *unit ? " " : "", unit, extra ? ", " : "",
+            extra ? extra : "");
+}
+
+/* Why a section has no numbers, or NULL when it has them: not computed
+ * (its message), or a fit that did not converge (its reason when the
+ * results carry one). */
+static const char *section_gap(const json_t *sec, char *buf, size_t cap)
+{
+    const char *msg = json_string_value(json_object_get(sec, "message"));
+    const char *reason = json_string_value(json_object_get(sec, "reason"));
+    if (json_is_false(json_object_get(sec, "computed")))
+        snprintf(buf, cap, "not computed%s%s", msg || reason ? ": " : "",
+                 msg ? msg : reason ? reason : "");
+    else if (json_is_false(json_object_get(sec, "converged")))
+        snprintf(buf, cap, "did not converge%s%s", reason || msg ? ": " : "",
+                 reason ? reason : msg ? msg : "");
+    else
+        return NULL;
+    return buf;
+}
+
+/* The physics of the paper in one screen: each headline figure of the
+ * analyses that ran, with its standard error where the results give one
+ * (field names of schema/api-v1.md, "Results"). */
+static void print_headlines(FILE *f, const json_t *results)
+{
+    char why[640], extra[64];
+    const json_t *erfc = json_object_get(results, "erfc_fit");
+    if (json_is_object(erfc)) {
+        if (section_gap(erfc, why, sizeof why)) {
+            label_start(f, "erfc fit:");
+            fprintf(f, "%s\n", why);
+        } else {
+            const json_t *se = json_object_get(erfc, "stderr");
+            snprintf(extra, sizeof extra, "R² %.4f", num(erfc, "r2"));
+            headline(f, "τ*:", num(erfc, "tau_star_us"),
+                     num(se, "tau_star_us"), "µs", extra);
+            headline(f, "σ:", num(erfc, "sigma_us"), num(se, "sigma_us"),
+                     "µs", NULL);
+        }
+    }
+    const json_t *ep = json_object_get(results, "energy_partition");
+    if (json_is_object(ep) && !section_gap(ep, why, sizeof why))
+        headline(f, "late K/E:", num(ep, "ke_fraction"),
+                 num(ep, "ke_fraction_stderr"), "", NULL);
+    const json_t *kf = json_object_get(results, "ke_fluctuation");
+    if (json_is_object(kf) && !section_gap(kf, why, sizeof why))
+        headline(f, "κ_final:", num(kf, "kappa_final"),
+                 num(kf, "kappa_stderr"), "", NULL);
+    const json_t *mb = json_object_get(results, "maxwell_boltzmann");
+    if (json_is_object(mb) && !section_gap(mb, why, sizeof why)) {
+        if (isnan(num(mb, "kt_stderr_j")))
+            snprintf(extra, sizeof extra, "kT %.4g J", num(mb, "kt_j"));
+        else
+            snprintf(extra, sizeof extra, "kT %.4g ± %.2g J", num(mb, "kt_j"),
+                     num(mb, "kt_stderr_j"));
+        headline(f, "kT ratio:", num(mb, "ke_ratio"),
+                 num(mb, "ke_ratio_stderr"), "(N kT/2 over mean K)",
+                 isnan(num(mb, "kt_j")) ? NULL : extra);
+    }
+    const json_t *wr = json_object_get(results, "wall_rebound");
+    if (json_is_object(wr) && !section_gap(wr, why, sizeof why))
+        headline(f, "dwell:", num(wr, "dwell_us"), NAN, "µs", NULL);
+    size_t i;
+    const json_t *d;
+    json_array_foreach(json_object_get(results, "dct"), i, d) {
+        if (section_gap(d, why, sizeof why))
+            continue;
+        char label[32];
+        snprintf(label, sizeof label, "DCT g%lld:",
+                 (long long)json_integer_value(json_object_get(d, "grain")));
+        headline(f, label, num(d, "peak_hz"), NAN, "Hz (peak)", NULL);
+    }
+}
+
 void hc__print_results_summary(FILE *f, long id, const json_t *results)
 {
     fputs("results:\n", f);
@@ -86,6 +193,7 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
     json_t *energy = json_object_get(results, "energy");
     if (json_is_object(energy))
         hc__print_readable(f, energy, "energy", 2);
+    print_headlines(f, results);
     /* Every other section is an analysis; name them with their outcome. */
     bool any = false;
     json_object_foreach((json_t *)hc__unconst(results), k, v) {

@@ -26,6 +26,7 @@
 
 const char hc__usage_submit[] =
     "usage: hertzchain submit SPEC.json|- [--wait] [-q] [--json]\n"
+    "       hertzchain submit --scene NAME [--replicas K] [--wait] [-q] [--json]\n"
     "       hertzchain submit --n N --t-end US [--material NAME] [--radius MM]\n"
     "                         [--wall-d D | --wall-material NAME]\n"
     "                         [--dt US | --tolerance TOL] [--kick GRAIN:V]...\n"
@@ -54,9 +55,18 @@ const char hc__usage_submit[] =
     "  --name TEXT         a name for the job\n"
     "\n"
     "--wait then waits for the job (progress bar on a terminal, see\n"
-    "`hertzchain help wait`) and prints a summary of its results; the exit\n"
+    "`hertzchain help wait`) and prints the id, the final job and a summary\n"
+    "of its results: the run's figures and the headline numbers of the\n"
+    "analyses that ran (τ* ± err, σ ± err, R², late K/E, κ_final, kT ratio,\n"
+    "dwell, DCT peaks; a fit that did not converge says why).  The exit\n"
     "status is 1 when the job failed or was cancelled.  --json with --wait\n"
-    "prints {\"job\": job, \"results\": results or null}.\n";
+    "prints {\"job\": job, \"results\": results or null}.\n"
+    "\n"
+    "--scene NAME [--replicas K] submits one of the paper's presets instead\n"
+    "(`hertzchain sweep scenes` lists them): a single-run scene behaves as a\n"
+    "spec file would (the id, and with --wait the same summary and --json);\n"
+    "a sweep scene, or any scene with --replicas, becomes a sweep (prints\n"
+    "\"sweep ID\"; --wait prints its table).\n";
 
 static const hc__optspec submit_opts[] = {
     {"wait", 0, false, false},
@@ -282,6 +292,44 @@ fail:
     return rc;
 }
 
+int hc__submit_wait_print(hc__cli *cli, long id)
+{
+    json_t *final = NULL, *results = NULL;
+    int rc;
+    if (!cli->json) {
+        /* The id first, so that an interrupted wait still tells it. */
+        printf("%ld\n", id);
+        fflush(stdout);
+    }
+    if ((rc = hc__job_wait(cli, id, &final)))
+        goto done;
+    if (hc__job_exit_code(final) == HC__EXIT_OK &&
+        (rc = hc__job_results(cli, id, &results)))
+        goto done;
+    if (cli->json) {
+        json_t *out = json_pack("{sOsO}", "job", final, "results",
+                                results ? results : json_null());
+        if (!out || hc__print_json(out) != 0)
+            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
+        json_decref(out);
+    } else {
+        hc__print_job(stdout, final, false, NULL);
+        if (results)
+            hc__print_results_summary(stdout, id, results);
+    }
+    if (!rc && hc__job_exit_code(final) != HC__EXIT_OK) {
+        const char *state = json_string_value(json_object_get(final, "state"));
+        const char *error = json_string_value(json_object_get(final, "error"));
+        rc = hc__failf(cli, HC__EXIT_JOB, "job %ld %s%s%s", id,
+                       state ? state : "ended", error ? ": " : "",
+                       error ? error : "");
+    }
+done:
+    json_decref(results);
+    json_decref(final);
+    return rc;
+}
+
 int hc__cmd_submit(hc__cli *cli, int argc, char **argv)
 {
     /* --scene NAME: the paper's presets (client/cmd_sweep.c). */
@@ -295,7 +343,7 @@ int hc__cmd_submit(hc__cli *cli, int argc, char **argv)
         return rc;
     char *text = NULL, *owned_text = NULL;
     size_t len = 0;
-    json_t *spec = NULL, *job = NULL, *final = NULL, *results = NULL;
+    json_t *spec = NULL, *job = NULL;
     bool quick = false;
     for (size_t i = 0; i < sizeof quick_flags / sizeof *quick_flags; i++)
         quick = quick || hc__args_has(&a, quick_flags[i]);
@@ -360,37 +408,8 @@ int hc__cmd_submit(hc__cli *cli, int argc, char **argv)
         }
         goto done;
     }
-    if (!cli->json) {
-        /* The id first, so that an interrupted wait still tells it. */
-        printf("%lld\n", (long long)id);
-        fflush(stdout);
-    }
-    if ((rc = hc__job_wait(cli, (long)id, &final)))
-        goto done;
-    if (hc__job_exit_code(final) == HC__EXIT_OK &&
-        (rc = hc__job_results(cli, (long)id, &results)))
-        goto done;
-    if (cli->json) {
-        json_t *out = json_pack("{sOsO}", "job", final, "results",
-                                results ? results : json_null());
-        if (!out || hc__print_json(out) != 0)
-            rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
-        json_decref(out);
-    } else {
-        hc__print_job(stdout, final, false, NULL);
-        if (results)
-            hc__print_results_summary(stdout, (long)id, results);
-    }
-    if (!rc && hc__job_exit_code(final) != HC__EXIT_OK) {
-        const char *state = json_string_value(json_object_get(final, "state"));
-        const char *error = json_string_value(json_object_get(final, "error"));
-        rc = hc__failf(cli, HC__EXIT_JOB, "job %lld %s%s%s", (long long)id,
-                       state ? state : "ended", error ? ": " : "",
-                       error ? error : "");
-    }
+    rc = hc__submit_wait_print(cli, (long)id);
 done:
-    json_decref(results);
-    json_decref(final);
     json_decref(job);
     json_decref(spec);
     free(owned_text);

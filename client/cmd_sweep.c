@@ -593,13 +593,8 @@ static int submit_scene(hc__cli *cli, const char *name, const char *replicas,
             goto done;
         long id = (long)json_integer_value(json_object_get(reply, "id"));
         if (wait) {
-            if ((rc = hc__job_wait(cli, id, &final)))
-                goto done;
-            if (cli->json)
-                hc__print_json(final);
-            else
-                hc__print_job(stdout, final, false, NULL);
-            rc = hc__job_exit_code(final);
+            /* Exactly what `submit FILE --wait` prints. */
+            rc = hc__submit_wait_print(cli, id);
         } else if (cli->json) {
             hc__print_json(reply);
         } else {

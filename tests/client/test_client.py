@@ -197,6 +197,11 @@ class OfflineTest(unittest.TestCase):
                 self.assertIn("Exit status", a.out)
         self.assertUsage(self.hc("help", "nosuch"), "unknown command")
 
+    def test_help_submit_mentions_scenes(self):
+        out = self.hc("help", "submit").out
+        self.assertIn("hertzchain submit --scene NAME", out)
+        self.assertIn("sweep scenes", out)
+
     def test_sweep_needs_a_base_spec(self):
         # Sweeps (client/cmd_sweep.c): without a base spec it is a usage error.
         self.assertUsage(self.hc("sweep"), "takes one base SPEC.json")
@@ -435,6 +440,66 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(j["job"]["state"], "succeeded")
         self.assertEqual(j["results"]["n"], 5)
 
+    def headline(self, out, label):
+        """The numbers on the summary line that starts with label."""
+        m = re.search(r"(?m)^  %s +(.*)$" % re.escape(label), out)
+        self.assertIsNotNone(m, "no %r line in:\n%s" % (label, out))
+        return m.group(1)
+
+    def assertShows(self, text, value, rel=1e-5):
+        """text starts with value to %.6g, as the summary prints it."""
+        got = float(re.match(r"[-+0-9.eE]+", text).group(0))
+        self.assertAlmostEqual(got / value, 1.0, delta=rel, msg=text)
+
+    def test_submit_wait_summary_has_the_headline_results(self):
+        # issue 16: --wait shows the physics, not only the run metadata.
+        spec = {"chain": {"n": 5, "material": "stainless_steel"},
+                "walls": {"left": {"d_prefactor": 19},
+                          "right": {"d_prefactor": 19}},
+                "t_end_us": 2000, "dt_us": 0.01,
+                "record": {"grain_velocities": [3]}}
+        r = self.ok("submit", self.write_spec("headline.json", spec), "--wait")
+        jid = r.out.splitlines()[0]
+        self.assertRegex(jid, r"^\d+$")
+        res = self.ok("results", jid, "--json").json()
+        erfc = res["erfc_fit"]
+        self.assertTrue(erfc["converged"])
+        tau = self.headline(r.out, "τ*:")
+        self.assertShows(tau, erfc["tau_star_us"])
+        self.assertRegex(tau, r" ± [0-9.e+-]+ µs, R² ")
+        self.assertShows(tau.split("± ")[1], erfc["stderr"]["tau_star_us"],
+                         rel=0.05)
+        self.assertShows(tau.split("R² ")[1], erfc["r2"], rel=1e-3)
+        sigma = self.headline(r.out, "σ:")
+        self.assertShows(sigma, erfc["sigma_us"])
+        self.assertShows(self.headline(r.out, "late K/E:"),
+                         res["energy_partition"]["ke_fraction"])
+        self.assertShows(self.headline(r.out, "κ_final:"),
+                         res["ke_fluctuation"]["kappa_final"])
+        kt = self.headline(r.out, "kT ratio:")
+        self.assertShows(kt, res["maxwell_boltzmann"]["ke_ratio"])
+        self.assertIn("kT ", kt)
+        dct = self.headline(r.out, "DCT g3:")
+        self.assertShows(dct, res["dct"][0]["peak_hz"])
+        self.assertIn("Hz", dct)
+        # The wall rebound needs a pulse that ends within the data; here it
+        # is not computed, so no dwell line (and the analyses line says so).
+        if res["wall_rebound"]["computed"]:
+            self.assertShows(self.headline(r.out, "dwell:"),
+                             res["wall_rebound"]["dwell_us"])
+        else:
+            self.assertNotRegex(r.out, r"(?m)^  dwell:")
+            self.assertIn("wall_rebound (not computed)", r.out)
+        # A fit with too few points says so, with the results' own reason.
+        short = {"chain": {"n": 2}, "t_end_us": 5, "dt_us": 0.01,
+                 "analyses": ["erfc_fit"]}
+        r = self.ok("submit", self.write_spec("short.json", short), "--wait")
+        res = self.ok("results", r.out.splitlines()[0], "--json").json()
+        self.assertFalse(res["erfc_fit"]["computed"])
+        line = self.headline(r.out, "erfc fit:")
+        self.assertEqual(line, "not computed: " + res["erfc_fit"]["message"])
+        self.assertNotIn("τ*:", r.out)
+
     def test_submit_spec_file_and_stdin(self):
         spec = {"name": "from a file", "chain": {"n": 4}, "t_end_us": 100,
                 "dt_us": 0.01}
@@ -518,8 +583,23 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(r.out, "")
         header, rows = self.read_csv(out)
         self.assertEqual(header, SERIES_COLUMNS)
-        self.assertGreater(len(rows), 100)
-        self.assertLessEqual(len(rows), 2000)   # decimated by default
+        # A file gets every recorded point unless --max-points is given
+        # (issue 16): as many rows as the server says it holds.
+        total = json.loads(self.ok("series", str(self.job_id), "--json",
+                                   "--max-points", "0").out)["total_points"]
+        self.assertEqual(len(rows), total)
+        self.assertGreater(total, 2000)
+        # The terminal (stdout) keeps the server's default decimation...
+        shown = list(csv.reader(io.StringIO(
+            self.ok("series", str(self.job_id)).out)))
+        self.assertLess(len(shown) - 1, total)
+        self.assertLessEqual(len(shown) - 1, 2000)
+        # ... and an explicit --max-points decimates the file too.
+        few = os.path.join(self.tmp, "series-few.csv")
+        self.ok("series", str(self.job_id), "-o", few, "--max-points", "50")
+        self.assertLessEqual(len(self.read_csv(few)[1]), 50)
+        self.assertIn("every point with -o FILE",
+                      self.ok("help", "series").out)
         # Physics: the only energy is the kick's, ½·m·v0², in J (mg·mm²/µs²).
         mats = self.ok("materials", "--json").json()["materials"]
         e0 = 0.5 * steel_mass_mg(mats) * V0 ** 2
@@ -647,7 +727,11 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(r.rc, 3, r)     # not ready: the server's 409
         self.assertIn("HTTP 409", r.err)
         c = self.ok("cancel", jid)
-        self.assertRegex(c.out, r"^%s (queued|running|cancelled)\n$" % jid)
+        # The state after the cancel took effect, not the one before it
+        # (issue 16): the job is already final when cancel returns.
+        self.assertEqual(c.out, "%s cancelled\n" % jid)
+        self.assertEqual(self.ok("show", jid, "--json").json()["job"]["state"],
+                         "cancelled")
         w = self.hc("wait", jid)
         self.assertEqual(w.rc, 1, w)
         self.assertEqual(w.out, "%s cancelled\n" % jid)

@@ -10,6 +10,7 @@ that does not sink the others, request errors that store nothing, another
 user's sweep invisible, and the scenes (the toy model's DCT band, Fig. 10a).
 """
 import json
+import re
 import math
 import os
 import subprocess
@@ -233,12 +234,25 @@ def test_other_users_and_scenes(exe, tmp):
           "unknown scene 404")
     # The toy model of Fig. 10a through the client: one band between 4000
     # and 5000 Hz in the DCT of grain 19.
-    job = json.loads(client(d, "submit", "--scene", "toy-n39", "--wait", "--json"))
+    # A single-run scene behaves like a spec file (issue 16): --json is the
+    # documented {"job", "results"}.
+    out = json.loads(client(d, "submit", "--scene", "toy-n39", "--wait", "--json"))
+    job = out["job"]
     check(job["state"] == "succeeded", "toy model ran")
     res = d.api("GET", "/v1/jobs/%d/results" % job["id"])
+    check(out["results"] == res, "--json carries the job's results")
     peak = res["dct"][0]["peak_hz"]
     check(res["dct"][0]["grain"] == 19 and 4000 <= peak <= 5000,
           "toy N=39: DCT peak of grain 19 at %g Hz" % peak)
+    # Without --json: the id line, then the summary with the headline
+    # figures (the identical spec comes from the cache at once).
+    text = client(d, "submit", "--scene", "toy-n39", "--wait")
+    lines = text.splitlines()
+    check(re.match(r"^\d+$", lines[0]) is not None, "id line first: %r" % lines[:2])
+    check(re.search(r"(?m)^  DCT g19: +[0-9.e+]+ Hz", text) is not None,
+          "the DCT peak in the summary:\n" + text)
+    check("(every figure: hertzchain results %s)" % lines[0] in text,
+          "the results pointer:\n" + text)
     d.stop()
 
 

@@ -57,10 +57,11 @@ static int emit(hc__cli *cli, const json_t *reply)
     return 0;
 }
 
-/* Print the users list as a table. */
+/* Print the users list as a table, its columns in the order of
+ * `hertzchaind user list` (server/cmd_user.c), so the two read alike. */
 static int print_users(hc__cli *cli, const json_t *reply)
 {
-    static const char *const head[] = {"NAME", "ADMIN", "CREATED", "REVOKED"};
+    static const char *const head[] = {"NAME", "ADMIN", "REVOKED", "CREATED"};
     hc__table *t = hc__table_new(4, head);
     if (!t)
         return hc__failf(cli, HC__EXIT_SERVER, "out of memory");
@@ -72,7 +73,7 @@ static int print_users(hc__cli *cli, const json_t *reply)
         hc__fmt_scalar(json_object_get(u, "admin"), admin, sizeof admin);
         hc__fmt_scalar(json_object_get(u, "created_at"), created, sizeof created);
         hc__fmt_scalar(json_object_get(u, "revoked"), revoked, sizeof revoked);
-        const char *row[] = {name, admin, created, revoked};
+        const char *row[] = {name, admin, revoked, created};
         if (hc__table_add(t, row) != 0) {
             hc__table_free(t);
             return hc__failf(cli, HC__EXIT_SERVER, "out of memory");

@@ -68,7 +68,12 @@ static int print_table(hc__cli *cli, const json_t *jobs)
         char id[32], name[160], owner[96], state[32], prog[16], created[40];
         hc__fmt_scalar(json_object_get(job, "id"), id, sizeof id);
         const char *nm = json_string_value(json_object_get(job, "name"));
-        snprintf(name, sizeof name, "%s", nm && *nm ? nm : "-");
+        /* An unnamed job is "job N", as the web calls it. */
+        if (nm && *nm)
+            snprintf(name, sizeof name, "%s", nm);
+        else
+            snprintf(name, sizeof name, "job %lld",
+                     (long long)json_integer_value(json_object_get(job, "id")));
         hc__fmt_scalar(json_object_get(job, "owner"), owner, sizeof owner);
         hc__fmt_scalar(json_object_get(job, "state"), state, sizeof state);
         if (json_is_true(json_object_get(job, "cached")))

@@ -61,7 +61,7 @@ int hc__cmd_materials(hc__cli *cli, int argc, char **argv)
     }
     static const char *const head[] = {"NAME", "YOUNGS_MODULUS_GPA",
                                        "POISSON_RATIO", "DENSITY_MG_MM3",
-                                       "RHO_D"};
+                                       "RHO_D_US2_MM2"};
     hc__table *t = hc__table_new(5, head);
     if (!t) {
         json_decref(reply);
@@ -73,7 +73,7 @@ int hc__cmd_materials(hc__cli *cli, int argc, char **argv)
         char c[5][64];
         static const char *const keys[] = {"name", "youngs_modulus_gpa",
                                            "poisson_ratio", "density_mg_mm3",
-                                           "rho_d"};
+                                           "rho_d_us2_mm2"};
         for (int k = 0; k < 5; k++)
             hc__fmt_scalar(json_object_get(m, keys[k]), c[k], sizeof c[k]);
         const char *row[] = {c[0], c[1], c[2], c[3], c[4]};

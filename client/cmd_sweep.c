@@ -452,8 +452,29 @@ static int cmd_scenes(hc__cli *cli, int argc, char **argv)
         rc = get_json(cli, path, &doc);
     }
     if (!rc) {
-        if (cli->json || a.npos) {
+        if (cli->json) {
             hc__print_json(doc);
+        } else if (a.npos) {
+            /* One scene for a human: what it is, then its body (a job spec
+             * or a sweep request) one "path: value" per line. */
+            char runs[32];
+            hc__fmt_scalar(json_object_get(doc, "runs"), runs, sizeof runs);
+            static const char *const keys[] = {"name", "title", "figure", "kind"};
+            for (size_t k = 0; k < sizeof keys / sizeof *keys; k++) {
+                char v[512];
+                hc__fmt_scalar(json_object_get(doc, keys[k]), v, sizeof v);
+                printf("%-12s %s\n", keys[k], v);
+            }
+            printf("%-12s %s\n", "runs", runs);
+            const char *desc = json_string_value(json_object_get(doc, "description"));
+            if (desc)
+                printf("\n%s\n", desc);
+            const char *kind = json_string_value(json_object_get(doc, "kind"));
+            printf("\n%s:\n", kind && strcmp(kind, "sweep") == 0 ? "sweep request"
+                                                                 : "spec");
+            hc__print_readable(stdout, json_object_get(doc, "body"), NULL, 2);
+            printf("\n(run it: hertzchain submit --scene %s; --json prints the "
+                   "document)\n", a.pos[0]);
         } else {
             size_t i;
             const json_t *s;

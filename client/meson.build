@@ -18,7 +18,7 @@ hertzchain_sources = files(
   'cmd_admin.c',
   'cmd_misc.c',
   'cmd_sweep.c',
-)
+) + hc_json_build_src
 
 hertzchain = executable('hertzchain', hertzchain_sources,
   include_directories : [inc, config_inc],

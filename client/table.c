@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "common/unconst.h"
+#include "json/json_build.h"
 
 struct hc__table {
     size_t ncols;
@@ -212,7 +213,12 @@ void hc__print_readable(FILE *f, const json_t *v, const char *prefix,
 
 int hc__print_json(const json_t *root)
 {
-    if (json_dumpf(root, stdout, JSON_INDENT(2) | JSON_REAL_PRECISION(17)) != 0)
+    /* Reals as the shortest text that reads back as the same double, like
+     * the daemon's results.json (server/json/json_build.h). */
+    char *text = hc__json_dumps_shortest(root, JSON_INDENT(2));
+    int rc = text && fputs(text, stdout) != EOF ? 0 : -1;
+    free(text);
+    if (rc != 0)
         return -1;
     if (fputc('\n', stdout) == EOF || fflush(stdout) != 0)
         return -1;

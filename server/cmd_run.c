@@ -32,6 +32,7 @@
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 #include "hertzchain/spec.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 
 /* Specs are small; anything larger than this is not a spec. */
@@ -117,11 +118,17 @@ static int make_dirs(const char *dir)
     return 0;
 }
 
-/* dir/name into out; -1 (errno ENAMETOOLONG) when it does not fit, so
- * that a truncated path is never opened. */
+/* dir/name into out, one '/' between them however many dir ends with
+ * ("out/" gives "out/results.json", "/" gives "/results.json"); -1 (errno
+ * ENAMETOOLONG) when it does not fit, so that a truncated path is never
+ * opened. */
 static int join(char out[PATH_LEN], const char *dir, const char *name)
 {
-    int n = snprintf(out, PATH_LEN, "%s/%s", dir, name);
+    size_t len = strlen(dir);
+    while (len > 1 && dir[len - 1] == '/')
+        len--;
+    int n = snprintf(out, PATH_LEN, "%.*s%s%s", (int)len, dir,
+                     len && dir[len - 1] == '/' ? "" : "/", name);
     if (n < 0 || n >= PATH_LEN) {
         errno = ENAMETOOLONG;
         return -1;
@@ -324,7 +331,10 @@ static int write_json_atomic(run_ctx *c, const char *name, const json_t *doc)
         note_io_error(c, tmp);
         return -1;
     }
-    int rc = json_dumpf(doc, f, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    /* Shortest round-trip reals (json_build.h), as the daemon stores them. */
+    char *text = hc__json_dumps_shortest(doc, JSON_INDENT(2));
+    int rc = text && fputs(text, f) != EOF ? 0 : -1;
+    free(text);
     if (rc == 0 && fputc('\n', f) == EOF)
         rc = -1;
     if (rc == 0 && fflush(f) != 0)
@@ -620,14 +630,15 @@ int hc_cmd_run(int argc, char **argv)
         status = io_failure(&ctx);
         goto done;
     }
-    if (!quiet)
+    char results_path[PATH_LEN];
+    if (!quiet && join(results_path, out_dir, "results.json") == 0)
         printf("%s: n = %d, dt = %.6g us, %lld steps to t = %.6g us in "
                "%.3g s (%.3g ns per grain-step); energy error max %.3g, "
-               "final %.3g; results in %s/results.json\n",
+               "final %.3g; results in %s\n",
                spec->name[0] ? spec->name : spec_path, spec->n, sum->dt_us,
                (long long)sum->steps, sum->t_end_us, sum->wall_seconds,
                sum->ns_per_grain_step, sum->max_rel_error,
-               sum->final_rel_error, out_dir);
+               sum->final_rel_error, results_path);
     status = HC_EXIT_OK;
 
 done:

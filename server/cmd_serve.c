@@ -18,6 +18,7 @@
 #include <time.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cmd_paths.h"
 #include "commands.h"
@@ -377,6 +378,19 @@ static bool bootstrap_admin(hc_store *db, const char *url)
     return true;
 }
 
+/* Remove the database this start created and could not use (the lock is
+ * still held, so no other daemon has it): the file and SQLite's companions.
+ * Leaves nothing behind for a retry to mistake for a used database. */
+static void remove_new_database(const char *db_path)
+{
+    static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
+    for (size_t i = 0; i < sizeof suffix / sizeof *suffix; i++) {
+        char p[4200];
+        snprintf(p, sizeof p, "%s%s", db_path, suffix[i]);
+        unlink(p);
+    }
+}
+
 int hc_cmd_serve(int argc, char **argv)
 {
     serve_args a = {.listen = "127.0.0.1:8080"};
@@ -397,6 +411,9 @@ int hc_cmd_serve(int argc, char **argv)
      * default path, where the README's first command starts: a typo in
      * --db must not quietly make a new database with a new admin. */
     bool is_new = false;
+    /* Whether the file was there before this start: a start that fails
+     * (a busy port) removes only what it created itself. */
+    bool existed = access(db_path, F_OK) == 0;
     hc_error err;
     hc_error_clear(&err);
     if (hc_store_check_file(db_path,
@@ -471,7 +488,14 @@ int hc_cmd_serve(int argc, char **argv)
     };
     hc_http_server *srv = hc_http_server_new(&hc, &err);
     if (!srv) {
-        fprintf(stderr, "hertzchaind serve: %s\n", err.message);
+        /* Name the flag whose address could not be used ("--listen
+         * 127.0.0.1:8080: ... Address already in use"). */
+        bool listen_err = strcmp(err.field, "--listen") == 0;
+        fprintf(stderr, "hertzchaind serve: %s%s%s\n",
+                listen_err ? "--listen: " : "", err.message,
+                listen_err ? " (another server there? give a free "
+                             "--listen HOST:PORT)"
+                           : "");
         exit_code = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
         goto fail_pool;
     }
@@ -503,6 +527,8 @@ fail_pool:
     hc_pool_free(pool);
 fail_db:
     hc_store_close(db);
+    if (exit_code != HC_EXIT_OK && !existed)
+        remove_new_database(db_path);
 fail_lock:
     hc_store_lock_free(lock);
 fail:

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "http/job_json.h"
+#include "json/json_build.h"
 
 /* An ISO-8601 time, or null for "not yet". */
 static json_t *time_or_null(int64_t t_us)
@@ -93,7 +94,7 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
 char *hc__job_to_text(const hc_job *job, bool with_spec, size_t *len)
 {
     json_t *doc = hc__job_to_json(job, false);
-    char *head = doc ? json_dumps(doc, JSON_COMPACT) : NULL;
+    char *head = doc ? hc__json_dumps_shortest(doc, JSON_COMPACT) : NULL;
     json_decref(doc);
     if (!head)
         return NULL;

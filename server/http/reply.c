@@ -13,6 +13,7 @@
 
 #include "common/unconst.h"
 #include "http/http_internal.h"
+#include "json/json_build.h"
 
 const char *hc__error_code_for_status(unsigned status)
 {
@@ -65,7 +66,9 @@ static const char oom_body[] =
 
 struct MHD_Response *hc__json_response(json_t *doc)
 {
-    char *text = doc ? json_dumps(doc, JSON_COMPACT | JSON_ENSURE_ASCII) : NULL;
+    /* Shortest round-trip reals, as in the stored results (json_build.h). */
+    char *text = doc ? hc__json_dumps_shortest(doc, JSON_COMPACT | JSON_ENSURE_ASCII)
+                     : NULL;
     json_decref(doc);
     struct MHD_Response *resp;
     if (text) {

@@ -18,6 +18,7 @@
 
 #include "hertzchain/sim.h"
 #include "hertzchain/system.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
 
@@ -380,7 +381,9 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                             size, spec->n, size / spec->n,
                             pool->cfg.max_job_size);
     json_t *canon = hc_spec_to_json(spec);
-    char *spec_json = canon ? json_dumps(canon, JSON_COMPACT | JSON_REAL_PRECISION(17))
+    /* Reals in their shortest round-trip spelling ("1e-6"): the same
+     * doubles, and what a reader of the job's spec expects to see. */
+    char *spec_json = canon ? hc__json_dumps_shortest(canon, JSON_COMPACT)
                             : NULL;
     json_decref(canon);
     if (!spec_json)

@@ -25,6 +25,7 @@
 #include "common/clock.h"
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
 
@@ -450,8 +451,10 @@ static int store_results(run_ctx *c, const hc_spec *spec, const hc_sim *sim,
         return rc;
     json_t *doc = hc_results_to_json(spec, hc_sim_system(sim),
                                      hc_sim_summary(sim), res);
-    char *text = doc ? json_dumps(doc, JSON_COMPACT | JSON_REAL_PRECISION(17))
-                     : NULL;
+    /* results.json with each real as the shortest text that reads back as
+     * the same double (json_build.h): no "99999.999999999985" noise when
+     * the double is 1e5, every bit kept when it is not. */
+    char *text = doc ? hc__json_dumps_shortest(doc, JSON_COMPACT) : NULL;
     json_decref(doc);
     if (!text) {
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for results");
@@ -461,8 +464,7 @@ static int store_results(run_ctx *c, const hc_spec *spec, const hc_sim *sim,
     for (size_t i = 0; i < ncurves && rc == HC_OK; i++) {
         const hc_curve *cv = hc_analysis_curve(res, i);
         json_t *cj = hc_curve_to_json(cv);
-        char *ct = cj ? json_dumps(cj, JSON_COMPACT | JSON_REAL_PRECISION(17))
-                      : NULL;
+        char *ct = cj ? hc__json_dumps_shortest(cj, JSON_COMPACT) : NULL;
         json_decref(cj);
         if (!ct)
             rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a curve");

@@ -25,4 +25,10 @@ json_t *hc__json_built(json_t *o, int ok);
  * New reference, NULL when out of memory. */
 json_t *hc__json_real_or_null(double x);
 
+/* json_dumps(doc, flags) with every real written as the shortest of
+ * %.15g/%.16g/%.17g that parses back to the same double ("1e-6", not
+ * "9.9999999999999995e-7"); integers and strings as jansson writes them.
+ * Newly allocated (free), NULL when out of memory. */
+char *hc__json_dumps_shortest(const json_t *doc, size_t flags);
+
 #endif

@@ -352,10 +352,21 @@ class ServerTest(unittest.TestCase):
     def test_materials_table_and_json(self):
         r = self.ok("materials")
         header = r.out.splitlines()[0].split()
+        # Every numeric column names its unit (issue 16): ρD in µs²/mm².
         self.assertEqual(header, ["NAME", "YOUNGS_MODULUS_GPA", "POISSON_RATIO",
-                                  "DENSITY_MG_MM3", "RHO_D"])
+                                  "DENSITY_MG_MM3", "RHO_D_US2_MM2"])
         self.assertIn("stainless_steel", r.out)
         mats = self.ok("materials", "--json").json()["materials"]
+        # The column holds ρ·D of schema/api-v1.md: density times the
+        # Hertz prefactor D = 3(1 − ν²)/(2E) in mm·µs²/mg (1 GPa is exactly
+        # 1 mg/(mm·µs²)), so ρD in µs²/mm².
+        steel = next(m for m in mats if m["name"] == "stainless_steel")
+        d = 3 * (1 - steel["poisson_ratio"] ** 2) / (
+            2 * steel["youngs_modulus_gpa"])
+        row = next(l.split() for l in r.out.splitlines()
+                   if l.startswith("stainless_steel "))
+        self.assertAlmostEqual(float(row[4]) / (steel["density_mg_mm3"] * d),
+                               1.0, delta=1e-5)
         # The paper's appendix table has 18 materials.
         self.assertEqual(len(mats), 18)
         names = [m["name"] for m in mats]
@@ -550,6 +561,11 @@ class ServerTest(unittest.TestCase):
                                   "CREATED"])
         self.assertRegex(r.out, r"(?m)^%d +client test chain +\S+ +succeeded"
                          % self.job_id)
+        # An unnamed job is "job N", as the web names it (issue 16).
+        unnamed = self.ok("submit", "--n", "2", "--t-end", "10", "--dt",
+                          "0.01", "--wait").out.splitlines()[0]
+        self.assertRegex(self.ok("list").out,
+                         r"(?m)^%s +job %s +\S+ +" % (unnamed, unnamed))
         j = self.ok("list", "--json").json()
         self.assertIn(self.job_id, [x["id"] for x in j["jobs"]])
         ids = [x["id"] for x in j["jobs"]]
@@ -745,6 +761,39 @@ class ServerTest(unittest.TestCase):
         c = self.ok("cancel", str(self.job_id))
         self.assertEqual(c.out, "%d succeeded\n" % self.job_id)
 
+    def test_busy_port_names_listen_and_leaves_no_database(self):
+        # issue 16: a second daemon on this test's port says which --listen
+        # address is taken and does not leave the new database behind.
+        addr = self.daemon.url[len("http://"):]
+        folder = os.path.join(self.tmp, "busy")
+        os.makedirs(folder)
+        db = os.path.join(folder, "new.db")
+        p = subprocess.run([DAEMON, "serve", "--listen", addr, "--db", db,
+                            "--init"], capture_output=True, text=True,
+                           env=self.env, timeout=60)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertNotIn("listening", p.stdout)
+        self.assertIn("--listen", p.stderr)
+        self.assertIn(addr, p.stderr)
+        self.assertIn("in use", p.stderr)
+        self.assertEqual(os.listdir(folder), [])
+        self.assertFalse(os.path.exists(db))
+
+    def test_sweep_scenes_are_readable_text(self):
+        # issue 16: one scene without --json is text, not raw JSON.
+        r = self.ok("sweep", "scenes", "toy-n39")
+        self.assertRegex(r.out, r"(?m)^name +toy-n39$")
+        self.assertRegex(r.out, r"(?m)^kind +spec$")
+        self.assertRegex(r.out, r"(?m)^  chain\.n: 39$")
+        self.assertRegex(r.out, r"(?m)^  record\.grain_velocities: \[19\]$")
+        self.assertFalse(r.out.lstrip().startswith("{"), r.out[:200])
+        doc = self.ok("sweep", "scenes", "toy-n39", "--json").json()
+        self.assertEqual(doc["name"], "toy-n39")
+        self.assertEqual(doc["body"]["chain"]["n"], 39)
+        ws = self.ok("sweep", "scenes", "wall-softness").out
+        self.assertRegex(ws, r"(?m)^kind +sweep$")
+        self.assertIn("sweep request:\n", ws)
+
     def test_failing_job_is_exit_1_with_its_error(self):
         # dt = 20 µs against a steel-steel contact of ~60 µs: the energy
         # guard (≈ 1 % when dt is given) must stop the run.
@@ -809,8 +858,21 @@ class ServerTest(unittest.TestCase):
         self.assertFalse(r["admin"])
         bob = r["token"]
         table = self.ok("user", "list").out
+        # The same columns in the same order as `hertzchaind user list`
+        # (issue 16), asked of the daemon on a database of its own.
+        other = os.path.join(self.tmp, "users-only.db")
+        add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other],
+                             capture_output=True, text=True, env=self.env,
+                             timeout=60)
+        self.assertEqual(add.returncode, 0, add.stderr)
+        daemon = subprocess.run([DAEMON, "user", "list", "--db", other],
+                                capture_output=True, text=True, env=self.env,
+                                timeout=60)
+        self.assertEqual(daemon.returncode, 0, daemon.stderr)
         self.assertEqual(table.splitlines()[0].split(),
-                         ["NAME", "ADMIN", "CREATED", "REVOKED"])
+                         daemon.stdout.splitlines()[0].split())
+        self.assertEqual(table.splitlines()[0].split(),
+                         ["NAME", "ADMIN", "REVOKED", "CREATED"])
         self.assertRegex(table, r"(?m)^bob +no ")
         # Bob sees none of the admin's jobs; one of them is a 404 to him.
         j = self.ok("--token", bob, "list", "--json").json()

@@ -310,10 +310,69 @@ def test_tty_progress(tmp):
           % text.count("\n"))
 
 
+def test_results_path_has_one_slash(tmp):
+    # issue 16: `--out DIR/` said "results in DIR//results.json".
+    spec = {"chain": {"n": 2}, "t_end_us": 50.0, "dt_us": 0.01}
+    path = os.path.join(tmp, "slash.json")
+    with open(path, "w") as f:
+        json.dump(spec, f)
+    for given, shown in ((os.path.join(tmp, "slash") + "/",
+                          os.path.join(tmp, "slash", "results.json")),
+                         (os.path.join(tmp, "slash2") + "///",
+                          os.path.join(tmp, "slash2", "results.json"))):
+        rc, so, se = run(["run", path, "--out", given])
+        check(rc == 0 and so.rstrip().endswith("results in " + shown),
+              "run --out %s names %s: %r" % (given, shown, so[-200:]))
+        check(os.path.isfile(shown), "and writes it there")
+
+
+def significant_digits(text):
+    """Significant digits of a JSON number's mantissa ("1.50e-3" -> 2)."""
+    mant = text.lower().split("e")[0].lstrip("-").replace(".", "")
+    return len(mant.strip("0")) or 1
+
+
+def test_shortest_reals(tmp):
+    # issue 16: reals are the shortest text that reads back as the same
+    # double.  Python's repr() is an independent shortest round-trip
+    # formatter: every real token must parse to the double it names and
+    # have no more significant digits than repr() needs for it.
+    spec = {"name": "shortest", "chain": {"n": 3}, "t_end_us": 100.0,
+            "tolerance": 1e-6,
+            "record": {"every_us": 0.1}}
+    path = os.path.join(tmp, "shortest.json")
+    with open(path, "w") as f:
+        json.dump(spec, f)
+    out = os.path.join(tmp, "shortest")
+    rc, so, se = run(["run", path, "--out", out])
+    if not check(rc == 0, "shortest-reals run exits 0: %s" % se[-300:]):
+        return
+    for name in ("results.json", "spec.json"):
+        with open(os.path.join(out, name)) as f:
+            text = f.read()
+        tokens = []
+        json.loads(text, parse_float=lambda t: tokens.append(t) or float(t))
+        check(tokens, "%s has reals" % name)
+        longer = [t for t in tokens
+                  if significant_digits(t) > significant_digits(repr(float(t)))]
+        check(not longer, "%s: every real is the shortest round-trip text "
+              "(longer: %s)" % (name, longer[:5]))
+        check(all("." in t or "e" in t.lower() for t in tokens),
+              "%s: reals stay reals (a '.' or an exponent)" % name)
+    with open(os.path.join(out, "spec.json")) as f:
+        stext = f.read()
+    check('"tolerance": 1e-6' in stext and "9.9999999999999995e-7" not in stext,
+          "spec.json says tolerance 1e-6: %r" % stext[:300])
+    with open(os.path.join(out, "results.json")) as f:
+        rtext = f.read()
+    check('"tolerance": 1e-6' in rtext, "results.json says tolerance 1e-6")
+
+
 def main():
     with tempfile.TemporaryDirectory(prefix="hc-cli-") as tmp:
         for t in (test_valid, test_invalid, test_failed_run, test_usage,
-                      test_analyses, test_tty_progress):
+                      test_analyses, test_tty_progress,
+                      test_results_path_has_one_slash, test_shortest_reals):
             try:
                 t(tmp)
             except Exception as e:  # a crash is a failure, with its reason

@@ -83,7 +83,8 @@ int hc__cmd_cancel(hc__cli *cli, int argc, char **argv)
         rc = await_final(cli, ids[i], &job);
         if (!rc && !cli->json) {
             const char *state = json_string_value(json_object_get(job, "state"));
-            printf("%ld %s%s\n", ids[i], state ? state : "?",
+            char st[64];
+            printf("%ld %s%s\n", ids[i], hc__safe(st, sizeof st, state, "?"),
                    hc__job_state_final(state) ? "" : " (cancel requested)");
         }
         json_array_set_new(jobs, (size_t)i, job);

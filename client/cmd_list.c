@@ -70,7 +70,7 @@ static int print_table(hc__cli *cli, const json_t *jobs)
         const char *nm = json_string_value(json_object_get(job, "name"));
         /* An unnamed job is "job N", as the web calls it. */
         if (nm && *nm)
-            snprintf(name, sizeof name, "%s", nm);
+            hc__safe(name, sizeof name, nm, "-");
         else
             snprintf(name, sizeof name, "job %lld",
                      (long long)json_integer_value(json_object_get(job, "id")));

@@ -135,8 +135,9 @@ static void print_headlines(FILE *f, const json_t *results)
     const json_t *erfc = json_object_get(results, "erfc_fit");
     if (json_is_object(erfc)) {
         if (section_gap(erfc, why, sizeof why)) {
+            char safe[1024];
             label_start(f, "erfc fit:");
-            fprintf(f, "%s\n", why);
+            fprintf(f, "%s\n", hc__safe(safe, sizeof safe, why, ""));
         } else {
             const json_t *se = json_object_get(erfc, "stderr");
             snprintf(extra, sizeof extra, "R² %.4f", num(erfc, "r2"));
@@ -201,7 +202,9 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
             !(json_is_object(v) || json_is_array(v)))
             continue;
         const json_t *computed = json_object_get(v, "computed");
-        fprintf(f, "%s%s%s", any ? ", " : "  analyses: ", k,
+        char key[256];
+        fprintf(f, "%s%s%s", any ? ", " : "  analyses: ",
+                hc__safe(key, sizeof key, k, ""),
                 json_is_false(computed) ? " (not computed)" : "");
         any = true;
     }

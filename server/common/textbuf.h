@@ -43,8 +43,10 @@ bool hc__textbuf_printf(hc__textbuf *b, const char *fmt, ...)
 #endif
     ;
 
-/* Append s as one CSV cell (RFC 4180): as it is, or in double quotes with
- * quotes doubled when it holds a comma, a quote, CR or LF. */
+/* Append s as one CSV text cell (RFC 4180): as it is, or in double quotes
+ * with quotes doubled when it holds a comma, a quote, CR or LF; led by "'"
+ * when a spreadsheet would evaluate it (hc_csv_cell_needs_guard: starts
+ * with =, +, -, @, TAB or CR and is not a number). */
 bool hc__textbuf_csv_cell(hc__textbuf *b, const char *s);
 
 /* Append s as a JSON string literal: quote and backslash escaped, control

@@ -52,7 +52,8 @@ const char hc__usage_results[] =
 const char hc__usage_series[] =
     STREAM_USAGE("series", "the energy/force series (t_us, kinetic_j, …)");
 const char hc__usage_ke_density[] = STREAM_USAGE(
-    "ke-density", "the kinetic-energy density matrix (t_us, g1 … gN)");
+    "ke-density", "the kinetic-energy density matrix (t_us, then\n"
+    "g<i>_ke_fraction: grain i's kinetic energy over the total energy)");
 const char hc__usage_grain_velocities[] = STREAM_USAGE(
     "grain-velocities", "the velocities of the listed grains (t_us, v<i>_mm_us)");
 

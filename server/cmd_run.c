@@ -296,8 +296,10 @@ static int open_streams(run_ctx *c, const hc_sim *sim)
             return -1;
         if (fputs("t_us", c->ke_density) == EOF)
             goto failed;
+        /* g<i>_ke_fraction: grain i's kinetic energy over the total
+         * energy E (dimensionless), the stream's name for it in the API. */
         for (int i = 1; i <= sys->n; i++)
-            if (fprintf(c->ke_density, ",g%d", i) < 0)
+            if (fprintf(c->ke_density, ",g%d_ke_fraction", i) < 0)
                 goto failed;
         if (fputc('\n', c->ke_density) == EOF)
             goto failed;

@@ -412,8 +412,10 @@ static int declare_streams(run_ctx *c, const hc_sim *sim, hc_error *err)
         const int *grains;
         size_t count;
     } vec[] = {
-        {HC_STORE_STREAM_KE_DENSITY, sum->ke_density_every_us > 0, "g", "",
-         NULL, (size_t)n},
+        /* K_i/E of each grain: a dimensionless share of the total energy,
+         * named like energy_partition's ke_fraction (K/E). */
+        {HC_STORE_STREAM_KE_DENSITY, sum->ke_density_every_us > 0, "g",
+         "_ke_fraction", NULL, (size_t)n},
         {HC_STORE_STREAM_GRAIN_VELOCITIES,
          sum->grains_every_us > 0 && plan->n_grains > 0, "v", "_mm_us",
          plan->grains, (size_t)plan->n_grains},

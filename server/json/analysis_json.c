@@ -178,7 +178,14 @@ static json_t *dct_json(builder *b, const hc_dct_result *d)
 {
     json_t *o = section(b, &d->status);
     put_int(b, o, "grain", d->grain);
-    put_real(b, o, "peak_hz", d->peak_hz);
+    /* peak_hz is what its name says: the maximum of the smoothed power in
+     * the strongest band (that band's peak_hz).  The engine's d->peak_hz
+     * is that band's power-weighted centre; it is given as centre_hz.  A
+     * NaN d->peak_hz (no band, or no peak above the noise) stays null in
+     * both. */
+    bool peak = d->n_bands > 0 && !isnan(d->peak_hz);
+    put_real(b, o, "peak_hz", peak ? d->bands[0].peak_hz : NAN);
+    put_real(b, o, "centre_hz", peak ? d->bands[0].centre_hz : NAN);
     json_t *bands = json_array();
     for (int k = 0; bands && k < d->n_bands; k++) {
         const hc_dct_band *bd = &d->bands[k];

@@ -37,6 +37,7 @@ import tempfile
 import threading
 import time
 import unittest
+import urllib.request
 
 CLIENT = None
 DAEMON = None
@@ -493,6 +494,25 @@ class ServerTest(unittest.TestCase):
         dct = self.headline(r.out, "DCT g3:")
         self.assertShows(dct, res["dct"][0]["peak_hz"])
         self.assertIn("Hz", dct)
+        # dct[].peak_hz means what it says (issue 16): the frequency where
+        # the stored smoothed power is largest inside the strongest band,
+        # i.e. that band's peak_hz; centre_hz is the band's centre.
+        d0 = res["dct"][0]
+        band = d0["bands"][0]
+        self.assertEqual(d0["peak_hz"], band["peak_hz"])
+        self.assertEqual(d0["centre_hz"], band["centre_hz"])
+        req = urllib.request.Request(
+            self.daemon.url + "/v1/jobs/%s/curves/dct_grain_3" % jid,
+            headers={"Authorization": "Bearer " + self.daemon.token})
+        with urllib.request.urlopen(req, timeout=60) as reply:
+            curve = json.load(reply)
+        cols = curve["columns"]          # column-oriented: data[c][row]
+        f = curve["data"][cols.index("frequency_hz")]
+        p = curve["data"][cols.index("power_smoothed_mm4_us4")]
+        inside = [(pw, fr) for fr, pw in zip(f, p)
+                  if band["lo_hz"] <= fr <= band["hi_hz"]]
+        self.assertTrue(inside)
+        self.assertAlmostEqual(max(inside)[1], d0["peak_hz"], delta=1e-6)
         # The wall rebound needs a pulse that ends within the data; here it
         # is not computed, so no dwell line (and the analyses line says so).
         if res["wall_rebound"]["computed"]:
@@ -747,7 +767,9 @@ class ServerTest(unittest.TestCase):
         out = os.path.join(self.tmp, "ke.csv")
         self.ok("ke-density", jid, "-o", out, "--max-points", "0")
         header, rows = self.read_csv(out)
-        self.assertEqual(header, ["t_us", "g1", "g2", "g3", "g4", "g5"])
+        # Each column names what it holds (issue 16): K_i/E, dimensionless.
+        self.assertEqual(header, ["t_us"] + ["g%d_ke_fraction" % i
+                                             for i in range(1, 6)])
         self.assertGreater(len(rows), 50)
         # Each g_i is a share of the total energy: their sum is K/E ≤ 1.
         for row in rows:

@@ -89,8 +89,8 @@ def test_valid(tmp):
           "total_j = kinetic_j + potential_j")
 
     kh, kr = read_csv(os.path.join(out, "ke_density.csv"))
-    check(kh == ["t_us"] + ["g%d" % i for i in range(1, n + 1)],
-          "ke_density.csv header t_us,g1..g%d" % n)
+    check(kh == ["t_us"] + ["g%d_ke_fraction" % i for i in range(1, n + 1)],
+          "ke_density.csv header t_us,g1_ke_fraction..g%d_ke_fraction" % n)
     check(kr[0][1] == 1.0 and all(x == 0.0 for x in kr[0][2:]),
           "ke_density at t=0: all the energy on grain 1")
     check(all(-1e-12 <= sum(r[1:]) <= 1 + 1e-9 for r in kr),

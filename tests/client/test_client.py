@@ -957,10 +957,11 @@ class ServerTest(unittest.TestCase):
                                 capture_output=True, text=True, env=self.env,
                                 timeout=60)
         self.assertEqual(daemon.returncode, 0, daemon.stderr)
-        self.assertEqual(table.splitlines()[0].split(),
-                         daemon.stdout.splitlines()[0].split())
-        self.assertEqual(table.splitlines()[0].split(),
-                         ["NAME", "ADMIN", "REVOKED", "CREATED"])
+        # The daemon adds its usage columns (storage) after these.
+        ours = table.splitlines()[0].split()
+        theirs = daemon.stdout.splitlines()[0].split()
+        self.assertEqual(theirs[:len(ours)], ours)
+        self.assertEqual(ours, ["NAME", "ADMIN", "REVOKED", "CREATED"])
         self.assertRegex(table, r"(?m)^bob +no ")
         # Bob sees none of the admin's jobs; one of them is a 404 to him.
         j = self.ok("--token", bob, "list", "--json").json()

@@ -23,7 +23,7 @@
 #include <string.h>
 
 #define STATE_MAGIC 0x43434348u /* "HCCC" */
-#define STATE_VERSION 1u
+#define STATE_VERSION 2u   /* 2: blocking accumulators for the late means */
 
 typedef struct walker {
     unsigned char *out;         /* save: destination, NULL: count only */
@@ -116,22 +116,10 @@ static void dbuf(walker *w, hc__dbuf *b)
 
 /* gsl_rstat keeps its running moments and a P² median estimator in
  * public structs (gsl_rstat.h); both are plain numbers. */
-static void rstat(walker *w, gsl_rstat_workspace *r)
+/* A blocking accumulator (uncertainty.c) is plain numbers: its bytes. */
+static void blocking(walker *w, hc_blocking *b)
 {
-    f64(w, &r->min);
-    f64(w, &r->max);
-    f64(w, &r->mean);
-    f64(w, &r->M2);
-    f64(w, &r->M3);
-    f64(w, &r->M4);
-    size_v(w, &r->n);
-    gsl_rstat_quantile_workspace *q = r->median_workspace_p;
-    f64(w, &q->p);
-    raw(w, q->q, sizeof q->q);
-    raw(w, q->npos, sizeof q->npos);
-    raw(w, q->np, sizeof q->np);
-    raw(w, q->dnp, sizeof q->dnp);
-    size_v(w, &q->n);
+    raw(w, b, sizeof *b);
 }
 
 static void ke_acc(walker *w, hc__ke_acc *a)
@@ -182,10 +170,10 @@ static void walk(walker *w, hc_collector *c)
     size_v(w, &c->series_seen);
     dbuf(w, &c->vmax);
     ke_acc(w, &c->ke);
-    gsl_rstat_workspace *rs[] = {c->late_ke_frac, c->late_gg, c->late_gw,
-                                 c->late_f[0],    c->late_f[1], c->late_ke};
-    for (size_t i = 0; i < sizeof rs / sizeof rs[0]; i++)
-        rstat(w, rs[i]);
+    hc_blocking *bs[] = {&c->late_ke_frac, &c->late_gg, &c->late_gw,
+                         &c->late_f[0],    &c->late_f[1], &c->late_ke};
+    for (size_t i = 0; i < sizeof bs / sizeof bs[0]; i++)
+        blocking(w, bs[i]);
     dbuf(w, &c->impulse);
     dbuf(w, &c->rebound);
     flag(w, &c->rebound_started);

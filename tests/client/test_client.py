@@ -465,11 +465,14 @@ class ServerTest(unittest.TestCase):
 
     def test_submit_wait_summary_has_the_headline_results(self):
         # issue 16: --wait shows the physics, not only the run metadata.
-        spec = {"chain": {"n": 5, "material": "stainless_steel"},
+        # The paper's reference chain, long enough for Eq. (3) to describe
+        # |v_max| (R^2 0.63) and for grain 5's DCT to have one band that
+        # stands out (peak_defined); a 2000 us run has neither.
+        spec = {"chain": {"n": 38, "material": "stainless_steel"},
                 "walls": {"left": {"d_prefactor": 19},
                           "right": {"d_prefactor": 19}},
-                "t_end_us": 2000, "dt_us": 0.01,
-                "record": {"grain_velocities": [3]}}
+                "t_end_us": 100000, "tolerance": 1e-6,
+                "record": {"grain_velocities": [5]}}
         r = self.ok("submit", self.write_spec("headline.json", spec), "--wait")
         jid = r.out.splitlines()[0]
         self.assertRegex(jid, r"^\d+$")
@@ -491,7 +494,7 @@ class ServerTest(unittest.TestCase):
         kt = self.headline(r.out, "kT ratio:")
         self.assertShows(kt, res["maxwell_boltzmann"]["ke_ratio"])
         self.assertIn("kT ", kt)
-        dct = self.headline(r.out, "DCT g3:")
+        dct = self.headline(r.out, "DCT g5:")
         self.assertShows(dct, res["dct"][0]["peak_hz"])
         self.assertIn("Hz", dct)
         # dct[].peak_hz means what it says (issue 16): the frequency where
@@ -502,7 +505,7 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(d0["peak_hz"], band["peak_hz"])
         self.assertEqual(d0["centre_hz"], band["centre_hz"])
         req = urllib.request.Request(
-            self.daemon.url + "/v1/jobs/%s/curves/dct_grain_3" % jid,
+            self.daemon.url + "/v1/jobs/%s/curves/dct_grain_5" % jid,
             headers={"Authorization": "Bearer " + self.daemon.token})
         with urllib.request.urlopen(req, timeout=60) as reply:
             curve = json.load(reply)

@@ -240,7 +240,14 @@ static json_t *dct_json(builder *b, const hc_dct_result *d)
 {
     json_t *o = section(b, &d->status);
     put_int(b, o, "grain", d->grain);
-    put_real(b, o, "peak_hz", d->peak_hz);
+    /* peak_hz is what its name says: the maximum of the smoothed power in
+     * the strongest band (that band's peak_hz).  The engine's d->peak_hz
+     * is that band's power-weighted centre; it is given as centre_hz.  When
+     * no band stands out of the noise (peak_defined false) both are null
+     * and peak_reason says why. */
+    bool peak = d->peak_defined && d->n_bands > 0 && !isnan(d->peak_hz);
+    put_real(b, o, "peak_hz", peak ? d->bands[0].peak_hz : NAN);
+    put_real(b, o, "centre_hz", peak ? d->bands[0].centre_hz : NAN);
     put(b, o, "peak_defined", json_boolean(d->peak_defined));
     if (!d->peak_defined && d->status.code == HC_OK)
         put(b, o, "peak_reason", json_string(d->peak_reason));

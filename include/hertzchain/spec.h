@@ -132,6 +132,12 @@ typedef struct hc_analysis_options {
     int histogram_bins;        /* Maxwell–Boltzmann histogram, default 60 */
     double rebound_fraction;   /* dwell = time the far-wall force exceeds this
                                   fraction of its peak, default 0.1 */
+    double sample_every_us;    /* the analyses read the series and the listed
+                                  grains at this interval (a finer stored
+                                  interval wins), default HC_ANALYSIS_RATE_US
+                                  = 1 µs.  A time like any other, so that a
+                                  spec can be written in a chain's own time
+                                  unit (issue 15's canonical form) */
 } hc_analysis_options;
 
 typedef struct hc_spec {

@@ -136,18 +136,34 @@ def dw_sweep():
 
 
 def homogeneous_sweep():
+    """Every time of a material's spec is steel's times that material's
+    contact-time ratio (rho D / rho D_steel)^(2/5), exactly (not rounded):
+    the run length, the stored intervals, kappa's interval tau and the
+    analyses' sampling interval.  A homogeneous chain of fixed radii and
+    kicks is one dimensionless system whose time unit goes as (rho D)^(2/5)
+    (include/hertzchain/canonical.h), so the 18 specs of one replica then
+    have one canonical form: the daemon runs it once and derives the other
+    17 by exact rescaling (README "One system, many units").  Steel keeps
+    the paper's settings; hard materials (diamond ... plutonium) run
+    shorter than 300000 us in their own time, exactly as far in their
+    own dynamics."""
     specs = []
     for name, y, s, rho in MATERIALS:
         rd = rho_d(y, s, rho)
-        scale = max(1.0, (rd / STEEL_RHO_D) ** 0.4)
-        t_end = float(round_up(T_END_STEEL * scale))
+        scale = (rd / STEEL_RHO_D) ** 0.4
+        t_end = T_END_STEEL * scale
         spec = {
             "name": "homogeneous %s N=38" % name,
             "chain": {"n": N, "radius_mm": R, "material": name},
             "kicks": [{"grain": 1, "velocity_mm_us": V0}],
             "t_end_us": t_end,
             "tolerance": TOL,
-            "record": sweep_record(t_end, N),
+            "record": {"every_us": t_end / SWEEP_SERIES_ROWS,
+                       "ke_density_every_us": t_end / min(
+                           SWEEP_KE_ROWS, SWEEP_KE_VALUES // N),
+                       "late_fraction": 0.1},
+            "analysis_options": {"ke_interval_us": 100.0 * scale,
+                                 "sample_every_us": 1.0 * scale},
         }
         specs.append(spec)
     return scene(
@@ -155,9 +171,11 @@ def homogeneous_sweep():
         "Figs. 2, 3c-d, 4c-d, 5c, 6c-d, 7c-d, 8",
         "N = 38 grains of R = 6 mm and walls of the same material (D_g = D_w), "
         "for the eighteen materials of the paper's appendix, diamond (rho D = "
-        "0.00415) to silicone rubber (52.4).  t_end is 300000 us scaled by the "
-        "material's contact time, (rho D / rho D_steel)^(2/5), so that soft "
-        "chains reach quasi-equilibrium.  Gives the power laws of tau* and "
+        "0.00415) to silicone rubber (52.4).  Every time (t_end = 300000 us "
+        "for steel, the stored intervals, kappa's tau = 100 us and the "
+        "analyses' 1 us sampling) is steel's scaled by the material's "
+        "contact time, (rho D / rho D_steel)^(2/5): the 18 chains are then "
+        "one dimensionless system, run once per replica and rescaled.  Gives the power laws of tau* and "
         "sigma against rho D (Fig. 4c-d), kappa (Fig. 5c), kT (Fig. 6d), "
         "contacts (Fig. 7c), the impulse slope (Fig. 7d) and Fig. 8.",
         "sweep",

@@ -75,10 +75,14 @@ void hc_analysis_extend_plan(const hc_spec *spec, hc_record_plan *plan)
     const unsigned late_users =
         BIT(HC_ANALYSIS_ENERGY_PARTITION) | BIT(HC_ANALYSIS_CONTACTS) |
         BIT(HC_ANALYSIS_WALL_IMPULSE) | BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN);
-    /* The analyses see the series at HC_ANALYSIS_RATE_US (or the stored
+    /* The analyses see the series at analysis_options.sample_every_us
+     * (HC_ANALYSIS_RATE_US by default; or the stored
      * interval when that is finer), whatever is stored. */
+    double sample = spec->analysis_options.sample_every_us > 0.0
+                        ? spec->analysis_options.sample_every_us
+                        : HC_ANALYSIS_RATE_US;
     if (sel & series_users) {
-        double rate = HC_ANALYSIS_RATE_US;
+        double rate = sample;
         if (plan->series_every_us > 0.0 && plan->series_every_us < rate)
             rate = plan->series_every_us;
         plan->series_analysis_every_us = rate;
@@ -95,7 +99,7 @@ void hc_analysis_extend_plan(const hc_spec *spec, hc_record_plan *plan)
     if ((sel & BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN)) && !(plan->late_every_us > 0.0))
         plan->late_every_us = plan->late_fraction * t_end / LATE_SNAPSHOTS;
     if ((sel & BIT(HC_ANALYSIS_DCT)) && plan->n_grains > 0) {
-        double rate = HC_ANALYSIS_RATE_US;
+        double rate = sample;
         if (plan->grains_every_us > 0.0 && plan->grains_every_us < rate)
             rate = plan->grains_every_us;
         at_most(&rate, DCT_MAX_INTERVAL_US);

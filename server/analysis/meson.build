@@ -7,6 +7,7 @@ hc_analysis_lib = static_library('hc_analysis',
   files(
     'analysis.c',
     'collector.c',
+    'canonical.c',
     'collector_state.c',
     'contacts.c',
     'dbuf.c',

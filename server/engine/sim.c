@@ -172,8 +172,11 @@ double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
     /* The analyses' series rate (or the stored series when finer) is a
      * whole number of steps; a coarser stored interval is rounded to whole
      * steps like every other one. */
+    double rate = spec->analysis_options.sample_every_us > 0
+                      ? spec->analysis_options.sample_every_us
+                      : HC_ANALYSIS_RATE_US;
     double every = spec->record.every_us > 0
-                       ? fmin(spec->record.every_us, HC_ANALYSIS_RATE_US)
+                       ? fmin(spec->record.every_us, rate)
                        : 0;
     if (every > 0 && dt < every)
         dt = every / ceil(every / dt);

@@ -82,6 +82,7 @@ void hc_spec_init(hc_spec *spec)
     spec->analysis_options.dct_cut_hz = 200.0;
     spec->analysis_options.histogram_bins = 60;
     spec->analysis_options.rebound_fraction = 0.1;
+    spec->analysis_options.sample_every_us = 1.0; /* HC_ANALYSIS_RATE_US */
     spec->cache = true;
 }
 
@@ -320,6 +321,11 @@ int hc_spec_check(const hc_spec *s, hc_error *err)
                             "/analysis_options/histogram_bins: %d is outside "
                             "5 … 10000",
                             o->histogram_bins);
+    if (!positive(o->sample_every_us) || o->sample_every_us > 1e6)
+        return hc_error_set(err, HC_EINVAL, "/analysis_options/sample_every_us",
+                            "/analysis_options/sample_every_us: %g is not an "
+                            "interval in (0, 1e6] us",
+                            o->sample_every_us);
     if (!isfinite(o->rebound_fraction) || o->rebound_fraction <= 0 ||
         o->rebound_fraction >= 1)
         return hc_error_set(err, HC_EINVAL,

@@ -80,6 +80,16 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
     if (job->cached_from > 0)
         json_object_set_new(doc, "cached_from",
                             json_integer(job->cached_from));
+    /* Served from a run of the same dimensionless system (issue 15):
+     * "derived": true, the factors, and the source only for its owner. */
+    json_object_set_new(doc, "derived", json_boolean(job->derived_from != 0));
+    if (job->derived_from > 0)
+        json_object_set_new(doc, "derived_from",
+                            json_integer(job->derived_from));
+    if (job->derived_from != 0 && job->derived_scales[0]) {
+        json_t *sc = json_loads(job->derived_scales, 0, NULL);
+        json_object_set_new(doc, "scales", sc ? sc : json_null());
+    }
     json_object_set_new(doc, "error",
                         job->error ? json_string(job->error) : json_null());
     if (with_spec && job->spec_json) {
@@ -156,8 +166,26 @@ bool hc__job_require_visible(hc__request *rq, enum MHD_Result *ret)
     return true;
 }
 
+/* -1 unless job *from (> 0) exists and has job's owner. */
+static void hide_unless_same_owner(hc_store *db, const hc_job *job,
+                                   int64_t *from)
+{
+    if (*from <= 0)
+        return;
+    hc_job src;
+    memset(&src, 0, sizeof src);
+    hc_error err;
+    hc_error_clear(&err);
+    /* Unreadable counts as foreign: reveal nothing when unsure. */
+    if (hc_store_job_get(db, *from, false, &src, &err) != HC_OK ||
+        src.owner_id != job->owner_id)
+        *from = -1;
+    hc_job_clear(&src);
+}
+
 void hc__job_hide_foreign_source(hc_store *db, hc_job *job)
 {
+    hide_unless_same_owner(db, job, &job->derived_from);
     if (job->cached_from <= 0)
         return;
     hc_job src;

@@ -21,7 +21,9 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec);
 /* A cache hit names the job it reused (cached_from) only when that job has
  * the same owner: another user's job id (and through it their spec and
  * owner name) is never revealed.  Otherwise job->cached_from becomes -1:
- * still "cached": true, without "cached_from".  One read of db. */
+ * still "cached": true, without "cached_from".  The same for a derived
+ * job's derived_from (a source deleted since counts as foreign: no id to
+ * show).  One read of db each. */
 void hc__job_hide_foreign_source(hc_store *db, hc_job *job);
 
 /* The job object as JSON text (malloc'ed, the caller frees; *len its

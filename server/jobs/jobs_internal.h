@@ -12,6 +12,8 @@
 
 #include "jobs/jobs.h"
 
+struct hc__worker;
+
 /* ------------------------------------------------------------------ */
 /* The fair queue (scheduler.c): per owner a FIFO of job ids kept in id
  * order (oldest first), owners in owner-id order, picked round-robin
@@ -29,6 +31,10 @@ typedef struct hc__sched {
     size_t nowners, cap;
     int64_t last_owner;         /* owner of the last pick, 0 = none yet */
     int64_t total;              /* queued ids over every owner */
+    /* Parked: queued jobs set aside until a run of the same dimensionless
+     * system finishes (derive.c); not in total, not picked. */
+    int64_t (*parked)[2];       /* {owner, id} */
+    size_t nparked, cap_parked;
 } hc__sched;
 
 void hc__sched_init(hc__sched *s);
@@ -37,8 +43,30 @@ void hc__sched_free(hc__sched *s);
 int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
 /* Take the next job by the fair rule; false when nothing is queued. */
 bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
-/* Remove a queued id (a cancel); false when it is not queued. */
+/* Remove a queued or parked id (a cancel); false when it is neither. */
 bool hc__sched_remove(hc__sched *s, int64_t id);
+/* Set a popped job aside (HC_ENOMEM: the caller pushes it back). */
+int hc__sched_park(hc__sched *s, int64_t owner, int64_t id);
+/* Every parked job back into its owner's queue. */
+void hc__sched_unpark(hc__sched *s);
+
+/* ------------------------------------------------------------------ */
+/* Derived jobs (derive.c; issue 15): a job whose canonical form is that of
+ * a succeeded run is served from it by exact rescaling instead of run. */
+typedef enum hc__pick {
+    HC__PICK_RUN = 0,       /* integrate it */
+    HC__PICK_DERIVE = 1,    /* *source holds the same system: rescale */
+    HC__PICK_DEFER = 2      /* the same system is running now: wait for it */
+} hc__pick;
+/* Decide for a job just popped (its state still queued in the database):
+ * one read of the job and one canonical lookup on the worker's
+ * connection.  Any failure says HC__PICK_RUN (running is always right). */
+hc__pick hc__derive_decide(struct hc__worker *w, int64_t id, int64_t *source);
+/* Serve job id from source: start it, copy the source's rows, curves and
+ * results rescaled, mark it derived and succeeded.  Returns true when the
+ * job reached a final state; false when it could not be derived and was
+ * left queued for hc__run_job (which then runs it from scratch). */
+bool hc__derive_job(struct hc__worker *w, int64_t id, int64_t source);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */
@@ -59,6 +87,8 @@ typedef struct hc__live {
     hc_job_progress progress;
     uint64_t version;
     bool cancel;            /* set by hc_pool_cancel on a running job */
+    char canon[65];         /* canonical key of a job a worker runs
+                               directly, "" otherwise (derive.c) */
 } hc__live;
 
 typedef struct hc__worker {

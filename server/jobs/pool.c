@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "hertzchain/canonical.h"
 #include "hertzchain/sim.h"
 #include "hertzchain/system.h"
 #include "json/json_build.h"
@@ -124,8 +125,25 @@ static void *worker_main(void *arg)
     hc_pool *pool = w->pool;
     for (;;) {
         pthread_mutex_lock(&pool->mu);
-        while (!pool->stopping && (pool->paused || pool->sched.total == 0))
-            pthread_cond_wait(&pool->work_cv, &pool->mu);
+        while (!pool->stopping && (pool->paused || pool->sched.total == 0)) {
+            if (pool->sched.nparked == 0) {
+                pthread_cond_wait(&pool->work_cv, &pool->mu);
+                continue;
+            }
+            /* Parked jobs wait for a run of their system, which a local
+             * worker's finish normally announces; look again after a
+             * while in any case (a run elsewhere, a cancelled source). */
+            struct timespec until;
+            clock_gettime(CLOCK_REALTIME, &until);
+            until.tv_nsec += 500000000L;
+            if (until.tv_nsec >= 1000000000L) {
+                until.tv_sec++;
+                until.tv_nsec -= 1000000000L;
+            }
+            if (pthread_cond_timedwait(&pool->work_cv, &pool->mu, &until) ==
+                ETIMEDOUT)
+                hc__sched_unpark(&pool->sched);
+        }
         int64_t id = 0, owner = 0;
         bool got = !pool->stopping && hc__sched_pop(&pool->sched, &id, &owner);
         if (got) {
@@ -140,9 +158,39 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        hc__run_job(w, id);
+        int64_t source = 0;
+        hc__pick pick = hc__derive_decide(w, id, &source);
+        if (pick == HC__PICK_DEFER) {
+            pthread_mutex_lock(&pool->mu);
+            hc__live *e = hc__live_find(pool, id);
+            if (e) {
+                e->state = HC_JOB_QUEUED;
+                hc__live_touch(pool, e);
+            }
+            pool->running--;
+            pool->counters.jobs_started--;
+            bool parked = hc__sched_park(&pool->sched, owner, id) == HC_OK;
+            pthread_mutex_unlock(&pool->mu);
+            if (parked)
+                continue;
+            pick = HC__PICK_RUN;   /* no memory to park it: just run it */
+            pthread_mutex_lock(&pool->mu);
+            e = hc__live_find(pool, id);
+            if (e)
+                e->state = HC_JOB_RUNNING;
+            pool->running++;
+            pool->counters.jobs_started++;
+            pthread_mutex_unlock(&pool->mu);
+        }
+        if (pick != HC__PICK_DERIVE || !hc__derive_job(w, id, source))
+            hc__run_job(w, id);
         pthread_mutex_lock(&pool->mu);
         pool->running--;
+        /* A finished run may be the source parked jobs wait for. */
+        if (pool->sched.nparked > 0) {
+            hc__sched_unpark(&pool->sched);
+            pthread_cond_broadcast(&pool->work_cv);
+        }
         pthread_mutex_unlock(&pool->mu);
     }
     return NULL;
@@ -376,6 +424,13 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     char hash[65];
     hc_spec_canonical_hash(spec, hash);
+    /* The dimensionless form (issue 15): a job of a system that has run,
+     * or runs, in other units is served from that run (derive.c).  A
+     * spec without one, or one that says "cache": false, just runs. */
+    hc_canonical dimless;
+    hc_error cerr;
+    if (!spec->cache || hc_canonical_of(spec, &dimless, &cerr) != HC_OK)
+        dimless.defined = false;
     if (!hash[0]) {
         free(spec_json);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
@@ -429,6 +484,11 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         goto out;
     /* Reserved against the quota from now on (under submit_mu, so the
      * next submission's check sees it). */
+    /* Without its key the job still runs correctly, only directly. */
+    if (dimless.defined &&
+        hc_store_job_canonical_set(db, id, dimless.key, &cerr) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: canonical key not stored: %s\n",
+                (long long)id, cerr.message);
     if ((rc = hc_store_job_set_predicted(db, id, (int64_t)ceil(cost.total_bytes),
                                          err)) != HC_OK) {
         hc_error e2;
@@ -542,7 +602,7 @@ void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out)
     *out = pool->counters;
     out->workers = pool->nworkers;
     out->running = pool->running;
-    out->queued = pool->sched.total;
+    out->queued = pool->sched.total + (int64_t)pool->sched.nparked;
     out->stopping = pool->stopping;
     out->paused = pool->paused;
     double sps = 0;

@@ -23,6 +23,7 @@ void hc__sched_free(hc__sched *s)
     for (size_t i = 0; i < s->nowners; i++)
         free(s->owners[i].ids);
     free(s->owners);
+    free(s->parked);
     memset(s, 0, sizeof *s);
 }
 
@@ -110,8 +111,45 @@ bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner)
     return false;
 }
 
+int hc__sched_park(hc__sched *s, int64_t owner, int64_t id)
+{
+    if (s->nparked == s->cap_parked) {
+        size_t ncap = s->cap_parked ? 2 * s->cap_parked : 16;
+        int64_t(*grown)[2] = realloc(s->parked, ncap * sizeof *grown);
+        if (!grown)
+            return HC_ENOMEM;
+        s->parked = grown;
+        s->cap_parked = ncap;
+    }
+    s->parked[s->nparked][0] = owner;
+    s->parked[s->nparked][1] = id;
+    s->nparked++;
+    return HC_OK;
+}
+
+void hc__sched_unpark(hc__sched *s)
+{
+    size_t kept = 0;
+    for (size_t i = 0; i < s->nparked; i++)
+        if (hc__sched_push(s, s->parked[i][0], s->parked[i][1]) != HC_OK) {
+            /* No memory to queue it: it stays parked for the next try. */
+            s->parked[kept][0] = s->parked[i][0];
+            s->parked[kept][1] = s->parked[i][1];
+            kept++;
+        }
+    s->nparked = kept;
+}
+
 bool hc__sched_remove(hc__sched *s, int64_t id)
 {
+    for (size_t i = 0; i < s->nparked; i++) {
+        if (s->parked[i][1] != id)
+            continue;
+        memmove(&s->parked[i], &s->parked[i + 1],
+                (s->nparked - i - 1) * sizeof *s->parked);
+        s->nparked--;
+        return true;
+    }
     for (size_t o = 0; o < s->nowners; o++) {
         hc__owner_queue *q = &s->owners[o];
         for (size_t i = 0; i < q->len; i++) {

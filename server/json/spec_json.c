@@ -548,7 +548,8 @@ static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
     const char *path = "/analysis_options";
     static const char *const keys[] = {"ke_interval_us", "dct_window_us",
                                        "dct_cut_hz", "histogram_bins",
-                                       "rebound_fraction", NULL};
+                                       "rebound_fraction", "sample_every_us",
+                                       NULL};
     hc_analysis_options *o = &s->analysis_options;
     int rc = check_object(v, path, keys, err);
     if (rc ||
@@ -560,6 +561,8 @@ static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
         (rc = opt_int(v, path, "histogram_bins", &o->histogram_bins, NULL,
                       err)) ||
         (rc = opt_number(v, path, "rebound_fraction", &o->rebound_fraction,
+                         NULL, err)) ||
+        (rc = opt_number(v, path, "sample_every_us", &o->sample_every_us,
                          NULL, err)))
         return rc;
     return HC_OK;
@@ -827,6 +830,8 @@ json_t *hc_spec_to_json(const hc_spec *s)
     hc__json_set(&ok, ao, "histogram_bins", json_integer(o->histogram_bins));
     hc__json_set(&ok, ao, "rebound_fraction",
                  hc__json_real_or_null(o->rebound_fraction));
+    hc__json_set(&ok, ao, "sample_every_us",
+                 hc__json_real_or_null(o->sample_every_us));
     hc__json_set(&ok, root, "analysis_options", ao);
 
     hc__json_set(&ok, root, "cache", json_boolean(s->cache));
@@ -990,6 +995,14 @@ static const struct {
     {"rebound_fraction", HC_ANALYSIS_WALL_REBOUND},
     {"dct_window_us", HC_ANALYSIS_DCT},
     {"dct_cut_hz", HC_ANALYSIS_DCT},
+    /* read by every analysis of the series or the listed grains */
+    {"sample_every_us", HC_ANALYSIS_ERFC_FIT},
+    {"sample_every_us", HC_ANALYSIS_KE_FLUCTUATION},
+    {"sample_every_us", HC_ANALYSIS_ENERGY_PARTITION},
+    {"sample_every_us", HC_ANALYSIS_CONTACTS},
+    {"sample_every_us", HC_ANALYSIS_WALL_IMPULSE},
+    {"sample_every_us", HC_ANALYSIS_WALL_REBOUND},
+    {"sample_every_us", HC_ANALYSIS_DCT},
 };
 
 json_t *hc_analyses_to_json(void)

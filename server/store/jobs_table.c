@@ -91,8 +91,15 @@ static int read_job(sqlite3_stmt *st, bool with_spec, hc_job *out,
     out->progress.eta_s = sqlite3_column_double(st, 19);
     out->progress.energy_rel_error = sqlite3_column_double(st, 20);
     out->checkpoint_step = sqlite3_column_int64(st, 21);
+    const char *ckey = (const char *)sqlite3_column_text(st, 22);
+    snprintf(out->canonical_key, sizeof out->canonical_key, "%s",
+             ckey ? ckey : "");
+    out->derived_from = sqlite3_column_int64(st, 23);
+    const char *scales = (const char *)sqlite3_column_text(st, 24);
+    snprintf(out->derived_scales, sizeof out->derived_scales, "%s",
+             scales ? scales : "");
     if (with_spec)
-        out->spec_json = hc__column_strdup(st, 22, &oom);
+        out->spec_json = hc__column_strdup(st, 25, &oom);
     if (oom) {
         hc_job_clear(out);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");

@@ -25,7 +25,8 @@
     "j.finished_us, j.spec_hash, j.cache, j.size, j.cached_from, "            \
     "j.error_code, j.error, j.steps, j.steps_total, j.fraction, j.t_us, "     \
     "j.steps_per_s, j.eta_s, j.energy_rel_error, "                            \
-    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1)"
+    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1), " \
+    "j.canonical_key, j.derived_from, j.derived_scales"
 #define HC__JOB_FROM " FROM jobs j JOIN users u ON u.id = j.owner_id "
 #define HC__USER_COLUMNS "id, name, admin, revoked, created_us"
 
@@ -143,12 +144,30 @@
     X(CURVE_GET,                                                              \
       "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")
 
+/* derived.c: jobs of one dimensionless system (issue 15). */
+#define HC__DERIVED_STATEMENTS(X)                                             \
+    X(JOB_CANONICAL_SET,                                                      \
+      "UPDATE jobs SET canonical_key = :canonical_key WHERE id = :id")        \
+    /* A source holds its own run: neither a cache hit nor derived. */        \
+    X(JOB_CANONICAL_SOURCE,                                                   \
+      "SELECT id FROM jobs WHERE canonical_key = :canonical_key"              \
+      " AND state = 'succeeded' AND cached_from IS NULL"                      \
+      " AND derived_from IS NULL AND id <> :id ORDER BY id DESC LIMIT 1")     \
+    X(JOB_CANONICAL_RUNNING,                                                  \
+      "SELECT id FROM jobs WHERE canonical_key = :canonical_key"              \
+      " AND state = 'running' AND derived_from IS NULL AND id <> :id"         \
+      " ORDER BY id LIMIT 1")                                                 \
+    X(JOB_DERIVED_SET,                                                        \
+      "UPDATE jobs SET derived_from = :from_id,"                              \
+      " derived_scales = :derived_scales WHERE id = :id AND state = 'running'")
+
 /* Every listed statement.  sweeps.c (HC__SWEEPS_STATEMENTS) and chunks.c
  * join here when they move to the idiom. */
 #define HC__STORE_STATEMENTS(X)                                               \
     HC__DB_STATEMENTS(X)                                                      \
     HC__USERS_STATEMENTS(X)                                                   \
-    HC__JOBS_STATEMENTS(X)
+    HC__JOBS_STATEMENTS(X)                                                    \
+    HC__DERIVED_STATEMENTS(X)
 
 typedef enum hc__stmt_id {
 #define HC__STMT_ENUM(name, sql) HC__STMT_##name,

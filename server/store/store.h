@@ -273,6 +273,11 @@ typedef struct hc_job {
                                    was asked to leave it out */
     hc_job_progress progress;
     int64_t checkpoint_step;    /* step of the stored checkpoint, or -1 */
+    char canonical_key[65];     /* hc_canonical_of's key, "" when none */
+    int64_t derived_from;       /* 0, or the job whose results this job's
+                                   rescale (-1 once hidden from a viewer
+                                   who does not own that job) */
+    char derived_scales[512];   /* JSON of the factors, "" unless derived */
 } hc_job;
 
 /* Free the strings of a job and zero it.  Accepts NULL. */
@@ -353,6 +358,22 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
                         const char *results_json, int error_code,
                         const char *error_message,
                         const hc_job_progress *progress, hc_error *err);
+
+/* Jobs of one dimensionless system (derived.c; issue 15).
+ * hc_store_job_canonical_set: record a job's canonical key (64 hex).
+ * hc_store_job_canonical_source: the newest succeeded job with that key
+ * that holds its own run (no cache hit, not derived), other than self_id,
+ * into *source_id, and the oldest such job that is running now into
+ * *running_id (0 when none of either).
+ * hc_store_job_derived_set: a running job is being served from from_id
+ * with these factors (JSON text); HC_STORE_ECONFLICT when not running. */
+int hc_store_job_canonical_set(hc_store *db, int64_t id, const char *key,
+                               hc_error *err);
+int hc_store_job_canonical_source(hc_store *db, const char *key,
+                                  int64_t self_id, int64_t *source_id,
+                                  int64_t *running_id, hc_error *err);
+int hc_store_job_derived_set(hc_store *db, int64_t id, int64_t from_id,
+                             const char *scales_json, hc_error *err);
 
 /* Store the curves of a finished analysis: name → JSON text
  * (hc_curve_to_json dumped).  Replaces curves of the same name. */

@@ -589,7 +589,7 @@ def test_spec_tables(exe, tmp):
           and "/record/every_us" in bud["fields"], bud)
     check(df["analysis_options"] == {
         "ke_interval_us": 100, "dct_window_us": 100000, "dct_cut_hz": 200,
-        "histogram_bins": 60, "rebound_fraction": 0.1},
+        "histogram_bins": 60, "rebound_fraction": 0.1, "sample_every_us": 1},
         df["analysis_options"])
     job = d.api("POST", "/v1/jobs", {"chain": {"n": 7}, "t_end_us": 300.0},
                 expect=201)

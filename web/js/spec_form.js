@@ -13,6 +13,7 @@ import { fmt } from './format.js';
 // reads which option and its default; a key not listed here shows as is).
 const OPTION_LABELS = {
   ke_interval_us: 'κ interval τ (µs)', histogram_bins: 'histogram bins', rebound_fraction: 'rebound fraction',
+  sample_every_us: 'analysis sampling interval (µs)',
   dct_window_us: 'DCT window (µs)', dct_cut_hz: 'DCT cut (Hz)',
 };
 
@@ -232,10 +233,14 @@ export function specForm(initial, tables) {
   auto.addEventListener('change', syncAuto);
   syncAuto();
 
-  // one input per option of an analysis, its default as the placeholder
-  const options = analyses.flatMap((a) => Object.keys(a.options || {}).map((k) => ({
-    key: k, input: numInput('/analysis_options/' + k, ao[k], { size: 7, placeholder: ph(a.options[k] ?? dao[k]) }),
-  })));
+  // one input per option (an option several analyses read, such as
+  // sample_every_us, once), its default as the placeholder
+  const seen = new Set();
+  const options = analyses.flatMap((a) => Object.keys(a.options || {})
+    .filter((k) => !seen.has(k) && seen.add(k))
+    .map((k) => ({
+      key: k, input: numInput('/analysis_options/' + k, ao[k], { size: 7, placeholder: ph(a.options[k] ?? dao[k]) }),
+    })));
   const cache = el('input', { type: 'checkbox', 'data-pointer': '/cache', checked: s.cache !== false });
 
   const node = el('div', { class: 'spec-form' },

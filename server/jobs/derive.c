@@ -1,0 +1,307 @@
+/* hertzchain — derived jobs: a job whose spec has the canonical form of a
+ * run that succeeded (include/hertzchain/canonical.h) is served from that
+ * run by exact rescaling instead of being integrated (issue 15).
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * What is guaranteed.  Equal canonical keys mean equal step counts, equal
+ * sample steps of every stored and analysed stream, and dimensionless
+ * parameters (mass, radius and prefactor ratios, kicks, dt/T, t_end/T,
+ * the analyses' options in units of T) equal to 10 significant digits.
+ * The derived job is therefore the source's discretisation of the
+ * requested system: the same number of steps per unit of its own time,
+ * samples at the same points of its trajectory, so it is exactly as fine
+ * and, up to the 5·10⁻¹⁰ of the key's rounding, as accurate as a direct
+ * run of its spec; its dt_us and every interval are the source's × the
+ * time factor (equal to the direct run's to that rounding).  It is NOT
+ * bit-identical to a direct run: the two integrate the same dimensionless
+ * equations with numbers of different magnitudes, so round-off differs
+ * (≈ 10⁻¹⁶ per step), which the chaos of a long run amplifies exactly as
+ * it amplifies any other round-off (a dt changed in its last digit); the
+ * derived values are the source's × factor, each one correctly rounded
+ * product.  Measured: tests/engine/test_canonical.c.
+ *
+ * When.  At pick time (worker_main): a queued job with a canonical key is
+ * derived if a succeeded job holding its own run has that key; deferred
+ * (parked) while a job of that key is being run, so that 18 materials ×
+ * 5 replicas of one system cost 5 runs, not 90; otherwise run.  A job
+ * that cannot be derived (its source deleted meanwhile, a read error) is
+ * run — running is always correct.  "cache": false opts out (no key).
+ *
+ * What is copied.  The source's results.json, curves and every stored
+ * stream, each number × the factor of its unit (hc_canonical_factor_of),
+ * into the derived job's own rows: the derived job owns its data (quota,
+ * deletion) and does not depend on the source afterwards.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <jansson.h>
+
+#include "hertzchain/canonical.h"
+#include "hertzchain/system.h"
+#include "jobs/jobs_internal.h"
+#include "json/derive_json.h"
+#include "json/json_build.h"
+#include "json/spec_json.h"
+
+#define DERIVE_CHUNK_ROWS 4096
+
+hc__pick hc__derive_decide(hc__worker *w, int64_t id, int64_t *source)
+{
+    *source = 0;
+    hc_job job;
+    hc_error err;
+    hc_error_clear(&err);
+    if (hc_store_job_get(w->db, id, false, &job, &err) != HC_OK)
+        return HC__PICK_RUN;
+    char key[65];
+    snprintf(key, sizeof key, "%s", job.canonical_key);
+    bool queued = job.state == HC_JOB_QUEUED;
+    hc_job_clear(&job);
+    if (!queued || strlen(key) != 64)
+        return HC__PICK_RUN;
+    int64_t src = 0, running = 0;
+    if (hc_store_job_canonical_source(w->db, key, id, &src, &running, &err) !=
+        HC_OK)
+        return HC__PICK_RUN;
+    if (src > 0) {
+        *source = src;
+        return HC__PICK_DERIVE;
+    }
+    /* Being run by another worker (the database may not say so yet: the
+     * runner marks it running a moment after the pick). */
+    hc_pool *pool = w->pool;
+    pthread_mutex_lock(&pool->mu);
+    bool busy = running > 0;
+    for (size_t i = 0; i < pool->nlive && !busy; i++)
+        busy = pool->live[i].id != id && pool->live[i].state == HC_JOB_RUNNING &&
+               strcmp(pool->live[i].canon, key) == 0;
+    if (!busy) {
+        hc__live *e = hc__live_find(pool, id);
+        if (e)
+            memcpy(e->canon, key, sizeof e->canon);
+    }
+    pthread_mutex_unlock(&pool->mu);
+    return busy ? HC__PICK_DEFER : HC__PICK_RUN;
+}
+
+/* The spec of a stored job, parsed (malloc'ed), and its canonical form. */
+static hc_spec *job_spec(const hc_job *job, hc_canonical *canon, hc_error *err)
+{
+    hc_spec *spec = malloc(sizeof *spec);
+    if (!spec) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a spec");
+        return NULL;
+    }
+    if (!job->spec_json ||
+        hc_spec_from_text(job->spec_json, strlen(job->spec_json), spec, err) !=
+            HC_OK ||
+        hc_canonical_of(spec, canon, err) != HC_OK) {
+        free(spec);
+        return NULL;
+    }
+    return spec;
+}
+
+/* JSON text of a rescaled copy; NULL with err filled. */
+static char *rescaled_text(const char *src_text, bool curve,
+                           const hc_canonical_factors *f, const hc_spec *spec,
+                           const hc_system *sys, hc_error *err)
+{
+    json_error_t jerr;
+    json_t *doc = json_loads(src_text, 0, &jerr);
+    json_t *out = NULL;
+    if (doc)
+        out = curve ? hc_curve_rescale(doc, f, NULL)
+                    : hc_results_rescale(doc, f, spec, sys, NULL);
+    char *text = out ? hc__json_dumps_shortest(out, JSON_COMPACT) : NULL;
+    json_decref(out);
+    json_decref(doc);
+    if (!text)
+        hc_error_set(err, HC_ENOMEM, NULL, "cannot rescale the source's %s",
+                     curve ? "curve" : "results");
+    return text;
+}
+
+/* Every stored stream of source into id, each column × its factor; rows
+ * are read on their own connection rd (the writes go through db). */
+static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
+                        const hc_canonical_factors *f, hc_error *err)
+{
+    int rc = HC_OK;
+    for (int s = 0; s < HC_STORE_STREAM_COUNT && rc == HC_OK; s++) {
+        hc_error e2;
+        hc_store_reader *r = hc_store_reader_open(rd, source, s, -INFINITY,
+                                                  INFINITY, 0, false, &e2);
+        if (!r)
+            continue;   /* never declared: the job did not store it */
+        const hc_store_rows *info = hc_store_reader_info(r);
+        size_t ncols = info->ncols;
+        double *factor = malloc(ncols * sizeof *factor);
+        int64_t *steps = malloc(DERIVE_CHUNK_ROWS * sizeof *steps);
+        double *data = malloc(DERIVE_CHUNK_ROWS * ncols * sizeof *data);
+        if (!factor || !steps || !data) {
+            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        } else {
+            for (size_t c = 0; c < ncols; c++)
+                factor[c] = hc_canonical_factor_of(info->columns[c], f, NULL);
+            rc = hc_store_stream_declare(db, id, s,
+                                         (const char *const *)info->columns,
+                                         ncols, err);
+        }
+        hc_store_reader_close(r);
+        hc_store_cursor *cur = rc == HC_OK ? hc_store_cursor_new(rd, source, s, err)
+                                           : NULL;
+        if (rc == HC_OK && !cur)
+            rc = err->code ? err->code : HC_EIO;
+        size_t nrows = 0;
+        while (rc == HC_OK) {
+            int64_t step;
+            const double *row;
+            size_t nc;
+            if ((rc = hc_store_cursor_next(cur, &step, &row, &nc, err)) != HC_OK)
+                break;
+            if (row && nc != ncols) {
+                rc = hc_error_set(err, HC_EINTERNAL, NULL,
+                                  "stream %d: a row of %zu columns, %zu declared",
+                                  s, nc, ncols);
+                break;
+            }
+            if (row) {
+                steps[nrows] = step;
+                for (size_t c = 0; c < ncols; c++)
+                    data[nrows * ncols + c] = row[c] * factor[c];
+                nrows++;
+            }
+            if (nrows > 0 && (!row || nrows == DERIVE_CHUNK_ROWS)) {
+                hc_store_chunk ch = {s, ncols, nrows, steps, data};
+                rc = hc_store_append(db, id, &ch, 1, NULL, err);
+                nrows = 0;
+            }
+            if (!row)
+                break;
+        }
+        hc_store_cursor_free(cur);
+        free(factor);
+        free(steps);
+        free(data);
+    }
+    return rc;
+}
+
+/* Everything but the final transition; HC_OK or the failure. */
+static int derive(hc__worker *w, int64_t id, int64_t source, const hc_job *job,
+                  const hc_job *src, char **results, hc_error *err)
+{
+    hc_canonical cj, cs;
+    hc_spec *sj = job_spec(job, &cj, err);
+    hc_spec *ss = sj ? job_spec(src, &cs, err) : NULL;
+    hc_system *sys = ss ? hc_system_new(sj, err) : NULL;
+    hc_store *rd = NULL;
+    char *src_results = NULL, **names = NULL, *scales = NULL;
+    size_t nnames = 0;
+    int rc = sys ? HC_OK : (err->code ? err->code : HC_EINVAL);
+    if (rc == HC_OK && (!cj.defined || !cs.defined || strcmp(cj.key, cs.key) != 0))
+        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
+                          "job %lld is not of job %lld's system", (long long)id,
+                          (long long)source);
+    hc_canonical_factors f;
+    if (rc == HC_OK)
+        hc_canonical_factors_between(&cs.scales, &cj.scales, &f);
+    if (rc == HC_OK && !(rd = hc_store_open(w->pool->db_path, err)))
+        rc = err->code ? err->code : HC_EIO;
+    if (rc == HC_OK)
+        rc = hc_store_results_get(rd, source, &src_results, err);
+    if (rc == HC_OK && !(*results = rescaled_text(src_results, false, &f, sj,
+                                                  sys, err)))
+        rc = err->code;
+    if (rc == HC_OK)
+        rc = hc_store_curve_list(rd, source, &names, &nnames, err);
+    for (size_t i = 0; i < nnames && rc == HC_OK; i++) {
+        char *ct = NULL, *out = NULL;
+        rc = hc_store_curve_get(rd, source, names[i], &ct, err);
+        if (rc == HC_OK && !(out = rescaled_text(ct, true, &f, sj, sys, err)))
+            rc = err->code;
+        if (rc == HC_OK)
+            rc = hc_store_curve_put(w->db, id, names[i], out, err);
+        free(ct);
+        free(out);
+    }
+    if (rc == HC_OK)
+        rc = copy_streams(w->db, rd, id, source, &f, err);
+    if (rc == HC_OK) {
+        json_t *fj = hc_canonical_factors_to_json(&f);
+        scales = fj ? hc__json_dumps_shortest(fj, JSON_COMPACT) : NULL;
+        json_decref(fj);
+        rc = scales ? hc_store_job_derived_set(w->db, id, source, scales, err)
+                    : hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    }
+    free(scales);
+    hc_store_names_free(names, nnames);
+    free(src_results);
+    hc_store_close(rd);
+    hc_system_free(sys);
+    free(ss);
+    free(sj);
+    return rc;
+}
+
+bool hc__derive_job(hc__worker *w, int64_t id, int64_t source)
+{
+    hc_pool *pool = w->pool;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_job job, src;
+    memset(&job, 0, sizeof job);
+    memset(&src, 0, sizeof src);
+    char *results = NULL;
+    bool done = false;
+    struct timespec cpu0;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
+    if (hc_store_job_get(w->db, id, true, &job, &err) != HC_OK ||
+        hc_store_job_get(w->db, source, true, &src, &err) != HC_OK ||
+        job.state != HC_JOB_QUEUED || src.state != HC_JOB_SUCCEEDED ||
+        hc_store_job_start(w->db, id, &err) != HC_OK)
+        goto out;
+    int rc = derive(w, id, source, &job, &src, &results, &err);
+    if (rc == HC_OK) {
+        hc_job_progress p = src.progress;
+        p.fraction = 1.0;
+        p.steps_per_s = 0;
+        p.eta_s = 0;
+        json_t *r = json_loads(results, 0, NULL);
+        p.t_us = json_number_value(json_object_get(r, "t_end_us"));
+        json_decref(r);
+        rc = hc_store_job_finish(w->db, id, HC_JOB_SUCCEEDED, results, 0, NULL,
+                                 &p, &err);
+    }
+    if (rc == HC_OK) {
+        done = true;
+        pthread_mutex_lock(&pool->mu);
+        pool->counters.jobs_succeeded++;
+        hc__live_remove(pool, id);
+        pthread_mutex_unlock(&pool->mu);
+        struct timespec cpu1;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+        double cpu = (double)(cpu1.tv_sec - cpu0.tv_sec) +
+                     1e-9 * (double)(cpu1.tv_nsec - cpu0.tv_nsec);
+        hc_error cerr;
+        hc_store_job_add_cpu(w->db, id, cpu, &cerr);
+    } else {
+        /* Back to the queue's state, everything it wrote goes when the
+         * runner starts it from scratch (hc_store_truncate). */
+        fprintf(stderr, "hertzchaind: job %lld: not derived from job %lld (%s); "
+                "running it\n", (long long)id, (long long)source, err.message);
+        hc_error e2;
+        hc_store_job_requeue(w->db, id, &e2);
+    }
+out:
+    free(results);
+    hc_job_clear(&job);
+    hc_job_clear(&src);
+    return done;
+}

@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+# Benchmark: the paper's seven scenes (GET /v1/scenes) run through the real
+# daemon with 2 workers, one scene after the other, each as
+# POST /v1/sweeps {"scene": NAME} (a single-spec scene is a one-point
+# sweep), waiting for every run.  Prints each scene's wall time, runs, how
+# many ran and how many were served from the cache or derived from a run of
+# the same dimensionless system (issue 15), and the total.
+#
+#   scenes_bench.py HERTZCHAIND [--workers 2] [--before SECONDS] [SCENE ...]
+#
+# --before: a total measured earlier (e.g. at the scenes' previous
+# settings) to print the ratio against.  The machine load (1-minute load
+# average) is printed at the start and the end: the figure is a wall time
+# on a shared machine.
+#
+# Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                "..", "daemon"))
+from e2e_util import Daemon, Failure  # noqa: E402
+
+SCENES = ["reference-dw19", "wall-softness", "homogeneous-materials",
+          "chain-length-dw19", "chain-length-homogeneous", "toy-n39", "toy-n40"]
+
+
+def load():
+    with open("/proc/loadavg") as f:
+        return f.read().split()[0]
+
+
+def run_scene(d, name, timeout=3600):
+    t0 = time.time()
+    sw = d.api("POST", "/v1/sweeps", {"scene": name}, expect=201)
+    deadline = t0 + timeout
+    while True:
+        sw = d.api("GET", "/v1/sweeps/%d" % sw["id"])
+        if sw["state"] not in ("queued", "running", "cancelling"):
+            break
+        if time.time() > deadline:
+            raise Failure("scene %s not done in %d s" % (name, timeout))
+        time.sleep(0.05)
+    wall = time.time() - t0
+    ran = cached = derived = 0
+    for p in sw["points"]:
+        for r in p["runs"]:
+            if r["job_id"] is None:
+                continue
+            job = d.api("GET", "/v1/jobs/%d" % r["job_id"])
+            if job.get("derived"):
+                derived += 1
+            elif job.get("cached"):
+                cached += 1
+            else:
+                ran += 1
+    return wall, sw["state"], sw["n_runs"], ran, cached, derived
+
+
+def main():
+    args = sys.argv[1:]
+    if not args:
+        print(__doc__)
+        return 2
+    exe = args.pop(0)
+    workers, before, names = 2, None, []
+    while args:
+        a = args.pop(0)
+        if a == "--workers":
+            workers = int(args.pop(0))
+        elif a == "--before":
+            before = float(args.pop(0))
+        else:
+            names.append(a)
+    names = names or SCENES
+    tmp = tempfile.mkdtemp(prefix="hc-scenes-bench-")
+    d = Daemon(exe, tmp, workers=workers).start()
+    print("scenes_bench: %d workers, load average at start %s" % (workers, load()))
+    print("\n| scene | runs | ran | cached | derived | state | wall (s) |")
+    print("|---|---|---|---|---|---|---|")
+    total = 0.0
+    ok = True
+    try:
+        for name in names:
+            wall, state, n, ran, cached, derived = run_scene(d, name)
+            total += wall
+            ok = ok and state == "succeeded"
+            print("| %s | %d | %d | %d | %d | %s | %.1f |"
+                  % (name, n, ran, cached, derived, state, wall))
+            sys.stdout.flush()
+    finally:
+        d.stop()
+    print("\ntotal wall time of the %d scenes: %.1f s (load average at end %s)"
+          % (len(names), total, load()))
+    if before:
+        print("before: %.1f s; now / before = %.3f" % (before, total / before))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

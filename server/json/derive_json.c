@@ -62,8 +62,21 @@ static double factor_for(const char *key, double parent,
 
 /* Deep copy of v with its numbers × factor (objects' members by their own
  * keys); NULL when out of memory. */
+static json_t *scaled_in(const json_t *v, double factor, bool known,
+                         bool unit_parent, const hc_canonical_factors *f,
+                         size_t *unknown);
+
 static json_t *scaled(const json_t *v, double factor, bool known,
                       const hc_canonical_factors *f, size_t *unknown)
+{
+    return scaled_in(v, factor, known, false, f, unknown);
+}
+
+/* unit_parent: v is the value of a key with a unit ("intervals_us"):
+ * members without one of their own ("series") are in that unit. */
+static json_t *scaled_in(const json_t *v, double factor, bool known,
+                         bool unit_parent, const hc_canonical_factors *f,
+                         size_t *unknown)
 {
     if (json_is_real(v)) {
         if (!known && unknown)
@@ -96,13 +109,20 @@ static json_t *scaled(const json_t *v, double factor, bool known,
         json_object_foreach((json_t *)hc__unconst(v), k, m) {
             bool kk;
             double fk = factor_for(k, factor, f, &kk);
-            /* An object under a key without a unit ("left", "erfc_fit")
-             * is a section: its members speak for themselves. */
-            if (!kk && (json_is_object(m) || json_is_array(m))) {
+            bool unit = kk && !statistic(k);
+            if (!kk && unit_parent) {
+                kk = true;
+                fk = factor;
+            } else if (!kk && (json_is_object(m) || json_is_array(m))) {
+                /* An object under a key without a unit ("left",
+                 * "erfc_fit") is a section: its members speak for
+                 * themselves. */
                 kk = true;
                 fk = 1.0;
             }
-            hc__json_set(&ok, o, k, scaled(m, fk, kk, f, unknown));
+            hc__json_set(&ok, o, k,
+                         scaled_in(m, fk, kk, unit && json_is_object(m), f,
+                                   unknown));
         }
         return hc__json_built(o, ok);
     }

@@ -53,3 +53,12 @@ exe = executable('test_analysis_honest_runs', 'test_honest_runs.c',
   dependencies : [hc_analysis_dep, hc_test_util_dep, cmocka_dep, m_dep, thread_dep])
 test('analysis_honest_runs', exe, protocol : 'tap', env : cmocka_env,
   suite : 'analysis', timeout : 600)
+
+# The dimensionless canonical form and derived results (issue 15): derived
+# K(t) against a direct run within 2x its discretisation error, one form for
+# the 18 homogeneous materials, T ~ (rho D)^(2/5), every result's unit.
+exe = executable('test_analysis_canonical', 'test_canonical.c',
+  dependencies : [hc_analysis_dep, hc_json_dep, hc_test_util_dep, cmocka_dep,
+                  jansson_dep, m_dep, thread_dep])
+test('analysis_canonical', exe, protocol : 'tap', env : cmocka_env,
+  suite : 'analysis', timeout : 300)

@@ -5,7 +5,7 @@
 if python3.found()
   foreach t : [['e2e_api', 240], ['e2e_crash', 300], ['e2e_load', 300],
                ['e2e_example', 300], ['e2e_connections', 240],
-               ['e2e_storage', 300]]
+               ['e2e_storage', 300], ['e2e_derived', 300]]
     test(t[0], python3,
       args : [files(t[0] + '.py'), hertzchaind],
       suite : 'e2e',

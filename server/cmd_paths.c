@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include "cmd_paths.h"
+#include "common/exit_codes.h"
+#include "store/store.h"
 
 /* "$VAR/rest" when VAR is set and absolute, else "$HOME/fallback/rest". */
 static bool xdg_path(const char *var, const char *fallback, const char *rest,
@@ -146,4 +148,37 @@ int hc__write_token_file(const char *path, const char *token)
                 strerror(errno));
     unlink(tmp);
     return rc;
+}
+
+hc_store *hc__open_command_db(const char *cmd, const char *db_arg, bool init,
+                              char *path, size_t len, int *exit_code)
+{
+    *exit_code = HC_EXIT_USAGE;
+    if (db_arg) {
+        if ((size_t)snprintf(path, len, "%s", db_arg) >= len) {
+            fprintf(stderr, "hertzchaind %s: --db: path too long\n", cmd);
+            return NULL;
+        }
+    } else if (!hc__default_db_path(path, len)) {
+        return NULL;
+    }
+    hc_error err;
+    hc_error_clear(&err);
+    bool is_new = false;
+    if (hc_store_check_file(path,
+                            init ? HC_STORE_FILE_INIT
+                                 : db_arg ? HC_STORE_FILE_EXISTING
+                                          : HC_STORE_FILE_OR_NEW,
+                            &is_new, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind %s: %s\n", cmd, err.message);
+        *exit_code = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_IO;
+        return NULL;
+    }
+    *exit_code = HC_EXIT_IO;
+    if (is_new && !hc__make_parent_dirs(path))
+        return NULL;
+    hc_store *db = hc_store_open(path, &err);
+    if (!db)
+        fprintf(stderr, "hertzchaind %s: %s: %s\n", cmd, path, err.message);
+    return db;
 }

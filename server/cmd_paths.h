@@ -15,6 +15,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+typedef struct hc_store hc_store;
+
 /* The default database path into buf; false (with a message on stderr)
  * when neither XDG_DATA_HOME nor HOME is set or the path is too long. */
 bool hc__default_db_path(char *buf, size_t len);
@@ -37,5 +39,15 @@ bool hc__server_token_file_path(const char *url, char *buf, size_t len);
  * all, and never over an existing file.  1 written, 0 the file existed
  * (left as it was), -1 error (message on stderr). */
 int hc__write_token_file(const char *path, const char *token);
+
+/* Open the database an offline command works on (`user`, `token`,
+ * `prune`, …), by the same rule as `serve`: an explicit --db PATH
+ * (db_arg) must already hold a hertzchain database — a typo never makes
+ * a new, empty one — unless init (the command's own --init) asks for a
+ * new one; the default path may be created.  The path opened goes into
+ * path (len bytes).  NULL with the message on stderr (prefixed
+ * "hertzchaind CMD: ") and *exit_code set. */
+hc_store *hc__open_command_db(const char *cmd, const char *db_arg, bool init,
+                              char *path, size_t len, int *exit_code);
 
 #endif

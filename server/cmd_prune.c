@@ -100,19 +100,15 @@ int hc_cmd_prune(int argc, char **argv)
         prune_usage(stderr);
         return HC_EXIT_USAGE;
     }
+    int code;
     char path[4096];
-    if (db_arg)
-        snprintf(path, sizeof path, "%s", db_arg);
-    else if (!hc__default_db_path(path, sizeof path))
-        return HC_EXIT_USAGE;
+    hc_store *db = hc__open_command_db("prune", db_arg, false, path,
+                                       sizeof path, &code);
+    if (!db)
+        return code;
     hc_error err;
     hc_error_clear(&err);
-    hc_store *db = hc_store_open(path, &err);
-    if (!db) {
-        fprintf(stderr, "hertzchaind prune: %s: %s\n", path, err.message);
-        return HC_EXIT_IO;
-    }
-    int code = HC_EXIT_IO;
+    code = HC_EXIT_IO;
     long long before = file_size(path);
     int64_t stored0 = 0, stored1 = 0;
     int64_t *ids = NULL;

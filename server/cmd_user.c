@@ -20,7 +20,7 @@
 static void user_usage(FILE *out)
 {
     fprintf(out,
-            "usage: hertzchaind user add NAME [--admin] [--db PATH]\n"
+            "usage: hertzchaind user add NAME [--admin] [--db PATH [--init]]\n"
             "       hertzchaind user list [--db PATH]\n"
             "       hertzchaind user revoke NAME [--db PATH]\n"
             "       hertzchaind user quota NAME --storage-gb GB|default "
@@ -35,13 +35,17 @@ static void user_usage(FILE *out)
             "user at once.\n"
             "quota sets the user's storage quota (GB = 2^30 bytes; default: "
             "the daemon's\n"
-            "--storage-quota-gb); list shows what each user stores.\n");
+            "--storage-quota-gb); list shows what each user stores.\n"
+            "An explicit --db must name an existing database; user add "
+            "--init makes a new\n"
+            "one there (the default path is made when missing).\n");
 }
 
 typedef struct user_args {
     const char *name;   /* the NAME operand, or NULL */
     const char *db;
     bool admin;
+    bool init;          /* add: --init, a new database at --db */
     const char *storage_gb; /* quota: the --storage-gb value */
 } user_args;
 
@@ -56,6 +60,8 @@ static int parse(int argc, char **argv, int first, bool want_name,
             return HC_EXIT_OK;
         } else if (strcmp(argv[i], "--admin") == 0 && allow_admin) {
             a->admin = true;
+        } else if (strcmp(argv[i], "--init") == 0 && allow_admin) {
+            a->init = true;   /* allow_admin: only `user add` */
         } else if (strcmp(argv[i], "--storage-gb") == 0 &&
                    strcmp(argv[first - 1], "quota") == 0) {
             if (i + 1 >= argc) {
@@ -86,24 +92,6 @@ static int parse(int argc, char **argv, int first, bool want_name,
         return HC_EXIT_USAGE;
     }
     return -1;
-}
-
-/* Open the database of a (its --db or the default); NULL with a message. */
-static hc_store *open_db(const user_args *a)
-{
-    char path[4096];
-    if (a->db)
-        snprintf(path, sizeof path, "%s", a->db);
-    else if (!hc__default_db_path(path, sizeof path))
-        return NULL;
-    if (!hc__make_parent_dirs(path))
-        return NULL;
-    hc_error err;
-    hc_error_clear(&err);
-    hc_store *db = hc_store_open(path, &err);
-    if (!db)
-        fprintf(stderr, "hertzchaind: %s: %s\n", path, err.message);
-    return db;
 }
 
 /* Exit code for a failed store call, with its message on stderr. */
@@ -161,10 +149,13 @@ static int run(const char *what, hc_store *db, const user_args *a)
             printf("%s: storage quota %s GB (%lld bytes)\n", a->name,
                    a->storage_gb, (long long)bytes);
     } else if (strcmp(what, "revoke") == 0) {
-        rc = hc_store_user_revoke(db, a->name, &u, &err);
+        int64_t cancelled = 0;
+        rc = hc_store_user_revoke(db, a->name, &u, &cancelled, &err);
         if (rc != HC_OK)
             return report(&err, rc);
-        printf("revoked %s: its tokens no longer work\n", u.name);
+        printf("revoked %s: its tokens no longer work; %lld queued job%s "
+               "cancelled, running ones stop at their next checkpoint\n",
+               u.name, (long long)cancelled, cancelled == 1 ? "" : "s");
     } else {
         hc_user *users = NULL;
         size_t n = 0;
@@ -202,9 +193,17 @@ static int user_command(const char *what, int argc, char **argv, int first,
     int rc = parse(argc, argv, first, want_name, allow_admin, &a);
     if (rc >= 0)
         return rc;
-    hc_store *db = open_db(&a);
+    char path[4096];
+    if (a.init && !a.db) {
+        fprintf(stderr, "hertzchaind user add: --init needs --db PATH (the "
+                        "default database is made when missing)\n");
+        return HC_EXIT_USAGE;
+    }
+    hc_store *db = hc__open_command_db(strcmp(what, "token") == 0 ? "token"
+                                                                  : "user",
+                                       a.db, a.init, path, sizeof path, &rc);
     if (!db)
-        return HC_EXIT_IO;
+        return rc;
     rc = run(what, db, &a);
     hc_store_close(db);
     return rc;

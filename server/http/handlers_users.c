@@ -147,33 +147,9 @@ enum MHD_Result hc__handle_user_revoke(hc__request *rq)
     hc_user u;
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_user_revoke(rq->db, rq->name, &u, &err);
-    if (rc != HC_OK)
-        return hc__reply_store_error(rq, rc, &err);
-    /* A revoked user's work stops with their access: their queued jobs
-     * are cancelled and their running ones stop at the next progress
-     * call (keeping the rows so far), as a cancel by themselves would. */
     int64_t cancelled = 0;
-    for (int pass = 0; pass < 2 && rc == HC_OK; pass++) {
-        hc_job_filter f = {.owner_id = u.id,
-                           .state = pass == 0 ? HC_JOB_QUEUED : HC_JOB_RUNNING,
-                           .limit = 200};
-        do {
-            hc_job *jobs = NULL;
-            size_t count = 0;
-            int64_t next = 0;
-            rc = hc_store_job_list(rq->db, &f, &jobs, &count, &next, &err);
-            for (size_t i = 0; rc == HC_OK && i < count; i++) {
-                rc = hc_pool_cancel(rq->srv->pool, rq->db, jobs[i].id, &err);
-                if (rc == HC_STORE_ENOTFOUND)
-                    rc = HC_OK;   /* deleted meanwhile */
-                else if (rc == HC_OK)
-                    cancelled++;
-            }
-            hc_job_list_free(jobs, count);
-            f.cursor = next;
-        } while (rc == HC_OK && f.cursor);
-    }
+    int rc = hc_pool_user_revoke(rq->srv->pool, rq->db, rq->name, &u,
+                                 &cancelled, &err);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     json_t *doc = user_to_json(&u);

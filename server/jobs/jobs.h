@@ -123,6 +123,14 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
 int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id,
                    hc_error *err);
 
+/* Revoke user name (the admin check is the caller's): its tokens stop
+ * working and its queued jobs are cancelled, in one transaction
+ * (hc_store_user_revoke); then its running jobs are flagged as
+ * hc_pool_cancel does.  *out (may be NULL) receives the user, *cancelled
+ * (may be NULL) the number of jobs cancelled or flagged. */
+int hc_pool_user_revoke(hc_pool *pool, hc_store *db, const char *name,
+                        hc_user *out, int64_t *cancelled, hc_error *err);
+
 /* Live view of a job the pool holds in memory (queued or running). */
 typedef struct hc_job_live {
     int64_t job_id;

@@ -39,6 +39,9 @@ int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
 bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
 /* Remove a queued id (a cancel); false when it is not queued. */
 bool hc__sched_remove(hc__sched *s, int64_t id);
+/* Remove one queued id of owner into *id (the newest); false when the
+ * owner has none left. */
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */

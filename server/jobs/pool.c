@@ -486,6 +486,50 @@ int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id, hc_error *err)
     return rc;
 }
 
+int hc_pool_user_revoke(hc_pool *pool, hc_store *db, const char *name,
+                        hc_user *out, int64_t *cancelled, hc_error *err)
+{
+    hc_user u;
+    int64_t n = 0;
+    int rc = hc_store_user_revoke(db, name, &u, &n, err);
+    if (rc != HC_OK)
+        return rc;
+    /* The queued ones are 'cancelled' in the database now: out of the
+     * in-memory queue with them (one the queue missed would be skipped by
+     * the runner anyway: it starts only jobs still queued).  The running
+     * ones stop at their next progress call, keeping their rows, as a
+     * cancel by their owner would. */
+    pthread_mutex_lock(&pool->mu);
+    int64_t id;
+    while (hc__sched_take_owner(&pool->sched, u.id, &id)) {
+        hc__live_remove(pool, id);
+        pool->counters.jobs_cancelled++;
+    }
+    pthread_mutex_unlock(&pool->mu);
+    hc_job_filter f = {.owner_id = u.id, .state = HC_JOB_RUNNING,
+                       .limit = 200};
+    do {
+        hc_job *jobs = NULL;
+        size_t count = 0;
+        int64_t next = 0;
+        rc = hc_store_job_list(db, &f, &jobs, &count, &next, err);
+        for (size_t i = 0; rc == HC_OK && i < count; i++) {
+            rc = hc_pool_cancel(pool, db, jobs[i].id, err);
+            if (rc == HC_STORE_ENOTFOUND)
+                rc = HC_OK;   /* deleted meanwhile */
+            else if (rc == HC_OK)
+                n++;
+        }
+        hc_job_list_free(jobs, count);
+        f.cursor = next;
+    } while (rc == HC_OK && f.cursor);
+    if (out)
+        *out = u;
+    if (cancelled)
+        *cancelled = n;
+    return rc;
+}
+
 /* Copy a live entry into the public view. */
 static void live_view(const hc__live *e, hc_job_live *out)
 {

@@ -432,6 +432,18 @@ static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
             c->stopped = true;
             return 1;
         }
+        /* A revoke made by another process (`hertzchaind user revoke` on
+         * the served database) reaches the running job here, within one
+         * checkpoint interval; the daemon's own revoke flags it at once. */
+        bool revoked = false;
+        hc_error rerr;
+        if (hc_store_job_owner_revoked(c->db, c->id, &revoked, &rerr) == HC_OK
+            && revoked) {
+            fprintf(stderr, "hertzchaind: job %lld: owner revoked; "
+                            "cancelled\n", (long long)c->id);
+            c->cancelled = true;
+            return 1;
+        }
     }
     /* Keep progress calls near hz whatever this machine's speed: the call
      * points do not affect the trajectory (sim.h), so the engine may be

@@ -128,3 +128,18 @@ bool hc__sched_remove(hc__sched *s, int64_t id)
     }
     return false;
 }
+
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id)
+{
+    for (size_t o = 0; o < s->nowners; o++) {
+        hc__owner_queue *q = &s->owners[o];
+        if (q->owner != owner || q->len == 0)
+            continue;
+        *id = q->ids[q->head + q->len - 1];
+        if (--q->len == 0)
+            q->head = 0;
+        s->total--;
+        return true;
+    }
+    return false;
+}

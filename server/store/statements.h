@@ -60,6 +60,12 @@
       "INSERT INTO tokens(user_id, hash, created_us)"                         \
       " VALUES (:user_id, :hash, :now_us)")                                   \
     X(TOKENS_DELETE, "DELETE FROM tokens WHERE user_id = :user_id")           \
+    X(USER_JOBS_CANCEL_QUEUED,                                                \
+      "UPDATE jobs SET state = 'cancelled', finished_us = :now_us"            \
+      " WHERE owner_id = :owner_id AND state = 'queued'")                     \
+    X(JOB_OWNER_REVOKED,                                                      \
+      "SELECT u.revoked FROM jobs j JOIN users u ON u.id = j.owner_id"        \
+      " WHERE j.id = :id")                                                    \
     X(TOKEN_AUTHENTICATE,                                                     \
       "SELECT u.id, u.name, u.admin, u.revoked, u.created_us"                 \
       " FROM tokens t JOIN users u ON u.id = t.user_id"                       \

@@ -194,12 +194,23 @@ int hc_store_user_get_by_id(hc_store *db, int64_t id, hc_user *out,
 int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
                        hc_error *err);
 
-/* Revoke a user: the user is marked revoked and every token of it is
- * deleted, so they stop working at once.  Its jobs stay (queued ones still
- * run).  out (may be NULL) receives the updated row.  HC_STORE_ENOTFOUND
- * when missing; revoking a revoked user is not an error. */
+/* Revoke a user, in one transaction: the user is marked revoked, every
+ * token of it is deleted (so they stop working at once) and every queued
+ * job of it is cancelled (*queued_cancelled, may be NULL, counts them).
+ * Jobs already running are the caller's to stop: a daemon's pool through
+ * hc_pool_user_revoke, and every runner checks hc_store_job_owner_revoked
+ * at its checkpoints, so a revoke made by another process (`hertzchaind
+ * user revoke`) stops them too.  Stored jobs and rows stay.  out (may be
+ * NULL) receives the updated row.  HC_STORE_ENOTFOUND when missing;
+ * revoking a revoked user is not an error. */
 int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
+                         int64_t *queued_cancelled,
                          hc_error *err);
+
+/* *revoked: whether job id's owner is revoked (HC_STORE_ENOTFOUND when the
+ * job is gone).  A read, cheap enough for every checkpoint. */
+int hc_store_job_owner_revoked(hc_store *db, int64_t id, bool *revoked,
+                               hc_error *err);
 
 /* Issue another token for a user (the old ones keep working).
  * HC_STORE_ENOTFOUND when missing, HC_STORE_ECONFLICT when revoked. */

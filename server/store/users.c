@@ -264,8 +264,10 @@ int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
 }
 
 int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
-                         hc_error *err)
+                         int64_t *queued_cancelled, hc_error *err)
 {
+    if (queued_cancelled)
+        *queued_cancelled = 0;
     if (!name)
         return hc_error_set(err, HC_EINVAL, "/name", "/name: missing");
     int rc = hc__begin(db, err);
@@ -284,7 +286,15 @@ int hc_store_user_revoke(hc_store *db, const char *name, hc_user *out,
     hc__q_i64(&q, ":user_id", user.id);
     if ((rc = hc__q_exec(&q, "delete tokens")) != HC_OK)
         goto fail;
+    hc__q_open(&q, db, HC__STMT_USER_JOBS_CANCEL_QUEUED, err);
+    hc__q_i64(&q, ":owner_id", user.id);
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    if ((rc = hc__q_exec(&q, "cancel the revoked user's queued jobs")) != HC_OK)
+        goto fail;
+    int64_t cancelled = sqlite3_changes(db->db);
     rc = hc__commit(db, err);
+    if (rc == HC_OK && queued_cancelled)
+        *queued_cancelled = cancelled;
     if (rc == HC_OK && out) {
         user.revoked = true;
         *out = user;
@@ -381,5 +391,28 @@ int hc_store_bootstrap(hc_store *db, const char *admin_name, bool *created,
 
 fail:
     hc__rollback(db);
+    return rc;
+}
+
+int hc_store_job_owner_revoked(hc_store *db, int64_t id, bool *revoked,
+                               hc_error *err)
+{
+    *revoked = false;
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_JOB_OWNER_REVOKED, err);
+    hc__q_i64(&q, ":id", id);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st);
+    if (step == SQLITE_ROW)
+        *revoked = sqlite3_column_int(q.st, 0) != 0;
+    else if (step == SQLITE_DONE)
+        rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "job %lld not found",
+                          (long long)id);
+    else
+        rc = hc__sql_error(db, "read the job's owner", err);
+    sqlite3_reset(q.st);
     return rc;
 }

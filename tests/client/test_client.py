@@ -952,7 +952,16 @@ class ServerTest(unittest.TestCase):
         # The same columns in the same order as `hertzchaind user list`
         # (issue 16), asked of the daemon on a database of its own.
         other = os.path.join(self.tmp, "users-only.db")
+        # A --db that names nothing is a usage error (a typo never makes
+        # an empty database) until --init asks for one.
         add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other],
+                             capture_output=True, text=True, env=self.env,
+                             timeout=60)
+        self.assertEqual(add.returncode, 2, add.stderr)
+        self.assertIn(other, add.stderr)
+        self.assertFalse(os.path.exists(other))
+        add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other,
+                              "--init"],
                              capture_output=True, text=True, env=self.env,
                              timeout=60)
         self.assertEqual(add.returncode, 0, add.stderr)

@@ -114,6 +114,32 @@ def test_revoke_cancels_queued_and_running_jobs(exe, tmp):
     d.stop()
 
 
+def test_cli_revoke_reaches_the_running_daemon(exe, tmp):
+    # `hertzchaind user revoke` works on the database, not through the
+    # daemon: the queued job is cancelled in the revoke's transaction and
+    # the running one stops at its next checkpoint (every 1 s here).
+    d = Daemon(exe, tmp, workers=1, extra=["--checkpoint-every", "1"]).start()
+    carol = add_user(d, "carol")
+    long = spec(n=50, t_end_us=1e6, name="long", cache=False)
+    running = d.api("POST", "/v1/jobs", long, token=carol, expect=201)
+    d.wait_state(running["id"], ("running",), token=carol)
+    queued = d.api("POST", "/v1/jobs", dict(long, name="queued"),
+                   token=carol, expect=201)
+    out = subprocess.run([exe, "user", "revoke", "carol", "--db", d.db],
+                         capture_output=True, text=True, env=d.env(),
+                         timeout=30)
+    check(out.returncode == 0 and "1 queued job cancelled" in out.stdout,
+          (out.returncode, out.stdout, out.stderr))
+    t0 = time.monotonic()
+    job = d.wait_state(running["id"], ("cancelled",), timeout=30)
+    check(job["state"] == "cancelled", job)
+    check(time.monotonic() - t0 < 15, "stopped within a few checkpoints")
+    check(job["progress"]["steps"] > 0, "its progress is kept: %s" % job)
+    q = d.api("GET", "/v1/jobs/%d" % queued["id"])
+    check(q["state"] == "cancelled" and q["started_at"] is None, q)
+    d.stop()
+
+
 def test_static_files_only_regular_inside(exe, tmp):
     web = os.path.join(tmp, "web")
     os.makedirs(os.path.join(web, "js"))
@@ -312,6 +338,7 @@ if __name__ == "__main__":
     CLIENT = sys.argv[2]
     tests = [test_metrics_need_an_admin, test_cache_hit_hides_other_users_job,
              test_revoke_cancels_queued_and_running_jobs,
+             test_cli_revoke_reaches_the_running_daemon,
              test_static_files_only_regular_inside,
              test_conflicting_content_length_refused,
              test_security_headers_everywhere,

@@ -328,6 +328,13 @@ def test_sweep_delete_and_prune(exe, tmp):
                           "running", "--db", d.db],
                          capture_output=True, text=True)
     check(out.returncode == 2 and "running" in out.stderr, out.stderr)
+    typo = d.db + "x"
+    out = subprocess.run([exe, "prune", "--older-than", "1", "--db", typo],
+                         capture_output=True, text=True)
+    check(out.returncode == 2 and typo in out.stderr
+          and not os.path.exists(typo),
+          "a --db that names nothing is refused, not made: %d %s"
+          % (out.returncode, out.stderr))
     d.stop()
 
 

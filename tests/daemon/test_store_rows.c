@@ -401,7 +401,7 @@ static void test_bad_appends_leave_db_unchanged(void **state)
                                          &err), HC_STORE_ENOTFOUND);
     assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "{}", HASH, true, NAN,
                                          &id, &err), HC_EINVAL);
-    assert_int_equal(hc_store_user_revoke(f->db, "bob", NULL, &err), HC_OK);
+    assert_int_equal(hc_store_user_revoke(f->db, "bob", NULL, NULL, &err), HC_OK);
     assert_int_equal(hc_store_job_insert(f->db, f->bob.id, "x", "{}", HASH, true, 1, &id,
                                          &err), HC_STORE_ECONFLICT);
     assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), 1);

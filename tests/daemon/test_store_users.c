@@ -92,7 +92,7 @@ static void test_authenticate_and_revoke(void **state)
     /* Revoke: every token stops working at once; a new one is refused. */
     char ta2[HC_TOKEN_HEX_LEN + 1];
     assert_int_equal(hc_store_token_new(f->db, "alice", ta2, &err), HC_OK);
-    assert_int_equal(hc_store_user_revoke(f->db, "alice", &u, &err), HC_OK);
+    assert_int_equal(hc_store_user_revoke(f->db, "alice", &u, NULL, &err), HC_OK);
     assert_true(u.revoked);
     assert_int_equal(hc_store_authenticate(f->db, ta, &u, &err), HC_STORE_EUNAUTHORIZED);
     assert_int_equal(hc_store_authenticate(f->db, ta2, &u, &err), HC_STORE_EUNAUTHORIZED);
@@ -102,7 +102,7 @@ static void test_authenticate_and_revoke(void **state)
                                  " ON u.id = t.user_id WHERE u.name = 'alice'"), 0);
     /* The other user is untouched. */
     assert_int_equal(hc_store_authenticate(f->db, tb, &u, &err), HC_OK);
-    assert_int_equal(hc_store_user_revoke(f->db, "nobody", &u, &err),
+    assert_int_equal(hc_store_user_revoke(f->db, "nobody", &u, NULL, &err),
                      HC_STORE_ENOTFOUND);
 
     hc_user *list;

@@ -189,7 +189,7 @@ static void test_refusals_store_nothing(void **state)
     assert_int_equal(hc_store_sweep_insert(f->db, 9999, "x", "{}", "{}", 1, 1, &id,
                                            &err),
                      HC_STORE_ENOTFOUND);
-    assert_int_equal(hc_store_user_revoke(f->db, "bob", NULL, &err), HC_OK);
+    assert_int_equal(hc_store_user_revoke(f->db, "bob", NULL, NULL, &err), HC_OK);
     assert_int_equal(hc_store_sweep_insert(f->db, f->bob.id, "x", "{}", "{}", 1, 1,
                                            &id, &err),
                      HC_STORE_ECONFLICT);

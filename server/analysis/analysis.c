@@ -22,8 +22,6 @@
 #define LATE_SNAPSHOTS 4000.0          /* late-window velocity snapshots */
 #define ENERGY_SAMPLES 10000.0         /* per-grain energy samples per run */
 #define KE_SAMPLES_PER_INTERVAL 10.0   /* series points per tau, at least */
-/* Curves for plotting are thinned to about this many rows. */
-#define PLOT_ROWS 4096
 
 /* All analyses that can be computed for spec. */
 unsigned hc_analysis_default_set(const hc_spec *spec)
@@ -105,18 +103,34 @@ void hc_analysis_extend_plan(const hc_spec *spec, hc_record_plan *plan)
         plan->energies_every_us = t_end / ENERGY_SAMPLES;
 }
 
-/* Copy every k-th row of src (nrows x ncols) so that about PLOT_ROWS stay;
- * *out_rows receives their number.  NULL on allocation failure. */
-static double *thin_rows(const double *src, size_t nrows, size_t ncols,
-                         size_t *out_rows)
+/* Rows per bin when nrows rows are thinned to at most max_rows. */
+static size_t thin_stride(size_t nrows, size_t max_rows)
 {
-    size_t k = nrows > PLOT_ROWS ? (nrows + PLOT_ROWS - 1) / PLOT_ROWS : 1;
+    return nrows > max_rows ? (nrows + max_rows - 1) / max_rows : 1;
+}
+
+/* Thin src (nrows x ncols, row-major) to at most max_rows rows into a new
+ * array: consecutive bins of thin_stride() rows, each kept as one of
+ * its rows — the one whose column env is largest when env >= 0 (an
+ * envelope such as |v_max|: every spike of the figure stays), else the
+ * bin's first.  *out_rows receives the count.  NULL on allocation
+ * failure. */
+static double *thin_rows(const double *src, size_t nrows, size_t ncols,
+                         size_t max_rows, int env, size_t *out_rows)
+{
+    size_t k = thin_stride(nrows, max_rows);
     size_t m = nrows ? (nrows - 1) / k + 1 : 0;
     double *d = malloc((m ? m : 1) * ncols * sizeof *d);
     if (!d)
         return NULL;
-    for (size_t i = 0; i < m; i++)
-        memcpy(d + i * ncols, src + i * k * ncols, ncols * sizeof *d);
+    for (size_t i = 0; i < m; i++) {
+        size_t best = i * k;
+        size_t end = best + k < nrows ? best + k : nrows;
+        for (size_t j = best + 1; env >= 0 && j < end; j++)
+            if (src[j * ncols + (size_t)env] > src[best * ncols + (size_t)env])
+                best = j;
+        memcpy(d + i * ncols, src + best * ncols, ncols * sizeof *d);
+    }
     *out_rows = m;
     return d;
 }
@@ -133,22 +147,30 @@ static int run_erfc(const hc_collector *c, hc_analysis_results *r)
     hc__dbuf_column(&c->vmax, 0, t);
     hc__dbuf_column(&c->vmax, 1, y);
     int rc = hc_erfc_fit(t, y, n, &r->erfc_fit);
-    static const char *const cols[] = {"t_us", "vmax_mm_us", "fit_mm_us"};
-    double *d = rc == HC_ENOMEM ? NULL
-                                : hc__results_add_curve(r, "erfc_fit", 3, cols, n, NULL);
-    if (d) {
-        const hc_erfc_fit_result *e = &r->erfc_fit;
-        for (size_t i = 0; i < n; i++) {
-            d[3 * i] = t[i];
-            d[3 * i + 1] = y[i];
-            d[3 * i + 2] = e->converged ? hc_erfc_model(t[i], e->v_a_mm_us,
-                                                        e->tau_star_us, e->sigma_us,
-                                                        e->v_b_mm_us)
-                                        : NAN;
-        }
-    }
     free(t);
     free(y);
+    if (rc == HC_ENOMEM)
+        return rc;
+    /* The figure's |v_max| is the envelope of the kept rows (each bin's
+     * largest), the fitted curve evaluated at the same times. */
+    static const char *const cols[] = {"t_us", "vmax_mm_us", "fit_mm_us"};
+    size_t m;
+    double *kept = thin_rows(c->vmax.data, n, 2, HC__PLOT_ROWS, 1, &m);
+    double *d = kept ? hc__results_add_curve(r, "erfc_fit", 3, cols, m, NULL)
+                     : NULL;
+    if (d) {
+        const hc_erfc_fit_result *e = &r->erfc_fit;
+        for (size_t i = 0; i < m; i++) {
+            d[3 * i] = kept[2 * i];
+            d[3 * i + 1] = kept[2 * i + 1];
+            d[3 * i + 2] = e->converged
+                               ? hc_erfc_model(kept[2 * i], e->v_a_mm_us,
+                                               e->tau_star_us, e->sigma_us,
+                                               e->v_b_mm_us)
+                               : NAN;
+        }
+    }
+    free(kept);
     return d ? HC_OK : HC_ENOMEM;
 }
 
@@ -171,16 +193,24 @@ static int run_ke_fluctuation(const hc_collector *c, hc_analysis_results *r)
                        "of %g µs", c->ke.tau_us);
         return HC_OK;
     }
+    /* At most HC__PLOT_ROWS_SMOOTH rows: sigma_K of each bin's first
+     * interval and kappa, the running mean, there (exact: the sum runs
+     * over every interval). */
     static const char *const cols[] = {"t_us", "sigma_k", "kappa"};
-    double *d = hc__results_add_curve(r, "ke_fluctuation", 3, cols, c->ke.n, NULL);
+    size_t stride = thin_stride(c->ke.n, HC__PLOT_ROWS_SMOOTH);
+    size_t rows = (c->ke.n - 1) / stride + 1;
+    double *d = hc__results_add_curve(r, "ke_fluctuation", 3, cols, rows, NULL);
     if (!d)
         return HC_ENOMEM;
     double sum = 0.0;
     for (size_t m = 0; m < c->ke.n; m++) {
         sum += c->ke.sigma[m];
-        d[3 * m] = (double)c->ke.index[m] * c->ke.tau_us;
-        d[3 * m + 1] = c->ke.sigma[m];
-        d[3 * m + 2] = sum / (double)(m + 1);
+        if (m % stride != 0)
+            continue;
+        double *row = d + 3 * (m / stride);
+        row[0] = (double)c->ke.index[m] * c->ke.tau_us;
+        row[1] = c->ke.sigma[m];
+        row[2] = sum / (double)(m + 1);
     }
     k->kappa_final = sum / (double)c->ke.n;
     k->sigma_k_final = c->ke.sigma[c->ke.n - 1];
@@ -271,7 +301,7 @@ static int run_wall_impulse(const hc_collector *c, hc_analysis_results *r)
         side[s]->mean_force_stderr = fr.stderr;
         side[s]->overlap_32_direct =
             hc_overlap_32(c->d_wall[s], side[s]->mean_force, c->r_end_mm[s]);
-        size_t k = n > PLOT_ROWS ? (n + PLOT_ROWS - 1) / PLOT_ROWS : 1;
+        size_t k = thin_stride(n, HC__PLOT_ROWS_SMOOTH);
         size_t m = (n - 1) / k + 1;
         double *d = hc__results_add_curve(r, names[s], 3, cols, m, NULL);
         if (!d) {
@@ -326,7 +356,7 @@ static int run_wall_rebound(const hc_collector *c, hc_analysis_results *r)
         return HC_OK;
     static const char *const cols[] = {"t_us", "force_kn"};
     size_t m;
-    double *d = thin_rows(c->rebound.data, n, 2, &m);
+    double *d = thin_rows(c->rebound.data, n, 2, HC__PLOT_ROWS, 1, &m);
     if (!d)
         return HC_ENOMEM;
     double *dst = hc__results_add_curve(r, "wall_rebound", 2, cols, m, d);
@@ -480,7 +510,7 @@ static int run_ergodicity(const hc_collector *c, hc_analysis_results *r)
         return HC_OK;
     static const char *const cols[] = {"t_us", "omega_j2"};
     size_t m;
-    double *d = thin_rows(c->omega.data, n, 2, &m);
+    double *d = thin_rows(c->omega.data, n, 2, HC__PLOT_ROWS_SMOOTH, -1, &m);
     if (!d)
         return HC_ENOMEM;
     double *dst = hc__results_add_curve(r, "ergodicity", 2, cols, m, d);

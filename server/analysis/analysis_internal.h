@@ -38,6 +38,15 @@ void hc__gsl_quiet(void);
 typedef enum hc__dbuf_mode { HC__DBUF_AVERAGE = 0, HC__DBUF_SUBSAMPLE = 1 }
     hc__dbuf_mode;
 
+/* Curves are stored for plotting, so their stored bytes do not grow with
+ * the run's length: an envelope (|v_max| with its erfc fit, the wall's
+ * rebound force) keeps one row per pixel of a 2000-pixel-wide figure, each
+ * bin's largest; curves that are smooth at that scale (the cumulative
+ * wall impulse, Omega(t), the running kappa) half as many.  The fits and
+ * the results themselves use every row. */
+#define HC__PLOT_ROWS 2048
+#define HC__PLOT_ROWS_SMOOTH 1024
+
 typedef struct hc__dbuf {
     hc__dbuf_mode mode;
     size_t ncols;

@@ -263,23 +263,24 @@ void hc_analysis_storage_bound(const hc_spec *spec,
     v += 2 * held(en, HC__OMEGA_CAP);
     v += 2 * n + 8 * 24;                     /* e_sum, e_bar, accumulators */
     *state_bytes = 8.0 * v + 4096.0;         /* + headers and scalars */
-    /* Curves (analysis.c): erfc every kept vmax row, ke_fluctuation one row
-     * per interval, the thinned impulse, rebound and Omega curves, the
+    /* Curves (analysis.c): erfc and rebound thinned to HC__PLOT_ROWS rows,
+     * ke_fluctuation, impulse and Omega to HC__PLOT_ROWS_SMOOTH, the
      * histogram, one DCT spectrum row per kept sample of each grain. */
     double c = 0;
+    const double plot = HC__PLOT_ROWS + 1, smooth = HC__PLOT_ROWS_SMOOTH + 1;
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_ERFC_FIT))
-        c += 3 * held(ser, HC__VMAX_CAP);
+        c += 3 * held(held(ser, HC__VMAX_CAP), plot);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_KE_FLUCTUATION))
-        c += 3 * intervals;
+        c += 3 * held(intervals, smooth);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_WALL_IMPULSE))
-        c += 2 * 3 * held(ser, 4097);
+        c += 2 * 3 * held(ser, smooth);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_WALL_REBOUND))
-        c += 2 * held(ser, 4097);
+        c += 2 * held(ser, plot);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_MAXWELL_BOLTZMANN))
         c += 3 * (spec->analysis_options.histogram_bins + 1);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_DCT))
         c += 3 * k * held(gv, dct_rows);
     if (sel & HC_ANALYSIS_BIT(HC_ANALYSIS_ERGODICITY))
-        c += 2 * held(en, 4097);
+        c += 2 * held(en, smooth);
     *output_bytes = 26.0 * c + 65536.0;      /* + results.json */
 }

@@ -72,10 +72,30 @@ int main(int argc, char **argv)
         hc_analysis_results_free(r);
         return 1;
     }
-    /* hcta_run printed a "# run" line first; keep stdout parseable. */
-    print_fit(&r->erfc_fit);
-    for (size_t i = 0; i < c->nrows; i++)
-        printf("%.17g,%.17g\n", c->data[i * c->ncols], c->data[i * c->ncols + 1]);
+    /* The stored curve is thinned for plotting (each bin's largest
+     * |v_max|), so it is not the fit's input: fit its rows again, and let
+     * scipy fit the very same rows.  hcta_run printed a "# run" line
+     * first; keep stdout parseable. */
+    double *t = malloc(c->nrows * sizeof *t), *y = malloc(c->nrows * sizeof *y);
+    int rc = 1;
+    hc_erfc_fit_result e;
+    if (t && y) {
+        for (size_t i = 0; i < c->nrows; i++) {
+            t[i] = c->data[i * c->ncols];
+            y[i] = c->data[i * c->ncols + 1];
+        }
+        if (hc_erfc_fit(t, y, c->nrows, &e) == HC_OK) {
+            print_fit(&e);
+            for (size_t i = 0; i < c->nrows; i++)
+                printf("%.17g,%.17g\n", t[i], y[i]);
+            rc = 0;
+        } else {
+            fprintf(stderr, "erfc_export: the fit failed: %s\n",
+                    e.status.message);
+        }
+    }
+    free(t);
+    free(y);
     hc_analysis_results_free(r);
-    return 0;
+    return rc;
 }

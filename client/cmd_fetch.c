@@ -33,17 +33,19 @@ const char hc__usage_results[] =
 
 #define STREAM_USAGE(cmd, what)                                               \
     "usage: hertzchain " cmd " ID [--from-us A] [--to-us B] [--max-points K]\n" \
-    "       [--csv | --json] [-o FILE]\n"                                      \
+    "       [--csv | --json | --npy] [-o FILE]\n"                              \
     "\n"                                                                      \
     "Download " what " of a job, as CSV (the default: a header row\n"          \
-    "with the API's column names, one row per point) or as the API's\n"        \
-    "column-oriented JSON with --json, to stdout or to FILE.\n"                \
+    "with the API's column names, one row per point), as the API's\n"         \
+    "column-oriented JSON with --json, or as a NumPy .npy file with --npy\n"   \
+    "(a structured array, one field per column: numpy.load(FILE)), to\n"      \
+    "stdout or to FILE.\n"                                                    \
     "\n"                                                                      \
     "  --from-us A, --to-us B  time window in µs (inclusive; default all)\n"  \
     "  --max-points K          decimate to about K points keeping each bin's\n" \
     "                          min and max (0 = every point); the default is\n" \
-    "                          every point with -o FILE, the server's 2000\n"  \
-    "                          on stdout\n"                                    \
+    "                          every point with -o FILE or --npy, the\n"     \
+    "                          server's 2000 for text on stdout\n"             \
     "  -o FILE                 write the complete data to FILE (replaced only\n" \
     "                          when the download completed; - is stdout)\n"    \
     "\n"                                                                      \
@@ -62,6 +64,7 @@ static const hc__optspec stream_opts[] = {
     {"to-us", 0, true, false},
     {"max-points", 0, true, false},
     {"csv", 0, false, false},
+    {"npy", 0, false, false},
     {"output", 'o', true, false},
 };
 
@@ -139,9 +142,22 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
     }
     if ((rc = hc__parse_job_id(cli, a.pos[0], &id)))
         goto done;
-    bool csv = !cli->json;
-    if (hc__args_has(&a, "csv") && cli->json) {
-        rc = hc__usage(cli, "%s: give --csv or --json, not both", command);
+    bool npy = hc__args_has(&a, "npy");
+    bool csv = !cli->json && !npy;
+    if ((hc__args_has(&a, "csv") + cli->json + npy) > 1) {
+        rc = hc__usage(cli, "%s: give one of --csv, --json and --npy", command);
+        goto done;
+    }
+    const char *format = npy ? "npy" : csv ? "csv" : "json";
+    const char *accept = npy   ? "application/octet-stream"
+                         : csv ? "text/csv"
+                               : "application/json";
+    const char *file = hc__args_get(&a, "output");
+    bool to_file = file && strcmp(file, "-") != 0;
+    /* Binary on a terminal is noise that can leave it in a strange state. */
+    if (npy && !to_file && isatty(STDOUT_FILENO)) {
+        rc = hc__usage(cli, "%s --npy: the .npy file is binary; give -o FILE "
+                       "or redirect stdout", command);
         goto done;
     }
     hc__http *h = hc__cli_http(cli);
@@ -151,7 +167,7 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
     }
     char path[768];
     snprintf(path, sizeof path, "/v1/jobs/%ld/%s?format=%s", id, stream,
-             csv ? "csv" : "json");
+             format);
     const char *v;
     if ((v = hc__args_get(&a, "from-us")) &&
         (rc = add_query(cli, h, path, sizeof path, "from_us", "--from-us", v,
@@ -161,20 +177,18 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
         (rc = add_query(cli, h, path, sizeof path, "to_us", "--to-us", v,
                         false)))
         goto done;
-    const char *file = hc__args_get(&a, "output");
-    bool to_file = file && strcmp(file, "-") != 0;
-    /* A file is for analysis: every recorded point unless --max-points
-     * says otherwise.  The terminal keeps the server's default decimation
-     * (a screenful, not hundreds of MiB). */
-    if (!(v = hc__args_get(&a, "max-points")) && to_file)
+    /* A file (or a .npy, which is for numpy) is for analysis: every
+     * recorded point unless --max-points says otherwise.  The terminal
+     * keeps the server's default decimation (a screenful, not hundreds of
+     * MiB). */
+    if (!(v = hc__args_get(&a, "max-points")) && (to_file || npy))
         v = "0";
     if (v && (rc = add_query(cli, h, path, sizeof path, "max_points",
                              "--max-points", v, true)))
         goto done;
 
     if (!to_file) {
-        rc = hc__http_get_to_file(h, path, csv ? "text/csv" : "application/json",
-                                  stdout, &cli->fail);
+        rc = hc__http_get_to_file(h, path, accept, stdout, &cli->fail);
         goto done;
     }
     size_t n = strlen(file) + sizeof ".partXXXXXX";
@@ -191,7 +205,7 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
         tmp = NULL;
         goto done;
     }
-    /* mkstemp makes the file 0600; a CSV is an ordinary file, so give it
+    /* mkstemp makes the file 0600; a download is an ordinary file, so give it
      * the mode open(2) would have: 0666 less the umask. */
     mode_t mask = umask(0);
     umask(mask);
@@ -201,8 +215,7 @@ static int fetch_stream(hc__cli *cli, const char *command, const char *stream,
         rc = hc__failf(cli, HC__EXIT_SERVER, "-o %s: %s", file, strerror(errno));
         goto done;
     }
-    rc = hc__http_get_to_file(h, path, csv ? "text/csv" : "application/json",
-                              out, &cli->fail);
+    rc = hc__http_get_to_file(h, path, accept, out, &cli->fail);
     int close_rc = fclose(out);
     out = NULL;
     if (!rc && close_rc != 0)

@@ -27,7 +27,7 @@ static const hc__command commands[] = {
     {"wait", "wait for jobs to finish, with a progress bar", hc__usage_wait,
      hc__cmd_wait},
     {"results", "print a job's results", hc__usage_results, hc__cmd_results},
-    {"series", "download a job's energy/force series (CSV or JSON)",
+    {"series", "download a job's energy/force series (CSV, JSON or .npy)",
      hc__usage_series, hc__cmd_series},
     {"ke-density", "download a job's kinetic-energy density matrix",
      hc__usage_ke_density, hc__cmd_ke_density},

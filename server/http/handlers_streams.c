@@ -1,5 +1,5 @@
 /* hertzchain — recorded streams (series, ke_density, grain_velocities) and
- * analysis curves of a job, as column-oriented JSON or CSV.
+ * analysis curves of a job, as column-oriented JSON, CSV or NumPy .npy.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -28,6 +28,15 @@
  * Numbers are printed as %.17g (hc__format_g17, the same bytes faster),
  * which round-trips every double exactly, so two runs with bit-identical
  * rows give byte-identical documents.
+ *
+ * format=npy is the same rows as a NumPy .npy file (common/npy.h): one
+ * record per row, one little-endian double per column, the dtype's field
+ * names the columns' names.  The header holds the row count, which the
+ * reader knows before the first row (hc_store_reader_info's nrows), so the
+ * reply's length is known too and is sent as Content-Length; a reply the
+ * store cannot finish is cut short of it, which every client notices.
+ * A value that is not finite, empty in the CSV and null in the JSON, is
+ * NaN in the .npy, so the three formats say the same thing.
  */
 #include <math.h>
 #include <stdio.h>
@@ -35,11 +44,15 @@
 #include <string.h>
 #include <strings.h>
 
+#include "common/npy.h"
 #include "http/handlers.h"
 #include "http/job_json.h"
 
 /* Text is produced in pieces of about this size. */
 #define HC_STREAM_PIECE ((size_t)64 << 10)
+
+/* The reply's format: the index in reply_stream's list of choices. */
+typedef enum stream_format { FMT_JSON, FMT_CSV, FMT_NPY } stream_format;
 
 typedef enum phase {
     PHASE_HEAD,         /* header row / document opening */
@@ -53,7 +66,10 @@ typedef struct stream_reply {
     hc_store_pool *dbs;
     hc_store *db;
     hc_store_reader *rd;
-    bool csv;
+    stream_format fmt;
+    bool csv;               /* fmt == FMT_CSV */
+    uint64_t rows_out;      /* npy: records written, checked against the
+                               header's count */
     int64_t job_id;
     const char *stream;
     phase ph;
@@ -115,10 +131,20 @@ static bool put_json_string(stream_reply *sr, const char *s)
     return true;
 }
 
-/* The opening: CSV's header row, or the JSON document up to "data":[. */
+/* The opening: CSV's header row, the .npy header, or the JSON document up
+ * to "data":[. */
 static bool produce_head(stream_reply *sr)
 {
     const hc_store_rows *info = hc_store_reader_info(sr->rd);
+    if (sr->fmt == FMT_NPY) {
+        const char *const *names = (const char *const *)info->columns;
+        size_t n = hc__npy_header_size(names, info->ncols, info->nrows);
+        if (!n || !room(sr, n))
+            return false;
+        sr->len += hc__npy_header_write(sr->text + sr->len, names,
+                                        info->ncols, info->nrows);
+        return true;
+    }
     if (sr->csv) {
         for (size_t c = 0; c < info->ncols; c++) {
             size_t n = strlen(info->columns[c]);
@@ -185,7 +211,13 @@ static int produce(stream_reply *sr, hc_error *err)
             continue;
         }
         if (sr->ph == PHASE_TAIL) {
-            if (!sr->csv && !produce_tail(sr))
+            if (sr->fmt == FMT_NPY && sr->rows_out != info->nrows)
+                return hc_error_set(err, HC_EINTERNAL, NULL,
+                                    "%llu rows read, the .npy header "
+                                    "announced %zu",
+                                    (unsigned long long)sr->rows_out,
+                                    info->nrows);
+            if (sr->fmt == FMT_JSON && !produce_tail(sr))
                 return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
             sr->ph = PHASE_DONE;
             continue;
@@ -193,7 +225,7 @@ static int produce(stream_reply *sr, hc_error *err)
         if (sr->batch_at == sr->batch_n) {
             int rc;
             sr->batch_at = 0;
-            if (sr->csv) {
+            if (sr->fmt != FMT_JSON) {
                 rc = hc_store_reader_rows(sr->rd, &sr->batch, &sr->batch_n,
                                           err);
                 if (rc != HC_OK)
@@ -226,7 +258,23 @@ static int produce(stream_reply *sr, hc_error *err)
             }
             continue;
         }
-        if (sr->csv) {
+        if (sr->fmt == FMT_NPY) {
+            /* One record: ncols doubles.  Never more records than the
+             * header announced (the reply's Content-Length). */
+            if (sr->rows_out == info->nrows)
+                return hc_error_set(err, HC_EINTERNAL, NULL,
+                                    "more rows than the %zu the .npy header "
+                                    "announced", info->nrows);
+            if (!room(sr, 8 * ncols))
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            const double *row = sr->batch + sr->batch_at * ncols;
+            unsigned char *o = (unsigned char *)sr->text + sr->len;
+            for (size_t c = 0; c < ncols; c++)
+                hc__npy_put_f8(o + 8 * c, isfinite(row[c]) ? row[c] : NAN);
+            sr->len += 8 * ncols;
+            sr->batch_at++;
+            sr->rows_out++;
+        } else if (sr->csv) {
             /* One row: ncols numbers of at most 24 bytes, commas, newline. */
             if (!room(sr, ncols * (HC_NUM_TEXT_MAX + 1) + 1))
                 return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
@@ -293,7 +341,8 @@ static void stream_free(void *cls)
 static enum MHD_Result reply_stream(hc__request *rq, int stream)
 {
     enum MHD_Result ret;
-    static const char *const formats[] = {"json", "csv", NULL};
+    /* In the order of stream_format. */
+    static const char *const formats[] = {"json", "csv", "npy", NULL};
     double from_us = -INFINITY, to_us = INFINITY;
     bool has_from, has_to;
     int64_t max_points;
@@ -340,20 +389,42 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
     sr->dbs = rq->srv->dbs;
     sr->db = rq->db;
     sr->rd = rd;
-    sr->csv = format == 1;
+    sr->fmt = (stream_format)format;
+    sr->csv = sr->fmt == FMT_CSV;
     sr->job_id = rq->id;
     sr->stream = hc_store_stream_name(stream);
     /* The reply owns the connection from here (dispatch skips NULL). */
     rq->db = NULL;
+    uint64_t size = MHD_SIZE_UNKNOWN;
+    if (sr->fmt == FMT_NPY) {
+        const hc_store_rows *info = hc_store_reader_info(rd);
+        size_t head = hc__npy_header_size(
+            (const char *const *)info->columns, info->ncols, info->nrows);
+        if (!head) {
+            stream_free(sr);
+            return hc__reply_error(rq, 500, "internal", NULL,
+                                   "job %lld %s: a column has no name",
+                                   (long long)rq->id, sr->stream);
+        }
+        size = (uint64_t)head + (uint64_t)info->nrows * info->ncols * 8;
+    }
     struct MHD_Response *resp = MHD_create_response_from_callback(
-        MHD_SIZE_UNKNOWN, HC_STREAM_PIECE, stream_read, sr, stream_free);
+        size, HC_STREAM_PIECE, stream_read, sr, stream_free);
     if (!resp) {
         stream_free(sr);
         return MHD_NO;
     }
+    static const char *const types[] = {"application/json",
+                                        "text/csv; charset=utf-8",
+                                        "application/octet-stream"};
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE,
-                            sr->csv ? "text/csv; charset=utf-8"
-                                    : "application/json");
+                            types[sr->fmt]);
+    if (sr->fmt == FMT_NPY) {
+        char disp[96];
+        snprintf(disp, sizeof disp, "attachment; filename=\"job-%lld-%s.npy\"",
+                 (long long)rq->id, sr->stream);
+        MHD_add_response_header(resp, "Content-Disposition", disp);
+    }
     MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
     return hc__reply(rq, 200, resp);
 }

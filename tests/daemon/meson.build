@@ -57,6 +57,20 @@ if python3.found()
     suite : 'e2e', timeout : 240, is_parallel : false)
 endif
 
+# The .npy stream format: NumPy reads format=npy replies as the CSV's rows
+# bit for bit (all three streams, windows, decimation, 0 rows), the
+# header's validity at widths and row counts no job reaches (judged by
+# NumPy's own parser on npy_header_dump's output), the daemon's memory
+# while 10^6 rows stream, and the CLI's --npy.
+npy_header_dump = executable('npy_header_dump', files('npy_header_dump.c'),
+  include_directories : inc,
+  dependencies : [hc_common_dep])
+if python3.found()
+  test('e2e_npy', python3,
+    args : [files('e2e_npy.py'), hertzchaind, npy_header_dump, hertzchain],
+    suite : 'e2e', timeout : 300, is_parallel : false)
+endif
+
 # The one status table of every layer (server/common/status.h): stable
 # stored values, one name per code, replies as api-v1.md lists them.
 test_status_table = executable('test_status_table',

@@ -174,7 +174,9 @@ class OfflineTest(unittest.TestCase):
 
     def test_csv_and_json_together_are_refused(self):
         self.assertUsage(self.hc("series", "3", "--csv", "--json"),
-                         "--csv or --json")
+                         "one of --csv, --json and --npy")
+        self.assertUsage(self.hc("series", "3", "--npy", "--json"),
+                         "one of --csv, --json and --npy")
 
     def test_non_http_server_url_is_a_usage_error(self):
         self.assertUsage(self.hc("--server", "ftp://example", "health"),

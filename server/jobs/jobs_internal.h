@@ -45,6 +45,9 @@ int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
 bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
 /* Remove a queued or parked id (a cancel); false when it is neither. */
 bool hc__sched_remove(hc__sched *s, int64_t id);
+/* Remove one queued (or parked) id of owner into *id (the newest parked
+ * first, then the newest queued); false when the owner has none left. */
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id);
 /* Set a popped job aside (HC_ENOMEM: the caller pushes it back). */
 int hc__sched_park(hc__sched *s, int64_t owner, int64_t id);
 /* Every parked job back into its owner's queue. */

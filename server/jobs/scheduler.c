@@ -166,3 +166,28 @@ bool hc__sched_remove(hc__sched *s, int64_t id)
     }
     return false;
 }
+
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id)
+{
+    /* Parked jobs are queued jobs too. */
+    for (size_t i = s->nparked; i-- > 0;) {
+        if (s->parked[i][0] != owner)
+            continue;
+        *id = s->parked[i][1];
+        memmove(&s->parked[i], &s->parked[i + 1],
+                (s->nparked - i - 1) * sizeof *s->parked);
+        s->nparked--;
+        return true;
+    }
+    for (size_t o = 0; o < s->nowners; o++) {
+        hc__owner_queue *q = &s->owners[o];
+        if (q->owner != owner || q->len == 0)
+            continue;
+        *id = q->ids[q->head + q->len - 1];
+        if (--q->len == 0)
+            q->head = 0;
+        s->total--;
+        return true;
+    }
+    return false;
+}

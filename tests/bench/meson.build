@@ -34,3 +34,16 @@ if python3.found()
     suite : 'stream',
     timeout : 1800)
 endif
+
+# Issue 15: the homogeneous-materials scene against one of its points (one
+# dimensionless system: 5 runs, 85 derived) and its (rho D)^0.4 laws; the
+# paper's seven scenes through the daemon with 2 workers, per scene and in
+# all (meson test --benchmark --suite bench homogeneous_materials -v).
+if python3.found()
+  benchmark('homogeneous_materials', python3,
+    args : [files('homogeneous_bench.py'), hertzchaind],
+    suite : 'bench', timeout : 1800)
+  benchmark('seven_scenes', python3,
+    args : [files('scenes_bench.py'), hertzchaind],
+    suite : 'bench', timeout : 3600)
+endif

@@ -15,6 +15,7 @@
 #
 # Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -92,6 +93,7 @@ def main():
             sys.stdout.flush()
     finally:
         d.stop()
+        shutil.rmtree(tmp, ignore_errors=True)
     print("\ntotal wall time of the %d scenes: %.1f s (load average at end %s)"
           % (len(names), total, load()))
     if before:

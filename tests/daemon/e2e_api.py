@@ -621,7 +621,11 @@ def test_spec_tables(exe, tmp):
     for a in an:
         check(a["description"] and isinstance(a["needs"], str), a)
         for k, v in a["options"].items():
-            check(k not in owned and df["analysis_options"][k] == v, a)
+            # One owner per option, but the analyses' sampling interval,
+            # which every analysis of the series reads, is listed under
+            # each of them.
+            check((k not in owned or k == "sample_every_us")
+                  and df["analysis_options"][k] == v, a)
             owned[k] = a["name"]
     check(sorted(owned) == sorted(df["analysis_options"]), owned)
     d.api("POST", "/v1/jobs", spec(n=5, t_end_us=100.0, analyses=names,

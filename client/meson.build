@@ -32,3 +32,5 @@ hc_client_dep = declare_dependency(link_with : hc_client_lib,
 hertzchain = executable('hertzchain', 'main.c',
   dependencies : [hc_client_dep],
   install : true)
+
+subdir('python')     # the Python client, installed for Debian's python3

@@ -11,5 +11,7 @@ subdir('sweep')
 subdir('daemon')
 subdir('fault')      # injected I/O faults and allocation failures
 subdir('client')
+subdir('python')     # the Python client against the real daemon
+subdir('install')    # what meson install puts in a prefix works from there
 subdir('web')
 subdir('bench')

@@ -1,4 +1,5 @@
-/* hertzchain — the velocity-Verlet integrator and its sampling.
+/* hertzchain — the integrators (velocity Verlet, Blanes–Moan 4th order;
+ * plain or compensated precision) and their sampling.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -195,6 +196,11 @@ typedef struct hc_run_summary {
     double series_analysis_every_us, grains_analysis_every_us;
     double late_start_us;        /* first time of the late window */
     bool resumed;                /* started from a checkpoint */
+    int integrator;              /* hc_integrator actually used */
+    int precision;               /* hc_precision actually used */
+    bool settings_chosen;        /* the tolerance rule chose integrator,
+                                    precision and dt (the spec said auto) */
+    double predicted_roundoff;   /* the rule's round-off estimate */
 } hc_run_summary;
 
 typedef struct hc_sim hc_sim;
@@ -209,6 +215,38 @@ typedef struct hc_sim hc_sim;
 double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
                            double tolerance, double *t_c_min_us,
                            int *stiffest);
+
+/* The same rule for another integrator: dt = c * tol^(1/q) * t_c_min with
+ * that integrator's measured (c, q) (README, "Speed against accuracy");
+ * Verlet gives exactly hc_dt_for_tolerance.  NaN for an unknown
+ * integrator. */
+double hc_dt_for_tolerance_with(const hc_system *sys, const hc_spec *spec,
+                                int integrator, double tolerance,
+                                double *t_c_min_us, int *stiffest);
+
+/* What the tolerance rule settles for a spec. */
+typedef struct hc_settings {
+    int integrator;              /* hc_integrator */
+    int precision;               /* hc_precision */
+    double dt_us;
+    int64_t steps;
+    double t_contact_min_us;
+    int stiffest;
+    double predicted_roundoff;   /* relative energy error from rounding */
+    double relative_cost;        /* steps x step cost, Verlet-double steps */
+    bool chosen;                 /* the spec left something to the rule */
+    bool meets_tolerance;        /* round-off within a tenth of it */
+} hc_settings;
+
+/* The tolerance rule: for a spec in tolerance mode, every integrator and
+ * precision the spec leaves open ("auto") is tried; each integrator's dt
+ * comes from its step rule (truncation within the tolerance), plain
+ * precision is ruled out when its predicted round-off passes a tenth of
+ * the tolerance, and the candidate with the fewest Verlet-equivalent
+ * steps wins.  With a fixed dt_us, or both fields named, it reports the
+ * given settings.  HC_OK, or HC_EINVAL for NULL or unusable input. */
+int hc_choose_settings(const hc_system *sys, const hc_spec *spec,
+                       hc_settings *out);
 
 /* Create a run of a spec with a record plan.  Checks both first (the spec
  * with hc_spec_check; the plan's listed-grain count before any listed

@@ -109,6 +109,55 @@ int hc_analysis_from_name(const char *name);
 const char *hc_analysis_description(int id);
 const char *hc_analysis_needs(int id);
 
+/* The integrators, selected by name in the spec's "integrator".  One
+ * table gives the id, the JSON name, the order of the energy error in dt
+ * (as designed: the Hertz force is not smooth at contact onset, so the
+ * order a chain shows is measured, see the README), the force evaluations
+ * per step, and a one-line description. */
+#define HC_INTEGRATOR_TABLE(X)                                                \
+    X(HC_INTEGRATOR_VERLET, 0, "verlet", 2, 1,                                \
+      "velocity Verlet: 2nd order, 1 force evaluation per step")              \
+    X(HC_INTEGRATOR_BLANES_MOAN4, 1, "blanes_moan4", 4, 6,                    \
+      "Blanes–Moan SRKN6b: symmetric 4th-order symplectic composition, "      \
+      "6 force evaluations per step")
+
+typedef enum hc_integrator {
+#define HC__IENUM(name, id, key, order, forces, description) name = id,
+    HC_INTEGRATOR_TABLE(HC__IENUM)
+#undef HC__IENUM
+    HC_INTEGRATOR_COUNT
+} hc_integrator;
+
+/* The arithmetic of the state updates, selected by "precision". */
+#define HC_PRECISION_TABLE(X)                                                 \
+    X(HC_PRECISION_DOUBLE, 0, "double",                                       \
+      "plain double-precision updates of positions and velocities")           \
+    X(HC_PRECISION_COMPENSATED, 1, "compensated",                             \
+      "positions and velocities kept as compensated (two-sum) pairs: "        \
+      "no round-off floor from the updates")
+
+typedef enum hc_precision {
+#define HC__PENUM(name, id, key, description) name = id,
+    HC_PRECISION_TABLE(HC__PENUM)
+#undef HC__PENUM
+    HC_PRECISION_COUNT
+} hc_precision;
+
+/* "auto" for integrator or precision: the tolerance rule chooses it
+ * (hc_choose_settings in sim.h); needs a tolerance, not a fixed dt_us. */
+#define HC_CHOICE_AUTO (-1)
+
+/* JSON names; NULL out of range (HC_CHOICE_AUTO gives "auto").  The
+ * inverses return the id, HC_CHOICE_AUTO for "auto", -2 when unknown. */
+const char *hc_integrator_name(int id);
+int hc_integrator_from_name(const char *name);
+const char *hc_integrator_description(int id);
+int hc_integrator_order(int id);          /* 0 out of range */
+int hc_integrator_force_evaluations(int id);
+const char *hc_precision_name(int id);
+int hc_precision_from_name(const char *name);
+const char *hc_precision_description(int id);
+
 /* What to record and at which interval.  Intervals are in µs of simulated
  * time and are rounded to whole steps once dt is known (the engine reports
  * the intervals it actually used).  0 switches a stream off. */
@@ -154,6 +203,10 @@ typedef struct hc_spec {
     double t_end_us;                    /* > 0 */
     double dt_us;                       /* > 0, or 0: chosen from tolerance */
     double tolerance;                   /* > 0 when dt_us == 0 */
+    int integrator;                     /* hc_integrator or HC_CHOICE_AUTO;
+                                           default verlet */
+    int precision;                      /* hc_precision or HC_CHOICE_AUTO;
+                                           default double */
 
     hc_record record;
 
@@ -166,7 +219,7 @@ typedef struct hc_spec {
 
 /* Fill a spec with every default of the v1 schema: n = 38 steel grains of
  * R = 6 mm, walls of the chain's material, one kick of v0 at grain 1,
- * tolerance 1e-8, series every 1 µs, t_end_us = 0 (which the caller must
+ * tolerance 1e-8, velocity Verlet in double precision, series every 1 µs, t_end_us = 0 (which the caller must
  * set).  Does not allocate. */
 void hc_spec_init(hc_spec *spec);
 

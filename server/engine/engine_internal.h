@@ -25,6 +25,7 @@ typedef struct hc__timing {
     int64_t steps;
     double t_contact_min_us;
     int stiffest;
+    hc_settings settings;       /* integrator, precision, and why */
     hc__clock series, series_an, ke_density, grains, grains_an, late,
         energies, check;
 } hc__timing;

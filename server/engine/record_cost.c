@@ -105,7 +105,10 @@ int hc_record_cost_predict(const hc_spec *spec, const hc_record_plan *plan,
         c->bytes = (double)c->rows * 8.0 * (double)(c->ncols + 1);
         out->stream_bytes += c->bytes;
     }
-    /* sim.c's checkpoint: a fixed header, then u and w. */
-    out->checkpoint_bytes = 128.0 + 16.0 * (double)n;
+    /* sim.c's checkpoint: a fixed header, then u and w (and their low
+     * parts with compensated precision). */
+    out->checkpoint_bytes =
+        128.0 + (t.settings.precision == HC_PRECISION_COMPENSATED ? 32.0 : 16.0) *
+                    (double)n;
     return HC_OK;
 }

@@ -1,17 +1,20 @@
-/* hertzchain — velocity-Verlet integration of a Hertzian chain.
+/* hertzchain — symplectic integration of a Hertzian chain.
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
  * State at step s (t = s*dt) is (u_s, F_s, w): displacements u_s, contact
- * forces F_s = F(u_s) and the half-step velocities w = v_{s-1/2}.  One step
+ * forces F_s = F(u_s) and w = v_s - b0 dt/m F_s.  One step of velocity
+ * Verlet (b0 = 1/2) is
  *     w  += dt/m * (F_left - F_right)     -> v_{s+1/2}
  *     u  += dt * w                        -> u_{s+1}
  *     F   = F(u)                          -> F_{s+1}
- * is velocity Verlet with its two half kicks fused; the synchronised
- * velocity is v_s = w + dt/(2m) * (F_left - F_right), computed into a
- * scratch buffer whenever a sample needs it and never fed back, so what is
- * recorded cannot change the trajectory.  The trajectory is therefore a
- * pure function of (system, dt), and a checkpoint is just (s, u, w, the
- * impulse sums, the running error maximum).
+ * with its two half kicks fused; the Blanes–Moan scheme is six such
+ * kick-drift-force stages with other coefficients (set_scheme).  The
+ * synchronised velocity is v_s = w + b0 dt/m * (F_left - F_right),
+ * computed into a scratch buffer whenever a sample needs it and never fed
+ * back, so what is recorded cannot change the trajectory.  The trajectory
+ * is therefore a pure function of (system, integrator, precision, dt), and
+ * a checkpoint is just (s, u, w [and their low parts], the impulse sums,
+ * the running error maximum).
  *
  * Displacements, not absolute positions, are integrated: overlaps are
  * differences of numbers of the size of the overlaps themselves, so they
@@ -39,6 +42,25 @@
  * with D_w = 75, toy model) so that the achieved maximum relative energy
  * error stays below the tolerance with a margin. */
 #define HC_DT_RULE_C 0.40
+/* dt = HC_DT_RULE_BM4_C * tol^(1/q) * t_c_min for the Blanes–Moan scheme,
+ * q = min(HC_DT_RULE_BM4_Q, p) (see rule_order): measured on the same
+ * scenes (test_dt_rule). */
+#define HC_DT_RULE_BM4_C 0.80
+#define HC_DT_RULE_BM4_Q 4.0
+/* Cost of one step against a Verlet step in double precision, and of
+ * compensated updates against plain ones (provisional: 6 force
+ * evaluations; to be replaced by the Pareto benchmark's figures). */
+#define HC_STEP_COST_BM4 6.0
+#define HC_STEP_COST_COMPENSATED 1.5
+/* Round-off random walk of the energy with plain updates, in units of
+ * eps * sqrt(steps) (provisional, from the README's floor: Verlet at
+ * 1e9 steps shows at most 2e-12 above its truncation error). */
+#define HC_ROUNDOFF_C 0.3
+
+/* Lanes the hot arrays are padded to (one AVX-512 vector of doubles). */
+#define HC_PAD 8
+/* Stages of the longest composition scheme. */
+#define HC_MAX_STAGES 8
 
 /* Overlap floor relative to the largest collision overlap. */
 #define OVERLAP_FLOOR_REL 1e-30
@@ -49,8 +71,11 @@
 /* Guard with a tolerance: this many times the tolerance (capped at 1 %). */
 #define GUARD_TOLERANCE_FACTOR 1e3
 
-/* Neumaier-compensated running sum: the wall impulses add one force per
- * step over up to ~1e10 steps. */
+/* Compensated running sum: the wall impulses add one force per step over
+ * up to ~1e10 steps.  c accumulates the exact rounding error of every
+ * addition, computed by Knuth's branch-free two-sum; this is the very
+ * number Neumaier's branching form computes (both are exact), so the bits
+ * are those of earlier versions, without a branch in the hot loop. */
 typedef struct ksum {
     double s, c;
 } ksum;
@@ -58,10 +83,8 @@ typedef struct ksum {
 static inline void ksum_add(ksum *k, double x)
 {
     double t = k->s + x;
-    if (fabs(k->s) >= fabs(x))
-        k->c += (k->s - t) + x;
-    else
-        k->c += (x - t) + k->s;
+    double bp = t - k->s;
+    k->c += (k->s - (t - bp)) + (x - bp);
     k->s = t;
 }
 
@@ -87,11 +110,28 @@ struct hc_sim {
     int64_t steps;
     int64_t step;            /* current step s */
 
-    double *ue;              /* [n+2]: ue[0] = ue[n+1] = 0 (walls), u = ue+1 */
-    double *w;               /* [n] half-step velocities v_{s-1/2} */
-    double *f;               /* [n+1] contact forces F_s (compressive >= 0) */
-    double *kc;              /* [n+1] p * a_j: F = kc * delta^(p-1) */
-    double *dtm;             /* [n] dt / m_i */
+    /* The hot arrays are padded to np = n + 1 rounded up to a multiple of
+     * HC_PAD lanes, so that every pass over them is whole vectors with no
+     * remainder loop.  Invariant: every padded entry of dtm and kc is 0,
+     * hence the padded w, u (u[n] = ue[n+1] is the right wall) and f stay
+     * exactly 0 and never act on a real grain. */
+    int np;
+    double *ue;              /* [np+2]: ue[0] = ue[n+1] = 0 (walls), u = ue+1 */
+    double *w;               /* [np] v_s - b_0 dt/m F_s (Verlet: v_{s-1/2}) */
+    double *f;               /* [np+1] contact forces F_s (compressive >= 0) */
+    double *kc;              /* [np] p * a_j: F = kc * delta^(p-1) */
+    double *dtm;             /* [np] dt / m_i */
+    /* Compensated precision: the low parts of u and w (NULL otherwise);
+     * the state is u + ul, w + wl, each pair kept by two-sum so that
+     * |ul| <= ulp(u)/2 and the updates lose nothing to rounding. */
+    double *ul;              /* [np+2], like ue */
+    double *wl;              /* [np] */
+    int integrator, precision;
+    bool chosen;             /* integrator/precision/dt from the rule */
+    int stages;              /* force evaluations per step */
+    double kick[HC_MAX_STAGES];  /* stage k: w += kick[k] * dt/m * F */
+    double drift[HC_MAX_STAGES]; /* then u += drift[k] * dt * w */
+    double sync;             /* v_s = w + sync * dt/m * F_s */
     double *mass;            /* [n] (alias of sys->mass_mg) */
     double *vs;              /* [n] scratch: synchronised velocities */
     double *scratch;         /* [n] scratch for vector streams */
@@ -147,8 +187,37 @@ static double stiffest_contact(const hc_system *sys, const hc_spec *spec,
     return tmin;
 }
 
-double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
-                           double tolerance, double *t_c_min_us, int *stiffest)
+/* The step rule of each integrator: its relative energy error on a chain
+ * whose stiffest contact has natural time t_c behaves as
+ *     err ~ (dt / (c * t_c))^q,   so   dt = c * tol^(1/q) * t_c.
+ * Verlet: q = 2, c = 0.4, calibrated on the scenes of
+ * tests/engine/test_dt_rule.c.  Blanes–Moan: q and c measured on the same
+ * scenes, q = min(4, p) (the order it shows on Hertz contacts, not its
+ * design order; see rule_order and the README, "Speed against accuracy").  step_cost: the cost of one step
+ * against a Verlet step in double precision (HC_STEP_COST_BM4). */
+static const struct step_rule {
+    double c, q, step_cost;
+} step_rules[HC_INTEGRATOR_COUNT] = {
+    [HC_INTEGRATOR_VERLET] = {HC_DT_RULE_C, 2.0, 1.0},
+    [HC_INTEGRATOR_BLANES_MOAN4] = {HC_DT_RULE_BM4_C, HC_DT_RULE_BM4_Q,
+                                    HC_STEP_COST_BM4},
+};
+
+/* The order a scheme shows on contacts V = a delta^p: F ~ delta^(p-1) has
+ * p - 1 continuous derivatives at contact onset, and the error a step
+ * across the onset makes limits the global order to p (measured: 2.5 at
+ * p = 5/2, 2 at p = 2, the full 4 at p = 5; test_integrators,
+ * test_dt_rule).  Verlet's 2 is never above p in the allowed range that
+ * matters (p >= 2). */
+static double rule_order(const struct step_rule *r, const hc_system *sys)
+{
+    return fmin(r->q, sys->exponent);
+}
+
+/* dt for integrator at tolerance, then shortened so that the analyses'
+ * series rate is a whole number of steps. */
+static double rule_dt(const hc_system *sys, const hc_spec *spec, int integrator,
+                      double tolerance, double *t_c_min_us, int *stiffest)
 {
     if (t_c_min_us)
         *t_c_min_us = NAN;
@@ -158,7 +227,8 @@ double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
      * spec's chain (same n) for the contacts to be the spec's. */
     if (!sys || !spec || !(tolerance > 0) || !isfinite(tolerance) ||
         sys->n != spec->n || spec->n_kicks < 0 ||
-        spec->n_kicks > HC_MAX_KICKS)
+        spec->n_kicks > HC_MAX_KICKS || integrator < 0 ||
+        integrator >= HC_INTEGRATOR_COUNT)
         return NAN;
     int j;
     double tc = stiffest_contact(sys, spec, &j);
@@ -168,7 +238,11 @@ double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
         *stiffest = j;
     if (!isfinite(tc)) /* a single free grain: no contact at all */
         tc = spec->t_end_us;
-    double dt = HC_DT_RULE_C * sqrt(tolerance) * tc;
+    const struct step_rule *r = &step_rules[integrator];
+    /* Verlet keeps its historical expression (bit for bit the same dt). */
+    double dt = integrator == HC_INTEGRATOR_VERLET
+                    ? HC_DT_RULE_C * sqrt(tolerance) * tc
+                    : r->c * pow(tolerance, 1.0 / rule_order(r, sys)) * tc;
     /* The analyses' series rate (or the stored series when finer) is a
      * whole number of steps; a coarser stored interval is rounded to whole
      * steps like every other one. */
@@ -180,6 +254,98 @@ double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
     if (dt > spec->t_end_us)
         dt = spec->t_end_us;
     return dt;
+}
+
+double hc_dt_for_tolerance(const hc_system *sys, const hc_spec *spec,
+                           double tolerance, double *t_c_min_us, int *stiffest)
+{
+    return rule_dt(sys, spec, HC_INTEGRATOR_VERLET, tolerance, t_c_min_us,
+                   stiffest);
+}
+
+double hc_dt_for_tolerance_with(const hc_system *sys, const hc_spec *spec,
+                                int integrator, double tolerance,
+                                double *t_c_min_us, int *stiffest)
+{
+    return rule_dt(sys, spec, integrator, tolerance, t_c_min_us, stiffest);
+}
+
+/* Round-off of the plain double updates: the relative energy error they
+ * add grows as a random walk, HC_ROUNDOFF_C * eps * sqrt(steps) (measured:
+ * the README's floor).  Compensated updates remove it; what is left is the
+ * rounding of the energy sum itself, about eps * n. */
+static double roundoff_error(int precision, int64_t steps, int n)
+{
+    if (precision == HC_PRECISION_COMPENSATED)
+        return DBL_EPSILON * (double)n;
+    return HC_ROUNDOFF_C * DBL_EPSILON * sqrt((double)steps) +
+           DBL_EPSILON * (double)n;
+}
+
+int hc_choose_settings(const hc_system *sys, const hc_spec *spec,
+                       hc_settings *out)
+{
+    memset(out, 0, sizeof *out);
+    out->integrator = spec ? spec->integrator : HC_INTEGRATOR_VERLET;
+    out->precision = spec ? spec->precision : HC_PRECISION_DOUBLE;
+    if (!sys || !spec)
+        return HC_EINVAL;
+    if (spec->dt_us > 0) {
+        /* A fixed step: nothing to choose (auto is refused with a dt). */
+        out->dt_us = spec->dt_us;
+        out->steps = (int64_t)ceil(spec->t_end_us / spec->dt_us *
+                                   (1.0 - 1e-12));
+        out->t_contact_min_us = stiffest_contact(sys, spec, &out->stiffest);
+        return HC_OK;
+    }
+    double tol = spec->tolerance;
+    int i0 = spec->integrator, p0 = spec->precision;
+    bool auto_i = i0 == HC_CHOICE_AUTO, auto_p = p0 == HC_CHOICE_AUTO;
+    out->chosen = auto_i || auto_p;
+    double best = INFINITY;
+    bool found = false;
+    for (int i = 0; i < HC_INTEGRATOR_COUNT; i++) {
+        if (!auto_i && i != i0)
+            continue;
+        int stiff;
+        double tc;
+        double dt = rule_dt(sys, spec, i, tol, &tc, &stiff);
+        if (!(dt > 0))
+            return HC_EINVAL;
+        int64_t steps = (int64_t)ceil(spec->t_end_us / dt * (1.0 - 1e-12));
+        if (steps < 1)
+            steps = 1;
+        for (int p = 0; p < HC_PRECISION_COUNT; p++) {
+            if (!auto_p && p != p0)
+                continue;
+            /* The step rule spends the whole tolerance on truncation with
+             * its margin; round-off must stay below a tenth of it for the
+             * rule's promise to hold.  A precision fixed by the spec is
+             * taken as given (its round-off is reported, not judged). */
+            double ro = roundoff_error(p, steps, spec->n);
+            bool ok = ro <= 0.1 * tol;
+            double cost = (double)steps * step_rules[i].step_cost *
+                          (p == HC_PRECISION_COMPENSATED
+                               ? HC_STEP_COST_COMPENSATED
+                               : 1.0);
+            /* Feasible beats infeasible; then the cheaper. */
+            double key = ok ? cost : cost * 1e30;
+            if (!found || key < best) {
+                found = true;
+                best = key;
+                out->integrator = i;
+                out->precision = p;
+                out->dt_us = dt;
+                out->steps = steps;
+                out->t_contact_min_us = tc;
+                out->stiffest = stiff;
+                out->predicted_roundoff = ro;
+                out->relative_cost = cost;
+                out->meets_tolerance = ok || !auto_p;
+            }
+        }
+    }
+    return found ? HC_OK : HC_EINVAL;
 }
 
 /* The largest collision overlap over all contacts at their contact speed:
@@ -242,6 +408,13 @@ static uint64_t run_hash(const hc_sim *s)
         h = fnv1a(h, c[i], sizeof *c[i]);
     h = fnv1a(h, s->plan.grains, sizeof(int) * (size_t)s->plan.n_grains);
     h = fnv1a(h, &s->plan.late_stored, sizeof s->plan.late_stored);
+    /* Only hashed when not the historical Verlet in double precision, so
+     * that checkpoints written before these existed still load. */
+    if (s->integrator != HC_INTEGRATOR_VERLET ||
+        s->precision != HC_PRECISION_DOUBLE) {
+        h = fnv1a(h, &s->integrator, sizeof s->integrator);
+        h = fnv1a(h, &s->precision, sizeof s->precision);
+    }
     return h;
 }
 
@@ -268,64 +441,151 @@ static uint64_t run_hash(const hc_sim *s)
 #define HC_ALWAYS_INLINE inline
 #endif
 
-/* Forces F_j = kc_j * delta_j^(p-1) for every contact from the current
- * displacements.  Invariant: f[j] >= 0 (contacts push, never pull) and
- * f[j] == 0 whenever delta_j <= overlap floor. */
-static HC_ALWAYS_INLINE void compute_forces(hc_sim *s)
+/* Forces F_j = kc_j * delta_j^(p-1) for every contact (and padded lane)
+ * from the current displacements.  Invariant: f[j] >= 0 (contacts push,
+ * never pull) and f[j] == 0 whenever delta_j <= overlap floor or j is a
+ * padded lane (kc = 0 there).  With compensated precision the overlap is
+ * taken from the pairs, (u_j - u_j+1) + (ul_j - ul_j+1). */
+static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
 {
     const double *restrict ue = s->ue;
+    const double *restrict ul = s->ul;
     const double *restrict kc = s->kc;
     double *restrict f = s->f;
     const double floor_mm = s->overlap_floor_mm;
-    const int n = s->n;
-    if (s->fast_p52) {
-        for (int j = 0; j <= n; j++) {
+    const int np = s->np & ~(HC_PAD - 1);
+    if (p52) {
+        for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
+            if (comp)
+                d += ul[j] - ul[j + 1];
             d = d > floor_mm ? d : 0.0;
             f[j] = kc[j] * d * sqrt(d);
         }
     } else {
         const double q = s->p - 1.0;
-        for (int j = 0; j <= n; j++) {
+        for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
+            if (comp)
+                d += ul[j] - ul[j + 1];
             f[j] = d > floor_mm ? kc[j] * pow(d, q) : 0.0;
         }
     }
 }
 
-/* k full steps.  The hot loop of the whole project: two passes over the
- * grains per step, both vectorisable, no branches but the overlap clamp. */
-HC_HOT_CLONES static void advance(hc_sim *s, int64_t k)
+static void compute_forces(hc_sim *s)
 {
-    const int n = s->n;
-    const double dt = s->dt;
+    bool comp = s->precision == HC_PRECISION_COMPENSATED;
+    if (s->fast_p52)
+        forces_impl(s, true, comp);
+    else
+        forces_impl(s, false, comp);
+}
+
+/* One kick-drift stage: w += c * dt/m * (F_left - F_right), then
+ * u += adt * w.  Verlet calls it with the constants c = 1, adt = dt, which
+ * are exact, so its operations are the historical ones bit for bit.  With
+ * compensated precision both updates are two-sums: the rounding error of
+ * each addition is carried in ul/wl and added back to the next increment,
+ * so the pairs (u, ul), (w, wl) accumulate the increments exactly. */
+static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
+                                        bool comp)
+{
     double *restrict u = s->ue + 1;
     double *restrict w = s->w;
     const double *restrict dtm = s->dtm;
     const double *restrict f = s->f;
-    for (int64_t it = 0; it < k; it++) {
-        for (int i = 0; i < n; i++) {
-            w[i] += dtm[i] * (f[i] - f[i + 1]);
-            u[i] += dt * w[i];
+    const int np = s->np & ~(HC_PAD - 1);
+    if (!comp) {
+        for (int i = 0; i < np; i++) {
+            w[i] += c * (dtm[i] * (f[i] - f[i + 1]));
+            u[i] += adt * w[i];
         }
-        compute_forces(s);
+        return;
+    }
+    double *restrict ul = s->ul + 1;
+    double *restrict wl = s->wl;
+    for (int i = 0; i < np; i++) {
+        double x = c * (dtm[i] * (f[i] - f[i + 1])) + wl[i];
+        double t = w[i] + x;
+        double bp = t - w[i];
+        wl[i] = (w[i] - (t - bp)) + (x - bp);
+        w[i] = t;
+        double y = adt * w[i] + ul[i];
+        double tu = u[i] + y;
+        double bu = tu - u[i];
+        ul[i] = (u[i] - (tu - bu)) + (y - bu);
+        u[i] = tu;
+    }
+}
+
+/* k full steps of the run's scheme.  Each stage is two passes over the
+ * padded grains, both whole vectors with no branch but the overlap clamp;
+ * the wall forces of the step's end go into the impulse sums. */
+static HC_ALWAYS_INLINE void advance_impl(hc_sim *s, int64_t k, bool p52,
+                                          bool comp, bool verlet)
+{
+    const int n = s->n;
+    const double dt = s->dt;
+    for (int64_t it = 0; it < k; it++) {
+        if (verlet) {
+            stage_impl(s, 1.0, dt, comp);
+            forces_impl(s, p52, comp);
+        } else {
+            for (int st = 0; st < s->stages; st++) {
+                stage_impl(s, s->kick[st], s->drift[st] * dt, comp);
+                forces_impl(s, p52, comp);
+            }
+        }
         ksum_add(&s->imp_left, s->f[0]);
         ksum_add(&s->imp_right, s->f[n]);
     }
     s->step += k;
 }
 
+/* The hot loop of the whole project, one specialised copy per (exponent
+ * path, precision, scheme), each compiled for every instruction set. */
+HC_HOT_CLONES static void advance(hc_sim *s, int64_t k)
+{
+    bool comp = s->precision == HC_PRECISION_COMPENSATED;
+    bool verlet = s->integrator == HC_INTEGRATOR_VERLET;
+    if (s->fast_p52) {
+        if (verlet)
+            comp ? advance_impl(s, k, true, true, true)
+                 : advance_impl(s, k, true, false, true);
+        else
+            comp ? advance_impl(s, k, true, true, false)
+                 : advance_impl(s, k, true, false, false);
+    } else {
+        if (verlet)
+            comp ? advance_impl(s, k, false, true, true)
+                 : advance_impl(s, k, false, false, true);
+        else
+            comp ? advance_impl(s, k, false, true, false)
+                 : advance_impl(s, k, false, false, false);
+    }
+}
+
 /* Synchronised velocities v_s into s->vs. */
 static void sync_velocities(hc_sim *s)
 {
     const int n = s->n;
-    for (int i = 0; i < n; i++)
-        s->vs[i] = s->w[i] + 0.5 * s->dtm[i] * (s->f[i] - s->f[i + 1]);
+    const double b0 = s->sync;
+    if (s->wl)
+        for (int i = 0; i < n; i++)
+            s->vs[i] = (s->w[i] + s->wl[i]) +
+                       b0 * s->dtm[i] * (s->f[i] - s->f[i + 1]);
+    else
+        for (int i = 0; i < n; i++)
+            s->vs[i] = s->w[i] + b0 * s->dtm[i] * (s->f[i] - s->f[i + 1]);
 }
 
+/* The overlap the forces saw (see forces_impl). */
 static double overlap(const hc_sim *s, int j)
 {
     double d = s->ue[j] - s->ue[j + 1];
+    if (s->ul)
+        d += s->ul[j] - s->ul[j + 1];
     return d > s->overlap_floor_mm ? d : 0.0;
 }
 
@@ -405,14 +665,11 @@ void hc__sim_timing(const hc_system *sys, const hc_spec *spec,
                     const hc_record_plan *plan, hc__timing *t)
 {
     memset(t, 0, sizeof *t);
-    double tc = 0;
-    int stiff = -1;
-    if (spec->dt_us > 0) {
-        t->dt = spec->dt_us;
-        tc = stiffest_contact(sys, spec, &stiff);
-    } else {
-        t->dt = hc_dt_for_tolerance(sys, spec, spec->tolerance, &tc, &stiff);
-    }
+    if (hc_choose_settings(sys, spec, &t->settings) != HC_OK)
+        t->settings.dt_us = NAN;
+    double tc = t->settings.t_contact_min_us;
+    int stiff = t->settings.stiffest;
+    t->dt = t->settings.dt_us;
     double dt = t->dt;
     t->t_contact_min_us = tc;
     t->stiffest = stiff;
@@ -489,6 +746,41 @@ static int check_plan(const hc_spec *spec, const hc_record_plan *plan,
     return HC_OK;
 }
 
+/* The stages of the run's integrator.  A symmetric BAB composition
+ *     e^{b0 h B} e^{a0 h A} e^{b1 h B} ... e^{a_{S-1} h A} e^{b_S h B}
+ * (B: kick by the forces, A: drift) with b_S = b0 is run "first same as
+ * last": the closing kick of a step and the opening kick of the next are
+ * one kick of 2 b0, so a step is S kick-drift stages, S force evaluations,
+ * and the state between steps is w = v - b0 dt/m F.  Verlet is S = 1,
+ * b0 = 1/2, a0 = 1.  Blanes & Moan's SRKN6b (J. Comput. Appl. Math. 142
+ * (2002) 313, table 3) is S = 6, order 4, with an error constant about
+ * 1/40 of the triple-jump's (Yoshida / Forest–Ruth) for 2x its force
+ * evaluations: its effective error E_f is about two orders of magnitude
+ * below the triple jump's, so at equal cost it is the more accurate of
+ * the two, and its stages never step backwards by more than 0.35 dt
+ * (the triple jump by 1.70 dt, which lets contacts overshoot). */
+static void set_scheme(hc_sim *s)
+{
+    if (s->integrator == HC_INTEGRATOR_BLANES_MOAN4) {
+        const double a1 = 0.245298957184271, a2 = 0.604872665711080,
+                     a3 = 0.5 - (a1 + a2);
+        const double b1 = 0.0829844064174052, b2 = 0.396309801498368,
+                     b3 = -0.0390563049223486,
+                     b4 = 1.0 - 2.0 * (b1 + b2 + b3);
+        const double kick[6] = {2.0 * b1, b2, b3, b4, b3, b2};
+        const double drift[6] = {a1, a2, a3, a3, a2, a1};
+        s->stages = 6;
+        memcpy(s->kick, kick, sizeof kick);
+        memcpy(s->drift, drift, sizeof drift);
+        s->sync = b1;
+    } else {
+        s->stages = 1;
+        s->kick[0] = 1.0;
+        s->drift[0] = 1.0;
+        s->sync = 0.5;
+    }
+}
+
 /* ------------------------------------------------------------------ */
 
 hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
@@ -514,25 +806,43 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
     s->n = n;
     s->p = spec->contact_exponent;
     s->fast_p52 = spec->contact_exponent == 2.5;
-    s->ue = calloc((size_t)n + 2, sizeof(double));
-    s->w = calloc((size_t)n, sizeof(double));
-    s->f = calloc((size_t)n + 1, sizeof(double));
-    s->kc = calloc((size_t)n + 1, sizeof(double));
-    s->dtm = calloc((size_t)n, sizeof(double));
+    hc__timing tm;
+    hc__sim_timing(sys, spec, plan, &tm);
+    s->integrator = tm.settings.integrator;
+    s->precision = tm.settings.precision;
+    s->chosen = tm.settings.chosen;
+    bool comp = s->precision == HC_PRECISION_COMPENSATED;
+    /* n + 1 contacts, rounded up to whole vectors (see struct hc_sim). */
+    s->np = (n + 1 + HC_PAD - 1) / HC_PAD * HC_PAD;
+    size_t np = (size_t)s->np;
+    s->ue = calloc(np + 2, sizeof(double));
+    s->w = calloc(np, sizeof(double));
+    s->f = calloc(np + 1, sizeof(double));
+    s->kc = calloc(np, sizeof(double));
+    s->dtm = calloc(np, sizeof(double));
     s->vs = calloc((size_t)n, sizeof(double));
     s->scratch = calloc((size_t)n, sizeof(double));
     s->listed = calloc(HC_MAX_LISTED_GRAINS, sizeof(double));
     if (!s->ue || !s->w || !s->f || !s->kc || !s->dtm || !s->vs ||
         !s->scratch || !s->listed)
         goto fail_sim;
+    if (comp) {
+        s->ul = calloc(np + 2, sizeof(double));
+        s->wl = calloc(np, sizeof(double));
+        if (!s->ul || !s->wl)
+            goto fail_sim;
+    }
     s->mass = sys->mass_mg;
+    set_scheme(s);
 
     hc_run_summary *sum = &s->sum;
-    hc__timing tm;
-    hc__sim_timing(sys, spec, plan, &tm);
     double tc = tm.t_contact_min_us;
     int stiff = tm.stiffest;
     s->dt = tm.dt;
+    sum->integrator = s->integrator;
+    sum->precision = s->precision;
+    sum->settings_chosen = s->chosen;
+    sum->predicted_roundoff = tm.settings.predicted_roundoff;
     if (spec->dt_us > 0) {
         sum->tolerance = 0;
         sum->energy_guard = GUARD_GIVEN_DT;
@@ -550,7 +860,7 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
 
     /* Initial state: grains barely touching (u = 0, so every overlap and
      * force is 0) and at rest but for the kicks; w = v_0 because
-     * F_0 = 0 makes the first half kick vanish. */
+     * F_0 = 0 makes the first (partial) kick vanish. */
     for (int k = 0; k < spec->n_kicks; k++)
         s->w[spec->kicks[k].grain - 1] = spec->kicks[k].velocity_mm_us;
     s->energy0 = sys->total_energy_j;
@@ -601,6 +911,8 @@ void hc_sim_free(hc_sim *s)
 {
     if (!s)
         return;
+    free(s->wl);
+    free(s->ul);
     free(s->listed);
     free(s->scratch);
     free(s->vs);
@@ -678,9 +990,10 @@ int hc_sim_state(const hc_sim *s, double *u_mm, double *v_mm_us)
         return HC_EINVAL;
     for (int i = 0; i < s->n; i++) {
         if (u_mm)
-            u_mm[i] = s->ue[i + 1];
+            u_mm[i] = s->ue[i + 1] + (s->ul ? s->ul[i + 1] : 0.0);
         if (v_mm_us)
-            v_mm_us[i] = s->w[i] + 0.5 * s->dtm[i] * (s->f[i] - s->f[i + 1]);
+            v_mm_us[i] = (s->w[i] + (s->wl ? s->wl[i] : 0.0)) +
+                         s->sync * s->dtm[i] * (s->f[i] - s->f[i + 1]);
     }
     return HC_OK;
 }
@@ -862,9 +1175,11 @@ typedef struct ck_header {
     double max_rel_error, last_rel_error;
 } ck_header;
 
+/* Compensated runs append ul and wl after u and w. */
 size_t hc_sim_checkpoint_size(const hc_sim *s)
 {
-    return sizeof(ck_header) + 2 * sizeof(double) * (size_t)s->n;
+    size_t arrays = s->ul ? 4 : 2;
+    return sizeof(ck_header) + arrays * sizeof(double) * (size_t)s->n;
 }
 
 int hc_sim_checkpoint_save(const hc_sim *s, void *buf, size_t size)
@@ -890,6 +1205,12 @@ int hc_sim_checkpoint_save(const hc_sim *s, void *buf, size_t size)
     memcpy(p, s->ue + 1, sizeof(double) * (size_t)s->n);
     p += sizeof(double) * (size_t)s->n;
     memcpy(p, s->w, sizeof(double) * (size_t)s->n);
+    if (s->ul) {
+        p += sizeof(double) * (size_t)s->n;
+        memcpy(p, s->ul + 1, sizeof(double) * (size_t)s->n);
+        p += sizeof(double) * (size_t)s->n;
+        memcpy(p, s->wl, sizeof(double) * (size_t)s->n);
+    }
     return HC_OK;
 }
 
@@ -922,6 +1243,14 @@ int hc_sim_checkpoint_load(hc_sim *s, const void *buf, size_t size,
     memcpy(s->ue + 1, p, sizeof(double) * (size_t)s->n);
     p += sizeof(double) * (size_t)s->n;
     memcpy(s->w, p, sizeof(double) * (size_t)s->n);
+    if (s->ul) {
+        p += sizeof(double) * (size_t)s->n;
+        memcpy(s->ul + 1, p, sizeof(double) * (size_t)s->n);
+        p += sizeof(double) * (size_t)s->n;
+        memcpy(s->wl, p, sizeof(double) * (size_t)s->n);
+        s->ul[0] = 0;
+        s->ul[s->n + 1] = 0;
+    }
     s->ue[0] = 0;
     s->ue[s->n + 1] = 0;
     s->step = h.step;

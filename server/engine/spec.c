@@ -55,6 +55,83 @@ int hc_analysis_from_name(const char *name)
     return -1;
 }
 
+static const struct {
+    const char *key, *description;
+    int order, forces;
+} integrators[HC_INTEGRATOR_COUNT] = {
+#define HC__IROW(name, id, k, o, nf, d) [id] = {k, d, o, nf},
+    HC_INTEGRATOR_TABLE(HC__IROW)
+#undef HC__IROW
+};
+
+static const struct {
+    const char *key, *description;
+} precisions[HC_PRECISION_COUNT] = {
+#define HC__PROW(name, id, k, d) [id] = {k, d},
+    HC_PRECISION_TABLE(HC__PROW)
+#undef HC__PROW
+};
+
+const char *hc_integrator_name(int id)
+{
+    if (id == HC_CHOICE_AUTO)
+        return "auto";
+    return id >= 0 && id < HC_INTEGRATOR_COUNT ? integrators[id].key : NULL;
+}
+
+const char *hc_integrator_description(int id)
+{
+    return id >= 0 && id < HC_INTEGRATOR_COUNT ? integrators[id].description
+                                               : NULL;
+}
+
+int hc_integrator_order(int id)
+{
+    return id >= 0 && id < HC_INTEGRATOR_COUNT ? integrators[id].order : 0;
+}
+
+int hc_integrator_force_evaluations(int id)
+{
+    return id >= 0 && id < HC_INTEGRATOR_COUNT ? integrators[id].forces : 0;
+}
+
+int hc_integrator_from_name(const char *name)
+{
+    if (!name)
+        return -2;
+    if (strcmp(name, "auto") == 0)
+        return HC_CHOICE_AUTO;
+    for (int i = 0; i < HC_INTEGRATOR_COUNT; i++)
+        if (strcmp(integrators[i].key, name) == 0)
+            return i;
+    return -2;
+}
+
+const char *hc_precision_name(int id)
+{
+    if (id == HC_CHOICE_AUTO)
+        return "auto";
+    return id >= 0 && id < HC_PRECISION_COUNT ? precisions[id].key : NULL;
+}
+
+const char *hc_precision_description(int id)
+{
+    return id >= 0 && id < HC_PRECISION_COUNT ? precisions[id].description
+                                              : NULL;
+}
+
+int hc_precision_from_name(const char *name)
+{
+    if (!name)
+        return -2;
+    if (strcmp(name, "auto") == 0)
+        return HC_CHOICE_AUTO;
+    for (int i = 0; i < HC_PRECISION_COUNT; i++)
+        if (strcmp(precisions[i].key, name) == 0)
+            return i;
+    return -2;
+}
+
 void hc_spec_init(hc_spec *spec)
 {
     memset(spec, 0, sizeof *spec);
@@ -71,6 +148,8 @@ void hc_spec_init(hc_spec *spec)
     spec->t_end_us = 0;
     spec->dt_us = 0;
     spec->tolerance = HC_DEFAULT_TOLERANCE;
+    spec->integrator = HC_INTEGRATOR_VERLET;
+    spec->precision = HC_PRECISION_DOUBLE;
     spec->record.every_us = 1.0;
     spec->record.ke_density_every_us = 0;
     spec->record.grain_velocities_every_us = 0; /* 0: same as every_us */
@@ -252,6 +331,27 @@ int hc_spec_check(const hc_spec *s, hc_error *err)
                             "/tolerance: %g is outside [1e-15, 0.1]",
                             s->tolerance);
     }
+
+    if (s->integrator != HC_CHOICE_AUTO &&
+        (s->integrator < 0 || s->integrator >= HC_INTEGRATOR_COUNT))
+        return hc_error_set(err, HC_EINVAL, "/integrator",
+                            "/integrator: %d is not an integrator",
+                            s->integrator);
+    if (s->precision != HC_CHOICE_AUTO &&
+        (s->precision < 0 || s->precision >= HC_PRECISION_COUNT))
+        return hc_error_set(err, HC_EINVAL, "/precision",
+                            "/precision: %d is not a precision", s->precision);
+    /* The rule chooses against a tolerance; a fixed step has none. */
+    if (s->dt_us != 0 && s->integrator == HC_CHOICE_AUTO)
+        return hc_error_set(err, HC_EINVAL, "/integrator",
+                            "/integrator: \"auto\" is chosen for a tolerance; "
+                            "give tolerance instead of dt_us, or name the "
+                            "integrator");
+    if (s->dt_us != 0 && s->precision == HC_CHOICE_AUTO)
+        return hc_error_set(err, HC_EINVAL, "/precision",
+                            "/precision: \"auto\" is chosen for a tolerance; "
+                            "give tolerance instead of dt_us, or name the "
+                            "precision");
 
     const hc_record *r = &s->record;
     if (!positive(r->every_us))

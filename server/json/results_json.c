@@ -53,6 +53,17 @@ json_t *hc_results_to_json(const hc_spec *spec, const hc_system *sys,
     else
         hc__json_set(&ok, r, "tolerance", json_null());
 
+    /* The integrator and precision used, and whether the tolerance rule
+     * chose them ("auto" in the spec) or the spec named them. */
+    hc__json_set(&ok, r, "integrator",
+                 json_string(hc_integrator_name(sum->integrator)));
+    hc__json_set(&ok, r, "precision",
+                 json_string(hc_precision_name(sum->precision)));
+    hc__json_set(&ok, r, "settings_chosen_by",
+                 json_string(sum->settings_chosen ? "tolerance_rule" : "spec"));
+    hc__json_set(&ok, r, "predicted_roundoff_rel_error",
+                 hc__json_real_or_null(sum->predicted_roundoff));
+
     json_t *iv = json_object();
     hc__json_set(&ok, iv, "series",
                  hc__json_real_or_null(sum->series_every_us));

@@ -565,14 +565,43 @@ static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
     return HC_OK;
 }
 
+/* "integrator" / "precision": a name of its table or "auto". */
+static int parse_choice(const json_t *root, const char *key, int *out,
+                        int (*from_name)(const char *),
+                        const char *(*name_of)(int), int count,
+                        hc_error *err)
+{
+    const json_t *v = json_object_get(root, key);
+    if (!v)
+        return HC_OK;
+    char p[PATH_MAX_LEN];
+    child_key(p, "", key);
+    char names[256];
+    size_t n = 0;
+    names[0] = '\0';
+    for (int i = 0; i < count && n < sizeof names; i++)
+        n += (size_t)snprintf(names + n, sizeof names - n, "\"%s\", ",
+                              name_of(i));
+    if (n < sizeof names)
+        snprintf(names + n, sizeof names - n, "\"auto\"");
+    if (!json_is_string(v))
+        return fail(err, p, "expected one of %s, got %s", names, got_name(v));
+    int id = from_name(json_string_value(v));
+    if (id == -2)
+        return fail(err, p, "unknown value \"%.40s\"; valid values: %s",
+                    json_string_value(v), names);
+    *out = id;
+    return HC_OK;
+}
+
 /* Structure and types of the whole document, into s (already at its
  * defaults).  The ranges come after, in hc_spec_check. */
 static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
 {
     static const char *const keys[] = {
         "name", "chain", "walls", "kicks", "contact_exponent", "t_end_us",
-        "dt_us", "tolerance", "record", "analyses", "analysis_options",
-        "cache", NULL};
+        "dt_us", "tolerance", "integrator", "precision", "record",
+        "analyses", "analysis_options", "cache", NULL};
     if (!root)
         return fail(err, "", "no document");
     int rc = check_object(root, "", keys, err);
@@ -631,6 +660,14 @@ static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
         if (!(tol > 0))
             return fail(err, "/tolerance", "must be > 0, got %.17g", tol);
     }
+
+    if ((rc = parse_choice(root, "integrator", &s->integrator,
+                           hc_integrator_from_name, hc_integrator_name,
+                           HC_INTEGRATOR_COUNT, err)) ||
+        (rc = parse_choice(root, "precision", &s->precision,
+                           hc_precision_from_name, hc_precision_name,
+                           HC_PRECISION_COUNT, err)))
+        return rc;
 
     const json_t *rec = json_object_get(root, "record");
     unsigned given = 0;
@@ -791,6 +828,10 @@ json_t *hc_spec_to_json(const hc_spec *s)
     else
         hc__json_set(&ok, root, "tolerance",
                      hc__json_real_or_null(s->tolerance));
+    hc__json_set(&ok, root, "integrator",
+                 json_string(hc_integrator_name(s->integrator)));
+    hc__json_set(&ok, root, "precision",
+                 json_string(hc_precision_name(s->precision)));
 
     const hc_record *r = &s->record;
     json_t *rec = json_object();
@@ -973,10 +1014,41 @@ json_t *hc_spec_defaults_to_json(void)
                  json_real(HC_BUDGET_KE_MIN_ROWS));
     hc__json_set(&ok, budget, "min_every_us", json_real(HC_ANALYSIS_RATE_US));
     hc__json_set(&ok, budget, "fields", fields);
+    /* The values the enumerated members accept, from the engine's tables,
+     * so that a form offers exactly what the parser takes. */
+    json_t *choices = json_object();
+    json_t *ci = json_array(), *cp = json_array();
+    for (int i = 0; i < HC_INTEGRATOR_COUNT; i++) {
+        json_t *o = json_object();
+        hc__json_set(&ok, o, "name", json_string(hc_integrator_name(i)));
+        hc__json_set(&ok, o, "order", json_integer(hc_integrator_order(i)));
+        hc__json_set(&ok, o, "force_evaluations_per_step",
+                     json_integer(hc_integrator_force_evaluations(i)));
+        hc__json_set(&ok, o, "description",
+                     json_string(hc_integrator_description(i)));
+        hc__json_append(&ok, ci, o);
+    }
+    for (int i = 0; i < HC_PRECISION_COUNT; i++) {
+        json_t *o = json_object();
+        hc__json_set(&ok, o, "name", json_string(hc_precision_name(i)));
+        hc__json_set(&ok, o, "description",
+                     json_string(hc_precision_description(i)));
+        hc__json_append(&ok, cp, o);
+    }
+    json_t *ca = json_object();
+    hc__json_set(&ok, ca, "name", json_string("auto"));
+    hc__json_set(&ok, ca, "description",
+                 json_string("the tolerance rule chooses (needs a tolerance, "
+                             "not dt_us)"));
+    hc__json_append(&ok, ci, ca);
+    hc__json_append(&ok, cp, json_deep_copy(ca));
+    hc__json_set(&ok, choices, "integrator", ci);
+    hc__json_set(&ok, choices, "precision", cp);
     json_t *root = json_object();
     hc__json_set(&ok, root, "spec", spec);
     hc__json_set(&ok, root, "required", required);
     hc__json_set(&ok, root, "record_budget", budget);
+    hc__json_set(&ok, root, "choices", choices);
     return hc__json_built(root, ok);
 }
 

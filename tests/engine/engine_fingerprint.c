@@ -22,13 +22,25 @@ static uint64_t fnv(uint64_t h, const void *p, size_t n)
 
 int main(void)
 {
-    /* Soft walls, a soft segment, the generic exponent path too. */
+    /* Soft walls, a soft segment, the generic exponent path too; then the
+     * Blanes–Moan scheme and compensated precision on both paths. */
     uint64_t h = 1469598103934665603ull;
-    const double exponents[] = {2.5, 2.2};
-    for (size_t k = 0; k < 2; k++) {
+    const struct {
+        double p;
+        int integrator, precision;
+    } runs[] = {
+        {2.5, HC_INTEGRATOR_VERLET, HC_PRECISION_DOUBLE},
+        {2.2, HC_INTEGRATOR_VERLET, HC_PRECISION_DOUBLE},
+        {2.5, HC_INTEGRATOR_BLANES_MOAN4, HC_PRECISION_DOUBLE},
+        {2.2, HC_INTEGRATOR_BLANES_MOAN4, HC_PRECISION_COMPENSATED},
+        {2.5, HC_INTEGRATOR_VERLET, HC_PRECISION_COMPENSATED},
+    };
+    for (size_t k = 0; k < sizeof runs / sizeof runs[0]; k++) {
         hc_spec *s = hct_spec(38, "stainless_steel", 20000.0, 0, 1e-6);
         hct_walls_prefactor(s, 19.0);
-        s->contact_exponent = exponents[k];
+        s->contact_exponent = runs[k].p;
+        s->integrator = runs[k].integrator;
+        s->precision = runs[k].precision;
         s->n_segments = 1;
         s->segments[0] = (hc_segment){19, 21, true, 3.0, true,
                                       *hc_material_find("rubber_hard")};

@@ -6,6 +6,7 @@ engine_tests = {
   'extremes' : 'test_extremes.c',
   'storage' : 'test_storage.c',
   'bounds' : 'test_bounds.c',
+  'integrators' : 'test_integrators.c',
 }
 foreach name, src : engine_tests
   exe = executable('test_engine_' + name, src,

@@ -131,10 +131,11 @@ static int ck_progress(void *ctx, hc_sim *sim, const hc_progress *pr)
     return 1;
 }
 
-static void resuming_from_a_checkpoint_is_bit_identical(void **state)
+static void resume_is_bit_identical(int integrator, int precision)
 {
-    (void)state;
     hc_spec *s = scene();
+    s->integrator = integrator;
+    s->precision = precision;
     hc_record_plan plan;
     assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
     plan.energies_every_us = 5.0;
@@ -148,8 +149,10 @@ static void resuming_from_a_checkpoint_is_bit_identical(void **state)
     hct_recorder parts;
     hct_recorder_init(&parts);
     ck_probe probe = {&parts, 0, 7, NULL, 0};
-    hc_sink sink = {&probe, ck_series, ck_vector, ck_progress, 20000};
     hc_sim *first = hc_sim_new(s, &plan, &err);
+    /* The 7th of 10 progress calls, whatever the scheme's step count. */
+    hc_sink sink = {&probe, ck_series, ck_vector, ck_progress,
+                    hc_sim_summary(first)->steps / 10 + 1};
     assert_int_equal(hc_sim_run(first, &sink, &err), HC_ECANCELLED);
     hc_sim_free(first); /* the "crash": nothing of it survives but the
                            checkpoint and what the sink stored */
@@ -170,6 +173,49 @@ static void resuming_from_a_checkpoint_is_bit_identical(void **state)
     free(probe.ck);
     hct_recorder_finish(&whole);
     hct_recorder_finish(&parts);
+    free(s);
+}
+
+static void resuming_from_a_checkpoint_is_bit_identical(void **state)
+{
+    (void)state;
+    resume_is_bit_identical(HC_INTEGRATOR_VERLET, HC_PRECISION_DOUBLE);
+}
+
+/* The other schemes keep the same promise: their checkpoint (with the low
+ * parts of compensated pairs) is their whole state. */
+static void every_integrator_and_precision_resumes_bit_identically(void **state)
+{
+    (void)state;
+    for (int i = 0; i < HC_INTEGRATOR_COUNT; i++)
+        for (int p = 0; p < HC_PRECISION_COUNT; p++)
+            if (i || p)
+                resume_is_bit_identical(i, p);
+}
+
+/* A checkpoint of one scheme never loads into another: the state means
+ * something else there (w = v - b0 dt/m F with another b0). */
+static void a_checkpoint_of_another_scheme_is_refused(void **state)
+{
+    (void)state;
+    hc_spec *s = scene();
+    hc_record_plan plan;
+    assert_int_equal(hc_record_plan_from_spec(s, &plan, NULL), HC_OK);
+    hc_error err;
+    s->dt_us = 0.05; /* the same dt for every scheme */
+    hc_sim *a = hc_sim_new(s, &plan, &err);
+    assert_non_null(a);
+    size_t size = hc_sim_checkpoint_size(a);
+    void *ck = malloc(size);
+    assert_int_equal(hc_sim_checkpoint_save(a, ck, size), HC_OK);
+    s->integrator = HC_INTEGRATOR_BLANES_MOAN4;
+    hc_sim *b = hc_sim_new(s, &plan, &err);
+    assert_non_null(b);
+    assert_int_equal(hc_sim_checkpoint_size(b), size);
+    assert_int_equal(hc_sim_checkpoint_load(b, ck, size, &err), HC_ECHECKPOINT);
+    hc_sim_free(b);
+    hc_sim_free(a);
+    free(ck);
     free(s);
 }
 
@@ -268,6 +314,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(recording_more_does_not_change_the_trajectory),
         cmocka_unit_test(resuming_from_a_checkpoint_is_bit_identical),
+        cmocka_unit_test(every_integrator_and_precision_resumes_bit_identically),
+        cmocka_unit_test(a_checkpoint_of_another_scheme_is_refused),
         cmocka_unit_test(a_cancelled_run_goes_on_where_it_stopped),
         cmocka_unit_test(a_checkpoint_of_another_run_is_refused),
         cmocka_unit_test(concurrent_runs_give_the_same_bits),

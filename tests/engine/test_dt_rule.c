@@ -38,10 +38,11 @@ static double achieved_fraction(hc_spec *s, double contact_times,
     hc_system *sys = hc_system_new(s, NULL);
     assert_non_null(sys);
     double tc;
-    double dt = hc_dt_for_tolerance(sys, s, tol, &tc, NULL);
+    double dt = hc_dt_for_tolerance_with(sys, s, s->integrator, tol, &tc, NULL);
     hc_system_free(sys);
     assert_true(dt > 0 && isfinite(tc));
-    assert_true(dt <= 0.4 * sqrt(tol) * tc * (1 + 1e-12));
+    if (s->integrator == HC_INTEGRATOR_VERLET)
+        assert_true(dt <= 0.4 * sqrt(tol) * tc * (1 + 1e-12));
     s->t_end_us = contact_times * tc;
     hct_recorder rec;
     hct_recorder_init(&rec);
@@ -52,8 +53,10 @@ static double achieved_fraction(hc_spec *s, double contact_times,
     if (rc)
         fail_msg("%s tol=%g: %s", what, tol, err.message);
     double f = sum.max_rel_error / tol;
-    printf("# %-40s tol=%-6g dt=%.4g us t_c=%.4g us max error %.3g "
-           "(%.3f of tol)\n", what, tol, sum.dt_us, tc, sum.max_rel_error, f);
+    assert_int_equal(sum.integrator, s->integrator);
+    printf("# %-40s %-12s tol=%-6g dt=%.4g us t_c=%.4g us max error %.3g "
+           "(%.3f of tol)\n", what, hc_integrator_name(s->integrator), tol,
+           sum.dt_us, tc, sum.max_rel_error, f);
     return f;
 }
 
@@ -130,9 +133,8 @@ static void set_segment(hc_spec *s, int first, int last, const char *material)
         .first = first, .last = last, .has_material = true, .material = *m};
 }
 
-static void rule_holds_on_scenes_it_was_not_calibrated_on(void **state)
+static void unseen_scenes(int integrator)
 {
-    (void)state;
     const double tols[] = {1e-4, 1e-6};
     for (size_t t = 0; t < 2; t++) {
         double tol = tols[t];
@@ -179,6 +181,7 @@ static void rule_holds_on_scenes_it_was_not_calibrated_on(void **state)
         scenes[n++].s = s;
         for (size_t i = 0; i < n; i++) {
             assert_non_null(scenes[i].s);
+            scenes[i].s->integrator = integrator;
             double f = achieved_fraction(scenes[i].s, 300, scenes[i].what);
             if (!(f <= UNSEEN_MAX_FRACTION))
                 fail_msg("%s: the achieved error is %.3f of the tolerance "
@@ -189,6 +192,46 @@ static void rule_holds_on_scenes_it_was_not_calibrated_on(void **state)
     }
 }
 
+static void rule_holds_on_scenes_it_was_not_calibrated_on(void **state)
+{
+    (void)state;
+    unseen_scenes(HC_INTEGRATOR_VERLET);
+}
+
+/* Blanes–Moan's rule, dt = 0.8 tol^(1/q) t_c with q = min(4, p): the order
+ * the scheme shows on contacts (2.5 on Hertz chains, test_integrators).
+ * Calibrated on the same four scenes and the reference chain (measured
+ * 0.01 … 0.17 of the tolerance at 1e-4 … 1e-8), then held to the same
+ * bound as Verlet on the unseen ones (measured 0.004 … 0.50: N = 5 the
+ * highest, p = 2 0.34 / 0.18). */
+static void blanes_moan_rule_meets_its_tolerance(void **state)
+{
+    (void)state;
+    const struct {
+        const char *material;
+        double d_w;
+    } cal[] = {{"diamond", 0}, {"stainless_steel", 0},
+               {"silicone_rubber", 0}, {"stainless_steel", 75},
+               {"stainless_steel", 19}};
+    const double tols[] = {1e-4, 1e-6, 1e-8};
+    for (size_t i = 0; i < sizeof cal / sizeof cal[0]; i++)
+        for (size_t t = 0; t < 3; t++) {
+            hc_spec *s = hct_spec(38, cal[i].material, 1.0, 0, tols[t]);
+            if (cal[i].d_w > 0)
+                hct_walls_prefactor(s, cal[i].d_w);
+            s->integrator = HC_INTEGRATOR_BLANES_MOAN4;
+            char what[64];
+            snprintf(what, sizeof what, "%s D_w=%g", cal[i].material,
+                     cal[i].d_w);
+            double f = achieved_fraction(s, t < 2 ? 600 : 60, what);
+            if (!(f <= 1.0))
+                fail_msg("%s: the achieved error is %.3f of the tolerance %g",
+                         what, f, tols[t]);
+            free(s);
+        }
+    unseen_scenes(HC_INTEGRATOR_BLANES_MOAN4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -197,6 +240,7 @@ int main(void)
         cmocka_unit_test(silicone_rubber_chain_meets_its_tolerance),
         cmocka_unit_test(steel_with_dw_75_walls_meets_its_tolerance),
         cmocka_unit_test(rule_holds_on_scenes_it_was_not_calibrated_on),
+        cmocka_unit_test(blanes_moan_rule_meets_its_tolerance),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -438,6 +438,39 @@ static void test_kick_and_step_rules(void **state)
                  "/tolerance", "not both");
 }
 
+static void test_integrator_and_precision(void **state)
+{
+    (void)state;
+    /* Defaults: velocity Verlet in double precision, as before these
+     * members existed. */
+    hc_spec *s = parse_ok("{'chain': {'n': 3}, 't_end_us': 10}");
+    assert_int_equal(s->integrator, HC_INTEGRATOR_VERLET);
+    assert_int_equal(s->precision, HC_PRECISION_DOUBLE);
+    free(s);
+    s = parse_ok("{'chain': {'n': 3}, 't_end_us': 10, 'dt_us': 0.1, "
+                 "'integrator': 'blanes_moan4', 'precision': 'compensated'}");
+    assert_int_equal(s->integrator, HC_INTEGRATOR_BLANES_MOAN4);
+    assert_int_equal(s->precision, HC_PRECISION_COMPENSATED);
+    free(s);
+    s = parse_ok("{'chain': {'n': 3}, 't_end_us': 10, 'tolerance': 1e-9, "
+                 "'integrator': 'auto', 'precision': 'auto'}");
+    assert_int_equal(s->integrator, HC_CHOICE_AUTO);
+    assert_int_equal(s->precision, HC_CHOICE_AUTO);
+    free(s);
+    /* An unknown name lists the valid ones; a wrong type names the field. */
+    expect_error("{'chain': {'n': 3}, 't_end_us': 10, 'integrator': 'rk4'}",
+                 "/integrator", "blanes_moan4");
+    expect_error("{'chain': {'n': 3}, 't_end_us': 10, 'precision': 2}",
+                 "/precision", "compensated");
+    /* "auto" is chosen against a tolerance: with a fixed dt it has none. */
+    expect_error("{'chain': {'n': 3}, 't_end_us': 10, 'dt_us': 0.1, "
+                 "'integrator': 'auto'}",
+                 "/integrator", "tolerance");
+    expect_error("{'chain': {'n': 3}, 't_end_us': 10, 'dt_us': 0.1, "
+                 "'precision': 'auto'}",
+                 "/precision", "tolerance");
+}
+
 static void test_materials(void **state)
 {
     (void)state;
@@ -604,6 +637,8 @@ static void assert_spec_equal(const hc_spec *a, const hc_spec *b)
     assert_true(a->t_end_us == b->t_end_us);
     assert_true(a->dt_us == b->dt_us);
     assert_true(a->tolerance == b->tolerance);
+    assert_int_equal(a->integrator, b->integrator);
+    assert_int_equal(a->precision, b->precision);
     const hc_record *r = &a->record, *q = &b->record;
     assert_true(r->every_us == q->every_us);
     assert_true(r->ke_density_every_us == q->ke_density_every_us);
@@ -677,7 +712,8 @@ static void test_round_trip(void **state)
         "'record': {'every_us': 0.5, 'ke_density_every_us': 10, "
         "'grain_velocities': [21, 19], 'grain_velocities_every_us': 5, "
         "'late_fraction': 0.25, 'late_velocities': true}, 'analyses': "
-        "['dct', 'ergodicity', 'erfc_fit'], 'analysis_options': "
+        "['dct', 'ergodicity', 'erfc_fit'], 'integrator': 'auto', "
+        "'precision': 'compensated', 'analysis_options': "
         "{'ke_interval_us': 50, 'dct_window_us': 5000, 'dct_cut_hz': 0, "
         "'histogram_bins': 33, 'rebound_fraction': 0.2}, 'cache': false}");
     round_trip("{'chain': {'n': 38, 'material': {'youngs_modulus_gpa': 193, "
@@ -785,9 +821,11 @@ static void test_to_json_shape(void **state)
     assert_true(json_real_value(json_object_get(left, "d_prefactor")) == 19.0);
     assert_int_equal(json_object_size(left), 1);
     /* Keys come in the schema's fixed order. */
-    const char *order[] = {"name", "chain", "walls", "kicks",
-                           "contact_exponent", "t_end_us", "dt_us", "record",
-                           "analyses", "analysis_options", "cache"};
+    const char *order[] = {"name",       "chain",      "walls",
+                           "kicks",      "contact_exponent", "t_end_us",
+                           "dt_us",      "integrator", "precision",
+                           "record",     "analyses",   "analysis_options",
+                           "cache"};
     size_t i = 0;
     const char *key;
     json_t *v;
@@ -1046,6 +1084,7 @@ int main(void)
         cmocka_unit_test(test_required),
         cmocka_unit_test(test_out_of_range),
         cmocka_unit_test(test_kick_and_step_rules),
+        cmocka_unit_test(test_integrator_and_precision),
         cmocka_unit_test(test_materials),
         cmocka_unit_test(test_walls),
         cmocka_unit_test(test_analyses),

@@ -141,13 +141,15 @@ export function followJob(id, { onProgress, onJob, pollMs = 1000 }) {
 // What a spec is built from, as the server computes it (schema/api-v1.md,
 // "Other"): the materials with D and ρD of Eq. (2), the defaults of every
 // optional member, and the analyses with what they need and their options'
-// defaults.  Read once per page load; these tables change only with the
-// daemon.  Resolves to {materials, defaults, required, analyses}.
+// defaults, and the values of the enumerated members (integrator,
+// precision).  Read once per page load; these tables change only with the
+// daemon.  Resolves to {materials, defaults, required, analyses, choices}.
 let tablesOnce = null;
 export function specTables() {
   if (!tablesOnce) {
     tablesOnce = Promise.all([get('/v1/materials'), get('/v1/spec/defaults'), get('/v1/analyses')])
-      .then(([m, d, a]) => ({ materials: m.materials || [], defaults: d.spec || {}, required: d.required || [], analyses: a.analyses || [] }))
+      .then(([m, d, a]) => ({ materials: m.materials || [], defaults: d.spec || {}, required: d.required || [], analyses: a.analyses || [],
+        choices: d.choices || {} }))
       .catch((e) => { tablesOnce = null; throw e; });
   }
   return tablesOnce;

@@ -158,7 +158,7 @@ function wallPicker(pointer, value, materials, fallback) {
 // spec() reads the inputs back into a v1 spec object.  tables: what
 // api.specTables() resolves to.
 export function specForm(initial, tables) {
-  const { materials, defaults: dflt, analyses } = tables;
+  const { materials, defaults: dflt, analyses, choices = {} } = tables;
   const s = initial || {};
   const drec = dflt.record || {};
   const dao = dflt.analysis_options || {};
@@ -212,6 +212,17 @@ export function specForm(initial, tables) {
   stepKind.addEventListener('change', syncStep);
   syncStep();
 
+  // integrator and precision: the values GET /v1/spec/defaults lists, the
+  // server's default first-selected; an unset select leaves the member out
+  const choice = (key) => {
+    const sel = el('select', { 'data-pointer': '/' + key },
+      el('option', { value: '' }, `default (${dflt[key] ?? '?'})`),
+      (choices[key] || []).map((c) => el('option', { value: c.name, title: c.description || '' }, c.name)));
+    sel.value = s[key] ?? '';
+    return sel;
+  };
+  const integrator = choice('integrator');
+  const precision = choice('precision');
   const every = numInput('/record/every_us', rec.every_us, { size: 6, placeholder: ph(drec.every_us) });
   const keEvery = numInput('/record/ke_density_every_us', rec.ke_density_every_us, { size: 6, placeholder: 'off' });
   const gv = el('input', { type: 'text', 'data-pointer': '/record/grain_velocities', size: 16, placeholder: 'e.g. 19, 20',
@@ -249,7 +260,8 @@ export function specForm(initial, tables) {
       el('div', { class: 'line' }, el('span', { class: 'lab' }, 'Right'), right.node)),
     el('fieldset', {}, el('legend', {}, 'Initial kicks (δ-function velocity perturbations)'), kicks.node),
     el('fieldset', {}, el('legend', {}, 'Time'),
-      el('div', { class: 'line' }, field('t_end (µs)', tEnd), field('Step', stepKind), tolBox, dtBox, field('Contact exponent p', exponent, 'V = a·δ^p'))),
+      el('div', { class: 'line' }, field('t_end (µs)', tEnd), field('Step', stepKind), tolBox, dtBox, field('Contact exponent p', exponent, 'V = a·δ^p')),
+      el('div', { class: 'line' }, field('Integrator', integrator, 'auto: the tolerance rule chooses'), field('Precision', precision))),
     el('fieldset', { 'data-pointer': '/record' }, el('legend', {}, 'Record'),
       el('div', { class: 'line' }, field('series every (µs)', every), field('KE density every (µs)', keEvery, 'empty = off'),
         field('grain velocities of', gv, 'grain numbers'), field('every (µs)', gvEvery)),
@@ -274,6 +286,8 @@ export function specForm(initial, tables) {
     t_end_us: numberOf(tEnd.value),
     dt_us: stepKind.value === 'dt' ? numberOf(dt.value) : undefined,
     tolerance: stepKind.value === 'tolerance' ? numberOf(tol.value) : undefined,
+    integrator: integrator.value || undefined,
+    precision: precision.value || undefined,
     record: {
       every_us: numberOf(every.value), ke_density_every_us: numberOf(keEvery.value), grain_velocities: grainList(gv.value),
       grain_velocities_every_us: numberOf(gvEvery.value), late_fraction: numberOf(lateFrac.value),

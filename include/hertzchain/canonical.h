@@ -15,7 +15,8 @@
  * The overlaps are measured from the touching start (system.h), so the
  * radii enter only through m and a.  Everything that fixes the trajectory
  * and what is sampled of it is then a pure number:
- *   p, n, the mass ratios m_i/m, the radius ratios R_i/R_1, the prefactor
+ *   the integrator and precision the run uses, p, n, the mass ratios m_i/m,
+ *   the radius ratios R_i/R_1, the prefactor
  *   ratios a_j/a (0 for an absent wall), the kicks (grain, v_k/v₀), the
  *   step count and dt/T, every stream's stride in steps (stored and
  *   analysed clocks, the late window's first step), t_end/T, the late

@@ -6,9 +6,9 @@
  * Derivation of the scales (T, L) and what the form holds:
  * include/hertzchain/canonical.h.  The form is a text, hashed; it is built
  * from the same record plan the runner uses (hc_record_plan_from_spec and
- * hc_analysis_extend_plan) and the engine's own dt rule
- * (hc_dt_for_tolerance), and counts steps and strides exactly as the
- * engine's clocks do (sim.c hc__sim_timing: steps = ceil(t_end/dt·(1−1e−12)),
+ * hc_analysis_extend_plan) and the engine's own choice of integrator,
+ * precision and dt (hc_choose_settings), and counts steps and strides
+ * exactly as the engine's clocks do (sim.c: steps = ceil(t_end/dt·(1−1e−12)),
  * stride = max(1, nearbyint(every/dt)), the late window's first step
  * ceil(start/dt − 1e−9)).  Equal texts therefore mean equal step counts and
  * equal sample steps, and dimensionless parameters equal to 10 digits.
@@ -128,15 +128,18 @@ int hc_canonical_text(const hc_spec *spec, hc_canonical *out, char **text_out,
     out->scales.length_mm = v0 * T;
     out->scales.mass_mg = m;
 
-    /* The engine's timing (sim.c hc__sim_timing). */
-    double dt = spec->dt_us > 0
-                    ? spec->dt_us
-                    : hc_dt_for_tolerance(sys, spec, spec->tolerance, NULL, NULL);
-    if (!(dt > 0) || !isfinite(dt)) {
+    /* The engine's timing: the integrator, precision and dt the tolerance
+     * rule settles on (hc_choose_settings, as hc_sim_new does; it depends
+     * only on dimensionless numbers: t_c/T, tolerance, steps, n), and its
+     * step count. */
+    hc_settings set;
+    if (hc_choose_settings(sys, spec, &set) != HC_OK || !(set.dt_us > 0) ||
+        !isfinite(set.dt_us)) {
         hc_system_free(sys);
         return undefined(out, "no time step for this spec");
     }
-    long long steps = (long long)ceil(spec->t_end_us / dt * (1.0 - 1e-12));
+    double dt = set.dt_us;
+    long long steps = (long long)set.steps;
     if (steps < 1)
         steps = 1;
     double late_start = (1.0 - plan.late_fraction) * (double)steps * dt;
@@ -147,8 +150,10 @@ int hc_canonical_text(const hc_spec *spec, hc_canonical *out, char **text_out,
 
     hc__textbuf b;
     hc__textbuf_init(&b, CANON_TEXT_MAX);
-    bool ok = hc__textbuf_printf(&b, "%s %s\nn=%d p=", HC_CANONICAL_VERSION,
-                                 HC_ENGINE_VERSION, n) &&
+    bool ok = hc__textbuf_printf(&b, "%s %s\nintegrator=%s precision=%s\nn=%d p=",
+                                 HC_CANONICAL_VERSION, HC_ENGINE_VERSION,
+                                 hc_integrator_name(set.integrator),
+                                 hc_precision_name(set.precision), n) &&
               put_real(&b, p) && hc__textbuf_puts(&b, "\n") &&
               put_ratios(&b, "mass", sys->mass_mg, n, m) &&
               put_ratios(&b, "radius", sys->radius_mm, n, sys->radius_mm[0]) &&
@@ -261,8 +266,8 @@ bool hc_canonical_dimensionless(const char *name)
                               : strcmp(name, p) == 0)
             return true;
     }
-    /* KE density columns g<i>_ke_fraction */
-    return ends(name, "_ke_fraction");
+    /* KE density columns g<i>_ke_fraction; relative errors */
+    return ends(name, "_ke_fraction") || ends(name, "_rel_error");
 }
 
 double hc_canonical_factor_of(const char *name, const hc_canonical_factors *f,

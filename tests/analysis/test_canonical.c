@@ -233,6 +233,14 @@ static void test_what_splits(void **state)
     b->record.grain_velocities[0] = 19;
     assert_string_not_equal(canon(b).key, k0);
 
+    /* another integrator or precision: another discretisation */
+    *b = *a;
+    b->integrator = HC_INTEGRATOR_BLANES_MOAN4;
+    assert_string_not_equal(canon(b).key, k0);
+    *b = *a;
+    b->precision = HC_PRECISION_COMPENSATED;
+    assert_string_not_equal(canon(b).key, k0);
+
     /* the same spec, and the same spec with another name: one form */
     *b = *a;
     snprintf(b->name, sizeof b->name, "another name");

@@ -28,6 +28,7 @@ import copy
 import math
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -43,6 +44,7 @@ OBS = ["tau_star_us", "sigma_us", "kappa_final", "ke_fraction", "kt_j",
        "ke_ratio", "contacts_grain_grain_mean", "contacts_grain_wall_mean",
        "impulse_slope_left_kn", "impulse_slope_right_kn", "dwell_us",
        "dct_peak_hz"]
+DETERMINISTIC = {"dwell_us"}
 
 
 def with_tolerance(body, tol):
@@ -97,18 +99,25 @@ def compare(name, cand, ref):
                 z = 0.0 if a[0] == b[0] else math.inf
             else:
                 z = (a[0] - b[0]) / den
-            w = worst.setdefault(o, [0.0, 0, 0])
+            w = worst.setdefault(o, [0.0, 0, 0, 0.0])
             w[0] = max(w[0], abs(z))
             w[1] += abs(z) > 2
             w[2] += 1
+            if b[0] != 0:
+                w[3] = max(w[3], abs(a[0] - b[0]) / abs(b[0]))
             rows.append((pc["point"], o, a, b, z))
-    print("| observable | points | largest \\|z\\| | points with \\|z\\| > 2 |")
-    print("|---|---|---|---|")
+    print("| observable | points | largest \\|z\\| | points with \\|z\\| > 2 "
+          "| largest relative difference |")
+    print("|---|---|---|---|---|")
     for o in OBS:
         if o in worst:
             w = worst[o]
-            print("| %s | %d | %.2f | %d |" % (o, w[2], w[0], w[1]))
-            bad = bad or w[0] > 3
+            print("| %s | %d | %.2f | %d | %.2g |" % (o, w[2], w[0], w[1], w[3]))
+            # The rebound dwell is deterministic (its replicas agree to
+            # ~1e-8): no ensemble error to compare with; it must agree to
+            # 1e-3, finer than the analyses' 1 us sampling of a dwell of
+            # 69 us (D_w = 0.0041) ... 3755 us (75) resolves.
+            bad = bad or (w[3] > 1e-3 if o in DETERMINISTIC else w[0] > 3)
     fits_c = {f["name"]: f for f in cand.get("fits", []) if f.get("computed")}
     fits_r = {f["name"]: f for f in ref.get("fits", []) if f.get("computed")}
     for k in sorted(set(fits_c) & set(fits_r)):
@@ -143,7 +152,16 @@ def main():
     if ref_db:
         rtmp = tempfile.mkdtemp(prefix="hc-settings-ref-")
         shutil.copy(ref_db, os.path.join(rtmp, "test.db"))
-        r = Daemon(exe, rtmp, workers=1, extra=["--max-queued", "1"]).start()
+        # A token of our own for the copy (the database's admin's token
+        # file is not ours to read).
+        tok = subprocess.run([exe, "token", "new", "admin", "--db",
+                              os.path.join(rtmp, "test.db")],
+                             capture_output=True, text=True, check=True)
+        r = Daemon(exe, rtmp, workers=1, extra=["--max-queued", "1"])
+        os.makedirs(os.path.join(rtmp, "config", "hertzchain"), exist_ok=True)
+        with open(os.path.join(rtmp, "config", "hertzchain", "token"), "w") as f:
+            f.write(tok.stdout.split()[0])
+        r.start()
     bad = False
     try:
         for name in names:

@@ -12,7 +12,9 @@ of half the radius in the middle, rubber_hard walls, kicks +-v0 at both ends.
 
 Our choices (see schema/scenes/README.md for the measured check against a
 ten times finer dt):
-  * tolerance 1e-6 -> dt = 0.4*sqrt(1e-6)*t_c = 0.0217 us for steel.
+  * tolerance: each scene's cheapest that reproduces its observables within
+    their ensemble error (TOL_* below; dt = 0.4*sqrt(tol)*t_c = 0.0217 us
+    for steel at 1e-6, 0.0667 at 1e-5, 0.2 at 1e-4).
   * replicas 5 with replica_perturbation 1e-6 for the sweeps: tau* and
     sigma of one run scatter by ~10 % and ~30 % from trajectory to
     trajectory (chaos), so a figure's fitted values need an ensemble; a
@@ -41,6 +43,17 @@ V0 = 9.899e-5
 N = 38
 R = 6.0
 TOL = 1e-6
+# Each scene's cheapest tolerance that reproduces its observables within
+# their ensemble error (issue 15 item 4; measured against tolerance 1e-6
+# with tests/bench/scene_settings_bench.py, schema/scenes/README.md
+# "Settings"): kappa(t -> inf) of the wall-softness points shifts at 1e-4
+# (4 of 10 points beyond 2 combined errors, 4 %), not at 1e-5; the
+# chain-length scenes' observables and kappa ~ N^b fits agree at 1e-4.
+# The single runs (reference, toy models) cost < 1 s at 1e-6 and their DCT
+# bands (N = 40: two bands of nearly equal power) are dt-sensitive: kept.
+TOL_WALLS = 1e-5
+TOL_CHAIN = 1e-4
+TOL_HOMOGENEOUS = 1e-6
 REPLICAS = 5
 EPS = 1e-6
 T_END_STEEL = 300000.0
@@ -97,13 +110,13 @@ def sweep_record(t_end, n):
             "late_fraction": 0.1}
 
 
-def steel_base(name, t_end=T_END_STEEL, n_max=N):
+def steel_base(name, t_end=T_END_STEEL, n_max=N, tol=TOL):
     return {
         "name": name,
         "chain": {"n": N, "radius_mm": R, "material": "stainless_steel"},
         "kicks": [{"grain": 1, "velocity_mm_us": V0}],
         "t_end_us": t_end,
-        "tolerance": TOL,
+        "tolerance": tol,
         "record": sweep_record(t_end, n_max),
     }
 
@@ -114,7 +127,7 @@ def scene(name, title, figure, description, kind, body):
 
 
 def dw_sweep():
-    base = steel_base("steel N=38, walls D_w")
+    base = steel_base("steel N=38, walls D_w", tol=TOL_WALLS)
     base["walls"] = {"left": {"d_prefactor": 19.0},
                      "right": {"d_prefactor": 19.0}}
     return scene(
@@ -157,7 +170,7 @@ def homogeneous_sweep():
             "chain": {"n": N, "radius_mm": R, "material": name},
             "kicks": [{"grain": 1, "velocity_mm_us": V0}],
             "t_end_us": t_end,
-            "tolerance": TOL,
+            "tolerance": TOL_HOMOGENEOUS,
             "record": {"every_us": t_end / SWEEP_SERIES_ROWS,
                        "ke_density_every_us": t_end / min(
                            SWEEP_KE_ROWS, SWEEP_KE_VALUES // N),
@@ -184,7 +197,8 @@ def homogeneous_sweep():
 
 
 def chain_length_sweep(walls):
-    base = steel_base("steel, chain length", t_end=500000.0, n_max=300)
+    base = steel_base("steel, chain length", t_end=500000.0, n_max=300,
+                      tol=TOL_CHAIN)
     if walls:
         base["walls"] = {"left": {"d_prefactor": 19.0},
                          "right": {"d_prefactor": 19.0}}

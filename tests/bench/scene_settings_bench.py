@@ -174,7 +174,7 @@ def main():
             cand, wc, ic = run(d, req)
             if r:
                 sweeps = r.api("GET", "/v1/sweeps?limit=200")["sweeps"]
-                want = body.get("name") if kind == "sweep" else body.get("name")
+                want = body.get("name") if kind == "sweep" else name
                 match = [s for s in sweeps if s["name"] == want]
                 if not match:
                     print("%s: no reference sweep named %r" % (name, want))

@@ -33,7 +33,12 @@ def load():
         return f.read().split()[0]
 
 
+def cpu_seconds(d):
+    return d.api("GET", "/v1/me")["cpu_seconds"]
+
+
 def run_scene(d, name, timeout=3600):
+    cpu0 = cpu_seconds(d)
     t0 = time.time()
     sw = d.api("POST", "/v1/sweeps", {"scene": name}, expect=201)
     deadline = t0 + timeout
@@ -57,7 +62,8 @@ def run_scene(d, name, timeout=3600):
                 cached += 1
             else:
                 ran += 1
-    return wall, sw["state"], sw["n_runs"], ran, cached, derived
+    return (wall, cpu_seconds(d) - cpu0, sw["state"], sw["n_runs"], ran,
+            cached, derived)
 
 
 def main():
@@ -79,23 +85,30 @@ def main():
     tmp = tempfile.mkdtemp(prefix="hc-scenes-bench-")
     d = Daemon(exe, tmp, workers=workers).start()
     print("scenes_bench: %d workers, load average at start %s" % (workers, load()))
-    print("\n| scene | runs | ran | cached | derived | state | wall (s) |")
-    print("|---|---|---|---|---|---|---|")
-    total = 0.0
+    print("\n| scene | runs | ran | cached | derived | state | wall (s) | "
+          "worker CPU (s) |")
+    print("|---|---|---|---|---|---|---|---|")
+    total = cpu = 0.0
     ok = True
     try:
         for name in names:
-            wall, state, n, ran, cached, derived = run_scene(d, name)
+            wall, c, state, n, ran, cached, derived = run_scene(d, name)
             total += wall
+            cpu += c
             ok = ok and state == "succeeded"
-            print("| %s | %d | %d | %d | %d | %s | %.1f |"
-                  % (name, n, ran, cached, derived, state, wall))
+            print("| %s | %d | %d | %d | %d | %s | %.1f | %.1f |"
+                  % (name, n, ran, cached, derived, state, wall, c))
             sys.stdout.flush()
     finally:
         d.stop()
         shutil.rmtree(tmp, ignore_errors=True)
     print("\ntotal wall time of the %d scenes: %.1f s (load average at end %s)"
           % (len(names), total, load()))
+    # The workers' own CPU time: what the scenes cost whatever else runs
+    # on the machine; over 2 workers it bounds the wall time on 2 idle
+    # cores from below.
+    print("worker CPU time: %.1f s, i.e. >= %.1f s of wall time on %d idle "
+          "cores" % (cpu, cpu / workers, workers))
     if before:
         print("before: %.1f s; now / before = %.3f" % (before, total / before))
     return 0 if ok else 1

@@ -41,6 +41,7 @@
 
 #include <jansson.h>
 
+#include "common/unconst.h"
 #include "hertzchain/canonical.h"
 #include "hertzchain/system.h"
 #include "jobs/jobs_internal.h"
@@ -118,7 +119,12 @@ static char *rescaled_text(const char *src_text, bool curve,
     if (doc)
         out = curve ? hc_curve_rescale(doc, f, NULL)
                     : hc_results_rescale(doc, f, spec, sys, NULL);
-    char *text = out ? hc__json_dumps_shortest(out, JSON_COMPACT) : NULL;
+    /* Results in the shortest round-trip spelling, as the runner writes
+     * them; curves (tens of thousands of numbers) in %.17g, which reads
+     * back as the same doubles at a third of the cost. */
+    char *text = !out ? NULL
+                 : curve ? json_dumps(out, JSON_COMPACT | JSON_REAL_PRECISION(17))
+                         : hc__json_dumps_shortest(out, JSON_COMPACT);
     json_decref(out);
     json_decref(doc);
     if (!text)
@@ -127,12 +133,60 @@ static char *rescaled_text(const char *src_text, bool curve,
     return text;
 }
 
+/* Rows read and not yet written, across streams: one hc_store_append
+ * (one durable transaction) for all of them, unless they pass
+ * DERIVE_BATCH_BYTES (a long job's rows), when the batch is flushed. */
+#define DERIVE_BATCH_BYTES ((size_t)32 << 20)
+typedef struct batch {
+    hc_store_chunk *chunks;
+    size_t n, cap, bytes;
+} batch;
+
+static void batch_clear(batch *b)
+{
+    for (size_t i = 0; i < b->n; i++) {
+        free((void *)hc__unconst(b->chunks[i].steps));
+        free((void *)hc__unconst(b->chunks[i].data));
+    }
+    b->n = 0;
+    b->bytes = 0;
+}
+
+static int batch_flush(hc_store *db, int64_t id, batch *b, hc_error *err)
+{
+    int rc = b->n ? hc_store_append(db, id, b->chunks, b->n, NULL, err) : HC_OK;
+    batch_clear(b);
+    return rc;
+}
+
+/* Take steps/data (malloc'ed, nrows rows) into the batch. */
+static int batch_add(hc_store *db, int64_t id, batch *b, int stream,
+                     size_t ncols, size_t nrows, int64_t *steps, double *data,
+                     hc_error *err)
+{
+    if (b->n == b->cap) {
+        size_t ncap = b->cap ? 2 * b->cap : 8;
+        hc_store_chunk *g = realloc(b->chunks, ncap * sizeof *g);
+        if (!g) {
+            free(steps);
+            free(data);
+            return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        }
+        b->chunks = g;
+        b->cap = ncap;
+    }
+    b->chunks[b->n++] = (hc_store_chunk){stream, ncols, nrows, steps, data};
+    b->bytes += nrows * (ncols + 1) * 8;
+    return b->bytes > DERIVE_BATCH_BYTES ? batch_flush(db, id, b, err) : HC_OK;
+}
+
 /* Every stored stream of source into id, each column × its factor; rows
  * are read on their own connection rd (the writes go through db). */
 static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
                         const hc_canonical_factors *f, hc_error *err)
 {
     int rc = HC_OK;
+    batch b = {0};
     for (int s = 0; s < HC_STORE_STREAM_COUNT && rc == HC_OK; s++) {
         hc_error e2;
         hc_store_reader *r = hc_store_reader_open(rd, source, s, -INFINITY,
@@ -142,9 +196,7 @@ static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
         const hc_store_rows *info = hc_store_reader_info(r);
         size_t ncols = info->ncols;
         double *factor = malloc(ncols * sizeof *factor);
-        int64_t *steps = malloc(DERIVE_CHUNK_ROWS * sizeof *steps);
-        double *data = malloc(DERIVE_CHUNK_ROWS * ncols * sizeof *data);
-        if (!factor || !steps || !data) {
+        if (!factor) {
             rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         } else {
             for (size_t c = 0; c < ncols; c++)
@@ -158,6 +210,8 @@ static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
                                            : NULL;
         if (rc == HC_OK && !cur)
             rc = err->code ? err->code : HC_EIO;
+        int64_t *steps = NULL;
+        double *data = NULL;
         size_t nrows = 0;
         while (rc == HC_OK) {
             int64_t step;
@@ -171,6 +225,14 @@ static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
                                   s, nc, ncols);
                 break;
             }
+            if (row && !steps) {
+                steps = malloc(DERIVE_CHUNK_ROWS * sizeof *steps);
+                data = malloc(DERIVE_CHUNK_ROWS * ncols * sizeof *data);
+                if (!steps || !data) {
+                    rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                    break;
+                }
+            }
             if (row) {
                 steps[nrows] = step;
                 for (size_t c = 0; c < ncols; c++)
@@ -178,18 +240,23 @@ static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
                 nrows++;
             }
             if (nrows > 0 && (!row || nrows == DERIVE_CHUNK_ROWS)) {
-                hc_store_chunk ch = {s, ncols, nrows, steps, data};
-                rc = hc_store_append(db, id, &ch, 1, NULL, err);
+                rc = batch_add(db, id, &b, s, ncols, nrows, steps, data, err);
+                steps = NULL;
+                data = NULL;
                 nrows = 0;
             }
             if (!row)
                 break;
         }
-        hc_store_cursor_free(cur);
-        free(factor);
         free(steps);
         free(data);
+        hc_store_cursor_free(cur);
+        free(factor);
     }
+    if (rc == HC_OK)
+        rc = batch_flush(db, id, &b, err);
+    batch_clear(&b);
+    free(b.chunks);
     return rc;
 }
 
@@ -221,16 +288,22 @@ static int derive(hc__worker *w, int64_t id, int64_t source, const hc_job *job,
         rc = err->code;
     if (rc == HC_OK)
         rc = hc_store_curve_list(rd, source, &names, &nnames, err);
+    char **texts = nnames ? calloc(nnames, sizeof *texts) : NULL;
+    if (rc == HC_OK && nnames && !texts)
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     for (size_t i = 0; i < nnames && rc == HC_OK; i++) {
-        char *ct = NULL, *out = NULL;
+        char *ct = NULL;
         rc = hc_store_curve_get(rd, source, names[i], &ct, err);
-        if (rc == HC_OK && !(out = rescaled_text(ct, true, &f, sj, sys, err)))
+        if (rc == HC_OK && !(texts[i] = rescaled_text(ct, true, &f, sj, sys, err)))
             rc = err->code;
-        if (rc == HC_OK)
-            rc = hc_store_curve_put(w->db, id, names[i], out, err);
         free(ct);
-        free(out);
     }
+    /* One transaction for every curve (each is a durable commit). */
+    if (rc == HC_OK && nnames)
+        rc = hc_store_curves_put(w->db, id, names, texts, nnames, err);
+    for (size_t i = 0; texts && i < nnames; i++)
+        free(texts[i]);
+    free(texts);
     if (rc == HC_OK)
         rc = copy_streams(w->db, rd, id, source, &f, err);
     if (rc == HC_OK) {

@@ -90,3 +90,27 @@ int hc_store_job_derived_set(hc_store *db, int64_t id, int64_t from_id,
     }
     return hc__commit(db, err);
 }
+
+int hc_store_curves_put(hc_store *db, int64_t job_id, char *const *names,
+                        char *const *jsons, size_t n, hc_error *err)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!names[i] || !*names[i] || !jsons[i])
+            return hc_error_set(err, HC_EINVAL, "curves",
+                                "curves: curve %zu has no name or text", i);
+    int rc = hc__begin(db, err);
+    for (size_t i = 0; i < n && rc == HC_OK; i++) {
+        hc__query q;
+        rc = hc__q_open(&q, db, HC__STMT_CURVE_PUT, err);
+        hc__q_i64(&q, ":job_id", job_id);
+        hc__q_text(&q, ":name", names[i], "name");
+        hc__q_text(&q, ":json", jsons[i], "json");
+        if (rc == HC_OK)
+            rc = hc__q_exec(&q, "store curve");
+    }
+    if (rc != HC_OK) {
+        hc__rollback(db);
+        return rc;
+    }
+    return hc__commit(db, err);
+}

@@ -385,6 +385,9 @@ int hc_store_job_canonical_source(hc_store *db, const char *key,
                                   int64_t *running_id, hc_error *err);
 int hc_store_job_derived_set(hc_store *db, int64_t id, int64_t from_id,
                              const char *scales_json, hc_error *err);
+/* Several curves of a job (name → JSON text) in one transaction. */
+int hc_store_curves_put(hc_store *db, int64_t job_id, char *const *names,
+                        char *const *jsons, size_t n, hc_error *err);
 
 /* Store the curves of a finished analysis: name → JSON text
  * (hc_curve_to_json dumped).  Replaces curves of the same name. */

@@ -34,9 +34,15 @@ def run_sweep(exe, body):
     try:
         t0 = time.time()
         sw = d.api("POST", "/v1/sweeps", body, expect=201)
+        sid = sw["id"]
+        # Poll the list (its items carry state and progress without the
+        # table): the full sweep object parses every job's results, which
+        # on 90 jobs every 50 ms would compete with the workers measured.
         while sw["state"] in ("queued", "running", "cancelling"):
             time.sleep(0.05)
-            sw = d.api("GET", "/v1/sweeps/%d" % sw["id"])
+            sw = next(s for s in d.api("GET", "/v1/sweeps?limit=5")["sweeps"]
+                      if s["id"] == sid)
+        sw = d.api("GET", "/v1/sweeps/%d" % sid)
         wall = time.time() - t0
         derived = sum(1 for p in sw["points"] for r in p["runs"]
                       if r["job_id"] and d.api("GET", "/v1/jobs/%d" % r["job_id"])

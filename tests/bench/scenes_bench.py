@@ -41,10 +41,16 @@ def run_scene(d, name, timeout=3600):
     cpu0 = cpu_seconds(d)
     t0 = time.time()
     sw = d.api("POST", "/v1/sweeps", {"scene": name}, expect=201)
+    sid = sw["id"]
     deadline = t0 + timeout
     while True:
-        sw = d.api("GET", "/v1/sweeps/%d" % sw["id"])
+        # The list's items carry the state without the table (the full
+        # object parses every job's results: polled often, it would
+        # compete with the workers being measured).
+        sw = next(s for s in d.api("GET", "/v1/sweeps?limit=5")["sweeps"]
+                  if s["id"] == sid)
         if sw["state"] not in ("queued", "running", "cancelling"):
+            sw = d.api("GET", "/v1/sweeps/%d" % sid)
             break
         if time.time() > deadline:
             raise Failure("scene %s not done in %d s" % (name, timeout))

@@ -340,7 +340,11 @@ bool hc__derive_job(hc__worker *w, int64_t id, int64_t source)
         job.state != HC_JOB_QUEUED || src.state != HC_JOB_SUCCEEDED ||
         hc_store_job_start(w->db, id, &err) != HC_OK)
         goto out;
-    int rc = derive(w, id, source, &job, &src, &results, &err);
+    /* An earlier attempt cut short (a crash, a kill -9) may have left
+     * rows: start from none, as a run from scratch does. */
+    int rc = hc_store_truncate(w->db, id, -1, &err);
+    if (rc == HC_OK)
+        rc = derive(w, id, source, &job, &src, &results, &err);
     if (rc == HC_OK) {
         hc_job_progress p = src.progress;
         p.fraction = 1.0;

@@ -30,9 +30,11 @@ const char *hc__error_code_for_status(unsigned status)
  * images data:/blob: URLs because the UI and uPlot set style attributes
  * and draw PNG previews that way (the browser tests fail without); that
  * allows CSS, never script.  The API's replies are never cached. */
+/* The web UI needs nothing but its own files: no inline script or style
+ * (the pages set styles through the CSSOM, which CSP does not restrict),
+ * no data: or blob: images, no plugins, no framing. */
 #define HC_HTTP_CSP                                                         \
-    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; " \
-    "img-src 'self' data: blob:; object-src 'none'; base-uri 'none'; "         \
+    "default-src 'self'; object-src 'none'; base-uri 'none'; "            \
     "frame-ancestors 'none'"
 
 static void add_security_headers(hc__request *rq, struct MHD_Response *r)

@@ -31,9 +31,8 @@ from e2e_util import Daemon, check, error_of, run_tests, spec  # noqa: E402
 CLIENT = None
 # Scripts only from the daemon itself; inline styles and data:/blob:
 # images because the web UI uses them (README, "Security").
-CSP = ("default-src 'self'; script-src 'self'; style-src 'self' "
-       "'unsafe-inline'; img-src 'self' data: blob:; object-src 'none'; "
-       "base-uri 'none'; frame-ancestors 'none'")
+CSP = ("default-src 'self'; object-src 'none'; base-uri 'none'; "
+       "frame-ancestors 'none'")
 
 
 def get_from(port, path, src, token=None, timeout=10):

@@ -10,6 +10,9 @@ export function el(tag, attrs, ...children) {
     if (k.startsWith('on') && typeof v === 'function') e.addEventListener(k.slice(2), v);
     else if (k === 'value') e.value = v;
     else if (k === 'checked') e.checked = !!v;
+    // Through the CSSOM: the Content-Security-Policy (default-src 'self')
+    // refuses style attributes set as markup, not properties set by script.
+    else if (k === 'style') e.style.cssText = String(v);
     else e.setAttribute(k, v === true ? '' : String(v));
   }
   for (const c of children.flat(Infinity)) {

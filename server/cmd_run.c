@@ -12,6 +12,20 @@
  * written, so a failed run never leaves a results.json behind, nor a
  * stream that is not its own.
  *
+ * For the daemon's Slurm executor (jobs/run_files.h):
+ *  --checkpoint-every S  every S wall seconds the streams are flushed and
+ *      fsync'ed and DIR/checkpoint.bin (the daemon's checkpoint format,
+ *      jobs/checkpoint.h, with the streams' lengths) replaces the last one;
+ *      a run started again on DIR (a requeued or preempted Slurm job) cuts
+ *      the streams back to those lengths and resumes from it, so that its
+ *      outputs are bit-identical to an uninterrupted run's.  A checkpoint of
+ *      another spec, or one that does not load (another build), is ignored:
+ *      the run starts over.
+ *  --import-files  also DIR/rows.bin (every row the daemon's store would
+ *      hold, with its step), DIR/curves.json (the curves as the daemon
+ *      stores them) and DIR/progress.json, rewritten atomically about once a
+ *      second while the run goes on.
+ *
  * Exit codes (common/exit_codes.h, the client's): 0 success, 1 failed run,
  * 2 invalid spec or usage, 3 I/O error writing DIR.
  */
@@ -32,6 +46,8 @@
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 #include "hertzchain/spec.h"
+#include "jobs/checkpoint.h"
+#include "jobs/run_files.h"
 #include "json/json_build.h"
 #include "json/spec_json.h"
 
@@ -54,6 +70,18 @@ typedef struct run_ctx {
     /* Progress display. */
     bool quiet, tty, progress_shown;
     double last_progress_s;
+    /* --import-files: the rows log and the progress file. */
+    bool import_files;
+    FILE *rows;
+    double last_progress_file_s;
+    /* --checkpoint-every: the interval, the last one's time, the blob. */
+    double checkpoint_every_s;
+    double last_checkpoint_s;
+    hc_job_ckpt ckpt;
+    char spec_hash[65];
+    bool series_stored;             /* the daemon stores a series */
+    const hc_spec *spec;
+    struct timespec cpu0;           /* process CPU time at start */
 } run_ctx;
 
 /* Remember the first I/O failure (errno of the failed call) on path. */
@@ -179,9 +207,24 @@ static int sink_series(void *ctx, const hc_sample *sample)
                                          sample->step);
     hc_sample row;
     const hc_sample *s = &row;
-    if (c->series &&
-        hc_series_envelope_push(&c->env, sample,
-                                (why & HC_PURPOSE_STORE) != 0, &row) &&
+    bool stored = (c->series || (c->rows && c->series_stored)) &&
+                  hc_series_envelope_push(&c->env, sample,
+                                          (why & HC_PURPOSE_STORE) != 0, &row);
+    if (stored && c->rows) {
+        double r[12] = {s->t_us, s->kinetic_j, s->potential_j, s->total_j,
+                        s->vmax_mm_us, (double)s->vmax_grain,
+                        (double)s->contacts_grain_grain,
+                        (double)s->contacts_grain_wall, s->force_left,
+                        s->force_right, s->impulse_left, s->impulse_right};
+        if (hc_run_rows_put(c->rows, HC_STORE_STREAM_SERIES, sample->step, r,
+                            12) != 0) {
+            char path[PATH_LEN];
+            join(path, c->out_dir, HC_RUN_ROWS_FILE);
+            note_io_error(c, path);
+            return 1;
+        }
+    }
+    if (stored && c->series &&
         fprintf(c->series,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%.17g,%.17g,%.17g,"
                 "%.17g\n",
@@ -237,9 +280,123 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         note_io_error(c, path);
         return 1;
     }
+    /* The rows the daemon stores: every store-clock sample of the KE
+     * density, listed-grain and (when kept) late-window streams, as its
+     * pool's sink does (t_us, then the values). */
+    if (c->rows && (why & HC_PURPOSE_STORE) && stream >= HC_STREAM_KE_DENSITY
+        && stream <= HC_STREAM_LATE_VELOCITIES) {
+        double stackbuf[257];
+        double *row = count + 1 <= 257 ? stackbuf
+                                       : malloc((count + 1) * sizeof *row);
+        int bad = !row;
+        if (row) {
+            row[0] = t_us;
+            memcpy(row + 1, values, count * sizeof *values);
+            bad = hc_run_rows_put(c->rows, (int)stream, step, row, count + 1);
+            if (row != stackbuf)
+                free(row);
+        }
+        if (bad) {
+            char path[PATH_LEN];
+            join(path, c->out_dir, HC_RUN_ROWS_FILE);
+            note_io_error(c, path);
+            return 1;
+        }
+    }
     if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
+    return 0;
+}
+
+/* The process's CPU seconds since the run started. */
+static double cpu_seconds(const run_ctx *c)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)(t.tv_sec - c->cpu0.tv_sec) +
+           1e-9 * (double)(t.tv_nsec - c->cpu0.tv_nsec);
+}
+
+/* The engine's progress as the daemon stores it. */
+static hc_job_progress job_progress(const hc_progress *p)
+{
+    hc_job_progress j = {p->step, p->steps_total, p->fraction, p->t_us,
+                         p->steps_per_second, p->eta_seconds,
+                         p->energy_rel_error};
+    return j;
+}
+
+/* DIR/progress.json, atomically.  0 or -1 with the error noted. */
+static int write_progress_file(run_ctx *c, const hc_progress *p)
+{
+    hc_run_progress rp;
+    rp.p = job_progress(p);
+    rp.cpu_s = cpu_seconds(c);
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    rp.written_us = (int64_t)now.tv_sec * 1000000 + now.tv_nsec / 1000;
+    if (hc_run_progress_write(c->out_dir, &rp) != 0) {
+        char path[PATH_LEN];
+        join(path, c->out_dir, HC_RUN_PROGRESS_FILE);
+        note_io_error(c, path);
+        return -1;
+    }
+    return 0;
+}
+
+/* The tracked files in hc_run_tracked_files order (NULL when unused). */
+static void tracked(run_ctx *c, FILE *files[HC_RUN_TRACKED_FILES])
+{
+    files[0] = c->rows;
+    files[1] = c->series;
+    files[2] = c->ke_density;
+    files[3] = c->grain_velocities;
+}
+
+/* A checkpoint at this progress call: the streams flushed and fsync'ed
+ * first, their lengths recorded, then checkpoint.bin replaced (fsync'ed,
+ * renamed), so that it never names rows that are not on disk.  0 or -1
+ * with the error noted. */
+static int write_checkpoint(run_ctx *c, const hc_sim *sim,
+                            const hc_progress *p)
+{
+    hc_run_checkpoint ck;
+    memset(&ck, 0, sizeof ck);
+    FILE *files[HC_RUN_TRACKED_FILES];
+    tracked(c, files);
+    for (int i = 0; i < HC_RUN_TRACKED_FILES; i++) {
+        ck.lengths[i] = -1;
+        if (!files[i])
+            continue;
+        off_t at;
+        if (fflush(files[i]) != 0 || fsync(fileno(files[i])) != 0 ||
+            (at = ftello(files[i])) < 0) {
+            char path[PATH_LEN];
+            join(path, c->out_dir, hc_run_tracked_files[i]);
+            note_io_error(c, path);
+            return -1;
+        }
+        ck.lengths[i] = (int64_t)at;
+    }
+    hc_error err;
+    if (hc_job_checkpoint_build(&c->ckpt, sim, c->collector, &c->env, &err)
+        != HC_OK) {
+        errno = ENOMEM;
+        note_io_error(c, "the checkpoint");
+        return -1;
+    }
+    memcpy(ck.spec_hash, c->spec_hash, sizeof ck.spec_hash);
+    ck.step = p->step;
+    ck.progress = job_progress(p);
+    ck.blob = c->ckpt.data;
+    ck.blob_size = c->ckpt.used;
+    if (hc_run_checkpoint_write(c->out_dir, &ck) != 0) {
+        char path[PATH_LEN];
+        join(path, c->out_dir, HC_RUN_CHECKPOINT_FILE);
+        note_io_error(c, path);
+        return -1;
+    }
     return 0;
 }
 
@@ -248,12 +405,22 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
  * The last call (the run's end) is always shown. */
 static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
 {
-    (void)sim;
     run_ctx *c = ctx;
-    if (c->quiet)
-        return 0;
     double now = hc__now_monotonic();
     bool last = p->step >= p->steps_total;
+    if (c->checkpoint_every_s > 0 && !last &&
+        now - c->last_checkpoint_s >= c->checkpoint_every_s) {
+        c->last_checkpoint_s = now;
+        if (write_checkpoint(c, sim, p) != 0)
+            return 1;
+    }
+    if (c->import_files && (last || now - c->last_progress_file_s >= 1.0)) {
+        c->last_progress_file_s = now;
+        if (write_progress_file(c, p) != 0)
+            return 1;
+    }
+    if (c->quiet)
+        return 0;
     if (!last && now - c->last_progress_s < (c->tty ? 0.2 : 1.0))
         return 0;
     c->last_progress_s = now;
@@ -297,6 +464,12 @@ static int open_streams(run_ctx *c, const hc_sim *sim)
 {
     const hc_record_plan *plan = hc_sim_plan(sim);
     const hc_system *sys = hc_sim_system(sim);
+    if (c->import_files) {
+        if (!(c->rows = open_out(c, HC_RUN_ROWS_FILE)))
+            return -1;
+        if (hc_run_rows_begin(c->rows) != 0)
+            goto failed;
+    }
     if (plan->series_every_us > 0) {
         size_t n;
         const char *const *cols = hc_sample_columns(&n);
@@ -378,9 +551,10 @@ static int write_json_atomic(run_ctx *c, const char *name, const json_t *doc)
  * one of its own.  Only the names this command writes are touched. */
 static int remove_stale_outputs(run_ctx *c)
 {
-    static const char *const names[] = {"results.json", "spec.json",
-                                        "series.csv", "ke_density.csv",
-                                        "grain_velocities.csv"};
+    static const char *const names[] = {
+        "results.json", HC_RUN_CHECKPOINT_FILE, "spec.json", "series.csv",
+        "ke_density.csv", "grain_velocities.csv", HC_RUN_ROWS_FILE,
+        HC_RUN_CURVES_FILE, HC_RUN_PROGRESS_FILE};
     char path[PATH_LEN];
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (join(path, c->out_dir, names[i]) != 0 ||
@@ -471,15 +645,99 @@ static int write_curves(run_ctx *c, const hc_analysis_results *r)
     return 0;
 }
 
+/* Reopen the tracked files of a checkpoint, cut back to the lengths it
+ * recorded, positioned at their end.  0, or -1 (then the caller starts
+ * over; nothing but these files was touched). */
+static int reopen_tracked(run_ctx *c, const hc_sim *sim,
+                          const hc_run_checkpoint *ck)
+{
+    const hc_record_plan *plan = hc_sim_plan(sim);
+    bool want[HC_RUN_TRACKED_FILES] = {
+        c->import_files, plan->series_every_us > 0,
+        plan->ke_density_every_us > 0,
+        plan->n_grains > 0 && plan->grains_every_us > 0};
+    FILE **slots[HC_RUN_TRACKED_FILES] = {&c->rows, &c->series,
+                                          &c->ke_density,
+                                          &c->grain_velocities};
+    for (int i = 0; i < HC_RUN_TRACKED_FILES; i++) {
+        if (want[i] != (ck->lengths[i] >= 0))
+            return -1;
+        if (!want[i])
+            continue;
+        char path[PATH_LEN];
+        if (join(path, c->out_dir, hc_run_tracked_files[i]) != 0)
+            return -1;
+        FILE *f = fopen(path, "r+b");
+        struct stat st;
+        if (!f)
+            return -1;
+        if (fstat(fileno(f), &st) != 0 || st.st_size < ck->lengths[i] ||
+            ftruncate(fileno(f), (off_t)ck->lengths[i]) != 0 ||
+            fseeko(f, 0, SEEK_END) != 0) {
+            fclose(f);
+            return -1;
+        }
+        setvbuf(f, NULL, _IOFBF, 1u << 20);
+        *slots[i] = f;
+    }
+    return 0;
+}
+
+/* Close the tracked files opened so far (a resume that did not work). */
+static void close_tracked(run_ctx *c)
+{
+    FILE **slots[HC_RUN_TRACKED_FILES] = {&c->rows, &c->series,
+                                          &c->ke_density,
+                                          &c->grain_velocities};
+    for (int i = 0; i < HC_RUN_TRACKED_FILES; i++)
+        if (*slots[i]) {
+            fclose(*slots[i]);
+            *slots[i] = NULL;
+        }
+}
+
+/* DIR/curves.json: {name: curve} with each curve as the daemon stores it
+ * (hc_curve_to_json). */
+static int write_curves_json(run_ctx *c, const hc_analysis_results *r)
+{
+    json_t *doc = json_object();
+    size_t count = r ? hc_analysis_curve_count(r) : 0;
+    for (size_t k = 0; doc && k < count; k++) {
+        const hc_curve *cv = hc_analysis_curve(r, k);
+        json_t *cj = hc_curve_to_json(cv);
+        if (!cj || json_object_set_new(doc, cv->name ? cv->name : "", cj)) {
+            json_decref(doc);
+            doc = NULL;
+        }
+    }
+    if (!doc) {
+        errno = ENOMEM;
+        note_io_error(c, HC_RUN_CURVES_FILE);
+        return -1;
+    }
+    int rc = write_json_atomic(c, HC_RUN_CURVES_FILE, doc);
+    json_decref(doc);
+    return rc;
+}
+
 /* Usage of `run`, to out. */
 static void run_usage(FILE *out)
 {
-    fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet]\n"
+    fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet] "
+                 "[--checkpoint-every S] [--import-files]\n"
                  "  SPEC.json  a v1 job spec (schema/job-spec-v1.schema.json)"
                  "; - reads stdin\n"
                  "  --out DIR  where results.json and the CSV streams go "
                  "(created if missing)\n"
-                 "  --quiet    no progress or summary, only errors\n");
+                 "  --quiet    no progress or summary, only errors\n"
+                 "  --checkpoint-every S  keep DIR/checkpoint.bin, renewed "
+                 "every S wall seconds;\n"
+                 "             run again on DIR, the run resumes from it "
+                 "(bit-identical outputs)\n"
+                 "  --import-files  also DIR/rows.bin, DIR/curves.json and "
+                 "DIR/progress.json\n"
+                 "             (about once a second), which the daemon's "
+                 "Slurm executor imports\n");
 }
 
 /* Report an I/O error noted in c and return the I/O exit code. */
@@ -497,9 +755,28 @@ static int io_failure(run_ctx *c)
 int hc_cmd_run(int argc, char **argv)
 {
     const char *spec_path = NULL, *out_dir = NULL;
-    bool quiet = false;
+    bool quiet = false, import_files = false;
+    double checkpoint_every_s = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
+        if (strcmp(a, "--checkpoint-every") == 0) {
+            char *end = NULL;
+            double v = i + 1 < argc ? strtod(argv[i + 1], &end) : 0;
+            if (i + 1 >= argc || end == argv[i + 1] || *end || !(v > 0) ||
+                v > 1e6) {
+                fprintf(stderr, "hertzchaind: run: --checkpoint-every needs "
+                                "seconds in (0, 1e6], got %s\n",
+                        i + 1 < argc ? argv[i + 1] : "nothing");
+                return HC_EXIT_USAGE;
+            }
+            checkpoint_every_s = v;
+            i++;
+            continue;
+        }
+        if (strcmp(a, "--import-files") == 0) {
+            import_files = true;
+            continue;
+        }
         if (strcmp(a, "--out") == 0 || strcmp(a, "-o") == 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "hertzchaind: run: --out needs a directory\n");
@@ -540,6 +817,9 @@ int hc_cmd_run(int argc, char **argv)
     ctx.out_dir = out_dir;
     ctx.quiet = quiet;
     ctx.tty = isatty(STDERR_FILENO) == 1;
+    ctx.import_files = import_files;
+    ctx.checkpoint_every_s = checkpoint_every_s;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ctx.cpu0);
     hc_spec *spec = NULL;
     hc_sim *sim = NULL;
     hc_analysis_results *analyses = NULL;
@@ -576,33 +856,84 @@ int hc_cmd_run(int argc, char **argv)
         status = err.code == HC_EINVAL ? HC_EXIT_USAGE : HC_EXIT_JOB_FAILED;
         goto done;
     }
-    if (hc_analysis_selected(spec) != 0 &&
+    /* The daemon's pool always runs the collector (its results.json has
+     * the analyses' section even when none is selected): a run for the
+     * daemon, or one that checkpoints (the collector is in the blob), does
+     * the same. */
+    bool daemon_like = import_files || checkpoint_every_s > 0;
+    if ((daemon_like || hc_analysis_selected(spec) != 0) &&
         !(ctx.collector = hc_collector_new(spec, hc_sim_system(sim),
                                            hc_sim_plan(sim), &err))) {
         fprintf(stderr, "hertzchaind: %s\n", err.message);
         goto done;
     }
+    ctx.spec = spec;
+    ctx.series_stored = hc_sim_summary(sim)->series_every_us > 0;
+    hc_spec_canonical_hash(spec, ctx.spec_hash);
+    hc_series_envelope_init(&ctx.env);
 
-    /* 3. DIR: stale outputs go first, then the streams open. */
+    /* 3. DIR: a checkpoint of this spec resumes the run; otherwise stale
+     * outputs go first, then the streams open. */
     if (make_dirs(out_dir) != 0) {
         note_io_error(&ctx, out_dir);
         status = io_failure(&ctx);
         goto done;
     }
-    if (remove_stale_outputs(&ctx) != 0) {
-        status = io_failure(&ctx);
-        goto done;
+    bool resumed = false;
+    if (checkpoint_every_s > 0) {
+        hc_run_checkpoint ck;
+        hc_error cerr;
+        int crc = hc_run_checkpoint_read(out_dir, &ck, &cerr);
+        if (crc == HC_OK && strcmp(ck.spec_hash, ctx.spec_hash) == 0 &&
+            hc_job_checkpoint_load(sim, ctx.collector, &ctx.env, ck.blob,
+                                   ck.blob_size, &cerr) == HC_OK &&
+            reopen_tracked(&ctx, sim, &ck) == 0) {
+            resumed = true;
+            if (!quiet)
+                fprintf(stderr, "hertzchaind: resuming from %s/%s at step "
+                        "%lld\n", out_dir, HC_RUN_CHECKPOINT_FILE,
+                        (long long)ck.step);
+        } else if (crc != HC_STORE_ENOTFOUND) {
+            if (!quiet)
+                fprintf(stderr, "hertzchaind: %s/%s not used (%s); running "
+                        "from the start\n", out_dir, HC_RUN_CHECKPOINT_FILE,
+                        crc != HC_OK ? cerr.message
+                        : strcmp(ck.spec_hash, ctx.spec_hash) != 0
+                            ? "another spec's"
+                            : "it does not fit this run");
+            close_tracked(&ctx);
+            /* Half-loaded: start from fresh ones. */
+            hc_collector_free(ctx.collector);
+            hc_sim_free(sim);
+            hc_series_envelope_init(&ctx.env);
+            ctx.collector = NULL;
+            if (!(sim = hc_sim_new(spec, &plan, &err)) ||
+                !(ctx.collector = hc_collector_new(spec, hc_sim_system(sim),
+                                                   hc_sim_plan(sim), &err))) {
+                free(ck.blob_owned);
+                fprintf(stderr, "hertzchaind: %s\n", err.message);
+                goto done;
+            }
+        }
+        free(ck.blob_owned);
     }
-    json_t *canonical = hc_spec_to_json(spec);
-    int wrote = canonical ? write_json_atomic(&ctx, "spec.json", canonical) : -1;
-    json_decref(canonical);
-    if (wrote != 0 || open_streams(&ctx, sim) != 0) {
-        status = io_failure(&ctx);
-        goto done;
+    if (!resumed) {
+        if (remove_stale_outputs(&ctx) != 0) {
+            status = io_failure(&ctx);
+            goto done;
+        }
+        json_t *canonical = hc_spec_to_json(spec);
+        int wrote =
+            canonical ? write_json_atomic(&ctx, "spec.json", canonical) : -1;
+        json_decref(canonical);
+        if (wrote != 0 || open_streams(&ctx, sim) != 0) {
+            status = io_failure(&ctx);
+            goto done;
+        }
     }
+    ctx.last_checkpoint_s = hc__now_monotonic();
 
     ctx.sim = sim;
-    hc_series_envelope_init(&ctx.env);
     hc_sink sink = {
         .ctx = &ctx,
         .series = sink_series,
@@ -615,6 +946,7 @@ int hc_cmd_run(int argc, char **argv)
     close_out(&ctx, &ctx.series, "series.csv");
     close_out(&ctx, &ctx.ke_density, "ke_density.csv");
     close_out(&ctx, &ctx.grain_velocities, "grain_velocities.csv");
+    close_out(&ctx, &ctx.rows, HC_RUN_ROWS_FILE);
     if (ctx.io_errno) {
         status = io_failure(&ctx);
         goto done;
@@ -638,6 +970,10 @@ int hc_cmd_run(int argc, char **argv)
             goto done;
         }
     }
+    if (import_files && write_curves_json(&ctx, analyses) != 0) {
+        status = io_failure(&ctx);
+        goto done;
+    }
 
     /* 5. results.json last: its presence means success. */
     if (!(results = hc_results_to_json(spec, hc_sim_system(sim), sum,
@@ -650,6 +986,11 @@ int hc_cmd_run(int argc, char **argv)
         status = io_failure(&ctx);
         goto done;
     }
+    /* Done: a run started again on DIR starts over, never from a
+     * checkpoint older than its results. */
+    char ck_path[PATH_LEN];
+    if (join(ck_path, out_dir, HC_RUN_CHECKPOINT_FILE) == 0)
+        unlink(ck_path);
     char results_path[PATH_LEN];
     if (!quiet && join(results_path, out_dir, "results.json") == 0)
         printf("%s: n = %d, dt = %.6g us, %lld steps to t = %.6g us in "
@@ -669,6 +1010,9 @@ done:
         fclose(ctx.ke_density);
     if (ctx.grain_velocities)
         fclose(ctx.grain_velocities);
+    if (ctx.rows)
+        fclose(ctx.rows);
+    hc_job_checkpoint_free(&ctx.ckpt);
     json_decref(results);
     hc_analysis_results_free(analyses);
     hc_collector_free(ctx.collector);

@@ -31,6 +31,7 @@
 #include "hertzchain/sim.h"
 #include "json/json_build.h"
 #include "json/spec_json.h"
+#include "jobs/checkpoint.h"
 #include "jobs/jobs_internal.h"
 
 /* Chunks hold at most this many rows and about this many bytes, but at
@@ -81,8 +82,7 @@ typedef struct run_ctx {
     hc_collector *col;
     hc_series_envelope env; /* vmax since the last stored series row */
     stream_buf bufs[HC_STORE_STREAM_COUNT];
-    void *ckpt;
-    size_t ckpt_size, ckpt_used;
+    hc_job_ckpt ckpt;       /* the last checkpoint built (checkpoint.h) */
     double last_ckpt_s;
     double hz;
     int64_t every;          /* progress_every_steps in use */
@@ -170,82 +170,6 @@ static int check_limits(run_ctx *c, double bytes)
     return HC_OK;
 }
 
-/* A job's checkpoint: this header, the integrator's checkpoint
- * (hc_sim_checkpoint_save) and the collector's state
- * (hc_collector_state_save), back to back. */
-#define CKPT_MAGIC 0x4b524348u /* "HCRK" */
-#define CKPT_VERSION 1u
-typedef struct ckpt_header {
-    uint32_t magic, version;
-    uint64_t sim_bytes, collector_bytes;
-    double env_vmax_mm_us;
-    int64_t env_vmax_grain;
-} ckpt_header;
-
-/* Compose the checkpoint of sim and c->col into c->ckpt (grown as needed;
- * c->ckpt_used its length). */
-static int checkpoint_build(run_ctx *c, const hc_sim *sim, hc_error *err)
-{
-    size_t ssize = hc_sim_checkpoint_size(sim);
-    size_t csize = hc_collector_state_size(c->col);
-    size_t size = sizeof(ckpt_header) + ssize + csize;
-    if (size > c->ckpt_size) {
-        void *grown = realloc(c->ckpt, size);
-        if (!grown)
-            return hc_error_set(err, HC_ENOMEM, NULL,
-                                "out of memory for a checkpoint of %zu bytes",
-                                size);
-        c->ckpt = grown;
-        c->ckpt_size = size;
-    }
-    ckpt_header h;
-    memset(&h, 0, sizeof h);
-    h.magic = CKPT_MAGIC;
-    h.version = CKPT_VERSION;
-    h.sim_bytes = ssize;
-    h.collector_bytes = csize;
-    h.env_vmax_mm_us = c->env.vmax_mm_us;
-    h.env_vmax_grain = c->env.vmax_grain;
-    unsigned char *p = c->ckpt;
-    memcpy(p, &h, sizeof h);
-    int rc = hc_sim_checkpoint_save(sim, p + sizeof h, ssize);
-    if (rc == HC_OK)
-        rc = hc_collector_state_save(c->col, p + sizeof h + ssize, csize);
-    if (rc != HC_OK)
-        return hc_error_set(err, rc, NULL, "cannot save a checkpoint");
-    c->ckpt_used = size;
-    return HC_OK;
-}
-
-/* Load a checkpoint built by checkpoint_build into a fresh sim and
- * collector.  HC_ECHECKPOINT when it does not fit them (another engine
- * build, another format, damage): the caller starts over. */
-static int checkpoint_load(run_ctx *c, hc_sim *sim, const void *data,
-                           size_t size, hc_error *err)
-{
-    ckpt_header h;
-    if (size < sizeof h)
-        return hc_error_set(err, HC_ECHECKPOINT, NULL,
-                            "checkpoint of %zu bytes is too short", size);
-    memcpy(&h, data, sizeof h);
-    if (h.magic != CKPT_MAGIC || h.version != CKPT_VERSION ||
-        h.sim_bytes > size - sizeof h ||
-        h.collector_bytes != size - sizeof h - h.sim_bytes)
-        return hc_error_set(err, HC_ECHECKPOINT, NULL,
-                            "not a job checkpoint of version %u",
-                            CKPT_VERSION);
-    const unsigned char *p = (const unsigned char *)data + sizeof h;
-    int rc = hc_sim_checkpoint_load(sim, p, (size_t)h.sim_bytes, err);
-    if (rc == HC_OK)
-        rc = hc_collector_state_load(c->col, p + h.sim_bytes,
-                                     (size_t)h.collector_bytes, err);
-    if (rc != HC_OK)
-        return rc;
-    c->env.vmax_mm_us = h.env_vmax_mm_us;
-    c->env.vmax_grain = (int)h.env_vmax_grain;
-    return HC_OK;
-}
-
 /* Write every pending row and, when ckpt_step >= 0, the checkpoint of sim
  * at that step, in one transaction. */
 static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
@@ -267,12 +191,12 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
     hc_store_checkpoint cp;
     hc_store_checkpoint *cpp = NULL;
     if (ckpt_step >= 0) {
-        int rc = checkpoint_build(c, sim, err);
+        int rc = hc_job_checkpoint_build(&c->ckpt, sim, c->col, &c->env, err);
         if (rc != HC_OK)
             return rc;
         cp.step = ckpt_step;
-        cp.data = c->ckpt;
-        cp.size = c->ckpt_used;
+        cp.data = c->ckpt.data;
+        cp.size = c->ckpt.used;
         cp.progress = &c->progress;
         cpp = &cp;
     }
@@ -620,7 +544,8 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
     if (data) {
         hc_error lerr;
         hc_error_clear(&lerr);
-        if (checkpoint_load(c, sim, data, size, &lerr) == HC_OK) {
+        if (hc_job_checkpoint_load(sim, c->col, &c->env, data, size, &lerr)
+            == HC_OK) {
             *resumed = true;
         } else {
             /* Another engine build or a damaged checkpoint: start over
@@ -815,7 +740,7 @@ out:
     hc_collector_free(c.col);
     hc_sim_free(sim);
     free(spec);
-    free(c.ckpt);
+    hc_job_checkpoint_free(&c.ckpt);
     for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
         buf_free(&c.bufs[s]);
     hc_job_clear(&job);

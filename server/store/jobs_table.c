@@ -91,8 +91,14 @@ static int read_job(sqlite3_stmt *st, bool with_spec, hc_job *out,
     out->progress.eta_s = sqlite3_column_double(st, 19);
     out->progress.energy_rel_error = sqlite3_column_double(st, 20);
     out->checkpoint_step = sqlite3_column_int64(st, 21);
+    const char *ex = (const char *)sqlite3_column_text(st, 22);
+    out->executor = ex && strcmp(ex, "slurm") == 0 ? HC_EXECUTOR_SLURM
+                                                   : HC_EXECUTOR_LOCAL;
+    const char *sid = (const char *)sqlite3_column_text(st, 23);
+    snprintf(out->slurm_job_id, sizeof out->slurm_job_id, "%s",
+             sid ? sid : "");
     if (with_spec)
-        out->spec_json = hc__column_strdup(st, 22, &oom);
+        out->spec_json = hc__column_strdup(st, 24, &oom);
     if (oom) {
         hc_job_clear(out);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");

@@ -25,7 +25,8 @@
     "j.finished_us, j.spec_hash, j.cache, j.size, j.cached_from, "            \
     "j.error_code, j.error, j.steps, j.steps_total, j.fraction, j.t_us, "     \
     "j.steps_per_s, j.eta_s, j.energy_rel_error, "                            \
-    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1)"
+    "coalesce((SELECT c.step FROM checkpoints c WHERE c.job_id = j.id), -1), " \
+    "j.executor, j.slurm_job_id"
 #define HC__JOB_FROM " FROM jobs j JOIN users u ON u.id = j.owner_id "
 #define HC__USER_COLUMNS "id, name, admin, revoked, created_us"
 
@@ -143,12 +144,40 @@
     X(CURVE_GET,                                                              \
       "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")
 
+/* executor.c: where a job runs (migration 5). */
+#define HC__EXECUTOR_STATEMENTS(X)                                            \
+    X(JOB_SLURM_GET,                                                          \
+      "SELECT executor, slurm_name, slurm_task, slurm_job_id FROM jobs"       \
+      " WHERE id = :id")                                                      \
+    /* Handed over: the name is recorded before sbatch runs. */               \
+    X(JOB_SLURM_HANDOVER,                                                     \
+      "UPDATE jobs SET state = 'running',"                                    \
+      " started_us = coalesce(started_us, :now_us), executor = 'slurm',"      \
+      " slurm_name = :slurm_name, slurm_task = :slurm_task,"                  \
+      " slurm_job_id = NULL WHERE id = :id AND state = 'queued'")             \
+    /* A restart found it in flight: running again, same Slurm job. */        \
+    X(JOB_SLURM_ATTACH,                                                       \
+      "UPDATE jobs SET state = 'running' WHERE id = :id"                      \
+      " AND state = 'queued' AND executor = 'slurm'"                          \
+      " AND slurm_name IS NOT NULL")                                          \
+    X(JOB_SLURM_SET_ID,                                                       \
+      "UPDATE jobs SET slurm_job_id = :slurm_job_id WHERE id = :id"           \
+      " AND executor = 'slurm'")                                              \
+    X(JOB_EXECUTOR_LOCAL,                                                     \
+      "UPDATE jobs SET executor = 'local', slurm_name = NULL,"                \
+      " slurm_task = NULL, slurm_job_id = NULL"                               \
+      " WHERE id = :id AND executor <> 'local'")                              \
+    X(JOB_SWEEP_OF,                                                           \
+      "SELECT sweep_id FROM sweep_runs WHERE job_id = :job_id"                \
+      " ORDER BY sweep_id LIMIT 1")
+
 /* Every listed statement.  sweeps.c (HC__SWEEPS_STATEMENTS) and chunks.c
  * join here when they move to the idiom. */
 #define HC__STORE_STATEMENTS(X)                                               \
     HC__DB_STATEMENTS(X)                                                      \
     HC__USERS_STATEMENTS(X)                                                   \
-    HC__JOBS_STATEMENTS(X)
+    HC__JOBS_STATEMENTS(X)                                                    \
+    HC__EXECUTOR_STATEMENTS(X)
 
 typedef enum hc__stmt_id {
 #define HC__STMT_ENUM(name, sql) HC__STMT_##name,

@@ -253,6 +253,13 @@ typedef struct hc_job_progress {
     double energy_rel_error;
 } hc_job_progress;
 
+/* Where a job runs (migration 5): the daemon's worker threads, or one
+ * Slurm batch job (jobs/slurm.h). */
+typedef enum hc_job_executor {
+    HC_EXECUTOR_LOCAL = 0,
+    HC_EXECUTOR_SLURM = 1
+} hc_job_executor;
+
 /* A row of the jobs table (with the owner's name joined in). */
 typedef struct hc_job {
     int64_t id;
@@ -273,6 +280,9 @@ typedef struct hc_job {
                                    was asked to leave it out */
     hc_job_progress progress;
     int64_t checkpoint_step;    /* step of the stored checkpoint, or -1 */
+    hc_job_executor executor;   /* where it runs or ran */
+    char slurm_job_id[32];      /* "1234" or "1234_5" (array task), or ""
+                                   (local, or not yet accepted by sbatch) */
 } hc_job;
 
 /* Free the strings of a job and zero it.  Accepts NULL. */
@@ -353,6 +363,38 @@ int hc_store_job_finish(hc_store *db, int64_t id, hc_job_state state,
                         const char *results_json, int error_code,
                         const char *error_message,
                         const hc_job_progress *progress, hc_error *err);
+
+/* The Slurm side of a job (executor.c).  name: the Slurm job name it was
+ * handed over under ("" when never); task: its index in that job array,
+ * -1 for a single job; job_id: Slurm's id, "" until sbatch answered. */
+typedef struct hc_job_slurm {
+    hc_job_executor executor;
+    char name[96];
+    int task;
+    char job_id[32];
+} hc_job_slurm;
+
+/* Read it; HC_STORE_ENOTFOUND when no such job. */
+int hc_store_job_slurm_get(hc_store *db, int64_t id, hc_job_slurm *out,
+                           hc_error *err);
+/* queued → running, executor slurm, under Slurm job name (task -1: not an
+ * array), slurm_job_id cleared: one transaction, done BEFORE sbatch, so
+ * that a crash after sbatch finds the job by name (HC_STORE_ECONFLICT when
+ * it is not queued). */
+int hc_store_job_slurm_handover(hc_store *db, int64_t id, const char *name,
+                                int task, hc_error *err);
+/* queued → running for a job already handed over (a restart re-attaching
+ * to it); HC_STORE_ECONFLICT when it is not queued or never was handed
+ * over. */
+int hc_store_job_slurm_attach(hc_store *db, int64_t id, hc_error *err);
+/* Record Slurm's id ("1234", "1234_5"). */
+int hc_store_job_slurm_set_id(hc_store *db, int64_t id, const char *job_id,
+                              hc_error *err);
+/* The job runs locally from now on: the Slurm fields are cleared. */
+int hc_store_job_executor_local(hc_store *db, int64_t id, hc_error *err);
+/* The sweep a job belongs to, 0 when none. */
+int hc_store_job_sweep_of(hc_store *db, int64_t id, int64_t *sweep_id,
+                          hc_error *err);
 
 /* Store the curves of a finished analysis: name → JSON text
  * (hc_curve_to_json dumped).  Replaces curves of the same name. */

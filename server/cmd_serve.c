@@ -48,6 +48,15 @@ typedef struct serve_args {
     unsigned max_per_address;    /* 0: HC_HTTP_MAX_PER_ADDRESS */
     double header_timeout_s;     /* 0: HC_HTTP_HEADER_TIMEOUT_S */
     double body_timeout_s;       /* 0: HC_HTTP_BODY_TIMEOUT_S */
+    /* The executor (jobs.h hc_slurm_config; README "Scaling out"). */
+    bool slurm;                  /* --executor slurm */
+    const char *slurm_partition;
+    const char *slurm_spool;
+    int slurm_max_in_flight;     /* 0: default */
+    double slurm_poll_s;         /* 0: default */
+    bool slurm_account_per_user;
+    const char *slurm_sbatch_args[64];
+    size_t n_slurm_sbatch_args;
 } serve_args;
 
 static void serve_usage(FILE *out)
@@ -117,6 +126,22 @@ static void serve_usage(FILE *out)
             "neither)\n"
             "  --metrics-public     serve /metrics without a token (default: "
             "an admin's token)\n"
+            "  --executor local|slurm  where jobs run: this machine's "
+            "workers (default) or\n"
+            "                       one Slurm batch job each (README "
+            "\"Scaling out\"):\n"
+            "  --slurm-spool DIR    directory the compute nodes share "
+            "(specs, outputs)\n"
+            "  --slurm-partition P  sbatch --partition (default: the "
+            "cluster's)\n"
+            "  --slurm-max-in-flight K  jobs handed to Slurm at once "
+            "(default 256)\n"
+            "  --slurm-poll-s S     least seconds between squeue calls "
+            "(default 5)\n"
+            "  --slurm-sbatch-arg ARG  one more sbatch argument "
+            "(repeatable)\n"
+            "  --slurm-account-per-user  sbatch --account=<hertzchain "
+            "user>\n"
             "  --example            on a database without jobs, run the "
             "paper's steel-grain/\n"
             "                       rubber-wall chain and print where to "
@@ -268,6 +293,43 @@ static int parse_args(int argc, char **argv, serve_args *a)
             if (!parse_positive("--body-timeout", v, 3600, &x))
                 return HC_EXIT_USAGE;
             a->body_timeout_s = x;
+        } else if ((v = option_value(argc, argv, &i, "--executor",
+                                     &missing))) {
+            if (strcmp(v, "local") != 0 && strcmp(v, "slurm") != 0) {
+                fprintf(stderr, "hertzchaind serve: --executor: '%s' is not "
+                                "local or slurm\n", v);
+                return HC_EXIT_USAGE;
+            }
+            a->slurm = strcmp(v, "slurm") == 0;
+        } else if ((v = option_value(argc, argv, &i, "--slurm-partition",
+                                     &missing))) {
+            a->slurm_partition = v;
+        } else if ((v = option_value(argc, argv, &i, "--slurm-spool",
+                                     &missing))) {
+            a->slurm_spool = v;
+        } else if ((v = option_value(argc, argv, &i, "--slurm-max-in-flight",
+                                     &missing))) {
+            if (!parse_positive("--slurm-max-in-flight", v, 100000, &x))
+                return HC_EXIT_USAGE;
+            a->slurm_max_in_flight = (int)x;
+        } else if ((v = option_value(argc, argv, &i, "--slurm-poll-s",
+                                     &missing))) {
+            if (!parse_positive("--slurm-poll-s", v, 3600, &x) || x < 0.1) {
+                fprintf(stderr, "hertzchaind serve: --slurm-poll-s: at "
+                                "least 0.1\n");
+                return HC_EXIT_USAGE;
+            }
+            a->slurm_poll_s = x;
+        } else if ((v = option_value(argc, argv, &i, "--slurm-sbatch-arg",
+                                     &missing))) {
+            if (a->n_slurm_sbatch_args == 64) {
+                fprintf(stderr, "hertzchaind serve: --slurm-sbatch-arg: at "
+                                "most 64\n");
+                return HC_EXIT_USAGE;
+            }
+            a->slurm_sbatch_args[a->n_slurm_sbatch_args++] = v;
+        } else if (strcmp(argv[i], "--slurm-account-per-user") == 0) {
+            a->slurm_account_per_user = true;
         } else if (missing) {
             fprintf(stderr, "hertzchaind serve: %s needs a value\n",
                     argv[i]);
@@ -557,6 +619,26 @@ int hc_cmd_serve(int argc, char **argv)
         pc.storage_quota_bytes = a.storage_quota_gb * 1073741824.0;
     if (a.min_free_disk_mb > 0)
         pc.min_free_disk_bytes = a.min_free_disk_mb * 1048576.0;
+    if (a.slurm) {
+        pc.executor = HC_EXECUTOR_SLURM;
+        pc.slurm.spool_dir = a.slurm_spool;
+        pc.slurm.partition = a.slurm_partition;
+        if (a.slurm_max_in_flight > 0)
+            pc.slurm.max_in_flight = a.slurm_max_in_flight;
+        if (a.slurm_poll_s > 0)
+            pc.slurm.poll_s = a.slurm_poll_s;
+        pc.slurm.sbatch_args = a.slurm_sbatch_args;
+        pc.slurm.n_sbatch_args = a.n_slurm_sbatch_args;
+        pc.slurm.account_per_user = a.slurm_account_per_user;
+        pc.slurm.run_checkpoint_s = pc.checkpoint_every_s;
+    } else if (a.slurm_spool || a.slurm_partition || a.slurm_max_in_flight ||
+               a.slurm_poll_s > 0 || a.n_slurm_sbatch_args ||
+               a.slurm_account_per_user) {
+        fprintf(stderr, "hertzchaind serve: the --slurm-* options need "
+                        "--executor slurm\n");
+        exit_code = HC_EXIT_USAGE;
+        goto fail_db;
+    }
     /* Freed pages returned to the file system: an older database switches
      * to incremental auto-vacuum once, before the workers open it. */
     bool vacuumed = false;
@@ -573,6 +655,9 @@ int hc_cmd_serve(int argc, char **argv)
                 err.message);
         goto fail_db;
     }
+    if (hc_pool_slurm_prefix(pool))
+        printf("hertzchaind: Slurm executor: jobs named %s<id>, files in "
+               "%s\n", hc_pool_slurm_prefix(pool), hc_pool_slurm_root(pool));
 
     char *cert_pem = NULL, *key_pem = NULL;
     if (a.tls_cert && (!(cert_pem = read_pem("--tls-cert", a.tls_cert)) ||

@@ -12,4 +12,5 @@ subdir('daemon')
 subdir('fault')      # injected I/O faults and allocation failures
 subdir('client')
 subdir('web')
+subdir('slurm')      # the Slurm executor against a real one-node cluster
 subdir('bench')

@@ -16,13 +16,23 @@ enum MHD_Result hc__handle_health(hc__request *rq)
 {
     hc_pool_stats st;
     hc_pool_stats_get(rq->srv->pool, &st);
-    return hc__reply_json(
-        rq, 200,
-        json_pack("{s:s, s:s, s:s, s:i, s:I, s:i, s:b}", "status",
+    json_t *doc =
+        json_pack("{s:s, s:s, s:s, s:i, s:I, s:i, s:b, s:s}", "status",
                   st.stopping ? "stopping" : "ok", "version", HC_VERSION,
                   "engine", HC_ENGINE_VERSION, "workers", st.workers,
                   "queued", (json_int_t)st.queued, "running", st.running,
-                  "paused", st.paused));
+                  "paused", st.paused, "executor",
+                  st.executor == HC_EXECUTOR_SLURM ? "slurm" : "local");
+    if (doc && st.executor == HC_EXECUTOR_SLURM)
+        json_object_set_new(
+            doc, "slurm",
+            json_pack("{s:I, s:I, s:I, s:I, s:f}", "in_flight",
+                      (json_int_t)st.slurm_in_flight, "sbatch_calls",
+                      (json_int_t)st.slurm_sbatch_calls, "squeue_calls",
+                      (json_int_t)st.slurm_squeue_calls, "scancel_calls",
+                      (json_int_t)st.slurm_scancel_calls, "poll_interval_s",
+                      st.slurm_poll_interval_s));
+    return hc__reply_json(rq, 200, doc);
 }
 
 /* The tables a client builds a spec from, computed by the JSON module from
@@ -101,6 +111,26 @@ enum MHD_Result hc__handle_metrics(hc__request *rq)
         (long long)st.jobs_started, (long long)st.jobs_succeeded,
         (long long)st.jobs_failed, (long long)st.jobs_cancelled,
         (long long)st.cache_hits);
+    if (st.executor == HC_EXECUTOR_SLURM)
+        hc__textbuf_printf(
+            &b,
+            "# HELP hertzchain_slurm_jobs_in_flight Jobs handed to Slurm "
+            "(pending or running there).\n"
+            "# TYPE hertzchain_slurm_jobs_in_flight gauge\n"
+            "hertzchain_slurm_jobs_in_flight %lld\n"
+            "# HELP hertzchain_slurm_calls_total Slurm client commands run "
+            "since the start, by command.\n"
+            "# TYPE hertzchain_slurm_calls_total counter\n"
+            "hertzchain_slurm_calls_total{command=\"sbatch\"} %lld\n"
+            "hertzchain_slurm_calls_total{command=\"squeue\"} %lld\n"
+            "hertzchain_slurm_calls_total{command=\"scancel\"} %lld\n"
+            "# HELP hertzchain_slurm_poll_interval_seconds The squeue "
+            "interval now (>= --slurm-poll-s, >= 5x the last call).\n"
+            "# TYPE hertzchain_slurm_poll_interval_seconds gauge\n"
+            "hertzchain_slurm_poll_interval_seconds %.6g\n",
+            (long long)st.slurm_in_flight, (long long)st.slurm_sbatch_calls,
+            (long long)st.slurm_squeue_calls,
+            (long long)st.slurm_scancel_calls, st.slurm_poll_interval_s);
     hc__conn_stats cs;
     hc__conn_guard_stats(rq->srv->guard, &cs);
     hc__textbuf_printf(

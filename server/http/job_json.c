@@ -77,6 +77,17 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
     json_object_set_new(doc, "started_at", time_or_null(job->started_us));
     json_object_set_new(doc, "finished_at", time_or_null(job->finished_us));
     json_object_set_new(doc, "cached", json_boolean(job->cached_from != 0));
+    /* Where it runs (migration 5): the Slurm id once sbatch answered. */
+    json_t *ex = json_object();
+    json_object_set_new(ex, "kind", json_string(job->executor ==
+                                                        HC_EXECUTOR_SLURM
+                                                    ? "slurm" : "local"));
+    if (job->executor == HC_EXECUTOR_SLURM)
+        json_object_set_new(ex, "slurm_job_id",
+                            job->slurm_job_id[0]
+                                ? json_string(job->slurm_job_id)
+                                : json_null());
+    json_object_set_new(doc, "executor", ex);
     if (job->cached_from > 0)
         json_object_set_new(doc, "cached_from",
                             json_integer(job->cached_from));

@@ -55,6 +55,32 @@ extern "C" {
  * HC_JOBS_EDISK (the free-disk floor → 413 insufficient_storage).  Their
  * messages state the limit, the predicted figure and what is at fault. */
 
+/* The Slurm executor (jobs/slurm.h; README "Scaling out"): every job
+ * becomes one batch job running `hertzchaind run` on a compute node, a
+ * sweep's runs handed over together one job array. */
+typedef struct hc_slurm_config {
+    const char *spool_dir;       /* required: a directory the compute nodes
+                                    share (job specs, outputs, checkpoints)
+                                    */
+    const char *partition;       /* NULL: the cluster's default */
+    int max_in_flight;           /* jobs handed to Slurm at once (pending or
+                                    running there), default 256; also each
+                                    job array's throttle (%K) */
+    double poll_s;               /* least seconds between two squeue calls,
+                                    default 5 (the interval is also at
+                                    least 5x the last call's duration) */
+    const char *const *sbatch_args; /* extra sbatch arguments (the
+                                    administrator's, never a user's) */
+    size_t n_sbatch_args;
+    bool account_per_user;       /* sbatch --account=<hertzchain user> */
+    const char *server_name;     /* NULL: <short host>-<8 hex of the
+                                    database path's hash>; jobs are named
+                                    hc-<server>-<id> */
+    const char *run_binary;      /* NULL: this executable */
+    double run_checkpoint_s;     /* hertzchaind run --checkpoint-every,
+                                    default 30 */
+} hc_slurm_config;
+
 typedef struct hc_pool_config {
     const char *db_path;         /* required; the pool copies it */
     int workers;                 /* >= 1; default: online CPUs */
@@ -74,6 +100,12 @@ typedef struct hc_pool_config {
     bool start_paused;           /* do not pick jobs until hc_pool_resume
                                     (maintenance; lets tests queue a batch
                                     before scheduling starts) */
+    hc_job_executor executor;    /* HC_EXECUTOR_LOCAL (default): workers
+                                    run the jobs; HC_EXECUTOR_SLURM: one
+                                    dispatcher thread hands them to Slurm,
+                                    in the fair order, and workers is
+                                    ignored */
+    hc_slurm_config slurm;       /* used with HC_EXECUTOR_SLURM */
 } hc_pool_config;
 
 /* Fill cfg with the defaults above (db_path NULL). */
@@ -99,6 +131,12 @@ void hc_pool_stop(hc_pool *pool);
 
 /* Stop (if not stopped) and free.  Accepts NULL. */
 void hc_pool_free(hc_pool *pool);
+
+/* --executor slurm: the prefix of every Slurm job name of this server
+ * ("hc-<server>-") and its directory in the spool; NULL for a local
+ * pool.  Valid until hc_pool_free. */
+const char *hc_pool_slurm_prefix(const hc_pool *pool);
+const char *hc_pool_slurm_root(const hc_pool *pool);
 
 /* Pause / resume picking new jobs (running ones go on). */
 void hc_pool_pause(hc_pool *pool);
@@ -154,6 +192,11 @@ typedef struct hc_pool_stats {
     int64_t jobs_started, jobs_succeeded, jobs_failed, jobs_cancelled,
         cache_hits;              /* since the pool started */
     bool stopping, paused;
+    hc_job_executor executor;
+    /* Slurm: client calls since the start, and the poll interval now. */
+    int64_t slurm_sbatch_calls, slurm_squeue_calls, slurm_scancel_calls;
+    double slurm_poll_interval_s;
+    int64_t slurm_in_flight;
 } hc_pool_stats;
 void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out);
 

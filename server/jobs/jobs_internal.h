@@ -88,6 +88,12 @@ struct hc_pool {
 
     hc__worker *workers;
     int nworkers;
+
+    /* --executor slurm: the dispatcher thread instead of the workers
+     * (workers[0] exists only for its connection, used at start-up). */
+    struct hc__slurm *slurm;
+    pthread_t slurm_thread;
+    bool slurm_started;
 };
 
 /* Under pool->mu: the live entry of id, or NULL. */
@@ -102,5 +108,15 @@ void hc__live_remove(struct hc_pool *pool, int64_t id);
  * state (or, on a graceful stop, to a checkpoint left 'running').  Every
  * failure is recorded on the job; nothing propagates to the worker. */
 void hc__run_job(hc__worker *w, int64_t id);
+
+/* Import the outputs a run left in dir (`hertzchaind run --import-files`,
+ * results.json present) as job id's rows, curves and results, through the
+ * same chunk buffers, storage checks and store calls as a local run, so
+ * that what is stored is byte for byte what a local run stores.  The job
+ * (running) ends succeeded, or failed with the reason (a missing or bad
+ * file, a storage limit); the final state is returned and *cpu_s receives
+ * the run's CPU seconds (its progress file). */
+hc_job_state hc__import_job(struct hc_pool *pool, hc_store *db, int64_t id,
+                            const char *dir, double *cpu_s);
 
 #endif

@@ -21,6 +21,7 @@
 #include "json/json_build.h"
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
+#include "jobs/slurm.h"
 
 /* Defaults of jobs.h; workers = online CPUs. */
 void hc_pool_config_init(hc_pool_config *cfg)
@@ -36,6 +37,10 @@ void hc_pool_config_init(hc_pool_config *cfg)
     cfg->checkpoint_every_s = 5.0;
     cfg->progress_hz = 20.0;
     cfg->start_paused = false;
+    cfg->executor = HC_EXECUTOR_LOCAL;
+    cfg->slurm.max_in_flight = 256;
+    cfg->slurm.poll_s = 5.0;
+    cfg->slurm.run_checkpoint_s = 30.0;
 }
 
 /* ------------------------------------------------------------------ */
@@ -190,7 +195,17 @@ hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
         hc_error_set(err, HC_EINVAL, "db_path", "db_path: missing");
         return NULL;
     }
-    if (cfg->workers < 1 || cfg->workers > 1024) {
+    if (cfg->executor == HC_EXECUTOR_SLURM &&
+        (cfg->slurm.max_in_flight < 1 || cfg->slurm.max_in_flight > 100000 ||
+         !(cfg->slurm.poll_s >= 0.1) || !(cfg->slurm.run_checkpoint_s > 0))) {
+        hc_error_set(err, HC_EINVAL, "slurm",
+                     "--slurm-max-in-flight must be in 1..100000, "
+                     "--slurm-poll-s at least 0.1 and the run checkpoint "
+                     "interval > 0");
+        return NULL;
+    }
+    if (cfg->executor != HC_EXECUTOR_SLURM &&
+        (cfg->workers < 1 || cfg->workers > 1024)) {
         hc_error_set(err, HC_EINVAL, "workers",
                      "workers: %d is not in 1..1024", cfg->workers);
         return NULL;
@@ -210,6 +225,11 @@ hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
         return NULL;
     }
     pool->cfg = *cfg;
+    /* The Slurm executor: one dispatcher thread; one worker slot only for
+     * the start-up connection. */
+    if (cfg->executor == HC_EXECUTOR_SLURM)
+        pool->cfg.workers = 1;
+    cfg = &pool->cfg;
     pool->db_path = malloc(strlen(cfg->db_path) + 1);
     pool->workers = calloc((size_t)cfg->workers, sizeof *pool->workers);
     if (!pool->db_path || !pool->workers) {
@@ -258,6 +278,19 @@ hc_pool *hc_pool_new(const hc_pool_config *cfg, hc_error *err)
     }
     if (recover(pool, pool->workers[0].db, err) != HC_OK)
         goto fail_workers;
+    if (cfg->executor == HC_EXECUTOR_SLURM) {
+        if (!(pool->slurm = hc__slurm_new(pool, err)))
+            goto fail_workers;
+        if (pthread_create(&pool->slurm_thread, NULL, hc__slurm_main,
+                           pool->slurm) != 0) {
+            hc_error_set(err, HC_ENOMEM, NULL,
+                         "cannot start the Slurm dispatcher");
+            goto fail_workers;
+        }
+        pool->slurm_started = true;
+        pool->nworkers = cfg->workers;
+        return pool;
+    }
     for (int i = 0; i < cfg->workers; i++) {
         if (pthread_create(&pool->workers[i].thread, NULL, worker_main,
                            &pool->workers[i]) != 0) {
@@ -307,6 +340,10 @@ void hc_pool_stop(hc_pool *pool)
             pthread_join(pool->workers[i].thread, NULL);
             pool->workers[i].started = false;
         }
+    if (pool->slurm_started) {
+        pthread_join(pool->slurm_thread, NULL);
+        pool->slurm_started = false;
+    }
 }
 
 void hc_pool_free(hc_pool *pool)
@@ -316,6 +353,7 @@ void hc_pool_free(hc_pool *pool)
     hc_pool_stop(pool);
     for (int i = 0; i < pool->nworkers; i++)
         hc_store_close(pool->workers[i].db);
+    hc__slurm_free(pool->slurm);
     hc__sched_free(&pool->sched);
     free(pool->live);
     pthread_cond_destroy(&pool->work_cv);
@@ -545,6 +583,7 @@ void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out)
     out->queued = pool->sched.total;
     out->stopping = pool->stopping;
     out->paused = pool->paused;
+    out->executor = pool->cfg.executor;
     double sps = 0;
     for (size_t i = 0; i < pool->nlive; i++)
         if (pool->live[i].state == HC_JOB_RUNNING)

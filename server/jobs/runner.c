@@ -20,6 +20,7 @@
  *    (ckpt_header); a resume loads all three, and the run goes on exactly
  *    as an uninterrupted one: bit-identical results and rows.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,7 @@
 #include "json/spec_json.h"
 #include "jobs/checkpoint.h"
 #include "jobs/jobs_internal.h"
+#include "jobs/run_files.h"
 
 /* Chunks hold at most this many rows and about this many bytes, but at
  * least HC__CHUNK_MIN_ROWS rows, so that a wide stream (ke_density of a
@@ -621,6 +623,11 @@ void hc__run_job(hc__worker *w, int64_t id)
     if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
         goto out;
     started = true;
+    /* Handed to Slurm by an earlier daemon, run here now: the job object
+     * says where it actually runs. */
+    if (job.executor != HC_EXECUTOR_LOCAL &&
+        hc_store_job_executor_local(c.db, id, &err) != HC_OK)
+        goto failed;
     /* Until the first progress call, show what the database knows (a
      * resumed job starts from its checkpoint's figures, not from 0). */
     c.progress = job.progress;
@@ -744,4 +751,191 @@ out:
     for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
         buf_free(&c.bufs[s]);
     hc_job_clear(&job);
+}
+
+/* ------------------------------------------------------------------ */
+/* Import of a run done elsewhere (a Slurm job)                          */
+
+/* Read DIR/name as JSON and dump it as the pool stores its own documents
+ * (compact, shortest round-trip reals): text that parses to the same
+ * doubles dumps to the same text, so what is stored is what a local run
+ * would have stored.  NULL with err filled. */
+static char *import_json(const char *dir, const char *name, json_t **doc_out,
+                         hc_error *err)
+{
+    char path[4096];
+    if (!hc_run_path(path, sizeof path, dir, name)) {
+        hc_error_set(err, HC_EIO, NULL, "%s: path too long", dir);
+        return NULL;
+    }
+    json_error_t je;
+    json_t *doc = json_load_file(path, 0, &je);
+    if (!doc) {
+        hc_error_set(err, HC_EIO, NULL, "cannot read %s: %s", path, je.text);
+        return NULL;
+    }
+    char *text = hc__json_dumps_shortest(doc, JSON_COMPACT);
+    if (!text)
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory for %s", path);
+    if (doc_out && text)
+        *doc_out = doc;
+    else
+        json_decref(doc);
+    return text;
+}
+
+/* Every record of DIR/rows.bin into the job's streams, through the same
+ * chunk buffers (and storage checks) as a local run's sink. */
+static int import_rows(run_ctx *c, const char *dir, hc_error *err)
+{
+    char path[4096];
+    if (!hc_run_path(path, sizeof path, dir, HC_RUN_ROWS_FILE))
+        return hc_error_set(err, HC_EIO, NULL, "%s: path too long", dir);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return hc_error_set(err, HC_EIO, NULL, "cannot open %s: %s", path,
+                            strerror(errno));
+    setvbuf(f, NULL, _IOFBF, 1u << 20);
+    char magic[8];
+    uint32_t bom = 0;
+    int rc = HC_OK;
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, HC_RUN_ROWS_MAGIC, 8) ||
+        fread(&bom, sizeof bom, 1, f) != 1 || bom != HC_RUN_BOM) {
+        rc = hc_error_set(err, HC_EIO, NULL,
+                          "%s is not a rows file of this format and byte "
+                          "order", path);
+        goto out;
+    }
+    for (uint64_t n = 0;; n++) {
+        hc_run_row_header h;
+        size_t got = fread(&h, 1, sizeof h, f);
+        if (got == 0 && feof(f))
+            break;
+        int s = h.stream;
+        if (got != sizeof h || s < 0 || s >= HC_STORE_STREAM_COUNT ||
+            !c->bufs[s].on || h.ncols != c->bufs[s].ncols) {
+            rc = hc_error_set(err, HC_EIO, NULL,
+                              "%s: record %llu (stream %d, %u columns) does "
+                              "not fit the job's streams", path,
+                              (unsigned long long)n, s, (unsigned)h.ncols);
+            goto out;
+        }
+        double *row = reserve_row(c, s, h.step);
+        if (!row) {
+            *err = c->err;
+            rc = c->err.code ? c->err.code : HC_EIO;
+            goto out;
+        }
+        if (fread(row, sizeof *row, h.ncols, f) != h.ncols) {
+            rc = hc_error_set(err, HC_EIO, NULL, "%s is truncated in record "
+                              "%llu", path, (unsigned long long)n);
+            goto out;
+        }
+    }
+    if (ferror(f))
+        rc = hc_error_set(err, HC_EIO, NULL, "cannot read %s: %s", path,
+                          strerror(errno));
+    else
+        rc = flush(c, NULL, -1, err);
+out:
+    fclose(f);
+    return rc;
+}
+
+/* Curves of DIR/curves.json ({name: curve}) into the store. */
+static int import_curves(run_ctx *c, const char *dir, hc_error *err)
+{
+    json_t *doc = NULL;
+    char *all = import_json(dir, HC_RUN_CURVES_FILE, &doc, err);
+    if (!all)
+        return err->code ? err->code : HC_EIO;
+    free(all);
+    int rc = HC_OK;
+    if (!json_is_object(doc))
+        rc = hc_error_set(err, HC_EIO, NULL, "%s/%s is not an object", dir,
+                          HC_RUN_CURVES_FILE);
+    const char *name;
+    json_t *cv;
+    json_object_foreach(doc, name, cv) {
+        if (rc != HC_OK)
+            break;
+        char *ct = hc__json_dumps_shortest(cv, JSON_COMPACT);
+        if (!ct)
+            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a curve");
+        else
+            rc = hc_store_curve_put(c->db, c->id, name, ct, err);
+        free(ct);
+    }
+    json_decref(doc);
+    return rc;
+}
+
+hc_job_state hc__import_job(hc_pool *pool, hc_store *db, int64_t id,
+                            const char *dir, double *cpu_s)
+{
+    run_ctx c;
+    memset(&c, 0, sizeof c);
+    c.pool = pool;
+    c.db = db;
+    c.id = id;
+    *cpu_s = 0;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_job job;
+    hc_spec *spec = NULL;
+    hc_sim *sim = NULL;
+    char *results = NULL;
+    hc_job_state state = HC_JOB_FAILED;
+    if (hc_store_job_get(db, id, true, &job, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind: job %lld: cannot import %s: %s\n",
+                (long long)id, dir, err.message);
+        return HC_JOB_FAILED;
+    }
+    c.owner_id = job.owner_id;
+    c.owner = job.owner;
+    c.progress = job.progress;
+    hc_run_progress rp;
+    hc_error perr;
+    if (hc_run_progress_read(dir, &rp, &perr) == HC_OK) {
+        c.progress = rp.p;
+        *cpu_s = rp.cpu_s;
+    }
+    if (!(spec = malloc(sizeof *spec))) {
+        hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
+        goto failed;
+    }
+    hc_record_plan plan;
+    if (hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec, &err)
+            != HC_OK ||
+        hc_record_plan_from_spec(spec, &plan, &err) != HC_OK)
+        goto failed;
+    hc_analysis_extend_plan(spec, &plan);
+    /* The sim only names the streams and their columns (as for a local
+     * run); it is never advanced. */
+    if (!(sim = hc_sim_new(spec, &plan, &err)))
+        goto failed;
+    c.sim = sim;
+    if (hc_store_truncate(db, id, -1, &err) != HC_OK ||
+        declare_streams(&c, sim, &err) != HC_OK ||
+        import_rows(&c, dir, &err) != HC_OK ||
+        import_curves(&c, dir, &err) != HC_OK ||
+        !(results = import_json(dir, HC_RUN_RESULTS_FILE, NULL, &err)))
+        goto failed;
+    c.progress.fraction = 1.0;
+    c.progress.eta_s = 0;
+    finish(&c, HC_JOB_SUCCEEDED, results, 0, NULL);
+    state = HC_JOB_SUCCEEDED;
+    goto out;
+
+failed:
+    finish(&c, HC_JOB_FAILED, NULL, err.code ? err.code : HC_EIO,
+           err.message[0] ? err.message : "the import failed");
+out:
+    free(results);
+    hc_sim_free(sim);
+    free(spec);
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+        buf_free(&c.bufs[s]);
+    hc_job_clear(&job);
+    return state;
 }

@@ -10,7 +10,10 @@
 #                                      slurmctld and slurmd; wait until the
 #                                      node is idle; print "SLURM_CONF=…"
 #   tests/slurm/cluster.sh stop DIR    stop what start started (by the pids
-#                                      it recorded), never anything else
+#                                      it recorded), never anything else;
+#                                      munged (shared by every cluster on
+#                                      the machine) only with
+#                                      HC_CLUSTER_STOP_MUNGE=1
 #   tests/slurm/cluster.sh check       exit 0 when a cluster can be started
 #                                      here (root, Slurm and munge
 #                                      installed), else 77 with the reason
@@ -75,6 +78,9 @@ SlurmdPort=$p2
 MinJobAge=300
 KillWait=5
 DefMemPerCPU=1000
+# A requeued job waits cred_expire seconds before it may start again
+# (default 120): short, so the requeue test does not idle.
+AuthInfo=cred_expire=10
 NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=hc Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
@@ -126,7 +132,11 @@ stop() {
     [ -d "$dir/run" ] || return 0
     end_pid "$dir/run/slurmd.pid"
     end_pid "$dir/run/slurmctld.pid"
-    end_pid "$dir/run/munged.pid"
+    # munged serves every cluster on the machine (one socket): ended only
+    # when asked (.ci/run's final stop), and only if this start made it.
+    if [ "${HC_CLUSTER_STOP_MUNGE:-0}" = 1 ]; then
+        end_pid "$dir/run/munged.pid"
+    fi
 }
 
 case ${1:-} in

@@ -1,0 +1,12 @@
+# The Slurm executor end to end: the real daemon and a real one-node Slurm
+# cluster (SLURM_CONF, or one this test starts when it can: root, slurm-wlm
+# and munge installed; tests/slurm/cluster.sh).  Without a cluster the test
+# is skipped (77), except under HC_REQUIRE_SLURM=1 (.ci/run), where that is a
+# failure.
+if python3.found()
+  test('e2e_slurm', python3,
+    args : [files('e2e_slurm.py'), hertzchaind],
+    suite : 'slurm',
+    timeout : 900,
+    is_parallel : false)
+endif

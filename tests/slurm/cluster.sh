@@ -35,9 +35,28 @@ check() {
     return 0
 }
 
-# A TCP port nobody listens on now (the kernel's choice for port 0).
-free_port() {
-    python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'
+# Two TCP ports nobody uses now, below the kernel's ephemeral range (a
+# port the kernel hands out for port 0 may be taken by the next outgoing
+# connection, slurmctld's own among them, before slurmd binds it).
+free_ports() {
+    python3 - <<'PY'
+import random, socket
+lo = int(open("/proc/sys/net/ipv4/ip_local_port_range").read().split()[0])
+got = []
+while len(got) < 2:
+    p = random.randrange(10000, max(lo, 10001))
+    if p in got:
+        continue
+    s = socket.socket()
+    try:
+        s.bind(("0.0.0.0", p))
+        got.append(p)
+    except OSError:
+        pass
+    finally:
+        s.close()
+print(*got)
+PY
 }
 
 start() {
@@ -49,8 +68,8 @@ start() {
     host=$(hostname -s)
     cpus=$(nproc)
     mem=$(awk '/MemTotal/ { printf "%d", $2 / 1024 * 0.8 }' /proc/meminfo)
-    p1=$(free_port); p2=$(free_port)
-    while [ "$p2" = "$p1" ]; do p2=$(free_port); done
+    set -- $(free_ports)
+    p1=$1 p2=$2
     name=hc$(printf '%s' "$dir" | cksum | cut -c1-6)
     cat >"$dir/slurm.conf" <<CONF
 ClusterName=$name

@@ -191,6 +191,22 @@ def test_cancel_removes_the_slurm_job(exe, tmp):
         time.sleep(0.3)
     check(st in ("CANCELLED", "gone"),
           "Slurm no longer runs the job (state %s)" % st)
+    # Cancelled behind the daemon's back (an admin's scancel): the job
+    # fails with Slurm's word for it.
+    jid2 = d.api("POST", "/v1/jobs", spec(n=100, t_end_us=1e6, name="x",
+                                          cache=False), expect=201)["id"]
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        sid2 = d.api("GET", "/v1/jobs/%d" % jid2)["executor"].get(
+            "slurm_job_id")
+        if sid2 and squeue(d.prefix).get(sid2, ("",))[0] == "RUNNING":
+            break
+        time.sleep(0.2)
+    subprocess.run(["scancel", sid2], check=True)
+    j = wait_final(d, jid2, timeout=60)
+    check(j["state"] == "failed" and "CANCELLED" in (j["error"] or ""),
+          "an outside scancel fails the job with Slurm's state: %s"
+          % j["error"])
     d.stop()
 
 
@@ -208,7 +224,16 @@ def test_kill9_restart_each_job_succeeds_once(exe, tmp):
         time.sleep(0.2)
     check(all(handed), "all handed to Slurm: %s" % handed)
     d.kill9()
-    time.sleep(1.0)
+    # While the daemon is down Slurm goes on: wait until some jobs have
+    # finished (imported at the restart) and some have not (re-attached).
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        q = squeue(d.prefix)
+        done = [s for s in handed if q.get(s, ("",))[0] == "COMPLETED"]
+        if done:
+            break
+        time.sleep(0.2)
+    check(done, "a job finished while the daemon was down: %s" % q)
     d2 = SlurmDaemon(exe, tmp)
     d2.start()
     for i in ids:

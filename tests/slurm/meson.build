@@ -10,3 +10,12 @@ if python3.found()
     timeout : 900,
     is_parallel : false)
 endif
+
+# The benchmark (meson test --benchmark --suite slurm -v): a 200-run sweep
+# through Slurm vs the local pool, and Slurm client calls per minute.
+if python3.found()
+  benchmark('slurm_bench', python3,
+    args : [files('slurm_bench.py'), hertzchaind],
+    suite : 'slurm',
+    timeout : 1800)
+endif

@@ -11,6 +11,8 @@ subdir('sweep')
 subdir('daemon')
 subdir('fault')      # injected I/O faults and allocation failures
 subdir('client')
+subdir('python')     # the Python client against the real daemon
+subdir('install')    # what meson install puts in a prefix works from there
 subdir('web')
 subdir('slurm')      # the Slurm executor against a real one-node cluster
 subdir('bench')

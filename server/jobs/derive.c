@@ -54,16 +54,32 @@
 hc__pick hc__derive_decide(hc__worker *w, int64_t id, int64_t *source)
 {
     *source = 0;
-    hc_job job;
     hc_error err;
     hc_error_clear(&err);
-    if (hc_store_job_get(w->db, id, false, &job, &err) != HC_OK)
+    char key[65] = "";
+    bool known = false;
+    pthread_mutex_lock(&w->pool->mu);
+    hc__live *le = hc__live_find(w->pool, id);
+    if (le && le->canon_known) {
+        known = true;
+        memcpy(key, le->canon, sizeof key);
+    }
+    pthread_mutex_unlock(&w->pool->mu);
+    /* No key: run at once (no database read between the pick and the
+     * runner's start, which the per-user queued count sees). */
+    if (known && !key[0])
         return HC__PICK_RUN;
-    char key[65];
-    snprintf(key, sizeof key, "%s", job.canonical_key);
-    bool queued = job.state == HC_JOB_QUEUED;
-    hc_job_clear(&job);
-    if (!queued || strlen(key) != 64)
+    if (!known) {
+        hc_job job;
+        if (hc_store_job_get(w->db, id, false, &job, &err) != HC_OK)
+            return HC__PICK_RUN;
+        snprintf(key, sizeof key, "%s", job.canonical_key);
+        bool queued = job.state == HC_JOB_QUEUED;
+        hc_job_clear(&job);
+        if (!queued)
+            return HC__PICK_RUN;
+    }
+    if (strlen(key) != 64)
         return HC__PICK_RUN;
     int64_t src = 0, running = 0;
     if (hc_store_job_canonical_source(w->db, key, id, &src, &running, &err) !=

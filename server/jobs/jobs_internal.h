@@ -90,8 +90,11 @@ typedef struct hc__live {
     hc_job_progress progress;
     uint64_t version;
     bool cancel;            /* set by hc_pool_cancel on a running job */
-    char canon[65];         /* canonical key of a job a worker runs
-                               directly, "" otherwise (derive.c) */
+    char canon[65];         /* canonical key of the job, "" when it has
+                               none (derive.c) */
+    bool canon_known;       /* canon was set at submission (false for a
+                               job re-queued at start-up: read the
+                               database) */
 } hc__live;
 
 typedef struct hc__worker {

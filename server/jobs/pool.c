@@ -535,6 +535,14 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     }
     pthread_mutex_lock(&pool->mu);
     rc = enqueue_locked(pool, user->id, id);
+    /* Its canonical key, so that the pick needs no database read for a
+     * job without one (derive.c). */
+    hc__live *le = rc == HC_OK ? hc__live_find(pool, id) : NULL;
+    if (le) {
+        le->canon_known = true;
+        if (dimless.defined)
+            memcpy(le->canon, dimless.key, sizeof le->canon);
+    }
     pthread_mutex_unlock(&pool->mu);
     if (rc != HC_OK) {
         /* Not in memory: take it out of the queue in the database too, so

@@ -14,7 +14,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from e2e_util import Daemon, check, error_of, run_tests, spec  # noqa: E402
+from e2e_util import (TIME_SCALE, Daemon, check, error_of, run_tests,  # noqa: E402
+                      spec)
 
 V0 = 9.899e-5  # the paper's kick, mm/us
 
@@ -97,7 +98,8 @@ def test_events_stream(exe, tmp):
     job = d.api("POST", "/v1/jobs", spec(n=20, t_end_us=60000.0, cache=False,
                                           record={"every_us": 10.0}),
                 expect=201)
-    conn = http.client.HTTPConnection("127.0.0.1", d.port, timeout=60)
+    conn = http.client.HTTPConnection("127.0.0.1", d.port,
+                                      timeout=60 * TIME_SCALE)
     conn.request("GET", "/v1/jobs/%d/events" % job["id"],
                  headers={"Authorization": "Bearer " + d.admin_token})
     resp = conn.getresponse()
@@ -105,7 +107,7 @@ def test_events_stream(exe, tmp):
     check(resp.getheader("Content-Type") == "text/event-stream",
           resp.getheader("Content-Type"))
     events, name, t0 = [], None, time.time()
-    while time.time() - t0 < 60:
+    while time.time() - t0 < 60 * TIME_SCALE:
         line = resp.readline().decode()
         if not line:
             break  # the server ended the stream
@@ -144,7 +146,7 @@ def test_events_stream(exe, tmp):
           "the server answers while 8 streams wait")
     t0 = time.time()
     check(d.stop() == 0, "SIGTERM with open streams exits 0")
-    check(time.time() - t0 < 10, "and promptly")
+    check(time.time() - t0 < 10 * TIME_SCALE, "and promptly")
     for c, r in streams:
         try:
             r.read()  # the server ended the stream: EOF, not a hang
@@ -452,7 +454,8 @@ def test_cancel(exe, tmp):
     t0 = time.time()
     r = d.api("POST", "/v1/jobs/%d/cancel" % a["id"])
     done = d.wait_state(a["id"], ("cancelled",), timeout=5)
-    check(time.time() - t0 < 1.5, "a running job stops within a second")
+    check(time.time() - t0 < 1.5 * TIME_SCALE,
+          "a running job stops within a second")
     check(d.api("GET", "/v1/jobs/%d" % b["id"])["started_at"] is None,
           "the cancelled queued job never started")
     ser = d.api("GET", "/v1/jobs/%d/series?max_points=0" % a["id"])

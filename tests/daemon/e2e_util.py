@@ -16,6 +16,13 @@ import tempfile
 import time
 
 
+# Wall-clock limits of the tests are multiplied by this (HC_TEST_TIME_SCALE,
+# default 1): .ci/run sets 10 for the ThreadSanitizer build, whose daemon
+# runs 10-20x slower.  A latency promise (a cancel within a second) is
+# checked at its real figure natively; under a sanitizer only that it holds.
+TIME_SCALE = float(os.environ.get("HC_TEST_TIME_SCALE", "1") or "1")
+
+
 class Failure(Exception):
     pass
 
@@ -65,7 +72,7 @@ class Daemon:
                                          self.tmpdir, "daemon.log"), "ab"),
                                      env=self.env(), text=True)
         _live.append(self.proc)
-        deadline = time.time() + timeout
+        deadline = time.time() + timeout * TIME_SCALE
         while time.time() < deadline:
             line = self.proc.stdout.readline()
             if not line:
@@ -100,7 +107,7 @@ class Daemon:
             return None
         self.proc.send_signal(sig)
         try:
-            rc = self.proc.wait(timeout)
+            rc = self.proc.wait(timeout * TIME_SCALE)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
@@ -122,7 +129,7 @@ class Daemon:
         """One request on a fresh connection; returns (status, headers,
         parsed JSON or text)."""
         conn = http.client.HTTPConnection("127.0.0.1", self.port,
-                                          timeout=timeout)
+                                          timeout=timeout * TIME_SCALE)
         h = dict(headers or {})
         if token:
             h["Authorization"] = "Bearer " + token
@@ -155,7 +162,7 @@ class Daemon:
 
     def wait_state(self, job_id, states, token=None, timeout=60):
         """Poll the job until its state is one of states."""
-        deadline = time.time() + timeout
+        deadline = time.time() + timeout * TIME_SCALE
         while time.time() < deadline:
             job = self.api("GET", "/v1/jobs/%d" % job_id, token=token)
             if job["state"] in states:

@@ -8,7 +8,8 @@ against a real hertzchaind on a loopback port with a real SQLite file.
    value and per step).  Goal: <= 45 %.
 2. Streaming: a job of 10^6 series rows; four concurrent full CSV downloads
    (curl), the daemon's RSS sampled every 5 ms meanwhile.  Goals: the RSS
-   rises by <= 64 MB in all, >= 100 MB/s of CSV in total.
+   rises by <= 64 MB in all, >= 100 MB/s of CSV in total.  Then the same
+   four as .npy (format=npy): rows/s against the CSV's, RSS.
 3. Decimation: GET series?max_points=2000 of those 10^6 rows, 30 times.
    Goal: <= 20 ms.
 4. The load test's clients (e2e_load.py: 32 x 200 mixed requests, their
@@ -135,6 +136,18 @@ def main():
               " before, peak %.1f MB: +%.1f MB (goal <= 64)"
               % (nbytes, secs, nbytes / secs / 1e6, base, peak, peak - base))
         check(nbytes > 4 * 1e6 * 100, "the downloads are whole")
+
+        print("## 2b. the same four downloads as NumPy .npy (format=npy)")
+        base = rss_mb(d.proc.pid)
+        nb_npy, secs_npy, peak = downloads(d, jb, 4, "max_points=0&format=npy")
+        rows = 4 * 1000000
+        print("%d B in %.2f s: %.0f MB/s, %.2f M rows/s in total (CSV %.2f M"
+              " rows/s: npy %.2fx as fast, %.2fx the bytes); RSS %.1f MB"
+              " before, peak %.1f MB: +%.1f MB"
+              % (nb_npy, secs_npy, nb_npy / secs_npy / 1e6,
+                 rows / secs_npy / 1e6, rows / secs / 1e6, secs / secs_npy,
+                 nb_npy / nbytes, base, peak, peak - base))
+        check(nb_npy >= rows * 12 * 8, "the .npy downloads are whole")
 
         print("## 3. decimated read of 10^6 rows, max_points = 2000")
         conn = http.client.HTTPConnection("127.0.0.1", d.port, timeout=60)

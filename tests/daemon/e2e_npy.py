@@ -21,6 +21,7 @@ import csv
 import http.client
 import io
 import os
+import pty
 import subprocess
 import sys
 import threading
@@ -305,6 +306,15 @@ def test_cli_npy(exe, tmp):
           "decimated .npy")
     r = cli("series", str(job), "--npy", "--csv")
     check(r.returncode == 2 and b"--npy" in r.stderr, r)
+    # Binary on a terminal is refused, naming -o (stdout a pseudo-terminal).
+    master, slave = pty.openpty()
+    try:
+        r = subprocess.run([CLIENT, "series", str(job), "--npy"], env=env,
+                           stdout=slave, stderr=subprocess.PIPE)
+    finally:
+        os.close(slave)
+        os.close(master)
+    check(r.returncode == 2 and b"-o FILE" in r.stderr, r)
     check(d.stop() == 0, "clean stop")
 
 

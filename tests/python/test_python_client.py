@@ -431,5 +431,90 @@ class ClientTest(unittest.TestCase):
                          (400, "/axes/0/paths/0"))
 
 
+    def test_sweep_cancel_and_delete(self):
+        sw = self.c.sweep({"base": {"chain": {"n": 38}, "t_end_us": 2e6,
+                                    "dt_us": 0.05, "cache": False,
+                                    "record": {"every_us": 100.0}},
+                           "axes": [{"paths": ["chain.n"],
+                                     "values": [30, 31, 32]}]}, wait=False)
+        after = self.c.sweep_cancel(sw["id"])
+        self.assertIn(after["state"], ("cancelling", "cancelled"))
+        done = self.c.sweep_wait(sw["id"], timeout=60)
+        self.assertEqual(done["state"], "cancelled")
+        self.assertEqual(len(next(iter(done["table"].values()))), 3)
+        gone = self.c.sweep_delete(sw["id"])
+        self.assertTrue(gone["deleted"], gone)
+        with self.assertRaises(HertzchainError) as cm:
+            self.c.sweep_get(sw["id"])
+        self.assertEqual(cm.exception.status, 404)
+
+    def test_health_and_me(self):
+        self.assertEqual(self.c.health()["status"], "ok")
+        # No token needed; the same document as the raw API's.
+        saved = dict(os.environ)
+        try:
+            os.environ["XDG_CONFIG_HOME"] = os.path.join(self.tmp, "none")
+            os.environ.pop("HERTZCHAIN_TOKEN", None)
+            anon = hertzchain.Client(self.url)
+        finally:
+            os.environ.clear()
+            os.environ.update(saved)
+        self.assertIsNone(anon.token)
+        h = anon.health()
+        raw = self.d.api("GET", "/v1/health")
+        self.assertEqual((h["version"], h["engine"], h["workers"]),
+                         (raw["version"], raw["engine"], raw["workers"]))
+        with self.assertRaises(HertzchainError) as cm:
+            anon.me()
+        self.assertEqual((cm.exception.status, cm.exception.code),
+                         (401, "unauthorized"))
+        me = self.c.me()
+        self.assertEqual((me["name"], me["admin"]), ("admin", True))
+
+
+@unittest.skipUnless(shutil.which("openssl"), "openssl makes the certificate")
+class TLSTest(unittest.TestCase):
+    """https with a self-signed certificate: cacert= or HERTZCHAIN_CACERT
+    trusts it; without, the certificate check fails (code unreachable)."""
+
+    def test_https_with_cacert(self):
+        import subprocess
+        tmp = tempfile.mkdtemp(prefix="hc-py-tls-")
+        key, cert = (os.path.join(tmp, "key.pem"),
+                     os.path.join(tmp, "cert.pem"))
+        subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048",
+                        "-nodes", "-keyout", key, "-out", cert, "-days", "2",
+                        "-subj", "/CN=127.0.0.1", "-addext",
+                        "subjectAltName=IP:127.0.0.1"], check=True,
+                       capture_output=True, timeout=60)
+        d = Daemon(EXE, tmp, extra=["--tls-cert", cert, "--tls-key", key])
+        d.start()
+        try:
+            url = "https://127.0.0.1:%d" % d.port
+            c = hertzchain.Client(url, token=d.admin_token, cacert=cert)
+            job = c.submit({"chain": {"n": 4}, "t_end_us": 500.0})
+            s = c.series(job, max_points=0)
+            n = len(s["t_us"]) if NO_NUMPY else s.shape[0]
+            self.assertEqual(n, 501)
+            with self.assertRaises(HertzchainError) as cm:
+                hertzchain.Client(url, token=d.admin_token).me()
+            self.assertEqual((cm.exception.status, cm.exception.code),
+                             (None, "unreachable"))
+            self.assertIn("CERTIFICATE", cm.exception.message.upper())
+            saved = os.environ.get("HERTZCHAIN_CACERT")
+            os.environ["HERTZCHAIN_CACERT"] = cert
+            try:
+                me = hertzchain.Client(url, token=d.admin_token).me()
+                self.assertEqual(me["name"], "admin")
+            finally:
+                if saved is None:
+                    os.environ.pop("HERTZCHAIN_CACERT")
+                else:
+                    os.environ["HERTZCHAIN_CACERT"] = saved
+        finally:
+            d.stop()
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 if __name__ == "__main__":
     unittest.main(argv=[sys.argv[0], "-v"])

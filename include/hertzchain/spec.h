@@ -134,6 +134,41 @@ typedef struct hc_analysis_options {
                                   fraction of its peak, default 0.1 */
 } hc_analysis_options;
 
+/* An ensemble: one job that runs `replicas` nudged copies of its spec
+ * (replica 0 is the spec itself) and reports every scalar of every
+ * analysis over them (mean, stderr = std/sqrt(n), std, n, values).  The
+ * dynamics are chaotic: a kick differing by 1e-6 moves tau* by 3-12 %, a
+ * spread no single run's error can know. */
+#define HC_ENSEMBLE_MAX_REPLICAS 100
+#define HC_ENSEMBLE_DEFAULT_PERTURBATION 1e-9
+/* eps beyond this is no longer a "tiny" perturbation of the same system. */
+#define HC_ENSEMBLE_MAX_PERTURBATION 1e-3
+
+/* How replica r > 0 differs from replica 0 (hc_spec_replica); both are
+ * deterministic, so the same spec always gives the same replicas.
+ * HC_REPLICA_NUDGE (default, "nudge"): the middle grain, (n + 1) / 2,
+ *   gets an extra velocity of r·eps·v_ref toward the right wall, v_ref the
+ *   largest kick speed: genuinely different trajectories.
+ * HC_REPLICA_SCALE ("scale"): every kick velocity is multiplied by
+ *   (1 + r·eps).  With Hertz contacts everywhere (walls included) the
+ *   potential is homogeneous and scaling every initial velocity by lambda
+ *   only rescales time by lambda^(-1/5): the same trajectory, whose fitted
+ *   tau*, sigma differ by numerical noise only (schema/scenes/README.md).
+ *   Kept for comparison and for non-Hertz exponents. */
+typedef enum hc_replica_mode {
+    HC_REPLICA_NUDGE = 0,
+    HC_REPLICA_SCALE = 1,
+} hc_replica_mode;
+
+typedef struct hc_ensemble {
+    int replicas;               /* 1 … HC_ENSEMBLE_MAX_REPLICAS; 1 = a
+                                   single run (no "ensemble" in the
+                                   canonical form) */
+    double perturbation;        /* eps, (0, HC_ENSEMBLE_MAX_PERTURBATION]
+                                   when replicas > 1 */
+    hc_replica_mode mode;
+} hc_ensemble;
+
 typedef struct hc_spec {
     char name[HC_SPEC_NAME_MAX];
 
@@ -162,6 +197,8 @@ typedef struct hc_spec {
     hc_analysis_options analysis_options;
 
     bool cache;                         /* daemon result cache, default true */
+
+    hc_ensemble ensemble;               /* default: 1 replica */
 } hc_spec;
 
 /* Fill a spec with every default of the v1 schema: n = 38 steel grains of
@@ -174,6 +211,15 @@ void hc_spec_init(hc_spec *spec);
  * HC_EINVAL with err->field naming the JSON path of the first bad value.
  * The JSON module calls this after its own type checks. */
 int hc_spec_check(const hc_spec *spec, hc_error *err);
+
+/* Replica r (0 <= r < HC_ENSEMBLE_MAX_REPLICAS) of base under the rule
+ * of `mode` with size eps (hc_replica_mode): *out is base with its kicks
+ * perturbed and a single replica (out->ensemble.replicas = 1); replica 0
+ * is base itself.  This is the one rule for every replica, an ensemble's
+ * and a sweep's.  HC_EINVAL naming "/ensemble/replicas" when a nudge needs
+ * a kick beyond HC_MAX_KICKS; out may alias base. */
+int hc_spec_replica(const hc_spec *base, hc_replica_mode mode, int r,
+                    double eps, hc_spec *out, hc_error *err);
 
 /* The radius and material of grain i (1-based), segments applied (a later
  * segment wins where segments overlap); the chain's own for an i that no

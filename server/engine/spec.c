@@ -83,6 +83,51 @@ void hc_spec_init(hc_spec *spec)
     spec->analysis_options.histogram_bins = 60;
     spec->analysis_options.rebound_fraction = 0.1;
     spec->cache = true;
+    spec->ensemble.replicas = 1;
+    spec->ensemble.perturbation = HC_ENSEMBLE_DEFAULT_PERTURBATION;
+    spec->ensemble.mode = HC_REPLICA_NUDGE;
+}
+
+int hc_spec_replica(const hc_spec *base, hc_replica_mode mode, int r,
+                    double eps, hc_spec *out, hc_error *err)
+{
+    if (r < 0 || r >= HC_ENSEMBLE_MAX_REPLICAS)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/replicas",
+                            "/ensemble/replicas: replica %d is outside 0 … %d",
+                            r, HC_ENSEMBLE_MAX_REPLICAS - 1);
+    if (out != base)
+        *out = *base;
+    out->ensemble.replicas = 1;
+    if (r == 0)
+        return HC_OK;
+    double factor = mode == HC_REPLICA_SCALE ? 1.0 + (double)r * eps : 1.0;
+    int middle = (out->n + 1) / 2;
+    double v_ref = 0.0;
+    int at_middle = -1;
+    for (int i = 0; i < out->n_kicks; i++) {
+        if (fabs(out->kicks[i].velocity_mm_us) > v_ref)
+            v_ref = fabs(out->kicks[i].velocity_mm_us);
+        if (out->kicks[i].grain == middle)
+            at_middle = i;
+    }
+    double nudge = mode == HC_REPLICA_NUDGE ? (double)r * eps * v_ref : 0.0;
+    if (nudge != 0.0 && at_middle < 0 && out->n_kicks >= HC_MAX_KICKS)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/replicas",
+                            "/ensemble/replicas: the spec has %d kicks; a "
+                            "nudged replica needs one more at grain %d (at "
+                            "most %d)",
+                            out->n_kicks, middle, HC_MAX_KICKS);
+    for (int i = 0; i < out->n_kicks; i++) {
+        out->kicks[i].velocity_mm_us *= factor;
+        if (i == at_middle)
+            out->kicks[i].velocity_mm_us += nudge;
+    }
+    if (nudge != 0.0 && at_middle < 0) {
+        out->kicks[out->n_kicks].grain = middle;
+        out->kicks[out->n_kicks].velocity_mm_us = nudge;
+        out->n_kicks++;
+    }
+    return HC_OK;
 }
 
 /* A positive finite number, the common case of every range check. */
@@ -295,6 +340,40 @@ int hc_spec_check(const hc_spec *s, hc_error *err)
         return hc_error_set(err, HC_EINVAL, "/record/late_fraction",
                             "/record/late_fraction: %g is outside (0, 1]",
                             r->late_fraction);
+
+    const hc_ensemble *en = &s->ensemble;
+    if (en->replicas < 1 || en->replicas > HC_ENSEMBLE_MAX_REPLICAS)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/replicas",
+                            "/ensemble/replicas: %d is outside 1 … %d (the "
+                            "limit of replicas per job)",
+                            en->replicas, HC_ENSEMBLE_MAX_REPLICAS);
+    if (!isfinite(en->perturbation) || en->perturbation < 0 ||
+        en->perturbation > HC_ENSEMBLE_MAX_PERTURBATION)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/perturbation",
+                            "/ensemble/perturbation: %g is outside (0, %g] "
+                            "(replica r nudges by r x eps x the largest kick)",
+                            en->perturbation, HC_ENSEMBLE_MAX_PERTURBATION);
+    if (en->replicas > 1 && en->perturbation == 0)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/perturbation",
+                            "/ensemble/perturbation: must be > 0 when "
+                            "replicas > 1, or every replica is the same run");
+    if (en->mode != HC_REPLICA_NUDGE && en->mode != HC_REPLICA_SCALE)
+        return hc_error_set(err, HC_EINVAL, "/ensemble/mode",
+                            "/ensemble/mode: unknown replica mode %d",
+                            (int)en->mode);
+    /* The last replica's nudge must fit the kick table. */
+    if (en->replicas > 1 && en->mode == HC_REPLICA_NUDGE &&
+        s->n_kicks >= HC_MAX_KICKS) {
+        bool middle = false;
+        for (int i = 0; i < s->n_kicks; i++)
+            middle |= s->kicks[i].grain == (s->n + 1) / 2;
+        if (!middle)
+            return hc_error_set(err, HC_EINVAL, "/ensemble/replicas",
+                                "/ensemble/replicas: the spec has %d kicks; "
+                                "nudged replicas need one more at grain %d "
+                                "(at most %d)",
+                                s->n_kicks, (s->n + 1) / 2, HC_MAX_KICKS);
+    }
 
     if (s->analyses >= HC_ANALYSIS_BIT(HC_ANALYSIS_COUNT))
         return hc_error_set(err, HC_EINVAL, "/analyses",

@@ -13,6 +13,29 @@
 #include "jobs/jobs.h"
 
 /* ------------------------------------------------------------------ */
+/* Tasks: what a worker picks is one replica of one job, as one key
+ * id * HC__TASK_SLOTS + replica (a single job is its replica 0).  Keys
+ * keep the jobs' order (oldest first) and, within an ensemble, the
+ * replicas' order, so the fair queue below needs no change: round-robin
+ * over the owners decides between users whatever their ensembles' sizes
+ * (one replica per pick). */
+#define HC__TASK_SLOTS 128
+_Static_assert(HC__TASK_SLOTS >= HC_ENSEMBLE_MAX_REPLICAS,
+               "a task key has room for every replica of an ensemble");
+static inline int64_t hc__task(int64_t id, int replica)
+{
+    return id * HC__TASK_SLOTS + replica;
+}
+static inline int64_t hc__task_job(int64_t task)
+{
+    return task / HC__TASK_SLOTS;
+}
+static inline int hc__task_replica(int64_t task)
+{
+    return (int)(task % HC__TASK_SLOTS);
+}
+
+/* ------------------------------------------------------------------ */
 /* The fair queue (scheduler.c): per owner a FIFO of job ids kept in id
  * order (oldest first), owners in owner-id order, picked round-robin
  * starting after the owner served last.  Not thread-safe: the pool's
@@ -39,6 +62,9 @@ int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
 bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
 /* Remove a queued id (a cancel); false when it is not queued. */
 bool hc__sched_remove(hc__sched *s, int64_t id);
+/* Remove every queued id in [lo, hi] (every task of a job); returns how
+ * many were removed. */
+size_t hc__sched_remove_range(hc__sched *s, int64_t lo, int64_t hi);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */
@@ -56,9 +82,14 @@ double hc__free_disk_bytes(const char *db_path);
 typedef struct hc__live {
     int64_t id;
     hc_job_state state;
-    hc_job_progress progress;
+    hc_job_progress progress;   /* the job's: summed over its replicas */
     uint64_t version;
-    bool cancel;            /* set by hc_pool_cancel on a running job */
+    bool cancel;            /* set by hc_pool_cancel on a running job (and
+                               by a failed replica on its siblings) */
+    int replicas;           /* K of an ensemble, 1 for a single job */
+    int running;            /* its tasks picked and not yet done */
+    hc_job_progress *reps;  /* [replicas] each replica's, malloc'ed; NULL
+                               for a single job */
 } hc__live;
 
 typedef struct hc__worker {
@@ -96,11 +127,29 @@ hc__live *hc__live_find(struct hc_pool *pool, int64_t id);
 void hc__live_touch(struct hc_pool *pool, hc__live *e);
 /* Under pool->mu: drop the entry of id (a final state) and wake waiters. */
 void hc__live_remove(struct hc_pool *pool, int64_t id);
+/* Under pool->mu: e->progress from its replicas' (an ensemble). */
+void hc__live_sum(hc__live *e);
+
+/* Ensembles (runner.c).  Both take a connection of the calling thread.
+ * hc__ensemble_stop_rest: a replica failed or the job was cancelled —
+ * flag the running replicas, take the queued ones out of the queue and
+ * mark them cancelled in the database.  hc__ensemble_maybe_finish: when
+ * every replica of job id is final, record the job's final state (its
+ * aggregate results when all succeeded; failed when one failed; else
+ * cancelled) and drop its live entry.  Called after every replica's end
+ * and after a cancel, each after its own write, so whichever write makes
+ * the last replica final is followed by a check that sees it (two
+ * finishing at once: the second gets a conflict, ignored). */
+void hc__ensemble_stop_rest(struct hc_pool *pool, hc_store *db, int64_t id);
+void hc__ensemble_maybe_finish(struct hc_pool *pool, hc_store *db,
+                               int64_t id);
 
 /* ------------------------------------------------------------------ */
-/* The runner (runner.c): run job id on a worker from pick to its final
- * state (or, on a graceful stop, to a checkpoint left 'running').  Every
- * failure is recorded on the job; nothing propagates to the worker. */
-void hc__run_job(hc__worker *w, int64_t id);
+/* The runner (runner.c): run a task (one replica of a job) on a worker
+ * from pick to its final state (or, on a graceful stop, to a checkpoint
+ * left 'running'); the last replica of an ensemble to end finishes the
+ * job.  Every failure is recorded on the job; nothing propagates to the
+ * worker. */
+void hc__run_task(hc__worker *w, int64_t task);
 
 #endif

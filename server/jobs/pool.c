@@ -21,6 +21,7 @@
 #include "json/json_build.h"
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
+#include "store/replicas.h"
 
 /* Defaults of jobs.h; workers = online CPUs. */
 void hc_pool_config_init(hc_pool_config *cfg)
@@ -60,8 +61,9 @@ void hc__live_touch(hc_pool *pool, hc__live *e)
     pthread_cond_broadcast(&pool->change_cv);
 }
 
-/* Under mu: add a queued entry for id (kept ascending). */
-static int live_add(hc_pool *pool, int64_t id)
+/* Under mu: add a queued entry for id (kept ascending) with room for the
+ * progress of its k replicas. */
+static int live_add(hc_pool *pool, int64_t id, int k)
 {
     if (hc__live_find(pool, id))
         return HC_OK;
@@ -73,6 +75,9 @@ static int live_add(hc_pool *pool, int64_t id)
         pool->live = grown;
         pool->cap_live = ncap;
     }
+    hc_job_progress *reps = NULL;
+    if (k > 1 && !(reps = calloc((size_t)k, sizeof *reps)))
+        return HC_ENOMEM;
     size_t pos = pool->nlive;
     while (pos > 0 && pool->live[pos - 1].id > id)
         pos--;
@@ -81,9 +86,41 @@ static int live_add(hc_pool *pool, int64_t id)
     memset(&pool->live[pos], 0, sizeof pool->live[pos]);
     pool->live[pos].id = id;
     pool->live[pos].state = HC_JOB_QUEUED;
+    pool->live[pos].replicas = k > 1 ? k : 1;
+    pool->live[pos].reps = reps;
     pool->nlive++;
     hc__live_touch(pool, &pool->live[pos]);
     return HC_OK;
+}
+
+void hc__live_sum(hc__live *e)
+{
+    if (!e->reps)
+        return;
+    /* Replicas that have not reported yet count with the largest known
+     * total (they share dt and t_end; a nudge moves dt by ~1e-9 at most). */
+    int64_t total_one = 0;
+    for (int r = 0; r < e->replicas; r++)
+        if (e->reps[r].steps_total > total_one)
+            total_one = e->reps[r].steps_total;
+    hc_job_progress p;
+    memset(&p, 0, sizeof p);
+    p.t_us = INFINITY;
+    for (int r = 0; r < e->replicas; r++) {
+        const hc_job_progress *q = &e->reps[r];
+        p.steps += q->steps;
+        p.steps_total += q->steps_total > 0 ? q->steps_total : total_one;
+        p.steps_per_s += q->steps_per_s;
+        if (q->t_us < p.t_us)
+            p.t_us = q->t_us;
+        if (q->energy_rel_error > p.energy_rel_error)
+            p.energy_rel_error = q->energy_rel_error;
+    }
+    p.fraction = p.steps_total > 0 ? (double)p.steps / (double)p.steps_total
+                                   : 0;
+    p.eta_s = p.steps_per_s > 0
+                  ? (double)(p.steps_total - p.steps) / p.steps_per_s : 0;
+    e->progress = p;
 }
 
 void hc__live_remove(hc_pool *pool, int64_t id)
@@ -92,6 +129,7 @@ void hc__live_remove(hc_pool *pool, int64_t id)
     if (!e)
         return;
     size_t pos = (size_t)(e - pool->live);
+    free(e->reps);
     memmove(&pool->live[pos], &pool->live[pos + 1],
             (pool->nlive - pos - 1) * sizeof *pool->live);
     pool->nlive--;
@@ -99,17 +137,39 @@ void hc__live_remove(hc_pool *pool, int64_t id)
     pthread_cond_broadcast(&pool->change_cv);
 }
 
-/* Under mu: queue id for owner in memory (entry + fair queue). */
-static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id)
+/* Under mu: queue job id for owner in memory: its entry (for k replicas)
+ * and the tasks of the replicas listed in reps[0 … n-1] (NULL: replica 0
+ * alone, n ignored). */
+static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id, int k,
+                          const int *reps, size_t n)
 {
-    int rc = live_add(pool, id);
-    if (rc == HC_OK)
-        rc = hc__sched_push(&pool->sched, owner, id);
-    if (rc != HC_OK)
+    int rc = live_add(pool, id, k);
+    size_t pushed = 0;
+    if (!reps)
+        n = 1;
+    for (size_t i = 0; i < n && rc == HC_OK; i++, pushed++)
+        rc = hc__sched_push(&pool->sched, owner,
+                            hc__task(id, reps ? reps[i] : 0));
+    if (rc != HC_OK) {
+        hc__sched_remove_range(&pool->sched, hc__task(id, 0),
+                               hc__task(id, HC__TASK_SLOTS - 1));
         hc__live_remove(pool, id);
-    else
-        pthread_cond_signal(&pool->work_cv);
+    } else {
+        pthread_cond_broadcast(&pool->work_cv);
+    }
     return rc;
+}
+
+/* Replicas K of a stored canonical spec ("ensemble" is written only when
+ * K > 1); 1 when it cannot be read (then the runner fails the job on its
+ * spec). */
+static int spec_replicas(const char *spec_json)
+{
+    json_t *root = spec_json ? json_loads(spec_json, 0, NULL) : NULL;
+    json_t *k = json_object_get(json_object_get(root, "ensemble"), "replicas");
+    int v = json_is_integer(k) ? (int)json_integer_value(k) : 1;
+    json_decref(root);
+    return v >= 1 && v <= HC_ENSEMBLE_MAX_REPLICAS ? v : 1;
 }
 
 /* ------------------------------------------------------------------ */
@@ -126,12 +186,14 @@ static void *worker_main(void *arg)
         pthread_mutex_lock(&pool->mu);
         while (!pool->stopping && (pool->paused || pool->sched.total == 0))
             pthread_cond_wait(&pool->work_cv, &pool->mu);
-        int64_t id = 0, owner = 0;
-        bool got = !pool->stopping && hc__sched_pop(&pool->sched, &id, &owner);
+        int64_t task = 0, owner = 0;
+        bool got = !pool->stopping &&
+                   hc__sched_pop(&pool->sched, &task, &owner);
         if (got) {
-            hc__live *e = hc__live_find(pool, id);
+            hc__live *e = hc__live_find(pool, hc__task_job(task));
             if (e) {
                 e->state = HC_JOB_RUNNING;
+                e->running++;
                 hc__live_touch(pool, e);
             }
             pool->running++;
@@ -140,7 +202,7 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        hc__run_job(w, id);
+        hc__run_task(w, task);
         pthread_mutex_lock(&pool->mu);
         pool->running--;
         pthread_mutex_unlock(&pool->mu);
@@ -150,6 +212,51 @@ static void *worker_main(void *arg)
 
 /* ------------------------------------------------------------------ */
 /* Life cycle                                                            */
+
+/* Queue a queued job found at start-up: a single job as its replica 0;
+ * an ensemble with the replicas that are not final (each resumes from its
+ * own checkpoint; running ones were left by a crash or a stop and go back
+ * to queued), all K when it never started, or only replica 0 when every
+ * replica is final (a crash between the last replica's end and the job's:
+ * the runner finds replica 0 final and finishes the job). */
+static int recover_one(hc_pool *pool, hc_store *db, int64_t id, int64_t owner,
+                       hc_error *err)
+{
+    hc_job job;
+    int rc = hc_store_job_get(db, id, true, &job, err);
+    if (rc != HC_OK)
+        return rc == HC_STORE_ENOTFOUND ? HC_OK : rc;
+    int k = spec_replicas(job.spec_json);
+    hc_job_clear(&job);
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    size_t nreps = 0;
+    if (k > 1) {
+        if ((rc = hc_store_replicas_requeue(db, id, err)) != HC_OK)
+            return rc;
+        hc_replica_row *rows = NULL;
+        size_t nrows = 0;
+        if ((rc = hc_store_replicas_get(db, id, false, &rows, &nrows, err))
+            != HC_OK)
+            return rc;
+        for (size_t r = 0; r < nrows; r++)
+            if (!hc_job_state_final(rows[r].state) &&
+                rows[r].replica < HC_ENSEMBLE_MAX_REPLICAS)
+                reps[nreps++] = rows[r].replica;
+        if (nrows == 0)
+            for (int r = 0; r < k; r++)
+                reps[nreps++] = r;
+        if (nreps == 0)
+            reps[nreps++] = 0;
+        hc_replica_rows_free(rows, nrows);
+    } else {
+        reps[nreps++] = 0;
+    }
+    pthread_mutex_lock(&pool->mu);
+    if (enqueue_locked(pool, owner, id, k, reps, nreps) != HC_OK)
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    pthread_mutex_unlock(&pool->mu);
+    return rc;
+}
 
 /* Start-up recovery: jobs a crash (or a stop) left 'running' go back to
  * the queue; they resume from their checkpoint when picked.  Then every
@@ -174,11 +281,8 @@ static int recover(hc_pool *pool, hc_store *db, hc_error *err)
     rc = hc_store_job_ids_in_state(db, HC_JOB_QUEUED, &ids, &owners, &n, err);
     if (rc != HC_OK)
         return rc;
-    pthread_mutex_lock(&pool->mu);
     for (size_t i = 0; i < n && rc == HC_OK; i++)
-        if (enqueue_locked(pool, owners[i], ids[i]) != HC_OK)
-            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    pthread_mutex_unlock(&pool->mu);
+        rc = recover_one(pool, db, ids[i], owners[i], err);
     free(ids);
     free(owners);
     return rc;
@@ -360,6 +464,14 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     if (rc != HC_OK)
         return rc;
     double size = cost.record.grain_steps;
+    int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
+    if (size > pool->cfg.max_job_size && k > 1)
+        return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
+                            "the job has %.3g grain-steps (n = %d grains x "
+                            "%.3g steps x %d replicas), over the limit of "
+                            "%.3g per job",
+                            size, spec->n, size / spec->n / k, k,
+                            pool->cfg.max_job_size);
     if (size > pool->cfg.max_job_size)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
                             "the job has %.3g grain-steps (n = %d grains x "
@@ -435,8 +547,11 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         hc_store_job_cancel_queued(db, id, &e2);
         goto out;
     }
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    for (int r = 0; r < k; r++)
+        reps[r] = r;
     pthread_mutex_lock(&pool->mu);
-    rc = enqueue_locked(pool, user->id, id);
+    rc = enqueue_locked(pool, user->id, id, k, reps, (size_t)k);
     pthread_mutex_unlock(&pool->mu);
     if (rc != HC_OK) {
         /* Not in memory: take it out of the queue in the database too, so
@@ -462,8 +577,37 @@ out:
 int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id, hc_error *err)
 {
     pthread_mutex_lock(&pool->mu);
-    bool was_queued = hc__sched_remove(&pool->sched, job_id);
     hc__live *e = hc__live_find(pool, job_id);
+    if (e && e->replicas > 1) {
+        pthread_mutex_unlock(&pool->mu);
+        hc_job job;
+        int rc = hc_store_job_get(db, job_id, false, &job, err);
+        if (rc != HC_OK)
+            return rc;
+        hc_job_state st = job.state;
+        hc_job_clear(&job);
+        /* An ensemble none of whose replicas started is cancelled as a
+         * queued job; otherwise its queued replicas are cancelled, the
+         * running ones stop at their next progress call, and the last to
+         * end (or this call, when none runs) finishes the job. */
+        hc__ensemble_stop_rest(pool, db, job_id);
+        if (st == HC_JOB_QUEUED) {
+            rc = hc_store_job_cancel_queued(db, job_id, err);
+            if (rc == HC_OK) {
+                pthread_mutex_lock(&pool->mu);
+                hc__live_remove(pool, job_id);
+                pool->counters.jobs_cancelled++;
+                pthread_mutex_unlock(&pool->mu);
+                return HC_OK;
+            }
+            if (rc != HC_STORE_ECONFLICT)
+                return rc;
+            /* A replica started meanwhile: it stops (flagged above). */
+        }
+        hc__ensemble_maybe_finish(pool, db, job_id);
+        return HC_OK;
+    }
+    bool was_queued = hc__sched_remove(&pool->sched, hc__task(job_id, 0));
     if (was_queued) {
         hc__live_remove(pool, job_id);
         pool->counters.jobs_cancelled++;

@@ -32,6 +32,8 @@
 #include "json/json_build.h"
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
+#include "json/ensemble_json.h"
+#include "store/replicas.h"
 
 /* Chunks hold at most this many rows and about this many bytes, but at
  * least HC__CHUNK_MIN_ROWS rows, so that a wide stream (ke_density of a
@@ -73,6 +75,11 @@ typedef struct run_ctx {
     hc_pool *pool;
     hc_store *db;
     int64_t id;
+    int replica;            /* this task's replica of the job */
+    bool ensemble;          /* the job has more than one replica */
+    hc_job_progress job_progress; /* the job's, summed (an ensemble) */
+    struct timespec cpu0;   /* the worker thread's CPU clock at the pick */
+    bool cpu_added, started;
     int64_t owner_id;
     const char *owner;
     double next_limits_s;   /* when to check the quota and disk again */
@@ -278,6 +285,10 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
     }
     if (n == 0 && !cpp)
         return HC_OK;
+    /* An ensemble's replica 0 stores the job's progress (the sum over its
+     * replicas) with its checkpoint, as a single job stores its own. */
+    if (cpp && c->ensemble)
+        cp.progress = &c->job_progress;
     double bytes = cpp ? (double)cpp->size : 0;
     for (size_t i = 0; i < n; i++)
         bytes += 8.0 * (double)chunks[i].nrows * (double)(chunks[i].ncols + 1);
@@ -286,7 +297,13 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
             *err = c->err;
         return c->err.code;
     }
-    int rc = hc_store_append(c->db, c->id, chunks, n, cpp, err);
+    /* Replicas r >= 1 store no rows: only their checkpoint, in their row. */
+    int rc = c->replica > 0
+                 ? (cpp ? hc_store_replica_checkpoint_put(
+                              c->db, c->id, c->replica, cpp->step, cpp->data,
+                              cpp->size, &c->progress, err)
+                        : HC_OK)
+                 : hc_store_append(c->db, c->id, chunks, n, cpp, err);
     if (rc != HC_OK)
         return rc;
     for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
@@ -334,6 +351,11 @@ static int sink_series(void *ctx, const hc_sample *s)
 {
     run_ctx *c = ctx;
     unsigned why = hc_sim_sample_purpose(c->sim, HC_STREAM_SERIES, s->step);
+    /* Replicas r >= 1 keep the record plan (so dt, which the plan's
+     * intervals shape, is the one a single job of their spec would get)
+     * but store nothing. */
+    if (c->replica > 0)
+        why &= ~HC_PURPOSE_STORE;
     hc_sample stored;
     if (c->bufs[HC_STORE_STREAM_SERIES].on &&
         hc_series_envelope_push(&c->env, s, (why & HC_PURPOSE_STORE) != 0,
@@ -361,6 +383,8 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
     run_ctx *c = ctx;
     int s = (int)stream;
     unsigned why = hc_sim_sample_purpose(c->sim, s, step);
+    if (c->replica > 0)
+        why &= ~HC_PURPOSE_STORE;
     if (s < 1 || s >= HC_STORE_STREAM_COUNT
         || (c->bufs[s].on && c->bufs[s].ncols != count + 1)
         || ((why & HC_PURPOSE_STORE) && !c->bufs[s].on)) {
@@ -412,7 +436,13 @@ static int sink_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
     hc__live *e = hc__live_find(pool, c->id);
     bool cancel = e && e->cancel;
     if (e) {
-        e->progress = c->progress;
+        if (e->reps && c->replica < e->replicas) {
+            e->reps[c->replica] = c->progress;
+            hc__live_sum(e);
+            c->job_progress = e->progress;
+        } else {
+            e->progress = c->progress;
+        }
         hc__live_touch(pool, e);
     }
     bool stopping = pool->stopping;
@@ -554,7 +584,8 @@ static int store_results(run_ctx *c, const hc_spec *spec, const hc_sim *sim,
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for results");
         goto out;
     }
-    size_t ncurves = hc_analysis_curve_count(res);
+    /* Replica 0's curves are the job's; other replicas keep results only. */
+    size_t ncurves = c->replica == 0 ? hc_analysis_curve_count(res) : 0;
     for (size_t i = 0; i < ncurves && rc == HC_OK; i++) {
         const hc_curve *cv = hc_analysis_curve(res, i);
         json_t *cj = hc_curve_to_json(cv);
@@ -575,6 +606,24 @@ out:
     return rc;
 }
 
+/* The worker's CPU time on this attempt, for the owner's account: once,
+ * before an ensemble's job can be finished (so its cpu_seconds are whole
+ * when it is final). */
+static void add_cpu(run_ctx *c)
+{
+    if (c->cpu_added)
+        return;
+    c->cpu_added = true;
+    struct timespec cpu1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+    double cpu = (double)(cpu1.tv_sec - c->cpu0.tv_sec) +
+                 1e-9 * (double)(cpu1.tv_nsec - c->cpu0.tv_nsec);
+    hc_error cerr;
+    if (hc_store_job_add_cpu(c->db, c->id, cpu, &cerr) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
+                "seconds: %s\n", (long long)c->id, cpu, cerr.message);
+}
+
 /* Record the final state; a failure here is logged (there is nowhere else
  * to put it) and the job is left for the next start to re-run. */
 static void finish(run_ctx *c, hc_job_state state, const char *results,
@@ -582,6 +631,28 @@ static void finish(run_ctx *c, hc_job_state state, const char *results,
 {
     hc_error e;
     hc_error_clear(&e);
+    if (c->ensemble) {
+        /* One replica's end; the job's is hc__ensemble_maybe_finish's. */
+        if (hc_store_replica_finish(c->db, c->id, c->replica, state, results,
+                                    code, message, &c->progress, &e) != HC_OK)
+            fprintf(stderr, "hertzchaind: job %lld replica %d: cannot record "
+                    "state %s: %s\n", (long long)c->id, c->replica,
+                    hc_job_state_name(state), e.message);
+        pthread_mutex_lock(&c->pool->mu);
+        hc__live *le = hc__live_find(c->pool, c->id);
+        if (le && le->reps && c->replica < le->replicas) {
+            le->reps[c->replica] = c->progress;
+            le->reps[c->replica].steps_per_s = 0;
+            hc__live_sum(le);
+            hc__live_touch(c->pool, le);
+        }
+        pthread_mutex_unlock(&c->pool->mu);
+        add_cpu(c);
+        if (state == HC_JOB_FAILED)
+            hc__ensemble_stop_rest(c->pool, c->db, c->id);
+        hc__ensemble_maybe_finish(c->pool, c->db, c->id);
+        return;
+    }
     if (hc_store_job_finish(c->db, c->id, state, results, code, message,
                             &c->progress, &e) != HC_OK)
         fprintf(stderr, "hertzchaind: job %lld: cannot record state %s: %s\n",
@@ -614,7 +685,10 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
     void *data = NULL;
     size_t size = 0;
     int64_t step = -1;
-    if (hc_store_checkpoint_get(c->db, c->id, &data, &size, &step, err)
+    if ((c->replica > 0
+             ? hc_store_replica_checkpoint_get(c->db, c->id, c->replica, &data,
+                                               &size, &step, err)
+             : hc_store_checkpoint_get(c->db, c->id, &data, &size, &step, err))
         != HC_OK)
         goto fail;
     if (data) {
@@ -643,7 +717,8 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
         free(data);
         data = NULL;
     }
-    if (hc_store_truncate(c->db, c->id, *resumed ? step : -1, err) != HC_OK)
+    if (c->replica == 0 &&
+        hc_store_truncate(c->db, c->id, *resumed ? step : -1, err) != HC_OK)
         goto fail;
     return sim;
 
@@ -656,17 +731,18 @@ fail:
     return NULL;
 }
 
-void hc__run_job(hc__worker *w, int64_t id)
+void hc__run_task(hc__worker *w, int64_t task)
 {
     hc_pool *pool = w->pool;
+    int64_t id = hc__task_job(task);
     run_ctx c;
     memset(&c, 0, sizeof c);
     c.pool = pool;
     c.db = w->db;
     c.id = id;
+    c.replica = hc__task_replica(task);
     c.hz = pool->cfg.progress_hz;
-    struct timespec cpu0;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c.cpu0);
     hc_error err;
     hc_error_clear(&err);
     hc_job job;
@@ -692,29 +768,79 @@ void hc__run_job(hc__worker *w, int64_t id)
     }
     c.owner_id = job.owner_id;
     c.owner = job.owner;
-    /* Already cancelled or finished behind the queue's back: skip. */
-    if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
-        goto out;
-    started = true;
+    spec = malloc(sizeof *spec);
+    if (!spec) {
+        hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
+        if (job.state == HC_JOB_QUEUED && hc_store_job_start(c.db, id, &err)
+            == HC_OK)
+            started = true;
+        goto failed;
+    }
+    /* A spec that does not parse fails the job as a single run would. */
+    hc_error perr;
+    hc_error_clear(&perr);
+    int prc = hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec,
+                                &perr);
+    c.ensemble = prc == HC_OK && spec->ensemble.replicas > 1;
+    if (!c.ensemble) {
+        /* Already cancelled or finished behind the queue's back: skip. */
+        if (c.replica != 0 || job.state != HC_JOB_QUEUED
+            || hc_store_job_start(c.db, id, &err) != HC_OK)
+            goto out;
+        started = true;
+        if (prc != HC_OK) {
+            err = perr;
+            goto failed;
+        }
+    } else {
+        /* The first replica picked starts the job; the others find it
+         * running.  A replica that is no longer queued (final before a
+         * crash, or cancelled while queued) only checks whether the job
+         * can be finished. */
+        if (hc_job_state_final(job.state)) {
+            hc__ensemble_maybe_finish(pool, c.db, id);
+            goto out;
+        }
+        if (job.state == HC_JOB_QUEUED &&
+            hc_store_job_start(c.db, id, &err) != HC_OK) {
+            hc_job now;
+            hc_error e2;
+            bool running = hc_store_job_get(c.db, id, false, &now, &e2)
+                               == HC_OK && now.state == HC_JOB_RUNNING;
+            hc_job_clear(&now);
+            if (!running)
+                goto out;
+        }
+        bool created;
+        if (hc_store_replicas_create(c.db, id, spec->ensemble.replicas,
+                                     &created, &err) != HC_OK) {
+            fprintf(stderr, "hertzchaind: job %lld: %s\n", (long long)id,
+                    err.message);
+            goto out;
+        }
+        hc_error_clear(&err);
+        if (hc_store_replica_start(c.db, id, c.replica, &err) != HC_OK) {
+            hc__ensemble_maybe_finish(pool, c.db, id);
+            goto out;
+        }
+        started = true;
+        if (hc_spec_replica(spec, spec->ensemble.mode, c.replica,
+                            spec->ensemble.perturbation, spec, &err) != HC_OK)
+            goto failed;
+    }
     /* Until the first progress call, show what the database knows (a
      * resumed job starts from its checkpoint's figures, not from 0). */
     c.progress = job.progress;
     c.progress.steps_per_s = 0;
+    if (c.ensemble)
+        memset(&c.progress, 0, sizeof c.progress);
     pthread_mutex_lock(&pool->mu);
     hc__live *seed = hc__live_find(pool, id);
-    if (seed) {
+    if (seed && !c.ensemble) {
         seed->progress = c.progress;
         hc__live_touch(pool, seed);
     }
     pthread_mutex_unlock(&pool->mu);
-    spec = malloc(sizeof *spec);
-    if (!spec) {
-        hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
-        goto failed;
-    }
-    if (hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec, &err)
-        != HC_OK)
-        goto failed;
     hc_record_plan plan;
     if (hc_record_plan_from_spec(spec, &plan, &err) != HC_OK)
         goto failed;
@@ -724,7 +850,7 @@ void hc__run_job(hc__worker *w, int64_t id)
     if (!sim)
         goto failed;
     c.sim = sim;
-    if (declare_streams(&c, sim, &err) != HC_OK)
+    if (c.replica == 0 && declare_streams(&c, sim, &err) != HC_OK)
         goto failed;
     /* Cancelled while it was being prepared: do not integrate at all. */
     pthread_mutex_lock(&pool->mu);
@@ -797,19 +923,17 @@ failed:
                err.message[0] ? err.message : "the job failed");
     }
 out:
-    if (started) {
-        /* The worker's CPU time on this attempt, for the owner's account. */
-        struct timespec cpu1;
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
-        double cpu = (double)(cpu1.tv_sec - cpu0.tv_sec) +
-                     1e-9 * (double)(cpu1.tv_nsec - cpu0.tv_nsec);
-        hc_error cerr;
-        if (hc_store_job_add_cpu(c.db, id, cpu, &cerr) != HC_OK)
-            fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
-                    "seconds: %s\n", (long long)id, cpu, cerr.message);
-    }
+    if (started)
+        add_cpu(&c);
     pthread_mutex_lock(&pool->mu);
-    hc__live_remove(pool, id);
+    hc__live *done = hc__live_find(pool, id);
+    if (done && done->running > 0)
+        done->running--;
+    /* A single job leaves the pool's memory here; an ensemble when it is
+     * finished (hc__ensemble_maybe_finish), or now if it was stopped with
+     * this its last running replica (the next start re-queues it). */
+    if (!c.ensemble || (c.stopped && done && done->running == 0))
+        hc__live_remove(pool, id);
     pthread_mutex_unlock(&pool->mu);
     free(results);
     hc_collector_free(c.col);
@@ -819,4 +943,154 @@ out:
     for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
         buf_free(&c.bufs[s]);
     hc_job_clear(&job);
+}
+
+/* ------------------------------------------------------------------ */
+/* Ensembles: stopping the rest, finishing the job                      */
+
+void hc__ensemble_stop_rest(hc_pool *pool, hc_store *db, int64_t id)
+{
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e = hc__live_find(pool, id);
+    if (e) {
+        e->cancel = true;
+        hc__live_touch(pool, e);
+    }
+    size_t removed = hc__sched_remove_range(&pool->sched, hc__task(id, 0),
+                                            hc__task(id, HC__TASK_SLOTS - 1));
+    (void)removed;
+    pthread_mutex_unlock(&pool->mu);
+    /* A task popped just before the removal finds its replica cancelled
+     * when it tries to start it, and only checks the job's end. */
+    hc_error err;
+    if (hc_store_replicas_cancel_queued(db, id, &err) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: cannot cancel its queued "
+                "replicas: %s\n", (long long)id, err.message);
+}
+
+/* The job's results: replica 0's document with the ensemble section over
+ * every replica's (ensemble_json.h).  Malloc'ed text, or NULL with err. */
+static char *ensemble_results(hc_store *db, int64_t id,
+                              const hc_replica_row *rows, size_t n,
+                              hc_error *err)
+{
+    hc_job job;
+    if (hc_store_job_get(db, id, true, &job, err) != HC_OK)
+        return NULL;
+    hc_spec *spec = malloc(sizeof *spec);
+    json_t **docs = calloc(n ? n : 1, sizeof *docs);
+    char *text = NULL;
+    if (!spec || !docs) {
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory for the results");
+        goto out;
+    }
+    if (hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec, err)
+        != HC_OK)
+        goto out;
+    for (size_t r = 0; r < n; r++)
+        docs[r] = rows[r].results_json
+                      ? json_loads(rows[r].results_json, 0, NULL) : NULL;
+    json_t *doc = hc_ensemble_results_json(spec, docs, n);
+    text = doc ? hc__json_dumps_shortest(doc, JSON_COMPACT) : NULL;
+    json_decref(doc);
+    if (!text)
+        hc_error_set(err, HC_ENOMEM, NULL,
+                     "cannot build the ensemble's results (out of memory, or "
+                     "replica 0 has none)");
+out:
+    for (size_t r = 0; docs && r < n; r++)
+        json_decref(docs[r]);
+    free(docs);
+    free(spec);
+    hc_job_clear(&job);
+    return text;
+}
+
+void hc__ensemble_maybe_finish(hc_pool *pool, hc_store *db, int64_t id)
+{
+    hc_error err;
+    hc_error_clear(&err);
+    hc_replica_row *rows = NULL;
+    size_t n = 0;
+    if (hc_store_replicas_get(db, id, true, &rows, &n, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind: job %lld: cannot read its replicas: "
+                "%s\n", (long long)id, err.message);
+        return;
+    }
+    bool all_final = n > 0;
+    int failed = -1, cancelled = -1;
+    hc_job_progress sum;
+    memset(&sum, 0, sizeof sum);
+    for (size_t r = 0; r < n; r++) {
+        all_final &= hc_job_state_final(rows[r].state);
+        if (rows[r].state == HC_JOB_FAILED && failed < 0)
+            failed = (int)r;
+        if (rows[r].state == HC_JOB_CANCELLED && cancelled < 0)
+            cancelled = (int)r;
+        sum.steps += rows[r].progress.steps;
+        sum.steps_total += rows[r].progress.steps_total;
+        sum.t_us = r == 0 || rows[r].progress.t_us < sum.t_us
+                       ? rows[r].progress.t_us : sum.t_us;
+        if (rows[r].progress.energy_rel_error > sum.energy_rel_error)
+            sum.energy_rel_error = rows[r].progress.energy_rel_error;
+    }
+    if (!all_final) {
+        /* Not this call's to finish; but a job already final (cancelled
+         * while queued) leaves the pool's memory. */
+        hc_job job;
+        hc_error e2;
+        bool final = hc_store_job_get(db, id, false, &job, &e2) == HC_OK &&
+                     hc_job_state_final(job.state);
+        hc_job_clear(&job);
+        if (final) {
+            pthread_mutex_lock(&pool->mu);
+            hc__live_remove(pool, id);
+            pthread_mutex_unlock(&pool->mu);
+        }
+        hc_replica_rows_free(rows, n);
+        return;
+    }
+    sum.fraction = sum.steps_total > 0
+                       ? (double)sum.steps / (double)sum.steps_total : 0;
+    hc_job_state state = failed >= 0      ? HC_JOB_FAILED
+                         : cancelled >= 0 ? HC_JOB_CANCELLED
+                                          : HC_JOB_SUCCEEDED;
+    char *results = NULL;
+    int code = 0;
+    char message[HC_ERROR_MESSAGE_MAX];
+    message[0] = '\0';
+    if (state == HC_JOB_FAILED) {
+        code = rows[failed].error_code ? rows[failed].error_code
+                                       : HC_EINTERNAL;
+        snprintf(message, sizeof message, "replica %d of %zu failed: %s",
+                 rows[failed].replica, n,
+                 rows[failed].error ? rows[failed].error : "failed");
+    } else if (state == HC_JOB_SUCCEEDED) {
+        results = ensemble_results(db, id, rows, n, &err);
+        if (!results) {
+            state = HC_JOB_FAILED;
+            code = err.code ? err.code : HC_ENOMEM;
+            snprintf(message, sizeof message, "%s", err.message);
+        }
+    }
+    hc_replica_rows_free(rows, n);
+    hc_error_clear(&err);
+    int rc = hc_store_job_finish(db, id, state, results, code,
+                                 message[0] ? message : NULL, &sum, &err);
+    free(results);
+    if (rc != HC_OK && rc != HC_STORE_ECONFLICT)
+        fprintf(stderr, "hertzchaind: job %lld: cannot record state %s: %s\n",
+                (long long)id, hc_job_state_name(state), err.message);
+    pthread_mutex_lock(&pool->mu);
+    if (rc == HC_OK) {
+        if (state == HC_JOB_SUCCEEDED)
+            pool->counters.jobs_succeeded++;
+        else if (state == HC_JOB_FAILED)
+            pool->counters.jobs_failed++;
+        else
+            pool->counters.jobs_cancelled++;
+    }
+    if (rc == HC_OK || rc == HC_STORE_ECONFLICT)
+        hc__live_remove(pool, id);
+    pthread_mutex_unlock(&pool->mu);
 }

@@ -128,3 +128,24 @@ bool hc__sched_remove(hc__sched *s, int64_t id)
     }
     return false;
 }
+
+size_t hc__sched_remove_range(hc__sched *s, int64_t lo, int64_t hi)
+{
+    size_t removed = 0;
+    for (size_t o = 0; o < s->nowners; o++) {
+        hc__owner_queue *q = &s->owners[o];
+        size_t kept = 0;
+        for (size_t i = 0; i < q->len; i++) {
+            int64_t id = q->ids[q->head + i];
+            if (id >= lo && id <= hi)
+                removed++;
+            else
+                q->ids[q->head + kept++] = id;
+        }
+        s->total -= (int64_t)(q->len - kept);
+        q->len = kept;
+        if (q->len == 0)
+            q->head = 0;
+    }
+    return removed;
+}

@@ -45,6 +45,17 @@ int hc_job_cost_predict(const hc_spec *spec, hc_job_cost *out, hc_error *err)
     /* The job's checkpoint: a header, the integrator's and the analyses'. */
     out->checkpoint_bytes = 64.0 + out->record.checkpoint_bytes + state;
     out->output_bytes = outputs;
+    /* An ensemble of K replicas: K runs of work and K checkpoints at once
+     * (each replica keeps its own while it runs); only replica 0 stores
+     * streams and curves; every replica stores its results (the 64 KiB
+     * results bound of hc_analysis_storage_bound each), and the aggregate
+     * carries K values of every scalar (another 64 KiB per replica). */
+    int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
+    if (k > 1) {
+        out->record.grain_steps *= k;
+        out->checkpoint_bytes *= k;
+        out->output_bytes += (2.0 * k - 1.0) * 65536.0;
+    }
     out->total_bytes = out->record.stream_bytes + out->checkpoint_bytes +
                        out->output_bytes;
     out->largest = HC_STREAM_SERIES;

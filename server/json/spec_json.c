@@ -565,6 +565,36 @@ static int parse_analysis_options(const json_t *v, hc_spec *s, hc_error *err)
     return HC_OK;
 }
 
+/* "ensemble": {"replicas": K, "perturbation"?: eps, "mode"?: "nudge" |
+ * "scale"}; ranges in hc_spec_check. */
+static int parse_ensemble(const json_t *v, hc_spec *s, hc_error *err)
+{
+    const char *path = "/ensemble";
+    static const char *const keys[] = {"replicas", "perturbation", "mode",
+                                       NULL};
+    hc_ensemble *e = &s->ensemble;
+    int rc = check_object(v, path, keys, err);
+    if (rc || (rc = require(v, path, "replicas", err)) ||
+        (rc = opt_int(v, path, "replicas", &e->replicas, NULL, err)) ||
+        (rc = opt_number(v, path, "perturbation", &e->perturbation, NULL,
+                         err)))
+        return rc;
+    const json_t *mode = json_object_get(v, "mode");
+    if (mode) {
+        const char *m = json_string_value(mode);
+        if (m && strcmp(m, "nudge") == 0)
+            e->mode = HC_REPLICA_NUDGE;
+        else if (m && strcmp(m, "scale") == 0)
+            e->mode = HC_REPLICA_SCALE;
+        else
+            return fail(err, "/ensemble/mode",
+                        "must be \"nudge\" (the middle grain gets r x eps x "
+                        "the largest kick) or \"scale\" (every kick x "
+                        "(1 + r x eps))");
+    }
+    return HC_OK;
+}
+
 /* Structure and types of the whole document, into s (already at its
  * defaults).  The ranges come after, in hc_spec_check. */
 static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
@@ -572,7 +602,7 @@ static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
     static const char *const keys[] = {
         "name", "chain", "walls", "kicks", "contact_exponent", "t_end_us",
         "dt_us", "tolerance", "record", "analyses", "analysis_options",
-        "cache", NULL};
+        "cache", "ensemble", NULL};
     if (!root)
         return fail(err, "", "no document");
     int rc = check_object(root, "", keys, err);
@@ -644,6 +674,9 @@ static int parse_root(const json_t *root, hc_spec *s, hc_error *err)
         return rc;
     const json_t *ao = json_object_get(root, "analysis_options");
     if (ao && (rc = parse_analysis_options(ao, s, err)))
+        return rc;
+    const json_t *en = json_object_get(root, "ensemble");
+    if (en && (rc = parse_ensemble(en, s, err)))
         return rc;
     return opt_bool(root, "", "cache", &s->cache, err);
 }
@@ -830,6 +863,19 @@ json_t *hc_spec_to_json(const hc_spec *s)
     hc__json_set(&ok, root, "analysis_options", ao);
 
     hc__json_set(&ok, root, "cache", json_boolean(s->cache));
+    /* Only an ensemble writes the section: a single run's canonical form
+     * (and so its cache key) is what it was before ensembles existed.  An
+     * ensemble's is part of the cache key: K replicas are another job. */
+    if (s->ensemble.replicas > 1) {
+        json_t *en = json_object();
+        hc__json_set(&ok, en, "replicas", json_integer(s->ensemble.replicas));
+        hc__json_set(&ok, en, "perturbation",
+                     hc__json_real_or_null(s->ensemble.perturbation));
+        hc__json_set(&ok, en, "mode",
+                     json_string(s->ensemble.mode == HC_REPLICA_SCALE
+                                     ? "scale" : "nudge"));
+        hc__json_set(&ok, root, "ensemble", en);
+    }
     return hc__json_built(root, ok);
 }
 

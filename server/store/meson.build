@@ -9,6 +9,7 @@ hc_migration_files = files(
   '../../schema/migrations/0002_sweeps.sql',
   '../../schema/migrations/0003_chunk_format.sql',
   '../../schema/migrations/0004_storage.sql',
+  '../../schema/migrations/0005_replicas.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -18,6 +19,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
 
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'chunk_codec.c',
+        'replicas.c',
         'decimate.c', 'sweeps.c', 'usage.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, zstd_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])

@@ -143,12 +143,51 @@
     X(CURVE_GET,                                                              \
       "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")
 
+/* replicas.c: the replicas of ensemble jobs (migration 5). */
+#define HC__REPLICA_COLUMNS                                                   \
+    "replica, state, error_code, error, steps, steps_total, fraction, t_us,"  \
+    " steps_per_s, eta_s, energy_rel_error, checkpoint_step"
+#define HC__REPLICAS_STATEMENTS(X)                                            \
+    X(REPLICAS_COUNT,                                                         \
+      "SELECT count(*) FROM job_replicas WHERE job_id = :job_id")            \
+    X(REPLICA_INSERT,                                                         \
+      "INSERT INTO job_replicas(job_id, replica, state)"                      \
+      " VALUES (:job_id, :replica, 'queued')")                                \
+    X(REPLICAS_GET,                                                           \
+      "SELECT " HC__REPLICA_COLUMNS ", results_json FROM job_replicas"        \
+      " WHERE job_id = :job_id ORDER BY replica")                             \
+    X(REPLICAS_GET_LEAN,                                                      \
+      "SELECT " HC__REPLICA_COLUMNS ", NULL FROM job_replicas"                \
+      " WHERE job_id = :job_id ORDER BY replica")                             \
+    X(REPLICA_START,                                                          \
+      "UPDATE job_replicas SET state = 'running'"                             \
+      " WHERE job_id = :job_id AND replica = :replica AND state = 'queued'")  \
+    X(REPLICAS_REQUEUE,                                                       \
+      "UPDATE job_replicas SET state = 'queued', steps_per_s = 0"             \
+      " WHERE job_id = :job_id AND state = 'running'")                        \
+    X(REPLICAS_CANCEL_QUEUED,                                                 \
+      "UPDATE job_replicas SET state = 'cancelled'"                           \
+      " WHERE job_id = :job_id AND state = 'queued'")                         \
+    X(REPLICA_CHECKPOINT_PUT,                                                 \
+      "UPDATE job_replicas SET checkpoint_step = :step,"                      \
+      " checkpoint = :data, " HC__PROGRESS_SET                                \
+      " WHERE job_id = :job_id AND replica = :replica AND state = 'running'") \
+    X(REPLICA_CHECKPOINT_GET,                                                 \
+      "SELECT checkpoint_step, checkpoint FROM job_replicas"                  \
+      " WHERE job_id = :job_id AND replica = :replica")                       \
+    X(REPLICA_FINISH,                                                         \
+      "UPDATE job_replicas SET state = :state, results_json = :results_json," \
+      " error_code = :error_code, error = :error,"                            \
+      " checkpoint = NULL, checkpoint_step = NULL, " HC__PROGRESS_SET         \
+      " WHERE job_id = :job_id AND replica = :replica AND state = 'running'")
+
 /* Every listed statement.  sweeps.c (HC__SWEEPS_STATEMENTS) and chunks.c
  * join here when they move to the idiom. */
 #define HC__STORE_STATEMENTS(X)                                               \
     HC__DB_STATEMENTS(X)                                                      \
     HC__USERS_STATEMENTS(X)                                                   \
-    HC__JOBS_STATEMENTS(X)
+    HC__JOBS_STATEMENTS(X)                                                    \
+    HC__REPLICAS_STATEMENTS(X)
 
 typedef enum hc__stmt_id {
 #define HC__STMT_ENUM(name, sql) HC__STMT_##name,

@@ -28,37 +28,21 @@
 #include <jansson.h>
 
 #include "hertzchain/error.h"
+#include "hertzchain/spec.h"
 
 /* Points x replicas may not exceed this: a sweep is a batch of jobs, and a
  * typo in an axis should not enqueue a million of them. */
 #define HC_SWEEP_MAX_RUNS 10000
 #define HC_SWEEP_MAX_AXES 8
 #define HC_SWEEP_MAX_PATHS 8
-#define HC_SWEEP_MAX_REPLICAS 100
-#define HC_SWEEP_DEFAULT_PERTURBATION 1e-9
-/* Replica k scales the kicks by 1 + k·eps; eps beyond this is no longer a
- * "tiny" perturbation of the same system. */
-#define HC_SWEEP_MAX_PERTURBATION 1e-3
+#define HC_SWEEP_MAX_REPLICAS HC_ENSEMBLE_MAX_REPLICAS
+#define HC_SWEEP_DEFAULT_PERTURBATION HC_ENSEMBLE_DEFAULT_PERTURBATION
+#define HC_SWEEP_MAX_PERTURBATION HC_ENSEMBLE_MAX_PERTURBATION
 #define HC_SWEEP_NAME_MAX 128
 
-/* How replica k > 0 differs from the point (replica 0 is the point).
- *
- * HC_REPLICA_NUDGE (default, "nudge"): the middle grain, (n + 1) / 2,
- *   gets an extra velocity of k·eps·v_ref toward the right wall, v_ref the
- *   largest kick speed.  This gives genuinely different trajectories.
- * HC_REPLICA_SCALE ("scale"): every kick velocity is multiplied by
- *   (1 + k·eps).  NOTE: with Hertz contacts everywhere (walls included) the
- *   potential is homogeneous, so scaling every initial velocity by lambda
- *   only rescales time by lambda^(-1/5): the "replica" is the same
- *   trajectory, and its fitted tau*, sigma differ from the point's by
- *   numerical noise only (measured: +-1 % for eps up to 2e-3, where a
- *   nudge of 1e-9 moves tau* by +-15 %; schema/scenes/README.md).  Kept
- *   for comparison and for non-Hertz exponents.
- * Both are deterministic: the same request always gives the same specs. */
-typedef enum hc_replica_mode {
-    HC_REPLICA_NUDGE = 0,
-    HC_REPLICA_SCALE = 1,
-} hc_replica_mode;
+/* How replica k > 0 differs from the point (replica 0 is the point):
+ * hc_replica_mode and hc_spec_replica (include/hertzchain/spec.h), the one
+ * rule shared with ensemble jobs. */
 
 typedef struct hc_sweep_axis {
     size_t n_paths;

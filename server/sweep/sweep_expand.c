@@ -166,43 +166,28 @@ static void point_name(const hc_sweep_expansion *ex, size_t p, int k,
     strcat(out, tail);
 }
 
-/* The kicks of replica k of the point s, as the spec's "kicks" array (see
- * hc_replica_mode): scaled by 1 + k·eps, or with the middle grain nudged by
- * k·eps·v_ref.  NULL when out of memory or when a nudge would need a kick
- * beyond HC_MAX_KICKS. */
+/* The kicks of replica k of the point s, as the spec's "kicks" array:
+ * hc_spec_replica's rule (shared with ensemble jobs).  NULL when out of
+ * memory or when a nudge would need a kick beyond HC_MAX_KICKS. */
 static json_t *replica_kicks(const hc_spec *s, hc_replica_mode mode, int k,
                              double eps)
 {
-    double factor = mode == HC_REPLICA_SCALE ? 1.0 + (double)k * eps : 1.0;
-    int middle = (s->n + 1) / 2;
-    double v_ref = 0.0;
-    bool middle_kicked = false;
-    for (int i = 0; i < s->n_kicks; i++) {
-        if (fabs(s->kicks[i].velocity_mm_us) > v_ref)
-            v_ref = fabs(s->kicks[i].velocity_mm_us);
-        middle_kicked |= s->kicks[i].grain == middle;
-    }
-    double nudge = mode == HC_REPLICA_NUDGE ? (double)k * eps * v_ref : 0.0;
-    if (nudge != 0.0 && !middle_kicked && s->n_kicks >= HC_MAX_KICKS)
+    hc_spec *r = malloc(sizeof *r);
+    hc_error err;
+    if (!r || hc_spec_replica(s, mode, k, eps, r, &err) != HC_OK) {
+        free(r);
         return NULL;
+    }
     json_t *arr = json_array();
-    for (int i = 0; arr && i < s->n_kicks; i++) {
-        double v = s->kicks[i].velocity_mm_us * factor;
-        if (s->kicks[i].grain == middle)
-            v += nudge;
-        json_t *kj = json_pack("{s:i, s:f}", "grain", s->kicks[i].grain,
-                               "velocity_mm_us", v);
+    for (int i = 0; arr && i < r->n_kicks; i++) {
+        json_t *kj = json_pack("{s:i, s:f}", "grain", r->kicks[i].grain,
+                               "velocity_mm_us", r->kicks[i].velocity_mm_us);
         if (!kj || json_array_append_new(arr, kj) != 0) {
             json_decref(arr);
-            return NULL;
+            arr = NULL;
         }
     }
-    if (arr && nudge != 0.0 && !middle_kicked &&
-        json_array_append_new(arr, json_pack("{s:i, s:f}", "grain", middle,
-                                             "velocity_mm_us", nudge)) != 0) {
-        json_decref(arr);
-        return NULL;
-    }
+    free(r);
     return arr;
 }
 

@@ -28,7 +28,7 @@ test_store_common = static_library('test_store_common',
   dependencies : [hc_store_dep, sqlite_dep])
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
              'test_store_stmts', 'test_store_chunks',
-             'test_jobs_pool', 'test_jobs_resume']
+             'test_jobs_pool', 'test_jobs_resume', 'test_jobs_ensemble']
   exe = executable(t, files(t + '.c'),
     include_directories : inc,
     link_with : test_store_common,

@@ -115,7 +115,8 @@ static const char *const full_spec =
     "\"late_fraction\": 0.2, \"late_velocities\": true}, \"analyses\": "
     "[\"dct\"], \"analysis_options\": {\"ke_interval_us\": 10, "
     "\"dct_window_us\": 50, \"dct_cut_hz\": 100, \"histogram_bins\": 10, "
-    "\"rebound_fraction\": 0.3}, \"cache\": false}";
+    "\"rebound_fraction\": 0.3}, \"cache\": false, \"ensemble\": "
+    "{\"replicas\": 2, \"perturbation\": 1e-6, \"mode\": \"nudge\"}}";
 
 static void test_properties_match_canonical_form(void **state)
 {
@@ -137,7 +138,7 @@ static void test_properties_match_canonical_form(void **state)
         assert_same_keys(root, rootc, "root");
         json_decref(rootc);
         static const char *const objects[] = {"chain", "walls", "record",
-                                              "analysis_options"};
+                                              "analysis_options", "ensemble"};
         for (size_t i = 0; i < sizeof objects / sizeof objects[0]; i++)
             assert_same_keys(props_of(s, json_object_get(root, objects[i])),
                              json_object_get(c, objects[i]), objects[i]);

@@ -196,6 +196,13 @@ void hc__print_job(FILE *f, const struct json_t *job, bool with_spec,
 /* Print the short form of a job's results: the run's figures (dt, steps,
  * energy errors, timings) and the names of the analysis sections. */
 void hc__print_results_summary(FILE *f, long id, const struct json_t *results);
+/* results.json in readable form; an ensemble's as replica 0's document
+ * and then every scalar over the replicas (hc__print_ensemble). */
+void hc__print_results_readable(FILE *f, const struct json_t *results,
+                                int indent);
+/* An ensemble job's aggregate as a table: figure, mean ± stderr, std, n
+ * of K; nothing for a single run. */
+void hc__print_ensemble(FILE *f, const struct json_t *results, int indent);
 
 /* After a submission with --wait (cmd_submit.c; submit --scene too): print
  * the id line, wait for job id, print the final job and the results

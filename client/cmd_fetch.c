@@ -27,7 +27,10 @@ const char hc__usage_results[] =
     "\n"
     "Print the results of a succeeded job (its results.json): dt used, steps,\n"
     "energy errors, timings and one section per analysis, in readable form,\n"
-    "or as the JSON document with --json.  Exit status 1 when the job failed\n"
+    "or as the JSON document with --json.  An ensemble job (\"ensemble\" in\n"
+    "its spec) shows replica 0's document, then every figure over the\n"
+    "replicas: mean ± std/sqrt(n), std and n (the replicas that gave a\n"
+    "number; each replica's value is in the --json output).  Exit status 1 when the job failed\n"
     "or was cancelled (it has no results), 3 while it is still queued or\n"
     "running (the server answers 409).\n";
 
@@ -85,7 +88,7 @@ int hc__cmd_results(hc__cli *cli, int argc, char **argv)
         if (hc__print_json(results) != 0)
             rc = hc__failf(cli, HC__EXIT_SERVER, "writing the output failed");
     } else {
-        hc__print_readable(stdout, results, NULL, 0);
+        hc__print_results_readable(stdout, results, 0);
     }
 done:
     json_decref(results);

@@ -70,16 +70,109 @@ void hc__print_job(FILE *f, const json_t *job, bool with_spec,
     }
     if (results && json_is_object(results)) {
         fputs("results:\n", f);
-        hc__print_readable(f, results, NULL, 2);
+        hc__print_results_readable(f, results, 2);
+    }
+}
+
+void hc__print_results_readable(FILE *f, const json_t *results, int indent)
+{
+    const json_t *ens = json_object_get(results, "ensemble");
+    if (!json_is_object(ens)) {
+        hc__print_readable(f, results, NULL, indent);
         /* The errors above are one trajectory's (results "uncertainties"):
          * say where the chaotic spread is measured. */
         if (json_is_string(json_object_get(results, "uncertainties")))
             fprintf(f, "note: every stderr above is this run's own (its "
                        "correlation in time included); none includes the "
                        "chaotic spread between trajectories. For that run "
-                       "an ensemble: a sweep with --replicas K (hertzchain help "
+                       "an ensemble: \"ensemble\": {\"replicas\": 8} in the "
+                       "spec, or a sweep with --replicas K (hertzchain help "
                        "sweep)\n");
+        return;
     }
+    /* An ensemble: replica 0's document, then every scalar over the
+     * replicas (the values themselves: --json). */
+    json_t *body = json_copy((json_t *)hc__unconst(results));
+    json_object_del(body, "ensemble");
+    fprintf(f, "%*sreplica 0 (the spec itself):\n", indent, "");
+    hc__print_readable(f, body, NULL, indent + 2);
+    json_decref(body);
+    hc__print_ensemble(f, results, indent);
+}
+
+/* One STAT of the ensemble section as a table row: path, mean ± stderr,
+ * std and n of K; booleans as "k of n true". */
+static void ensemble_row(FILE *f, const char *path, const json_t *st, long k,
+                         int indent)
+{
+    char safe[256];
+    hc__safe(safe, sizeof safe, path, "");
+    const json_t *t = json_object_get(st, "true");
+    long n = (long)json_integer_value(json_object_get(st, "n"));
+    if (json_is_integer(t)) {
+        fprintf(f, "%*s%-44s %lld of %ld true (of %ld replicas)\n", indent, "",
+                safe, (long long)json_integer_value(t), n, k);
+        return;
+    }
+    const json_t *m = json_object_get(st, "mean"), *se = json_object_get(st, "stderr"),
+                 *sd = json_object_get(st, "std");
+    if (n == 0) {
+        fprintf(f, "%*s%-44s no replica gave a number\n", indent, "", safe);
+        return;
+    }
+    char cell[96];
+    if (json_is_number(se))
+        snprintf(cell, sizeof cell, "%.6g ± %.2g", json_number_value(m),
+                 json_number_value(se));
+    else
+        snprintf(cell, sizeof cell, "%.6g", json_number_value(m));
+    fprintf(f, "%*s%-44s %-24s std %-9.3g n %ld of %ld\n", indent, "", safe,
+            cell, json_is_number(sd) ? json_number_value(sd) : NAN, n, k);
+}
+
+/* Walk the aggregate: objects with "n" are STATs, other objects and
+ * arrays (the dct's grains) are descended with a dotted path. */
+static void ensemble_walk(FILE *f, const json_t *node, const char *path,
+                          long k, int indent)
+{
+    if (json_is_object(node) && json_object_get(node, "n") &&
+        json_object_get(node, "values")) {
+        ensemble_row(f, path, node, k, indent);
+        return;
+    }
+    char sub[256];
+    if (json_is_object(node)) {
+        const char *key;
+        json_t *v;
+        json_object_foreach((json_t *)hc__unconst(node), key, v) {
+            snprintf(sub, sizeof sub, "%s%s%s", path, *path ? "." : "", key);
+            ensemble_walk(f, v, sub, k, indent);
+        }
+    } else if (json_is_array(node)) {
+        size_t i;
+        json_t *v;
+        json_array_foreach((json_t *)hc__unconst(node), i, v) {
+            snprintf(sub, sizeof sub, "%s[%zu]", path, i);
+            ensemble_walk(f, v, sub, k, indent);
+        }
+    }
+}
+
+void hc__print_ensemble(FILE *f, const json_t *results, int indent)
+{
+    const json_t *ens = json_object_get(results, "ensemble");
+    if (!json_is_object(ens))
+        return;
+    long k = (long)json_integer_value(json_object_get(ens, "replicas"));
+    const json_t *eps = json_object_get(ens, "perturbation");
+    const char *mode = json_string_value(json_object_get(ens, "mode"));
+    char safe[64];
+    fprintf(f, "%*sensemble of %ld replicas (%s, eps %.3g): mean ± std/sqrt(n) "
+               "over the replicas that gave a number (chaotic spread "
+               "included):\n", indent, "", k,
+            hc__safe(safe, sizeof safe, mode, "?"),
+            json_is_number(eps) ? json_number_value(eps) : NAN);
+    ensemble_walk(f, json_object_get(ens, "analyses"), "", k, indent + 2);
 }
 
 /* The number at key of obj, or NAN when absent or not a number. */
@@ -99,6 +192,16 @@ static void label_start(FILE *f, const char *label)
     for (; w < 11; w++)
         fputc(' ', f);
     fputc(' ', f);
+}
+
+/* The ensemble's STAT of section.key, or NULL (a single run, or no such
+ * figure). */
+static const json_t *ens_stat(const json_t *results, const char *section,
+                              const char *key)
+{
+    const json_t *an = json_object_get(json_object_get(results, "ensemble"),
+                                       "analyses");
+    return json_object_get(json_object_get(an, section), key);
 }
 
 /* "  label  value ± err unit[, extra]" when value is a number; the error
@@ -137,10 +240,46 @@ static const char *section_gap(const json_t *sec, char *buf, size_t cap)
 /* The physics of the paper in one screen: each headline figure of the
  * analyses that ran, with its standard error where the results give one
  * (field names of schema/api-v1.md, "Results"). */
+/* An ensemble's headline: mean ± std/sqrt(n) over the replicas, n of K. */
+static bool ens_headline(FILE *f, const json_t *results, const char *label,
+                         const char *section, const char *key,
+                         const char *unit)
+{
+    const json_t *st = ens_stat(results, section, key);
+    if (!st)
+        return false;
+    long k = (long)json_integer_value(
+        json_object_get(json_object_get(results, "ensemble"), "replicas"));
+    char extra[64];
+    long n = (long)json_integer_value(json_object_get(st, "n"));
+    snprintf(extra, sizeof extra, "n %ld of %ld replicas", n, k);
+    if (n == 0) {
+        label_start(f, label);
+        fprintf(f, "no replica gave a number (of %ld)\n", k);
+        return true;
+    }
+    headline(f, label, num(st, "mean"), num(st, "stderr"), unit, extra);
+    return true;
+}
+
 static void print_headlines(FILE *f, const json_t *results)
 {
     char why[640], extra[64];
     const json_t *erfc = json_object_get(results, "erfc_fit");
+    if (json_is_object(json_object_get(results, "ensemble"))) {
+        /* Every ± is std/sqrt(n) over the replicas. */
+        ens_headline(f, results, "τ*:", "erfc_fit", "tau_star_us", "µs");
+        ens_headline(f, results, "σ:", "erfc_fit", "sigma_us", "µs");
+        ens_headline(f, results, "late K/E:", "energy_partition",
+                     "ke_fraction", "");
+        ens_headline(f, results, "κ_final:", "ke_fluctuation", "kappa_final",
+                     "");
+        ens_headline(f, results, "kT:", "maxwell_boltzmann", "kt_j", "J");
+        ens_headline(f, results, "kT ratio:", "maxwell_boltzmann", "ke_ratio",
+                     "(N kT/2 over mean K)");
+        ens_headline(f, results, "dwell:", "wall_rebound", "dwell_us", "µs");
+        return;
+    }
     if (json_is_object(erfc)) {
         if (section_gap(erfc, why, sizeof why)) {
             char safe[1024];
@@ -202,11 +341,17 @@ void hc__print_results_summary(FILE *f, long id, const json_t *results)
     json_t *energy = json_object_get(results, "energy");
     if (json_is_object(energy))
         hc__print_readable(f, energy, "energy", 2);
+    const json_t *ens = json_object_get(results, "ensemble");
+    if (json_is_object(ens))
+        fprintf(f, "  ensemble:   %lld replicas; every ± below is std/sqrt(n) "
+                   "over them\n",
+                (long long)json_integer_value(json_object_get(ens, "replicas")));
     print_headlines(f, results);
     /* Every other section is an analysis; name them with their outcome. */
     bool any = false;
     json_object_foreach((json_t *)hc__unconst(results), k, v) {
         if (strcmp(k, "energy") == 0 || strcmp(k, "intervals_us") == 0 ||
+            strcmp(k, "ensemble") == 0 ||
             !(json_is_object(v) || json_is_array(v)))
             continue;
         const json_t *computed = json_object_get(v, "computed");

@@ -25,6 +25,7 @@ enum MHD_Result hc__handle_job_get(hc__request *rq);
 enum MHD_Result hc__handle_job_cancel(hc__request *rq);
 enum MHD_Result hc__handle_job_delete(hc__request *rq);
 enum MHD_Result hc__handle_job_results(hc__request *rq);
+enum MHD_Result hc__handle_job_replicas(hc__request *rq);
 
 /* handlers_streams.c */
 enum MHD_Result hc__handle_job_series(hc__request *rq);

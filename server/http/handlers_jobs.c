@@ -15,6 +15,7 @@
 #include "http/handlers.h"
 #include "http/job_json.h"
 #include "json/spec_json.h"
+#include "store/replicas.h"
 
 /* Reply with job id read back from the store (status 200 or 201). */
 static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
@@ -190,4 +191,38 @@ enum MHD_Result hc__handle_job_results(hc__request *rq)
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     return hc__reply_owned(rq, 200, "application/json", text, strlen(text));
+}
+
+/* GET /v1/jobs/{id}/replicas: the replicas of an ensemble job, each with
+ * its state, stored progress, error and (when it succeeded) results; an
+ * empty list for a single job or a cache hit (whose results carry the
+ * ensemble section of its source). */
+enum MHD_Result hc__handle_job_replicas(hc__request *rq)
+{
+    enum MHD_Result ret;
+    if (!hc__job_require_visible(rq, &ret))
+        return ret;
+    hc_replica_row *rows = NULL;
+    size_t n = 0;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_store_replicas_get(rq->db, rq->id, true, &rows, &n, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    json_t *arr = json_array();
+    for (size_t i = 0; i < n; i++) {
+        const hc_replica_row *r = &rows[i];
+        json_t *res = r->results_json ? json_loads(r->results_json, 0, NULL)
+                                      : NULL;
+        json_t *o = json_pack("{s:i, s:s, s:o, s:o, s:o}", "replica",
+                              r->replica, "state",
+                              hc_job_state_name(r->state), "progress",
+                              hc__progress_to_json(&r->progress), "error",
+                              r->error ? json_string(r->error) : json_null(),
+                              "results", res ? res : json_null());
+        if (o)
+            json_array_append_new(arr, o);
+    }
+    hc_replica_rows_free(rows, n);
+    return hc__reply_json(rq, 200, json_pack("{s:o}", "replicas", arr));
 }

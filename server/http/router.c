@@ -61,6 +61,8 @@ static const hc__route routes[] = {
      "job_events", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/results", hc__handle_job_results, true, false,
      "job_results", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/jobs/{id}/replicas", hc__handle_job_replicas, true, false,
+     "job_replicas", NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/series", hc__handle_job_series, true, false,
      "job_series", q_stream, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs/{id}/ke_density", hc__handle_job_ke_density, true,

@@ -20,7 +20,9 @@
     "stderr_iid is the figure as if they were independent. Neither "         \
     "includes the chaotic spread between trajectories: a run whose kick "   \
     "differs by 1e-6 lands elsewhere (tau* by 3-12 %). Only an ensemble "    \
-    "of nudged replicas measures that (a sweep with replicas)."
+    "of nudged replicas measures that (a job with \"ensemble\": "             \
+    "{\"replicas\": K}, whose results.ensemble has it, or a sweep with "     \
+    "replicas)."
 
 /* Every set below goes through these, which remember an allocation failure
  * in b->ok instead of leaking or aborting (json_build.h). */

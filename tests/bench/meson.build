@@ -34,3 +34,11 @@ if python3.found()
     suite : 'stream',
     timeout : 1800)
 endif
+
+# Ensemble jobs against the single runs they replace (issue 14): wall
+# time per core and CPU seconds of 8 replicas in one job vs 8 single jobs
+# (meson test --benchmark --suite bench ensemble_cost).
+ensemble_bench = executable('ensemble_bench', 'ensemble_bench.c',
+  include_directories : inc,
+  dependencies : [hc_jobs_dep, hc_store_dep])
+benchmark('ensemble_cost', ensemble_bench, suite : 'bench', timeout : 900)

@@ -464,6 +464,90 @@ static void test_stop_and_resume_bit_identical(void **state)
     tsc_dir_free(&d);
 }
 
+/* Issue 14: an ensemble of steel N = 38, D_w = 19, 100000 us with 8
+ * replicas reports tau* mean +- stderr, and that stderr is within a factor
+ * 2 of std/sqrt(8) over 8 independent single jobs (other nudges of the
+ * same spec: replicas 8 ... 15 of the same rule, other trajectories). */
+static void test_ensemble_stderr_matches_independent_jobs(void **state)
+{
+    (void)state;
+    tsc_dir d;
+    tsc_dir_new(&d);
+    hc_user u = make_user(d.db, "alice");
+    hc_error err;
+    hc_store *db = hc_store_open(d.db, &err);
+    hc_pool *pool = pool_of(d.db, 2, false);
+    enum { K = 8 };
+    hc_spec *spec = hct_spec(38, "stainless_steel", 100000.0, 0.0, 1e-6);
+    hct_walls_prefactor(spec, 19.0);
+    spec->ensemble.replicas = K;
+    spec->ensemble.perturbation = 1e-6;
+    spec->cache = false;
+    int64_t ens, single[K];
+    assert_int_equal(hc_pool_submit(pool, db, &u, spec, &ens, &err), HC_OK);
+    hc_spec *one = malloc(sizeof *one);
+    for (int r = 0; r < K; r++) {
+        assert_int_equal(hc_spec_replica(spec, HC_REPLICA_NUDGE, K + r, 1e-6,
+                                         one, &err), HC_OK);
+        assert_int_equal(hc_pool_submit(pool, db, &u, one, &single[r], &err),
+                         HC_OK);
+    }
+    assert_int_equal(tj_wait_final(db, ens, 600), HC_JOB_SUCCEEDED);
+    json_t *er = results_of(db, ens);
+    const json_t *an = json_object_get(json_object_get(er, "ensemble"),
+                                       "analyses");
+    static const char *const q[][3] = {
+        {"erfc_fit", "tau_star_us", "tau*"},
+        {"erfc_fit", "sigma_us", "sigma"},
+        {"maxwell_boltzmann", "kt_j", "kT"},
+        {"ke_fluctuation", "kappa_final", "kappa_final"},
+        {"contacts", "grain_grain_mean", "contacts_gg"},
+    };
+    double x[5][K];
+    for (int r = 0; r < K; r++) {
+        assert_int_equal(tj_wait_final(db, single[r], 600), HC_JOB_SUCCEEDED);
+        json_t *sr = results_of(db, single[r]);
+        for (int i = 0; i < 5; i++)
+            x[i][r] = num_at(sr, q[i][0], q[i][1]);
+        json_decref(sr);
+    }
+    for (int i = 0; i < 5; i++) {
+        const json_t *st = json_object_get(json_object_get(an, q[i][0]), q[i][1]);
+        double mean = json_number_value(json_object_get(st, "mean"));
+        double se = json_number_value(json_object_get(st, "stderr"));
+        json_int_t n = json_integer_value(json_object_get(st, "n"));
+        double m = 0, v = 0;
+        int ns = 0;
+        for (int r = 0; r < K; r++)
+            if (isfinite(x[i][r])) {
+                m += x[i][r];
+                ns++;
+            }
+        m /= ns;
+        for (int r = 0; r < K; r++)
+            if (isfinite(x[i][r]))
+                v += (x[i][r] - m) * (x[i][r] - m);
+        double se_ind = sqrt(v / (ns - 1)) / sqrt(ns);
+        printf("# %-11s ensemble %.6g +- %.3g (n = %lld); 8 independent jobs "
+               "%.6g, std/sqrt(%d) = %.3g; ratio %.2f\n", q[i][2], mean, se,
+               (long long)n, m, ns, se_ind, se / se_ind);
+        if (i == 0) {
+            /* The issue's criterion, on tau*. */
+            assert_int_equal(n, K);
+            assert_int_equal(ns, K);
+            assert_true(se / se_ind >= 0.5 && se / se_ind <= 2.0);
+            /* and the two means agree within their errors */
+            assert_true(fabs(mean - m) <= 2.0 * sqrt(se * se + se_ind * se_ind));
+        }
+    }
+    json_decref(er);
+    hc_pool_free(pool);
+    hc_store_close(db);
+    free(one);
+    free(spec);
+    tsc_dir_free(&d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -473,6 +557,7 @@ int main(void)
         cmocka_unit_test(test_cancel_running_ensemble),
         cmocka_unit_test(test_fair_share_between_users),
         cmocka_unit_test(test_stop_and_resume_bit_identical),
+        cmocka_unit_test(test_ensemble_stderr_matches_independent_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

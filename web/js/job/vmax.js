@@ -43,7 +43,7 @@ export async function draw(ctx) {
     if (plot) addDownloads(c.buttons, `${ctx.name}-vmax`, { route: `${base}/series`, query: plot.window, png: ctx.pngOf(c, title) });
   });
   // What the ± is and is not (results.json "uncertainties").
-  if (haveFit) c.params.append(el('p', { class: 'note' }, '± accounts for the correlated residuals of this run; it does not include the chaotic spread between trajectories (a kick differing by 1e-6 moves τ* by 3–12 %): run a sweep with replicas for that.'));
+  if (haveFit) c.params.append(el('p', { class: 'note' }, '± accounts for the correlated residuals of this run; it does not include the chaotic spread between trajectories (a kick differing by 1e-6 moves τ* by 3–12 %): run an ensemble ("ensemble": {"replicas": 8} in the spec) or a sweep with replicas for that.'));
   c.params.append(haveFit ? paramTable([
     ['τ*', 'tau_star_us', p.tau_star, 'µs', pick(f.stderr, 'tau_star_us')],
     ['σ', 'sigma_us', p.sigma, 'µs', pick(f.stderr, 'sigma_us')],

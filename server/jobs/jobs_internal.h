@@ -65,6 +65,9 @@ bool hc__sched_remove(hc__sched *s, int64_t id);
 /* Remove every queued id in [lo, hi] (every task of a job); returns how
  * many were removed. */
 size_t hc__sched_remove_range(hc__sched *s, int64_t lo, int64_t hi);
+/* Remove one queued id of owner into *id (the newest); false when the
+ * owner has none left. */
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */

@@ -149,3 +149,18 @@ size_t hc__sched_remove_range(hc__sched *s, int64_t lo, int64_t hi)
     }
     return removed;
 }
+
+bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id)
+{
+    for (size_t o = 0; o < s->nowners; o++) {
+        hc__owner_queue *q = &s->owners[o];
+        if (q->owner != owner || q->len == 0)
+            continue;
+        *id = q->ids[q->head + q->len - 1];
+        if (--q->len == 0)
+            q->head = 0;
+        s->total--;
+        return true;
+    }
+    return false;
+}

@@ -11,7 +11,7 @@
 //     erfc fits gave τ*, σ) drew markers, their exponent is the API's fit,
 //     and the ones it does not allow (Figs. 4c/d, 5) say why;
 //   - a chain-length sweep draws Fig. 5b with the paper's N^-1/2 line;
-//   - error bars span mean ± std;
+//   - error bars span mean ± stderr (std/√n over the replicas);
 //   - a run refused by the size limit shows as a failed point with its error;
 //   - a job's stored spec becomes a new sweep's base (#/sweeps?from=ID);
 //   - the CSV download is the API's table; a scene starts with one click
@@ -226,7 +226,7 @@ try {
     'the table shows the failed point’s state', JSON.stringify(rowStates));
   await shot('sweep-07-partial');
 
-  // --- error bars: ±1 std of the replicas drawn above and below a marker.
+  // --- error bars: ±1 stderr (std/√n of the replicas) above and below a marker.
   // The runs above are too short for a visible spread, so the figure module
   // is given a sweep object of the API's shape with a 30 % spread ---
   const bars = await page.evaluate(async () => {
@@ -234,7 +234,7 @@ try {
     const { FIGURES } = await import('/js/sweep/figures.js');
     const pt = (i, dw, m, sd) => ({ point: i, derived: { n: 38, rho_d_us2_mm2: 0.0551, d_w_left_mm_us2_mg: dw, d_w_right_mm_us2_mg: dw,
       rho_d_w_left_us2_mm2: 7.82 * dw, rho_d_w_right_us2_mm2: 7.82 * dw, homogeneous: false },
-    results: { impulse_slope_left_kn: { mean: m, std: sd, median: m, n: 5 }, impulse_slope_right_kn: { mean: m, std: sd, median: m, n: 5 } } });
+    results: { impulse_slope_left_kn: { mean: m, std: sd * Math.sqrt(5), stderr: sd, median: m, n: 5 }, impulse_slope_right_kn: { mean: m, std: sd * Math.sqrt(5), stderr: sd, median: m, n: 5 } } });
     const sw = { id: 0, name: 'bars', points: [pt(0, 0.05, 2e-3, 6e-4), pt(1, 0.5, 1e-3, 3e-4), pt(2, 5, 6e-4, 1e-4)], fits: [] };
     const f = sweepFigure(sw, FIGURES.find((x) => x.id === 'fig7'), 600);
     f.card.id = 'bars-check';
@@ -246,7 +246,7 @@ try {
     const isBlue = (c) => Math.abs(c[0] - 0x00) + Math.abs(c[1] - 0x72) + Math.abs(c[2] - 0xb2) < 90;
     // the 1.5 px line may fall on two pixel columns: either one will do
     const blueAt = (x, y) => [-1, 0, 1].some((dx) => isBlue(colour(x + dx, y)));
-    // along the vertical through point 1: the bar from mean−std to mean+std
+    // along the vertical through point 1: the bar from mean−stderr to mean+stderr
     const px = u.valToPos(0.5, 'x', true);
     const lo = u.valToPos(7e-4, 'y', true), hi = u.valToPos(1.3e-3, 'y', true), mean = u.valToPos(1e-3, 'y', true);
     const dpr = devicePixelRatio;
@@ -256,7 +256,7 @@ try {
     f.card.remove();
     return { inBar, n, beyond, px, lo, hi, sample: colour(px, (lo + hi) / 2) };
   });
-  check(bars.n > 10 && bars.inBar === bars.n && !bars.beyond[0] && !bars.beyond[1], 'error bars span mean ± std and stop there', JSON.stringify(bars));
+  check(bars.n > 10 && bars.inBar === bars.n && !bars.beyond[0] && !bars.beyond[1], 'error bars span mean ± stderr and stop there', JSON.stringify(bars));
 
   // --- a scene with one click, then Cancel on the list ---
   await page.goto(base + '/#/sweeps');

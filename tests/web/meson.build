@@ -8,6 +8,9 @@
 #             daemon: sign in, submit from the form, watch, plots, errors.
 #   web-unit-sweep  node checks of web/js/sweep/figures.js (which points go
 #             into which figure, walls' mean, why not drawn, power laws).
+#   web-e2e-users  two users: another user's cache hit never shows a job
+#             id ("results of an identical earlier job", not "job
+#             undefined"); an ensemble job's figures over its replicas.
 #   web-e2e-sweep  the same harness for the Sweeps pages (issue 7): a form
 #             error at its axis field, a small D_w sweep watched to the end,
 #             table = GET /v1/sweeps/{id}, job links, log–log figures, a
@@ -35,6 +38,10 @@ if not web_opt.disabled()
     test('web-e2e', node,
       args : [files('e2e.mjs'), hertzchaind, meson.project_source_root() / 'web'],
       env : web_env, suite : 'web', timeout : 400, is_parallel : false,
+      depends : hertzchaind)
+    test('web-e2e-users', node,
+      args : [files('e2e_users.mjs'), hertzchaind, meson.project_source_root() / 'web'],
+      env : web_env, suite : 'web', timeout : 180, is_parallel : false,
       depends : hertzchaind)
     test('web-e2e-sweep', node,
       args : [files('e2e_sweep.mjs'), hertzchaind, meson.project_source_root() / 'web'],

@@ -14,10 +14,10 @@ const sf = await import(path.join(src, 'web', 'js', 'sweep', 'figures.js'));
 const fig = (id) => sf.FIGURES.find((f) => f.id === id);
 
 // A point as GET /v1/sweeps/{id} gives it; results: {column: mean} with
-// std 10 % of the mean over 3 replicas.
+// std 10 % of the mean over 3 replicas (stderr std/√3).
 function point(i, d, results) {
   const r = {};
-  for (const [k, v] of Object.entries(results)) r[k] = { mean: v, std: v === null ? null : 0.1 * v, median: v, n: v === null ? 0 : 3 };
+  for (const [k, v] of Object.entries(results)) r[k] = { mean: v, std: v === null ? null : 0.1 * v, stderr: v === null ? null : 0.1 * v / Math.sqrt(3), stderr_from: 'replicas', median: v, n: v === null ? 0 : 3 };
   return { point: i, state: 'succeeded', values: {}, derived: d, results: r, runs: [] };
 }
 const steel = (dw, n = 38) => ({ n, rho_mg_mm3: 7.82, d_grain_mm_us2_mg: 0.00705, rho_d_us2_mm2: 0.0551,
@@ -110,9 +110,10 @@ test('table columns: only results some point has; a figure’s CSV has its point
   assert.deepEqual(keys, ['tau_star_us']);
   const d = sf.figureData(sweep, fig('fig4a'));
   const lines = sf.figureCsv(fig('fig4a'), d).trim().split('\n');
-  assert.equal(lines[0], 'point,rho_d_w,group,tau_star_us,std,median,replicas,fit');
+  assert.equal(lines[0], 'point,rho_d_w,group,tau_star_us,stderr,std,median,replicas,fit');
   assert.equal(lines.length, 3);
-  assert.equal(Number(lines[1].split(',')[7]), 4000 * Math.pow(3.91, 0.1));
+  assert.equal(Number(lines[1].split(',')[8]), 4000 * Math.pow(3.91, 0.1));
+  assert.equal(Number(lines[1].split(',')[4]), 500 / Math.sqrt(3));   // stderr = std/√n
 });
 
 test('a product sweep (D_w × N): one marker series per N, every point drawn', () => {
@@ -131,4 +132,59 @@ test('a product sweep (D_w × N): one marker series per N, every point drawn', (
   const twins = [point(0, steel(1), { tau_star_us: 1 }), point(1, steel(1), { tau_star_us: 2 }), point(2, steel(2), { tau_star_us: 3 })];
   const t = sf.figureData({ axes: [], points: twins }, fig('fig4a'));
   assert.deepEqual(t.groups.map((g) => [g.label, g.rows.length]), [['set 1', 2], ['set 2', 1]]);
+});
+
+// The paper's claims (web/js/sweep/claims.js): the rule of `hertzchain
+// report` — a value agrees when it lies within 2 errors of the paper's
+// value or range — on a sweep of the API's shape.
+const claims = await import(path.join(src, 'web', 'js', 'sweep', 'claims.js'));
+
+test('claims agree within 2 errors of the paper’s value or range, and say when there is no error', () => {
+  // |0.56 − 5/9| = 0.00444: within 2 × 0.0023, beyond 2 × 0.0021
+  assert.equal(claims.agrees(0.56, 0.0023, 5 / 9, 5 / 9), 'yes');
+  assert.equal(claims.agrees(0.56, 0.0021, 5 / 9, 5 / 9), 'no');
+  assert.equal(claims.agrees(1600, 50, 1440, 1760), 'yes');
+  assert.equal(claims.agrees(1900, 60, 1440, 1760), 'no');               // 140 above the range, > 2 x 60
+  assert.equal(claims.agrees(1850, 60, 1440, 1760), 'yes');              // 90 above: within 2 x 60
+  assert.equal(claims.agrees(4500, NaN, 4000, 5000), 'yes (no error)');
+  assert.equal(claims.agrees(NaN, 1, 0, 1), '-');
+});
+
+test('the wall-softness claims read the table’s mean ± stderr (D_w = 19 for the dwell, the points’ mean for K/E) and the fits', () => {
+  const st = (mean, stderr) => ({ mean, stderr, std: stderr * Math.sqrt(5), median: mean, n: 5, stderr_from: 'replicas' });
+  const sweep = { points: [
+    { point: 0, derived: steel(5), results: { dwell_us: st(1270, 10), ke_fraction: st(0.55, 0.003), kappa_final: st(0.16, 0.004), ke_ratio: st(1.0, 0.002) } },
+    { point: 1, derived: steel(19), results: { dwell_us: st(2170, 12), ke_fraction: st(0.57, 0.004), kappa_final: st(0.15, 0.004), ke_ratio: st(0.99, 0.002) } },
+  ], fits: [{ name: 'tau_star_vs_rho_d_w', computed: true, exponent: 0.05, exponent_stderr: 0.01 },
+    { name: 'sigma_vs_rho_d_w', computed: false, message: 'x spans less than a factor 2' }] };
+  const cs = claims.claimsFor('wall-softness', sweep);
+  const by = (w) => cs.find((c) => c.what === w);
+  assert.equal(by('dwell_us').x, 2170);                      // the D_w = 19 point
+  assert.equal(by('dwell_us').agrees, 'no');                 // 2170 ± 12 is not ~1600 ± 10 %
+  assert.equal(by('ke_fraction').x, 0.56);                   // the points' mean
+  assert.equal(by('ke_fraction').err, Math.sqrt(0.003 ** 2 + 0.004 ** 2) / 2);
+  assert.equal(by('ke_fraction').agrees, 'yes');
+  const fits = cs.filter((c) => c.what === 'exponent');
+  assert.equal(fits[0].agrees, 'yes');                       // 0.05 ± 0.01 > 0
+  assert.equal(fits[1].agrees, '-');
+  assert.equal(fits[1].why, 'x spans less than a factor 2');
+  assert.deepEqual(claims.claimsFor('no-such-scene', sweep), []);
+});
+
+// An ensemble job's aggregate (web/js/job/ensemble.js): every STAT found
+// with its dotted path, text "mean ± stderr" or "k of n true".
+const ens = await import(path.join(src, 'web', 'js', 'job', 'ensemble.js'));
+
+test('ensemble figures: every STAT with its path; mean ± stderr, booleans counted, none when n = 0', async () => {
+  const a = { erfc_fit: { converged: { true: 7, n: 8, values: [] }, tau_star_us: { mean: 14712.8, stderr: 320, std: 905, median: 14650, n: 7, values: [] },
+    stderr: { tau_star_us: { mean: 974, stderr: 40, std: 113, median: 970, n: 7, values: [] } } },
+  dct: [{ peak_hz: { mean: 4500, stderr: null, std: null, median: 4500, n: 1, values: [] } }],
+  maxwell_boltzmann: { kt_hist_j: { mean: null, stderr: null, std: null, median: null, n: 0, values: [null] } } };
+  const flat = ens.flattenStats(a);
+  assert.deepEqual(flat.map(([p]) => p), ['erfc_fit.converged', 'erfc_fit.tau_star_us', 'erfc_fit.stderr.tau_star_us', 'dct[0].peak_hz', 'maxwell_boltzmann.kt_hist_j']);
+  assert.equal(ens.statText(a.erfc_fit.converged), '7 of 8 true');
+  const { fmt } = await import(path.join(src, 'web', 'js', 'format.js'));
+  assert.equal(ens.statText(a.erfc_fit.tau_star_us), `${fmt(14712.8)} ± ${fmt(320, 2)}`);
+  assert.equal(ens.statText(a.dct[0].peak_hz).includes('±'), false);   // one replica: no stderr
+  assert.equal(ens.statText(a.maxwell_boltzmann.kt_hist_j), 'no replica gave a number');
 });

@@ -87,3 +87,12 @@ export async function loadPresets() {
     return (await r.json()).presets || [];
   } catch { return []; }
 }
+
+// What a cache hit's tag says: the source job when the API names it (a job
+// of the same owner), else only that the results are an identical earlier
+// job's — another user's job id is never shown (the API leaves
+// cached_from out), so nothing may print it as "undefined".
+export function cachedText(job) {
+  return job.cached_from !== undefined && job.cached_from !== null
+    ? `results of job #${job.cached_from}` : 'results of an identical earlier job';
+}

@@ -7,7 +7,7 @@ import * as api from '../api.js';
 import { el, slug } from '../dom.js';
 import { fmt } from '../format.js';
 import { card, notice, plotImage } from '../plot.js';
-import { badge, progressBar, fmtTime, fmtSeconds, jobTitle, isJobFinal as isFinal } from '../widgets.js';
+import { badge, progressBar, fmtTime, fmtSeconds, jobTitle, cachedText, isJobFinal as isFinal } from '../widgets.js';
 import * as keDensity from '../job/ke_density.js';
 import * as vmax from '../job/vmax.js';
 import * as energy from '../job/energy.js';
@@ -16,12 +16,14 @@ import * as walls from '../job/walls.js';
 import * as dct from '../job/dct.js';
 import * as energyError from '../job/energy_error.js';
 import * as more from '../job/more.js';
+import * as ensemble from '../job/ensemble.js';
 
-// The figures in the order of the paper's: KE density map (Figs. 1, 2, 9),
+// An ensemble's figures over its replicas first (nothing for a single run),
+// then the figures in the order of the paper's: KE density map (Figs. 1, 2, 9),
 // |v_max| with the erfc fit (3–4), K/E and κ (5), the velocity histogram
 // (6), contacts and wall impulse (7–8), DCT spectra (10), the energy error,
 // then the listed grains, rebound, ergodicity and any other curve.
-const FIGURES = [keDensity, vmax, energy, velocityHistogram, walls, dct, energyError, more];
+const FIGURES = [ensemble, keDensity, vmax, energy, velocityHistogram, walls, dct, energyError, more];
 
 export async function jobPage({ main }, idText) {
   const id = Number(idText);
@@ -66,7 +68,7 @@ export async function jobPage({ main }, idText) {
             p.energy_rel_error != null ? `, |ΔE/E| = ${fmt(p.energy_rel_error)}` : '', p.eta_s != null ? `, ETA ${fmtSeconds(p.eta_s)}` : ''].join('')
         : ''));
     times.replaceChildren(`owner ${job.owner ?? '—'} · created ${fmtTime(job.created_at)} · started ${fmtTime(job.started_at)} · finished ${fmtTime(job.finished_at)}`,
-      job.cached ? el('span', { class: 'tag' }, ` results of job #${job.cached_from}`) : '');
+      job.cached ? el('span', { class: 'tag', id: 'job-cached', 'data-cached': job.cached_from ?? '' }, ` ${cachedText(job)}`) : '');
     errorLine.textContent = job.error || '';
     errorLine.hidden = !job.error;
   }

@@ -6,7 +6,7 @@
 
 import * as api from '../api.js';
 import { el } from '../dom.js';
-import { badge, progressBar, fmtTime, jobTitle, isJobFinal as isFinal } from '../widgets.js';
+import { badge, progressBar, fmtTime, jobTitle, cachedText, isJobFinal as isFinal } from '../widgets.js';
 
 const STATES = ['', 'queued', 'running', 'succeeded', 'failed', 'cancelled'];
 const MAX_STREAMS = 3;
@@ -47,7 +47,7 @@ export async function jobsPage({ main, route }) {
     const cells = { state: el('td'), progress: el('td'), finished: el('td'), cancel };
     const tr = el('tr', { 'data-job': job.id },
       el('td', {}, el('a', { href: `#/job/${job.id}` }, String(job.id))),
-      el('td', {}, el('a', { href: `#/job/${job.id}` }, jobTitle(job)), job.cached ? el('span', { class: 'tag', title: `results of job ${job.cached_from}` }, 'cached') : null),
+      el('td', {}, el('a', { href: `#/job/${job.id}` }, jobTitle(job)), job.cached ? el('span', { class: 'tag', 'data-cached': job.cached_from ?? '', title: cachedText(job) }, 'cached') : null),
       cells.state, cells.progress,
       el('td', {}, fmtTime(job.created_at)),
       cells.finished,

@@ -1,6 +1,6 @@
 // One sweep: its state and progress (GET /v1/sweeps/{id} re-read every 2 s
 // while not final), Cancel, the table of its points (axis values, ρD,
-// ρD_w, each result's replica mean ± std, the runs' job links), its failed
+// ρD_w, each result's replica mean ± stderr with n, the runs' job links), its failed
 // runs with their errors, CSV/JSON downloads, and the paper's log–log
 // figures that its axes allow (sweep/figures.js says which and why not).
 
@@ -10,14 +10,22 @@ import { fmt } from '../format.js';
 import { badge, fmtTime, sweepProgress } from '../widgets.js';
 import { FIGURES, isSweepFinal, presentColumns } from '../sweep/figures.js';
 import { sweepFigure } from '../sweep/plot.js';
+import { claimsFor } from '../sweep/claims.js';
 
 const POLL_MS = 2000;
 
-// "mean ± std" of a result cell (the std only with ≥ 2 replicas).
-function resultCell(r) {
+// "mean ± stderr (n)" of a result cell: the error of the mean — std/√n
+// over the n replicas that have the value (chaotic spread included) or,
+// with one replica, that run's own stderr (stderr_from "run": its
+// correlation in time only); std and median on hover.
+export function resultCell(r) {
   if (!r || !(r.n > 0) || r.mean === null) return el('td', { class: 'num empty' }, '—');
-  return el('td', { class: 'num', 'data-mean': r.mean, 'data-std': r.std ?? '', title: `median ${fmt(r.median)}, ${r.n} replica${r.n === 1 ? '' : 's'}` },
-    fmt(r.mean), r.std !== null && r.std !== undefined ? el('span', { class: 'pm' }, ` ± ${fmt(r.std, 2)}`) : null);
+  const se = r.stderr !== null && r.stderr !== undefined ? r.stderr : null;
+  const from = r.stderr_from === 'run' ? ' (the run’s own error: no chaotic spread)' : r.stderr_from === 'replicas' ? ' (std/√n over the replicas)' : '';
+  return el('td', { class: 'num', 'data-mean': r.mean, 'data-stderr': se ?? '', 'data-std': r.std ?? '', 'data-n': r.n,
+    title: `stderr ${se === null ? '—' : fmt(se, 2)}${from}; std ${r.std === null || r.std === undefined ? '—' : fmt(r.std, 2)}, median ${fmt(r.median)}, n = ${r.n} replica${r.n === 1 ? '' : 's'}` },
+    fmt(r.mean), se !== null ? el('span', { class: 'pm' }, ` ± ${fmt(se, 2)}`) : null,
+    el('span', { class: 'n' }, ` (${r.n})`));
 }
 
 // A value of an axis as the table shows it (material objects as JSON).
@@ -58,6 +66,36 @@ function pointsTable(sweep) {
   return el('div', { class: 'table-scroll' }, el('table', { class: 'jobs sweep-table', id: 'sweep-table' }, el('thead', {}, head), body));
 }
 
+// The paper's claims for scene beside sweep's values ± errors and whether
+// they agree (the rule and claims of `hertzchain report`).
+function claimsTable(scene, sweep) {
+  const cs = claimsFor(scene, sweep);
+  if (!cs.length) return el('p', { class: 'notice' }, scene ? `The paper states no number for the scene ${scene}.` : 'Choose the scene this sweep reproduces to compare it with the paper.');
+  return el('table', { class: 'jobs', id: 'claims-table' },
+    el('thead', {}, el('tr', {}, ['the paper', 'here', 'agrees (2 errors)'].map((h) => el('th', {}, h)))),
+    el('tbody', {}, cs.map((c) => el('tr', { 'data-claim': c.what, 'data-agrees': c.agrees },
+      el('td', {}, c.paper),
+      el('td', { class: 'num', 'data-value': Number.isFinite(c.x) ? c.x : '', 'data-err': Number.isFinite(c.err) ? c.err : '' },
+        Number.isFinite(c.x) ? `${c.what} ${fmt(c.x)}${Number.isFinite(c.err) ? ` ± ${fmt(c.err, 2)}` : ' (no error)'}` : (c.why || 'no value')),
+      el('td', { class: c.agrees.startsWith('yes') ? 'agree-yes' : c.agrees.startsWith('no') ? 'agree-no' : '' }, c.agrees)))));
+}
+
+// The name of the scene sweep was started from (its request's name is the
+// sweep's), or ''; and every scene's name.
+async function findScene(sweep) {
+  let list = [];
+  try { list = (await api.get('/v1/scenes')).scenes || []; } catch { return { scene: '', names: [] }; }
+  const names = list.map((s) => s.name);
+  for (const s of list) {
+    try {
+      const full = await api.get(`/v1/scenes/${s.name}`);
+      const reqName = full.kind === 'sweep' ? full.body && full.body.name : full.name;
+      if (reqName === sweep.name || s.name === sweep.name) return { scene: s.name, names };
+    } catch { /* a scene that does not load is not this sweep's */ }
+  }
+  return { scene: '', names };
+}
+
 // The failed (or refused) runs with their errors.
 function failedCard(sweep) {
   const f = sweep.failed || [];
@@ -88,6 +126,14 @@ export async function sweepPage({ main }, id) {
   const failedBox = el('div');
   const figs = el('div', { class: 'plots', id: 'sweep-figures' });
   const notDrawn = el('ul', { class: 'not-drawn', id: 'sweep-not-drawn' });
+  const claimsBox = el('div', { id: 'claims-box' });
+  const sceneSelect = el('select', { id: 'claims-scene' }, el('option', { value: '' }, '—'));
+  const claimsCard = el('section', { class: 'card', id: 'sweep-claims' },
+    el('div', { class: 'toolbar' }, el('h3', {}, 'The paper’s claims'), el('label', {}, 'scene ', sceneSelect),
+      el('span', { class: 'sub' }, 'each beside this sweep’s value ± its error (std/√n over the replicas, or one run’s own error); agrees when within 2 errors of the paper’s value or range')),
+    claimsBox);
+  let scene = '';
+  sceneSelect.addEventListener('change', () => { scene = sceneSelect.value; claimsBox.replaceChildren(claimsTable(scene, sweep)); });
   main.append(
     el('section', { class: 'card job-head' },
       el('div', { class: 'toolbar' }, title, state, el('div', { class: 'actions' }, cancel)),
@@ -95,11 +141,12 @@ export async function sweepPage({ main }, id) {
     failedBox,
     el('section', { class: 'card' },
       el('div', { class: 'toolbar' }, el('h3', {}, 'Points'),
-        el('span', { class: 'sub' }, 'results: mean ± sample std over the replicas that have the value (hover: median)'),
+        el('span', { class: 'sub' }, 'results: mean ± stderr (n): std/√n over the n replicas that have the value, or with one replica the run’s own error (hover: std, median)'),
         el('div', { class: 'card-buttons actions' },
           dl('CSV', 'the API’s table (format=csv)', async () => downloadText(await api.getText(`/v1/sweeps/${id}`, { format: 'csv' }), `sweep-${id}.csv`, 'text/csv')),
           dl('JSON', 'the sweep object', async () => downloadText(JSON.stringify(await api.get(`/v1/sweeps/${id}`), null, 2), `sweep-${id}.json`, 'application/json')))),
       tableBox),
+    claimsCard,
     el('section', { class: 'card' }, el('h3', {}, 'The paper’s figures across this sweep'),
       el('p', { class: 'sub' }, 'Log–log axes.  Figures whose data the sweep does not have are listed below with the reason.'),
       notDrawn),
@@ -122,6 +169,7 @@ export async function sweepPage({ main }, id) {
       (sweep.cancelled_at ? `; cancelled ${fmtTime(sweep.cancelled_at)}` : '');
     cancel.hidden = isSweepFinal(sweep.state) || sweep.state === 'cancelling';
     tableBox.replaceChildren(pointsTable(sweep));
+    claimsBox.replaceChildren(claimsTable(scene, sweep));
     failedBox.replaceChildren(failedCard(sweep) || '');
     const key = JSON.stringify([sweep.progress && sweep.progress.done, sweep.fits]);
     if (key === figKey) return;
@@ -137,6 +185,12 @@ export async function sweepPage({ main }, id) {
     if (!figs.children.length && !isSweepFinal(sweep.state)) notDrawn.prepend(el('li', {}, 'The figures appear as points finish.'));
   }
   render();
+  findScene(sweep).then(({ scene: s, names }) => {
+    sceneSelect.replaceChildren(el('option', { value: '' }, '—'), names.map((n) => el('option', { value: n }, n)));
+    scene = s;
+    sceneSelect.value = s;
+    claimsBox.replaceChildren(claimsTable(scene, sweep));
+  });
 
   let gone = false;
   let timer = 0;

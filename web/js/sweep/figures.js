@@ -64,8 +64,10 @@ export const FIGURES = [
 
 const X_WORDS = { rho_d: 'ρD', rho_d_w: 'ρD_w', d_w: 'D_w', n: 'N' };
 
-// y of a point for figure fig: {mean, std, median, n} averaged over the
-// figure's columns that have a value (both walls), or null.
+// y of a point for figure fig: {mean, std, stderr, median, n} averaged over
+// the figure's columns that have a value (both walls: the two walls of one
+// run are not independent, so their errors are averaged, not added in
+// quadrature), or null.
 export function pointY(point, fig) {
   const rs = fig.y.map((k) => point.results && point.results[k]).filter((r) => r && r.n > 0 && r.mean !== null);
   if (rs.length === 0) return null;
@@ -73,7 +75,7 @@ export function pointY(point, fig) {
     const v = rs.map(f).filter((x) => x !== null && x !== undefined);
     return v.length ? v.reduce((a, b) => a + b, 0) / v.length : null;
   };
-  return { mean: avg((r) => r.mean), std: avg((r) => r.std), median: avg((r) => r.median), n: Math.min(...rs.map((r) => r.n)) };
+  return { mean: avg((r) => r.mean), std: avg((r) => r.std), stderr: avg((r) => r.stderr), median: avg((r) => r.median), n: Math.min(...rs.map((r) => r.n)) };
 }
 
 // The data of figure fig in sweep: {ok, reason?, groups: [{label, rows:
@@ -97,7 +99,7 @@ export function figureData(sweep, fig) {
     const x = pointX(p.derived, fig.x);
     const y = pointY(p, fig);
     if (x === null || !(x > 0) || !y || !(y.mean > 0)) continue;
-    rows.push({ point: p.point, x, mean: y.mean, std: y.std, median: y.median, n: y.n, homogeneous: !!(p.derived && p.derived.homogeneous),
+    rows.push({ point: p.point, x, mean: y.mean, std: y.std, stderr: y.stderr, median: y.median, n: y.n, homogeneous: !!(p.derived && p.derived.homogeneous),
       values: p.values || {} });
   }
   rows.sort((a, b) => a.x - b.x || a.point - b.point);
@@ -198,15 +200,15 @@ export function parseAxisPaths(text) {
   return String(text).split(/[,+\s]+/).filter((s) => s !== '');
 }
 
-// The CSV of one figure's points (x, group, mean, std, median, replicas,
+// The CSV of one figure's points (x, group, mean, stderr, std, median, replicas,
 // the fitted line's value) with unit-carrying column names.
 export function figureCsv(fig, data) {
   const unitless = (s) => s.replace(/[^A-Za-z0-9_.]+/g, '_').replace(/^_|_$/g, '');
-  const lines = [['point', unitless(fig.x), 'group', ...fig.y.length > 1 ? ['y_mean_of_walls'] : [fig.y[0]], 'std', 'median', 'replicas', 'fit'].join(',')];
+  const lines = [['point', unitless(fig.x), 'group', ...fig.y.length > 1 ? ['y_mean_of_walls'] : [fig.y[0]], 'stderr', 'std', 'median', 'replicas', 'fit'].join(',')];
   for (const g of data.groups) {
     for (const r of g.rows) {
       const f = fitAt(data.fit, r.x);
-      lines.push([r.point, r.x, `"${g.label}"`, r.mean, r.std ?? '', r.median ?? '', r.n, f ?? ''].join(','));
+      lines.push([r.point, r.x, `"${g.label}"`, r.mean, r.stderr ?? '', r.std ?? '', r.median ?? '', r.n, f ?? ''].join(','));
     }
   }
   return lines.join('\n') + '\n';

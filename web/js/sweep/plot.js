@@ -1,5 +1,5 @@
 // One of the paper's across-sweep figures as a log–log uPlot card: the
-// points' replica means as markers with ±1 std error bars (drawn on the
+// points' replica means as markers with ±1 stderr error bars (drawn on the
 // canvas by a draw hook), the server's fitted power law as a line with its
 // exponent ± error, and for Fig. 5 the paper's N^-1/2 as a dashed
 // reference.  CSV of the figure's points and a PNG of the plot.
@@ -33,7 +33,7 @@ const REF_COLOR = '#7a7a7a';
 export function sweepFigure(sweep, fig, width) {
   const data = figureData(sweep, fig);
   if (!data.ok) return { card: null, reason: data.reason };
-  const c = card(`${fig.figure}: ${fig.what}`, 'markers: mean over replicas, bars: ±1 std; line: the server’s power-law fit (through the per-point medians)', fig.id);
+  const c = card(`${fig.figure}: ${fig.what}`, 'markers: mean over replicas, bars: ±1 stderr (std/√n over the replicas, or one run’s own error); line: the server’s power-law fit (through the per-point medians)', fig.id);
   c.card.classList.add('sweep-fig');
 
   // One x column for every series: the points' x and the fit's ends.
@@ -60,7 +60,7 @@ export function sweepFigure(sweep, fig, width) {
     series.push({ label: fig.refLabel, stroke: REF_COLOR, width: 1.5, dash: [6, 4], points: { show: false }, spanGaps: true });
   }
 
-  // Error bars of each group's rows: mean ± std, clipped to the plot area
+  // Error bars of each group's rows: mean ± stderr, clipped to the plot area
   // (a lower end at or below 0 cannot be shown on a log axis).
   const drawBars = (u) => {
     const g = u.ctx;
@@ -75,14 +75,14 @@ export function sweepFigure(sweep, fig, width) {
       if (!u.series[gi + 1].show) return;
       g.strokeStyle = PALETTE[gi % PALETTE.length];
       for (const r of grp.rows) {
-        if (!(r.std > 0)) continue;
+        if (!(r.stderr > 0)) continue;
         const px = u.valToPos(r.x, 'x', true);
-        const hi = u.valToPos(r.mean + r.std, 'y', true);
-        const lo = r.mean - r.std > 0 ? u.valToPos(r.mean - r.std, 'y', true) : top + h;
+        const hi = u.valToPos(r.mean + r.stderr, 'y', true);
+        const lo = r.mean - r.stderr > 0 ? u.valToPos(r.mean - r.stderr, 'y', true) : top + h;
         g.beginPath();
         g.moveTo(px, lo); g.lineTo(px, hi);
         g.moveTo(px - cap, hi); g.lineTo(px + cap, hi);
-        if (r.mean - r.std > 0) { g.moveTo(px - cap, lo); g.lineTo(px + cap, lo); }
+        if (r.mean - r.stderr > 0) { g.moveTo(px - cap, lo); g.lineTo(px + cap, lo); }
         g.stroke();
       }
     });
@@ -92,8 +92,8 @@ export function sweepFigure(sweep, fig, width) {
   // the error bars must fit on the y scale too
   let ymin = Infinity, ymax = -Infinity;
   for (const r of allRows) {
-    ymin = Math.min(ymin, r.mean, r.std > 0 && r.mean - r.std > 0 ? r.mean - r.std : r.mean);
-    ymax = Math.max(ymax, r.mean + (r.std > 0 ? r.std : 0));
+    ymin = Math.min(ymin, r.mean, r.stderr > 0 && r.mean - r.stderr > 0 ? r.mean - r.stderr : r.mean);
+    ymax = Math.max(ymax, r.mean + (r.stderr > 0 ? r.stderr : 0));
   }
   for (const col of cols.slice(1 + data.groups.length)) for (const v of col) if (v > 0) { ymin = Math.min(ymin, v); ymax = Math.max(ymax, v); }
   // Whole decades: uPlot's log ticks start at the scale's minimum, so a

@@ -474,12 +474,16 @@ static int write_curves(run_ctx *c, const hc_analysis_results *r)
 /* Usage of `run`, to out. */
 static void run_usage(FILE *out)
 {
-    fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet]\n"
+    fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet] "
+                 "[--replica R]\n"
                  "  SPEC.json  a v1 job spec (schema/job-spec-v1.schema.json)"
                  "; - reads stdin\n"
                  "  --out DIR  where results.json and the CSV streams go "
                  "(created if missing)\n"
-                 "  --quiet    no progress or summary, only errors\n");
+                 "  --quiet    no progress or summary, only errors\n"
+                 "  --replica R  of an ensemble spec (\"ensemble\"), run "
+                 "replica R alone (0 = the spec itself); the daemon runs "
+                 "all of them in parallel\n");
 }
 
 /* Report an I/O error noted in c and return the I/O exit code. */
@@ -496,7 +500,7 @@ static int io_failure(run_ctx *c)
  * before both are valid), run, write the outputs; returns the exit code. */
 int hc_cmd_run(int argc, char **argv)
 {
-    const char *spec_path = NULL, *out_dir = NULL;
+    const char *spec_path = NULL, *out_dir = NULL, *replica_arg = NULL;
     bool quiet = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -508,6 +512,8 @@ int hc_cmd_run(int argc, char **argv)
             out_dir = argv[++i];
         } else if (strncmp(a, "--out=", 6) == 0) {
             out_dir = a + 6;
+        } else if (strcmp(a, "--replica") == 0 && i + 1 < argc) {
+            replica_arg = argv[++i];
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             quiet = true;
         } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -562,6 +568,31 @@ int hc_cmd_run(int argc, char **argv)
         fprintf(stderr, "hertzchaind: invalid spec: %s\n", err.message);
         status = HC_EXIT_USAGE;
         goto done;
+    }
+    /* An ensemble is the daemon's (its replicas in parallel, the aggregate);
+     * here one trajectory is run, so which one must be said. */
+    if (spec->ensemble.replicas > 1 || replica_arg) {
+        char *end = NULL;
+        long r = replica_arg ? strtol(replica_arg, &end, 10) : -1;
+        if (!replica_arg || !*replica_arg || *end || r < 0 ||
+            r >= spec->ensemble.replicas) {
+            fprintf(stderr, "hertzchaind: run: %s%s%s: /ensemble/replicas is "
+                    "%d; give --replica R (0 … %d) to run one replica here, "
+                    "or submit the spec to the daemon (POST /v1/jobs), which "
+                    "runs every replica and their statistics\n",
+                    replica_arg ? "--replica " : "the spec is an ensemble",
+                    replica_arg ? replica_arg : "",
+                    replica_arg ? " is not a replica of this spec" : "",
+                    spec->ensemble.replicas, spec->ensemble.replicas - 1);
+            status = HC_EXIT_USAGE;
+            goto done;
+        }
+        if (hc_spec_replica(spec, spec->ensemble.mode, (int)r,
+                            spec->ensemble.perturbation, spec, &err) != HC_OK) {
+            fprintf(stderr, "hertzchaind: invalid spec: %s\n", err.message);
+            status = HC_EXIT_USAGE;
+            goto done;
+        }
     }
 
     /* 2. The record plan (widened by what the analyses need) and the run. */

@@ -223,6 +223,33 @@ json_t *hc_ensemble_results_json(const hc_spec *spec,
                      "chaotic spread between trajectories, which no single "
                      "run's own stderr can. The other sections of this "
                      "document are replica 0's (the spec itself)."));
+    /* Maxwell-Boltzmann over the trajectories: a late window's excess
+     * kurtosis moves between nudged trajectories by about 3x its own
+     * blocking error (test_jobs_ensemble: 0.39 against 0.13 over 16 runs
+     * of steel N = 38, D_w = 19), so one window's "consistent" answers
+     * for that window only; whether the QEQ state is MB is this test:
+     * the mean excess kurtosis over the replicas within 2 stderr of 0. */
+    const json_t *ku = json_object_get(json_object_get(an, "maxwell_boltzmann"),
+                                       "excess_kurtosis");
+    const json_t *km = json_object_get(ku, "mean"), *kse = json_object_get(ku, "stderr");
+    if (json_is_number(km) && json_is_number(kse)) {
+        double m = json_number_value(km), se = json_number_value(kse);
+        json_t *v = json_object();
+        hc__json_set(&ok, v, "excess_kurtosis", json_real(m));
+        hc__json_set(&ok, v, "excess_kurtosis_stderr", json_real(se));
+        hc__json_set(&ok, v, "n", json_integer(json_integer_value(
+                                      json_object_get(ku, "n"))));
+        hc__json_set(&ok, v, "consistent", json_boolean(fabs(m) <= 2.0 * se));
+        hc__json_set(&ok, v, "rule",
+                     json_string("the late-window velocity distribution is "
+                                 "Maxwell-Boltzmann over the ensemble when the "
+                                 "replicas' mean excess kurtosis is within 2 "
+                                 "stderr (std/sqrt(n)) of 0; a single window's "
+                                 "'consistent' judges that window against its "
+                                 "own error, which misses the spread between "
+                                 "trajectories"));
+        hc__json_set(&ok, en, "maxwell_boltzmann", v);
+    }
     hc__json_set(&ok, en, "analyses", an);
     hc__json_set(&ok, doc, "ensemble", en);
     return hc__json_built(doc, ok);

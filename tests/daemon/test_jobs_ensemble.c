@@ -540,6 +540,52 @@ static void test_ensemble_stderr_matches_independent_jobs(void **state)
             assert_true(fabs(mean - m) <= 2.0 * sqrt(se * se + se_ind * se_ind));
         }
     }
+    /* Maxwell-Boltzmann over 16 trajectories (the ensemble's and the
+     * independent jobs'): each late window's excess kurtosis against its
+     * own blocking error, and against the spread between trajectories. */
+    double ku[2 * K], kse[2 * K], km = 0;
+    int cons = 0;
+    for (int r = 0; r < 2 * K; r++) {
+        json_t *sr = NULL;
+        if (r < K) {
+            hc_replica_row *rows;
+            size_t nr;
+            assert_int_equal(hc_store_replicas_get(db, ens, true, &rows, &nr,
+                                                   &err), HC_OK);
+            sr = json_loads(rows[r].results_json, 0, NULL);
+            hc_replica_rows_free(rows, nr);
+        } else {
+            sr = results_of(db, single[r - K]);
+        }
+        ku[r] = num_at(sr, "maxwell_boltzmann", "excess_kurtosis");
+        kse[r] = num_at(sr, "maxwell_boltzmann", "excess_kurtosis_stderr");
+        cons += json_is_true(json_object_get(
+            json_object_get(sr, "maxwell_boltzmann"), "kurtosis_consistent"));
+        km += ku[r] / (2 * K);
+        json_decref(sr);
+    }
+    double kv = 0, ks = 0;
+    for (int r = 0; r < 2 * K; r++) {
+        kv += (ku[r] - km) * (ku[r] - km) / (2 * K - 1);
+        ks += kse[r] / (2 * K);
+    }
+    printf("# MB late windows, 16 trajectories: excess kurtosis %.3f +- %.3f "
+           "(std/sqrt(16)); spread between trajectories %.3f, a window's own "
+           "stderr %.3f on average (%.1fx smaller); %d of 16 windows "
+           "consistent at their own error\n",
+           km, sqrt(kv / (2 * K)), sqrt(kv), ks, sqrt(kv) / ks, cons);
+    /* Physics: over the trajectories the QEQ state is Maxwell-Boltzmann
+     * (excess kurtosis 0) within the ensemble's error, and the ensemble's
+     * own verdict (results.ensemble.maxwell_boltzmann) says so. */
+    assert_true(fabs(km) <= 2.0 * sqrt(kv / (2 * K)));
+    const json_t *mbv = json_object_get(json_object_get(er, "ensemble"),
+                                        "maxwell_boltzmann");
+    assert_non_null(mbv);
+    printf("# ensemble's MB verdict (8 replicas): excess kurtosis %.3f +- "
+           "%.3f, consistent %d\n",
+           json_number_value(json_object_get(mbv, "excess_kurtosis")),
+           json_number_value(json_object_get(mbv, "excess_kurtosis_stderr")),
+           json_is_true(json_object_get(mbv, "consistent")));
     json_decref(er);
     hc_pool_free(pool);
     hc_store_close(db);

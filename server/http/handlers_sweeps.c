@@ -210,7 +210,14 @@ static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
     for (size_t a = 0; a < ex->n_axes; a++)
         json_array_append_new(axes, json_string(ex->axis_labels[a]));
     json_object_set_new(doc, "axes", axes);
-    json_object_set_new(doc, "replicas", json_integer(ex->replicas));
+    /* replicas: the request's K (each point's job an ensemble of K);
+     * runs_per_point: the jobs of a point (1; K in sweeps stored before
+     * replicas became ensembles). */
+    json_object_set_new(doc, "replicas",
+                        json_integer(ex->ensemble_replicas > 1
+                                         ? ex->ensemble_replicas
+                                         : ex->replicas));
+    json_object_set_new(doc, "runs_per_point", json_integer(ex->replicas));
 
     json_t *table = hc_sweep_table_json(ex, v->results);
     json_t *failed = json_array();
@@ -569,9 +576,10 @@ static json_t *scene_summary(const hc_scene *s, const json_t *scene)
     if (req_json && hc_sweep_request_from_json(req_json, &req, &err) == HC_OK) {
         json_object_set_new(o, "points",
                             json_integer((json_int_t)hc_sweep_point_count(req)));
+        /* One job per point (its replicas an ensemble inside it). */
         json_object_set_new(o, "runs",
-                            json_integer((json_int_t)(hc_sweep_point_count(req) *
-                                                      (size_t)req->replicas)));
+                            json_integer((json_int_t)hc_sweep_point_count(req)));
+        json_object_set_new(o, "replicas", json_integer(req->replicas));
     }
     hc_sweep_request_free(req);
     json_decref(req_json);

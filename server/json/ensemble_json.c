@@ -111,9 +111,16 @@ static json_t *object_stat(json_t *const *members, size_t k, int depth)
         json_object_foreach((json_t *)members[r], key, v) {
             if (json_object_get(out, key))
                 continue;
-            for (size_t q = 0; q < k; q++)
-                sub[q] = members[q] && json_is_object(members[q])
-                             ? json_object_get(members[q], key) : NULL;
+            /* A section a replica did not compute ("computed": false)
+             * gives no number, whatever it carries. */
+            for (size_t q = 0; q < k; q++) {
+                const json_t *m = members[q];
+                bool dead = m && json_is_object(m) &&
+                            json_is_false(json_object_get(m, "computed")) &&
+                            strcmp(key, "computed") != 0;
+                sub[q] = m && json_is_object(m) && !dead
+                             ? json_object_get(m, key) : NULL;
+            }
             json_t *a = aggregate(sub, k, depth + 1);
             if (a)
                 hc__json_set(&ok, out, key, a);

@@ -21,7 +21,8 @@
  * where every number of every analysis section (recursively through its
  * objects; an array of objects, the dct's per-grain entries, element by
  * element; arrays nested deeper, such as the dct's bands, are left out)
- * becomes STAT = {"mean", "stderr", "std", "median", "n", "values"}:
+ * becomes STAT = {"mean", "stderr", "std", "median", "n", "values"} (a
+ * section a replica did not compute, "computed": false, gives none):
  * values[r] the replica's number or null; n the count of finite values
  * (a fit that did not converge gives none, so n counts only the replicas
  * that gave a number); mean and median over them; std the sample

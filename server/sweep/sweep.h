@@ -100,7 +100,11 @@ typedef struct hc_sweep_expansion {
     char name[HC_SWEEP_NAME_MAX];
     size_t n_axes;
     char *axis_labels[HC_SWEEP_MAX_AXES]; /* "walls.left.d_prefactor+…", owned */
-    int replicas;
+    int replicas;                    /* runs per point: 1 (a point's
+                                        replicas are one ensemble job); K
+                                        in sweeps stored before */
+    int ensemble_replicas;           /* the request's replicas K: each
+                                        point's job is an ensemble of K */
     size_t n_points;
     hc_sweep_point *points;
     size_t n_runs;                   /* n_points * replicas, run = p*replicas+k */

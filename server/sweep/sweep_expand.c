@@ -4,10 +4,12 @@
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
  * Invariants: run r belongs to point r / replicas and is replica
- * r % replicas; replica 0 is the point spec itself; replica k differs by a
- * deterministic perturbation of the kicks of size k·eps (hc_replica_mode),
- * so that the same request always gives the same specs while a chaotic
- * system gets distinct trajectories.
+ * r % replicas.  A sweep's replicas K are one ensemble job per point (its
+ * spec gets "ensemble": {K, eps, mode}, so replicas = 1 run per point):
+ * replica 0 is the point spec itself, replica k differs by the
+ * deterministic perturbation of hc_spec_replica (size k·eps), so that the
+ * same request always gives the same specs while a chaotic system gets
+ * distinct trajectories.  Sweeps stored before kept K runs per point.
  */
 #include "sweep/sweep.h"
 #include "sweep/sweep_internal.h"
@@ -166,31 +168,6 @@ static void point_name(const hc_sweep_expansion *ex, size_t p, int k,
     strcat(out, tail);
 }
 
-/* The kicks of replica k of the point s, as the spec's "kicks" array:
- * hc_spec_replica's rule (shared with ensemble jobs).  NULL when out of
- * memory or when a nudge would need a kick beyond HC_MAX_KICKS. */
-static json_t *replica_kicks(const hc_spec *s, hc_replica_mode mode, int k,
-                             double eps)
-{
-    hc_spec *r = malloc(sizeof *r);
-    hc_error err;
-    if (!r || hc_spec_replica(s, mode, k, eps, r, &err) != HC_OK) {
-        free(r);
-        return NULL;
-    }
-    json_t *arr = json_array();
-    for (int i = 0; arr && i < r->n_kicks; i++) {
-        json_t *kj = json_pack("{s:i, s:f}", "grain", r->kicks[i].grain,
-                               "velocity_mm_us", r->kicks[i].velocity_mm_us);
-        if (!kj || json_array_append_new(arr, kj) != 0) {
-            json_decref(arr);
-            arr = NULL;
-        }
-    }
-    free(r);
-    return arr;
-}
-
 /* Maps the spec parser's error for point p to the request's field: the axis
  * value when the bad field lies under one of the axis paths, else the
  * base's or the listed spec's field. */
@@ -233,7 +210,11 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
     if (!ex)
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     snprintf(ex->name, sizeof ex->name, "%s", req->name);
-    ex->replicas = req->replicas;
+    /* Replicas are one ensemble job per point ("ensemble" in its spec:
+     * the replicas run in parallel inside it, with the one nudge rule of
+     * hc_spec_replica); a point is one run. */
+    ex->replicas = 1;
+    ex->ensemble_replicas = req->replicas;
     ex->n_axes = req->n_axes;
     if (req->specs) {
         /* An explicit list has one pseudo-axis: each spec's name, so that
@@ -257,7 +238,7 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
         }
     }
     ex->n_points = hc_sweep_point_count(req);
-    ex->n_runs = ex->n_points * (size_t)req->replicas;
+    ex->n_runs = ex->n_points;
     ex->points = calloc(ex->n_points, sizeof *ex->points);
     ex->runs = calloc(ex->n_runs, sizeof *ex->runs);
     spec = malloc(sizeof *spec);
@@ -321,49 +302,51 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
         }
         derive_from_spec(spec, &pt->derived);
 
-        for (int k = 0; k < req->replicas; k++) {
-            hc_sweep_run *run = &ex->runs[p * (size_t)req->replicas + (size_t)k];
-            run->point = p;
-            run->replica = k;
-            run->spec = k == req->replicas - 1 ? pj : json_deep_copy(pj);
-            if (!run->spec) {
-                if (k != req->replicas - 1)
-                    json_decref(pj);
+        hc_sweep_run *run = &ex->runs[p];
+        run->point = p;
+        run->replica = 0;
+        run->spec = pj;
+        if (req->replicas > 1) {
+            if (spec->ensemble.replicas > 1) {
+                rc = hc_error_set(err, HC_EINVAL, "/replicas",
+                                  "/replicas: point %zu's spec is an ensemble "
+                                  "of %d already; give the replicas once "
+                                  "(the sweep's replicas, or the spec's "
+                                  "ensemble)", p, spec->ensemble.replicas);
+                goto fail;
+            }
+            /* The nudge of the last replica must fit the kick table. */
+            hc_spec *last = malloc(sizeof *last);
+            hc_error nerr;
+            int nrc = last ? hc_spec_replica(spec, req->replica_mode,
+                                             req->replicas - 1,
+                                             req->replica_perturbation, last,
+                                             &nerr)
+                           : HC_ENOMEM;
+            free(last);
+            if (nrc == HC_ENOMEM)
                 goto nomem;
+            if (nrc != HC_OK) {
+                rc = hc_error_set(err, HC_EINVAL, "/replicas",
+                                  "/replicas: point %zu has %d kicks; a "
+                                  "nudged replica needs one more (at most %d)",
+                                  p, spec->n_kicks, HC_MAX_KICKS);
+                goto fail;
             }
-            if (k > 0) {
-                json_t *kicks = replica_kicks(spec, req->replica_mode, k,
-                                              req->replica_perturbation);
-                if (!kicks) {
-                    char field[HC_ERROR_FIELD_MAX];
-                    snprintf(field, sizeof field, "/replicas");
-                    rc = hc_error_set(err, HC_EINVAL, field,
-                                      "/replicas: point %zu has %d kicks; a "
-                                      "nudged replica needs one more (at most %d)",
-                                      p, spec->n_kicks, HC_MAX_KICKS);
-                    goto fail;
-                }
-                if (json_object_set_new(run->spec, "kicks", kicks))
-                    goto nomem;
-            }
-            /* A listed spec keeps its own name; an axis point is named by
-             * its values so that its job is recognisable in a job list;
-             * replicas k > 0 end in " r<k>". */
-            if (!req->specs || k > 0) {
-                char name[HC_SPEC_NAME_MAX];
-                if (req->specs) {
-                    char tail[16];
-                    snprintf(tail, sizeof tail, " r%d", k);
-                    name[0] = '\0';
-                    append_utf8(name, sizeof name - strlen(tail),
-                                json_string_value(json_object_get(run->spec, "name")));
-                    strcat(name, tail);
-                } else {
-                    point_name(ex, p, k, name);
-                }
-                if (json_object_set_new(run->spec, "name", json_string(name)))
-                    goto nomem;
-            }
+            json_t *en = json_pack(
+                "{s:i, s:f, s:s}", "replicas", req->replicas, "perturbation",
+                req->replica_perturbation, "mode",
+                req->replica_mode == HC_REPLICA_SCALE ? "scale" : "nudge");
+            if (!en || json_object_set_new(run->spec, "ensemble", en))
+                goto nomem;
+        }
+        /* A listed spec keeps its own name; an axis point is named by its
+         * values so that its job is recognisable in a job list. */
+        if (!req->specs) {
+            char name[HC_SPEC_NAME_MAX];
+            point_name(ex, p, 0, name);
+            if (json_object_set_new(run->spec, "name", json_string(name)))
+                goto nomem;
         }
     }
     free(spec);
@@ -406,6 +389,9 @@ json_t *hc_sweep_expansion_to_json(const hc_sweep_expansion *ex)
         goto fail;
     json_object_set_new(root, "name", json_string(ex->name));
     json_object_set_new(root, "replicas", json_integer(ex->replicas));
+    if (ex->ensemble_replicas > 1)
+        json_object_set_new(root, "ensemble_replicas",
+                            json_integer(ex->ensemble_replicas));
     for (size_t a = 0; a < ex->n_axes; a++)
         json_array_append_new(axes, json_string(ex->axis_labels[a]));
     for (size_t p = 0; p < ex->n_points; p++)
@@ -457,6 +443,11 @@ int hc_sweep_expansion_from_json(const json_t *root, hc_sweep_expansion **out,
     const char *name = json_string_value(json_object_get(root, "name"));
     snprintf(ex->name, sizeof ex->name, "%s", name ? name : "sweep");
     ex->replicas = (int)json_integer_value(rep);
+    /* Sweeps stored before replicas became ensembles have K runs per
+     * point and no "ensemble_replicas". */
+    const json_t *er = json_object_get(root, "ensemble_replicas");
+    ex->ensemble_replicas = json_is_integer(er) ? (int)json_integer_value(er)
+                                                : 1;
     ex->n_axes = json_array_size(axes);
     for (size_t a = 0; a < ex->n_axes; a++) {
         const char *l = json_string_value(json_array_get(axes, a));

@@ -58,9 +58,9 @@ const hc_sweep_column *hc_sweep_columns(size_t *count)
     return k_columns;
 }
 
-/* Walks a dotted path through objects (and arrays by index); a section
- * marked "computed": false on the way yields NAN. */
-static double value_at(const json_t *results, const char *path)
+/* The node at a dotted path through objects (and arrays by index), or
+ * NULL; a section marked "computed": false on the way yields NULL. */
+static const json_t *node_at(const json_t *results, const char *path)
 {
     char buf[128];
     snprintf(buf, sizeof buf, "%s", path);
@@ -71,7 +71,7 @@ static double value_at(const json_t *results, const char *path)
         if (json_is_object(cur)) {
             const json_t *computed = json_object_get(cur, "computed");
             if (json_is_false(computed))
-                return NAN;
+                return NULL;
             cur = json_object_get(cur, seg);
         } else if (json_is_array(cur)) {
             char *end;
@@ -81,10 +81,60 @@ static double value_at(const json_t *results, const char *path)
             cur = NULL;
         }
     }
-    if (json_is_object(cur) || !json_is_number(cur))
+    return cur;
+}
+
+/* The finite number at a dotted path, or NAN. */
+static double value_at(const json_t *results, const char *path)
+{
+    const json_t *cur = node_at(results, path);
+    if (!json_is_number(cur))
         return NAN;
     double v = json_number_value(cur);
     return isfinite(v) ? v : NAN;
+}
+
+/* The values of column c in one run's results into vals (room for cap):
+ * an ensemble job's every replica's number (results.ensemble.analyses at
+ * the column's path: its values[], nulls left out), else the run's one
+ * value.  Figures of the run rather than of an analysis (the energy
+ * error, the wall time) are replica 0's.  Returns how many. */
+static size_t run_values(const json_t *r, const hc_sweep_column *c,
+                         double *vals, size_t cap)
+{
+    const json_t *an = json_object_get(json_object_get(r, "ensemble"),
+                                       "analyses");
+    const json_t *st = an ? node_at(an, c->results_path) : NULL;
+    const json_t *values = json_object_get(st, "values");
+    if (json_is_array(values)) {
+        size_t n = 0, i;
+        const json_t *v;
+        json_array_foreach(values, i, v) {
+            double x = json_is_number(v) ? json_number_value(v) : NAN;
+            if (isfinite(x) && n < cap)
+                vals[n++] = x;
+        }
+        return n;
+    }
+    double x = value_at(r, c->results_path);
+    if (isnan(x) || cap == 0)
+        return 0;
+    vals[0] = x;
+    return 1;
+}
+
+/* Replicas with results of point p: an ensemble job counts its replicas. */
+static size_t point_replicas_with_results(const hc_sweep_expansion *ex,
+                                          size_t p, json_t *const *results)
+{
+    size_t with = 0;
+    for (int k = 0; results && k < ex->replicas; k++) {
+        const json_t *r = results[p * (size_t)ex->replicas + (size_t)k];
+        const json_t *w = json_object_get(json_object_get(r, "ensemble"),
+                                          "with_results");
+        with += !r ? 0 : json_is_integer(w) ? (size_t)json_integer_value(w) : 1;
+    }
+    return with;
 }
 
 double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c)
@@ -112,12 +162,15 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
         double run_se = NAN;
         for (int k = 0; results && k < ex->replicas; k++) {
             const json_t *r = results[p * (size_t)ex->replicas + (size_t)k];
-            double v = r ? hc_sweep_result_value(r, &k_columns[c]) : NAN;
-            if (!isnan(v)) {
-                vals[n++] = v;
-                if (k_columns[c].stderr_path)
-                    run_se = value_at(r, k_columns[c].stderr_path);
-            }
+            size_t got = r ? run_values(r, &k_columns[c], vals + n,
+                                        HC_SWEEP_MAX_REPLICAS - n)
+                           : 0;
+            /* One number from a single run: its own stderr (correlation
+             * in time only) is the error when it is the only one. */
+            if (got == 1 && k_columns[c].stderr_path &&
+                !json_object_get(r, "ensemble"))
+                run_se = value_at(r, k_columns[c].stderr_path);
+            n += got;
         }
         double sum = 0.0, sum2 = 0.0;
         for (size_t i = 0; i < n; i++)
@@ -246,9 +299,7 @@ char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
         put_num(&b, d->rho_d_w_right);
         hc__textbuf_puts(&b, d->homogeneous ? ",true" : ",false");
         hc_sweep_point_stats(ex, p, results, stats);
-        size_t with = 0;
-        for (int k = 0; results && k < ex->replicas; k++)
-            with += results[p * (size_t)ex->replicas + (size_t)k] != NULL;
+        size_t with = point_replicas_with_results(ex, p, results);
         for (size_t c = 0; c < N_COLUMNS; c++) {
             hc__textbuf_puts(&b, ",");
             put_num(&b, stats[c].mean);

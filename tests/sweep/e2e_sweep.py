@@ -240,8 +240,10 @@ def test_other_users_and_scenes(exe, tmp):
               "chain-length-homogeneous", "toy-n39", "toy-n40", "reference-dw19"]:
         check(n in names, "scene %s listed" % n)
     ws = d.api("GET", "/v1/scenes/wall-softness")
-    check(ws["kind"] == "sweep" and ws["points"] == 10 and ws["runs"] == 50,
-          "wall-softness: 10 points of 5 replicas")
+    # One job per point: its 5 replicas are an ensemble inside it.
+    check(ws["kind"] == "sweep" and ws["points"] == 10 and ws["runs"] == 10
+          and ws["replicas"] == 5,
+          "wall-softness: 10 points (jobs) of 5 replicas: %s" % {k: ws.get(k) for k in ("points", "runs", "replicas")})
     check(ws["body"]["axes"][0]["values"] ==
           [0.0041, 0.0071, 0.05, 0.5, 5, 10, 19, 30, 50, 75], "the paper's ten D_w")
     hm = d.api("GET", "/v1/scenes/homogeneous-materials")
@@ -272,7 +274,43 @@ def test_other_users_and_scenes(exe, tmp):
     d.stop()
 
 
+def test_replicas_are_ensemble_jobs(exe, tmp):
+    """A sweep's replicas are one ensemble job per point: the point's job
+    spec carries "ensemble", its results every replica's numbers, and the
+    table's cell is their mean ± std/sqrt(n) with n the replicas that gave
+    a number (computed here from the job's values)."""
+    d = Daemon(exe, tmp, workers=2).start()
+    base = dict(BASE, chain={"n": 10}, t_end_us=3000.0)
+    sw = d.api("POST", "/v1/sweeps", {"name": "rep", "base": base,
+                                      "axes": [dict(AXIS, values=[5.0, 19.0])],
+                                      "replicas": 3, "replica_perturbation": 1e-6},
+               expect=201)
+    sw = wait_sweep(d, sw["id"])
+    check(sw["state"] == "succeeded", "sweep succeeded: %s" % sw["state"])
+    check(sw["replicas"] == 3 and sw["n_runs"] == 2, "2 jobs of 3 replicas: %s"
+          % {k: sw.get(k) for k in ("replicas", "n_runs", "runs_per_point")})
+    for p in sw["points"]:
+        check(len(p["runs"]) == 1, "one job per point")
+        job = d.api("GET", "/v1/jobs/%d" % p["runs"][0]["job_id"])
+        check(job["spec"]["ensemble"] == {"replicas": 3, "perturbation": 1e-6,
+                                          "mode": "nudge"},
+              "the point's job is an ensemble: %s" % job["spec"].get("ensemble"))
+        res = d.api("GET", "/v1/jobs/%d/results" % job["id"])
+        vals = [v for v in res["ensemble"]["analyses"]["ke_fluctuation"]
+                ["kappa_final"]["values"] if v is not None]
+        cell = p["results"]["kappa_final"]
+        m = sum(vals) / len(vals)
+        sd = math.sqrt(sum((v - m) ** 2 for v in vals) / (len(vals) - 1))
+        check(cell["n"] == len(vals) == 3 and abs(cell["mean"] - m) <= 1e-12 * abs(m)
+              and abs(cell["stderr"] - sd / math.sqrt(3)) <= 1e-9 * sd
+              and cell["stderr_from"] == "replicas",
+              "the table's kappa is the replicas' mean ± std/sqrt(3): %s vs %s"
+              % (cell, vals))
+    d.stop()
+
+
 if __name__ == "__main__":
     CLIENT = sys.argv[2]
     run_tests([test_dw_sweep_api_and_client, test_cancel, test_failing_point,
-               test_errors_store_nothing, test_other_users_and_scenes], sys.argv[1])
+               test_errors_store_nothing, test_other_users_and_scenes,
+               test_replicas_are_ensemble_jobs], sys.argv[1])

@@ -20,6 +20,7 @@
 #include "hc_config.h"
 #include "hertzchain/material.h"
 #include "hertzchain/spec.h"
+#include "json/ensemble_json.h"
 #include "json/spec_json.h"
 #include "jobs/jobs.h"
 #include "sweep/scenes.h"
@@ -165,20 +166,27 @@ static void test_replicas(void **state)
         "{\"name\": \"rep\", \"base\": " BASE_STEEL ", \"axes\": ["
         "{\"paths\": [\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
         " \"values\": [5, 19]}], \"replicas\": 3, \"replica_perturbation\": 1e-6}");
+    /* One ensemble job per point, its replicas by hc_spec_replica. */
     assert_int_equal(ex->n_points, 2);
-    assert_int_equal(ex->n_runs, 6);
-    hc_spec *s = malloc(sizeof *s);
+    assert_int_equal(ex->n_runs, 2);
+    assert_int_equal(ex->replicas, 1);
+    assert_int_equal(ex->ensemble_replicas, 3);
+    hc_spec *s = malloc(sizeof *s), *pt = malloc(sizeof *pt);
     for (size_t r = 0; r < 6; r++) {
-        assert_int_equal(ex->runs[r].point, r / 3);
-        assert_int_equal(ex->runs[r].replica, (int)(r % 3));
+        assert_int_equal(ex->runs[r / 3].point, r / 3);
         hc_error err;
-        assert_int_equal(hc_spec_from_json(ex->runs[r].spec, s, &err), HC_OK);
+        assert_int_equal(hc_spec_from_json(ex->runs[r / 3].spec, pt, &err), HC_OK);
+        assert_int_equal(pt->ensemble.replicas, 3);
+        assert_double_equal(pt->ensemble.perturbation, 1e-6, 0);
+        assert_int_equal(pt->ensemble.mode, HC_REPLICA_NUDGE);
+        assert_int_equal(hc_spec_replica(pt, pt->ensemble.mode, (int)(r % 3),
+                                         pt->ensemble.perturbation, s, &err), HC_OK);
         double k = (double)(r % 3);
         /* The paper's kick is untouched. */
         assert_int_equal(s->kicks[0].grain, 1);
         assert_double_equal(s->kicks[0].velocity_mm_us, HC_PAPER_V0_MM_US, 0);
         if (r % 3 == 0) {
-            assert_null(json_object_get(ex->runs[r].spec, "kicks"));
+            assert_null(json_object_get(ex->runs[r / 3].spec, "kicks"));
             assert_int_equal(s->n_kicks, 1);
         } else {
             assert_int_equal(s->n_kicks, 2);
@@ -192,16 +200,18 @@ static void test_replicas(void **state)
     ex = expand_ok(
         "{\"name\": \"rep\", \"base\": " BASE_STEEL ", \"replicas\": 3,"
         " \"replica_perturbation\": 1e-6, \"replica_mode\": \"scale\"}");
-    assert_int_equal(ex->n_runs, 3);
+    assert_int_equal(ex->n_runs, 1);
     for (size_t r = 0; r < 3; r++) {
         hc_error err;
-        assert_int_equal(hc_spec_from_json(ex->runs[r].spec, s, &err), HC_OK);
+        assert_int_equal(hc_spec_from_json(ex->runs[0].spec, pt, &err), HC_OK);
+        assert_int_equal(pt->ensemble.mode, HC_REPLICA_SCALE);
+        assert_int_equal(hc_spec_replica(pt, pt->ensemble.mode, (int)r,
+                                         pt->ensemble.perturbation, s, &err), HC_OK);
         assert_int_equal(s->n_kicks, 1);
         assert_double_equal(s->kicks[0].velocity_mm_us,
                             HC_PAPER_V0_MM_US * (1.0 + (double)r * 1e-6),
                             HC_PAPER_V0_MM_US * 1e-15);
     }
-    free(s);
     hc_sweep_expansion_free(ex);
 
     /* Two-ended kicks (the toy model): the middle grain 20 of 39 is nudged
@@ -211,25 +221,29 @@ static void test_replicas(void **state)
         "{\"name\": \"toy\", \"base\": {\"chain\": {\"n\": 39}, \"t_end_us\": 100,"
         " \"kicks\": [{\"grain\": 1, \"velocity_mm_us\": 1e-4},"
         "             {\"grain\": 39, \"velocity_mm_us\": -2e-4}]}, \"replicas\": 2}");
-    const json_t *kicks = json_object_get(ex->runs[1].spec, "kicks");
-    assert_int_equal(json_array_size(kicks), 3);
-    assert_int_equal(json_integer_value(json_object_get(json_array_get(kicks, 2), "grain")),
-                     20);
-    assert_double_equal(
-        json_number_value(json_object_get(json_array_get(kicks, 2), "velocity_mm_us")),
-        2e-4 * HC_SWEEP_DEFAULT_PERTURBATION, 1e-25);
+    hc_error err;
+    assert_int_equal(hc_spec_from_json(ex->runs[0].spec, pt, &err), HC_OK);
+    assert_int_equal(hc_spec_replica(pt, pt->ensemble.mode, 1,
+                                     pt->ensemble.perturbation, s, &err), HC_OK);
+    assert_int_equal(s->n_kicks, 3);
+    assert_int_equal(s->kicks[2].grain, 20);
+    assert_double_equal(s->kicks[2].velocity_mm_us,
+                        2e-4 * HC_SWEEP_DEFAULT_PERTURBATION, 1e-25);
     hc_sweep_expansion_free(ex);
     ex = expand_ok(
         "{\"name\": \"toy\", \"base\": {\"chain\": {\"n\": 39}, \"t_end_us\": 100,"
         " \"kicks\": [{\"grain\": 1, \"velocity_mm_us\": 1e-4},"
         "             {\"grain\": 39, \"velocity_mm_us\": -1e-4}]}, \"replicas\": 2,"
         " \"replica_mode\": \"scale\"}");
-    kicks = json_object_get(ex->runs[1].spec, "kicks");
-    assert_int_equal(json_array_size(kicks), 2);
-    assert_double_equal(
-        json_number_value(json_object_get(json_array_get(kicks, 1), "velocity_mm_us")),
-        -1e-4 * (1.0 + HC_SWEEP_DEFAULT_PERTURBATION), 1e-20);
+    assert_int_equal(hc_spec_from_json(ex->runs[0].spec, pt, &err), HC_OK);
+    assert_int_equal(hc_spec_replica(pt, pt->ensemble.mode, 1,
+                                     pt->ensemble.perturbation, s, &err), HC_OK);
+    assert_int_equal(s->n_kicks, 2);
+    assert_double_equal(s->kicks[1].velocity_mm_us,
+                        -1e-4 * (1.0 + HC_SWEEP_DEFAULT_PERTURBATION), 1e-20);
     hc_sweep_expansion_free(ex);
+    free(s);
+    free(pt);
 }
 
 /* An explicit list: one point per spec, its own name kept; homogeneous
@@ -436,6 +450,23 @@ static json_t *fake_results(double tau, double sigma, double kappa,
                      "right", "computed", 1, "slope", slope);
 }
 
+/* A sweep's point is one ensemble job: its results.json from the k
+ * replicas' (reps[0 … k-1], NULL for one without results) as the runner
+ * makes it (hc_ensemble_results_json, replica 0's document with the
+ * ensemble section).  New reference. */
+static json_t *ensemble_of(const hc_sweep_expansion *ex, size_t p,
+                           json_t *const *reps, int k)
+{
+    hc_spec *s = malloc(sizeof *s);
+    hc_error err;
+    assert_int_equal(hc_spec_from_json(ex->runs[p].spec, s, &err), HC_OK);
+    assert_int_equal(s->ensemble.replicas, k);
+    json_t *doc = hc_ensemble_results_json(s, reps, (size_t)k);
+    free(s);
+    assert_non_null(doc);
+    return doc;
+}
+
 static size_t col(const char *name)
 {
     size_t n;
@@ -457,11 +488,12 @@ static void test_table(void **state)
         "{\"paths\": [\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
         " \"values\": [5, 19]}, {\"paths\": [\"record.grain_velocities\"], \"values\": "
         "[[19, 21]]}], \"replicas\": 3}");
-    assert_int_equal(ex->n_runs, 6);
-    json_t *res[6] = {
+    assert_int_equal(ex->n_runs, 2);
+    json_t *reps[6] = {
         fake_results(10, 1, 0.2, true, 1e-3), fake_results(12, 2, 0.3, true, 1e-3),
         fake_results(14, 3, 0.4, false, 1e-3),
         fake_results(100, 7, 0.1, true, 2e-3), NULL, NULL};
+    json_t *res[2] = {ensemble_of(ex, 0, reps, 3), ensemble_of(ex, 1, reps + 3, 3)};
     size_t ncol;
     hc_sweep_columns(&ncol);
     hc_sweep_stat *st = calloc(ncol, sizeof *st);
@@ -537,7 +569,9 @@ static void test_table(void **state)
     free(csv);
 
     for (int i = 0; i < 6; i++)
-        json_decref(res[i]);
+        json_decref(reps[i]);
+    json_decref(res[0]);
+    json_decref(res[1]);
     free(st);
     hc_sweep_expansion_free(ex);
 }
@@ -719,13 +753,15 @@ static void test_fits_known_exponents(void **state)
     ex = expand_ok("{\"name\": \"dwr\", \"base\": " BASE_STEEL ", \"axes\": [{\"paths\": "
                    "[\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
                    " \"values\": [0.5, 5, 19, 75]}], \"replicas\": 3}");
-    json_t *rr[12];
+    json_t *reps[12], *rr[4];
     for (size_t r = 0; r < 12; r++) {
         double x = ex->points[r / 3].derived.rho_d_w_left;
         double tau = 5000 * pow(x, 0.2);
         double v = r % 3 == 0 ? tau * 0.999 : r % 3 == 1 ? tau : -4000.0;
-        rr[r] = fake_results(v, 10, 0.15, true, 1e-3);
+        reps[r] = fake_results(v, 10, 0.15, true, 1e-3);
     }
+    for (size_t p = 0; p < 4; p++)
+        rr[p] = ensemble_of(ex, p, reps + 3 * p, 3);
     fits = hc_sweep_fits_json(ex, rr);
     f = fit_named(fits, "tau_star_vs_rho_d_w");
     assert_int_equal(json_integer_value(json_object_get(f, "points")), 4);
@@ -740,6 +776,8 @@ static void test_fits_known_exponents(void **state)
                         0.999 * 5000 * pow(ex->points[0].derived.rho_d_w_left, 0.2), 1e-9);
     free(st);
     for (int i = 0; i < 12; i++)
+        json_decref(reps[i]);
+    for (int i = 0; i < 4; i++)
         json_decref(rr[i]);
     hc_sweep_expansion_free(ex);
 }
@@ -756,12 +794,14 @@ static void test_fits_weighted_by_replica_errors(void **state)
         "[\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"],"
         " \"values\": [0.05, 0.5, 5, 19, 75]}], \"replicas\": 4}");
     const double fac[4] = {0.95, 1.0, 1.05, 1.0};
-    json_t *rr[20];
+    json_t *reps[20], *rr[5];
     double lx[5], mean_lx = 0.0;
     for (size_t r = 0; r < 20; r++) {
         double x = ex->points[r / 4].derived.rho_d_w_left;
-        rr[r] = fake_results(5000 * pow(x, 0.2) * fac[r % 4], 10, 0.15, true, 1e-3);
+        reps[r] = fake_results(5000 * pow(x, 0.2) * fac[r % 4], 10, 0.15, true, 1e-3);
     }
+    for (size_t p = 0; p < 5; p++)
+        rr[p] = ensemble_of(ex, p, reps + 4 * p, 4);
     for (size_t p = 0; p < 5; p++) {
         lx[p] = log(ex->points[p].derived.rho_d_w_left);
         mean_lx += lx[p] / 5;
@@ -780,6 +820,8 @@ static void test_fits_weighted_by_replica_errors(void **state)
     assert_true(json_real_value(json_object_get(f, "chi2_dof")) < 1e-9);
     json_decref(fits);
     for (int i = 0; i < 20; i++)
+        json_decref(reps[i]);
+    for (int i = 0; i < 5; i++)
         json_decref(rr[i]);
     hc_sweep_expansion_free(ex);
 }
@@ -799,10 +841,11 @@ static void test_stored_round_trip(void **state)
     hc_error err;
     assert_int_equal(hc_sweep_expansion_from_json(back_j, &back, &err), HC_OK);
     assert_int_equal(back->n_points, 4);
-    assert_int_equal(back->n_runs, 8);
-    assert_int_equal(back->replicas, 2);
+    assert_int_equal(back->n_runs, 4);
+    assert_int_equal(back->replicas, 1);
+    assert_int_equal(back->ensemble_replicas, 2);
     assert_string_equal(back->axis_labels[1], "chain.n");
-    for (size_t r = 0; r < 8; r++) {
+    for (size_t r = 0; r < 4; r++) {
         assert_true(json_equal(back->runs[r].spec, ex->runs[r].spec));
         assert_int_equal(back->runs[r].replica, ex->runs[r].replica);
     }
@@ -854,7 +897,8 @@ static void test_scenes(void **state)
             double size;
             assert_int_equal(hc_spec_from_json(ex->runs[r].spec, spec, &err), HC_OK);
             assert_int_equal(hc_job_size(spec, &size, &err), HC_OK);
-            if (size > 2e10)
+            /* Per replica: an ensemble job runs them in parallel. */
+            if (size / spec->ensemble.replicas > 2e10)
                 fail_msg("scene %s run %zu: %.3g grain-steps", scenes[i].name, r, size);
             total += size;
             /* Every scene kicks with the paper's v0. */

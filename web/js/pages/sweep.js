@@ -165,7 +165,8 @@ export async function sweepPage({ main }, id) {
     state.replaceChildren(badge(sweep.state));
     state.dataset.state = sweep.state;
     progress.replaceChildren(sweepProgress(sweep));
-    times.textContent = `${sweep.n_points} point${sweep.n_points === 1 ? '' : 's'} × ${sweep.replicas} replica${sweep.replicas === 1 ? '' : 's'} = ${sweep.n_runs} runs; axes: ${(sweep.axes || []).join(' × ') || 'a list of specs'}; owner ${sweep.owner}; created ${fmtTime(sweep.created_at)}` +
+    const ens = sweep.replicas > 1 && sweep.runs_per_point === 1;
+    times.textContent = `${sweep.n_points} point${sweep.n_points === 1 ? '' : 's'} × ${sweep.replicas} replica${sweep.replicas === 1 ? '' : 's'} = ${ens ? `${sweep.n_runs} ensemble jobs of ${sweep.replicas} replicas` : `${sweep.n_runs} runs`}; axes: ${(sweep.axes || []).join(' × ') || 'a list of specs'}; owner ${sweep.owner}; created ${fmtTime(sweep.created_at)}` +
       (sweep.cancelled_at ? `; cancelled ${fmtTime(sweep.cancelled_at)}` : '');
     cancel.hidden = isSweepFinal(sweep.state) || sweep.state === 'cancelling';
     tableBox.replaceChildren(pointsTable(sweep));

@@ -16,6 +16,9 @@
 
 #include <jansson.h>
 #include <math.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "json/spec_json.h"
 #include "store/replicas.h"
@@ -388,9 +391,8 @@ static char *results_without_timing(hc_store *db, int64_t id)
  * every replica resumes from its own checkpoint, and the results (every
  * replica's number in values[]) and replica 0's rows are bit-identical to
  * an uninterrupted ensemble's. */
-static void test_stop_and_resume_bit_identical(void **state)
+static void stop_or_kill_and_resume(bool kill9)
 {
-    (void)state;
     tsc_dir ref, d;
     tsc_dir_new(&ref);
     tsc_dir_new(&d);
@@ -407,35 +409,70 @@ static void test_stop_and_resume_bit_identical(void **state)
     hc_store_close(db);
 
     u = make_user(d.db, "alice");
-    db = hc_store_open(d.db, &err);
-    hc_pool_config cfg = tj_config(d.db, 2, false);
-    cfg.checkpoint_every_s = 0.05;
-    pool = hc_pool_new(&cfg, &err);
-    assert_non_null(pool);
-    int64_t id;
-    assert_int_equal(hc_pool_submit(pool, db, &u, spec, &id, &err), HC_OK);
+    int64_t id = 1;
     hc_job_live live = {0};
     double t0 = hc__now_monotonic();
-    /* Stop once a replica r >= 1 has a checkpoint of its own well short
-     * of its end (so it is still running at the stop), with replicas 2
-     * and 3 still queued on the 2 workers. */
-    while (hc__now_monotonic() - t0 < 60) {
-        assert_true(hc_pool_wait(pool, id, live.version, 1000, &live));
-        if (tsc_sql_int(d.db, "SELECT count(*) FROM job_replicas WHERE"
-                              " checkpoint IS NOT NULL AND fraction < 0.6")
-            >= 1)
-            break;
+    /* Stop (or kill) once a replica r >= 1 has a checkpoint of its own well
+     * short of its end (so it is still running then), with replicas 2 and
+     * 3 still queued on the 2 workers. */
+    static const char cond[] = "SELECT count(*) FROM job_replicas WHERE"
+                               " checkpoint IS NOT NULL AND fraction < 0.6";
+    if (kill9) {
+        /* A real crash: a forked daemon process killed with SIGKILL; no
+         * connection or thread of ours crosses the fork. */
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            hc_error e;
+            hc_store *cdb = hc_store_open(d.db, &e);
+            hc_pool_config cfg = tj_config(d.db, 2, false);
+            cfg.checkpoint_every_s = 0.05;
+            hc_pool *cpool = hc_pool_new(&cfg, &e);
+            int64_t cid;
+            if (!cdb || !cpool || hc_pool_submit(cpool, cdb, &u, spec, &cid, &e))
+                _exit(1);
+            for (;;)
+                pause();
+        }
+        int64_t got = 0;
+        while (hc__now_monotonic() - t0 < 120) {
+            if (tsc_sql_int(d.db, "SELECT count(*) FROM sqlite_master WHERE"
+                                  " name = 'job_replicas'") == 1 &&
+                (got = tsc_sql_int(d.db, cond)) >= 1)
+                break;
+            tj_sleep_ms(2);
+        }
+        kill(pid, SIGKILL);
+        int status;
+        waitpid(pid, &status, 0);
+        assert_true(WIFSIGNALED(status));
+        assert_true(got >= 1);
+        db = hc_store_open(d.db, &err);
+    } else {
+        db = hc_store_open(d.db, &err);
+        hc_pool_config cfg = tj_config(d.db, 2, false);
+        cfg.checkpoint_every_s = 0.05;
+        pool = hc_pool_new(&cfg, &err);
+        assert_non_null(pool);
+        assert_int_equal(hc_pool_submit(pool, db, &u, spec, &id, &err), HC_OK);
+        while (hc__now_monotonic() - t0 < 60) {
+            assert_true(hc_pool_wait(pool, id, live.version, 1000, &live));
+            if (tsc_sql_int(d.db, cond) >= 1)
+                break;
+        }
+        hc_pool_stop(pool);
+        hc_pool_free(pool);
     }
-    hc_pool_stop(pool);
-    hc_pool_free(pool);
     hc_job job;
     assert_int_equal(hc_store_job_get(db, id, false, &job, &err), HC_OK);
     assert_int_equal(job.state, HC_JOB_RUNNING);
     hc_job_clear(&job);
     int64_t ckpts = tsc_sql_int(d.db, "SELECT count(*) FROM job_replicas"
                                       " WHERE checkpoint IS NOT NULL");
-    printf("# stopped at %.0f %% with %lld replica checkpoint(s)\n",
-           100 * live.progress.fraction, (long long)ckpts);
+    printf("# %s with %lld replica checkpoint(s), replicas %s\n",
+           kill9 ? "killed (SIGKILL)" : "stopped", (long long)ckpts,
+           tsc_sql_text(d.db, "SELECT group_concat(state, ' ') FROM"
+                              " job_replicas"));
     assert_true(ckpts >= 1);
     pool = pool_of(d.db, 2, false);
     assert_int_equal(tj_wait_final(db, id, 300), HC_JOB_SUCCEEDED);
@@ -462,6 +499,19 @@ static void test_stop_and_resume_bit_identical(void **state)
     free(spec);
     tsc_dir_free(&ref);
     tsc_dir_free(&d);
+}
+
+static void test_stop_and_resume_bit_identical(void **state)
+{
+    (void)state;
+    stop_or_kill_and_resume(false);
+}
+
+/* The same after a real crash (kill -9 of the daemon process). */
+static void test_kill_9_and_resume_bit_identical(void **state)
+{
+    (void)state;
+    stop_or_kill_and_resume(true);
 }
 
 /* Issue 14: an ensemble of steel N = 38, D_w = 19, 100000 us with 8
@@ -603,6 +653,7 @@ int main(void)
         cmocka_unit_test(test_cancel_running_ensemble),
         cmocka_unit_test(test_fair_share_between_users),
         cmocka_unit_test(test_stop_and_resume_bit_identical),
+        cmocka_unit_test(test_kill_9_and_resume_bit_identical),
         cmocka_unit_test(test_ensemble_stderr_matches_independent_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -618,6 +618,33 @@ out:
     return rc;
 }
 
+/* The replicas' rows were just made (the job's first task): if the job
+ * was queued as a single task (a submission path that did not know it is
+ * an ensemble), queue the other replicas now, so that no replica row is
+ * left queued with no task to run it (the job would never finish).  A
+ * task queued twice is harmless: the second finds its replica no longer
+ * queued and only checks the job's end. */
+static void ensure_tasks(hc_pool *pool, int64_t id, int64_t owner, int k)
+{
+    pthread_mutex_lock(&pool->mu);
+    hc__live *e = hc__live_find(pool, id);
+    if (e && e->replicas < k) {
+        hc_job_progress *reps = calloc((size_t)k, sizeof *reps);
+        if (reps) {
+            free(e->reps);
+            e->reps = reps;
+            e->replicas = k;
+        }
+        for (int r = 1; r < k; r++)
+            if (hc__sched_push(&pool->sched, owner, hc__task(id, r)) != HC_OK)
+                fprintf(stderr, "hertzchaind: job %lld: out of memory queueing "
+                        "replica %d (it runs at the next start)\n",
+                        (long long)id, r);
+        pthread_cond_broadcast(&pool->work_cv);
+    }
+    pthread_mutex_unlock(&pool->mu);
+}
+
 /* The worker's CPU time on this attempt, for the owner's account: once,
  * before an ensemble's job can be finished (so its cpu_seconds are whole
  * when it is final). */
@@ -831,6 +858,8 @@ void hc__run_task(hc__worker *w, int64_t task)
             goto out;
         }
         hc_error_clear(&err);
+        if (created)
+            ensure_tasks(pool, id, c.owner_id, spec->ensemble.replicas);
         if (hc_store_replica_start(c.db, id, c.replica, &err) != HC_OK) {
             hc__ensemble_maybe_finish(pool, c.db, id);
             goto out;

@@ -736,7 +736,12 @@ void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out)
     *out = pool->counters;
     out->workers = pool->nworkers;
     out->running = pool->running;
-    out->queued = pool->sched.total;
+    /* Jobs, not tasks: an ensemble queued is one job however many of its
+     * replicas wait. */
+    int64_t queued = 0;
+    for (size_t i = 0; i < pool->nlive; i++)
+        queued += pool->live[i].state == HC_JOB_QUEUED;
+    out->queued = queued;
     out->stopping = pool->stopping;
     out->paused = pool->paused;
     double sps = 0;

@@ -1,4 +1,4 @@
-/* hertzchain — the replicas of ensemble jobs in the store (migration 5).
+/* hertzchain — the replicas of ensemble jobs in the store (migration 6).
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *

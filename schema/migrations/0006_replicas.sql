@@ -1,4 +1,4 @@
--- hertzchain daemon schema, migration 5: the replicas of ensemble jobs.
+-- hertzchain daemon schema, migration 6: the replicas of ensemble jobs.
 --
 -- A job whose spec has "ensemble": {"replicas": K > 1} runs K nudged
 -- replicas of its spec (hc_spec_replica), in parallel on the workers.  One

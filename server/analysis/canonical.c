@@ -97,6 +97,11 @@ int hc_canonical_text(const hc_spec *spec, hc_canonical *out, char **text_out,
     int rc = hc_spec_check(spec, err);
     if (rc != HC_OK)
         return rc;
+    /* An ensemble job (issue 14) runs and stores its replicas itself; it
+     * is never derived (derive.c copies a single run's rows, curves and
+     * results). */
+    if (spec->ensemble.replicas > 1)
+        return undefined(out, "an ensemble job runs its replicas itself");
     if (spec->n_kicks < 1 || !(fabs(spec->kicks[0].velocity_mm_us) > 0))
         return undefined(out, "the first kick is zero: no velocity scale");
     hc_record_plan plan;

@@ -23,6 +23,7 @@
 #include "json/spec_json.h"
 #include "jobs/jobs_internal.h"
 #include "jobs/slurm.h"
+#include "store/replicas.h"
 
 /* Defaults of jobs.h; workers = online CPUs. */
 void hc_pool_config_init(hc_pool_config *cfg)
@@ -66,8 +67,9 @@ void hc__live_touch(hc_pool *pool, hc__live *e)
     pthread_cond_broadcast(&pool->change_cv);
 }
 
-/* Under mu: add a queued entry for id (kept ascending). */
-static int live_add(hc_pool *pool, int64_t id)
+/* Under mu: add a queued entry for id (kept ascending) with room for the
+ * progress of its k replicas. */
+static int live_add(hc_pool *pool, int64_t id, int k)
 {
     if (hc__live_find(pool, id))
         return HC_OK;
@@ -79,6 +81,9 @@ static int live_add(hc_pool *pool, int64_t id)
         pool->live = grown;
         pool->cap_live = ncap;
     }
+    hc_job_progress *reps = NULL;
+    if (k > 1 && !(reps = calloc((size_t)k, sizeof *reps)))
+        return HC_ENOMEM;
     size_t pos = pool->nlive;
     while (pos > 0 && pool->live[pos - 1].id > id)
         pos--;
@@ -87,9 +92,41 @@ static int live_add(hc_pool *pool, int64_t id)
     memset(&pool->live[pos], 0, sizeof pool->live[pos]);
     pool->live[pos].id = id;
     pool->live[pos].state = HC_JOB_QUEUED;
+    pool->live[pos].replicas = k > 1 ? k : 1;
+    pool->live[pos].reps = reps;
     pool->nlive++;
     hc__live_touch(pool, &pool->live[pos]);
     return HC_OK;
+}
+
+void hc__live_sum(hc__live *e)
+{
+    if (!e->reps)
+        return;
+    /* Replicas that have not reported yet count with the largest known
+     * total (they share dt and t_end; a nudge moves dt by ~1e-9 at most). */
+    int64_t total_one = 0;
+    for (int r = 0; r < e->replicas; r++)
+        if (e->reps[r].steps_total > total_one)
+            total_one = e->reps[r].steps_total;
+    hc_job_progress p;
+    memset(&p, 0, sizeof p);
+    p.t_us = INFINITY;
+    for (int r = 0; r < e->replicas; r++) {
+        const hc_job_progress *q = &e->reps[r];
+        p.steps += q->steps;
+        p.steps_total += q->steps_total > 0 ? q->steps_total : total_one;
+        p.steps_per_s += q->steps_per_s;
+        if (q->t_us < p.t_us)
+            p.t_us = q->t_us;
+        if (q->energy_rel_error > p.energy_rel_error)
+            p.energy_rel_error = q->energy_rel_error;
+    }
+    p.fraction = p.steps_total > 0 ? (double)p.steps / (double)p.steps_total
+                                   : 0;
+    p.eta_s = p.steps_per_s > 0
+                  ? (double)(p.steps_total - p.steps) / p.steps_per_s : 0;
+    e->progress = p;
 }
 
 void hc__live_remove(hc_pool *pool, int64_t id)
@@ -98,6 +135,7 @@ void hc__live_remove(hc_pool *pool, int64_t id)
     if (!e)
         return;
     size_t pos = (size_t)(e - pool->live);
+    free(e->reps);
     memmove(&pool->live[pos], &pool->live[pos + 1],
             (pool->nlive - pos - 1) * sizeof *pool->live);
     pool->nlive--;
@@ -105,17 +143,39 @@ void hc__live_remove(hc_pool *pool, int64_t id)
     pthread_cond_broadcast(&pool->change_cv);
 }
 
-/* Under mu: queue id for owner in memory (entry + fair queue). */
-static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id)
+/* Under mu: queue job id for owner in memory: its entry (for k replicas)
+ * and the tasks of the replicas listed in reps[0 … n-1] (NULL: replica 0
+ * alone, n ignored). */
+static int enqueue_locked(hc_pool *pool, int64_t owner, int64_t id, int k,
+                          const int *reps, size_t n)
 {
-    int rc = live_add(pool, id);
-    if (rc == HC_OK)
-        rc = hc__sched_push(&pool->sched, owner, id);
-    if (rc != HC_OK)
+    int rc = live_add(pool, id, k);
+    size_t pushed = 0;
+    if (!reps)
+        n = 1;
+    for (size_t i = 0; i < n && rc == HC_OK; i++, pushed++)
+        rc = hc__sched_push(&pool->sched, owner,
+                            hc__task(id, reps ? reps[i] : 0));
+    if (rc != HC_OK) {
+        hc__sched_remove_range(&pool->sched, hc__task(id, 0),
+                               hc__task(id, HC__TASK_SLOTS - 1));
         hc__live_remove(pool, id);
-    else
-        pthread_cond_signal(&pool->work_cv);
+    } else {
+        pthread_cond_broadcast(&pool->work_cv);
+    }
     return rc;
+}
+
+/* Replicas K of a stored canonical spec ("ensemble" is written only when
+ * K > 1); 1 when it cannot be read (then the runner fails the job on its
+ * spec). */
+static int spec_replicas(const char *spec_json)
+{
+    json_t *root = spec_json ? json_loads(spec_json, 0, NULL) : NULL;
+    json_t *k = json_object_get(json_object_get(root, "ensemble"), "replicas");
+    int v = json_is_integer(k) ? (int)json_integer_value(k) : 1;
+    json_decref(root);
+    return v >= 1 && v <= HC_ENSEMBLE_MAX_REPLICAS ? v : 1;
 }
 
 /* ------------------------------------------------------------------ */
@@ -149,12 +209,14 @@ static void *worker_main(void *arg)
                 ETIMEDOUT)
                 hc__sched_unpark(&pool->sched);
         }
-        int64_t id = 0, owner = 0;
-        bool got = !pool->stopping && hc__sched_pop(&pool->sched, &id, &owner);
+        int64_t task = 0, owner = 0;
+        bool got = !pool->stopping &&
+                   hc__sched_pop(&pool->sched, &task, &owner);
         if (got) {
-            hc__live *e = hc__live_find(pool, id);
+            hc__live *e = hc__live_find(pool, hc__task_job(task));
             if (e) {
                 e->state = HC_JOB_RUNNING;
+                e->running++;
                 hc__live_touch(pool, e);
             }
             pool->running++;
@@ -163,32 +225,41 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        int64_t source = 0;
-        hc__pick pick = hc__derive_decide(w, id, &source);
+        /* A single job (a task of replica 0 whose job has a canonical
+         * key; ensembles get none) may be derived from a run of its
+         * system, or wait for one being run (derive.c). */
+        int64_t id = hc__task_job(task), source = 0;
+        hc__pick pick = hc__task_replica(task) == 0
+                            ? hc__derive_decide(w, id, &source)
+                            : HC__PICK_RUN;
         if (pick == HC__PICK_DEFER) {
             pthread_mutex_lock(&pool->mu);
             hc__live *e = hc__live_find(pool, id);
             if (e) {
+                if (e->running > 0)
+                    e->running--;
                 e->state = HC_JOB_QUEUED;
                 hc__live_touch(pool, e);
             }
             pool->running--;
             pool->counters.jobs_started--;
-            bool parked = hc__sched_park(&pool->sched, owner, id) == HC_OK;
+            bool parked = hc__sched_park(&pool->sched, owner, task) == HC_OK;
             pthread_mutex_unlock(&pool->mu);
             if (parked)
                 continue;
             pick = HC__PICK_RUN;   /* no memory to park it: just run it */
             pthread_mutex_lock(&pool->mu);
             e = hc__live_find(pool, id);
-            if (e)
+            if (e) {
                 e->state = HC_JOB_RUNNING;
+                e->running++;
+            }
             pool->running++;
             pool->counters.jobs_started++;
             pthread_mutex_unlock(&pool->mu);
         }
         if (pick != HC__PICK_DERIVE || !hc__derive_job(w, id, source))
-            hc__run_job(w, id);
+            hc__run_task(w, task);
         pthread_mutex_lock(&pool->mu);
         pool->running--;
         /* A finished run may be the source parked jobs wait for. */
@@ -203,6 +274,51 @@ static void *worker_main(void *arg)
 
 /* ------------------------------------------------------------------ */
 /* Life cycle                                                            */
+
+/* Queue a queued job found at start-up: a single job as its replica 0;
+ * an ensemble with the replicas that are not final (each resumes from its
+ * own checkpoint; running ones were left by a crash or a stop and go back
+ * to queued), all K when it never started, or only replica 0 when every
+ * replica is final (a crash between the last replica's end and the job's:
+ * the runner finds replica 0 final and finishes the job). */
+static int recover_one(hc_pool *pool, hc_store *db, int64_t id, int64_t owner,
+                       hc_error *err)
+{
+    hc_job job;
+    int rc = hc_store_job_get(db, id, true, &job, err);
+    if (rc != HC_OK)
+        return rc == HC_STORE_ENOTFOUND ? HC_OK : rc;
+    int k = spec_replicas(job.spec_json);
+    hc_job_clear(&job);
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    size_t nreps = 0;
+    if (k > 1) {
+        if ((rc = hc_store_replicas_requeue(db, id, err)) != HC_OK)
+            return rc;
+        hc_replica_row *rows = NULL;
+        size_t nrows = 0;
+        if ((rc = hc_store_replicas_get(db, id, false, &rows, &nrows, err))
+            != HC_OK)
+            return rc;
+        for (size_t r = 0; r < nrows; r++)
+            if (!hc_job_state_final(rows[r].state) &&
+                rows[r].replica < HC_ENSEMBLE_MAX_REPLICAS)
+                reps[nreps++] = rows[r].replica;
+        if (nrows == 0)
+            for (int r = 0; r < k; r++)
+                reps[nreps++] = r;
+        if (nreps == 0)
+            reps[nreps++] = 0;
+        hc_replica_rows_free(rows, nrows);
+    } else {
+        reps[nreps++] = 0;
+    }
+    pthread_mutex_lock(&pool->mu);
+    if (enqueue_locked(pool, owner, id, k, reps, nreps) != HC_OK)
+        rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    pthread_mutex_unlock(&pool->mu);
+    return rc;
+}
 
 /* Start-up recovery: jobs a crash (or a stop) left 'running' go back to
  * the queue; they resume from their checkpoint when picked.  Then every
@@ -227,11 +343,8 @@ static int recover(hc_pool *pool, hc_store *db, hc_error *err)
     rc = hc_store_job_ids_in_state(db, HC_JOB_QUEUED, &ids, &owners, &n, err);
     if (rc != HC_OK)
         return rc;
-    pthread_mutex_lock(&pool->mu);
     for (size_t i = 0; i < n && rc == HC_OK; i++)
-        if (enqueue_locked(pool, owners[i], ids[i]) != HC_OK)
-            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    pthread_mutex_unlock(&pool->mu);
+        rc = recover_one(pool, db, ids[i], owners[i], err);
     free(ids);
     free(owners);
     return rc;
@@ -446,6 +559,24 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     if (rc != HC_OK)
         return rc;
     double size = cost.record.grain_steps;
+    int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
+    /* The Slurm executor runs one trajectory per Slurm job (hertzchaind
+     * run); an ensemble's replicas, their checkpoints and the aggregate are
+     * the local workers'. */
+    if (k > 1 && pool->cfg.executor == HC_EXECUTOR_SLURM)
+        return hc_error_set(err, HC_EINVAL, "/ensemble",
+                            "/ensemble: this daemon runs jobs on Slurm "
+                            "(--executor slurm), which runs single "
+                            "trajectories; ensembles run on the local "
+                            "executor (submit the %d replicas as single jobs, "
+                            "or use a daemon with --executor local)", k);
+    if (size > pool->cfg.max_job_size && k > 1)
+        return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
+                            "the job has %.3g grain-steps (n = %d grains x "
+                            "%.3g steps x %d replicas), over the limit of "
+                            "%.3g per job",
+                            size, spec->n, size / spec->n / k, k,
+                            pool->cfg.max_job_size);
     if (size > pool->cfg.max_job_size)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
                             "the job has %.3g grain-steps (n = %d grains x "
@@ -533,8 +664,11 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         hc_store_job_cancel_queued(db, id, &e2);
         goto out;
     }
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    for (int r = 0; r < k; r++)
+        reps[r] = r;
     pthread_mutex_lock(&pool->mu);
-    rc = enqueue_locked(pool, user->id, id);
+    rc = enqueue_locked(pool, user->id, id, k, reps, (size_t)k);
     /* Its canonical key, so that the pick needs no database read for a
      * job without one (derive.c). */
     hc__live *le = rc == HC_OK ? hc__live_find(pool, id) : NULL;
@@ -568,8 +702,37 @@ out:
 int hc_pool_cancel(hc_pool *pool, hc_store *db, int64_t job_id, hc_error *err)
 {
     pthread_mutex_lock(&pool->mu);
-    bool was_queued = hc__sched_remove(&pool->sched, job_id);
     hc__live *e = hc__live_find(pool, job_id);
+    if (e && e->replicas > 1) {
+        pthread_mutex_unlock(&pool->mu);
+        hc_job job;
+        int rc = hc_store_job_get(db, job_id, false, &job, err);
+        if (rc != HC_OK)
+            return rc;
+        hc_job_state st = job.state;
+        hc_job_clear(&job);
+        /* An ensemble none of whose replicas started is cancelled as a
+         * queued job; otherwise its queued replicas are cancelled, the
+         * running ones stop at their next progress call, and the last to
+         * end (or this call, when none runs) finishes the job. */
+        hc__ensemble_stop_rest(pool, db, job_id);
+        if (st == HC_JOB_QUEUED) {
+            rc = hc_store_job_cancel_queued(db, job_id, err);
+            if (rc == HC_OK) {
+                pthread_mutex_lock(&pool->mu);
+                hc__live_remove(pool, job_id);
+                pool->counters.jobs_cancelled++;
+                pthread_mutex_unlock(&pool->mu);
+                return HC_OK;
+            }
+            if (rc != HC_STORE_ECONFLICT)
+                return rc;
+            /* A replica started meanwhile: it stops (flagged above). */
+        }
+        hc__ensemble_maybe_finish(pool, db, job_id);
+        return HC_OK;
+    }
+    bool was_queued = hc__sched_remove(&pool->sched, hc__task(job_id, 0));
     if (was_queued) {
         hc__live_remove(pool, job_id);
         pool->counters.jobs_cancelled++;
@@ -606,10 +769,16 @@ int hc_pool_user_revoke(hc_pool *pool, hc_store *db, const char *name,
      * ones stop at their next progress call, keeping their rows, as a
      * cancel by their owner would. */
     pthread_mutex_lock(&pool->mu);
-    int64_t id;
-    while (hc__sched_take_owner(&pool->sched, u.id, &id)) {
-        hc__live_remove(pool, id);
-        pool->counters.jobs_cancelled++;
+    int64_t task;
+    while (hc__sched_take_owner(&pool->sched, u.id, &task)) {
+        /* A task is one replica (jobs_internal.h): a job that has not
+         * started leaves memory once; the queued replicas of a running
+         * ensemble only leave the queue (hc_pool_cancel below ends it). */
+        hc__live *e = hc__live_find(pool, hc__task_job(task));
+        if (e && e->state == HC_JOB_QUEUED) {
+            hc__live_remove(pool, hc__task_job(task));
+            pool->counters.jobs_cancelled++;
+        }
     }
     pthread_mutex_unlock(&pool->mu);
     hc_job_filter f = {.owner_id = u.id, .state = HC_JOB_RUNNING,
@@ -692,7 +861,12 @@ void hc_pool_stats_get(hc_pool *pool, hc_pool_stats *out)
     *out = pool->counters;
     out->workers = pool->nworkers;
     out->running = pool->running;
-    out->queued = pool->sched.total + (int64_t)pool->sched.nparked;
+    /* Jobs, not tasks: an ensemble queued is one job however many of its
+     * replicas wait. */
+    int64_t queued = 0;
+    for (size_t i = 0; i < pool->nlive; i++)
+        queued += pool->live[i].state == HC_JOB_QUEUED;
+    out->queued = queued;
     out->stopping = pool->stopping;
     out->paused = pool->paused;
     out->executor = pool->cfg.executor;

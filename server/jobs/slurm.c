@@ -710,9 +710,13 @@ static void take_jobs(hc__slurm *s)
         return;
     size_t n = 0;
     pthread_mutex_lock(&pool->mu);
-    int64_t id, owner;
+    int64_t task, owner;
     while (n < room && !pool->stopping && !pool->paused &&
-           hc__sched_pop(&pool->sched, &id, &owner)) {
+           hc__sched_pop(&pool->sched, &task, &owner)) {
+        /* The queue holds tasks (jobs_internal.h); the Slurm executor runs
+         * single jobs only (an ensemble is refused at submission), so a
+         * task is its job's replica 0. */
+        int64_t id = hc__task_job(task);
         hc__live *e = hc__live_find(pool, id);
         if (e) {
             e->state = HC_JOB_RUNNING;
@@ -929,7 +933,7 @@ static void resubmit(hc__slurm *s, size_t i)
         le->state = HC_JOB_QUEUED;
         hc__live_touch(pool, le);
     }
-    if (hc__sched_push(&pool->sched, job.owner_id, id) != HC_OK)
+    if (hc__sched_push(&pool->sched, job.owner_id, hc__task(id, 0)) != HC_OK)
         hc__live_remove(pool, id);
     pool->counters.slurm_in_flight = (int64_t)s->n;
     pthread_mutex_unlock(&pool->mu);

@@ -10,7 +10,8 @@ hc_migration_files = files(
   '../../schema/migrations/0003_chunk_format.sql',
   '../../schema/migrations/0004_storage.sql',
   '../../schema/migrations/0005_executor.sql',
-  '../../schema/migrations/0006_derived.sql',
+  '../../schema/migrations/0006_replicas.sql',
+  '../../schema/migrations/0007_derived.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -20,8 +21,8 @@ hc_migrations_c = custom_target('hc_migrations_c',
 
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'derived.c', 'chunks.c',
-        'chunk_codec.c', 'decimate.c', 'sweeps.c', 'usage.c', 'executor.c'),
-  hc_migrations_c,
+        'chunk_codec.c', 'replicas.c', 'decimate.c', 'sweeps.c', 'usage.c',
+        'executor.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, zstd_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 

@@ -10,6 +10,7 @@ hc_migration_files = files(
   '../../schema/migrations/0003_chunk_format.sql',
   '../../schema/migrations/0004_storage.sql',
   '../../schema/migrations/0005_executor.sql',
+  '../../schema/migrations/0006_replicas.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -19,6 +20,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
 
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'chunk_codec.c',
+        'replicas.c',
         'decimate.c', 'sweeps.c', 'usage.c', 'executor.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, zstd_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])

@@ -26,261 +26,8 @@
 #include "http/http_server.h"
 #include "jobs/jobs.h"
 #include "serve_example.h"
+#include "serve_options.h"
 #include "store/store.h"
-
-typedef struct serve_args {
-    const char *listen;
-    const char *db;
-    const char *web;
-    int workers;                 /* 0: the pool's default (online CPUs) */
-    int64_t max_queued;          /* 0: default */
-    double max_job_size;         /* 0: default */
-    double checkpoint_every_s;   /* 0: default */
-    double max_job_storage_mb;   /* 0: default */
-    double storage_quota_gb;     /* 0: default */
-    double min_free_disk_mb;     /* 0: default */
-    bool example;                /* --example: the README's main job */
-    bool init;                   /* --init: make a new database */
-    bool metrics_public;         /* --metrics-public */
-    const char *tls_cert;        /* --tls-cert FILE (PEM) */
-    const char *tls_key;         /* --tls-key FILE (PEM) */
-    unsigned max_connections;    /* 0: HC_HTTP_MAX_CONNECTIONS */
-    unsigned max_per_address;    /* 0: HC_HTTP_MAX_PER_ADDRESS */
-    double header_timeout_s;     /* 0: HC_HTTP_HEADER_TIMEOUT_S */
-    double body_timeout_s;       /* 0: HC_HTTP_BODY_TIMEOUT_S */
-} serve_args;
-
-static void serve_usage(FILE *out)
-{
-    fprintf(out,
-            "usage: hertzchaind serve [--listen HOST:PORT] [--db PATH] "
-            "[--workers N] [--web DIR] [--example]\n"
-            "                         [--max-queued N] [--max-job-size "
-            "GRAIN_STEPS] [--checkpoint-every S]\n"
-            "                         [--max-job-storage-mb MB] "
-            "[--storage-quota-gb GB] [--min-free-disk-mb MB]\n"
-            "                         [--max-connections N] "
-            "[--max-connections-per-address N]\n"
-            "                         [--header-timeout S] [--body-timeout "
-            "S]\n"
-            "                         [--tls-cert FILE --tls-key FILE] "
-            "[--metrics-public] [--init]\n"
-            "\n"
-            "  --listen HOST:PORT   numeric address to listen on (default "
-            "127.0.0.1:8080;\n"
-            "                       port 0 picks a free one); the URL is "
-            "printed as\n"
-            "                       \"listening on http://HOST:PORT\"\n"
-            "  --db PATH            the SQLite database (default "
-            "$XDG_DATA_HOME/hertzchain/hertzchain.db,\n"
-            "                       else "
-            "~/.local/share/hertzchain/hertzchain.db)\n"
-            "  --workers N          simulation threads (default: one per "
-            "core)\n"
-            "  --web DIR            static files served at / (default: the "
-            "source or installed web/)\n"
-            "  --max-queued N       queued jobs per user (default 1000; "
-            "more answer 429)\n"
-            "  --max-job-size X     grains x steps per job (default 1e11; "
-            "more answer 413)\n"
-            "  --checkpoint-every S wall seconds between checkpoints of a "
-            "running job (default 5)\n"
-            "  --max-job-storage-mb MB  predicted storage per job (default "
-            "512; more answer 413)\n"
-            "  --storage-quota-gb GB    storage per user unless set with "
-            "`user quota` (default 10)\n"
-            "  --min-free-disk-mb MB    free disk kept beside the database "
-            "(default 1024)\n"
-            "                       (MB = 2^20 bytes, GB = 2^30)\n"
-            "  --max-connections N  open connections at once (default 2048, "
-            "capped by the\n"
-            "                       descriptor limit); more get 503 at once\n"
-            "  --max-connections-per-address N\n"
-            "                       of them from one client address "
-            "(default 128); more\n"
-            "                       are closed at once\n"
-            "  --header-timeout S   a request's headers must be complete S "
-            "seconds after\n"
-            "                       the connection opened or its previous "
-            "reply (default 10)\n"
-            "  --body-timeout S     and its body S seconds after the headers "
-            "(default 60)\n"
-            "  --init               make a new database at --db (missing or "
-            "0 bytes; never\n"
-            "                       over an existing one); without it a "
-            "missing --db is an\n"
-            "                       error, while the default path is created "
-            "on first use\n"
-            "  --tls-cert FILE      serve HTTPS with this PEM certificate "
-            "(chain) ...\n"
-            "  --tls-key FILE       ... and its PEM private key (both or "
-            "neither)\n"
-            "  --metrics-public     serve /metrics without a token (default: "
-            "an admin's token)\n"
-            "  --example            on a database without jobs, run the "
-            "paper's steel-grain/\n"
-            "                       rubber-wall chain and print where to "
-            "see it\n"
-            "\n"
-            "On a new database an admin user is created; its token is "
-            "printed once and\n"
-            "written, mode 0600, to $XDG_CONFIG_HOME/hertzchain/tokens/"
-            "HOST_PORT (else under\n"
-            "~/.config) and to .../hertzchain/token when that does not exist "
-            "yet; an existing\n"
-            "token file is never overwritten.  A 0-byte or non-SQLite file "
-            "is refused, and a\n"
-            "database failing PRAGMA quick_check (bounded to 5 s) too "
-            "(hertzchaind check\n"
-            "--db PATH runs the full integrity_check).  Files are created "
-            "0600, folders 0700.\n"
-            "SIGTERM or SIGINT: stop accepting, checkpoint running jobs, "
-            "exit 0; the next\n"
-            "start resumes them.\n");
-}
-
-/* The value of option name at argv[*i] ("--name VALUE" or "--name=VALUE");
- * NULL when argv[*i] is not that option.  *missing is set when the option
- * is there but its value is not. */
-static const char *option_value(int argc, char **argv, int *i,
-                                const char *name, bool *missing)
-{
-    size_t n = strlen(name);
-    const char *a = argv[*i];
-    if (strncmp(a, name, n) != 0)
-        return NULL;
-    if (a[n] == '=')
-        return a + n + 1;
-    if (a[n] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *missing = true;
-        return NULL;
-    }
-    return argv[++*i];
-}
-
-/* Parse a positive number of a flag; false with a message. */
-static bool parse_positive(const char *flag, const char *v, double max,
-                           double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    double x = strtod(v, &end);
-    if (v[0] == '\0' || *end != '\0' || errno == ERANGE || !(x > 0) ||
-        x > max) {
-        fprintf(stderr, "hertzchaind serve: %s: '%s' is not a number in "
-                        "(0, %g]\n",
-                flag, v, max);
-        return false;
-    }
-    *out = x;
-    return true;
-}
-
-/* Parse the arguments of serve; returns -1 to go on, else an exit code. */
-static int parse_args(int argc, char **argv, serve_args *a)
-{
-    for (int i = 1; i < argc; i++) {
-        bool missing = false;
-        const char *v;
-        double x;
-        if (strcmp(argv[i], "--example") == 0) {
-            a->example = true;
-        } else if (strcmp(argv[i], "--init") == 0) {
-            a->init = true;
-        } else if (strcmp(argv[i], "--metrics-public") == 0) {
-            a->metrics_public = true;
-        } else if ((v = option_value(argc, argv, &i, "--tls-cert",
-                                     &missing))) {
-            a->tls_cert = v;
-        } else if ((v = option_value(argc, argv, &i, "--tls-key",
-                                     &missing))) {
-            a->tls_key = v;
-        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            serve_usage(stdout);
-            return HC_EXIT_OK;
-        } else if ((v = option_value(argc, argv, &i, "--listen", &missing))) {
-            a->listen = v;
-        } else if ((v = option_value(argc, argv, &i, "--db", &missing))) {
-            a->db = v;
-        } else if ((v = option_value(argc, argv, &i, "--web", &missing))) {
-            a->web = v;
-        } else if ((v = option_value(argc, argv, &i, "--workers",
-                                     &missing))) {
-            if (!parse_positive("--workers", v, 1024, &x))
-                return HC_EXIT_USAGE;
-            if (x != (int)x) {
-                fprintf(stderr, "hertzchaind serve: --workers: '%s' is not "
-                                "a whole number\n",
-                        v);
-                return HC_EXIT_USAGE;
-            }
-            a->workers = (int)x;
-        } else if ((v = option_value(argc, argv, &i, "--max-queued",
-                                     &missing))) {
-            if (!parse_positive("--max-queued", v, 1e9, &x))
-                return HC_EXIT_USAGE;
-            a->max_queued = (int64_t)x;
-        } else if ((v = option_value(argc, argv, &i, "--max-job-size",
-                                     &missing))) {
-            if (!parse_positive("--max-job-size", v, 1e18, &x))
-                return HC_EXIT_USAGE;
-            a->max_job_size = x;
-        } else if ((v = option_value(argc, argv, &i, "--max-job-storage-mb",
-                                     &missing))) {
-            if (!parse_positive("--max-job-storage-mb", v, 1e12, &x))
-                return HC_EXIT_USAGE;
-            a->max_job_storage_mb = x;
-        } else if ((v = option_value(argc, argv, &i, "--storage-quota-gb",
-                                     &missing))) {
-            if (!parse_positive("--storage-quota-gb", v, 1e9, &x))
-                return HC_EXIT_USAGE;
-            a->storage_quota_gb = x;
-        } else if ((v = option_value(argc, argv, &i, "--min-free-disk-mb",
-                                     &missing))) {
-            if (!parse_positive("--min-free-disk-mb", v, 1e12, &x))
-                return HC_EXIT_USAGE;
-            a->min_free_disk_mb = x;
-        } else if ((v = option_value(argc, argv, &i, "--checkpoint-every",
-                                     &missing))) {
-            if (!parse_positive("--checkpoint-every", v, 3600, &x))
-                return HC_EXIT_USAGE;
-            a->checkpoint_every_s = x;
-        } else if ((v = option_value(argc, argv, &i, "--max-connections",
-                                     &missing))) {
-            if (!parse_positive("--max-connections", v, 1e6, &x))
-                return HC_EXIT_USAGE;
-            a->max_connections = (unsigned)x;
-        } else if ((v = option_value(argc, argv, &i,
-                                     "--max-connections-per-address",
-                                     &missing))) {
-            if (!parse_positive("--max-connections-per-address", v, 1e6, &x))
-                return HC_EXIT_USAGE;
-            a->max_per_address = (unsigned)x;
-        } else if ((v = option_value(argc, argv, &i, "--header-timeout",
-                                     &missing))) {
-            if (!parse_positive("--header-timeout", v, 3600, &x))
-                return HC_EXIT_USAGE;
-            a->header_timeout_s = x;
-        } else if ((v = option_value(argc, argv, &i, "--body-timeout",
-                                     &missing))) {
-            if (!parse_positive("--body-timeout", v, 3600, &x))
-                return HC_EXIT_USAGE;
-            a->body_timeout_s = x;
-        } else if (missing) {
-            fprintf(stderr, "hertzchaind serve: %s needs a value\n",
-                    argv[i]);
-            return HC_EXIT_USAGE;
-        } else {
-            fprintf(stderr, "hertzchaind serve: unknown argument '%s' (see "
-                            "hertzchaind serve --help)\n",
-                    argv[i]);
-            return HC_EXIT_USAGE;
-        }
-    }
-    return -1;
-}
 
 /* Raise the soft descriptor limit to the hard one (each connection is a
  * descriptor) and return the connection cap that fits in it: the asked
@@ -469,14 +216,10 @@ static void remove_new_database(const char *db_path)
     }
 }
 
-int hc_cmd_serve(int argc, char **argv)
+/* Serve with the parsed options until SIGTERM or SIGINT; the exit code. */
+static int serve(const hc__serve_args *a)
 {
-    serve_args a = {.listen = "127.0.0.1:8080"};
-    int rc = parse_args(argc, argv, &a);
-    if (rc >= 0)
-        return rc;
-
-    if (!a.tls_cert != !a.tls_key) {
+    if (!a->tls_cert != !a->tls_key) {
         fprintf(stderr, "hertzchaind serve: --tls-cert and --tls-key go "
                         "together\n");
         return HC_EXIT_USAGE;
@@ -485,8 +228,8 @@ int hc_cmd_serve(int argc, char **argv)
      * and -shm, token files) is for this account only. */
     umask(077);
     char db_path[4096];
-    if (a.db) {
-        snprintf(db_path, sizeof db_path, "%s", a.db);
+    if (a->db) {
+        snprintf(db_path, sizeof db_path, "%s", a->db);
     } else if (!hc__default_db_path(db_path, sizeof db_path)) {
         return HC_EXIT_USAGE;
     }
@@ -500,8 +243,8 @@ int hc_cmd_serve(int argc, char **argv)
     hc_error err;
     hc_error_clear(&err);
     if (hc_store_check_file(db_path,
-                            a.init ? HC_STORE_FILE_INIT
-                                   : a.db ? HC_STORE_FILE_EXISTING
+                            a->init ? HC_STORE_FILE_INIT
+                                   : a->db ? HC_STORE_FILE_EXISTING
                                           : HC_STORE_FILE_OR_NEW,
                             &is_new, &err) != HC_OK) {
         fprintf(stderr, "hertzchaind serve: %s\n", err.message);
@@ -509,7 +252,7 @@ int hc_cmd_serve(int argc, char **argv)
     }
     if (is_new && !hc__make_parent_dirs(db_path))
         return HC_EXIT_IO;
-    const char *web = a.web;
+    const char *web = a->web;
     if (!web)
         web = is_dir(HC_SOURCE_WEB_DIR) ? HC_SOURCE_WEB_DIR
                                         : HC_INSTALL_WEB_DIR;
@@ -543,20 +286,20 @@ int hc_cmd_serve(int argc, char **argv)
     hc_pool_config pc;
     hc_pool_config_init(&pc);
     pc.db_path = db_path;
-    if (a.workers)
-        pc.workers = a.workers;
-    if (a.max_queued)
-        pc.max_queued_per_user = a.max_queued;
-    if (a.max_job_size > 0)
-        pc.max_job_size = a.max_job_size;
-    if (a.checkpoint_every_s > 0)
-        pc.checkpoint_every_s = a.checkpoint_every_s;
-    if (a.max_job_storage_mb > 0)
-        pc.max_job_storage_bytes = a.max_job_storage_mb * 1048576.0;
-    if (a.storage_quota_gb > 0)
-        pc.storage_quota_bytes = a.storage_quota_gb * 1073741824.0;
-    if (a.min_free_disk_mb > 0)
-        pc.min_free_disk_bytes = a.min_free_disk_mb * 1048576.0;
+    if (a->workers > 0)
+        pc.workers = (int)a->workers;
+    if (a->max_queued > 0)
+        pc.max_queued_per_user = (int64_t)a->max_queued;
+    if (a->max_job_size > 0)
+        pc.max_job_size = a->max_job_size;
+    if (a->checkpoint_every_s > 0)
+        pc.checkpoint_every_s = a->checkpoint_every_s;
+    if (a->max_job_storage_mb > 0)
+        pc.max_job_storage_bytes = a->max_job_storage_mb * 1048576.0;
+    if (a->storage_quota_gb > 0)
+        pc.storage_quota_bytes = a->storage_quota_gb * 1073741824.0;
+    if (a->min_free_disk_mb > 0)
+        pc.min_free_disk_bytes = a->min_free_disk_mb * 1048576.0;
     /* Freed pages returned to the file system: an older database switches
      * to incremental auto-vacuum once, before the workers open it. */
     bool vacuumed = false;
@@ -575,24 +318,25 @@ int hc_cmd_serve(int argc, char **argv)
     }
 
     char *cert_pem = NULL, *key_pem = NULL;
-    if (a.tls_cert && (!(cert_pem = read_pem("--tls-cert", a.tls_cert)) ||
-                       !(key_pem = read_pem("--tls-key", a.tls_key)))) {
+    if (a->tls_cert && (!(cert_pem = read_pem("--tls-cert", a->tls_cert)) ||
+                       !(key_pem = read_pem("--tls-key", a->tls_key)))) {
         exit_code = HC_EXIT_USAGE;
         goto fail_pool;
     }
     hc_http_config hc = {
-        .listen = a.listen,
+        .listen = a->listen,
         .db_path = db_path,
         .web_dir = is_dir(web) ? web : NULL,
         .pool = pool,
         .max_connections = fit_connections(
-            a.max_connections ? a.max_connections : HC_HTTP_MAX_CONNECTIONS),
-        .max_per_address = a.max_per_address,
-        .header_timeout_s = a.header_timeout_s,
-        .body_timeout_s = a.body_timeout_s,
+            a->max_connections > 0 ? (unsigned)a->max_connections
+                                   : HC_HTTP_MAX_CONNECTIONS),
+        .max_per_address = (unsigned)a->max_per_address,
+        .header_timeout_s = a->header_timeout_s,
+        .body_timeout_s = a->body_timeout_s,
         .tls_cert_pem = cert_pem,
         .tls_key_pem = key_pem,
-        .metrics_public = a.metrics_public,
+        .metrics_public = a->metrics_public,
     };
     hc_http_server *srv = hc_http_server_new(&hc, &err);
     if (key_pem)
@@ -620,7 +364,7 @@ int hc_cmd_serve(int argc, char **argv)
     printf("hertzchaind %s: database %s, %d worker%s, web %s\n", HC_VERSION,
            db_path, st.workers, st.workers == 1 ? "" : "s",
            hc.web_dir ? hc.web_dir : "(none)");
-    if (!is_loopback(a.listen) && !a.tls_cert)
+    if (!is_loopback(a->listen) && !a->tls_cert)
         fprintf(stderr,
                 "hertzchaind serve: WARNING: listening on %s beyond loopback "
                 "without TLS: tokens, specs and results cross the network in "
@@ -628,10 +372,10 @@ int hc_cmd_serve(int argc, char **argv)
                 "over accounts with a token they saw. Serve HTTPS "
                 "(--tls-cert/--tls-key) or put a TLS reverse proxy in front "
                 "and listen on 127.0.0.1 (README, \"TLS\").\n",
-                a.listen);
+                a->listen);
     printf("listening on %s\n", hc_http_server_url(srv));
     fflush(stdout);
-    if (a.example)
+    if (a->example)
         hc__serve_example(pool, db, hc_http_server_url(srv));
 
     int sig = 0;
@@ -654,4 +398,17 @@ fail_lock:
     hc_store_lock_free(lock);
 fail:
     return exit_code;
+}
+
+int hc_cmd_serve(int argc, char **argv)
+{
+    hc__serve_args a;
+    int rc = hc__serve_parse(argc, argv, &a);
+    if (rc >= 0) {
+        hc__serve_args_finish(&a);
+        return rc;
+    }
+    rc = serve(&a);
+    hc__serve_args_finish(&a);
+    return rc;
 }

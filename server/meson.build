@@ -13,6 +13,7 @@ hertzchaind_sources = files(
   'main.c',
   'cmd_run.c',
   'cmd_serve.c',
+  'serve_options.c',
   'serve_example.c',
   'cmd_user.c',
   'cmd_prune.c',
@@ -20,7 +21,7 @@ hertzchaind_sources = files(
   'cmd_check.c',
 )
 
-hertzchaind = executable('hertzchaind', hertzchaind_sources,
+hertzchaind = executable('hertzchaind', hertzchaind_sources + hc_roff_src,
   include_directories : [inc, config_inc],
   dependencies : [hc_common_dep, hc_engine_dep, hc_analysis_dep, hc_json_dep, hc_store_dep,
                   hc_jobs_dep, hc_http_dep, hc_sweep_dep, thread_dep],

@@ -13,3 +13,8 @@ hc_embed_files = executable('hc_embed_files', 'embed_files.c', native : true)
 
 hc_common_dep = declare_dependency(link_with : hc_common_lib,
   include_directories : inc)
+
+# Help text as roff for the generated man pages: it writes to a FILE, so
+# it stays out of hc_common (no I/O there) and is compiled into the two
+# binaries that print man pages.
+hc_roff_src = files('roff.c')

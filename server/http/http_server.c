@@ -56,8 +56,9 @@ bool hc__server_stopping(hc_http_server *srv)
     return s;
 }
 
-/* Parse "HOST:PORT" or "[V6HOST]:PORT" (numeric hosts only) into a bound,
- * listening socket; returns the fd or -1 with err naming the address. */
+/* Parse "HOST:PORT" or "[V6HOST]:PORT" (HOST a name or a numeric address)
+ * into a bound, listening socket; returns the fd or -1 with err naming the
+ * address. */
 static int listen_on(const char *listen_addr, char *host_out, size_t host_len,
                      hc_error *err)
 {
@@ -97,29 +98,49 @@ static int listen_on(const char *listen_addr, char *host_out, size_t host_len,
         return -1;
     }
 
+    /* A host name is resolved here (getaddrinfo: /etc/hosts, DNS); the
+     * first of its addresses that binds is the one served, so
+     * "localhost:8080" serves one loopback address, not all of them. */
     struct addrinfo hints = {0}, *ai = NULL;
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_NUMERICHOST | AI_NUMERICSERV | AI_PASSIVE;
+    hints.ai_flags = AI_NUMERICSERV | AI_PASSIVE | AI_ADDRCONFIG;
     int gai = getaddrinfo(host, port, &hints, &ai);
     if (gai != 0) {
+        /* AI_ADDRCONFIG hides ::1 on a host whose only IPv6 address is
+         * the loopback one: ask again without it. */
+        hints.ai_flags &= ~AI_ADDRCONFIG;
+        gai = getaddrinfo(host, port, &hints, &ai);
+    }
+    if (gai != 0) {
         hc_error_set(err, HC_EINVAL, "--listen",
-                     "--listen %s: '%s' is not a numeric IP address (%s)",
-                     listen_addr, host, gai_strerror(gai));
+                     "--listen %s: cannot resolve '%s' (%s)", listen_addr,
+                     host, gai_strerror(gai));
         return -1;
     }
-    int fd = socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC,
-                    ai->ai_protocol);
-    if (fd < 0) {
-        hc_error_set(err, HC_EIO, "--listen", "socket: %s", strerror(errno));
-        goto fail_ai;
+    int fd = -1, bind_errno = 0;
+    const struct addrinfo *used = NULL;
+    for (const struct addrinfo *r = ai; r; r = r->ai_next) {
+        fd = socket(r->ai_family, r->ai_socktype | SOCK_CLOEXEC,
+                    r->ai_protocol);
+        if (fd < 0) {
+            bind_errno = errno;
+            continue;
+        }
+        int one = 1;
+        setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+        if (bind(fd, r->ai_addr, r->ai_addrlen) == 0) {
+            used = r;
+            break;
+        }
+        bind_errno = errno;
+        close(fd);
+        fd = -1;
     }
-    int one = 1;
-    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    if (bind(fd, ai->ai_addr, ai->ai_addrlen) != 0) {
+    if (!used) {
         hc_error_set(err, HC_EIO, "--listen", "cannot listen on %s: %s",
-                     listen_addr, strerror(errno));
-        goto fail_fd;
+                     listen_addr, strerror(bind_errno));
+        goto fail_ai;
     }
     /* A deep accept queue: 600 clients connecting at once must not have
      * SYNs dropped (a dropped SYN costs the client a 1 s retransmit). */
@@ -128,7 +149,9 @@ static int listen_on(const char *listen_addr, char *host_out, size_t host_len,
                      strerror(errno));
         goto fail_fd;
     }
-    if (ai->ai_family == AF_INET6)
+    /* The URL names the host as given (a name stays a name: a TLS
+     * certificate is for it); a literal IPv6 address goes in brackets. */
+    if (used->ai_family == AF_INET6 && strchr(host, ':'))
         snprintf(host_out, host_len, "[%s]", host);
     else
         snprintf(host_out, host_len, "%s", host);

@@ -72,3 +72,11 @@ test_num_text = executable('test_num_text', files('test_num_text.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('num_text', test_num_text, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# serve's option table: --help, --config FILE keys and flags from the same
+# rows; --listen host names and [::1] (tests/daemon/e2e_config.py).
+if python3.found()
+  test('e2e_config', python3,
+    args : [files('e2e_config.py'), hertzchaind],
+    suite : 'e2e', timeout : 240, is_parallel : false)
+endif

@@ -66,11 +66,16 @@ conf.set_quoted('HC_SOURCE_WEB_DIR', meson.project_source_root() / 'web')
 conf.set_quoted('HC_SOURCE_SCHEMA_DIR', meson.project_source_root() / 'schema')
 conf.set_quoted('HC_INSTALL_WEB_DIR', get_option('prefix') / get_option('datadir') / 'hertzchain' / 'web')
 conf.set_quoted('HC_INSTALL_SCHEMA_DIR', get_option('prefix') / get_option('datadir') / 'hertzchain' / 'schema')
+conf.set_quoted('HC_INSTALL_SYSCONF_DIR', get_option('prefix') / get_option('sysconfdir'))
+# The installed daemon's own path: a binary running from there serves the
+# installed web files, one running from the build tree the source tree's.
+conf.set_quoted('HC_INSTALL_DAEMON_PATH', get_option('prefix') / get_option('bindir') / 'hertzchaind')
 configure_file(output : 'hc_config.h', configuration : conf)
 config_inc = include_directories('.')
 
 subdir('server')
 subdir('client')
+subdir('dist')       # systemd unit, serve.conf, man pages, completion
 if get_option('tests')
   subdir('tests')
 endif

@@ -15,6 +15,8 @@
 
 #include "client.h"
 #include "cmd_sweep.h"
+#include "common/exit_codes.h"
+#include "common/roff.h"
 #include "hc_config.h"
 #include "http.h"
 
@@ -101,6 +103,54 @@ static void general_help(FILE *f)
     fputs(global_help, f);
 }
 
+/* hertzchain(1) in roff, from the very strings `help` and `help CMD`
+ * print (the build generates the installed page with `help --man`, so the
+ * two cannot drift).  No date: the page of one version is reproducible. */
+static void print_man(FILE *f)
+{
+    fprintf(f, ".TH HERTZCHAIN 1 \"\" \"hertzchain %s\" \"User Commands\"\n"
+               ".SH NAME\nhertzchain \\- the command-line client of a "
+               "hertzchaind simulation server\n"
+               ".SH SYNOPSIS\n.B hertzchain\n", HC_VERSION);
+    hc__roff_text(f, "[--server URL] [--token T] [--json] [-q] COMMAND "
+                     "[ARGS]\n");
+    fputs(".SH DESCRIPTION\n"
+          "hertzchain submits Hertzian granular chain simulations to a\n"
+          ".BR hertzchaind (8)\n"
+          "server, waits for them, and prints or downloads their results "
+          "and series.  stdout carries only a command's output (JSON with "
+          "\\-\\-json); errors go to stderr.\n"
+          ".SH COMMANDS\n", f);
+    for (size_t i = 0; i < NCOMMANDS; i++) {
+        fputs(".SS ", f);
+        hc__roff_text(f, commands[i].name);
+        fputc('\n', f);
+        hc__roff_text(f, commands[i].summary);
+        fputc('\n', f);
+        hc__roff_verbatim(f, commands[i].usage);
+    }
+    fputs(".SS help [COMMAND]\nthis text, or a command's; "
+          "\\-\\-man: this manual page (roff)\n"
+          ".SH OPTIONS\n", f);
+    hc__roff_verbatim(f, global_help);
+    fputs(".SH EXIT STATUS\n", f);
+#define HC__EXIT_MAN(name, value, daemon, client)                            \
+    fprintf(f, ".TP\n%d\n", value);                                            \
+    hc__roff_text(f, client);                                                 \
+    fputc('\n', f);
+    HC_EXIT_TABLE(HC__EXIT_MAN)
+#undef HC__EXIT_MAN
+    fputs(".SH ENVIRONMENT\n"
+          ".TP\nHERTZCHAIN_URL\nthe server, unless \\-\\-server\n"
+          ".TP\nHERTZCHAIN_TOKEN\nthe token, unless \\-\\-token\n"
+          ".TP\nHERTZCHAIN_CACERT\na CA to trust, unless \\-\\-cacert\n"
+          ".SH FILES\n.TP\n.I ~/.config/hertzchain/tokens/HOST_PORT\n"
+          "the token hertzchaind wrote for the server at that address\n"
+          ".TP\n.I ~/.config/hertzchain/token\n"
+          "the token of the account's first server\n"
+          ".SH SEE ALSO\n.BR hertzchaind (8)\n", f);
+}
+
 /* Whether args hold -h/--help before a "--". */
 static bool asks_help(int argc, char **argv)
 {
@@ -148,6 +198,10 @@ static int run(hc__cli *cli, int argc, char **argv)
     if (strcmp(name, "help") == 0) {
         if (k + 1 >= argc) {
             general_help(stdout);
+            return 0;
+        }
+        if (strcmp(argv[k + 1], "--man") == 0) {
+            print_man(stdout);
             return 0;
         }
         const hc__command *c = hc__command_find(argv[k + 1]);

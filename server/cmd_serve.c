@@ -153,9 +153,62 @@ static bool is_dir(const char *path)
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-/* First start: create the admin user, print its token once and write it to
- * the token file.  False on a database error. */
-static bool bootstrap_admin(hc_store *db, const char *url)
+/* The state directory systemd made for this service ($STATE_DIRECTORY:
+ * StateDirectory= in hertzchaind.service; the first of a colon-separated
+ * list) into buf, or false when not run that way. */
+static bool state_directory(char *buf, size_t len)
+{
+    const char *s = getenv("STATE_DIRECTORY");
+    if (!s || s[0] != '/')
+        return false;
+    size_t n = strcspn(s, ":");
+    if (n + 1 > len)
+        return false;
+    memcpy(buf, s, n);
+    buf[n] = '\0';
+    return true;
+}
+
+/* Write the token to path (never over a file); true when written, with
+ * the line that names the file. */
+static bool token_to(const char *path, const char *token)
+{
+    int w = hc__write_token_file(path, token);
+    if (w > 0)
+        printf("token written to %s (mode 0600)\n", path);
+    else if (w == 0)
+        printf("%s exists (another database served here before?) and is "
+               "left as it is\n",
+               path);
+    return w > 0;
+}
+
+/* Whether this process is the installed daemon (its executable is the
+ * file at HC_INSTALL_DAEMON_PATH: same device and inode, whatever links
+ * lead there): it then serves the installed web files, which belong to
+ * its version, even where the source tree it was built from still exists;
+ * a binary run from the build tree serves the source tree's web/ (edited
+ * files show at once).  Without /proc the answer is "installed", the safe
+ * side. */
+static bool running_installed(void)
+{
+    struct stat self, inst;
+    if (stat("/proc/self/exe", &self) != 0)
+        return true;
+    return stat(HC_INSTALL_DAEMON_PATH, &inst) == 0 &&
+           self.st_dev == inst.st_dev && self.st_ino == inst.st_ino;
+}
+
+/* First start: create the admin user and hand its token over once.  On a
+ * terminal it is printed; otherwise (a service's journal, a log file) it
+ * is only written, mode 0600, and the file named.  Under systemd
+ * (state_dir) the one file is STATE_DIRECTORY/admin-token: the service's
+ * dynamic user has no home for the client's files.  Otherwise the client's
+ * files (tokens/HOST_PORT, token), and when neither could be written and
+ * nothing was printed, DB.admin-token beside the database, so that the
+ * token is never lost.  False on a database error. */
+static bool bootstrap_admin(hc_store *db, const char *url,
+                            const char *db_path, const char *state_dir)
 {
     char token[HC_TOKEN_HEX_LEN + 1];
     bool created = false;
@@ -171,33 +224,41 @@ static bool bootstrap_admin(hc_store *db, const char *url)
     }
     if (!created)
         return true;
-    printf("created user \"admin\" (administrator) on this new database\n"
-           "admin token: %s\n",
-           token);
-    /* One file for this server's address, where the client looks first
-     * for the URL it talks to, and the single file of earlier versions
-     * when there is none yet (the first server of this account).  Neither
-     * is ever overwritten: another server's token stays valid. */
-    char path[4096];
+    bool tty = isatty(STDOUT_FILENO) == 1;
+    printf("created user \"admin\" (administrator) on this new database\n");
+    if (tty)
+        printf("admin token: %s\n", token);
+    char path[4200];
     bool written = false;
-    if (hc__server_token_file_path(url, path, sizeof path)) {
-        int w = hc__write_token_file(path, token);
-        if (w > 0) {
+    if (state_dir) {
+        snprintf(path, sizeof path, "%s/admin-token", state_dir);
+        written = token_to(path, token);
+    } else {
+        /* One file for this server's address, where the client looks
+         * first for the URL it talks to, and the single file of earlier
+         * versions when there is none yet (the first server of this
+         * account).  Neither is ever overwritten: another server's token
+         * stays valid. */
+        if (hc__server_token_file_path(url, path, sizeof path))
+            written = token_to(path, token);
+        if (hc__token_file_path(path, sizeof path) &&
+            hc__write_token_file(path, token) > 0) {
             printf("token written to %s (mode 0600)\n", path);
             written = true;
-        } else if (w == 0) {
-            printf("%s exists (another database served here before?) and is "
-                   "left as it is: use the token above for this server\n",
-                   path);
         }
     }
-    if (hc__token_file_path(path, sizeof path) &&
-        hc__write_token_file(path, token) > 0) {
-        printf("token written to %s (mode 0600)\n", path);
-        written = true;
+    if (!written && !tty) {
+        snprintf(path, sizeof path, "%s.admin-token", db_path);
+        written = token_to(path, token);
     }
     if (!written)
-        printf("the token was NOT written to a file: keep the line above\n");
+        printf(tty ? "the token was NOT written to a file: keep the line "
+                     "above\n"
+                   : "the token was NOT written to a file: make another "
+                     "with hertzchaind token new admin --db DB\n");
+    else if (!tty)
+        printf("the token is not printed (stdout is not a terminal): read "
+               "it from the file above\n");
     memset(token, 0, sizeof token);
     fflush(stdout);
     return true;
@@ -227,9 +288,21 @@ static int serve(const hc__serve_args *a)
     /* Every file and folder this daemon creates (the database, its -wal
      * and -shm, token files) is for this account only. */
     umask(077);
-    char db_path[4096];
+    char db_path[4096], state_buf[4000];
+    const char *state_dir =
+        state_directory(state_buf, sizeof state_buf) ? state_buf : NULL;
     if (a->db) {
         snprintf(db_path, sizeof db_path, "%s", a->db);
+    } else if (state_dir) {
+        /* A service: its database lives in the state directory systemd
+         * made for it (created on first use, like the default path). */
+        int k = snprintf(db_path, sizeof db_path, "%s/hertzchain.db",
+                         state_dir);
+        if (k < 0 || (size_t)k >= sizeof db_path) {
+            fprintf(stderr, "hertzchaind serve: $STATE_DIRECTORY is too "
+                            "long\n");
+            return HC_EXIT_USAGE;
+        }
     } else if (!hc__default_db_path(db_path, sizeof db_path)) {
         return HC_EXIT_USAGE;
     }
@@ -254,8 +327,9 @@ static int serve(const hc__serve_args *a)
         return HC_EXIT_IO;
     const char *web = a->web;
     if (!web)
-        web = is_dir(HC_SOURCE_WEB_DIR) ? HC_SOURCE_WEB_DIR
-                                        : HC_INSTALL_WEB_DIR;
+        web = !running_installed() && is_dir(HC_SOURCE_WEB_DIR)
+                  ? HC_SOURCE_WEB_DIR
+                  : HC_INSTALL_WEB_DIR;
     if (!is_dir(web))
         fprintf(stderr, "hertzchaind serve: warning: web folder %s does not "
                         "exist; serving the API only\n",
@@ -357,7 +431,7 @@ static int serve(const hc__serve_args *a)
     }
     /* Only now, with the address bound, may a first start create the admin
      * (a daemon that cannot listen leaves an empty database empty). */
-    if (!bootstrap_admin(db, hc_http_server_url(srv)))
+    if (!bootstrap_admin(db, hc_http_server_url(srv), db_path, state_dir))
         goto fail_srv;
     hc_pool_stats st;
     hc_pool_stats_get(pool, &st);

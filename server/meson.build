@@ -3,6 +3,28 @@
 subdir('common')     # hc_common_dep  (clock, text buffer, sha256, status table)
 subdir('engine')     # hc_engine_dep
 subdir('analysis')   # hc_analysis_dep
+# libhertzchain: the engine and the analyses (with the small common
+# helpers they use) as one installed shared library, for programs of
+# their own: #include <hertzchain/sim.h>, `pkg-config --cflags --libs
+# hertzchain` (tests/install builds an example against the installed
+# files).  Only the public hc_ API is exported (hertzchain.map).  Not in
+# the libFuzzer build, whose instrumented objects need the fuzzer's
+# runtime at link time.
+if not get_option('fuzz')
+  hc_map = files('hertzchain.map')
+  libhertzchain = shared_library('hertzchain',
+    link_whole : [hc_engine_lib, hc_analysis_lib, hc_common_lib],
+    link_args : ['-Wl,--version-script=' + (meson.current_source_dir() / 'hertzchain.map')],
+    link_depends : hc_map,
+    dependencies : [gsl_dep, fftw_dep, fftw_threads_dep, thread_dep, m_dep],
+    version : meson.project_version(),
+    soversion : '0',
+    install : true)
+  import('pkgconfig').generate(libhertzchain,
+    name : 'hertzchain',
+    filebase : 'hertzchain',
+    description : 'Hertzian granular chain simulation engine and the paper\'s analyses')
+endif
 subdir('json')       # hc_json_dep    (jansson <-> C structs)
 subdir('sweep')      # hc_sweep_dep   (sweep requests, expansion, tables, fits)
 subdir('store')      # hc_store_dep   (SQLite)

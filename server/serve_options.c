@@ -16,6 +16,7 @@
 
 #include "common/exit_codes.h"
 #include "common/roff.h"
+#include "hc_config.h"
 
 /* ------------------------------------------------------------------ */
 /* Parsers                                                             */
@@ -101,6 +102,7 @@ const hc__serve_option hc__serve_options[] = {
      "\"listening on http://HOST:PORT\"",
      F(listen), parse_text, 0, BOTH},
     {"db", "PATH", NULL,
+     "$STATE_DIRECTORY/hertzchain.db under systemd, else "
      "$XDG_DATA_HOME/hertzchain/hertzchain.db, else "
      "~/.local/share/hertzchain/hertzchain.db",
      "the SQLite database", F(db), parse_text, 0, BOTH},
@@ -111,9 +113,9 @@ const hc__serve_option hc__serve_options[] = {
      F(init), parse_switch, 0, BOTH},
     {"workers", "N", NULL, "one per core", "simulation threads",
      F(workers), parse_whole, 1024, BOTH},
-    {"web", "DIR", NULL, "the source tree's web/ when it exists, else the "
-     "installed one", "static files served at /", F(web), parse_text, 0,
-     BOTH},
+    {"web", "DIR", NULL, HC_INSTALL_WEB_DIR " (the installed daemon's own "
+     "files; a binary run from the build tree serves the source tree's "
+     "web/)", "static files served at /", F(web), parse_text, 0, BOTH},
     {"max-queued", "N", "1000", NULL,
      "queued jobs per user; more answer 429", F(max_queued), parse_positive,
      1e9, BOTH},
@@ -173,10 +175,15 @@ const size_t hc__serve_n_options =
     sizeof hc__serve_options / sizeof hc__serve_options[0];
 
 const char hc__serve_notes[] =
-    "On a new database an admin user is created; its token is printed once "
-    "and written, mode 0600, to $XDG_CONFIG_HOME/hertzchain/tokens/"
-    "HOST_PORT (else under ~/.config) and to .../hertzchain/token when that "
-    "does not exist yet; an existing token file is never overwritten.\n"
+    "On a new database an admin user is created.  On a terminal its token "
+    "is printed once; otherwise (a service's journal, a log file) it is not "
+    "printed, only written, mode 0600, and the file named.  The files: "
+    "$XDG_CONFIG_HOME/hertzchain/tokens/HOST_PORT (else under ~/.config) and "
+    ".../hertzchain/token when that does not exist yet, or, under systemd "
+    "(StateDirectory=, $STATE_DIRECTORY set), only "
+    "$STATE_DIRECTORY/admin-token; when none of them could be written and "
+    "stdout is not a terminal, DB.admin-token beside the database.  An "
+    "existing token file is never overwritten.\n"
     "\n"
     "A 0-byte or non-SQLite file is refused, and a database failing PRAGMA "
     "quick_check (bounded to 5 s) too (hertzchaind check --db PATH runs the "
@@ -416,16 +423,21 @@ static const char *default_text(const hc__serve_option *o)
     return o->value ? o->value : o->shown;
 }
 
-/* Print s wrapped at width, continuation lines indented by indent; the
- * first line starts at column col (already printed). */
-static void wrap(FILE *out, const char *s, int col, int indent, int width)
+/* Print s wrapped at width, continuation lines led by lead (NULL: indent
+ * blanks) and going on at column indent; the first line starts at column
+ * col (already printed). */
+static void wrap_led(FILE *out, const char *s, int col, int indent,
+                     int width, const char *lead)
 {
     while (*s) {
         while (*s == ' ')
             s++;
         size_t w = strcspn(s, " ");
         if (col > indent && col + 1 + (int)w > width) {
-            fprintf(out, "\n%*s", indent, "");
+            if (lead)
+                fprintf(out, "\n%s", lead);
+            else
+                fprintf(out, "\n%*s", indent, "");
             col = indent;
         } else if (col > indent) {
             fputc(' ', out);
@@ -436,6 +448,12 @@ static void wrap(FILE *out, const char *s, int col, int indent, int width)
         s += w;
     }
     fputc('\n', out);
+}
+
+/* wrap_led with blanks. */
+static void wrap(FILE *out, const char *s, int col, int indent, int width)
+{
+    wrap_led(out, s, col, indent, width, NULL);
 }
 
 void hc__serve_help(FILE *out)
@@ -524,5 +542,38 @@ void hc__serve_man_options(FILE *out)
             fputs("\\fR", out);
         }
         fputc('\n', out);
+    }
+}
+
+/* Print s wrapped at width, every line led by prefix. */
+static void wrap_lines(FILE *out, const char *s, const char *prefix,
+                       int width)
+{
+    int indent = (int)strlen(prefix);
+    fputs(prefix, out);
+    wrap_led(out, s, indent, indent, width, prefix);
+}
+
+void hc__serve_config_template(FILE *out)
+{
+    fputs("# hertzchaind serve --config FILE: one `key = value` a line, the "
+          "keys being\n"
+          "# serve's long options without their dashes.  Generated from "
+          "serve's option\n"
+          "# table (hertzchaind help --config), every key commented out "
+          "with its\n"
+          "# default.  A flag on the command line overrides the key here.\n",
+          out);
+    for (size_t i = 0; i < hc__serve_n_options; i++) {
+        const hc__serve_option *o = &hc__serve_options[i];
+        if (!(o->where & HC__SERVE_KEY))
+            continue;
+        char text[1024];
+        snprintf(text, sizeof text, "%s%s%s", o->help,
+                 o->shown ? "; default " : "", o->shown ? o->shown : "");
+        fputs("\n", out);
+        wrap_lines(out, text, "# ", 78);
+        fprintf(out, "#%s = %s\n", o->name,
+                o->value ? o->value : o->arg ? o->arg : "false");
     }
 }

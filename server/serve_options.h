@@ -108,6 +108,11 @@ bool hc__serve_parse_config(const char *path, hc__serve_args *a);
 /* `serve --help` on out. */
 void hc__serve_help(FILE *out);
 
+/* A config file with every key commented out at its default, each after
+ * its help text as a comment (installed as sysconfdir/hertzchain/
+ * serve.conf; `hertzchaind help --config`). */
+void hc__serve_config_template(FILE *out);
+
 /* The options as a man page's .TP list (roff) on out. */
 void hc__serve_man_options(FILE *out);
 

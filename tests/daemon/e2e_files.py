@@ -176,12 +176,19 @@ def test_default_path_first_start_and_modes(exe, tmp):
         lines.append(line)
         if line.startswith("listening on"):
             break
-    check(any(x.startswith("admin token: ") for x in lines),
+    # stdout is a pipe: the token is written and named, never printed.
+    check(any(x.startswith("created user \"admin\"") for x in lines),
           "first start makes an admin: %s" % lines)
+    check(not any(x.startswith("admin token: ") for x in lines),
+          "the token is not printed when stdout is not a terminal: %s"
+          % lines)
     port = int(lines[-1].rsplit(":", 1)[1])
     d.port = port
-    d.admin_token = [x for x in lines if x.startswith("admin token: ")][0] \
-        .split(": ", 1)[1].strip()
+    written = [x[len("token written to "):].rsplit(" (", 1)[0]
+               for x in lines if x.startswith("token written to ")]
+    check(written, "the token file is named: %s" % lines)
+    with open(written[0]) as f:
+        d.admin_token = f.read().strip()
     d.api("POST", "/v1/jobs", {"chain": {"n": 4}, "t_end_us": 100.0},
           expect=201)
     data = os.path.join(tmp, "data", "hertzchain")

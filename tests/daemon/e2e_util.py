@@ -74,6 +74,13 @@ class Daemon:
             self.stdout_lines.append(line)
             if line.startswith("admin token: "):
                 self.admin_token = line.split(": ", 1)[1].strip()
+            # stdout is a pipe here, so the daemon writes the first-start
+            # token to files and names them instead of printing it.
+            if line.startswith("token written to ") and \
+                    self.admin_token is None:
+                path = line[len("token written to "):].rsplit(" (", 1)[0]
+                with open(path) as f:
+                    self.admin_token = f.read().strip()
             if line.startswith(("listening on http://127.0.0.1:",
                                 "listening on https://127.0.0.1:")):
                 self.port = int(line.rsplit(":", 1)[1])

@@ -94,3 +94,12 @@ if python3.found()
     args : [files('e2e_config.py'), hertzchaind],
     suite : 'e2e', timeout : 240, is_parallel : false)
 endif
+
+# The first-start token as a service hands it over: only to
+# STATE_DIRECTORY/admin-token under systemd, never printed unless stdout is
+# a terminal (tests/daemon/e2e_service.py).
+if python3.found()
+  test('e2e_service', python3,
+    args : [files('e2e_service.py'), hertzchaind],
+    suite : 'e2e', timeout : 120, is_parallel : false)
+endif

@@ -32,4 +32,8 @@ int hc_cmd_prune(int argc, char **argv);
  * (server/cmd_check.c). */
 int hc_cmd_check(int argc, char **argv);
 
+/* `hertzchaind backup [--db PATH] OUT`: an online backup while serving
+ * (server/cmd_backup.c). */
+int hc_cmd_backup(int argc, char **argv);
+
 #endif

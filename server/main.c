@@ -44,6 +44,9 @@ static const command commands[] = {
      "delete old finished jobs and return the freed pages"},
     {"check", hc_cmd_check, "[--db PATH]",
      "run SQLite's full integrity check on the database"},
+    {"backup", hc_cmd_backup, "[--db PATH] OUT",
+     "copy the database to OUT while the daemon serves it (online backup; "
+     "restore: serve the copy)"},
     {"version", cmd_version, "", "print the version and the engine version"},
     {"help", cmd_help, "[--man | --config]",
      "print this help; --man: as the man page hertzchaind(8) (roff), "

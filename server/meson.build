@@ -41,6 +41,7 @@ hertzchaind_sources = files(
   'cmd_prune.c',
   'cmd_paths.c',
   'cmd_check.c',
+  'cmd_backup.c',
 )
 
 hertzchaind = executable('hertzchaind', hertzchaind_sources + hc_roff_src,

@@ -18,7 +18,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
 
 hc_store_lib = static_library('hc_store',
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'chunk_codec.c',
-        'decimate.c', 'sweeps.c', 'usage.c'), hc_migrations_c,
+        'decimate.c', 'sweeps.c', 'usage.c', 'backup.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, zstd_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 

@@ -111,6 +111,26 @@ int hc_store_check_file(const char *path, hc_store_file_mode mode,
 int hc_store_check_integrity(const char *path, double max_seconds,
                              bool *finished, hc_error *err);
 
+/* An online backup (`hertzchaind backup`, store/backup.c): the database
+ * as it was at one commit, copied with SQLite's backup API in a single
+ * read transaction while a daemon goes on serving it (WAL: the reader
+ * neither blocks its writers nor sees their later commits).  Takes no
+ * single-daemon lock.  Writes out_path.partial (created exclusively,
+ * 0600), checks it with PRAGMA quick_check, fsyncs it and renames it to
+ * out_path, which must not exist (never replaced); on failure nothing is
+ * left at out_path.  HC_EINVAL (out_path exists, a path problem, db_path
+ * not a hertzchain database) or HC_EIO, err naming the path. */
+typedef struct hc_store_backup_stats {
+    int pages;              /* pages copied */
+    int page_size;          /* bytes per page */
+    int64_t jobs;           /* rows of jobs in the copy */
+    int64_t running;        /* of them queued or running at the snapshot */
+    double seconds;         /* wall time of the whole backup */
+} hc_store_backup_stats;
+
+int hc_store_backup(const char *db_path, const char *out_path,
+                    hc_store_backup_stats *stats, hc_error *err);
+
 /* ------------------------------------------------------------------ */
 /* Connections                                                          */
 

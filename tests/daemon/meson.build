@@ -103,3 +103,11 @@ if python3.found()
     args : [files('e2e_service.py'), hertzchaind],
     suite : 'e2e', timeout : 120, is_parallel : false)
 endif
+
+# hertzchaind backup while serving, restored into a daemon that lists every
+# job and resumes the running one (tests/daemon/e2e_backup.py).
+if python3.found()
+  test('e2e_backup', python3,
+    args : [files('e2e_backup.py'), hertzchaind],
+    suite : 'e2e', timeout : 400, is_parallel : false)
+endif

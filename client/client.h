@@ -217,6 +217,17 @@ typedef struct hc__command {
 /* The command table (main.c); NULL when name is unknown. */
 const hc__command *hc__command_find(const char *name);
 
+/* The whole command table and its length (main.c). */
+const hc__command *hc__commands(size_t *count);
+
+/* The global options' help text, after every command's (main.c). */
+extern const char hc__global_help[];
+
+/* `hertzchain completion bash|job-ids` (cmd_completion.c, linked into the
+ * executable with main.c: it reads the command table). */
+extern const char hc__usage_completion[];
+int hc__cmd_completion(hc__cli *cli, int argc, char **argv);
+
 /* Print the help of command c on stdout. */
 void hc__command_help(const hc__command *c);
 

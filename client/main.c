@@ -52,11 +52,13 @@ static const hc__command commands[] = {
      hc__cmd_user},
     {"token", "admin: create a new token for a user", hc__usage_token,
      hc__cmd_token},
+    {"completion", "print a bash completion script (or your job ids)",
+     hc__usage_completion, hc__cmd_completion},
 };
 
 #define NCOMMANDS (sizeof commands / sizeof *commands)
 
-static const char global_help[] =
+const char hc__global_help[] =
     "Global options (before or after the command):\n"
     "  --server URL   the server (else HERTZCHAIN_URL, else " HC__DEFAULT_SERVER ")\n"
     "  --token T      the bearer token (else HERTZCHAIN_TOKEN, else the file\n"
@@ -75,6 +77,12 @@ static const char global_help[] =
     "4 authentication (missing, wrong or insufficient token).  Errors go to\n"
     "stderr with the server's message and the field at fault.\n";
 
+const hc__command *hc__commands(size_t *count)
+{
+    *count = NCOMMANDS;
+    return commands;
+}
+
 const hc__command *hc__command_find(const char *name)
 {
     for (size_t i = 0; i < NCOMMANDS; i++)
@@ -87,7 +95,7 @@ void hc__command_help(const hc__command *c)
 {
     fputs(c->usage, stdout);
     fputc('\n', stdout);
-    fputs(global_help, stdout);
+    fputs(hc__global_help, stdout);
 }
 
 /* The list of commands, on f. */
@@ -100,7 +108,7 @@ static void general_help(FILE *f)
     for (size_t i = 0; i < NCOMMANDS; i++)
         fprintf(f, "  %-17s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "  %-17s %s\n\n", "help [COMMAND]", "this text, or a command's");
-    fputs(global_help, f);
+    fputs(hc__global_help, f);
 }
 
 /* hertzchain(1) in roff, from the very strings `help` and `help CMD`
@@ -132,7 +140,7 @@ static void print_man(FILE *f)
     fputs(".SS help [COMMAND]\nthis text, or a command's; "
           "\\-\\-man: this manual page (roff)\n"
           ".SH OPTIONS\n", f);
-    hc__roff_verbatim(f, global_help);
+    hc__roff_verbatim(f, hc__global_help);
     fputs(".SH EXIT STATUS\n", f);
 #define HC__EXIT_MAN(name, value, daemon, client)                            \
     fprintf(f, ".TP\n%d\n", value);                                            \

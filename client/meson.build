@@ -29,7 +29,7 @@ hc_client_dep = declare_dependency(link_with : hc_client_lib,
   include_directories : [inc, config_inc, include_directories('.')],
   dependencies : [hc_common_dep, curl_dep, jansson_dep, m_dep])
 
-hertzchain = executable('hertzchain', ['main.c'] + hc_roff_src,
+hertzchain = executable('hertzchain', ['main.c', 'cmd_completion.c'] + hc_roff_src,
   dependencies : [hc_client_dep],
   install : true)
 

@@ -37,3 +37,11 @@ hertzchain_man = custom_target('hertzchain.1',
   capture : true,
   install : true,
   install_dir : get_option('mandir') / 'man1')
+
+# bash completion: the script `hertzchain completion bash` prints.
+custom_target('hertzchain-completion',
+  output : 'hertzchain',
+  command : [hertzchain, 'completion', 'bash'],
+  capture : true,
+  install : true,
+  install_dir : get_option('datadir') / 'bash-completion' / 'completions')

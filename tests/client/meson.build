@@ -23,3 +23,10 @@ test_text_safe = executable('test_text_safe', 'test_text_safe.c',
   dependencies : [hc_common_dep, cmocka_dep])
 test('text_safe', test_text_safe, protocol : 'tap', env : cmocka_env,
   suite : 'client')
+
+# hertzchain completion bash, run in a real bash against the real daemon.
+if python3.found()
+  test('client_completion', python3,
+    args : [files('test_completion.py'), hertzchain, hertzchaind],
+    suite : 'client', is_parallel : false, timeout : 180)
+endif

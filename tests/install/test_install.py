@@ -223,9 +223,20 @@ def test_library_with_pkg_config():
           out.stdout.strip().replace("\n", "\n# "))
 
 
+def test_installed_completion():
+    path = installed("share", "bash-completion", "completions", "hertzchain")
+    check(os.path.exists(path), "installed: %s" % path)
+    prog = ("source '%s'\nCOMP_WORDS=(hertzchain ser)\nCOMP_CWORD=1\n"
+            "_hertzchain\nprintf '%%s\\n' \"${COMPREPLY[@]}\"\n" % path)
+    out = must(["bash", "--norc", "--noprofile", "-c", prog], env=env_clean())
+    check(out.stdout.split() == ["series"], "ser -> %s" % out.stdout)
+    print("# the installed completion completes 'ser' to %s"
+          % out.stdout.split())
+
+
 CHECKS = [test_install_tree, test_unit_verifies,
           test_installed_daemon_serves_installed_web, test_man_pages,
-          test_library_with_pkg_config]
+          test_library_with_pkg_config, test_installed_completion]
 
 
 def main():

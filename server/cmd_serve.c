@@ -374,6 +374,27 @@ static int serve(const hc__serve_args *a)
         pc.storage_quota_bytes = a->storage_quota_gb * 1073741824.0;
     if (a->min_free_disk_mb > 0)
         pc.min_free_disk_bytes = a->min_free_disk_mb * 1048576.0;
+    if (a->slurm) {
+        pc.executor = HC_EXECUTOR_SLURM;
+        pc.slurm.spool_dir = a->slurm_spool;
+        pc.slurm.partition = a->slurm_partition;
+        if (a->slurm_max_in_flight > 0)
+            pc.slurm.max_in_flight = (int)a->slurm_max_in_flight;
+        if (a->slurm_poll_s > 0)
+            pc.slurm.poll_s = a->slurm_poll_s;
+        pc.slurm.sbatch_args = a->slurm_sbatch_args.items;
+        pc.slurm.n_sbatch_args = a->slurm_sbatch_args.n;
+        pc.slurm.account_per_user = a->slurm_account_per_user;
+        pc.slurm.run_checkpoint_s = pc.checkpoint_every_s;
+    } else if (a->slurm_spool || a->slurm_partition ||
+               a->slurm_max_in_flight > 0 ||
+               a->slurm_poll_s > 0 || a->slurm_sbatch_args.n ||
+               a->slurm_account_per_user) {
+        fprintf(stderr, "hertzchaind serve: the --slurm-* options need "
+                        "--executor slurm\n");
+        exit_code = HC_EXIT_USAGE;
+        goto fail_db;
+    }
     /* Freed pages returned to the file system: an older database switches
      * to incremental auto-vacuum once, before the workers open it. */
     bool vacuumed = false;
@@ -390,6 +411,9 @@ static int serve(const hc__serve_args *a)
                 err.message);
         goto fail_db;
     }
+    if (hc_pool_slurm_prefix(pool))
+        printf("hertzchaind: Slurm executor: jobs named %s<id>, files in "
+               "%s\n", hc_pool_slurm_prefix(pool), hc_pool_slurm_root(pool));
 
     char *cert_pem = NULL, *key_pem = NULL;
     if (a->tls_cert && (!(cert_pem = read_pem("--tls-cert", a->tls_cert)) ||

@@ -88,6 +88,48 @@ static bool parse_switch(const hc__serve_option *o, const char *v,
     return false;
 }
 
+/* One more value of a repeatable option (an hc__serve_list). */
+static bool parse_append(const hc__serve_option *o, const char *v,
+                         void *field, char *why, size_t len)
+{
+    hc__serve_list *l = field;
+    if (!parse_text(o, v, &l->items[l->n < HC__SERVE_LIST_MAX ? l->n : 0],
+                    why, len))
+        return false;
+    if (l->n == HC__SERVE_LIST_MAX) {
+        snprintf(why, len, "at most %d", HC__SERVE_LIST_MAX);
+        return false;
+    }
+    l->n++;
+    return true;
+}
+
+/* local or slurm. */
+static bool parse_executor(const hc__serve_option *o, const char *v,
+                           void *field, char *why, size_t len)
+{
+    (void)o;
+    if (strcmp(v, "local") != 0 && strcmp(v, "slurm") != 0) {
+        snprintf(why, len, "'%s' is not local or slurm", v);
+        return false;
+    }
+    *(bool *)field = strcmp(v, "slurm") == 0;
+    return true;
+}
+
+/* A number of seconds in [0.1, o->max]. */
+static bool parse_poll(const hc__serve_option *o, const char *v, void *field,
+                       char *why, size_t len)
+{
+    double x;
+    if (!parse_positive(o, v, &x, why, len) || x < 0.1) {
+        snprintf(why, len, "at least 0.1");
+        return false;
+    }
+    *(double *)field = x;
+    return true;
+}
+
 /* ------------------------------------------------------------------ */
 /* The table                                                           */
 
@@ -152,6 +194,25 @@ const hc__serve_option hc__serve_options[] = {
      "neither)", F(tls_cert), parse_text, 0, BOTH},
     {"tls-key", "FILE", NULL, NULL, "the PEM private key of --tls-cert",
      F(tls_key), parse_text, 0, BOTH},
+    {"executor", "local|slurm", "local", NULL,
+     "where jobs run: this machine's workers, or one Slurm batch job each "
+     "(README \"Scaling out\")", F(slurm), parse_executor, 0, BOTH},
+    {"slurm-spool", "DIR", NULL, NULL,
+     "directory the compute nodes share (specs, outputs); --executor slurm",
+     F(slurm_spool), parse_text, 0, BOTH},
+    {"slurm-partition", "P", NULL, "the cluster's", "sbatch --partition",
+     F(slurm_partition), parse_text, 0, BOTH},
+    {"slurm-max-in-flight", "K", NULL, "256", "jobs handed to Slurm at once",
+     F(slurm_max_in_flight), parse_positive, 100000, BOTH},
+    {"slurm-poll-s", "S", NULL, "5", "least seconds between squeue calls",
+     F(slurm_poll_s), parse_poll, 3600, BOTH},
+    {"slurm-sbatch-arg", "ARG", NULL, NULL,
+     "one more sbatch argument (repeatable; in the file one key per "
+     "argument)", F(slurm_sbatch_args), parse_append, 0,
+     BOTH | HC__SERVE_REPEAT},
+    {"slurm-account-per-user", NULL, NULL, NULL,
+     "sbatch --account=<hertzchain user>", F(slurm_account_per_user),
+     parse_switch, 0, BOTH},
     {"metrics-public", NULL, NULL, NULL,
      "serve /metrics without a token (default: an admin's token)",
      F(metrics_public), parse_switch, 0, BOTH},
@@ -327,7 +388,7 @@ static bool parse_lines(const char *path, char *text, hc__serve_args *a,
             return false;
         }
         size_t k = (size_t)(o - hc__serve_options);
-        if (lines_of[k]) {
+        if (lines_of[k] && !(o->where & HC__SERVE_REPEAT)) {
             fprintf(stderr, "hertzchaind serve: %s:%u: key '%s' was already "
                             "set on line %u\n", path, line, key, lines_of[k]);
             return false;
@@ -362,6 +423,9 @@ static const char *config_flag(int argc, char **argv)
     return path;
 }
 
+static int parse_flags(int argc, char **argv, hc__serve_args *a,
+                       bool *flagged);
+
 int hc__serve_parse(int argc, char **argv, hc__serve_args *a)
 {
     if (!hc__serve_args_init(a))
@@ -369,6 +433,22 @@ int hc__serve_parse(int argc, char **argv, hc__serve_args *a)
     const char *config = config_flag(argc, argv);
     if (config && !hc__serve_parse_config(config, a))
         return HC_EXIT_USAGE;
+    /* A repeatable flag replaces the file's values the first time it is
+     * given (flags override the file, lists included). */
+    bool *flagged = calloc(hc__serve_n_options, sizeof *flagged);
+    if (!flagged) {
+        fprintf(stderr, "hertzchaind serve: out of memory\n");
+        return HC_EXIT_IO;
+    }
+    int rc = parse_flags(argc, argv, a, flagged);
+    free(flagged);
+    return rc;
+}
+
+/* The flags of argv into a (see hc__serve_parse). */
+static int parse_flags(int argc, char **argv, hc__serve_args *a,
+                       bool *flagged)
+{
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
         if (strcmp(arg, "-h") == 0)
@@ -401,6 +481,10 @@ int hc__serve_parse(int argc, char **argv, hc__serve_args *a)
             }
             value = argv[++i];
         }
+        size_t k = (size_t)(o - hc__serve_options);
+        if ((o->where & HC__SERVE_REPEAT) && !flagged[k])
+            ((hc__serve_list *)((char *)a + o->offset))->n = 0;
+        flagged[k] = true;
         char why[512];
         if (!o->parse(o, value, (char *)a + o->offset, why, sizeof why)) {
             fprintf(stderr, "hertzchaind serve: --%s: %s\n", o->name, why);

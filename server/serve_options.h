@@ -21,6 +21,13 @@
 #include <stdint.h>
 #include <stdio.h>
 
+/* A repeatable option's values, in the order given. */
+#define HC__SERVE_LIST_MAX 64
+typedef struct hc__serve_list {
+    const char *items[HC__SERVE_LIST_MAX];
+    size_t n;
+} hc__serve_list;
+
 /* What serve was asked to do.  Numbers are doubles as parsed; cmd_serve
  * converts them where it hands them on.  A 0 left in a number means "the
  * module's own default" (only for rows whose default is not a value, e.g.
@@ -47,6 +54,14 @@ typedef struct hc__serve_args {
     bool help;                   /* -h, --help (flag only) */
     const char *tls_cert;        /* --tls-cert FILE (PEM) */
     const char *tls_key;         /* --tls-key FILE (PEM) */
+    /* The executor (jobs.h hc_slurm_config; README "Scaling out"). */
+    bool slurm;                  /* --executor slurm */
+    const char *slurm_partition;
+    const char *slurm_spool;
+    double slurm_max_in_flight;  /* 0: the pool's default */
+    double slurm_poll_s;         /* 0: the pool's default */
+    bool slurm_account_per_user;
+    hc__serve_list slurm_sbatch_args;
     char *config_text;           /* the config file's text: the strings
                                     above may point into it (owned) */
 } hc__serve_args;
@@ -63,6 +78,8 @@ typedef bool (*hc__serve_parse_fn)(const hc__serve_option *o,
 enum {
     HC__SERVE_FLAG = 1u,   /* given as --NAME on the command line */
     HC__SERVE_KEY = 2u,    /* given as NAME = VALUE in --config FILE */
+    HC__SERVE_REPEAT = 4u, /* may be given more than once (an
+                              hc__serve_list); flags replace the file's */
 };
 
 struct hc__serve_option {

@@ -43,12 +43,17 @@ def help_flags(exe):
     check(out.returncode == 0, "serve --help: rc %d" % out.returncode)
     flags = []
     for line in out.stdout.splitlines():
-        m = re.match(r"^  --([a-z-]+)( [A-Z_:]+)?(\s|$)", line)
+        m = re.match(r"^  --([a-z-]+)( \S+)?(\s|$)", line)
         if m:
             flags.append((m.group(1), m.group(2) is not None))
     check(len(flags) >= 19, "serve --help lists %d flags: %s"
           % (len(flags), out.stdout))
     return flags
+
+
+# The options whose value is any text (checked where it is used).
+TEXT = ("listen", "db", "web", "tls-cert", "tls-key", "slurm-spool",
+        "slurm-partition", "slurm-sbatch-arg")
 
 
 def write(path, text):
@@ -66,8 +71,7 @@ def test_every_flag_is_a_key(exe, tmp):
         # A value no parser takes: text options refuse an empty value,
         # numbers "x", switches "maybe".
         bad = "maybe" if not has_arg else "x"
-        numeric = has_arg and name not in ("listen", "db", "web", "tls-cert",
-                                           "tls-key")
+        numeric = has_arg and name not in TEXT
         conf = os.path.join(tmp, "bad.conf")
         if not has_arg or numeric:
             write(conf, "# a comment\n\n  %s =  %s \n" % (name, bad))

@@ -17,10 +17,12 @@ hc_migrations_c = custom_target('hc_migrations_c',
   output : 'migrations.c',
   command : [hc_embed_files, '--numbered', '@OUTPUT@', 'hc__migrations', '.sql', '@INPUT@'])
 
-hc_store_lib = static_library('hc_store',
+# The online backup (`hertzchaind backup`, SQLite's backup API).
+hc_store_backup_src = files('backup.c')
+
+hc_store_lib = static_library('hc_store', hc_store_backup_src,
   files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'chunk_codec.c',
-        'decimate.c', 'sweeps.c', 'usage.c', 'backup.c', 'executor.c'),
-        hc_migrations_c,
+        'decimate.c', 'sweeps.c', 'usage.c', 'executor.c'), hc_migrations_c,
   include_directories : inc,
   dependencies : [sqlite_dep, zstd_dep, thread_dep, m_dep, hc_common_dep, hc_engine_dep])
 

@@ -224,6 +224,37 @@ class ClientTest(unittest.TestCase):
                 hertzchain.Client(self.url, numpy=True)
             self.assertFalse(hertzchain.have_numpy())
 
+    def test_download_to_a_file(self):
+        out = os.path.join(self.tmp, "ke.npy")
+        self.assertEqual(self.c.download(self.job, "ke_density", out), out)
+        with open(out, "rb") as f:
+            data = f.read()
+        st, _, want = self.d.request(
+            "GET", "/v1/jobs/%d/ke_density?format=npy&max_points=0"
+            % self.job["id"], token=self.d.admin_token, raw=True)
+        self.assertEqual(data, want, "the file is the server's .npy")
+        if not NO_NUMPY:
+            a = np.load(out)
+            self.check_stream(a, "ke_density", "max_points=0")
+        csv_out = os.path.join(self.tmp, "series.csv")
+        self.c.download(self.job["id"], "series", csv_out, format="csv",
+                        from_us=10, to_us=20)
+        with open(csv_out) as f:
+            self.assertEqual(f.read(), self.raw(
+                "/v1/jobs/%d/series?format=csv&from_us=10&to_us=20"
+                "&max_points=0" % self.job["id"]))
+        # A failed download leaves the earlier file and no temporary one.
+        with self.assertRaises(HertzchainError) as cm:
+            self.c.download(987654, "series", csv_out, format="csv")
+        self.assertEqual(cm.exception.status, 404)
+        with open(csv_out) as f:
+            self.assertTrue(f.read().startswith("t_us,"))
+        self.assertEqual(sorted(n for n in os.listdir(self.tmp)
+                                if n.startswith(("series.csv", "ke.npy"))),
+                         ["ke.npy", "series.csv"])
+        with self.assertRaises(ValueError):
+            self.c.download(self.job, "energies", csv_out)
+
     def test_curves(self):
         names = self.c.curves(self.job)
         self.assertEqual(names, self.d.api("GET", "/v1/jobs/%d/curves"

@@ -22,6 +22,7 @@ import json
 import os
 import ssl
 import sys
+import tempfile
 import time
 import urllib.parse
 
@@ -317,6 +318,60 @@ class Client:
                                   code="truncated") from None
         finally:
             conn.close()
+
+    def download(self, job_id, stream, path, format="npy", from_us=None,
+                 to_us=None, max_points=0):
+        """Save a stream (series, ke_density, grain_velocities) to the file
+        path as .npy (numpy.load reads it) or csv, copied from the socket
+        in pieces of 1 MiB, never held whole — for streams larger than
+        memory.  Written to a temporary file beside path that replaces it
+        only once the download is complete, so a failed download leaves
+        an earlier file as it was.  Returns path."""
+        if stream not in ("series", "ke_density", "grain_velocities"):
+            raise ValueError("download: stream %r is not series, ke_density"
+                             " or grain_velocities" % (stream,))
+        if format not in ("npy", "csv"):
+            raise ValueError("download: format %r is not npy or csv"
+                             % (format,))
+        query = {"from_us": from_us, "to_us": to_us,
+                 "max_points": max_points, "format": format}
+        url_path = "/v1/jobs/%d/%s" % (_id(job_id), stream)
+        resp, conn = self._open("GET", url_path, query=query,
+                                accept="application/octet-stream"
+                                if format == "npy" else "text/csv")
+        path = os.fspath(path)
+        fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".part",
+                                   dir=os.path.dirname(path) or ".")
+        try:
+            length = resp.getheader("Content-Length")
+            got = 0
+            with os.fdopen(fd, "wb") as f:
+                while True:
+                    b = resp.read(1 << 20)
+                    if not b:
+                        break
+                    f.write(b)
+                    got += len(b)
+            if length is not None and got != int(length):
+                raise HertzchainError("GET %s: the download was cut (%d of %s"
+                                      " bytes)" % (url_path, got, length),
+                                      status=resp.status, code="truncated")
+            # The mode open() would have given: 0666 less the umask.
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(tmp, 0o666 & ~mask)
+            os.replace(tmp, path)
+        except (OSError, http.client.HTTPException) as e:
+            os.unlink(tmp)
+            raise HertzchainError("GET %s: the download was cut: %s"
+                                  % (url_path, e), status=resp.status,
+                                  code="truncated") from None
+        except BaseException:
+            os.unlink(tmp)
+            raise
+        finally:
+            conn.close()
+        return path
 
     def curves(self, job_id):
         """Names of the job's analysis curves."""

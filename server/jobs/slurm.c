@@ -36,6 +36,7 @@
  */
 /* realpath, symlink */
 #define _XOPEN_SOURCE 700
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -44,6 +45,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -866,13 +868,53 @@ static void read_progress(hc__slurm *s, flight *fl)
     pthread_mutex_unlock(&s->pool->mu);
 }
 
+/* The spool is not a second store: once a job is final its outputs go
+ * (imported, or of no use).  A failed job keeps its spec, progress and
+ * slurm.out for the diagnosis; a succeeded one keeps nothing. */
+static void clean_dir(const flight *fl, bool keep_diagnosis)
+{
+    static const char *const big[] = {
+        HC_RUN_ROWS_FILE, HC_RUN_CURVES_FILE, HC_RUN_CHECKPOINT_FILE,
+        HC_RUN_RESULTS_FILE, "series.csv", "ke_density.csv",
+        "grain_velocities.csv"};
+    static const char *const small[] = {"spec.json", HC_RUN_PROGRESS_FILE,
+                                        "slurm.out", "run.sh"};
+    char path[PATH_LEN + 64];
+    for (size_t k = 0; k < sizeof big / sizeof big[0]; k++) {
+        snprintf(path, sizeof path, "%s/%s", fl->dir, big[k]);
+        unlink(path);
+    }
+    /* curves/<name>.csv: the CSV copies of the curves. */
+    snprintf(path, sizeof path, "%s/curves", fl->dir);
+    DIR *d = opendir(path);
+    if (d) {
+        struct dirent *e;
+        while ((e = readdir(d))) {
+            if (e->d_name[0] == '.')
+                continue;
+            char f[PATH_LEN + 400];
+            snprintf(f, sizeof f, "%s/%s", path, e->d_name);
+            unlink(f);
+        }
+        closedir(d);
+        rmdir(path);
+    }
+    if (keep_diagnosis)
+        return;
+    for (size_t k = 0; k < sizeof small / sizeof small[0]; k++) {
+        snprintf(path, sizeof path, "%s/%s", fl->dir, small[k]);
+        unlink(path);
+    }
+    rmdir(fl->dir);
+}
+
 /* Import a finished job's outputs; the flight ends either way. */
 static void import(hc__slurm *s, size_t i)
 {
     flight *fl = &s->f[i];
     double cpu = 0;
     hc_job_state st = hc__import_job(s->pool, s->db, fl->id, fl->dir, &cpu);
-    (void)st;
+    clean_dir(fl, st != HC_JOB_SUCCEEDED);
     hc_error e;
     if (cpu > 0 && hc_store_job_add_cpu(s->db, fl->id, cpu, &e) != HC_OK)
         fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
@@ -896,12 +938,27 @@ static void slurm_failed(hc__slurm *s, size_t i, const char *state,
              reason && *reason && strcmp(reason, "None") ? ")" : "",
              "");
     size_t len = strlen(msg);
+    /* A full spool also swallows the run's own message (slurm.out is on
+     * it): say so from here. */
+    struct statvfs vs;
+    if (statvfs(s->root, &vs) == 0) {
+        double free_b = (double)vs.f_bavail * (double)vs.f_frsize;
+        double total = (double)vs.f_blocks * (double)vs.f_frsize;
+        char b1[64];
+        if (free_b < 16.0 * 1048576 || free_b < 0.01 * total) {
+            snprintf(msg + len, sizeof msg - len,
+                     "; the spool directory (%s) is full: %s free",
+                     s->cfg->spool_dir, hc__bytes_text(free_b, b1));
+            len = strlen(msg);
+        }
+    }
     if (last[0])
         snprintf(msg + len, sizeof msg - len, "; its last output: %s", last);
     else if (!state)
         snprintf(msg + len, sizeof msg - len,
                  "; its output (%s/slurm.out) says nothing", fl->dir);
     end_job(s, fl->id, HC_JOB_FAILED, HC_EIO, msg);
+    clean_dir(fl, true);
     flight_drop(s, i);
 }
 
@@ -1023,6 +1080,10 @@ static void cancel_jobs(hc__slurm *s)
             hc__slurm_out_clear(&o);
         }
         end_job(s, fl->id, HC_JOB_CANCELLED, 0, NULL);
+        /* The run may write for a moment after scancel: its small files
+         * stay, the big ones are unlinked (their space freed when it
+         * exits). */
+        clean_dir(fl, true);
         flight_drop(s, i);
     }
 }

@@ -45,6 +45,7 @@ class SlurmDaemon(Daemon):
         for line in self.stdout_lines:
             if "Slurm executor: jobs named " in line:
                 self.prefix = line.split("jobs named ", 1)[1].split("<id>")[0]
+                self.root = line.split("files in ", 1)[1].strip()
         check(self.prefix and self.prefix.startswith("hc-"),
               "the daemon names its Slurm jobs: %s" % self.stdout_lines)
         return self
@@ -133,6 +134,8 @@ def test_job_runs_in_slurm_with_progress_and_local_bytes(exe, tmp):
           "progress moved while it ran (fractions seen: %s)" % fractions[-20:])
     check(j["executor"]["kind"] == "slurm" and j["executor"]["slurm_job_id"],
           "the job object names its Slurm job: %s" % j["executor"])
+    check(not os.path.exists(os.path.join(d.root, "job-%d" % jid)),
+          "the spool holds nothing of an imported job")
     ref, ids = local_reference(exe, tmp, [long_spec])
     same_as_local(d, jid, ref, ids["long"])
     ref.stop()
@@ -318,6 +321,42 @@ def test_spool_gone_is_a_clear_failure(exe, tmp):
     d.stop()
 
 
+def test_spool_full_is_a_clear_failure(exe, tmp):
+    # A 1 MiB file system as the spool: the run's outputs do not fit.
+    spool = os.path.join(tmp, "spool")
+    os.makedirs(spool)
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs",
+                        spool], capture_output=True, text=True)
+    check(r.returncode == 0, "mount a 1 MiB tmpfs (as root): %s" % r.stderr)
+    try:
+        d = SlurmDaemon(exe, tmp).start()
+        jid = d.api("POST", "/v1/jobs", spec(n=50, t_end_us=30000.0,
+                                             name="full", cache=False),
+                    expect=201)["id"]
+        j = wait_final(d, jid, timeout=120)
+        check(j["state"] == "failed" and "spool directory (%s) is full"
+              % spool in (j["error"] or ""),
+              "a full spool fails the job saying so: %s" % j["error"])
+        # Full before the hand-over: the job fails at once, the spool named.
+        with open(os.path.join(spool, "filler"), "wb") as f:
+            try:
+                while True:
+                    f.write(b"\0" * 65536)
+                    f.flush()
+            except OSError:
+                pass
+        jid = d.api("POST", "/v1/jobs", spec(name="full2", cache=False),
+                    expect=201)["id"]
+        j = wait_final(d, jid, timeout=60)
+        check(j["state"] == "failed" and spool in (j["error"] or "") and
+              "No space left on device" in (j["error"] or ""),
+              "a spool full at hand-over is named: %s" % j["error"])
+        check(d.api("GET", "/v1/health")["status"] == "ok", "still serving")
+        d.stop()
+    finally:
+        subprocess.run(["umount", spool])
+
+
 if __name__ == "__main__":
     ensure_cluster()
     only = sys.argv[2:]   # test names to run (default: all)
@@ -326,6 +365,7 @@ if __name__ == "__main__":
                test_cancel_removes_the_slurm_job,
                test_kill9_restart_each_job_succeeds_once,
                test_requeue_resumes_bit_identically,
-               test_spool_gone_is_a_clear_failure]
+               test_spool_gone_is_a_clear_failure,
+               test_spool_full_is_a_clear_failure]
                if not only or t.__name__ in only],
               sys.argv[1])

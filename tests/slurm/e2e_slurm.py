@@ -134,6 +134,12 @@ def test_job_runs_in_slurm_with_progress_and_local_bytes(exe, tmp):
           "progress moved while it ran (fractions seen: %s)" % fractions[-20:])
     check(j["executor"]["kind"] == "slurm" and j["executor"]["slurm_job_id"],
           "the job object names its Slurm job: %s" % j["executor"])
+    # The directory goes right after the import is recorded (never before:
+    # a crash in between must still find the outputs).
+    gone_by = time.time() + 20
+    while (os.path.exists(os.path.join(d.root, "job-%d" % jid)) and
+           time.time() < gone_by):
+        time.sleep(0.1)
     check(not os.path.exists(os.path.join(d.root, "job-%d" % jid)),
           "the spool holds nothing of an imported job")
     ref, ids = local_reference(exe, tmp, [long_spec])

@@ -86,3 +86,28 @@ test_num_text = executable('test_num_text', files('test_num_text.c'),
   dependencies : [hc_http_dep, cmocka_dep])
 test('num_text', test_num_text, protocol : 'tap', env : cmocka_env,
   suite : 'http')
+
+# serve's option table: --help, --config FILE keys and flags from the same
+# rows; --listen host names and [::1] (tests/daemon/e2e_config.py).
+if python3.found()
+  test('e2e_config', python3,
+    args : [files('e2e_config.py'), hertzchaind],
+    suite : 'e2e', timeout : 240, is_parallel : false)
+endif
+
+# The first-start token as a service hands it over: only to
+# STATE_DIRECTORY/admin-token under systemd, never printed unless stdout is
+# a terminal (tests/daemon/e2e_service.py).
+if python3.found()
+  test('e2e_service', python3,
+    args : [files('e2e_service.py'), hertzchaind],
+    suite : 'e2e', timeout : 120, is_parallel : false)
+endif
+
+# hertzchaind backup while serving, restored into a daemon that lists every
+# job and resumes the running one (tests/daemon/e2e_backup.py).
+if python3.found()
+  test('e2e_backup', python3,
+    args : [files('e2e_backup.py'), hertzchaind],
+    suite : 'e2e', timeout : 400, is_parallel : false)
+endif

@@ -155,15 +155,16 @@ static int fail_from_reply(const char *base, long status, const char *data,
     json_t *err = root ? json_object_get(root, "error") : NULL;
     const char *msg = err ? json_string_value(json_object_get(err, "message"))
                           : NULL;
-    if (msg) {
+    if (msg && *msg) {
         copy_str(fail->message, sizeof fail->message, msg);
         copy_str(fail->code, sizeof fail->code,
                  json_string_value(json_object_get(err, "code")));
         copy_str(fail->field, sizeof fail->field,
                  json_string_value(json_object_get(err, "field")));
     } else {
-        /* Not the API's error document (a proxy, an old server): say what
-         * came back without dumping an arbitrary body. */
+        /* Not the API's error document (a proxy, an old server), or one
+         * with an empty message: say what came back without dumping an
+         * arbitrary body, so a failure is never printed as nothing. */
         snprintf(fail->message, sizeof fail->message,
                  "%s %s%s answered HTTP %ld%s%.*s", method, base, path,
                  status, len ? ": " : "", (int)(len < 200 ? len : 200),

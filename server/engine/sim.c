@@ -48,14 +48,17 @@
 #define HC_DT_RULE_BM4_C 0.80
 #define HC_DT_RULE_BM4_Q 4.0
 /* Cost of one step against a Verlet step in double precision, and of
- * compensated updates against plain ones (provisional: 6 force
- * evaluations; to be replaced by the Pareto benchmark's figures). */
+ * compensated updates against plain ones: measured on the reference chain
+ * (Pareto benchmark's "ns per step"; under load: Blanes–Moan 5.7–6.6 x
+ * Verlet, compensated 1.18 x (Verlet) and 1.37 x (Blanes–Moan)). */
 #define HC_STEP_COST_BM4 6.0
-#define HC_STEP_COST_COMPENSATED 1.5
-/* Round-off random walk of the energy with plain updates, in units of
- * eps * sqrt(steps) (provisional, from the README's floor: Verlet at
- * 1e9 steps shows at most 2e-12 above its truncation error). */
-#define HC_ROUNDOFF_C 0.3
+#define HC_STEP_COST_COMPENSATED 1.3
+/* Round-off of plain updates in the energy, in units of
+ * eps * sqrt(stages * steps): the energy of a plain run against the same
+ * run in compensated precision over the reference chain's pre-chaos
+ * window differs by 0.36 (Verlet, 3e6 steps) and 1.2 (Blanes–Moan, 6e5
+ * steps) of that; 1.5 keeps a margin. */
+#define HC_ROUNDOFF_C 1.5
 
 /* Lanes the hot arrays are padded to (one AVX-512 vector of doubles). */
 #define HC_PAD 8
@@ -271,14 +274,17 @@ double hc_dt_for_tolerance_with(const hc_system *sys, const hc_spec *spec,
 }
 
 /* Round-off of the plain double updates: the relative energy error they
- * add grows as a random walk, HC_ROUNDOFF_C * eps * sqrt(steps) (measured:
- * the README's floor).  Compensated updates remove it; what is left is the
- * rounding of the energy sum itself, about eps * n. */
-static double roundoff_error(int precision, int64_t steps, int n)
+ * add grows as a random walk over every stage,
+ * HC_ROUNDOFF_C * eps * sqrt(stages * steps).  Compensated updates remove
+ * it; what is left is the rounding of the energy sum itself, about
+ * eps * n. */
+static double roundoff_error(int precision, int integrator, int64_t steps,
+                             int n)
 {
     if (precision == HC_PRECISION_COMPENSATED)
         return DBL_EPSILON * (double)n;
-    return HC_ROUNDOFF_C * DBL_EPSILON * sqrt((double)steps) +
+    double stages = hc_integrator_force_evaluations(integrator);
+    return HC_ROUNDOFF_C * DBL_EPSILON * sqrt(stages * (double)steps) +
            DBL_EPSILON * (double)n;
 }
 
@@ -322,7 +328,7 @@ int hc_choose_settings(const hc_system *sys, const hc_spec *spec,
              * its margin; round-off must stay below a tenth of it for the
              * rule's promise to hold.  A precision fixed by the spec is
              * taken as given (its round-off is reported, not judged). */
-            double ro = roundoff_error(p, steps, spec->n);
+            double ro = roundoff_error(p, i, steps, spec->n);
             bool ok = ro <= 0.1 * tol;
             double cost = (double)steps * step_rules[i].step_cost *
                           (p == HC_PRECISION_COMPENSATED
@@ -446,14 +452,11 @@ static uint64_t run_hash(const hc_sim *s)
  * never pull) and f[j] == 0 whenever delta_j <= overlap floor or j is a
  * padded lane (kc = 0 there).  With compensated precision the overlap is
  * taken from the pairs, (u_j - u_j+1) + (ul_j - ul_j+1). */
-static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
+static HC_ALWAYS_INLINE void
+forces_of(const double *restrict ue, const double *restrict ul,
+          const double *restrict kc, double *restrict f, double floor_mm,
+          double p, int np, bool p52, bool comp)
 {
-    const double *restrict ue = s->ue;
-    const double *restrict ul = s->ul;
-    const double *restrict kc = s->kc;
-    double *restrict f = s->f;
-    const double floor_mm = s->overlap_floor_mm;
-    const int np = s->np & ~(HC_PAD - 1);
     if (p52) {
         for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
@@ -463,7 +466,7 @@ static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
             f[j] = kc[j] * d * sqrt(d);
         }
     } else {
-        const double q = s->p - 1.0;
+        const double q = p - 1.0;
         for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
             if (comp)
@@ -471,6 +474,12 @@ static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
             f[j] = d > floor_mm ? kc[j] * pow(d, q) : 0.0;
         }
     }
+}
+
+static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
+{
+    forces_of(s->ue, s->ul, s->kc, s->f, s->overlap_floor_mm, s->p,
+              s->np & ~(HC_PAD - 1), p52, comp);
 }
 
 static void compute_forces(hc_sim *s)
@@ -488,23 +497,22 @@ static void compute_forces(hc_sim *s)
  * compensated precision both updates are two-sums: the rounding error of
  * each addition is carried in ul/wl and added back to the next increment,
  * so the pairs (u, ul), (w, wl) accumulate the increments exactly. */
-static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
-                                        bool comp)
+static HC_ALWAYS_INLINE void
+kick_drift(double *restrict u, double *restrict w, const double *restrict dtm,
+           const double *restrict f, double c, double adt, int np)
 {
-    double *restrict u = s->ue + 1;
-    double *restrict w = s->w;
-    const double *restrict dtm = s->dtm;
-    const double *restrict f = s->f;
-    const int np = s->np & ~(HC_PAD - 1);
-    if (!comp) {
-        for (int i = 0; i < np; i++) {
-            w[i] += c * (dtm[i] * (f[i] - f[i + 1]));
-            u[i] += adt * w[i];
-        }
-        return;
+    for (int i = 0; i < np; i++) {
+        w[i] += c * (dtm[i] * (f[i] - f[i + 1]));
+        u[i] += adt * w[i];
     }
-    double *restrict ul = s->ul + 1;
-    double *restrict wl = s->wl;
+}
+
+/* The two-sum pairs: (w, wl) += x exactly as x + wl rounds, likewise u. */
+static HC_ALWAYS_INLINE void
+kick_drift_comp(double *restrict u, double *restrict w, double *restrict ul,
+                double *restrict wl, const double *restrict dtm,
+                const double *restrict f, double c, double adt, int np)
+{
     for (int i = 0; i < np; i++) {
         double x = c * (dtm[i] * (f[i] - f[i + 1])) + wl[i];
         double t = w[i] + x;
@@ -517,6 +525,19 @@ static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
         ul[i] = (u[i] - (tu - bu)) + (y - bu);
         u[i] = tu;
     }
+}
+
+static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
+                                        bool comp)
+{
+    /* Restrict-qualified parameters, so that every variant vectorises
+     * without run-time alias checks. */
+    const int np = s->np & ~(HC_PAD - 1);
+    if (comp)
+        kick_drift_comp(s->ue + 1, s->w, s->ul + 1, s->wl, s->dtm, s->f, c,
+                        adt, np);
+    else
+        kick_drift(s->ue + 1, s->w, s->dtm, s->f, c, adt, np);
 }
 
 /* k full steps of the run's scheme.  Each stage is two passes over the

@@ -34,3 +34,30 @@ if python3.found()
     suite : 'stream',
     timeout : 1800)
 endif
+
+# Issue 15, item 5: the engine against the plain C reference loop on the
+# reference scene (series every 1 us, process start included), run
+# alternately as processes (meson test --benchmark --suite bench).  The
+# reference is built with the engine's optimisation flags, for baseline
+# x86-64 (no target_clones).
+reference_loop = executable('reference_loop', 'reference_loop.c',
+  c_args : hc_engine_c_args, dependencies : [m_dep])
+engine_refscene = executable('engine_refscene', 'engine_refscene.c',
+  dependencies : [hc_engine_dep])
+if python3.found()
+  benchmark('engine_vs_reference_loop', python3,
+    args : [files('speed_bench.py'), engine_refscene, reference_loop],
+    suite : 'bench', timeout : 600)
+endif
+
+# Issue 15, items 2-3: cost against accuracy for both integrators and both
+# precisions on the reference scene and its extremes, the tolerance rule's
+# choices; writes pareto.csv, pareto.md and pareto.png (python3-matplotlib)
+# into this build directory.
+pareto_bench = executable('pareto_bench', 'pareto_bench.c',
+  dependencies : [hc_engine_dep])
+if python3.found()
+  benchmark('pareto', python3,
+    args : [files('pareto_plot.py'), pareto_bench, meson.current_build_dir()],
+    suite : 'bench', timeout : 3600)
+endif

@@ -7,6 +7,7 @@ engine_tests = {
   'storage' : 'test_storage.c',
   'bounds' : 'test_bounds.c',
   'integrators' : 'test_integrators.c',
+  'tolerance_rule' : 'test_tolerance_rule.c',
 }
 foreach name, src : engine_tests
   exe = executable('test_engine_' + name, src,

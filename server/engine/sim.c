@@ -119,9 +119,10 @@ struct hc_sim {
      * hence the padded w, u (u[n] = ue[n+1] is the right wall) and f stay
      * exactly 0 and never act on a real grain. */
     int np;
+    double *ue_block;        /* the allocation ue lives in */
     double *ue;              /* [np+2]: ue[0] = ue[n+1] = 0 (walls), u = ue+1 */
     double *w;               /* [np] v_s - b_0 dt/m F_s (Verlet: v_{s-1/2}) */
-    double *f;               /* [np+1] contact forces F_s (compressive >= 0) */
+    double *f;               /* [np+HC_PAD] contact forces F_s (>= 0) */
     double *kc;              /* [np] p * a_j: F = kc * delta^(p-1) */
     double *dtm;             /* [np] dt / m_i */
     /* Compensated precision: the low parts of u and w (NULL otherwise);
@@ -540,6 +541,81 @@ static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
         kick_drift(s->ue + 1, s->w, s->dtm, s->f, c, adt, np);
 }
 
+#if defined(__GNUC__) && !defined(__clang__) && !defined(HC_NO_VECTOR_KERNEL)
+/* One stage and its forces in a single pass over whole vectors of HC_PAD
+ * lanes, for p = 5/2 in double precision (the default path).  The same
+ * IEEE operations on every lane as stage_impl + forces_impl, hence the
+ * same bits (the test engine_clones_agree compares it with those loops),
+ * but the neighbours' values come from registers: a grain's kick needs
+ * F_{i+1} and a contact's overlap u_{j-1}, and loading them from memory
+ * at an offset of one lane straddles two vector stores of the pass before,
+ * which stalls every such load until the stores reach the cache.  Here
+ * block b's kick reads F of blocks b and b+1 (not yet rewritten: this
+ * pass writes F of block b only after its kick), then block b's forces
+ * take u_{j-1} from block b-1 (already moved) by a lane shuffle.  GCC
+ * vector extensions: one zmm on AVX-512, two ymm on AVX, four xmm on
+ * SSE2, all with the same lane operations. */
+typedef double hc__v8d __attribute__((vector_size(HC_PAD * sizeof(double))));
+typedef long long hc__v8i __attribute__((vector_size(HC_PAD * sizeof(double))));
+#define HC_VECTOR_KERNEL 1
+
+static HC_ALWAYS_INLINE void
+stage_forces_vec(double *restrict u, double *restrict w,
+                 const double *restrict dtm, double *restrict f,
+                 const double *restrict kc, double c, double adt,
+                 double floor_mm, int np)
+{
+    hc__v8d vc, vadt, vfl, zero = {0};
+    for (int k = 0; k < HC_PAD; k++) {
+        vc[k] = c;
+        vadt[k] = adt;
+        vfl[k] = floor_mm;
+    }
+    hc__v8d F, Uprev = zero;
+    memcpy(&F, f, sizeof F);
+    for (int b = 0; b < np; b += HC_PAD) {
+        hc__v8d Fn, W, U, D, K;
+        memcpy(&Fn, f + b + HC_PAD, sizeof Fn);
+        memcpy(&W, w + b, sizeof W);
+        memcpy(&U, u + b, sizeof U);
+        memcpy(&D, dtm + b, sizeof D);
+        memcpy(&K, kc + b, sizeof K);
+        hc__v8d fr = __builtin_shuffle(F, Fn, (hc__v8i){1, 2, 3, 4, 5, 6, 7, 8});
+        W += vc * (D * (F - fr));
+        U += vadt * W;
+        memcpy(w + b, &W, sizeof W);
+        memcpy(u + b, &U, sizeof U);
+        hc__v8d ul = __builtin_shuffle(Uprev, U,
+                                       (hc__v8i){7, 8, 9, 10, 11, 12, 13, 14});
+        hc__v8d d = ul - U;
+        d = (hc__v8d)((hc__v8i)d & (d > vfl));
+        hc__v8d r;
+        for (int k = 0; k < HC_PAD; k++)
+            r[k] = sqrt(d[k]);
+        hc__v8d fo = K * d * r;
+        memcpy(f + b, &fo, sizeof fo);
+        F = Fn;
+        Uprev = U;
+    }
+}
+#endif
+
+/* One stage with its forces: the vector kernel where it applies, else the
+ * two passes. */
+static HC_ALWAYS_INLINE void stage_forces(hc_sim *s, double c, double adt,
+                                          bool p52, bool comp)
+{
+#ifdef HC_VECTOR_KERNEL
+    if (p52 && !comp) {
+        stage_forces_vec(s->ue + 1, s->w, s->dtm, s->f, s->kc, c, adt,
+                         s->overlap_floor_mm, s->np & ~(HC_PAD - 1));
+        return;
+    }
+#endif
+    stage_impl(s, c, adt, comp);
+    forces_impl(s, p52, comp);
+}
+
 /* k full steps of the run's scheme.  Each stage is two passes over the
  * padded grains, both whole vectors with no branch but the overlap clamp;
  * the wall forces of the step's end go into the impulse sums. */
@@ -550,13 +626,10 @@ static HC_ALWAYS_INLINE void advance_impl(hc_sim *s, int64_t k, bool p52,
     const double dt = s->dt;
     for (int64_t it = 0; it < k; it++) {
         if (verlet) {
-            stage_impl(s, 1.0, dt, comp);
-            forces_impl(s, p52, comp);
+            stage_forces(s, 1.0, dt, p52, comp);
         } else {
-            for (int st = 0; st < s->stages; st++) {
-                stage_impl(s, s->kick[st], s->drift[st] * dt, comp);
-                forces_impl(s, p52, comp);
-            }
+            for (int st = 0; st < s->stages; st++)
+                stage_forces(s, s->kick[st], s->drift[st] * dt, p52, comp);
         }
         ksum_add(&s->imp_left, s->f[0]);
         ksum_add(&s->imp_right, s->f[n]);
@@ -767,6 +840,16 @@ static int check_plan(const hc_spec *spec, const hc_record_plan *plan,
     return HC_OK;
 }
 
+/* n doubles, zero, in whole HC_PAD vectors aligned to one; free(). */
+static double *hot_array(size_t n)
+{
+    size_t bytes = (n + HC_PAD - 1) / HC_PAD * HC_PAD * sizeof(double);
+    double *p = aligned_alloc(HC_PAD * sizeof(double), bytes);
+    if (p)
+        memset(p, 0, bytes);
+    return p;
+}
+
 /* The stages of the run's integrator.  A symmetric BAB composition
  *     e^{b0 h B} e^{a0 h A} e^{b1 h B} ... e^{a_{S-1} h A} e^{b_S h B}
  * (B: kick by the forces, A: drift) with b_S = b0 is run "first same as
@@ -836,11 +919,14 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
     /* n + 1 contacts, rounded up to whole vectors (see struct hc_sim). */
     s->np = (n + 1 + HC_PAD - 1) / HC_PAD * HC_PAD;
     size_t np = (size_t)s->np;
-    s->ue = calloc(np + 2, sizeof(double));
-    s->w = calloc(np, sizeof(double));
-    s->f = calloc(np + 1, sizeof(double));
-    s->kc = calloc(np, sizeof(double));
-    s->dtm = calloc(np, sizeof(double));
+    /* Whole vectors, aligned to them: u = ue + 1 starts a vector (ue is
+     * one double into its block), f has a whole vector past np. */
+    s->ue_block = hot_array(np + HC_PAD);
+    s->ue = s->ue_block ? s->ue_block + HC_PAD - 1 : NULL;
+    s->w = hot_array(np);
+    s->f = hot_array(np + HC_PAD);
+    s->kc = hot_array(np);
+    s->dtm = hot_array(np);
     s->vs = calloc((size_t)n, sizeof(double));
     s->scratch = calloc((size_t)n, sizeof(double));
     s->listed = calloc(HC_MAX_LISTED_GRAINS, sizeof(double));
@@ -941,7 +1027,7 @@ void hc_sim_free(hc_sim *s)
     free(s->kc);
     free(s->f);
     free(s->w);
-    free(s->ue);
+    free(s->ue_block);
     hc_system_free(s->sys);
     free(s);
 }

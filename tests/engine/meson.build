@@ -21,7 +21,7 @@ endforeach
 # same sources compiled for plain x86-64 only.
 hc_engine_plain_lib = static_library('hc_engine_plain', hc_engine_sources,
   include_directories : inc,
-  c_args : hc_engine_c_args + ['-DHC_NO_TARGET_CLONES'],
+  c_args : hc_engine_c_args + ['-DHC_NO_TARGET_CLONES', '-DHC_NO_VECTOR_KERNEL'],
   dependencies : [hc_common_dep, m_dep])
 hc_test_util_plain_lib = static_library('hc_test_util_plain',
   files('../lib/hc_test_util.c'),

@@ -17,7 +17,8 @@
  * and its fastest time kept), (a) the maximum relative
  * energy error and (b) max |K - K_conv| / E0 over the window, K_conv from
  * Blanes–Moan in compensated precision at the finest dt of the scene.
- * Then the tolerance rule ("auto", "auto") at 1e-4 … 1e-12: what it chose,
+ * Then the tolerance rule ("auto", "auto") at 1e-4 … 1e-12 (N = 1e5: to
+ * 1e-8): what it chose,
  * what that cost and achieved.  Writes OUT_DIR/pareto.csv (every run),
  * OUT_DIR/pareto.md (the README's tables) and prints both. */
 #include <math.h>
@@ -247,7 +248,9 @@ int main(int argc, char **argv)
 
         /* the tolerance rule */
         const double tols[] = {1e-4, 1e-6, 1e-8, 1e-10, 1e-12};
-        for (int t = 0; t < (quick ? 2 : 5); t++) {
+        /* N = 1e5: to 1e-8 (1e-12 would take 4e5 steps of 1e5 grains) */
+        int ntol = quick ? 2 : sc->n > 1000 ? 3 : 5;
+        for (int t = 0; t < ntol; t++) {
             s = spec_of(sc, window);
             s->integrator = HC_CHOICE_AUTO;
             s->precision = HC_CHOICE_AUTO;

@@ -98,7 +98,9 @@ typedef struct hc_stream_cost {
 typedef struct hc_record_cost {
     double dt_us;
     int64_t steps;
-    double grain_steps;         /* n x steps: the job-size limit's measure */
+    double grain_steps;         /* n x steps x force evaluations per step
+                                   (1 Verlet, 6 Blanes–Moan): the job-size
+                                   limit's measure */
     hc_stream_cost streams[5];  /* indexed by hc_stream */
     double stream_bytes;        /* sum over the stored streams */
     double checkpoint_bytes;    /* the integrator's checkpoint */

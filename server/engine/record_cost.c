@@ -80,7 +80,11 @@ int hc_record_cost_predict(const hc_spec *spec, const hc_record_plan *plan,
                             "/tolerance: no usable time step for this spec");
     out->dt_us = t.dt;
     out->steps = t.steps;
-    out->grain_steps = (double)spec->n * (double)t.steps;
+    /* The work, in Verlet grain-steps: a Blanes–Moan step is 6 force
+     * evaluations, and the job-size limit bounds CPU, not step counts. */
+    out->grain_steps = (double)spec->n * (double)t.steps *
+                       (double)hc_integrator_force_evaluations(
+                           t.settings.integrator);
     int64_t n = spec->n;
     bool listed = plan->n_grains > 0;
     struct {

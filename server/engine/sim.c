@@ -48,11 +48,12 @@
 #define HC_DT_RULE_BM4_C 0.80
 #define HC_DT_RULE_BM4_Q 4.0
 /* Cost of one step against a Verlet step in double precision, and of
- * compensated updates against plain ones: measured on the reference chain
- * (Pareto benchmark's "ns per step"; under load: Blanes–Moan 5.7–6.6 x
- * Verlet, compensated 1.18 x (Verlet) and 1.37 x (Blanes–Moan)). */
+ * compensated updates against plain ones (which have the vector kernel):
+ * measured on the reference chain, interleaved runs under load,
+ * Blanes–Moan 4.6–6.6 x Verlet (N = 1000 … 38), compensated 1.4–2.6 x
+ * (Verlet) and 1.9–4.0 x (Blanes–Moan). */
 #define HC_STEP_COST_BM4 6.0
-#define HC_STEP_COST_COMPENSATED 1.3
+#define HC_STEP_COST_COMPENSATED 2.0
 /* Round-off of plain updates in the energy, in units of
  * eps * sqrt(stages * steps): the energy of a plain run against the same
  * run in compensated precision over the reference chain's pre-chaos

@@ -724,7 +724,7 @@ static int write_curves_json(run_ctx *c, const hc_analysis_results *r)
 static void run_usage(FILE *out)
 {
     fprintf(out, "usage: hertzchaind run SPEC.json|- --out DIR [--quiet] "
-                 "[--checkpoint-every S] [--import-files]\n"
+                 "[--checkpoint-every S] [--import-files] [--replica R]\n"
                  "  SPEC.json  a v1 job spec (schema/job-spec-v1.schema.json)"
                  "; - reads stdin\n"
                  "  --out DIR  where results.json and the CSV streams go "
@@ -737,7 +737,10 @@ static void run_usage(FILE *out)
                  "  --import-files  also DIR/rows.bin, DIR/curves.json and "
                  "DIR/progress.json\n"
                  "             (about once a second), which the daemon's "
-                 "Slurm executor imports\n");
+                 "Slurm executor imports\n"
+                 "  --replica R  of an ensemble spec (\"ensemble\"), run "
+                 "replica R alone (0 = the spec itself); the daemon runs "
+                 "all of them in parallel\n");
 }
 
 /* Report an I/O error noted in c and return the I/O exit code. */
@@ -754,7 +757,7 @@ static int io_failure(run_ctx *c)
  * before both are valid), run, write the outputs; returns the exit code. */
 int hc_cmd_run(int argc, char **argv)
 {
-    const char *spec_path = NULL, *out_dir = NULL;
+    const char *spec_path = NULL, *out_dir = NULL, *replica_arg = NULL;
     bool quiet = false, import_files = false;
     double checkpoint_every_s = 0;
     for (int i = 1; i < argc; i++) {
@@ -785,6 +788,8 @@ int hc_cmd_run(int argc, char **argv)
             out_dir = argv[++i];
         } else if (strncmp(a, "--out=", 6) == 0) {
             out_dir = a + 6;
+        } else if (strcmp(a, "--replica") == 0 && i + 1 < argc) {
+            replica_arg = argv[++i];
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             quiet = true;
         } else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -842,6 +847,31 @@ int hc_cmd_run(int argc, char **argv)
         fprintf(stderr, "hertzchaind: invalid spec: %s\n", err.message);
         status = HC_EXIT_USAGE;
         goto done;
+    }
+    /* An ensemble is the daemon's (its replicas in parallel, the aggregate);
+     * here one trajectory is run, so which one must be said. */
+    if (spec->ensemble.replicas > 1 || replica_arg) {
+        char *end = NULL;
+        long r = replica_arg ? strtol(replica_arg, &end, 10) : -1;
+        if (!replica_arg || !*replica_arg || *end || r < 0 ||
+            r >= spec->ensemble.replicas) {
+            fprintf(stderr, "hertzchaind: run: %s%s%s: /ensemble/replicas is "
+                    "%d; give --replica R (0 … %d) to run one replica here, "
+                    "or submit the spec to the daemon (POST /v1/jobs), which "
+                    "runs every replica and their statistics\n",
+                    replica_arg ? "--replica " : "the spec is an ensemble",
+                    replica_arg ? replica_arg : "",
+                    replica_arg ? " is not a replica of this spec" : "",
+                    spec->ensemble.replicas, spec->ensemble.replicas - 1);
+            status = HC_EXIT_USAGE;
+            goto done;
+        }
+        if (hc_spec_replica(spec, spec->ensemble.mode, (int)r,
+                            spec->ensemble.perturbation, spec, &err) != HC_OK) {
+            fprintf(stderr, "hertzchaind: invalid spec: %s\n", err.message);
+            status = HC_EXIT_USAGE;
+            goto done;
+        }
     }
 
     /* 2. The record plan (widened by what the analyses need) and the run. */

@@ -12,6 +12,8 @@
 
 #include "jobs/jobs.h"
 
+struct hc__worker;
+
 /* ------------------------------------------------------------------ */
 /* Tasks: what a worker picks is one replica of one job, as one key
  * id * HC__TASK_SLOTS + replica (a single job is its replica 0).  Keys
@@ -52,6 +54,10 @@ typedef struct hc__sched {
     size_t nowners, cap;
     int64_t last_owner;         /* owner of the last pick, 0 = none yet */
     int64_t total;              /* queued ids over every owner */
+    /* Parked: queued jobs set aside until a run of the same dimensionless
+     * system finishes (derive.c); not in total, not picked. */
+    int64_t (*parked)[2];       /* {owner, id} */
+    size_t nparked, cap_parked;
 } hc__sched;
 
 void hc__sched_init(hc__sched *s);
@@ -60,14 +66,36 @@ void hc__sched_free(hc__sched *s);
 int hc__sched_push(hc__sched *s, int64_t owner, int64_t id);
 /* Take the next job by the fair rule; false when nothing is queued. */
 bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
-/* Remove a queued id (a cancel); false when it is not queued. */
+/* Remove a queued or parked id (a cancel); false when it is neither. */
 bool hc__sched_remove(hc__sched *s, int64_t id);
 /* Remove every queued id in [lo, hi] (every task of a job); returns how
  * many were removed. */
 size_t hc__sched_remove_range(hc__sched *s, int64_t lo, int64_t hi);
-/* Remove one queued id of owner into *id (the newest); false when the
- * owner has none left. */
+/* Remove one queued (or parked) id of owner into *id (the newest parked
+ * first, then the newest queued); false when the owner has none left. */
 bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id);
+/* Set a popped job aside (HC_ENOMEM: the caller pushes it back). */
+int hc__sched_park(hc__sched *s, int64_t owner, int64_t id);
+/* Every parked job back into its owner's queue. */
+void hc__sched_unpark(hc__sched *s);
+
+/* ------------------------------------------------------------------ */
+/* Derived jobs (derive.c; issue 15): a job whose canonical form is that of
+ * a succeeded run is served from it by exact rescaling instead of run. */
+typedef enum hc__pick {
+    HC__PICK_RUN = 0,       /* integrate it */
+    HC__PICK_DERIVE = 1,    /* *source holds the same system: rescale */
+    HC__PICK_DEFER = 2      /* the same system is running now: wait for it */
+} hc__pick;
+/* Decide for a job just popped (its state still queued in the database):
+ * one read of the job and one canonical lookup on the worker's
+ * connection.  Any failure says HC__PICK_RUN (running is always right). */
+hc__pick hc__derive_decide(struct hc__worker *w, int64_t id, int64_t *source);
+/* Serve job id from source: start it, copy the source's rows, curves and
+ * results rescaled, mark it derived and succeeded.  Returns true when the
+ * job reached a final state; false when it could not be derived and was
+ * left queued for hc__run_job (which then runs it from scratch). */
+bool hc__derive_job(struct hc__worker *w, int64_t id, int64_t source);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */
@@ -93,6 +121,11 @@ typedef struct hc__live {
     int running;            /* its tasks picked and not yet done */
     hc_job_progress *reps;  /* [replicas] each replica's, malloc'ed; NULL
                                for a single job */
+    char canon[65];         /* canonical key of the job, "" when it has
+                               none (derive.c) */
+    bool canon_known;       /* canon was set at submission (false for a
+                               job re-queued at start-up: read the
+                               database) */
 } hc__live;
 
 typedef struct hc__worker {

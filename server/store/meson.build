@@ -11,6 +11,7 @@ hc_migration_files = files(
   '../../schema/migrations/0004_storage.sql',
   '../../schema/migrations/0005_executor.sql',
   '../../schema/migrations/0006_replicas.sql',
+  '../../schema/migrations/0007_derived.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',
@@ -22,7 +23,7 @@ hc_migrations_c = custom_target('hc_migrations_c',
 hc_store_backup_src = files('backup.c')
 
 hc_store_lib = static_library('hc_store', hc_store_backup_src,
-  files('db.c', 'users.c', 'jobs_table.c', 'chunks.c', 'chunk_codec.c',
+  files('db.c', 'users.c', 'jobs_table.c', 'derived.c', 'chunks.c', 'chunk_codec.c',
         'replicas.c',
         'decimate.c', 'sweeps.c', 'usage.c', 'executor.c'), hc_migrations_c,
   include_directories : inc,

@@ -314,6 +314,11 @@ typedef struct hc_job {
     hc_job_executor executor;   /* where it runs or ran */
     char slurm_job_id[32];      /* "1234" or "1234_5" (array task), or ""
                                    (local, or not yet accepted by sbatch) */
+    char canonical_key[65];     /* hc_canonical_of's key, "" when none */
+    int64_t derived_from;       /* 0, or the job whose results this job's
+                                   rescale (-1 once hidden from a viewer
+                                   who does not own that job) */
+    char derived_scales[512];   /* JSON of the factors, "" unless derived */
 } hc_job;
 
 /* Free the strings of a job and zero it.  Accepts NULL. */
@@ -426,6 +431,24 @@ int hc_store_job_executor_local(hc_store *db, int64_t id, hc_error *err);
 /* The sweep a job belongs to, 0 when none. */
 int hc_store_job_sweep_of(hc_store *db, int64_t id, int64_t *sweep_id,
                           hc_error *err);
+/* Jobs of one dimensionless system (derived.c; issue 15).
+ * hc_store_job_canonical_set: record a job's canonical key (64 hex).
+ * hc_store_job_canonical_source: the newest succeeded job with that key
+ * that holds its own run (no cache hit, not derived), other than self_id,
+ * into *source_id, and the oldest such job that is running now into
+ * *running_id (0 when none of either).
+ * hc_store_job_derived_set: a running job is being served from from_id
+ * with these factors (JSON text); HC_STORE_ECONFLICT when not running. */
+int hc_store_job_canonical_set(hc_store *db, int64_t id, const char *key,
+                               hc_error *err);
+int hc_store_job_canonical_source(hc_store *db, const char *key,
+                                  int64_t self_id, int64_t *source_id,
+                                  int64_t *running_id, hc_error *err);
+int hc_store_job_derived_set(hc_store *db, int64_t id, int64_t from_id,
+                             const char *scales_json, hc_error *err);
+/* Several curves of a job (name → JSON text) in one transaction. */
+int hc_store_curves_put(hc_store *db, int64_t job_id, char *const *names,
+                        char *const *jsons, size_t n, hc_error *err);
 
 /* Store the curves of a finished analysis: name → JSON text
  * (hc_curve_to_json dumped).  Replaces curves of the same name. */

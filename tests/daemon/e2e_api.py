@@ -592,7 +592,7 @@ def test_spec_tables(exe, tmp):
           and "/record/every_us" in bud["fields"], bud)
     check(df["analysis_options"] == {
         "ke_interval_us": 100, "dct_window_us": 100000, "dct_cut_hz": 200,
-        "histogram_bins": 60, "rebound_fraction": 0.1},
+        "histogram_bins": 60, "rebound_fraction": 0.1, "sample_every_us": 1},
         df["analysis_options"])
     job = d.api("POST", "/v1/jobs", {"chain": {"n": 7}, "t_end_us": 300.0},
                 expect=201)
@@ -624,7 +624,11 @@ def test_spec_tables(exe, tmp):
     for a in an:
         check(a["description"] and isinstance(a["needs"], str), a)
         for k, v in a["options"].items():
-            check(k not in owned and df["analysis_options"][k] == v, a)
+            # One owner per option, but the analyses' sampling interval,
+            # which every analysis of the series reads, is listed under
+            # each of them.
+            check((k not in owned or k == "sample_every_us")
+                  and df["analysis_options"][k] == v, a)
             owned[k] = a["name"]
     check(sorted(owned) == sorted(df["analysis_options"]), owned)
     d.api("POST", "/v1/jobs", spec(n=5, t_end_us=100.0, analyses=names,

@@ -48,14 +48,18 @@
 #define HC_DT_RULE_BM4_C 0.80
 #define HC_DT_RULE_BM4_Q 4.0
 /* Cost of one step against a Verlet step in double precision, and of
- * compensated updates against plain ones (provisional: 6 force
- * evaluations; to be replaced by the Pareto benchmark's figures). */
+ * compensated updates against plain ones (which have the vector kernel):
+ * measured on the reference chain, interleaved runs under load,
+ * Blanes–Moan 4.6–6.6 x Verlet (N = 1000 … 38), compensated 1.4–2.6 x
+ * (Verlet) and 1.9–4.0 x (Blanes–Moan). */
 #define HC_STEP_COST_BM4 6.0
-#define HC_STEP_COST_COMPENSATED 1.5
-/* Round-off random walk of the energy with plain updates, in units of
- * eps * sqrt(steps) (provisional, from the README's floor: Verlet at
- * 1e9 steps shows at most 2e-12 above its truncation error). */
-#define HC_ROUNDOFF_C 0.3
+#define HC_STEP_COST_COMPENSATED 2.0
+/* Round-off of plain updates in the energy, in units of
+ * eps * sqrt(stages * steps): the energy of a plain run against the same
+ * run in compensated precision over the reference chain's pre-chaos
+ * window differs by 0.36 (Verlet, 3e6 steps) and 1.2 (Blanes–Moan, 6e5
+ * steps) of that; 1.5 keeps a margin. */
+#define HC_ROUNDOFF_C 1.5
 
 /* Lanes the hot arrays are padded to (one AVX-512 vector of doubles). */
 #define HC_PAD 8
@@ -116,9 +120,10 @@ struct hc_sim {
      * hence the padded w, u (u[n] = ue[n+1] is the right wall) and f stay
      * exactly 0 and never act on a real grain. */
     int np;
+    double *ue_block;        /* the allocation ue lives in */
     double *ue;              /* [np+2]: ue[0] = ue[n+1] = 0 (walls), u = ue+1 */
     double *w;               /* [np] v_s - b_0 dt/m F_s (Verlet: v_{s-1/2}) */
-    double *f;               /* [np+1] contact forces F_s (compressive >= 0) */
+    double *f;               /* [np+HC_PAD] contact forces F_s (>= 0) */
     double *kc;              /* [np] p * a_j: F = kc * delta^(p-1) */
     double *dtm;             /* [np] dt / m_i */
     /* Compensated precision: the low parts of u and w (NULL otherwise);
@@ -274,14 +279,17 @@ double hc_dt_for_tolerance_with(const hc_system *sys, const hc_spec *spec,
 }
 
 /* Round-off of the plain double updates: the relative energy error they
- * add grows as a random walk, HC_ROUNDOFF_C * eps * sqrt(steps) (measured:
- * the README's floor).  Compensated updates remove it; what is left is the
- * rounding of the energy sum itself, about eps * n. */
-static double roundoff_error(int precision, int64_t steps, int n)
+ * add grows as a random walk over every stage,
+ * HC_ROUNDOFF_C * eps * sqrt(stages * steps).  Compensated updates remove
+ * it; what is left is the rounding of the energy sum itself, about
+ * eps * n. */
+static double roundoff_error(int precision, int integrator, int64_t steps,
+                             int n)
 {
     if (precision == HC_PRECISION_COMPENSATED)
         return DBL_EPSILON * (double)n;
-    return HC_ROUNDOFF_C * DBL_EPSILON * sqrt((double)steps) +
+    double stages = hc_integrator_force_evaluations(integrator);
+    return HC_ROUNDOFF_C * DBL_EPSILON * sqrt(stages * (double)steps) +
            DBL_EPSILON * (double)n;
 }
 
@@ -325,7 +333,7 @@ int hc_choose_settings(const hc_system *sys, const hc_spec *spec,
              * its margin; round-off must stay below a tenth of it for the
              * rule's promise to hold.  A precision fixed by the spec is
              * taken as given (its round-off is reported, not judged). */
-            double ro = roundoff_error(p, steps, spec->n);
+            double ro = roundoff_error(p, i, steps, spec->n);
             bool ok = ro <= 0.1 * tol;
             double cost = (double)steps * step_rules[i].step_cost *
                           (p == HC_PRECISION_COMPENSATED
@@ -449,14 +457,11 @@ static uint64_t run_hash(const hc_sim *s)
  * never pull) and f[j] == 0 whenever delta_j <= overlap floor or j is a
  * padded lane (kc = 0 there).  With compensated precision the overlap is
  * taken from the pairs, (u_j - u_j+1) + (ul_j - ul_j+1). */
-static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
+static HC_ALWAYS_INLINE void
+forces_of(const double *restrict ue, const double *restrict ul,
+          const double *restrict kc, double *restrict f, double floor_mm,
+          double p, int np, bool p52, bool comp)
 {
-    const double *restrict ue = s->ue;
-    const double *restrict ul = s->ul;
-    const double *restrict kc = s->kc;
-    double *restrict f = s->f;
-    const double floor_mm = s->overlap_floor_mm;
-    const int np = s->np & ~(HC_PAD - 1);
     if (p52) {
         for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
@@ -466,7 +471,7 @@ static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
             f[j] = kc[j] * d * sqrt(d);
         }
     } else {
-        const double q = s->p - 1.0;
+        const double q = p - 1.0;
         for (int j = 0; j < np; j++) {
             double d = ue[j] - ue[j + 1];
             if (comp)
@@ -474,6 +479,12 @@ static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
             f[j] = d > floor_mm ? kc[j] * pow(d, q) : 0.0;
         }
     }
+}
+
+static HC_ALWAYS_INLINE void forces_impl(hc_sim *s, bool p52, bool comp)
+{
+    forces_of(s->ue, s->ul, s->kc, s->f, s->overlap_floor_mm, s->p,
+              s->np & ~(HC_PAD - 1), p52, comp);
 }
 
 static void compute_forces(hc_sim *s)
@@ -491,23 +502,22 @@ static void compute_forces(hc_sim *s)
  * compensated precision both updates are two-sums: the rounding error of
  * each addition is carried in ul/wl and added back to the next increment,
  * so the pairs (u, ul), (w, wl) accumulate the increments exactly. */
-static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
-                                        bool comp)
+static HC_ALWAYS_INLINE void
+kick_drift(double *restrict u, double *restrict w, const double *restrict dtm,
+           const double *restrict f, double c, double adt, int np)
 {
-    double *restrict u = s->ue + 1;
-    double *restrict w = s->w;
-    const double *restrict dtm = s->dtm;
-    const double *restrict f = s->f;
-    const int np = s->np & ~(HC_PAD - 1);
-    if (!comp) {
-        for (int i = 0; i < np; i++) {
-            w[i] += c * (dtm[i] * (f[i] - f[i + 1]));
-            u[i] += adt * w[i];
-        }
-        return;
+    for (int i = 0; i < np; i++) {
+        w[i] += c * (dtm[i] * (f[i] - f[i + 1]));
+        u[i] += adt * w[i];
     }
-    double *restrict ul = s->ul + 1;
-    double *restrict wl = s->wl;
+}
+
+/* The two-sum pairs: (w, wl) += x exactly as x + wl rounds, likewise u. */
+static HC_ALWAYS_INLINE void
+kick_drift_comp(double *restrict u, double *restrict w, double *restrict ul,
+                double *restrict wl, const double *restrict dtm,
+                const double *restrict f, double c, double adt, int np)
+{
     for (int i = 0; i < np; i++) {
         double x = c * (dtm[i] * (f[i] - f[i + 1])) + wl[i];
         double t = w[i] + x;
@@ -522,6 +532,94 @@ static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
     }
 }
 
+static HC_ALWAYS_INLINE void stage_impl(hc_sim *s, double c, double adt,
+                                        bool comp)
+{
+    /* Restrict-qualified parameters, so that every variant vectorises
+     * without run-time alias checks. */
+    const int np = s->np & ~(HC_PAD - 1);
+    if (comp)
+        kick_drift_comp(s->ue + 1, s->w, s->ul + 1, s->wl, s->dtm, s->f, c,
+                        adt, np);
+    else
+        kick_drift(s->ue + 1, s->w, s->dtm, s->f, c, adt, np);
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && !defined(HC_NO_VECTOR_KERNEL)
+/* One stage and its forces in a single pass over whole vectors of HC_PAD
+ * lanes, for p = 5/2 in double precision (the default path).  The same
+ * IEEE operations on every lane as stage_impl + forces_impl, hence the
+ * same bits (the test engine_clones_agree compares it with those loops),
+ * but the neighbours' values come from registers: a grain's kick needs
+ * F_{i+1} and a contact's overlap u_{j-1}, and loading them from memory
+ * at an offset of one lane straddles two vector stores of the pass before,
+ * which stalls every such load until the stores reach the cache.  Here
+ * block b's kick reads F of blocks b and b+1 (not yet rewritten: this
+ * pass writes F of block b only after its kick), then block b's forces
+ * take u_{j-1} from block b-1 (already moved) by a lane shuffle.  GCC
+ * vector extensions: one zmm on AVX-512, two ymm on AVX, four xmm on
+ * SSE2, all with the same lane operations. */
+typedef double hc__v8d __attribute__((vector_size(HC_PAD * sizeof(double))));
+typedef long long hc__v8i __attribute__((vector_size(HC_PAD * sizeof(double))));
+#define HC_VECTOR_KERNEL 1
+
+static HC_ALWAYS_INLINE void
+stage_forces_vec(double *restrict u, double *restrict w,
+                 const double *restrict dtm, double *restrict f,
+                 const double *restrict kc, double c, double adt,
+                 double floor_mm, int np)
+{
+    hc__v8d vc, vadt, vfl, zero = {0};
+    for (int k = 0; k < HC_PAD; k++) {
+        vc[k] = c;
+        vadt[k] = adt;
+        vfl[k] = floor_mm;
+    }
+    hc__v8d F, Uprev = zero;
+    memcpy(&F, f, sizeof F);
+    for (int b = 0; b < np; b += HC_PAD) {
+        hc__v8d Fn, W, U, D, K;
+        memcpy(&Fn, f + b + HC_PAD, sizeof Fn);
+        memcpy(&W, w + b, sizeof W);
+        memcpy(&U, u + b, sizeof U);
+        memcpy(&D, dtm + b, sizeof D);
+        memcpy(&K, kc + b, sizeof K);
+        hc__v8d fr = __builtin_shuffle(F, Fn, (hc__v8i){1, 2, 3, 4, 5, 6, 7, 8});
+        W += vc * (D * (F - fr));
+        U += vadt * W;
+        memcpy(w + b, &W, sizeof W);
+        memcpy(u + b, &U, sizeof U);
+        hc__v8d ul = __builtin_shuffle(Uprev, U,
+                                       (hc__v8i){7, 8, 9, 10, 11, 12, 13, 14});
+        hc__v8d d = ul - U;
+        d = (hc__v8d)((hc__v8i)d & (d > vfl));
+        hc__v8d r;
+        for (int k = 0; k < HC_PAD; k++)
+            r[k] = sqrt(d[k]);
+        hc__v8d fo = K * d * r;
+        memcpy(f + b, &fo, sizeof fo);
+        F = Fn;
+        Uprev = U;
+    }
+}
+#endif
+
+/* One stage with its forces: the vector kernel where it applies, else the
+ * two passes. */
+static HC_ALWAYS_INLINE void stage_forces(hc_sim *s, double c, double adt,
+                                          bool p52, bool comp)
+{
+#ifdef HC_VECTOR_KERNEL
+    if (p52 && !comp) {
+        stage_forces_vec(s->ue + 1, s->w, s->dtm, s->f, s->kc, c, adt,
+                         s->overlap_floor_mm, s->np & ~(HC_PAD - 1));
+        return;
+    }
+#endif
+    stage_impl(s, c, adt, comp);
+    forces_impl(s, p52, comp);
+}
+
 /* k full steps of the run's scheme.  Each stage is two passes over the
  * padded grains, both whole vectors with no branch but the overlap clamp;
  * the wall forces of the step's end go into the impulse sums. */
@@ -532,13 +630,10 @@ static HC_ALWAYS_INLINE void advance_impl(hc_sim *s, int64_t k, bool p52,
     const double dt = s->dt;
     for (int64_t it = 0; it < k; it++) {
         if (verlet) {
-            stage_impl(s, 1.0, dt, comp);
-            forces_impl(s, p52, comp);
+            stage_forces(s, 1.0, dt, p52, comp);
         } else {
-            for (int st = 0; st < s->stages; st++) {
-                stage_impl(s, s->kick[st], s->drift[st] * dt, comp);
-                forces_impl(s, p52, comp);
-            }
+            for (int st = 0; st < s->stages; st++)
+                stage_forces(s, s->kick[st], s->drift[st] * dt, p52, comp);
         }
         ksum_add(&s->imp_left, s->f[0]);
         ksum_add(&s->imp_right, s->f[n]);
@@ -749,6 +844,16 @@ static int check_plan(const hc_spec *spec, const hc_record_plan *plan,
     return HC_OK;
 }
 
+/* n doubles, zero, in whole HC_PAD vectors aligned to one; free(). */
+static double *hot_array(size_t n)
+{
+    size_t bytes = (n + HC_PAD - 1) / HC_PAD * HC_PAD * sizeof(double);
+    double *p = aligned_alloc(HC_PAD * sizeof(double), bytes);
+    if (p)
+        memset(p, 0, bytes);
+    return p;
+}
+
 /* The stages of the run's integrator.  A symmetric BAB composition
  *     e^{b0 h B} e^{a0 h A} e^{b1 h B} ... e^{a_{S-1} h A} e^{b_S h B}
  * (B: kick by the forces, A: drift) with b_S = b0 is run "first same as
@@ -818,11 +923,14 @@ hc_sim *hc_sim_new(const hc_spec *spec, const hc_record_plan *plan,
     /* n + 1 contacts, rounded up to whole vectors (see struct hc_sim). */
     s->np = (n + 1 + HC_PAD - 1) / HC_PAD * HC_PAD;
     size_t np = (size_t)s->np;
-    s->ue = calloc(np + 2, sizeof(double));
-    s->w = calloc(np, sizeof(double));
-    s->f = calloc(np + 1, sizeof(double));
-    s->kc = calloc(np, sizeof(double));
-    s->dtm = calloc(np, sizeof(double));
+    /* Whole vectors, aligned to them: u = ue + 1 starts a vector (ue is
+     * one double into its block), f has a whole vector past np. */
+    s->ue_block = hot_array(np + HC_PAD);
+    s->ue = s->ue_block ? s->ue_block + HC_PAD - 1 : NULL;
+    s->w = hot_array(np);
+    s->f = hot_array(np + HC_PAD);
+    s->kc = hot_array(np);
+    s->dtm = hot_array(np);
     s->vs = calloc((size_t)n, sizeof(double));
     s->scratch = calloc((size_t)n, sizeof(double));
     s->listed = calloc(HC_MAX_LISTED_GRAINS, sizeof(double));
@@ -923,7 +1031,7 @@ void hc_sim_free(hc_sim *s)
     free(s->kc);
     free(s->f);
     free(s->w);
-    free(s->ue);
+    free(s->ue_block);
     hc_system_free(s->sys);
     free(s);
 }

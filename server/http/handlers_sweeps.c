@@ -2,14 +2,14 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * A sweep is a batch of ordinary jobs.  POST validates the whole request
- * and expands it (every point spec checked by the spec parser) before
- * anything is stored; then the sweep row goes in, and each run is
- * submitted through the pool's normal path (hc_pool_submit: size limit,
- * cache, per-user queue limit, fair scheduling).  A run the pool refuses
- * is recorded with its error and counts as failed; the others go on.
- * The sweep's state, progress, table and fits are computed from its jobs
- * on every read, so they can never disagree with the jobs.
+ * A sweep is a batch of ordinary jobs.  Submitting and cancelling one, and
+ * what state it is in, belong to the jobs layer (jobs/sweeps.h:
+ * hc_sweep_submit stores the sweep and all its jobs in one transaction,
+ * each run admitted as the same job alone would be; a run refused by a
+ * limit is recorded with its error and counts as failed).  The handlers
+ * parse, authorize, make one call and reply; the sweep's state, progress,
+ * table and fits are computed from its jobs on every read, so they can
+ * never disagree with the jobs.
  */
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "http/handlers.h"
+#include "jobs/sweeps.h"
 #include "json/spec_json.h"
 #include "store/sweeps.h"
 #include "sweep/scenes.h"
@@ -45,63 +46,8 @@ static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
     return true;
 }
 
-/* A run's live state: the pool's view while it holds the job, else the
- * stored one. */
-static void overlay_live(hc__request *rq, hc_sweep_run_row *r)
-{
-    hc_job_live live;
-    if (r->job_id > 0 && r->job_state >= 0 && !hc_job_state_final(r->job_state) &&
-        hc_pool_live(rq->srv->pool, r->job_id, &live)) {
-        r->job_state = live.state;
-        r->fraction = live.progress.fraction;
-    }
-}
-
-typedef struct sweep_counts {
-    int64_t queued, running, succeeded, failed, cancelled, refused;
-    double fraction;
-} sweep_counts;
-
-/* Counts runs by state and the overall finished fraction. */
-static sweep_counts count_runs(const hc_sweep_run_row *runs, size_t n)
-{
-    sweep_counts c = {0};
-    double done = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        switch (runs[i].job_state) {
-        case HC_JOB_QUEUED: c.queued++; break;
-        case HC_JOB_RUNNING:
-            c.running++;
-            done += runs[i].fraction;
-            break;
-        case HC_JOB_SUCCEEDED: c.succeeded++; break;
-        case HC_JOB_FAILED: c.failed++; break;
-        case HC_JOB_CANCELLED: c.cancelled++; break;
-        default: c.refused++; break;
-        }
-    }
-    done += (double)(c.succeeded + c.failed + c.cancelled + c.refused);
-    c.fraction = n ? done / (double)n : 1.0;
-    return c;
-}
-
-/* The sweep's state from its runs' (see schema/api-v1.md). */
-static const char *sweep_state(const sweep_counts *c, bool cancelled)
-{
-    if (c->queued || c->running) {
-        if (cancelled)
-            return "cancelling";
-        return c->running || c->succeeded || c->failed ? "running" : "queued";
-    }
-    if (cancelled && c->cancelled)
-        return "cancelled";
-    if (!c->failed && !c->refused && !c->cancelled)
-        return "succeeded";
-    return c->succeeded ? "partial" : "failed";
-}
-
 /* The "progress" object of a sweep (a new reference). */
-static json_t *progress_json(const sweep_counts *c, size_t n_runs)
+static json_t *progress_json(const hc_sweep_counts *c, size_t n_runs)
 {
     return json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I, s:f}", "runs",
                      (json_int_t)n_runs, "queued", (json_int_t)c->queued,
@@ -122,7 +68,7 @@ static json_t *iso_or_null(int64_t t_us)
 }
 
 /* The short form of a sweep (lists): no points. */
-static json_t *sweep_summary(const hc_sweep_row *row, const sweep_counts *c)
+static json_t *sweep_summary(const hc_sweep_row *row, const hc_sweep_counts *c)
 {
     char self[64], table[80], cancel[80];
     snprintf(self, sizeof self, "/v1/sweeps/%lld", (long long)row->id);
@@ -130,7 +76,7 @@ static json_t *sweep_summary(const hc_sweep_row *row, const sweep_counts *c)
     snprintf(cancel, sizeof cancel, "%s/cancel", self);
     return json_pack("{s:I, s:s, s:s, s:s, s:o, s:o, s:I, s:I, s:o, s:{s:s, s:s, s:s}}",
                      "id", (json_int_t)row->id, "name", row->name, "owner",
-                     row->owner, "state", sweep_state(c, row->cancelled_us != 0),
+                     row->owner, "state", hc_sweep_state(c, row->cancelled_us != 0),
                      "created_at", iso_or_null(row->created_us), "cancelled_at",
                      iso_or_null(row->cancelled_us), "n_points",
                      (json_int_t)row->n_points, "n_runs", (json_int_t)row->n_runs,
@@ -160,23 +106,26 @@ static void view_clear(sweep_view *v)
 /* Reads the runs (live state overlaid) and, when ex_json is given, the
  * expansion and every succeeded run's results.  HC_OK or a store status. */
 static int view_load(hc__request *rq, const hc_sweep_row *row, bool full,
-                     sweep_view *v, hc_error *err)
+                     hc_sweep_expansion *given, sweep_view *v, hc_error *err)
 {
     memset(v, 0, sizeof *v);
-    int rc = hc_store_sweep_runs(rq->db, row->id, &v->runs, &v->n_runs, err);
+    v->ex = given;
+    int rc = hc_sweep_runs_live(rq->srv->pool, rq->db, row->id, &v->runs,
+                                &v->n_runs, err);
     if (rc != HC_OK)
         return rc;
-    for (size_t i = 0; i < v->n_runs; i++)
-        overlay_live(rq, &v->runs[i]);
     if (!full)
         return HC_OK;
     json_error_t jerr;
-    json_t *ej = json_loads(row->expansion_json ? row->expansion_json : "", 0,
-                            &jerr);
-    rc = ej ? hc_sweep_expansion_from_json(ej, &v->ex, err)
-            : hc_error_set(err, HC_EINTERNAL, NULL,
-                           "sweep %lld: stored expansion unreadable: %s",
-                           (long long)row->id, jerr.text);
+    json_t *ej = v->ex ? NULL
+                       : json_loads(row->expansion_json ? row->expansion_json
+                                                        : "",
+                                    0, &jerr);
+    rc = v->ex ? HC_OK
+         : ej  ? hc_sweep_expansion_from_json(ej, &v->ex, err)
+               : hc_error_set(err, HC_EINTERNAL, NULL,
+                              "sweep %lld: stored expansion unreadable: %s",
+                              (long long)row->id, jerr.text);
     json_decref(ej);
     if (rc != HC_OK)
         return rc;
@@ -203,7 +152,7 @@ static int view_load(hc__request *rq, const hc_sweep_row *row, bool full,
 /* The full sweep document. */
 static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
 {
-    sweep_counts c = count_runs(v->runs, v->n_runs);
+    hc_sweep_counts c = hc_sweep_count_runs(v->runs, v->n_runs);
     json_t *doc = sweep_summary(row, &c);
     const hc_sweep_expansion *ex = v->ex;
     json_t *axes = json_array();
@@ -217,12 +166,11 @@ static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
     for (size_t p = 0; table && p < ex->n_points; p++) {
         json_t *row_j = json_array_get(table, p);
         json_t *runs = json_array();
-        sweep_counts pc = count_runs(&v->runs[p * (size_t)ex->replicas],
-                                     (size_t)ex->replicas);
+        hc_sweep_counts pc = hc_sweep_count_runs(
+            &v->runs[p * (size_t)ex->replicas], (size_t)ex->replicas);
         for (int k = 0; k < ex->replicas; k++) {
             const hc_sweep_run_row *r = &v->runs[p * (size_t)ex->replicas + (size_t)k];
-            const char *state = r->job_state >= 0 ? hc_job_state_name(r->job_state)
-                                                  : "refused";
+            const char *state = hc_sweep_run_state(r);
             char link[64];
             snprintf(link, sizeof link, "/v1/jobs/%lld", (long long)r->job_id);
             json_t *rj = json_pack("{s:i, s:o, s:s, s:o, s:o}", "replica", k, "job_id",
@@ -242,7 +190,7 @@ static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
                                       "state", state, "error",
                                       r->error ? r->error : "(no message)"));
         }
-        json_object_set_new(row_j, "state", json_string(sweep_state(&pc, false)));
+        json_object_set_new(row_j, "state", json_string(hc_sweep_state(&pc, false)));
         json_object_set_new(row_j, "runs", runs);
     }
     json_object_set_new(doc, "points", table ? table : json_array());
@@ -252,18 +200,22 @@ static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
     return doc;
 }
 
-/* Reply with the sweep id's full view (status 200 or 201). */
+/* Reply with the sweep id's full view (status 200 or 201).  ex, when not
+ * NULL, is the sweep's expansion as just stored (taken over: freed here),
+ * which spares reading the stored text back. */
 static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
-                                   bool location)
+                                   bool location, hc_sweep_expansion *ex)
 {
     hc_sweep_row row;
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_get(rq->db, id, true, &row, &err);
-    if (rc != HC_OK)
+    int rc = hc_store_sweep_get(rq->db, id, ex == NULL, &row, &err);
+    if (rc != HC_OK) {
+        hc_sweep_expansion_free(ex);
         return hc__reply_store_error(rq, rc, &err);
+    }
     sweep_view v;
-    rc = view_load(rq, &row, true, &v, &err);
+    rc = view_load(rq, &row, true, ex, &v, &err);
     if (rc != HC_OK) {
         view_clear(&v);
         hc_sweep_row_clear(&row);
@@ -315,8 +267,8 @@ static json_t *scene_request(hc__request *rq, const json_t *body,
     return req;
 }
 
-/* POST /v1/sweeps: validate and expand everything, store the sweep, submit
- * each run through the pool, reply 201 with the sweep. */
+/* POST /v1/sweeps: the request (or the scene's), one call that stores the
+ * sweep and all its jobs, reply 201 with the sweep. */
 enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
 {
     enum MHD_Result ret = MHD_NO;
@@ -328,80 +280,18 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
                            : json_incref(body);
     if (!req_json)
         return ret;
-
-    hc_error err;
-    hc_error_clear(&err);
-    hc_sweep_request *req = NULL;
-    hc_sweep_expansion *ex = NULL;
-    int rc = hc_sweep_request_from_json(req_json, &req, &err);
-    if (rc == HC_OK)
-        rc = hc_sweep_expand(req, &ex, &err);
-    if (rc != HC_OK) {
-        hc_sweep_request_free(req);
-        json_decref(req_json);
-        if (rc == HC_EINVAL)
-            return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
-                                   err.message);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-
-    /* A stopping pool would refuse every run: refuse the sweep instead of
-     * storing one whose runs all failed. */
-    hc_pool_stats ps;
-    hc_pool_stats_get(rq->srv->pool, &ps);
-    if (ps.stopping) {
-        hc_sweep_request_free(req);
-        hc_sweep_expansion_free(ex);
-        json_decref(req_json);
-        return hc__reply_error(rq, 503, "unavailable", NULL,
-                               "the server is shutting down; submit again later");
-    }
-
-    json_t *stored = hc_sweep_expansion_to_json(ex);
-    char *req_text = json_dumps(req_json, JSON_COMPACT);
-    char *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;
-    json_decref(stored);
-    json_decref(req_json);
-    int64_t id = 0;
-    if (!req_text || !ex_text)
-        rc = hc_error_set(&err, HC_ENOMEM, NULL, "out of memory");
-    else
-        rc = hc_store_sweep_insert(rq->db, rq->user.id, ex->name, req_text,
-                                   ex_text, (int64_t)ex->n_points, ex->replicas,
-                                   &id, &err);
-    free(req_text);
-    free(ex_text);
-    hc_sweep_request_free(req);
-    if (rc != HC_OK) {
-        hc_sweep_expansion_free(ex);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-
-    /* One job per run through the normal path; a refusal is recorded for
-     * that run and the others go on. */
     hc_user me;
     hc__caller_as_user(rq, &me);
-    hc_spec *spec = malloc(sizeof *spec);
-    for (size_t r = 0; r < ex->n_runs; r++) {
-        int64_t job_id = 0;
-        hc_error serr;
-        hc_error_clear(&serr);
-        int src = spec ? hc_spec_from_json(ex->runs[r].spec, spec, &serr)
-                       : hc_error_set(&serr, HC_ENOMEM, NULL, "out of memory");
-        if (src == HC_OK)
-            src = hc_pool_submit(rq->srv->pool, rq->db, &me, spec, &job_id, &serr);
-        hc_error werr;
-        int wrc = hc_store_sweep_run_set(rq->db, id, (int64_t)r,
-                                         src == HC_OK ? job_id : 0,
-                                         src == HC_OK ? 0 : src,
-                                         src == HC_OK ? NULL : serr.message, &werr);
-        if (wrc != HC_OK)
-            fprintf(stderr, "hertzchaind: sweep %lld run %zu: %s\n", (long long)id, r,
-                    werr.message);
-    }
-    free(spec);
-    hc_sweep_expansion_free(ex);
-    return reply_sweep(rq, 201, id, true);
+    hc_error err;
+    hc_error_clear(&err);
+    int64_t id = 0;
+    hc_sweep_expansion *ex = NULL;
+    int rc = hc_sweep_submit(rq->srv->pool, rq->db, &me, req_json, &id, &ex,
+                             &err);
+    json_decref(req_json);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return reply_sweep(rq, 201, id, true, ex);
 }
 
 /* Whether the client asked for CSV through its Accept header (text/csv
@@ -429,12 +319,12 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
         return ret;
     if (format == 0) {
         hc_sweep_row_clear(&row);
-        return reply_sweep(rq, 200, rq->id, false);
+        return reply_sweep(rq, 200, rq->id, false, NULL);
     }
     sweep_view v;
     hc_error err;
     hc_error_clear(&err);
-    int rc = view_load(rq, &row, true, &v, &err);
+    int rc = view_load(rq, &row, true, NULL, &v, &err);
     hc_sweep_row_clear(&row);
     if (rc != HC_OK) {
         view_clear(&v);
@@ -467,14 +357,14 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
     json_t *arr = json_array();
     for (size_t i = 0; i < count; i++) {
         sweep_view v;
-        rc = view_load(rq, &rows[i], false, &v, &err);
+        rc = view_load(rq, &rows[i], false, NULL, &v, &err);
         if (rc != HC_OK) {
             view_clear(&v);
             hc_sweep_list_free(rows, count);
             json_decref(arr);
             return hc__reply_store_error(rq, rc, &err);
         }
-        sweep_counts c = count_runs(v.runs, v.n_runs);
+        hc_sweep_counts c = hc_sweep_count_runs(v.runs, v.n_runs);
         json_array_append_new(arr, sweep_summary(&rows[i], &c));
         view_clear(&v);
     }
@@ -494,27 +384,10 @@ enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
     hc_sweep_row_clear(&row);
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_mark_cancelled(rq->db, rq->id, &err);
-    hc_sweep_run_row *runs = NULL;
-    size_t n = 0;
-    if (rc == HC_OK)
-        rc = hc_store_sweep_runs(rq->db, rq->id, &runs, &n, &err);
+    int rc = hc_sweep_cancel(rq->srv->pool, rq->db, rq->id, &err);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
-    /* Queued jobs become cancelled at once, running ones stop at their next
-     * progress call; finished ones stay as they are. */
-    for (size_t i = 0; i < n; i++) {
-        if (runs[i].job_id <= 0 || runs[i].job_state < 0 ||
-            hc_job_state_final(runs[i].job_state))
-            continue;
-        hc_error cerr;
-        int crc = hc_pool_cancel(rq->srv->pool, rq->db, runs[i].job_id, &cerr);
-        if (crc != HC_OK && crc != HC_STORE_ECONFLICT)
-            fprintf(stderr, "hertzchaind: cancel sweep %lld job %lld: %s\n",
-                    (long long)rq->id, (long long)runs[i].job_id, cerr.message);
-    }
-    hc_sweep_runs_free(runs, n);
-    return reply_sweep(rq, 200, rq->id, false);
+    return reply_sweep(rq, 200, rq->id, false, NULL);
 }
 
 /* A scene's listing entry: its envelope without the body, and how many

@@ -89,6 +89,41 @@ void hc__live_touch(struct hc_pool *pool, hc__live *e);
 void hc__live_remove(struct hc_pool *pool, int64_t id);
 
 /* ------------------------------------------------------------------ */
+/* Submission, shared by one job (hc_pool_submit) and a sweep's many
+ * (hc_sweep_submit), so that a run of a sweep is admitted exactly as the
+ * same job alone would be. */
+
+/* What a submission computes once from a valid spec. */
+typedef struct hc__job_prepared {
+    char *spec_json;        /* canonical (JSON_REAL_PRECISION(17)), malloc'd */
+    char hash[65];          /* the cache key */
+    double size;            /* grains × steps */
+    bool cache;
+} hc__job_prepared;
+
+/* Check spec against the pool's per-job limits (hc_job_size:
+ * HC_EINVAL; over max_job_size: HC_JOBS_ETOO_LARGE naming /t_end_us) and
+ * compute its canonical text and hash into *out (cleared with
+ * hc__job_prepared_clear, also after a failure). */
+int hc__job_prepare(struct hc_pool *pool, const hc_spec *spec,
+                    hc__job_prepared *out, hc_error *err);
+void hc__job_prepared_clear(hc__job_prepared *p);
+
+/* The per-user queue limit: HC_OK, or HC_JOBS_ETOO_MANY with the message
+ * stating it, for a user who has queued jobs queued now. */
+int hc__job_admit(struct hc_pool *pool, const hc_user *user, int64_t queued,
+                  hc_error *err);
+
+/* Whether the pool is stopping (submissions are refused). */
+bool hc__pool_stopping(struct hc_pool *pool);
+
+/* Queue a stored queued job in memory (takes pool->mu); HC_ENOMEM. */
+int hc__pool_enqueue(struct hc_pool *pool, int64_t owner, int64_t id);
+
+/* Count n cache hits in the pool's counters. */
+void hc__pool_count_cache_hits(struct hc_pool *pool, int64_t n);
+
+/* ------------------------------------------------------------------ */
 /* The runner (runner.c): run job id on a worker from pick to its final
  * state (or, on a graceful stop, to a checkpoint left 'running').  Every
  * failure is recorded on the job; nothing propagates to the worker. */

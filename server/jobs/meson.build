@@ -1,11 +1,11 @@
 # The job pool: worker threads, fair scheduling, cancellation, checkpoints,
 # crash-resume and the result cache, over the store and the engine.
 hc_jobs_lib = static_library('hc_jobs',
-  files('scheduler.c', 'pool.c', 'runner.c'),
+  files('scheduler.c', 'pool.c', 'runner.c', 'sweeps.c'),
   include_directories : inc,
-  dependencies : [hc_store_dep, hc_json_dep, hc_analysis_dep, hc_engine_dep,
-                  jansson_dep, thread_dep, m_dep])
+  dependencies : [hc_store_dep, hc_json_dep, hc_sweep_dep, hc_analysis_dep,
+                  hc_engine_dep, jansson_dep, thread_dep, m_dep])
 hc_jobs_dep = declare_dependency(link_with : hc_jobs_lib,
   include_directories : inc,
-  dependencies : [hc_store_dep, hc_json_dep, hc_analysis_dep, hc_engine_dep,
-                  jansson_dep, thread_dep, m_dep])
+  dependencies : [hc_store_dep, hc_json_dep, hc_sweep_dep, hc_analysis_dep,
+                  hc_engine_dep, jansson_dep, thread_dep, m_dep])

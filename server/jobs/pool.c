@@ -364,55 +364,103 @@ int hc_job_size(const hc_spec *spec, double *size, hc_error *err)
     return HC_OK;
 }
 
+void hc__job_prepared_clear(hc__job_prepared *p)
+{
+    if (!p)
+        return;
+    free(p->spec_json);
+    memset(p, 0, sizeof *p);
+}
+
+int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
+                    hc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int rc = hc_job_size(spec, &out->size, err);
+    if (rc != HC_OK)
+        return rc;
+    if (out->size > pool->cfg.max_job_size)
+        return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
+                            "the job has %.3g grain-steps (n = %d grains x "
+                            "%.3g steps), over the limit of %.3g per job",
+                            out->size, spec->n, out->size / spec->n,
+                            pool->cfg.max_job_size);
+    json_t *canon = hc_spec_to_json(spec);
+    out->spec_json = canon ? json_dumps(canon, JSON_COMPACT | JSON_REAL_PRECISION(17))
+                           : NULL;
+    json_decref(canon);
+    if (!out->spec_json)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    hc_spec_canonical_hash(spec, out->hash);
+    if (!out->hash[0]) {
+        hc__job_prepared_clear(out);
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    }
+    out->cache = spec->cache;
+    return HC_OK;
+}
+
+int hc__job_admit(hc_pool *pool, const hc_user *user, int64_t queued,
+                  hc_error *err)
+{
+    if (queued >= pool->cfg.max_queued_per_user)
+        return hc_error_set(err, HC_JOBS_ETOO_MANY, NULL,
+                            "user '%s' has %lld queued jobs, the limit is %lld",
+                            user->name, (long long)queued,
+                            (long long)pool->cfg.max_queued_per_user);
+    return HC_OK;
+}
+
+bool hc__pool_stopping(hc_pool *pool)
+{
+    pthread_mutex_lock(&pool->mu);
+    bool stopping = pool->stopping;
+    pthread_mutex_unlock(&pool->mu);
+    return stopping;
+}
+
+int hc__pool_enqueue(hc_pool *pool, int64_t owner, int64_t id)
+{
+    pthread_mutex_lock(&pool->mu);
+    int rc = enqueue_locked(pool, owner, id);
+    pthread_mutex_unlock(&pool->mu);
+    return rc;
+}
+
+void hc__pool_count_cache_hits(hc_pool *pool, int64_t n)
+{
+    pthread_mutex_lock(&pool->mu);
+    pool->counters.cache_hits += n;
+    pthread_mutex_unlock(&pool->mu);
+}
+
 int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                    const hc_spec *spec, int64_t *job_id, hc_error *err)
 {
     if (!user || !spec || !db)
         return hc_error_set(err, HC_EINVAL, NULL, "submit: missing argument");
-    double size;
-    int rc = hc_job_size(spec, &size, err);
+    hc__job_prepared job;
+    int rc = hc__job_prepare(pool, spec, &job, err);
     if (rc != HC_OK)
         return rc;
-    if (size > pool->cfg.max_job_size)
-        return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
-                            "the job has %.3g grain-steps (n = %d grains x "
-                            "%.3g steps), over the limit of %.3g per job",
-                            size, spec->n, size / spec->n,
-                            pool->cfg.max_job_size);
-    json_t *canon = hc_spec_to_json(spec);
-    char *spec_json = canon ? json_dumps(canon, JSON_COMPACT | JSON_REAL_PRECISION(17))
-                            : NULL;
-    json_decref(canon);
-    if (!spec_json)
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    char hash[65];
-    hc_spec_canonical_hash(spec, hash);
-    if (!hash[0]) {
-        free(spec_json);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
 
     pthread_mutex_lock(&pool->submit_mu);
-    pthread_mutex_lock(&pool->mu);
-    bool stopping = pool->stopping;
-    pthread_mutex_unlock(&pool->mu);
     int64_t id = 0;
-    if (stopping) {
+    if (hc__pool_stopping(pool)) {
         rc = hc_error_set(err, HC_JOBS_ESTOPPING, NULL,
                           "the server is shutting down; submit again later");
         goto out;
     }
-    if (spec->cache) {
+    if (job.cache) {
         int64_t from = 0;
-        if ((rc = hc_store_job_find_cached(db, hash, &from, err)) != HC_OK)
+        if ((rc = hc_store_job_find_cached(db, job.hash, &from, err)) != HC_OK)
             goto out;
         if (from > 0) {
-            rc = hc_store_job_insert_cached(db, user->id, spec->name, spec_json,
-                                            hash, size, from, &id, err);
+            rc = hc_store_job_insert_cached(db, user->id, spec->name,
+                                            job.spec_json, job.hash, job.size,
+                                            from, &id, err);
             if (rc == HC_OK) {
-                pthread_mutex_lock(&pool->mu);
-                pool->counters.cache_hits++;
-                pthread_mutex_unlock(&pool->mu);
+                hc__pool_count_cache_hits(pool, 1);
                 goto done;
             }
             /* The source vanished between lookup and insert: run it. */
@@ -421,22 +469,14 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         }
     }
     int64_t queued = 0;
-    if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK)
+    if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK ||
+        (rc = hc__job_admit(pool, user, queued, err)) != HC_OK)
         goto out;
-    if (queued >= pool->cfg.max_queued_per_user) {
-        rc = hc_error_set(err, HC_JOBS_ETOO_MANY, NULL,
-                          "user '%s' has %lld queued jobs, the limit is %lld",
-                          user->name, (long long)queued,
-                          (long long)pool->cfg.max_queued_per_user);
+    if ((rc = hc_store_job_insert(db, user->id, spec->name, job.spec_json,
+                                  job.hash, job.cache, job.size, &id, err))
+        != HC_OK)
         goto out;
-    }
-    if ((rc = hc_store_job_insert(db, user->id, spec->name, spec_json, hash,
-                                  spec->cache, size, &id, err)) != HC_OK)
-        goto out;
-    pthread_mutex_lock(&pool->mu);
-    rc = enqueue_locked(pool, user->id, id);
-    pthread_mutex_unlock(&pool->mu);
-    if (rc != HC_OK) {
+    if ((rc = hc__pool_enqueue(pool, user->id, id)) != HC_OK) {
         /* Not in memory: take it out of the queue in the database too, so
          * that nothing claims it will run. */
         hc_error e2;
@@ -450,7 +490,7 @@ done:
     rc = HC_OK;
 out:
     pthread_mutex_unlock(&pool->submit_mu);
-    free(spec_json);
+    hc__job_prepared_clear(&job);
     return rc;
 }
 

@@ -139,12 +139,42 @@ static int check_insert_args(const char *name, const char *spec_json,
     return HC_OK;
 }
 
-/* The two inserts' common part, in one transaction: check the arguments
- * and the owner, run sql with ?1 owner_id, ?2 name, ?3 now, ?4 spec_hash,
+/* The two inserts' common part, inside the caller's transaction: check
+ * the arguments, run sql with ?1 owner_id, ?2 name, ?3 now, ?4 spec_hash,
  * ?5 size, ?6 spec_json and ?7 p7 bound, and return the new id.  When
  * copies (a cache hit: p7 is the source job) an insert of no row means
- * the source is not a succeeded job: HC_STORE_ECONFLICT.  Any failure
- * rolls the transaction back. */
+ * the source is not a succeeded job: HC_STORE_ECONFLICT.  The owner is
+ * the caller's to check (once per transaction). */
+static int insert_job_tx(hc_store *db, const char *sql, const char *context,
+                         int64_t owner_id, const char *name,
+                         const char *spec_json, const char *spec_hash,
+                         double size, int64_t p7, bool copies,
+                         int64_t *id_out, hc_error *err)
+{
+    int rc = check_insert_args(name, spec_json, spec_hash, size, err);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = hc__stmt(db, sql, err);
+    if (!st)
+        return err ? err->code : HC_EIO;
+    sqlite3_bind_int64(st, 1, owner_id);
+    sqlite3_bind_int64(st, 3, hc_store_now_us());
+    sqlite3_bind_double(st, 5, size);
+    sqlite3_bind_int64(st, 7, p7);
+    if ((rc = hc__bind_text(db, st, 2, name, "/name", err)) != HC_OK
+        || (rc = hc__bind_text(db, st, 4, spec_hash, "spec_hash", err)) != HC_OK
+        || (rc = hc__bind_text(db, st, 6, spec_json, "spec_json", err)) != HC_OK
+        || (rc = hc__exec_stmt(db, st, context, err)) != HC_OK)
+        return rc;
+    if (copies && sqlite3_changes(db->db) != 1)
+        return hc_error_set(err, HC_STORE_ECONFLICT, NULL,
+                            "job %lld is not a succeeded job", (long long)p7);
+    *id_out = sqlite3_last_insert_rowid(db->db);
+    return HC_OK;
+}
+
+/* insert_job_tx in a transaction of its own, with the owner checked; any
+ * failure rolls it back. */
 static int insert_job(hc_store *db, const char *sql, const char *context,
                       int64_t owner_id, const char *name,
                       const char *spec_json, const char *spec_hash,
@@ -156,28 +186,12 @@ static int insert_job(hc_store *db, const char *sql, const char *context,
         return rc;
     if ((rc = hc__begin(db, err)) != HC_OK)
         return rc;
-    if ((rc = check_owner(db, owner_id, err)) != HC_OK)
+    int64_t id = 0;
+    if ((rc = check_owner(db, owner_id, err)) != HC_OK
+        || (rc = insert_job_tx(db, sql, context, owner_id, name, spec_json,
+                               spec_hash, size, p7, copies, &id, err))
+               != HC_OK)
         goto fail;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_double(st, 5, size);
-    sqlite3_bind_int64(st, 7, p7);
-    if ((rc = hc__bind_text(db, st, 2, name, "/name", err)) != HC_OK
-        || (rc = hc__bind_text(db, st, 4, spec_hash, "spec_hash", err)) != HC_OK
-        || (rc = hc__bind_text(db, st, 6, spec_json, "spec_json", err)) != HC_OK
-        || (rc = hc__exec_stmt(db, st, context, err)) != HC_OK)
-        goto fail;
-    if (copies && sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "job %lld is not a succeeded job", (long long)p7);
-        goto fail;
-    }
-    int64_t id = sqlite3_last_insert_rowid(db->db);
     if ((rc = hc__commit(db, err)) != HC_OK)
         return rc;
     if (id_out)
@@ -189,16 +203,30 @@ fail:
     return rc;
 }
 
+/* The two statements, shared by the one-job inserts and the in-transaction
+ * ones a sweep uses. */
+static const char sql_insert_queued[] =
+    "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache,"
+    " size, spec_json) VALUES (?1, ?2, 'queued', ?3, ?4, ?7, ?5, ?6)";
+/* The results and the final progress are copied (small); the rows and
+ * curves are read through cached_from. */
+static const char sql_insert_cached[] =
+    "INSERT INTO jobs(owner_id, name, state, created_us, started_us,"
+    " finished_us, spec_hash, cache, size, cached_from, steps, steps_total,"
+    " fraction, t_us, steps_per_s, eta_s, energy_rel_error, spec_json,"
+    " results_json) "
+    "SELECT ?1, ?2, 'succeeded', ?3, ?3, ?3, ?4, 1, ?5, id, steps,"
+    " steps_total, fraction, t_us, 0, 0, energy_rel_error, ?6, results_json"
+    " FROM jobs WHERE id = ?7 AND state = 'succeeded'";
+
 int hc_store_job_insert(hc_store *db, int64_t owner_id, const char *name,
                         const char *spec_json, const char *spec_hash,
                         bool cache, double size, int64_t *id_out,
                         hc_error *err)
 {
-    static const char sql[] =
-        "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache,"
-        " size, spec_json) VALUES (?1, ?2, 'queued', ?3, ?4, ?7, ?5, ?6)";
-    return insert_job(db, sql, "insert job", owner_id, name, spec_json,
-                      spec_hash, size, cache ? 1 : 0, false, id_out, err);
+    return insert_job(db, sql_insert_queued, "insert job", owner_id, name,
+                      spec_json, spec_hash, size, cache ? 1 : 0, false,
+                      id_out, err);
 }
 
 int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
@@ -207,18 +235,34 @@ int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
                                int64_t from_id, int64_t *id_out,
                                hc_error *err)
 {
-    /* The results and the final progress are copied (small); the rows and
-     * curves are read through cached_from. */
-    static const char sql[] =
-        "INSERT INTO jobs(owner_id, name, state, created_us, started_us,"
-        " finished_us, spec_hash, cache, size, cached_from, steps, steps_total,"
-        " fraction, t_us, steps_per_s, eta_s, energy_rel_error, spec_json,"
-        " results_json) "
-        "SELECT ?1, ?2, 'succeeded', ?3, ?3, ?3, ?4, 1, ?5, id, steps,"
-        " steps_total, fraction, t_us, 0, 0, energy_rel_error, ?6, results_json"
-        " FROM jobs WHERE id = ?7 AND state = 'succeeded'";
-    return insert_job(db, sql, "insert cached job", owner_id, name, spec_json,
-                      spec_hash, size, from_id, true, id_out, err);
+    return insert_job(db, sql_insert_cached, "insert cached job", owner_id,
+                      name, spec_json, spec_hash, size, from_id, true, id_out,
+                      err);
+}
+
+int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, bool cache, double size,
+                             int64_t *id_out, hc_error *err)
+{
+    return insert_job_tx(db, sql_insert_queued, "insert job", owner_id, name,
+                         spec_json, spec_hash, size, cache ? 1 : 0, false,
+                         id_out, err);
+}
+
+int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, double size,
+                             int64_t from_id, int64_t *id_out, hc_error *err)
+{
+    return insert_job_tx(db, sql_insert_cached, "insert cached job", owner_id,
+                         name, spec_json, spec_hash, size, from_id, true,
+                         id_out, err);
+}
+
+int hc__check_owner(hc_store *db, int64_t owner_id, hc_error *err)
+{
+    return check_owner(db, owner_id, err);
 }
 
 int hc_store_job_find_cached(hc_store *db, const char *spec_hash,

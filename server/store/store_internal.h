@@ -69,6 +69,22 @@ int hc__bind_blob(hc_store *db, sqlite3_stmt *st, int i, const void *data,
  * frees it.  *oom is set when the copy failed for a non-NULL value. */
 char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom);
 
+/* Inside the caller's transaction (a sweep's): insert one queued job, or
+ * one cache hit copying from_id, exactly as hc_store_job_insert /
+ * hc_store_job_insert_cached do but without a transaction or the owner
+ * check of their own (hc__check_owner, once per transaction). */
+int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, bool cache, double size,
+                             int64_t *id_out, hc_error *err);
+int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, double size,
+                             int64_t from_id, int64_t *id_out, hc_error *err);
+/* Inside a transaction: the owner exists and is not revoked
+ * (HC_STORE_ENOTFOUND / HC_STORE_ECONFLICT otherwise). */
+int hc__check_owner(hc_store *db, int64_t owner_id, hc_error *err);
+
 /* The job whose recorded data (streams, curves) job_id reads: job_id itself
  * or its cached_from.  HC_STORE_ENOTFOUND when the job is missing. */
 int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,

@@ -67,120 +67,171 @@ void hc_sweep_list_free(hc_sweep_row *rows, size_t count)
     free(rows);
 }
 
-/* Inserts the sweep row and its run rows in one transaction. */
+/* Binds and steps the run row of run r (job_id 0: NULL, with the error). */
+static int insert_run_row(hc_store *db, sqlite3_stmt *st, int64_t sweep_id,
+                          int64_t r, int replicas, int64_t job_id,
+                          int error_code, const char *error, hc_error *err)
+{
+    sqlite3_reset(st);
+    int brc = sqlite3_bind_int64(st, 1, sweep_id);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 2, r);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 3, r / replicas);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 4, r % replicas);
+    if (brc == SQLITE_OK)
+        brc = job_id > 0 ? sqlite3_bind_int64(st, 5, job_id)
+                         : sqlite3_bind_null(st, 5);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int(st, 6, error_code);
+    if (brc != SQLITE_OK)
+        return hc__sql_error(db, "bind sweep run", err);
+    int rc = hc__bind_text(db, st, 7, error, "error", err);
+    if (rc != HC_OK)
+        return rc;
+    if (sqlite3_step(st) != SQLITE_DONE)
+        return hc__sql_error(db, "insert sweep run", err);
+    return HC_OK;
+}
+
+/* The job of one run, inside the transaction; fills j->job_id and
+ * j->outcome and, for a refusal, *code and msg (of HC_ERROR_MESSAGE_MAX). */
+static int insert_run_job(hc_store *db, int64_t owner_id, size_t r,
+                          hc_sweep_job_in *j, int64_t *queued,
+                          hc_sweep_admit_fn admit, void *admit_ctx,
+                          int *code, const char **msg, hc_error *refusal,
+                          hc_error *err)
+{
+    j->job_id = 0;
+    j->outcome = HC_SWEEP_RUN_REFUSED;
+    if (!j->spec_json) {
+        *code = j->error_code ? j->error_code : HC_EINTERNAL;
+        *msg = j->error ? j->error : hc_server_status_message(*code);
+        return HC_OK;
+    }
+    int rc;
+    if (j->cache) {
+        int64_t from = 0;
+        if ((rc = hc_store_job_find_cached(db, j->spec_hash, &from, err)) != HC_OK)
+            return rc;
+        /* The source is a succeeded job read in this same transaction:
+         * the copy cannot miss it. */
+        if (from > 0) {
+            rc = hc__job_insert_cached_tx(db, owner_id, j->name, j->spec_json,
+                                          j->spec_hash, j->size, from,
+                                          &j->job_id, err);
+            if (rc == HC_OK)
+                j->outcome = HC_SWEEP_RUN_CACHED;
+            return rc;
+        }
+    }
+    hc_error_clear(refusal);
+    int arc = admit ? admit(admit_ctx, r, *queued, refusal) : HC_OK;
+    if (arc != HC_OK) {
+        *code = arc;
+        *msg = refusal->message[0] ? refusal->message
+                                   : hc_server_status_message(arc);
+        return HC_OK;
+    }
+    rc = hc__job_insert_queued_tx(db, owner_id, j->name, j->spec_json,
+                                  j->spec_hash, j->cache, j->size, &j->job_id,
+                                  err);
+    if (rc == HC_OK) {
+        j->outcome = HC_SWEEP_RUN_QUEUED;
+        (*queued)++;
+    }
+    return rc;
+}
+
+/* Inserts the sweep row, its jobs and its run rows in one transaction. */
 int hc_store_sweep_insert(hc_store *db, int64_t owner_id, const char *name,
                           const char *request_json,
                           const char *expansion_json, int64_t n_points,
-                          int replicas, int64_t *id_out, hc_error *err)
+                          int replicas, hc_sweep_job_in *jobs,
+                          hc_sweep_admit_fn admit, void *admit_ctx,
+                          int64_t *id_out, hc_error *err)
 {
     if (!name || !*name || strlen(name) >= HC_SWEEP_ROW_NAME_MAX)
         return hc_error_set(err, HC_EINVAL, "/name",
                             "/name: 1 to %d bytes", HC_SWEEP_ROW_NAME_MAX - 1);
-    if (!request_json || !expansion_json || n_points < 1 || replicas < 1)
+    if (!request_json || !expansion_json || n_points < 1 || replicas < 1 ||
+        !jobs)
         return hc_error_set(err, HC_EINVAL, NULL,
-                            "sweep insert: missing request or expansion");
+                            "sweep insert: missing request, expansion or runs");
+    int64_t n_runs = n_points * replicas;
+    sqlite3_stmt *st = NULL;
     int rc = hc__begin(db, err);
     if (rc != HC_OK)
         return rc;
-    hc_user user;
-    if ((rc = hc_store_user_get_by_id(db, owner_id, &user, err)) != HC_OK)
+    int64_t queued = 0;
+    if ((rc = hc__check_owner(db, owner_id, err)) != HC_OK ||
+        (rc = hc_store_job_queued_count(db, owner_id, &queued, err)) != HC_OK)
         goto fail;
-    if (user.revoked) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL, "user '%s' is revoked",
-                          user.name);
-        goto fail;
-    }
-    sqlite3_stmt *st = prepare(
-        db,
-        "INSERT INTO sweeps(owner_id, name, created_us, n_points, n_runs,"
-        " request_json, expansion_json) VALUES (?, ?, ?, ?, ?, ?, ?)",
-        err);
-    if (!st) {
+    if (!(st = prepare(db,
+                       "INSERT INTO sweeps(owner_id, name, created_us,"
+                       " n_points, n_runs, request_json, expansion_json)"
+                       " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+                       err))) {
         rc = err ? err->code : HC_EIO;
         goto fail;
     }
-    int64_t n_runs = n_points * replicas;
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_int64(st, 4, n_points);
-    sqlite3_bind_int64(st, 5, n_runs);
-    sqlite3_bind_text(st, 6, request_json, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 7, expansion_json, -1, SQLITE_TRANSIENT);
-    if ((rc = exec_once(db, st, "insert sweep", err)) != HC_OK)
+    int brc = sqlite3_bind_int64(st, 1, owner_id);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 3, hc_store_now_us());
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 4, n_points);
+    if (brc == SQLITE_OK)
+        brc = sqlite3_bind_int64(st, 5, n_runs);
+    if (brc != SQLITE_OK) {
+        rc = hc__sql_error(db, "bind sweep", err);
+        goto fail;
+    }
+    if ((rc = hc__bind_text(db, st, 2, name, "/name", err)) != HC_OK ||
+        (rc = hc__bind_text(db, st, 6, request_json, "request_json", err)) != HC_OK ||
+        (rc = hc__bind_text(db, st, 7, expansion_json, "expansion_json", err)) != HC_OK)
+        goto fail;
+    rc = exec_once(db, st, "insert sweep", err);
+    st = NULL;
+    if (rc != HC_OK)
         goto fail;
     int64_t id = sqlite3_last_insert_rowid(db->db);
 
-    st = prepare(db,
-                 "INSERT INTO sweep_runs(sweep_id, run, point, replica)"
-                 " VALUES (?, ?, ?, ?)",
-                 err);
-    if (!st) {
+    if (!(st = prepare(db,
+                       "INSERT INTO sweep_runs(sweep_id, run, point, replica,"
+                       " job_id, error_code, error)"
+                       " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+                       err))) {
         rc = err ? err->code : HC_EIO;
         goto fail;
     }
+    hc_error refusal;
     for (int64_t r = 0; r < n_runs; r++) {
-        sqlite3_reset(st);
-        sqlite3_bind_int64(st, 1, id);
-        sqlite3_bind_int64(st, 2, r);
-        sqlite3_bind_int64(st, 3, r / replicas);
-        sqlite3_bind_int64(st, 4, r % replicas);
-        if (sqlite3_step(st) != SQLITE_DONE) {
-            rc = hc__sql_error(db, "insert sweep run", err);
-            sqlite3_finalize(st);
+        int code = 0;
+        const char *msg = NULL;
+        if ((rc = insert_run_job(db, owner_id, (size_t)r, &jobs[r], &queued,
+                                 admit, admit_ctx, &code, &msg, &refusal,
+                                 err)) != HC_OK ||
+            (rc = insert_run_row(db, st, id, r, replicas, jobs[r].job_id, code,
+                                 msg, err)) != HC_OK)
             goto fail;
-        }
     }
     sqlite3_finalize(st);
+    st = NULL;
     if ((rc = hc__commit(db, err)) != HC_OK)
-        return rc;
+        goto fail_outcomes;
     if (id_out)
         *id_out = id;
     return HC_OK;
 fail:
+    sqlite3_finalize(st);
     hc__rollback(db);
-    return rc;
-}
-
-/* Records a run's job id or the refusal of its submission. */
-int hc_store_sweep_run_set(hc_store *db, int64_t sweep_id, int64_t run,
-                           int64_t job_id, int error_code, const char *error,
-                           hc_error *err)
-{
-    int rc = hc__begin(db, err);
-    if (rc != HC_OK)
-        return rc;
-    sqlite3_stmt *st = prepare(
-        db,
-        "UPDATE sweep_runs SET job_id = ?3, error_code = ?4, error = ?5"
-        " WHERE sweep_id = ?1 AND run = ?2",
-        err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
+fail_outcomes:
+    /* Nothing of the sweep exists: no outcome may claim a job. */
+    for (int64_t r = 0; r < n_runs; r++) {
+        jobs[r].job_id = 0;
+        jobs[r].outcome = HC_SWEEP_RUN_REFUSED;
     }
-    sqlite3_bind_int64(st, 1, sweep_id);
-    sqlite3_bind_int64(st, 2, run);
-    if (job_id > 0)
-        sqlite3_bind_int64(st, 3, job_id);
-    else
-        sqlite3_bind_null(st, 3);
-    sqlite3_bind_int(st, 4, error_code);
-    if (error)
-        sqlite3_bind_text(st, 5, error, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, 5);
-    if ((rc = exec_once(db, st, "set sweep run", err)) != HC_OK)
-        goto fail;
-    if (sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL,
-                          "sweep %lld has no run %lld", (long long)sweep_id,
-                          (long long)run);
-        goto fail;
-    }
-    return hc__commit(db, err);
-fail:
-    hc__rollback(db);
     return rc;
 }
 

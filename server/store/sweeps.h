@@ -2,12 +2,14 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * A sweep is a batch of ordinary jobs: the jobs are submitted one by one
- * through the pool (hc_pool_submit), so scheduling, the cache and the
- * per-user limits are the jobs' own; the store only keeps the request, its
- * expansion, and which job runs which point.  Same threading and error
- * rules as store.h.  Statements are prepared per call (sweeps are rare next
- * to job traffic), so the connection's statement cache is not used.
+ * A sweep is a batch of ordinary jobs: the jobs layer (hc_sweep_submit)
+ * checks every run as a job submission would, then the sweep, its jobs and
+ * its run rows go in together (hc_store_sweep_insert, one transaction), so
+ * scheduling, the cache and the per-user limits are the jobs' own; the
+ * store keeps the request, its expansion, and which job runs which point.
+ * Same threading and error rules as store.h.  Reads are prepared per call
+ * (sweeps are rare next to job traffic); the insert's statements are
+ * prepared once per call and reused for every run.
  */
 #ifndef HC_STORE_SWEEPS_H
 #define HC_STORE_SWEEPS_H
@@ -48,20 +50,50 @@ typedef struct hc_sweep_run_row {
 
 void hc_sweep_runs_free(hc_sweep_run_row *runs, size_t count);
 
-/* Insert a sweep and its n_runs run rows (job_id NULL, point = run /
- * replicas, replica = run % replicas) in one transaction.  *id_out gets
- * the id.  HC_STORE_ENOTFOUND when the owner is missing, HC_EINVAL on bad
- * arguments (nothing inserted). */
+/* One run of a sweep as the store inserts it: what the jobs layer decided
+ * before the transaction (the spec checked, canonical and hashed, or the
+ * run refused), and what the transaction made of it. */
+typedef enum hc_sweep_outcome {
+    HC_SWEEP_RUN_QUEUED = 0,     /* a new queued job */
+    HC_SWEEP_RUN_CACHED = 1,     /* a succeeded job from the cache */
+    HC_SWEEP_RUN_REFUSED = 2     /* no job: error_code / error say why */
+} hc_sweep_outcome;
+
+typedef struct hc_sweep_job_in {
+    const char *name;            /* the job's name */
+    const char *spec_json;       /* canonical; NULL: refused before storing */
+    const char *spec_hash;       /* 64 hex characters */
+    double size;                 /* grains × steps */
+    bool cache;                  /* may be served from (and feed) the cache */
+    int error_code;              /* spec_json NULL: the refusal's code */
+    const char *error;           /*   and message */
+    /* out */
+    int64_t job_id;              /* 0 when refused */
+    hc_sweep_outcome outcome;
+} hc_sweep_job_in;
+
+/* Asked, inside the transaction, before run is queued (not for cache
+ * hits): queued is the owner's queued jobs at that moment, those this
+ * sweep queued so far included.  HC_OK queues it; any other code refuses
+ * the run with refusal's message (the pool's per-user limit). */
+typedef int (*hc_sweep_admit_fn)(void *ctx, size_t run, int64_t queued,
+                                 hc_error *refusal);
+
+/* Insert a sweep, its jobs and its n_points × replicas run rows (run r is
+ * point r / replicas, replica r % replicas, jobs[r]) in ONE transaction:
+ * after a crash the database holds the whole sweep or nothing of it.  Per
+ * run, in order: refused before storing → a run row with its error; else
+ * when jobs[r].cache and a succeeded job has its hash → a cache-hit job;
+ * else admit → a queued job, or a run row with admit's refusal.  *id_out
+ * gets the sweep's id and every jobs[r] its outcome.  HC_STORE_ENOTFOUND
+ * / HC_STORE_ECONFLICT for a missing / revoked owner, HC_EINVAL on bad
+ * arguments; on any error nothing is inserted. */
 int hc_store_sweep_insert(hc_store *db, int64_t owner_id, const char *name,
                           const char *request_json,
                           const char *expansion_json, int64_t n_points,
-                          int replicas, int64_t *id_out, hc_error *err);
-
-/* Record the outcome of submitting run `run`: its job id, or 0 with the
- * refusal's code and message. */
-int hc_store_sweep_run_set(hc_store *db, int64_t sweep_id, int64_t run,
-                           int64_t job_id, int error_code, const char *error,
-                           hc_error *err);
+                          int replicas, hc_sweep_job_in *jobs,
+                          hc_sweep_admit_fn admit, void *admit_ctx,
+                          int64_t *id_out, hc_error *err);
 
 /* Read a sweep; with_json fills request_json and expansion_json.
  * HC_STORE_ENOTFOUND when missing.  The caller clears *out. */

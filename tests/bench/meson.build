@@ -24,3 +24,12 @@ store_bench = executable('store_bench', 'store_bench.c',
   include_directories : inc,
   dependencies : [hc_store_dep])
 benchmark('store', store_bench, suite : 'store', timeout : 300)
+
+# A 10 000-run sweep POST against the real daemon: one transaction for the
+# sweep and all its jobs (meson test --benchmark --suite sweep).
+if python3.found()
+  benchmark('sweep_submit', python3,
+    args : [files('sweep_submit_bench.py'), hertzchaind],
+    suite : 'sweep',
+    timeout : 600)
+endif

@@ -14,8 +14,18 @@ if python3.found()
     is_parallel : false)
 endif
 
+# kill -9 in the middle of a 10 000-run sweep POST: the whole sweep or
+# nothing.
+if python3.found()
+  test('e2e_sweep_crash', python3,
+    args : [files('e2e_sweep_crash.py'), hertzchaind],
+    suite : 'sweep',
+    timeout : 900,
+    is_parallel : false)
+endif
+
 # The store's sweep tables on a real SQLite file.
 test_store_sweeps = executable('test_store_sweeps', 'test_store_sweeps.c',
   include_directories : inc,
-  dependencies : [hc_store_dep, cmocka_dep])
+  dependencies : [hc_store_dep, sqlite_dep, cmocka_dep])
 test('store_sweeps', test_store_sweeps, protocol : 'tap', env : cmocka_env, suite : 'sweep')

@@ -1,0 +1,76 @@
+/* hertzchain — sweeps in the jobs layer: submitting one (every run
+ * admitted as the same job alone would be, all stored in one transaction)
+ * and the state of a sweep, derived from its runs in one place.
+ *
+ * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
+ *
+ * The HTTP layer parses, authorizes and replies; what a sweep is made of
+ * and what state it is in is decided here, so the API, the CLI (through
+ * the API) and any later caller agree.
+ */
+#ifndef HC_JOBS_SWEEPS_H
+#define HC_JOBS_SWEEPS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <jansson.h>
+
+#include "jobs/jobs.h"
+#include "store/sweeps.h"
+#include "sweep/sweep.h"
+
+/* Submit the sweep request (schema/api-v1.md, "Sweeps and scenes") for
+ * user.  In order, changing nothing on failure:
+ *   1. parse and expand it (hc_sweep_request_from_json, hc_sweep_expand:
+ *      every point's spec is checked; HC_EINVAL naming the field);
+ *   2. refuse it whole when the pool is stopping (HC_JOBS_ESTOPPING);
+ *   3. prepare every run as hc_pool_submit would (its spec parsed once,
+ *      the per-job size limit, canonical text and cache key); a run over a
+ *      limit is kept as refused with the limit's message;
+ *   4. store the sweep, its jobs and its runs in ONE transaction
+ *      (hc_store_sweep_insert), deciding in it per run, as hc_pool_submit
+ *      does: a cache hit, else the per-user queue limit, else a queued job;
+ *   5. queue the new jobs in memory.
+ * A crash before 4 commits leaves nothing; after, the whole sweep (its
+ * queued jobs are loaded by the next start).  *sweep_id gets the id and,
+ * when ex_out is not NULL, *ex_out the expansion as stored (the caller
+ * frees it with hc_sweep_expansion_free; NULL on failure), which spares a
+ * reply reading it back. */
+int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
+                    const json_t *request, int64_t *sweep_id,
+                    hc_sweep_expansion **ex_out, hc_error *err);
+
+/* The runs of sweep_id in run order (hc_store_sweep_runs) with the pool's
+ * live state and progress overlaid on those it holds.  *runs malloc'ed
+ * (hc_sweep_runs_free). */
+int hc_sweep_runs_live(hc_pool *pool, hc_store *db, int64_t sweep_id,
+                       hc_sweep_run_row **runs, size_t *count, hc_error *err);
+
+/* Runs of a sweep (or of one point) by state; a run without a job (refused
+ * at submission) counts as refused. */
+typedef struct hc_sweep_counts {
+    int64_t queued, running, succeeded, failed, cancelled, refused;
+    double fraction;             /* finished share, running runs by their
+                                    progress; 1 for no runs */
+} hc_sweep_counts;
+
+hc_sweep_counts hc_sweep_count_runs(const hc_sweep_run_row *runs, size_t n);
+
+/* The state of a sweep (or a point) from its counts and whether it was
+ * cancelled (schema/api-v1.md): "queued", "running", "cancelling",
+ * "cancelled", "succeeded", "partial" or "failed".  Static string. */
+const char *hc_sweep_state(const hc_sweep_counts *c, bool cancelled);
+
+/* The state a run shows: its job's state name, or "refused". */
+const char *hc_sweep_run_state(const hc_sweep_run_row *run);
+
+/* Cancel sweep_id: mark it (the first time is kept) and cancel each of its
+ * unfinished jobs (hc_pool_cancel: queued ones at once, running ones at
+ * their next progress call).  HC_STORE_ENOTFOUND when missing; visibility
+ * is the caller's check. */
+int hc_sweep_cancel(hc_pool *pool, hc_store *db, int64_t sweep_id,
+                    hc_error *err);
+
+#endif

@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "common/unconst.h"
 #include "http/handlers.h"
 
 /* Query parameters of the routes that take any (NULL-terminated lists);
@@ -40,6 +41,10 @@ static const hc__route routes[] = {
     {"GET", "/v1/me", hc__handle_me, true, false, "me", NULL, HC_BODY_NONE,
      NULL},
     {"GET", "/v1/materials", hc__handle_materials, true, false, "materials",
+     NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/spec/defaults", hc__handle_spec_defaults, true, false,
+     "spec_defaults", NULL, HC_BODY_NONE, NULL},
+    {"GET", "/v1/analyses", hc__handle_analyses, true, false, "analyses",
      NULL, HC_BODY_NONE, NULL},
     {"GET", "/v1/jobs", hc__handle_job_list, true, false, "job_list",
      q_job_list, HC_BODY_NONE, NULL},
@@ -192,7 +197,7 @@ static const char *unknown_key(const json_t *obj, const char *const *allowed)
 {
     const char *key;
     json_t *value;
-    json_object_foreach((json_t *)obj, key, value)
+    json_object_foreach((json_t *)hc__unconst(obj), key, value)
     {
         bool known = false;
         for (const char *const *a = allowed; *a && !known; a++)

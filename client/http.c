@@ -133,15 +133,16 @@ static void copy_str(char *dst, size_t cap, const char *src)
 
 /* Fill fail from an error reply: the API's {"error":{code,message,field}}
  * when the body is one, otherwise the status line and the first bytes. */
-static int fail_from_reply(hc__http *h, long status, const hc__textbuf *body,
-                           const char *method, const char *path,
+static int fail_from_reply(const char *base, long status, const char *data,
+                           size_t len, const char *method, const char *path,
                            hc__failure *fail)
 {
     fail->http_status = status;
     fail->exit_code = hc__http_exit_for_status(status);
     fail->code[0] = fail->field[0] = fail->hint[0] = '\0';
-    json_t *root = body->len ? json_loadb(body->data, body->len, 0, NULL)
-                             : NULL;
+    if (!data)
+        len = 0;
+    json_t *root = len ? json_loadb(data, len, 0, NULL) : NULL;
     json_t *err = root ? json_object_get(root, "error") : NULL;
     const char *msg = err ? json_string_value(json_object_get(err, "message"))
                           : NULL;
@@ -155,9 +156,9 @@ static int fail_from_reply(hc__http *h, long status, const hc__textbuf *body,
         /* Not the API's error document (a proxy, an old server): say what
          * came back without dumping an arbitrary body. */
         snprintf(fail->message, sizeof fail->message,
-                 "%s %s%s answered HTTP %ld%s%.200s", method, h->base, path,
-                 status, body->len ? ": " : "",
-                 body->len ? body->data : "");
+                 "%s %s%s answered HTTP %ld%s%.*s", method, base, path,
+                 status, len ? ": " : "", (int)(len < 200 ? len : 200),
+                 len ? data : "");
     }
     if (status == 401)
         copy_str(fail->hint, sizeof fail->hint,
@@ -236,6 +237,23 @@ oom:
     return hc__failf_raw(fail, HC__EXIT_SERVER, "out of memory");
 }
 
+int hc__http_reply_parse(const char *base, const char *method,
+                         const char *path, long status, const char *data,
+                         size_t len, json_t **out, hc__failure *fail)
+{
+    *out = NULL;
+    if (status < 200 || status >= 300) {
+        return fail_from_reply(base, status, data, len, method, path, fail);
+    }
+    json_error_t jerr;
+    *out = json_loadb(data ? data : "", data ? len : 0, JSON_DECODE_ANY, &jerr);
+    if (!*out)
+        return hc__failf_raw(fail, HC__EXIT_SERVER,
+                             "%s %s: the server's reply is not JSON (%s)",
+                             method, path, jerr.text);
+    return 0;
+}
+
 /* Perform a request whose reply is JSON held in memory. */
 static int request_json(hc__http *h, const char *method, const char *path,
                         const char *body, size_t len, json_t **out,
@@ -268,17 +286,8 @@ static int request_json(hc__http *h, const char *method, const char *path,
             rc = fail_from_curl(h, cc, path, fail);
         goto done;
     }
-    if (status < 200 || status >= 300) {
-        rc = fail_from_reply(h, status, &reply, method, path, fail);
-        goto done;
-    }
-    json_error_t jerr;
-    *out = json_loadb(reply.data ? reply.data : "", reply.len,
-                      JSON_DECODE_ANY, &jerr);
-    if (!*out)
-        rc = hc__failf_raw(fail, HC__EXIT_SERVER,
-                           "%s %s: the server's reply is not JSON (%s)", method,
-                           path, jerr.text);
+    rc = hc__http_reply_parse(h->base, method, path, status, reply.data,
+                              reply.len, out, fail);
 done:
     curl_slist_free_all(headers);
     hc__textbuf_finish(&reply);
@@ -319,7 +328,8 @@ int hc__http_get_to_file(hc__http *h, const char *path, const char *accept,
         goto done;
     }
     if (status >= 300 || (cc == CURLE_OK && status < 200)) {
-        rc = fail_from_reply(h, status, &sink.error_body, "GET", path, fail);
+        rc = fail_from_reply(h->base, status, sink.error_body.data,
+                             sink.error_body.len, "GET", path, fail);
         goto done;
     }
     if (cc != CURLE_OK) {

@@ -33,3 +33,13 @@ if python3.found()
     suite : 'sweep',
     timeout : 600)
 endif
+
+# Stored and streamed series: compression ratio of a full-rate job, four
+# concurrent full downloads (RSS, MB/s), decimated reads of 10^6 rows, RSS
+# after the load test (meson test --benchmark --suite stream).
+if python3.found()
+  benchmark('stream', python3,
+    args : [files('stream_bench.py'), hertzchaind],
+    suite : 'stream',
+    timeout : 1800)
+endif

@@ -23,6 +23,7 @@ test_store_common = static_library('test_store_common',
   include_directories : inc,
   dependencies : [hc_store_dep, sqlite_dep])
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
+             'test_store_chunks',
              'test_jobs_pool', 'test_jobs_resume']
   exe = executable(t, files(t + '.c'),
     include_directories : inc,
@@ -60,3 +61,10 @@ test_status_table = executable('test_status_table',
   dependencies : [hc_common_dep, cmocka_dep])
 test('status_table', test_status_table, protocol : 'tap', env : cmocka_env,
   args : [files('../../schema/api-v1.md')], suite : 'http')
+
+# The stream replies' number text: byte for byte printf("%.17g").
+test_num_text = executable('test_num_text', files('test_num_text.c'),
+  include_directories : [inc, config_inc],
+  dependencies : [hc_http_dep, cmocka_dep])
+test('num_text', test_num_text, protocol : 'tap', env : cmocka_env,
+  suite : 'http')

@@ -50,6 +50,7 @@ typedef struct hc__cli {
     const char *token_source; /* "--token", "HERTZCHAIN_TOKEN", a path, or NULL */
     const char *server_arg; /* raw --server value (borrowed from argv) */
     const char *token_arg;  /* raw --token value (borrowed from argv) */
+    const char *cacert_arg; /* raw --cacert value (borrowed from argv) */
     bool json;              /* --json: machine output on stdout */
     bool quiet;             /* -q: no progress bar */
     bool help;              /* --help seen */
@@ -196,6 +197,12 @@ void hc__print_job(FILE *f, const struct json_t *job, bool with_spec,
  * energy errors, timings) and the names of the analysis sections. */
 void hc__print_results_summary(FILE *f, long id, const struct json_t *results);
 
+/* After a submission with --wait (cmd_submit.c; submit --scene too): print
+ * the id line, wait for job id, print the final job and the results
+ * summary (--json: {"job", "results"}).  0, 1 when the job failed or was
+ * cancelled, or another exit code with cli->fail set. */
+int hc__submit_wait_print(hc__cli *cli, long id);
+
 /* ---- commands (cmd_*.c) --------------------------------------------- */
 
 typedef int (*hc__command_fn)(hc__cli *cli, int argc, char **argv);
@@ -222,6 +229,8 @@ int hc__cmd_series(hc__cli *cli, int argc, char **argv);
 int hc__cmd_ke_density(hc__cli *cli, int argc, char **argv);
 int hc__cmd_grain_velocities(hc__cli *cli, int argc, char **argv);
 int hc__cmd_cancel(hc__cli *cli, int argc, char **argv);
+int hc__cmd_delete(hc__cli *cli, int argc, char **argv);
+int hc__cmd_me(hc__cli *cli, int argc, char **argv);
 int hc__cmd_materials(hc__cli *cli, int argc, char **argv);
 int hc__cmd_health(hc__cli *cli, int argc, char **argv);
 int hc__cmd_user(hc__cli *cli, int argc, char **argv);
@@ -231,6 +240,6 @@ extern const char hc__usage_submit[], hc__usage_list[], hc__usage_show[],
     hc__usage_wait[], hc__usage_results[], hc__usage_series[],
     hc__usage_ke_density[], hc__usage_grain_velocities[],
     hc__usage_cancel[], hc__usage_materials[], hc__usage_health[],
-    hc__usage_user[], hc__usage_token[];
+    hc__usage_user[], hc__usage_token[], hc__usage_delete[], hc__usage_me[];
 
 #endif

@@ -25,6 +25,11 @@
  * hc__http_free. */
 hc__http *hc__http_new(const char *base_url, const char *token);
 
+/* Trust the CA certificates of the PEM file path (for a server with a
+ * self-signed certificate) instead of the system's; copied.  False on
+ * allocation failure. */
+bool hc__http_set_cacert(hc__http *h, const char *path);
+
 /* Free a handle; accepts NULL. */
 void hc__http_free(hc__http *h);
 
@@ -42,6 +47,10 @@ int hc__http_get_json(hc__http *h, const char *path, json_t **out,
  * parse the JSON reply into *out.  Same return convention. */
 int hc__http_post_json(hc__http *h, const char *path, const char *body,
                        size_t len, json_t **out, hc__failure *fail);
+
+/* DELETE path and parse the JSON reply into *out.  Same convention. */
+int hc__http_delete_json(hc__http *h, const char *path, json_t **out,
+                         hc__failure *fail);
 
 /* What a reply of status with len bytes of body (data, not necessarily
  * NUL-terminated) means: a 2xx body parsed as JSON into *out (a new

@@ -18,7 +18,7 @@ hc_client_sources = files(
   'cmd_admin.c',
   'cmd_misc.c',
   'cmd_sweep.c',
-)
+) + hc_json_build_src
 
 # Everything but main() as a static library, so that the fuzz target of the
 # reply handling (tests/fuzz) links the very objects the CLI runs.

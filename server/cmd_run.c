@@ -32,6 +32,7 @@
 #include "hertzchain/analysis.h"
 #include "hertzchain/sim.h"
 #include "hertzchain/spec.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 
 /* Specs are small; anything larger than this is not a spec. */
@@ -45,6 +46,8 @@ typedef struct run_ctx {
     FILE *ke_density;
     FILE *grain_velocities;
     hc_collector *collector;        /* NULL without analyses */
+    const hc_sim *sim;              /* for hc_sim_sample_purpose */
+    hc_series_envelope env;         /* vmax since the last stored row */
     /* The first write error, reported after the run stops. */
     int io_errno;
     char io_path[PATH_LEN + 32];
@@ -117,11 +120,17 @@ static int make_dirs(const char *dir)
     return 0;
 }
 
-/* dir/name into out; -1 (errno ENAMETOOLONG) when it does not fit, so
- * that a truncated path is never opened. */
+/* dir/name into out, one '/' between them however many dir ends with
+ * ("out/" gives "out/results.json", "/" gives "/results.json"); -1 (errno
+ * ENAMETOOLONG) when it does not fit, so that a truncated path is never
+ * opened. */
 static int join(char out[PATH_LEN], const char *dir, const char *name)
 {
-    int n = snprintf(out, PATH_LEN, "%s/%s", dir, name);
+    size_t len = strlen(dir);
+    while (len > 1 && dir[len - 1] == '/')
+        len--;
+    int n = snprintf(out, PATH_LEN, "%.*s%s%s", (int)len, dir,
+                     len && dir[len - 1] == '/' ? "" : "/", name);
     if (n < 0 || n >= PATH_LEN) {
         errno = ENAMETOOLONG;
         return -1;
@@ -161,10 +170,18 @@ static void close_out(run_ctx *c, FILE **f, const char *name)
 }
 
 /* Write one series row; numbers as %.17g so that they read back exactly. */
-static int sink_series(void *ctx, const hc_sample *s)
+static int sink_series(void *ctx, const hc_sample *sample)
 {
     run_ctx *c = ctx;
+    /* The same rows as the daemon stores: the store clock's samples, with
+     * vmax the envelope since the previous one; the analyses get theirs. */
+    unsigned why = hc_sim_sample_purpose(c->sim, HC_STREAM_SERIES,
+                                         sample->step);
+    hc_sample row;
+    const hc_sample *s = &row;
     if (c->series &&
+        hc_series_envelope_push(&c->env, sample,
+                                (why & HC_PURPOSE_STORE) != 0, &row) &&
         fprintf(c->series,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%d,%d,%d,%.17g,%.17g,%.17g,"
                 "%.17g\n",
@@ -177,7 +194,8 @@ static int sink_series(void *ctx, const hc_sample *s)
         note_io_error(c, path);
         return 1;
     }
-    if (c->collector && hc_collector_series(c->collector, s) != 0)
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
+        hc_collector_series(c->collector, sample) != 0)
         return 1;
     return 0;
 }
@@ -203,7 +221,10 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
     run_ctx *c = ctx;
     FILE *f = NULL;
     const char *name = NULL;
-    if (stream == HC_STREAM_KE_DENSITY) {
+    unsigned why = hc_sim_sample_purpose(c->sim, stream, step);
+    if (!(why & HC_PURPOSE_STORE)) {
+        /* analysed only */
+    } else if (stream == HC_STREAM_KE_DENSITY) {
         f = c->ke_density;
         name = "ke_density.csv";
     } else if (stream == HC_STREAM_GRAIN_VELOCITIES) {
@@ -216,7 +237,7 @@ static int sink_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
         note_io_error(c, path);
         return 1;
     }
-    if (c->collector &&
+    if (c->collector && (why & HC_PURPOSE_ANALYSE) &&
         hc_collector_vector(c->collector, stream, step, t_us, values, count))
         return 1;
     return 0;
@@ -289,8 +310,10 @@ static int open_streams(run_ctx *c, const hc_sim *sim)
             return -1;
         if (fputs("t_us", c->ke_density) == EOF)
             goto failed;
+        /* g<i>_ke_fraction: grain i's kinetic energy over the total
+         * energy E (dimensionless), the stream's name for it in the API. */
         for (int i = 1; i <= sys->n; i++)
-            if (fprintf(c->ke_density, ",g%d", i) < 0)
+            if (fprintf(c->ke_density, ",g%d_ke_fraction", i) < 0)
                 goto failed;
         if (fputc('\n', c->ke_density) == EOF)
             goto failed;
@@ -324,7 +347,10 @@ static int write_json_atomic(run_ctx *c, const char *name, const json_t *doc)
         note_io_error(c, tmp);
         return -1;
     }
-    int rc = json_dumpf(doc, f, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    /* Shortest round-trip reals (json_build.h), as the daemon stores them. */
+    char *text = hc__json_dumps_shortest(doc, JSON_INDENT(2));
+    int rc = text && fputs(text, f) != EOF ? 0 : -1;
+    free(text);
     if (rc == 0 && fputc('\n', f) == EOF)
         rc = -1;
     if (rc == 0 && fflush(f) != 0)
@@ -575,6 +601,8 @@ int hc_cmd_run(int argc, char **argv)
         goto done;
     }
 
+    ctx.sim = sim;
+    hc_series_envelope_init(&ctx.env);
     hc_sink sink = {
         .ctx = &ctx,
         .series = sink_series,
@@ -622,14 +650,15 @@ int hc_cmd_run(int argc, char **argv)
         status = io_failure(&ctx);
         goto done;
     }
-    if (!quiet)
+    char results_path[PATH_LEN];
+    if (!quiet && join(results_path, out_dir, "results.json") == 0)
         printf("%s: n = %d, dt = %.6g us, %lld steps to t = %.6g us in "
                "%.3g s (%.3g ns per grain-step); energy error max %.3g, "
-               "final %.3g; results in %s/results.json\n",
+               "final %.3g; results in %s\n",
                spec->name[0] ? spec->name : spec_path, spec->n, sum->dt_us,
                (long long)sum->steps, sum->t_end_us, sum->wall_seconds,
                sum->ns_per_grain_step, sum->max_rel_error,
-               sum->final_rel_error, out_dir);
+               sum->final_rel_error, results_path);
     status = HC_EXIT_OK;
 
 done:

@@ -28,6 +28,7 @@ static enum MHD_Result reply_job(hc__request *rq, unsigned status, int64_t id,
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     hc__job_overlay_live(rq->srv, &job);
+    hc__job_hide_foreign_source(rq->db, &job);
     size_t len;
     char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
@@ -115,6 +116,7 @@ enum MHD_Result hc__handle_job_list(hc__request *rq)
     json_t *arr = json_array();
     for (size_t i = 0; i < count; i++) {
         hc__job_overlay_live(rq->srv, &jobs[i]);
+        hc__job_hide_foreign_source(rq->db, &jobs[i]);
         json_array_append_new(arr, hc__job_to_json(&jobs[i], false));
     }
     hc_job_list_free(jobs, count);
@@ -129,6 +131,7 @@ enum MHD_Result hc__handle_job_get(hc__request *rq)
     hc_job job;
     if (!hc__job_load_visible(rq, true, &job, &ret))
         return ret;
+    hc__job_hide_foreign_source(rq->db, &job);
     size_t len;
     char *text = hc__job_to_text(&job, true, &len);
     hc_job_clear(&job);
@@ -148,6 +151,22 @@ enum MHD_Result hc__handle_job_cancel(hc__request *rq)
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     return reply_job(rq, 200, rq->id, false);
+}
+
+/* DELETE /v1/jobs/{id}: owner or admin; a running job is cancelled
+ * first; everything it stored goes and the pages are returned. */
+enum MHD_Result hc__handle_job_delete(hc__request *rq)
+{
+    enum MHD_Result ret;
+    if (!hc__job_require_visible(rq, &ret))
+        return ret;
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_pool_delete(rq->srv->pool, rq->db, rq->id, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_json(rq, 200, json_pack("{s:I, s:b}", "id",
+                                             (json_int_t)rq->id, "deleted", 1));
 }
 
 enum MHD_Result hc__handle_job_results(hc__request *rq)

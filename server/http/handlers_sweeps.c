@@ -289,6 +289,10 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
     int rc = hc_sweep_submit(rq->srv->pool, rq->db, &me, req_json, &id, &ex,
                              &err);
     json_decref(req_json);
+    /* A sweep's input error is always about its spec (named or not). */
+    if (rc == HC_EINVAL)
+        return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
+                               err.message);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     return reply_sweep(rq, 201, id, true, ex);
@@ -377,6 +381,24 @@ enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
     return reply_sweep(rq, 200, rq->id, false, NULL);
+}
+
+/* DELETE /v1/sweeps/{id}: owner or admin; its runs are cancelled, then
+ * the sweep and every job of it deleted. */
+enum MHD_Result hc__handle_sweep_delete(hc__request *rq)
+{
+    enum MHD_Result ret;
+    hc_sweep_row row;
+    if (!load_visible(rq, false, &row, &ret))
+        return ret;
+    hc_sweep_row_clear(&row);
+    hc_error err;
+    hc_error_clear(&err);
+    int rc = hc_pool_sweep_delete(rq->srv->pool, rq->db, rq->id, &err);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return hc__reply_json(rq, 200, json_pack("{s:I, s:b}", "id",
+                                             (json_int_t)rq->id, "deleted", 1));
 }
 
 /* A scene's listing entry: its envelope without the body, and how many

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "http/job_json.h"
+#include "json/json_build.h"
 
 /* An ISO-8601 time, or null for "not yet". */
 static json_t *time_or_null(int64_t t_us)
@@ -76,7 +77,7 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
     json_object_set_new(doc, "started_at", time_or_null(job->started_us));
     json_object_set_new(doc, "finished_at", time_or_null(job->finished_us));
     json_object_set_new(doc, "cached", json_boolean(job->cached_from != 0));
-    if (job->cached_from)
+    if (job->cached_from > 0)
         json_object_set_new(doc, "cached_from",
                             json_integer(job->cached_from));
     json_object_set_new(doc, "error",
@@ -93,7 +94,7 @@ json_t *hc__job_to_json(const hc_job *job, bool with_spec)
 char *hc__job_to_text(const hc_job *job, bool with_spec, size_t *len)
 {
     json_t *doc = hc__job_to_json(job, false);
-    char *head = doc ? json_dumps(doc, JSON_COMPACT) : NULL;
+    char *head = doc ? hc__json_dumps_shortest(doc, JSON_COMPACT) : NULL;
     json_decref(doc);
     if (!head)
         return NULL;
@@ -153,4 +154,19 @@ bool hc__job_require_visible(hc__request *rq, enum MHD_Result *ret)
         return false;
     hc_job_clear(&job);
     return true;
+}
+
+void hc__job_hide_foreign_source(hc_store *db, hc_job *job)
+{
+    if (job->cached_from <= 0)
+        return;
+    hc_job src;
+    memset(&src, 0, sizeof src);
+    hc_error err;
+    hc_error_clear(&err);
+    /* Unreadable counts as foreign: reveal nothing when unsure. */
+    if (hc_store_job_get(db, job->cached_from, false, &src, &err) != HC_OK ||
+        src.owner_id != job->owner_id)
+        job->cached_from = -1;
+    hc_job_clear(&src);
 }

@@ -41,6 +41,20 @@ bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner);
 bool hc__sched_remove(hc__sched *s, int64_t id);
 
 /* ------------------------------------------------------------------ */
+/* Storage (storage.c) */
+
+/* "1.15 GiB (1234567890 bytes)" into buf; returns buf. */
+const char *hc__bytes_text(double b, char buf[64]);
+/* Bytes free to unprivileged users on the file system of the database's
+ * directory; -1 when it cannot be told (then no check is made). */
+double hc__free_disk_bytes(const char *db_path);
+/* The per-job storage limit alone: HC_OK, or HC_JOBS_ESTORAGE naming c's
+ * largest stream, who ("the job") and the limit -- hc_pool_storage_check's
+ * own message, so a sweep's run is refused exactly as the job alone. */
+int hc__job_storage_limit(const struct hc_pool *pool, const hc_job_cost *c,
+                          const char *who, hc_error *err);
+
+/* ------------------------------------------------------------------ */
 /* The pool (pool.c) */
 
 /* A job the pool holds in memory: queued or running. */
@@ -95,16 +109,18 @@ void hc__live_remove(struct hc_pool *pool, int64_t id);
 
 /* What a submission computes once from a valid spec. */
 typedef struct hc__job_prepared {
-    char *spec_json;        /* canonical (JSON_REAL_PRECISION(17)), malloc'd */
+    char *spec_json;        /* canonical (shortest round-trip reals), malloc'd */
     char hash[65];          /* the cache key */
     double size;            /* grains × steps */
     bool cache;
+    hc_job_cost cost;       /* the predicted storage (hc_job_cost_predict) */
 } hc__job_prepared;
 
-/* Check spec against the pool's per-job limits (hc_job_size:
- * HC_EINVAL; over max_job_size: HC_JOBS_ETOO_LARGE naming /t_end_us) and
- * compute its canonical text and hash into *out (cleared with
- * hc__job_prepared_clear, also after a failure). */
+/* Predict spec's cost (hc_job_cost_predict: HC_EINVAL naming the field),
+ * check it against the per-job size limit (over max_job_size:
+ * HC_JOBS_ETOO_LARGE naming /t_end_us) and compute its canonical text and
+ * hash into *out (cleared with hc__job_prepared_clear, also after a
+ * failure).  The storage limits are hc_pool_storage_check's. */
 int hc__job_prepare(struct hc_pool *pool, const hc_spec *spec,
                     hc__job_prepared *out, hc_error *err);
 void hc__job_prepared_clear(hc__job_prepared *p);

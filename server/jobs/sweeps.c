@@ -14,6 +14,7 @@
  */
 #include "jobs/sweeps.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,50 +31,54 @@ typedef struct prepared_run {
     char message[HC_ERROR_MESSAGE_MAX];
 } prepared_run;
 
-/* The store's admission callback: the pool's per-user queue limit. */
+/* The store's admission callback: a run that is not a cache hit is
+ * admitted as hc_pool_submit admits a job -- the per-job storage limit,
+ * then the per-user queue limit. */
 typedef struct admit_ctx {
     hc_pool *pool;
     const hc_user *user;
+    const prepared_run *runs;
 } admit_ctx;
 
 static int admit_run(void *ctx, size_t run, int64_t queued, hc_error *refusal)
 {
-    (void)run;
     admit_ctx *a = ctx;
-    return hc__job_admit(a->pool, a->user, queued, refusal);
+    int rc = hc__job_storage_limit(a->pool, &a->runs[run].job.cost, "the job",
+                                   refusal);
+    return rc != HC_OK ? rc : hc__job_admit(a->pool, a->user, queued, refusal);
 }
 
 /* Prepare every run of ex into runs[] (calloc'ed by the caller): parse its
- * spec, apply the per-job limits, canonical text and hash.  A run that
- * fails is kept with its refusal; only running out of memory fails the
- * whole (HC_ENOMEM). */
+ * spec, predict its storage (costs[r]), apply the per-job size limit,
+ * canonical text and hash.  A run over the size limit is kept with its
+ * refusal; any other failure (a spec the prediction refuses, out of
+ * memory) fails the whole sweep, as it would fail the job alone. */
 static int prepare_runs(hc_pool *pool, const hc_sweep_expansion *ex,
-                        prepared_run *runs, hc_error *err)
+                        prepared_run *runs, hc_job_cost *costs, hc_error *err)
 {
     /* hc_spec is tens of KiB: one, on the heap, reused for every run. */
     hc_spec *spec = malloc(sizeof *spec);
     if (!spec)
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     int rc = HC_OK;
-    for (size_t r = 0; r < ex->n_runs; r++) {
+    for (size_t r = 0; r < ex->n_runs && rc == HC_OK; r++) {
         prepared_run *p = &runs[r];
         hc_error rerr;
         hc_error_clear(&rerr);
-        int src = hc_spec_from_json(ex->runs[r].spec, spec, &rerr);
-        if (src == HC_OK) {
-            snprintf(p->name, sizeof p->name, "%s", spec->name);
-            src = hc__job_prepare(pool, spec, &p->job, &rerr);
-        }
-        if (src == HC_ENOMEM) {
-            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+        rc = hc_spec_from_json(ex->runs[r].spec, spec, err);
+        if (rc != HC_OK)
             break;
-        }
-        if (src != HC_OK) {
-            hc__job_prepared_clear(&p->job);
+        snprintf(p->name, sizeof p->name, "%s", spec->name);
+        int src = hc__job_prepare(pool, spec, &p->job, &rerr);
+        costs[r] = p->job.cost;
+        if (src == HC_JOBS_ETOO_LARGE) {
+            free(p->job.spec_json);
+            p->job.spec_json = NULL;
             p->code = src;
-            snprintf(p->message, sizeof p->message, "%s",
-                     rerr.message[0] ? rerr.message
-                                     : hc_server_status_message(src));
+            snprintf(p->message, sizeof p->message, "%s", rerr.message);
+        } else if (src != HC_OK) {
+            *err = rerr;
+            rc = src;
         }
     }
     free(spec);
@@ -134,6 +139,7 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     hc_sweep_expansion *ex = NULL;
     prepared_run *runs = NULL;
     hc_sweep_job_in *jobs = NULL;
+    hc_job_cost *costs = NULL;
     char *req_text = NULL, *ex_text = NULL;
     size_t n_runs = 0;
     int rc = hc_sweep_request_from_json(request, &req, err);
@@ -149,16 +155,17 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         goto out;
     }
     n_runs = ex->n_runs;
-    runs = calloc(ex->n_runs, sizeof *runs);
-    jobs = calloc(ex->n_runs, sizeof *jobs);
-    if (!runs || !jobs) {
+    runs = calloc(n_runs, sizeof *runs);
+    jobs = calloc(n_runs, sizeof *jobs);
+    costs = calloc(n_runs, sizeof *costs);
+    if (!runs || !jobs || !costs) {
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         goto out;
     }
-    if ((rc = prepare_runs(pool, ex, runs, err)) != HC_OK ||
+    if ((rc = prepare_runs(pool, ex, runs, costs, err)) != HC_OK ||
         (rc = sweep_texts(request, ex, &req_text, &ex_text, err)) != HC_OK)
         goto out;
-    for (size_t r = 0; r < ex->n_runs; r++) {
+    for (size_t r = 0; r < n_runs; r++) {
         const prepared_run *p = &runs[r];
         jobs[r] = (hc_sweep_job_in){
             .name = p->name,
@@ -166,20 +173,28 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
             .spec_hash = p->job.hash,
             .size = p->job.size,
             .cache = p->job.cache,
+            .predicted_bytes = (int64_t)ceil(p->job.cost.total_bytes),
             .error_code = p->code,
             .error = p->code ? p->message : NULL,
         };
     }
+    char what[64];
+    snprintf(what, sizeof what, "the sweep's %zu runs", n_runs);
 
     /* submit_mu: no single submission counts the queue between this
      * sweep's count and its inserts (the limit holds across both). */
-    admit_ctx actx = {pool, user};
+    admit_ctx actx = {pool, user, runs};
     int64_t id = 0;
     pthread_mutex_lock(&pool->submit_mu);
     if (hc__pool_stopping(pool))
         rc = hc_error_set(err, HC_JOBS_ESTOPPING, NULL,
                           "the server is shutting down; submit again later");
     else
+        /* The sweep's storage as a whole (the owner's quota, the free
+         * disk) under submit_mu, against every reservation made so far;
+         * its jobs' own reservations go in with them. */
+        rc = hc_pool_storage_check(pool, db, user, costs, n_runs, what, err);
+    if (rc == HC_OK)
         rc = hc_store_sweep_insert(db, user->id, ex->name, req_text, ex_text,
                                    (int64_t)ex->n_points, ex->replicas, jobs,
                                    admit_run, &actx, &id, err);
@@ -197,6 +212,7 @@ out:
         hc__job_prepared_clear(&runs[r].job);
     free(runs);
     free(jobs);
+    free(costs);
     free(req_text);
     free(ex_text);
     hc_sweep_expansion_free(ex);

@@ -423,6 +423,14 @@ int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
     return HC_OK;
 }
 
+int hc__q_open_id(hc__query *q, hc_store *db, hc__stmt_id id,
+                  const char *name, int64_t v, hc_error *err)
+{
+    hc__q_open(q, db, id, err);
+    hc__q_i64(q, name, v);
+    return hc__q_ready(q);
+}
+
 int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
 {
     int rc = hc__begin(db, err);
@@ -826,7 +834,11 @@ hc_store *hc_store_open(const char *path, hc_error *err)
      * users, chunk+checkpoint transactions) is fsynced before the call
      * returns.  Writes are few and large (chunks of thousands of rows), so
      * the cost is one fsync per transaction; see the store benchmark. */
-    if (pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
+    /* Incremental auto-vacuum, so that deleted jobs' pages are reused or
+     * returned (hc_store_reclaim).  Takes effect on a new, empty database;
+     * an older one switches with hc_store_vacuum_setup. */
+    if (pragma(db, "PRAGMA auto_vacuum = INCREMENTAL", err) != HC_OK
+        || pragma(db, "PRAGMA journal_mode = WAL", err) != HC_OK
         || pragma(db, "PRAGMA synchronous = FULL", err) != HC_OK
         || pragma(db, "PRAGMA foreign_keys = ON", err) != HC_OK
         /* Reads of chunk BLOBs through a memory map instead of one pread

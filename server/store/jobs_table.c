@@ -226,10 +226,24 @@ int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
 int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
                              const char *name, const char *spec_json,
                              const char *spec_hash, bool cache, double size,
-                             int64_t *id_out, hc_error *err)
+                             int64_t predicted_bytes, int64_t *id_out,
+                             hc_error *err)
 {
-    return insert_job_tx(db, owner_id, name, spec_json, spec_hash, size, cache,
-                         0, id_out, err);
+    int rc = insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
+                           cache, 0, id_out, err);
+    if (rc == HC_OK && predicted_bytes > 0)
+        rc = hc__job_set_predicted_tx(db, *id_out, predicted_bytes, err);
+    return rc;
+}
+
+int hc__job_set_predicted_tx(hc_store *db, int64_t id, int64_t bytes,
+                             hc_error *err)
+{
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_JOB_SET_PREDICTED, err);
+    hc__q_i64(&q, ":id", id);
+    hc__q_i64(&q, ":predicted_bytes", bytes);
+    return hc__q_exec(&q, "reserve job storage");
 }
 
 int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,

@@ -141,14 +141,61 @@
     X(CURVE_LIST,                                                             \
       "SELECT name FROM curves WHERE job_id = :job_id ORDER BY name")         \
     X(CURVE_GET,                                                              \
-      "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")
+      "SELECT json FROM curves WHERE job_id = :job_id AND name = :name")      \
+    /* The storage a queued job may take, reserved against its owner's    \
+     * quota (usage.c sums it). */                                            \
+    X(JOB_SET_PREDICTED,                                                      \
+      "UPDATE jobs SET predicted_bytes = :predicted_bytes WHERE id = :id")
 
-/* Every listed statement.  sweeps.c (HC__SWEEPS_STATEMENTS) and chunks.c
- * join here when they move to the idiom. */
+/* The columns read_row (sweeps.c) reads, in its order. */
+#define HC__SWEEP_COLUMNS                                                     \
+    "s.id, s.owner_id, u.name, s.name, s.created_us, s.cancelled_us,"         \
+    " s.n_points, s.n_runs"
+#define HC__SWEEP_FROM " FROM sweeps s JOIN users u ON u.id = s.owner_id "
+
+/* sweeps.c: sweeps and their runs. */
+#define HC__SWEEPS_STATEMENTS(X)                                              \
+    X(SWEEP_INSERT,                                                           \
+      "INSERT INTO sweeps(owner_id, name, created_us, n_points, n_runs,"      \
+      " request_json, expansion_json) VALUES (:owner_id, :name, :now_us,"     \
+      " :n_points, :n_runs, :request_json, :expansion_json)")                 \
+    /* A NULL :job_id is a run refused at submission (:error says why). */  \
+    X(SWEEP_RUN_INSERT,                                                       \
+      "INSERT INTO sweep_runs(sweep_id, run, point, replica, job_id,"         \
+      " error_code, error) VALUES (:sweep_id, :run, :point, :replica,"        \
+      " :job_id, :error_code, :error)")                                       \
+    X(SWEEP_GET,                                                              \
+      "SELECT " HC__SWEEP_COLUMNS HC__SWEEP_FROM "WHERE s.id = :id")          \
+    X(SWEEP_GET_WITH_JSON,                                                    \
+      "SELECT " HC__SWEEP_COLUMNS ", s.request_json, s.expansion_json"        \
+      HC__SWEEP_FROM "WHERE s.id = :id")                                      \
+    /* A run with a job shows the job's error (a failed run), one without \
+     * its refusal. */                                                        \
+    X(SWEEP_RUNS,                                                             \
+      "SELECT r.run, r.point, r.replica, r.job_id,"                           \
+      " CASE WHEN r.job_id IS NULL THEN r.error_code ELSE j.error_code END,"  \
+      " CASE WHEN r.job_id IS NULL THEN r.error ELSE j.error END,"            \
+      " j.state, j.fraction"                                                  \
+      " FROM sweep_runs r LEFT JOIN jobs j ON j.id = r.job_id"                \
+      " WHERE r.sweep_id = :sweep_id ORDER BY r.run")                         \
+    /* :owner_id 0 is everyone's, :cursor 0 from the newest. */              \
+    X(SWEEP_LIST,                                                             \
+      "SELECT " HC__SWEEP_COLUMNS HC__SWEEP_FROM                              \
+      "WHERE (:owner_id = 0 OR s.owner_id = :owner_id)"                       \
+      " AND (:cursor = 0 OR s.id < :cursor)"                                  \
+      " ORDER BY s.id DESC LIMIT :limit")                                     \
+    /* The first cancel time is kept. */                                      \
+    X(SWEEP_MARK_CANCELLED,                                                   \
+      "UPDATE sweeps SET cancelled_us = coalesce(cancelled_us, :now_us)"      \
+      " WHERE id = :id")
+
+/* Every listed statement.  chunks.c joins here when it moves to the
+ * idiom. */
 #define HC__STORE_STATEMENTS(X)                                               \
     HC__DB_STATEMENTS(X)                                                      \
     HC__USERS_STATEMENTS(X)                                                   \
-    HC__JOBS_STATEMENTS(X)
+    HC__JOBS_STATEMENTS(X)                                                    \
+    HC__SWEEPS_STATEMENTS(X)
 
 typedef enum hc__stmt_id {
 #define HC__STMT_ENUM(name, sql) HC__STMT_##name,

@@ -60,6 +60,11 @@ int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
  * On failure nothing is left open (rolled back) and the status returned. */
 int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
 
+/* hc__q_open, hc__q_i64(name, v), hc__q_ready: the opening of every
+ * statement keyed by one id.  HC_OK with q ready to step, or the status. */
+int hc__q_open_id(hc__query *q, hc_store *db, hc__stmt_id id,
+                  const char *name, int64_t v, hc_error *err);
+
 /* Bind by name (":name").  text/blob with SQLITE_TRANSIENT (text) or
  * SQLITE_STATIC (blob: the caller keeps it alive until the statement is
  * stepped); NULL text binds SQL NULL.  field names the value in the error
@@ -134,11 +139,17 @@ char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom);
 /* Inside the caller's transaction (a sweep's): insert one queued job, or
  * one cache hit copying from_id, exactly as hc_store_job_insert /
  * hc_store_job_insert_cached do but without a transaction or the owner
- * check of their own (hc__check_owner, once per transaction). */
+ * check of their own (hc__check_owner, once per transaction).  A queued
+ * job's predicted_bytes (> 0) is reserved in the same transaction, as
+ * hc_store_job_set_predicted would. */
 int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
                              const char *name, const char *spec_json,
                              const char *spec_hash, bool cache, double size,
-                             int64_t *id_out, hc_error *err);
+                             int64_t predicted_bytes, int64_t *id_out,
+                             hc_error *err);
+/* Inside the caller's transaction: set job id's predicted_bytes. */
+int hc__job_set_predicted_tx(hc_store *db, int64_t id, int64_t bytes,
+                             hc_error *err);
 int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,
                              const char *name, const char *spec_json,
                              const char *spec_hash, double size,

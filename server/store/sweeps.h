@@ -7,9 +7,8 @@
  * its run rows go in together (hc_store_sweep_insert, one transaction), so
  * scheduling, the cache and the per-user limits are the jobs' own; the
  * store keeps the request, its expansion, and which job runs which point.
- * Same threading and error rules as store.h.  Reads are prepared per call
- * (sweeps are rare next to job traffic); the insert's statements are
- * prepared once per call and reused for every run.
+ * Same threading and error rules as store.h; the statements are the
+ * store's listed ones (statements.h).
  */
 #ifndef HC_STORE_SWEEPS_H
 #define HC_STORE_SWEEPS_H
@@ -65,6 +64,7 @@ typedef struct hc_sweep_job_in {
     const char *spec_hash;       /* 64 hex characters */
     double size;                 /* grains × steps */
     bool cache;                  /* may be served from (and feed) the cache */
+    int64_t predicted_bytes;     /* reserved against the quota when queued */
     int error_code;              /* spec_json NULL: the refusal's code */
     const char *error;           /*   and message */
     /* out */

@@ -37,6 +37,7 @@ import tempfile
 import threading
 import time
 import unittest
+import urllib.request
 
 CLIENT = None
 DAEMON = None
@@ -183,8 +184,8 @@ class OfflineTest(unittest.TestCase):
         r = self.hc("help")
         self.assertEqual(r.rc, 0, r)
         commands = ["submit", "list", "show", "wait", "results", "series",
-                    "ke-density", "grain-velocities", "cancel", "materials",
-                    "health", "user", "token"]
+                    "ke-density", "grain-velocities", "cancel", "delete",
+                    "materials", "health", "me", "user", "token"]
         for cmd in commands:
             with self.subTest(cmd=cmd):
                 self.assertRegex(r.out, r"\n  %s " % re.escape(cmd))
@@ -196,6 +197,11 @@ class OfflineTest(unittest.TestCase):
                 self.assertEqual(a.out, b.out)
                 self.assertIn("Exit status", a.out)
         self.assertUsage(self.hc("help", "nosuch"), "unknown command")
+
+    def test_help_submit_mentions_scenes(self):
+        out = self.hc("help", "submit").out
+        self.assertIn("hertzchain submit --scene NAME", out)
+        self.assertIn("sweep scenes", out)
 
     def test_sweep_needs_a_base_spec(self):
         # Sweeps (client/cmd_sweep.c): without a base spec it is a usage error.
@@ -347,10 +353,21 @@ class ServerTest(unittest.TestCase):
     def test_materials_table_and_json(self):
         r = self.ok("materials")
         header = r.out.splitlines()[0].split()
+        # Every numeric column names its unit (issue 16): ρD in µs²/mm².
         self.assertEqual(header, ["NAME", "YOUNGS_MODULUS_GPA", "POISSON_RATIO",
-                                  "DENSITY_MG_MM3", "RHO_D"])
+                                  "DENSITY_MG_MM3", "RHO_D_US2_MM2"])
         self.assertIn("stainless_steel", r.out)
         mats = self.ok("materials", "--json").json()["materials"]
+        # The column holds ρ·D of schema/api-v1.md: density times the
+        # Hertz prefactor D = 3(1 − ν²)/(2E) in mm·µs²/mg (1 GPa is exactly
+        # 1 mg/(mm·µs²)), so ρD in µs²/mm².
+        steel = next(m for m in mats if m["name"] == "stainless_steel")
+        d = 3 * (1 - steel["poisson_ratio"] ** 2) / (
+            2 * steel["youngs_modulus_gpa"])
+        row = next(l.split() for l in r.out.splitlines()
+                   if l.startswith("stainless_steel "))
+        self.assertAlmostEqual(float(row[4]) / (steel["density_mg_mm3"] * d),
+                               1.0, delta=1e-5)
         # The paper's appendix table has 18 materials.
         self.assertEqual(len(mats), 18)
         names = [m["name"] for m in mats]
@@ -435,6 +452,88 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(j["job"]["state"], "succeeded")
         self.assertEqual(j["results"]["n"], 5)
 
+    def headline(self, out, label):
+        """The numbers on the summary line that starts with label."""
+        m = re.search(r"(?m)^  %s +(.*)$" % re.escape(label), out)
+        self.assertIsNotNone(m, "no %r line in:\n%s" % (label, out))
+        return m.group(1)
+
+    def assertShows(self, text, value, rel=1e-5):
+        """text starts with value to %.6g, as the summary prints it."""
+        got = float(re.match(r"[-+0-9.eE]+", text).group(0))
+        self.assertAlmostEqual(got / value, 1.0, delta=rel, msg=text)
+
+    def test_submit_wait_summary_has_the_headline_results(self):
+        # issue 16: --wait shows the physics, not only the run metadata.
+        # The paper's reference chain, long enough for Eq. (3) to describe
+        # |v_max| (R^2 0.63) and for grain 5's DCT to have one band that
+        # stands out (peak_defined); a 2000 us run has neither.
+        spec = {"chain": {"n": 38, "material": "stainless_steel"},
+                "walls": {"left": {"d_prefactor": 19},
+                          "right": {"d_prefactor": 19}},
+                "t_end_us": 100000, "tolerance": 1e-6,
+                "record": {"grain_velocities": [5]}}
+        r = self.ok("submit", self.write_spec("headline.json", spec), "--wait")
+        jid = r.out.splitlines()[0]
+        self.assertRegex(jid, r"^\d+$")
+        res = self.ok("results", jid, "--json").json()
+        erfc = res["erfc_fit"]
+        self.assertTrue(erfc["converged"])
+        tau = self.headline(r.out, "τ*:")
+        self.assertShows(tau, erfc["tau_star_us"])
+        self.assertRegex(tau, r" ± [0-9.e+-]+ µs, R² ")
+        self.assertShows(tau.split("± ")[1], erfc["stderr"]["tau_star_us"],
+                         rel=0.05)
+        self.assertShows(tau.split("R² ")[1], erfc["r2"], rel=1e-3)
+        sigma = self.headline(r.out, "σ:")
+        self.assertShows(sigma, erfc["sigma_us"])
+        self.assertShows(self.headline(r.out, "late K/E:"),
+                         res["energy_partition"]["ke_fraction"])
+        self.assertShows(self.headline(r.out, "κ_final:"),
+                         res["ke_fluctuation"]["kappa_final"])
+        kt = self.headline(r.out, "kT ratio:")
+        self.assertShows(kt, res["maxwell_boltzmann"]["ke_ratio"])
+        self.assertIn("kT ", kt)
+        dct = self.headline(r.out, "DCT g5:")
+        self.assertShows(dct, res["dct"][0]["peak_hz"])
+        self.assertIn("Hz", dct)
+        # dct[].peak_hz means what it says (issue 16): the frequency where
+        # the stored smoothed power is largest inside the strongest band,
+        # i.e. that band's peak_hz; centre_hz is the band's centre.
+        d0 = res["dct"][0]
+        band = d0["bands"][0]
+        self.assertEqual(d0["peak_hz"], band["peak_hz"])
+        self.assertEqual(d0["centre_hz"], band["centre_hz"])
+        req = urllib.request.Request(
+            self.daemon.url + "/v1/jobs/%s/curves/dct_grain_5" % jid,
+            headers={"Authorization": "Bearer " + self.daemon.token})
+        with urllib.request.urlopen(req, timeout=60) as reply:
+            curve = json.load(reply)
+        cols = curve["columns"]          # column-oriented: data[c][row]
+        f = curve["data"][cols.index("frequency_hz")]
+        p = curve["data"][cols.index("power_smoothed_mm4_us4")]
+        inside = [(pw, fr) for fr, pw in zip(f, p)
+                  if band["lo_hz"] <= fr <= band["hi_hz"]]
+        self.assertTrue(inside)
+        self.assertAlmostEqual(max(inside)[1], d0["peak_hz"], delta=1e-6)
+        # The wall rebound needs a pulse that ends within the data; here it
+        # is not computed, so no dwell line (and the analyses line says so).
+        if res["wall_rebound"]["computed"]:
+            self.assertShows(self.headline(r.out, "dwell:"),
+                             res["wall_rebound"]["dwell_us"])
+        else:
+            self.assertNotRegex(r.out, r"(?m)^  dwell:")
+            self.assertIn("wall_rebound (not computed)", r.out)
+        # A fit with too few points says so, with the results' own reason.
+        short = {"chain": {"n": 2}, "t_end_us": 5, "dt_us": 0.01,
+                 "analyses": ["erfc_fit"]}
+        r = self.ok("submit", self.write_spec("short.json", short), "--wait")
+        res = self.ok("results", r.out.splitlines()[0], "--json").json()
+        self.assertFalse(res["erfc_fit"]["computed"])
+        line = self.headline(r.out, "erfc fit:")
+        self.assertEqual(line, "not computed: " + res["erfc_fit"]["message"])
+        self.assertNotIn("τ*:", r.out)
+
     def test_submit_spec_file_and_stdin(self):
         spec = {"name": "from a file", "chain": {"n": 4}, "t_end_us": 100,
                 "dt_us": 0.01}
@@ -485,6 +584,11 @@ class ServerTest(unittest.TestCase):
                                   "CREATED"])
         self.assertRegex(r.out, r"(?m)^%d +client test chain +\S+ +succeeded"
                          % self.job_id)
+        # An unnamed job is "job N", as the web names it (issue 16).
+        unnamed = self.ok("submit", "--n", "2", "--t-end", "10", "--dt",
+                          "0.01", "--wait").out.splitlines()[0]
+        self.assertRegex(self.ok("list").out,
+                         r"(?m)^%s +job %s +\S+ +" % (unnamed, unnamed))
         j = self.ok("list", "--json").json()
         self.assertIn(self.job_id, [x["id"] for x in j["jobs"]])
         ids = [x["id"] for x in j["jobs"]]
@@ -559,8 +663,23 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(r.out, "")
         header, rows = self.read_csv(out)
         self.assertEqual(header, SERIES_COLUMNS)
-        self.assertGreater(len(rows), 100)
-        self.assertLessEqual(len(rows), 2000)   # decimated by default
+        # A file gets every recorded point unless --max-points is given
+        # (issue 16): as many rows as the server says it holds.
+        total = json.loads(self.ok("series", str(self.job_id), "--json",
+                                   "--max-points", "0").out)["total_points"]
+        self.assertEqual(len(rows), total)
+        self.assertGreater(total, 2000)
+        # The terminal (stdout) keeps the server's default decimation...
+        shown = list(csv.reader(io.StringIO(
+            self.ok("series", str(self.job_id)).out)))
+        self.assertLess(len(shown) - 1, total)
+        self.assertLessEqual(len(shown) - 1, 2000)
+        # ... and an explicit --max-points decimates the file too.
+        few = os.path.join(self.tmp, "series-few.csv")
+        self.ok("series", str(self.job_id), "-o", few, "--max-points", "50")
+        self.assertLessEqual(len(self.read_csv(few)[1]), 50)
+        self.assertIn("every point with -o FILE",
+                      self.ok("help", "series").out)
         # Physics: the only energy is the kick's, ½·m·v0², in J (mg·mm²/µs²).
         mats = self.ok("materials", "--json").json()["materials"]
         e0 = 0.5 * steel_mass_mg(mats) * V0 ** 2
@@ -608,9 +727,12 @@ class ServerTest(unittest.TestCase):
         return proc.returncode, usage.ru_maxrss  # KiB on Linux
 
     def test_large_download_streams_to_the_file(self):
-        # 200 000 series rows (~40 MB of CSV): 5 grains at dt = 0.05 µs.
+        # 200 000 series rows (~40 MB of CSV): 5 grains at dt = 0.05 µs,
+        # the series asked for every 1 µs (the row budget's default would
+        # keep 20 000).
         r = self.ok("submit", "--n", "5", "--t-end", "200000", "--dt", "0.05",
-                    "--wall-d", "19", "--wait", "--json")
+                    "--wall-d", "19", "--record-every", "1", "--wait",
+                    "--json")
         jid = str(r.json()["job"]["id"])
         big = os.path.join(self.tmp, "big.csv")
         small = os.path.join(self.tmp, "small.csv")
@@ -651,7 +773,9 @@ class ServerTest(unittest.TestCase):
         out = os.path.join(self.tmp, "ke.csv")
         self.ok("ke-density", jid, "-o", out, "--max-points", "0")
         header, rows = self.read_csv(out)
-        self.assertEqual(header, ["t_us", "g1", "g2", "g3", "g4", "g5"])
+        # Each column names what it holds (issue 16): K_i/E, dimensionless.
+        self.assertEqual(header, ["t_us"] + ["g%d_ke_fraction" % i
+                                             for i in range(1, 6)])
         self.assertGreater(len(rows), 50)
         # Each g_i is a share of the total energy: their sum is K/E ≤ 1.
         for row in rows:
@@ -688,7 +812,11 @@ class ServerTest(unittest.TestCase):
         self.assertEqual(r.rc, 3, r)     # not ready: the server's 409
         self.assertIn("HTTP 409", r.err)
         c = self.ok("cancel", jid)
-        self.assertRegex(c.out, r"^%s (queued|running|cancelled)\n$" % jid)
+        # The state after the cancel took effect, not the one before it
+        # (issue 16): the job is already final when cancel returns.
+        self.assertEqual(c.out, "%s cancelled\n" % jid)
+        self.assertEqual(self.ok("show", jid, "--json").json()["job"]["state"],
+                         "cancelled")
         w = self.hc("wait", jid)
         self.assertEqual(w.rc, 1, w)
         self.assertEqual(w.out, "%s cancelled\n" % jid)
@@ -701,6 +829,61 @@ class ServerTest(unittest.TestCase):
         self.assertIn("cancelled: it has no results", r.err)
         c = self.ok("cancel", str(self.job_id))
         self.assertEqual(c.out, "%d succeeded\n" % self.job_id)
+
+    def test_busy_port_names_listen_and_leaves_no_database(self):
+        # issue 16: a second daemon on this test's port says which --listen
+        # address is taken and does not leave the new database behind.
+        addr = self.daemon.url[len("http://"):]
+        folder = os.path.join(self.tmp, "busy")
+        os.makedirs(folder)
+        db = os.path.join(folder, "new.db")
+        p = subprocess.run([DAEMON, "serve", "--listen", addr, "--db", db,
+                            "--init"], capture_output=True, text=True,
+                           env=self.env, timeout=60)
+        self.assertEqual(p.returncode, 3, p.stderr)
+        self.assertNotIn("listening", p.stdout)
+        self.assertIn("--listen", p.stderr)
+        self.assertIn(addr, p.stderr)
+        self.assertIn("in use", p.stderr)
+        self.assertEqual(os.listdir(folder), [])
+        self.assertFalse(os.path.exists(db))
+
+    def test_sweep_scenes_are_readable_text(self):
+        # issue 16: one scene without --json is text, not raw JSON.
+        r = self.ok("sweep", "scenes", "toy-n39")
+        self.assertRegex(r.out, r"(?m)^name +toy-n39$")
+        self.assertRegex(r.out, r"(?m)^kind +spec$")
+        self.assertRegex(r.out, r"(?m)^  chain\.n: 39$")
+        self.assertRegex(r.out, r"(?m)^  record\.grain_velocities: \[19\]$")
+        self.assertFalse(r.out.lstrip().startswith("{"), r.out[:200])
+        doc = self.ok("sweep", "scenes", "toy-n39", "--json").json()
+        self.assertEqual(doc["name"], "toy-n39")
+        self.assertEqual(doc["body"]["chain"]["n"], 39)
+        ws = self.ok("sweep", "scenes", "wall-softness").out
+        self.assertRegex(ws, r"(?m)^kind +sweep$")
+        self.assertIn("sweep request:\n", ws)
+    def test_me_shows_usage_and_delete_frees_it(self):
+        r = self.ok("submit", "--n", "8", "--t-end", "2000", "--wait",
+                    "--json", "--name", "to delete")
+        jid = str(r.json()["job"]["id"])
+        me = self.ok("me", "--json").json()
+        self.assertGreater(me["storage"]["stored_bytes"], 0, me)
+        human = self.ok("me").out
+        self.assertRegex(human, r"storage: +[0-9.]+ \S*B stored")
+        self.assertIn("quota", human)
+        self.assertRegex(human, r"jobs: +\d+ queued, \d+ running")
+        before = me["storage"]["stored_bytes"]
+        d = self.ok("delete", jid)
+        self.assertEqual(d.out, "%s deleted\n" % jid)
+        after = self.ok("me", "--json").json()["storage"]["stored_bytes"]
+        self.assertLess(after, before)
+        r = self.hc("show", jid)
+        self.assertEqual(r.rc, 2, r)          # gone: an unknown job
+        r = self.hc("delete", jid)
+        self.assertEqual(r.rc, 2, r)
+        self.assertIn("HTTP 404", r.err)
+        r = self.hc("sweep", "delete", "999999")
+        self.assertEqual(r.rc, 2, r)
 
     def test_failing_job_is_exit_1_with_its_error(self):
         # dt = 20 µs against a steel-steel contact of ~60 µs: the energy
@@ -766,8 +949,22 @@ class ServerTest(unittest.TestCase):
         self.assertFalse(r["admin"])
         bob = r["token"]
         table = self.ok("user", "list").out
-        self.assertEqual(table.splitlines()[0].split(),
-                         ["NAME", "ADMIN", "CREATED", "REVOKED"])
+        # The same columns in the same order as `hertzchaind user list`
+        # (issue 16), asked of the daemon on a database of its own.
+        other = os.path.join(self.tmp, "users-only.db")
+        add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other],
+                             capture_output=True, text=True, env=self.env,
+                             timeout=60)
+        self.assertEqual(add.returncode, 0, add.stderr)
+        daemon = subprocess.run([DAEMON, "user", "list", "--db", other],
+                                capture_output=True, text=True, env=self.env,
+                                timeout=60)
+        self.assertEqual(daemon.returncode, 0, daemon.stderr)
+        # The daemon adds its usage columns (storage) after these.
+        ours = table.splitlines()[0].split()
+        theirs = daemon.stdout.splitlines()[0].split()
+        self.assertEqual(theirs[:len(ours)], ours)
+        self.assertEqual(ours, ["NAME", "ADMIN", "REVOKED", "CREATED"])
         self.assertRegex(table, r"(?m)^bob +no ")
         # Bob sees none of the admin's jobs; one of them is a 404 to him.
         j = self.ok("--token", bob, "list", "--json").json()

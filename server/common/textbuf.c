@@ -144,3 +144,12 @@ void hc__textbuf_finish(hc__textbuf *b)
     b->data = NULL;
     b->len = b->cap = 0;
 }
+
+void hc__textbuf_reset(hc__textbuf *b)
+{
+    b->len = 0;
+    if (b->data)
+        b->data[0] = '\0';
+    b->failed = false;
+    b->over_max = false;
+}

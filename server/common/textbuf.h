@@ -59,6 +59,10 @@ bool hc__textbuf_json_string(hc__textbuf *b, const char *s);
  * reset b to empty (its maximum kept). */
 char *hc__textbuf_take(hc__textbuf *b, size_t *len);
 
+/* Empty b again, keeping its storage and maximum, and clear its failure:
+ * the next piece of a document written piece by piece. */
+void hc__textbuf_reset(hc__textbuf *b);
+
 /* Release the storage; b may be initialised again.  Accepts a buffer that
  * was taken or never appended to. */
 void hc__textbuf_finish(hc__textbuf *b);

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "http/handlers.h"
+#include "http/sweep_json.h"
 #include "jobs/sweeps.h"
 #include "json/spec_json.h"
 #include "store/sweeps.h"
@@ -46,184 +47,20 @@ static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
     return true;
 }
 
-/* The "progress" object of a sweep (a new reference). */
-static json_t *progress_json(const hc_sweep_counts *c, size_t n_runs)
-{
-    return json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I, s:f}", "runs",
-                     (json_int_t)n_runs, "queued", (json_int_t)c->queued,
-                     "running", (json_int_t)c->running, "succeeded",
-                     (json_int_t)c->succeeded, "failed",
-                     (json_int_t)(c->failed + c->refused), "cancelled",
-                     (json_int_t)c->cancelled, "done",
-                     (json_int_t)(c->succeeded + c->failed + c->refused +
-                                  c->cancelled),
-                     "fraction", c->fraction);
-}
-
-/* An ISO time string, or null for 0 ("not yet"); a new reference. */
-static json_t *iso_or_null(int64_t t_us)
-{
-    char buf[HC_STORE_TIME_ISO_LEN];
-    return t_us ? json_string(hc_store_time_iso(t_us, buf)) : json_null();
-}
-
-/* The short form of a sweep (lists): no points. */
-static json_t *sweep_summary(const hc_sweep_row *row, const hc_sweep_counts *c)
-{
-    char self[64], table[80], cancel[80];
-    snprintf(self, sizeof self, "/v1/sweeps/%lld", (long long)row->id);
-    snprintf(table, sizeof table, "%s?format=csv", self);
-    snprintf(cancel, sizeof cancel, "%s/cancel", self);
-    return json_pack("{s:I, s:s, s:s, s:s, s:o, s:o, s:I, s:I, s:o, s:{s:s, s:s, s:s}}",
-                     "id", (json_int_t)row->id, "name", row->name, "owner",
-                     row->owner, "state", hc_sweep_state(c, row->cancelled_us != 0),
-                     "created_at", iso_or_null(row->created_us), "cancelled_at",
-                     iso_or_null(row->cancelled_us), "n_points",
-                     (json_int_t)row->n_points, "n_runs", (json_int_t)row->n_runs,
-                     "progress", progress_json(c, (size_t)row->n_runs), "links",
-                     "self", self, "table_csv", table, "cancel", cancel);
-}
-
-/* Everything a full view needs: the expansion, the runs, their results. */
-typedef struct sweep_view {
-    hc_sweep_expansion *ex;
-    hc_sweep_run_row *runs;
-    size_t n_runs;
-    json_t **results;            /* [n_runs], NULL where none */
-} sweep_view;
-
-/* Frees everything a view loaded. */
-static void view_clear(sweep_view *v)
-{
-    for (size_t i = 0; v->results && i < v->n_runs; i++)
-        json_decref(v->results[i]);
-    free(v->results);
-    hc_sweep_runs_free(v->runs, v->n_runs);
-    hc_sweep_expansion_free(v->ex);
-    memset(v, 0, sizeof *v);
-}
-
-/* Reads the runs (live state overlaid) and, when ex_json is given, the
- * expansion and every succeeded run's results.  HC_OK or a store status. */
-static int view_load(hc__request *rq, const hc_sweep_row *row, bool full,
-                     hc_sweep_expansion *given, sweep_view *v, hc_error *err)
-{
-    memset(v, 0, sizeof *v);
-    v->ex = given;
-    int rc = hc_sweep_runs_live(rq->srv->pool, rq->db, row->id, &v->runs,
-                                &v->n_runs, err);
-    if (rc != HC_OK)
-        return rc;
-    if (!full)
-        return HC_OK;
-    json_error_t jerr;
-    json_t *ej = v->ex ? NULL
-                       : json_loads(row->expansion_json ? row->expansion_json
-                                                        : "",
-                                    0, &jerr);
-    rc = v->ex ? HC_OK
-         : ej  ? hc_sweep_expansion_from_json(ej, &v->ex, err)
-               : hc_error_set(err, HC_EINTERNAL, NULL,
-                              "sweep %lld: stored expansion unreadable: %s",
-                              (long long)row->id, jerr.text);
-    json_decref(ej);
-    if (rc != HC_OK)
-        return rc;
-    if (v->ex->n_runs != v->n_runs)
-        return hc_error_set(err, HC_EINTERNAL, NULL,
-                            "sweep %lld: %zu runs stored, %zu expanded",
-                            (long long)row->id, v->n_runs, v->ex->n_runs);
-    v->results = calloc(v->n_runs ? v->n_runs : 1, sizeof *v->results);
-    if (!v->results)
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    for (size_t i = 0; i < v->n_runs; i++) {
-        if (v->runs[i].job_state != HC_JOB_SUCCEEDED)
-            continue;
-        char *text = NULL;
-        hc_error rerr;
-        if (hc_store_results_get(rq->db, v->runs[i].job_id, &text, &rerr) == HC_OK) {
-            v->results[i] = json_loads(text, 0, NULL);
-            free(text);
-        }
-    }
-    return HC_OK;
-}
-
-/* The full sweep document. */
-static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
-{
-    hc_sweep_counts c = hc_sweep_count_runs(v->runs, v->n_runs);
-    json_t *doc = sweep_summary(row, &c);
-    const hc_sweep_expansion *ex = v->ex;
-    json_t *axes = json_array();
-    for (size_t a = 0; a < ex->n_axes; a++)
-        json_array_append_new(axes, json_string(ex->axis_labels[a]));
-    json_object_set_new(doc, "axes", axes);
-    json_object_set_new(doc, "replicas", json_integer(ex->replicas));
-
-    json_t *table = hc_sweep_table_json(ex, v->results);
-    json_t *failed = json_array();
-    for (size_t p = 0; table && p < ex->n_points; p++) {
-        json_t *row_j = json_array_get(table, p);
-        json_t *runs = json_array();
-        hc_sweep_counts pc = hc_sweep_count_runs(
-            &v->runs[p * (size_t)ex->replicas], (size_t)ex->replicas);
-        for (int k = 0; k < ex->replicas; k++) {
-            const hc_sweep_run_row *r = &v->runs[p * (size_t)ex->replicas + (size_t)k];
-            const char *state = hc_sweep_run_state(r);
-            char link[64];
-            snprintf(link, sizeof link, "/v1/jobs/%lld", (long long)r->job_id);
-            json_t *rj = json_pack("{s:i, s:o, s:s, s:o, s:o}", "replica", k, "job_id",
-                                   r->job_id > 0 ? json_integer(r->job_id)
-                                                 : json_null(),
-                                   "state", state, "error",
-                                   r->error ? json_string(r->error) : json_null(),
-                                   "link",
-                                   r->job_id > 0 ? json_string(link) : json_null());
-            json_array_append_new(runs, rj);
-            if (r->job_state == HC_JOB_FAILED || r->job_state < 0)
-                json_array_append_new(
-                    failed, json_pack("{s:I, s:i, s:o, s:s, s:s}", "point",
-                                      (json_int_t)p, "replica", k, "job_id",
-                                      r->job_id > 0 ? json_integer(r->job_id)
-                                                    : json_null(),
-                                      "state", state, "error",
-                                      r->error ? r->error : "(no message)"));
-        }
-        json_object_set_new(row_j, "state", json_string(hc_sweep_state(&pc, false)));
-        json_object_set_new(row_j, "runs", runs);
-    }
-    json_object_set_new(doc, "points", table ? table : json_array());
-    json_object_set_new(doc, "failed", failed);
-    json_t *fits = hc_sweep_fits_json(ex, v->results);
-    json_object_set_new(doc, "fits", fits ? fits : json_array());
-    return doc;
-}
-
-/* Reply with the sweep id's full view (status 200 or 201).  ex, when not
- * NULL, is the sweep's expansion as just stored (taken over: freed here),
- * which spares reading the stored text back. */
+/* Reply with the full sweep object of id (status 200 or 201), streamed.
+ * ex, when not NULL, is its expansion as just stored (taken over). */
 static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
                                    bool location, hc_sweep_expansion *ex)
 {
-    hc_sweep_row row;
+    hc_sweep_view v;
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_get(rq->db, id, ex == NULL, &row, &err);
+    int rc = hc_sweep_view_load(rq->srv->pool, rq->db, id, true, ex, &v, &err);
     if (rc != HC_OK) {
-        hc_sweep_expansion_free(ex);
+        hc_sweep_view_clear(&v);
         return hc__reply_store_error(rq, rc, &err);
     }
-    sweep_view v;
-    rc = view_load(rq, &row, true, ex, &v, &err);
-    if (rc != HC_OK) {
-        view_clear(&v);
-        hc_sweep_row_clear(&row);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-    struct MHD_Response *resp = hc__json_response(sweep_full(&row, &v));
-    view_clear(&v);
-    hc_sweep_row_clear(&row);
+    struct MHD_Response *resp = hc__sweep_doc_response(&v);
     if (!resp)
         return MHD_NO;
     if (location) {
@@ -308,26 +145,22 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
                           &format, &ret))
         return ret;
     hc_sweep_row row;
-    if (!load_visible(rq, true, &row, &ret))
+    if (!load_visible(rq, false, &row, &ret))
         return ret;
-    if (format == 0) {
-        hc_sweep_row_clear(&row);
+    hc_sweep_row_clear(&row);
+    if (format == 0)
         return reply_sweep(rq, 200, rq->id, false, NULL);
-    }
-    sweep_view v;
+    hc_sweep_view v;
     hc_error err;
     hc_error_clear(&err);
-    int rc = view_load(rq, &row, true, NULL, &v, &err);
-    hc_sweep_row_clear(&row);
+    int rc = hc_sweep_view_load(rq->srv->pool, rq->db, rq->id, true, NULL, &v,
+                                &err);
     if (rc != HC_OK) {
-        view_clear(&v);
+        hc_sweep_view_clear(&v);
         return hc__reply_store_error(rq, rc, &err);
     }
-    char *csv = hc_sweep_table_csv(v.ex, v.results);
-    view_clear(&v);
-    if (!csv)
-        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
-    return hc__reply_owned(rq, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+    struct MHD_Response *resp = hc__sweep_csv_response(&v);
+    return resp ? hc__reply(rq, 200, resp) : MHD_NO;
 }
 
 /* GET /v1/sweeps: a page of the caller's sweeps (everyone's for admins). */
@@ -349,17 +182,18 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
         return hc__reply_store_error(rq, rc, &err);
     json_t *arr = json_array();
     for (size_t i = 0; i < count; i++) {
-        sweep_view v;
-        rc = view_load(rq, &rows[i], false, NULL, &v, &err);
+        hc_sweep_run_row *runs = NULL;
+        size_t n = 0;
+        rc = hc_sweep_runs_live(rq->srv->pool, rq->db, rows[i].id, &runs, &n,
+                                &err);
         if (rc != HC_OK) {
-            view_clear(&v);
             hc_sweep_list_free(rows, count);
             json_decref(arr);
             return hc__reply_store_error(rq, rc, &err);
         }
-        hc_sweep_counts c = hc_sweep_count_runs(v.runs, v.n_runs);
-        json_array_append_new(arr, sweep_summary(&rows[i], &c));
-        view_clear(&v);
+        hc_sweep_counts c = hc_sweep_count_runs(runs, n);
+        hc_sweep_runs_free(runs, n);
+        json_array_append_new(arr, hc__sweep_summary_json(&rows[i], &c));
     }
     hc_sweep_list_free(rows, count);
     json_t *doc = json_pack("{s:o}", "sweeps", arr);

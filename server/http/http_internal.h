@@ -241,6 +241,24 @@ enum MHD_Result hc__reply(hc__request *rq, unsigned status,
  * The caller queues it (hc__reply) after adding any headers. */
 struct MHD_Response *hc__json_response(json_t *doc);
 
+/* A document written piece by piece: append the next piece to out (at
+ * least one byte, unless the document ends here), set *done after the
+ * last.  HC_OK, or a failure that cuts the reply (the producer logs why;
+ * the status line has gone out already).  A failed out (over its maximum,
+ * out of memory) cuts it too. */
+typedef int (*hc__produce_fn)(void *ctx, hc__textbuf *out, bool *done);
+
+/* A chunked response of the pieces produce writes, each at most
+ * piece_max - 1 bytes, so that a reply of any length holds one piece in
+ * memory (beside what ctx holds).  release(ctx) runs when MHD is done
+ * with it, and also when this returns NULL (allocation failure).
+ * Content-Type content_type, Cache-Control no-store. */
+struct MHD_Response *hc__piecewise_response(const char *content_type,
+                                            size_t piece_max,
+                                            hc__produce_fn produce,
+                                            void (*release)(void *ctx),
+                                            void *ctx);
+
 /* An error response {"error":{"code","message","field"?}}. */
 struct MHD_Response *hc__error_response(const char *code, const char *field,
                                         const char *message);

@@ -188,3 +188,73 @@ enum MHD_Result hc__reply_store_error(hc__request *rq, int rc,
                                row->name);
     }
 }
+
+/* ---- replies written piece by piece ------------------------------------ */
+
+typedef struct piecewise {
+    hc__produce_fn produce;
+    void (*release)(void *ctx);
+    void *ctx;
+    hc__textbuf text;           /* the piece being sent */
+    size_t sent;                /* bytes of it already handed to MHD */
+    bool done;                  /* produce said the document is complete */
+} piecewise;
+
+/* MHD's content reader: copy the current piece out, producing the next
+ * one when it is all sent. */
+static ssize_t piecewise_read(void *cls, uint64_t pos, char *buf, size_t max)
+{
+    (void)pos;
+    piecewise *pw = cls;
+    while (pw->sent == pw->text.len) {
+        if (pw->done)
+            return MHD_CONTENT_READER_END_OF_STREAM;
+        hc__textbuf_reset(&pw->text);
+        pw->sent = 0;
+        if (pw->produce(pw->ctx, &pw->text, &pw->done) != HC_OK ||
+            pw->text.failed)
+            return MHD_CONTENT_READER_END_WITH_ERROR;
+    }
+    size_t n = pw->text.len - pw->sent;
+    if (n > max)
+        n = max;
+    memcpy(buf, pw->text.data + pw->sent, n);
+    pw->sent += n;
+    return (ssize_t)n;
+}
+
+static void piecewise_free(void *cls)
+{
+    piecewise *pw = cls;
+    if (pw->release)
+        pw->release(pw->ctx);
+    hc__textbuf_finish(&pw->text);
+    free(pw);
+}
+
+struct MHD_Response *hc__piecewise_response(const char *content_type,
+                                            size_t piece_max,
+                                            hc__produce_fn produce,
+                                            void (*release)(void *ctx),
+                                            void *ctx)
+{
+    piecewise *pw = calloc(1, sizeof *pw);
+    if (!pw) {
+        if (release)
+            release(ctx);
+        return NULL;
+    }
+    pw->produce = produce;
+    pw->release = release;
+    pw->ctx = ctx;
+    hc__textbuf_init(&pw->text, piece_max);
+    struct MHD_Response *resp = MHD_create_response_from_callback(
+        MHD_SIZE_UNKNOWN, 64 * 1024, piecewise_read, pw, piecewise_free);
+    if (!resp) {
+        piecewise_free(pw);
+        return NULL;
+    }
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    MHD_add_response_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+    return resp;
+}

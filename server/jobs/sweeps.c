@@ -239,6 +239,66 @@ int hc_sweep_runs_live(hc_pool *pool, hc_store *db, int64_t sweep_id,
     return HC_OK;
 }
 
+void hc_sweep_view_clear(hc_sweep_view *v)
+{
+    for (size_t i = 0; v->results && i < v->n_runs; i++)
+        json_decref(v->results[i]);
+    free(v->results);
+    hc_sweep_runs_free(v->runs, v->n_runs);
+    hc_sweep_expansion_free(v->ex);
+    hc_sweep_row_clear(&v->row);
+    memset(v, 0, sizeof *v);
+}
+
+int hc_sweep_view_load(hc_pool *pool, hc_store *db, int64_t id, bool full,
+                       hc_sweep_expansion *given, hc_sweep_view *v,
+                       hc_error *err)
+{
+    memset(v, 0, sizeof *v);
+    v->ex = given;
+    bool read_ex = full && !given;
+    int rc = hc_store_sweep_get(db, id, read_ex, &v->row, err);
+    if (rc == HC_OK)
+        rc = hc_sweep_runs_live(pool, db, id, &v->runs, &v->n_runs, err);
+    if (rc != HC_OK || !full)
+        return rc;
+    if (read_ex) {
+        json_error_t jerr;
+        json_t *ej = json_loads(v->row.expansion_json ? v->row.expansion_json
+                                                      : "",
+                                0, &jerr);
+        rc = ej ? hc_sweep_expansion_from_json(ej, &v->ex, err)
+                : hc_error_set(err, HC_EINTERNAL, NULL,
+                               "sweep %lld: stored expansion unreadable: %s",
+                               (long long)id, jerr.text);
+        json_decref(ej);
+        /* The texts are read once; the view keeps the parsed form. */
+        free(v->row.request_json);
+        free(v->row.expansion_json);
+        v->row.request_json = v->row.expansion_json = NULL;
+        if (rc != HC_OK)
+            return rc;
+    }
+    if (v->ex->n_runs != v->n_runs)
+        return hc_error_set(err, HC_EINTERNAL, NULL,
+                            "sweep %lld: %zu runs stored, %zu expanded",
+                            (long long)id, v->n_runs, v->ex->n_runs);
+    v->results = calloc(v->n_runs ? v->n_runs : 1, sizeof *v->results);
+    if (!v->results)
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    for (size_t i = 0; i < v->n_runs; i++) {
+        if (v->runs[i].job_state != HC_JOB_SUCCEEDED)
+            continue;
+        char *text = NULL;
+        hc_error rerr;
+        if (hc_store_results_get(db, v->runs[i].job_id, &text, &rerr) == HC_OK) {
+            v->results[i] = json_loads(text, 0, NULL);
+            free(text);
+        }
+    }
+    return HC_OK;
+}
+
 hc_sweep_counts hc_sweep_count_runs(const hc_sweep_run_row *runs, size_t n)
 {
     hc_sweep_counts c = {0};

@@ -48,6 +48,27 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
 int hc_sweep_runs_live(hc_pool *pool, hc_store *db, int64_t sweep_id,
                        hc_sweep_run_row **runs, size_t *count, hc_error *err);
 
+/* Everything a sweep object is made of: its row, the runs (the pool's
+ * live state overlaid), and with full the expansion and every succeeded
+ * run's results. */
+typedef struct hc_sweep_view {
+    hc_sweep_row row;            /* request_json, expansion_json left out */
+    hc_sweep_expansion *ex;      /* full only */
+    hc_sweep_run_row *runs;
+    size_t n_runs;
+    json_t **results;            /* full only: [n_runs], NULL where none */
+} hc_sweep_view;
+
+/* Load sweep id into *v.  given, when not NULL, is its expansion as just
+ * stored (hc_sweep_submit's ex_out), taken over, which spares reading the
+ * stored text back.  HC_STORE_ENOTFOUND when missing; visibility is the
+ * caller's check.  The caller clears *v (hc_sweep_view_clear), also after
+ * a failure. */
+int hc_sweep_view_load(hc_pool *pool, hc_store *db, int64_t id, bool full,
+                       hc_sweep_expansion *given, hc_sweep_view *v,
+                       hc_error *err);
+void hc_sweep_view_clear(hc_sweep_view *v);
+
 /* Runs of a sweep (or of one point) by state; a run without a job (refused
  * at submission) counts as refused. */
 typedef struct hc_sweep_counts {

@@ -47,10 +47,8 @@ json_t *hc__json_real_or_null(double x)
     return isfinite(x) ? json_real(x) : json_null();
 }
 
-/* The shortest of %.15g, %.16g, %.17g that reads back as x, in jansson's
- * spelling (no '+' or leading zeros in the exponent, ".0" when it would
- * otherwise read back as an integer) into buf (at least 32 bytes). */
-static size_t shortest_real(double x, char *buf, size_t cap)
+/* See the header. */
+size_t hc__json_real_text(double x, char *buf, size_t cap)
 {
     for (int p = 15; p <= 17; p++) {
         snprintf(buf, cap, "%.*g", p, x);
@@ -126,7 +124,7 @@ char *hc__json_dumps_shortest(const json_t *doc, size_t flags)
             if (real && n < sizeof tok) {
                 memcpy(tok, text + i, n);
                 tok[n] = '\0';
-                size_t m = shortest_real(strtod(tok, NULL), best, sizeof best);
+                size_t m = hc__json_real_text(strtod(tok, NULL), best, sizeof best);
                 if (m <= n) {
                     memcpy(out + o, best, m);
                     o += m;

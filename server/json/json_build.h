@@ -9,6 +9,8 @@
 #ifndef HC_JSON_BUILD_H
 #define HC_JSON_BUILD_H
 
+#include <stddef.h>
+
 #include <jansson.h>
 
 /* obj[key] = v, stealing v.  A NULL obj or v, or a failed insert, sets
@@ -30,5 +32,11 @@ json_t *hc__json_real_or_null(double x);
  * "9.9999999999999995e-7"); integers and strings as jansson writes them.
  * Newly allocated (free), NULL when out of memory. */
 char *hc__json_dumps_shortest(const json_t *doc, size_t flags);
+
+/* The shortest of %.15g, %.16g, %.17g that reads back as the finite x, in
+ * jansson's spelling (no '+' or leading zeros in the exponent, ".0" when
+ * it would otherwise read back as an integer) into buf (at least 32
+ * bytes); its length. */
+size_t hc__json_real_text(double x, char *buf, size_t cap);
 
 #endif

@@ -7,7 +7,7 @@
 # shortest round-trip reals of its --json output.
 hc_json_build_src = files('json_build.c')
 hc_json_sources = hc_json_build_src + files('spec_json.c', 'results_json.c',
-                                            'analysis_json.c')
+                                            'analysis_json.c', 'json_text.c')
 hc_json_lib = static_library('hc_json', hc_json_sources,
   include_directories : inc,
   dependencies : [hc_common_dep, hc_engine_dep, hc_analysis_dep, jansson_dep])

@@ -142,7 +142,8 @@ static int check_insert_args(const char *name, const char *spec_json,
 static int insert_job_tx(hc_store *db, int64_t owner_id, const char *name,
                          const char *spec_json, const char *spec_hash,
                          double size, bool cache, int64_t from_id,
-                         int64_t *id_out, hc_error *err)
+                         int64_t predicted_bytes, int64_t *id_out,
+                         hc_error *err)
 {
     bool copies = from_id > 0;
     int rc = check_insert_args(name, spec_json, spec_hash, size, err);
@@ -157,10 +158,12 @@ static int insert_job_tx(hc_store *db, int64_t owner_id, const char *name,
     hc__q_text(&q, ":spec_hash", spec_hash, "spec_hash");
     hc__q_f64(&q, ":size", size);
     hc__q_text(&q, ":spec_json", spec_json, "spec_json");
-    if (copies)
+    if (copies) {
         hc__q_i64(&q, ":from_id", from_id);
-    else
+    } else {
         hc__q_i64(&q, ":cache", cache ? 1 : 0);
+        hc__q_i64(&q, ":predicted_bytes", predicted_bytes);
+    }
     if ((rc = hc__q_exec(&q, copies ? "insert cached job" : "insert job"))
         != HC_OK)
         return rc;
@@ -187,7 +190,7 @@ static int insert_job(hc_store *db, int64_t owner_id, const char *name,
     int64_t id = 0;
     if ((rc = check_owner(db, owner_id, err)) != HC_OK
         || (rc = insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
-                               cache, from_id, &id, err)) != HC_OK)
+                               cache, from_id, 0, &id, err)) != HC_OK)
         goto fail;
     if ((rc = hc__commit(db, err)) != HC_OK)
         return rc;
@@ -229,11 +232,8 @@ int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
                              int64_t predicted_bytes, int64_t *id_out,
                              hc_error *err)
 {
-    int rc = insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
-                           cache, 0, id_out, err);
-    if (rc == HC_OK && predicted_bytes > 0)
-        rc = hc__job_set_predicted_tx(db, *id_out, predicted_bytes, err);
-    return rc;
+    return insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
+                         cache, 0, predicted_bytes, id_out, err);
 }
 
 int hc__job_set_predicted_tx(hc_store *db, int64_t id, int64_t bytes,
@@ -256,7 +256,7 @@ int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,
                             "from_id: %lld is not a job id",
                             (long long)from_id);
     return insert_job_tx(db, owner_id, name, spec_json, spec_hash, size, true,
-                         from_id, id_out, err);
+                         from_id, 0, id_out, err);
 }
 
 int hc__check_owner(hc_store *db, int64_t owner_id, hc_error *err)

@@ -67,10 +67,12 @@
 
 /* jobs_table.c: jobs, their results and curves. */
 #define HC__JOBS_STATEMENTS(X)                                                \
+    /* :predicted_bytes, the storage reserved against the owner's quota   \
+     * (0: set later, JOB_SET_PREDICTED). */                                  \
     X(JOB_INSERT,                                                             \
       "INSERT INTO jobs(owner_id, name, state, created_us, spec_hash, cache," \
-      " size, spec_json) VALUES (:owner_id, :name, 'queued', :now_us,"       \
-      " :spec_hash, :cache, :size, :spec_json)")                              \
+      " size, spec_json, predicted_bytes) VALUES (:owner_id, :name, 'queued'," \
+      " :now_us, :spec_hash, :cache, :size, :spec_json, :predicted_bytes)")   \
     /* The results and the final progress are copied (small); the rows    \
      * and curves are read through cached_from. */                            \
     X(JOB_INSERT_CACHED,                                                      \

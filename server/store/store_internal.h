@@ -140,8 +140,8 @@ char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom);
  * one cache hit copying from_id, exactly as hc_store_job_insert /
  * hc_store_job_insert_cached do but without a transaction or the owner
  * check of their own (hc__check_owner, once per transaction).  A queued
- * job's predicted_bytes (> 0) is reserved in the same transaction, as
- * hc_store_job_set_predicted would. */
+ * job's predicted_bytes is reserved in its own row, as
+ * hc_store_job_set_predicted would set it. */
 int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
                              const char *name, const char *spec_json,
                              const char *spec_hash, bool cache, double size,

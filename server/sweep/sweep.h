@@ -27,6 +27,8 @@
 
 #include <jansson.h>
 
+#include "common/textbuf.h"
+
 #include "hertzchain/error.h"
 
 /* Points x replicas may not exceed this: a sweep is a batch of jobs, and a
@@ -192,16 +194,28 @@ double hc_sweep_result_value(const json_t *results, const hc_sweep_column *c);
 void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
                           json_t *const *results, hc_sweep_stat *stats);
 
-/* The table as JSON: an array with one row per point:
- * {"point", "values": {label: value}, "derived": {...},
- *  "results": {column: {"mean","std","median","n"}}}.  New reference. */
+/* One row of the table as JSON text: the members "point", "values"
+ * ({label: value}), "derived" ({...}) and "results" ({column: {"mean",
+ * "stderr", "stderr_from", "std", "median", "n"}}), without the braces
+ * (the API's sweep object adds its own members to each point), in the
+ * API's spelling (json/json_text.h).  false once b has failed. */
+bool hc_sweep_point_write(hc__textbuf *b, const hc_sweep_expansion *ex,
+                          size_t p, json_t *const *results);
+
+/* The table as JSON: an array of {hc_sweep_point_write's members}.  New
+ * reference, NULL when out of memory. */
 json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
                             json_t *const *results);
 
 /* The table as CSV text (RFC 4180; header row; one row per point; empty
- * cells for missing values; every result column X has X_std and X_median
- * beside it).
+ * cells for missing values; every result column X has X_stderr, X_std
+ * and X_median beside it): hc_sweep_table_csv_header, then
+ * hc_sweep_table_csv_row for each point (a streamed reply writes them a
+ * few rows at a time).
  * The caller frees the string with free(); NULL when out of memory. */
+bool hc_sweep_table_csv_header(hc__textbuf *b, const hc_sweep_expansion *ex);
+bool hc_sweep_table_csv_row(hc__textbuf *b, const hc_sweep_expansion *ex,
+                            size_t p, json_t *const *results);
 char *hc_sweep_table_csv(const hc_sweep_expansion *ex,
                          json_t *const *results);
 

@@ -21,6 +21,7 @@
 
 #include "common/textbuf.h"
 #include "json/json_build.h"
+#include "json/json_text.h"
 
 static const hc_sweep_column k_columns[] = {
     {"tau_star_us", "erfc_fit.tau_star_us", "erfc_fit.stderr.tau_star_us"},
@@ -142,45 +143,75 @@ void hc_sweep_point_stats(const hc_sweep_expansion *ex, size_t p,
     }
 }
 
-/* The table as JSON; see sweep.h. */
+/* The hard maximum of a whole table's text: a row is a few hundred bytes
+ * of numbers (a few KiB as JSON) plus the axis values (one spec field
+ * each), so even HC_SWEEP_MAX_RUNS points stay far below it; past it the
+ * table is refused like an allocation failure. */
+#define SWEEP_TEXT_MAX ((size_t)256 << 20)
+
+/* One row's members; see sweep.h. */
+bool hc_sweep_point_write(hc__textbuf *b, const hc_sweep_expansion *ex,
+                          size_t p, json_t *const *results)
+{
+    hc_sweep_stat stats[N_COLUMNS];
+    hc__textbuf_puts(b, "\"point\":");
+    hc__json_put_int(b, (int64_t)p);
+    hc__textbuf_puts(b, ",\"values\":{");
+    for (size_t a = 0; a < ex->n_axes; a++) {
+        if (a)
+            hc__textbuf_append(b, ",", 1);
+        hc__json_put_string(b, ex->axis_labels[a]);
+        hc__textbuf_append(b, ":", 1);
+        hc__json_put_value(b, json_array_get(ex->points[p].values, a));
+    }
+    hc__textbuf_puts(b, "},\"derived\":");
+    json_t *derived = hc__sweep_derived_to_json(&ex->points[p].derived);
+    if (!derived)
+        b->failed = true;
+    hc__json_put_value(b, derived);
+    json_decref(derived);
+    hc__textbuf_puts(b, ",\"results\":{");
+    hc_sweep_point_stats(ex, p, results, stats);
+    for (size_t c = 0; c < N_COLUMNS; c++) {
+        const hc_sweep_stat *st = &stats[c];
+        if (c)
+            hc__textbuf_append(b, ",", 1);
+        hc__json_put_key(b, k_columns[c].name);
+        hc__textbuf_puts(b, "{\"mean\":");
+        hc__json_put_real(b, st->mean);
+        hc__textbuf_puts(b, ",\"stderr\":");
+        hc__json_put_real(b, st->stderr);
+        hc__textbuf_puts(b, ",\"stderr_from\":");
+        hc__json_put_string(b, st->stderr_from);
+        hc__textbuf_puts(b, ",\"std\":");
+        hc__json_put_real(b, st->std);
+        hc__textbuf_puts(b, ",\"median\":");
+        hc__json_put_real(b, st->median);
+        hc__textbuf_puts(b, ",\"n\":");
+        hc__json_put_int(b, (int64_t)st->n);
+        hc__textbuf_append(b, "}", 1);
+    }
+    return hc__textbuf_append(b, "}", 1);
+}
+
+/* The table as JSON: the rows as hc_sweep_point_write writes them, read
+ * back (one writer of a row's content). */
 json_t *hc_sweep_table_json(const hc_sweep_expansion *ex,
                             json_t *const *results)
 {
-    json_t *rows = json_array();
-    hc_sweep_stat stats[N_COLUMNS];
-    for (size_t p = 0; rows && p < ex->n_points; p++) {
-        json_t *values = json_object(), *res = json_object();
-        for (size_t a = 0; values && a < ex->n_axes; a++)
-            json_object_set(values, ex->axis_labels[a],
-                            json_array_get(ex->points[p].values, a));
-        hc_sweep_point_stats(ex, p, results, stats);
-        for (size_t c = 0; res && c < N_COLUMNS; c++)
-            json_object_set_new(
-                res, k_columns[c].name,
-                json_pack("{s:o, s:o, s:o, s:o, s:o, s:I}", "mean",
-                          hc__json_real_or_null(stats[c].mean), "stderr",
-                          hc__json_real_or_null(stats[c].stderr), "stderr_from",
-                          stats[c].stderr_from ? json_string(stats[c].stderr_from)
-                                               : json_null(),
-                          "std", hc__json_real_or_null(stats[c].std), "median",
-                          hc__json_real_or_null(stats[c].median), "n",
-                          (json_int_t)stats[c].n));
-        json_t *row = json_pack(
-            "{s:I, s:o, s:o, s:o}", "point", (json_int_t)p, "values", values,
-            "derived", hc__sweep_derived_to_json(&ex->points[p].derived),
-            "results", res);
-        if (!row || json_array_append_new(rows, row) != 0) {
-            json_decref(rows);
-            return NULL;
-        }
+    hc__textbuf b;
+    hc__textbuf_init(&b, SWEEP_TEXT_MAX);
+    hc__textbuf_append(&b, "[", 1);
+    for (size_t p = 0; p < ex->n_points; p++) {
+        hc__textbuf_puts(&b, p ? ",{" : "{");
+        hc_sweep_point_write(&b, ex, p, results);
+        hc__textbuf_append(&b, "}", 1);
     }
+    hc__textbuf_append(&b, "]", 1);
+    json_t *rows = b.failed ? NULL : json_loadb(b.data, b.len, 0, NULL);
+    hc__textbuf_finish(&b);
     return rows;
 }
-
-/* The CSV's hard maximum: a row is a few hundred bytes of numbers plus the
- * axis values (one spec field each), so even HC_SWEEP_MAX_RUNS points stay
- * far below it; past it the table is refused like an allocation failure. */
-#define SWEEP_CSV_MAX ((size_t)256 << 20)
 
 /* Appends x by %.10g, or nothing (an empty cell) when it is not finite. */
 static void put_num(hc__textbuf *b, double x)
@@ -191,77 +222,88 @@ static void put_num(hc__textbuf *b, double x)
     hc__textbuf_puts(b, tmp);
 }
 
-/* The table as CSV; see sweep.h. */
-char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
+/* The CSV header row; see sweep.h. */
+bool hc_sweep_table_csv_header(hc__textbuf *b, const hc_sweep_expansion *ex)
 {
     static const char *const derived_cols[] = {
         "n", "rho_d_us2_mm2", "d_w_left_mm_us2_mg", "d_w_right_mm_us2_mg",
         "rho_d_w_left_us2_mm2", "rho_d_w_right_us2_mm2", "homogeneous"};
-    hc__textbuf b;
-    hc__textbuf_init(&b, SWEEP_CSV_MAX);
-    hc__textbuf_puts(&b, "point");
+    hc__textbuf_puts(b, "point");
     for (size_t a = 0; a < ex->n_axes; a++) {
-        hc__textbuf_puts(&b, ",");
-        hc__textbuf_csv_cell(&b, ex->axis_labels[a]);
+        hc__textbuf_puts(b, ",");
+        hc__textbuf_csv_cell(b, ex->axis_labels[a]);
     }
     for (size_t i = 0; i < sizeof derived_cols / sizeof derived_cols[0]; i++) {
-        hc__textbuf_puts(&b, ",");
-        hc__textbuf_puts(&b, derived_cols[i]);
+        hc__textbuf_puts(b, ",");
+        hc__textbuf_puts(b, derived_cols[i]);
     }
     for (size_t c = 0; c < N_COLUMNS; c++) {
-        hc__textbuf_puts(&b, ",");
-        hc__textbuf_puts(&b, k_columns[c].name);
-        hc__textbuf_puts(&b, ",");
-        hc__textbuf_puts(&b, k_columns[c].name);
-        hc__textbuf_puts(&b, "_stderr,");
-        hc__textbuf_puts(&b, k_columns[c].name);
-        hc__textbuf_puts(&b, "_std,");
-        hc__textbuf_puts(&b, k_columns[c].name);
-        hc__textbuf_puts(&b, "_median");
+        hc__textbuf_puts(b, ",");
+        hc__textbuf_puts(b, k_columns[c].name);
+        hc__textbuf_puts(b, ",");
+        hc__textbuf_puts(b, k_columns[c].name);
+        hc__textbuf_puts(b, "_stderr,");
+        hc__textbuf_puts(b, k_columns[c].name);
+        hc__textbuf_puts(b, "_std,");
+        hc__textbuf_puts(b, k_columns[c].name);
+        hc__textbuf_puts(b, "_median");
     }
-    hc__textbuf_puts(&b, ",replicas_with_results\r\n");
+    return hc__textbuf_puts(b, ",replicas_with_results\r\n");
+}
 
+/* One CSV row; see sweep.h. */
+bool hc_sweep_table_csv_row(hc__textbuf *b, const hc_sweep_expansion *ex,
+                            size_t p, json_t *const *results)
+{
     hc_sweep_stat stats[N_COLUMNS];
-    for (size_t p = 0; p < ex->n_points; p++) {
-        char tmp[32];
-        snprintf(tmp, sizeof tmp, "%zu", p);
-        hc__textbuf_puts(&b, tmp);
-        for (size_t a = 0; a < ex->n_axes; a++) {
-            char *vt = hc__sweep_value_text(json_array_get(ex->points[p].values, a));
-            hc__textbuf_puts(&b, ",");
-            hc__textbuf_csv_cell(&b, vt ? vt : "");
-            free(vt);
-        }
-        const hc_sweep_derived *d = &ex->points[p].derived;
-        snprintf(tmp, sizeof tmp, ",%d,", d->n);
-        hc__textbuf_puts(&b, tmp);
-        put_num(&b, d->rho_d);
-        hc__textbuf_puts(&b, ",");
-        put_num(&b, d->d_w_left);
-        hc__textbuf_puts(&b, ",");
-        put_num(&b, d->d_w_right);
-        hc__textbuf_puts(&b, ",");
-        put_num(&b, d->rho_d_w_left);
-        hc__textbuf_puts(&b, ",");
-        put_num(&b, d->rho_d_w_right);
-        hc__textbuf_puts(&b, d->homogeneous ? ",true" : ",false");
-        hc_sweep_point_stats(ex, p, results, stats);
-        size_t with = 0;
-        for (int k = 0; results && k < ex->replicas; k++)
-            with += results[p * (size_t)ex->replicas + (size_t)k] != NULL;
-        for (size_t c = 0; c < N_COLUMNS; c++) {
-            hc__textbuf_puts(&b, ",");
-            put_num(&b, stats[c].mean);
-            hc__textbuf_puts(&b, ",");
-            put_num(&b, stats[c].stderr);
-            hc__textbuf_puts(&b, ",");
-            put_num(&b, stats[c].std);
-            hc__textbuf_puts(&b, ",");
-            put_num(&b, stats[c].median);
-        }
-        snprintf(tmp, sizeof tmp, ",%zu\r\n", with);
-        hc__textbuf_puts(&b, tmp);
+    char tmp[32];
+    snprintf(tmp, sizeof tmp, "%zu", p);
+    hc__textbuf_puts(b, tmp);
+    for (size_t a = 0; a < ex->n_axes; a++) {
+        char *vt = hc__sweep_value_text(json_array_get(ex->points[p].values, a));
+        hc__textbuf_puts(b, ",");
+        hc__textbuf_csv_cell(b, vt ? vt : "");
+        free(vt);
     }
+    const hc_sweep_derived *d = &ex->points[p].derived;
+    snprintf(tmp, sizeof tmp, ",%d,", d->n);
+    hc__textbuf_puts(b, tmp);
+    put_num(b, d->rho_d);
+    hc__textbuf_puts(b, ",");
+    put_num(b, d->d_w_left);
+    hc__textbuf_puts(b, ",");
+    put_num(b, d->d_w_right);
+    hc__textbuf_puts(b, ",");
+    put_num(b, d->rho_d_w_left);
+    hc__textbuf_puts(b, ",");
+    put_num(b, d->rho_d_w_right);
+    hc__textbuf_puts(b, d->homogeneous ? ",true" : ",false");
+    hc_sweep_point_stats(ex, p, results, stats);
+    size_t with = 0;
+    for (int k = 0; results && k < ex->replicas; k++)
+        with += results[p * (size_t)ex->replicas + (size_t)k] != NULL;
+    for (size_t c = 0; c < N_COLUMNS; c++) {
+        hc__textbuf_puts(b, ",");
+        put_num(b, stats[c].mean);
+        hc__textbuf_puts(b, ",");
+        put_num(b, stats[c].stderr);
+        hc__textbuf_puts(b, ",");
+        put_num(b, stats[c].std);
+        hc__textbuf_puts(b, ",");
+        put_num(b, stats[c].median);
+    }
+    snprintf(tmp, sizeof tmp, ",%zu\r\n", with);
+    return hc__textbuf_puts(b, tmp);
+}
+
+/* The table as CSV; see sweep.h. */
+char *hc_sweep_table_csv(const hc_sweep_expansion *ex, json_t *const *results)
+{
+    hc__textbuf b;
+    hc__textbuf_init(&b, SWEEP_TEXT_MAX);
+    hc_sweep_table_csv_header(&b, ex);
+    for (size_t p = 0; p < ex->n_points; p++)
+        hc_sweep_table_csv_row(&b, ex, p, results);
     if (b.failed) {
         hc__textbuf_finish(&b);
         return NULL;

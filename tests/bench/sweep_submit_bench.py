@@ -67,10 +67,13 @@ def main():
             body = json.dumps(request_10k(k))
             c0 = cpu_seconds(d.proc.pid, "MHD")
             t0 = time.time()
-            st, _, doc = d.request("POST", "/v1/sweeps", body=body,
-                                   token=d.admin_token, timeout=300)
+            st, _, raw = d.request("POST", "/v1/sweeps", body=body,
+                                   token=d.admin_token, timeout=300, raw=True)
+            # The POST has returned once its whole reply is read; parsing
+            # 25 MB in Python is the client's time, not the daemon's.
             dt = time.time() - t0
             cpu = cpu_seconds(d.proc.pid, "MHD") - c0
+            doc = json.loads(raw)
             if st != 201:
                 print("POST /v1/sweeps: %d %s" % (st, str(doc)[:300]))
                 return 1
@@ -80,10 +83,10 @@ def main():
             posts.append(dt)
             print("POST /v1/sweeps, %d runs: %.3f s wall (%.0f runs/s), "
                   "%.3f s CPU of the HTTP threads, %d refused, reply %.1f MB"
-                  % (n, dt, n / dt, cpu, refused, len(json.dumps(doc)) / 1e6))
+                  % (n, dt, n / dt, cpu, refused, len(raw) / 1e6))
             t0 = time.time()
             st, _, _ = d.request("GET", "/v1/sweeps/%d" % doc["id"],
-                                 token=d.admin_token, timeout=300)
+                                 token=d.admin_token, timeout=300, raw=True)
             print("GET  /v1/sweeps/%d: %.3f s" % (doc["id"], time.time() - t0))
         print("load average after: %.2f %.2f %.2f" % os.getloadavg())
         con = sqlite3.connect(d.db, timeout=30)

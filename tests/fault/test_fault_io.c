@@ -1,7 +1,8 @@
 /* Injected faults, SQLite-style: the N-th read, write or sync of the
  * database files fails (SQLITE_IOERR_* or SQLITE_FULL, once or from then
  * on), or the N-th allocation of SQLite or jansson does, for every N along
- * a job's life (submit, run, checkpoints, finish) and over the spec parser.
+ * a job's life (submit, run, checkpoints, finish), along a sweep submission
+ * through the real HTTP handler, and over the spec parser.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -14,7 +15,9 @@
  *     spec (as many rows, the last one bit for bit: runs are
  *     deterministic), or failed with a message;
  *   - a refused submission said why, and left no job behind it that does
- *     not finish.
+ *     not finish;
+ *   - a sweep is stored whole (every run with its job or its refusal) or
+ *     not at all, and a refused one said why.
  * N runs from 1 to the number of calls an undisturbed life makes (counted
  * first) with a stride, 8 positions per kind and mode by default so that
  * the file takes well under a minute on a quiet machine; HC_FAULT_POSITIONS
@@ -34,15 +37,18 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <curl/curl.h>
 #include <jansson.h>
 #include <sqlite3.h>
 
 #include "fault_vfs.h"
 #include "hc_config.h"
 #include "hc_test_util.h"
+#include "http/http_server.h"
 #include "jobs/jobs.h"
 #include "json/spec_json.h"
 #include "store/store.h"
+#include "store/sweeps.h"
 
 /* Fault positions per kind and mode: at most this many, evenly strided
  * over the life's calls (fewer under the sanitizers, which make each life
@@ -506,6 +512,216 @@ static void test_job_life_json_allocation_failures(void **state)
     sweep_kind(*state, HCF_JSON_MALLOC, false, 0, "NULL");
 }
 
+/* ---- a sweep submission through the real handler --------------------- */
+
+/* Wait, without touching the database, until the pool holds no job. */
+static void wait_pool_idle(hc_pool *pool, double timeout_s)
+{
+    double end = now_s() + timeout_s;
+    while (now_s() < end) {
+        hc_pool_stats st;
+        hc_pool_stats_get(pool, &st);
+        if (st.running == 0 && st.queued == 0)
+            return;
+        sleep_ms(2);
+    }
+}
+
+typedef struct body_buf {
+    char data[65536];
+    size_t len;
+} body_buf;
+
+static size_t on_body(char *p, size_t size, size_t nmemb, void *ud)
+{
+    body_buf *b = ud;
+    size_t n = size * nmemb;
+    size_t room = sizeof b->data - 1 - b->len;
+    memcpy(b->data + b->len, p, n < room ? n : room);
+    b->len += n < room ? n : room;
+    b->data[b->len] = '\0';
+    return n;
+}
+
+/* POST body to url with the token: the status (0 when no reply came),
+ * the reply in *out, *complete whether it arrived whole (a streamed reply
+ * cut by a fault after its status line is not). */
+static long post(const char *url, const char *token, const char *body,
+                 body_buf *out, bool *complete)
+{
+    CURL *c = curl_easy_init();
+    char auth[128];
+    snprintf(auth, sizeof auth, "Authorization: Bearer %s", token);
+    struct curl_slist *h = curl_slist_append(NULL, auth);
+    h = curl_slist_append(h, "Content-Type: application/json");
+    out->len = 0;
+    out->data[0] = '\0';
+    curl_easy_setopt(c, CURLOPT_URL, url);
+    curl_easy_setopt(c, CURLOPT_HTTPHEADER, h);
+    curl_easy_setopt(c, CURLOPT_POSTFIELDS, body);
+    curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_body);
+    curl_easy_setopt(c, CURLOPT_WRITEDATA, out);
+    curl_easy_setopt(c, CURLOPT_TIMEOUT, 60L);
+    long status = 0;
+    *complete = curl_easy_perform(c) == CURLE_OK;
+    curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &status);
+    curl_slist_free_all(h);
+    curl_easy_cleanup(c);
+    return status;
+}
+
+/* Two points of job B's chain, so that both runs store rows. */
+static const char k_sweep[] =
+    "{\"name\": \"fault sweep\", \"base\": {\"chain\": {\"n\": 5, \"material\": "
+    "\"stainless_steel\"}, \"t_end_us\": 1500, \"cache\": false}, \"axes\": "
+    "[{\"paths\": [\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"], "
+    "\"values\": [5, 19]}]}";
+#define K_SWEEP_RUNS 2
+
+/* How many rows of table the database at path holds (a plain
+ * connection). */
+static int64_t count_rows(const char *path, const char *table)
+{
+    sqlite3 *db = NULL;
+    assert_int_equal(sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL),
+                     SQLITE_OK);
+    char sql[96];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM %s", table);
+    sqlite3_stmt *st = NULL;
+    assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    int64_t n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return n;
+}
+
+/* One iteration: fault kind at position n during POST /v1/sweeps (and the
+ * runs it queues).  The sweep is stored whole or not at all: a 201 (whole
+ * or cut after its status line) means one sweep whose every run has its
+ * job or its refusal; any other answer is an error that says why and
+ * leaves no sweep and no job.  Returns the faults injected. */
+static long sweep_submit(fx *f, hcf_kind kind, long n, bool persistent, int rc,
+                         tally *t)
+{
+    remove_db(f->path);
+    copy_file(f->base, f->path);
+    int64_t jobs_before = count_rows(f->path, "jobs");
+    hc_store *db = open_db(f->path);
+    char token[HC_TOKEN_HEX_LEN + 1];
+    hc_error err;
+    assert_int_equal(hc_store_token_new(db, "alice", token, &err), HC_OK);
+    hc_pool *pool = pool_on(f->path);
+    hc_http_config cfg = {.listen = "127.0.0.1:0", .db_path = f->path,
+                          .pool = pool};
+    hc_http_server *srv = hc_http_server_new(&cfg, &err);
+    if (!srv)
+        fail_msg("server: %s", err.message);
+    char url[512];
+    snprintf(url, sizeof url, "%s/v1/sweeps", hc_http_server_url(srv));
+    body_buf reply;
+    bool complete;
+    hcf_arm(kind, n, persistent, rc);
+    long status = post(url, token, k_sweep, &reply, &complete);
+    wait_pool_idle(pool, 30);
+    long injected = hcf_injected();
+    hcf_disarm();
+    f->calls = hcf_count(kind);
+    hc_http_server_free(srv);
+    hc_pool_free(pool);
+    hc_store_close(db);
+
+    /* No reply at all (0): an allocation failed where only closing the
+     * connection was left; the sweep may or may not have been stored. */
+    if (status != 201 && status != 0) {
+        json_t *j = json_loads(reply.data, 0, NULL);
+        const char *msg = json_string_value(
+            json_object_get(json_object_get(j, "error"), "message"));
+        if (status < 400 || !complete || !msg || !msg[0])
+            fail_msg("%s fault %ld: POST /v1/sweeps answered %ld%s: %s",
+                     hcf_kind_name(kind), n, status,
+                     complete ? "" : " (cut)", reply.data);
+        json_decref(j);
+        t->refused++;
+    }
+    assert_integrity(f->path);
+    int64_t sweeps = count_rows(f->path, "sweeps");
+    if (sweeps == 0 &&
+        (count_rows(f->path, "sweep_runs") != 0 ||
+         count_rows(f->path, "jobs") != jobs_before))
+        fail_msg("%s fault %ld: no sweep (POST answered %ld) but %lld runs, "
+                 "%lld jobs (%lld before) stored", hcf_kind_name(kind), n,
+                 status, (long long)count_rows(f->path, "sweep_runs"),
+                 (long long)count_rows(f->path, "jobs"),
+                 (long long)jobs_before);
+    if ((status == 201 && sweeps != 1) || (status != 201 && status != 0 &&
+                                           sweeps != 0) || sweeps > 1)
+        fail_msg("%s fault %ld: POST answered %ld and %lld sweeps are stored",
+                 hcf_kind_name(kind), n, status, (long long)sweeps);
+    db = open_db(f->path);
+    check_before(f, db);
+    bool restarted = false;
+    check_other_jobs(f, db, t, &restarted);
+    /* The stored sweep: every run has its job or its refusal. */
+    hc_sweep_row *rows = NULL;
+    size_t nrows = 0;
+    int64_t next;
+    assert_int_equal(hc_store_sweep_list(db, 0, 200, 0, &rows, &nrows, &next, &err),
+                     HC_OK);
+    for (size_t i = 0; i < nrows; i++) {
+        hc_sweep_run_row *runs = NULL;
+        size_t nr = 0;
+        assert_int_equal(hc_store_sweep_runs(db, rows[i].id, &runs, &nr, &err), HC_OK);
+        assert_int_equal(nr, K_SWEEP_RUNS);
+        for (size_t r = 0; r < nr; r++)
+            if (runs[r].job_id == 0 && !(runs[r].error && runs[r].error[0]))
+                fail_msg("%s fault %ld: sweep %lld run %zu has neither a job "
+                         "nor a refusal (POST answered %ld)", hcf_kind_name(kind),
+                         n, (long long)rows[i].id, r, status);
+        hc_sweep_runs_free(runs, nr);
+    }
+    hc_sweep_list_free(rows, nrows);
+    hc_store_close(db);
+    return injected;
+}
+
+static void sweep_submit_kind(fx *f, hcf_kind kind, bool persistent, int rc,
+                              const char *rc_name)
+{
+    tally t = {0};
+    (void)sweep_submit(f, kind, 0, false, 0, &t);
+    long total = f->calls;
+    memset(&t, 0, sizeof t);
+    assert_true(total > 0);
+    long stride = stride_for(total);
+    double t0 = now_s();
+    for (long n = 1; n <= total; n += stride) {
+        t.injected += sweep_submit(f, kind, n, persistent, rc, &t) > 0;
+        t.positions++;
+    }
+    printf("# sweep submission, %s %s %s: %ld calls, %d positions (stride "
+           "%ld), %d faulted: %d refused, runs %d failed, %d succeeded, %d "
+           "resumed; %.1f s\n", hcf_kind_name(kind), rc_name,
+           persistent ? "from N on" : "once", total, t.positions, stride,
+           t.injected, t.refused, t.failed, t.succeeded, t.resumed,
+           now_s() - t0);
+    assert_true(t.injected > 0);
+}
+
+static void test_sweep_submission_io_faults(void **state)
+{
+    sweep_submit_kind(*state, HCF_WRITE, false, SQLITE_FULL, "SQLITE_FULL");
+    sweep_submit_kind(*state, HCF_SYNC, false, 0, "SQLITE_IOERR_FSYNC");
+    sweep_submit_kind(*state, HCF_READ, false, 0, "SQLITE_IOERR_READ");
+    sweep_submit_kind(*state, HCF_READ, true, 0, "SQLITE_IOERR_READ");
+}
+
+static void test_sweep_submission_allocation_failures(void **state)
+{
+    sweep_submit_kind(*state, HCF_SQLITE_MALLOC, false, 0, "NULL");
+    sweep_submit_kind(*state, HCF_JSON_MALLOC, false, 0, "NULL");
+}
+
 /* ---- the spec parser under an allocation countdown -------------------- */
 
 /* Every jansson allocation of parsing every example spec fails in turn:
@@ -570,6 +786,7 @@ int main(void)
         return 1;
     }
     hcf_json_alloc_install();
+    curl_global_init(CURL_GLOBAL_DEFAULT);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_spec_parser_allocation_countdown),
         cmocka_unit_test(test_job_life_write_faults),
@@ -577,6 +794,10 @@ int main(void)
         cmocka_unit_test(test_job_life_read_faults),
         cmocka_unit_test(test_job_life_sqlite_allocation_failures),
         cmocka_unit_test(test_job_life_json_allocation_failures),
+        cmocka_unit_test(test_sweep_submission_io_faults),
+        cmocka_unit_test(test_sweep_submission_allocation_failures),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    int rc = cmocka_run_group_tests(tests, group_setup, group_teardown);
+    curl_global_cleanup();
+    return rc;
 }

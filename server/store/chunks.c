@@ -75,10 +75,6 @@ int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
                             const char *const *columns, size_t ncols,
                             hc_error *err)
 {
-    static const char sql_get[] =
-        "SELECT columns FROM streams WHERE job_id = ? AND stream = ?";
-    static const char sql_put[] =
-        "INSERT INTO streams(job_id, stream, ncols, columns) VALUES (?, ?, ?, ?)";
     int rc = check_stream(stream, err);
     if (rc != HC_OK)
         return rc;
@@ -90,16 +86,18 @@ int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
         return hc_error_set(err, HC_EINVAL, "columns",
                             "columns: names must be non-empty, without "
                             "newlines (or out of memory)");
-    sqlite3_stmt *st;
-    if ((rc = hc__begin_stmt(db, sql_get, &st, err)) != HC_OK)
+    hc__query q;
+    if ((rc = hc__q_begin(&q, db, HC__STMT_STREAM_INFO, err)) != HC_OK)
         goto out;
-    sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_int(st, 2, stream);
-    int step = sqlite3_step(st);
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":stream", stream);
+    if ((rc = hc__q_ready(&q)) != HC_OK)
+        goto fail;
+    int step = sqlite3_step(q.st);
     if (step == SQLITE_ROW) {
-        const char *have = (const char *)sqlite3_column_text(st, 0);
+        const char *have = (const char *)sqlite3_column_text(q.st, 1);
         int same = have && strcmp(have, joined) == 0;
-        sqlite3_reset(st);
+        sqlite3_reset(q.st);
         if (!same) {
             rc = hc_error_set(err, HC_STORE_ECONFLICT, "columns",
                               "job %lld already has a %s stream with other "
@@ -111,21 +109,17 @@ int hc_store_stream_declare(hc_store *db, int64_t job_id, int stream,
         rc = HC_OK;
         goto out;
     }
-    sqlite3_reset(st);
+    sqlite3_reset(q.st);
     if (step != SQLITE_DONE) {
         rc = hc__sql_error(db, "read stream", err);
         goto fail;
     }
-    st = hc__stmt(db, sql_put, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_int(st, 2, stream);
-    sqlite3_bind_int64(st, 3, (sqlite3_int64)ncols);
-    if ((rc = hc__bind_text(db, st, 4, joined, "columns", err)) != HC_OK
-        || (rc = hc__exec_stmt(db, st, "declare stream", err)) != HC_OK)
+    hc__q_open(&q, db, HC__STMT_STREAM_DECLARE, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":stream", stream);
+    hc__q_i64(&q, ":ncols", (int64_t)ncols);
+    hc__q_text(&q, ":columns", joined, "columns");
+    if ((rc = hc__q_exec(&q, "declare stream")) != HC_OK)
         goto fail;
     rc = hc__commit(db, err);
     goto out;
@@ -137,21 +131,11 @@ out:
     return rc;
 }
 
-/* Inside a transaction: append one non-empty chunk. */
 /* Inside a transaction: append one non-empty chunk, encoded in the current
  * format, with its meta row (format and summary). */
 static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
                         hc_error *err)
 {
-    static const char sql_ncols[] =
-        "SELECT ncols, (SELECT coalesce(max(seq), -1) + 1 FROM chunks"
-        " WHERE job_id = ?1 AND stream = ?2)"
-        " FROM streams WHERE job_id = ?1 AND stream = ?2";
-    static const char sql_ins[] =
-        "INSERT INTO chunks(job_id, stream, seq, step_from, step_to, t_from_us,"
-        " t_to_us, nrows, steps, data) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)";
-    static const char sql_meta[] =
-        "INSERT INTO chunk_meta(chunk_id, format, summary) VALUES (?, ?, ?)";
     int rc = check_stream(c->stream, err);
     if (rc != HC_OK)
         return rc;
@@ -165,15 +149,16 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
             return hc_error_set(err, HC_EINVAL, "chunks",
                                 "chunks: t_us must be finite");
     }
-    sqlite3_stmt *st = hc__stmt(db, sql_ncols, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_int(st, 2, c->stream);
-    int step = sqlite3_step(st);
-    int64_t ncols = step == SQLITE_ROW ? sqlite3_column_int64(st, 0) : -1;
-    int64_t seq = step == SQLITE_ROW ? sqlite3_column_int64(st, 1) : 0;
-    sqlite3_reset(st);
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_STREAM_NEXT_SEQ, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":stream", c->stream);
+    if ((rc = hc__q_ready(&q)) != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st);
+    int64_t ncols = step == SQLITE_ROW ? sqlite3_column_int64(q.st, 0) : -1;
+    int64_t seq = step == SQLITE_ROW ? sqlite3_column_int64(q.st, 1) : 0;
+    sqlite3_reset(q.st);
     if (step != SQLITE_ROW && step != SQLITE_DONE)
         return hc__sql_error(db, "read stream", err);
     if (ncols < 0)
@@ -194,42 +179,34 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
     if ((rc = hc__chunk_encode(c->steps, c->data, c->nrows, c->ncols, &b, err))
         != HC_OK)
         return rc;
-    st = hc__stmt(db, sql_ins, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto out;
-    }
-    sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_int(st, 2, c->stream);
-    sqlite3_bind_int64(st, 3, seq);
-    sqlite3_bind_int64(st, 4, c->steps[0]);
-    sqlite3_bind_int64(st, 5, c->steps[c->nrows - 1]);
-    sqlite3_bind_double(st, 6, c->data[0]);
-    sqlite3_bind_double(st, 7, c->data[(c->nrows - 1) * c->ncols]);
-    sqlite3_bind_int64(st, 8, (sqlite3_int64)c->nrows);
-    if ((rc = hc__bind_blob(db, st, 9, b.steps, b.steps_len, "chunks: steps",
-                            err)) == HC_OK
-        && (rc = hc__bind_blob(db, st, 10, b.data, b.data_len, "chunks: data",
-                               err)) == HC_OK)
-        rc = hc__exec_stmt(db, st, "append chunk", err);
+    hc__q_open(&q, db, HC__STMT_CHUNK_INSERT, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":stream", c->stream);
+    hc__q_i64(&q, ":seq", seq);
+    hc__q_i64(&q, ":step_from", c->steps[0]);
+    hc__q_i64(&q, ":step_to", c->steps[c->nrows - 1]);
+    hc__q_f64(&q, ":t_from_us", c->data[0]);
+    hc__q_f64(&q, ":t_to_us", c->data[(c->nrows - 1) * c->ncols]);
+    hc__q_i64(&q, ":nrows", (int64_t)c->nrows);
+    hc__q_blob(&q, ":steps", b.steps, b.steps_len, "chunks: steps");
+    hc__q_blob(&q, ":data", b.data, b.data_len, "chunks: data");
+    rc = hc__q_exec(&q, "append chunk");
     /* The blobs were bound SQLITE_STATIC: unbind before freeing. */
-    sqlite3_clear_bindings(st);
+    if (q.st)
+        sqlite3_clear_bindings(q.st);
     if (rc != HC_OK)
         goto out;
     sqlite3_int64 chunk_id = sqlite3_last_insert_rowid(db->db);
-    st = hc__stmt(db, sql_meta, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto out;
-    }
-    sqlite3_bind_int64(st, 1, chunk_id);
-    sqlite3_bind_int(st, 2, HC__CHUNK_FORMAT_CURRENT);
+    hc__q_open(&q, db, HC__STMT_CHUNK_META_INSERT, err);
+    hc__q_i64(&q, ":chunk_id", chunk_id);
+    hc__q_i64(&q, ":format", HC__CHUNK_FORMAT_CURRENT);
     if (b.summary)
-        rc = hc__bind_blob(db, st, 3, b.summary, b.summary_len,
-                           "chunks: summary", err);
-    if (rc == HC_OK)
-        rc = hc__exec_stmt(db, st, "append chunk summary", err);
-    sqlite3_clear_bindings(st);
+        hc__q_blob(&q, ":summary", b.summary, b.summary_len, "chunks: summary");
+    else
+        hc__q_null(&q, ":summary");
+    rc = hc__q_exec(&q, "append chunk summary");
+    if (q.st)
+        sqlite3_clear_bindings(q.st);
 out:
     hc__chunk_blobs_free(&b);
     return rc;
@@ -239,12 +216,6 @@ int hc_store_append(hc_store *db, int64_t job_id,
                     const hc_store_chunk *chunks, size_t nchunks,
                     const hc_store_checkpoint *checkpoint, hc_error *err)
 {
-    static const char sql_ckpt[] =
-        "INSERT OR REPLACE INTO checkpoints(job_id, step, saved_us, data)"
-        " VALUES (?, ?, ?, ?)";
-    static const char sql_prog[] =
-        "UPDATE jobs SET steps = ?2, steps_total = ?3, fraction = ?4, t_us = ?5,"
-        " steps_per_s = ?6, eta_s = ?7, energy_rel_error = ?8 WHERE id = ?1";
     if (nchunks > 0 && !chunks)
         return hc_error_set(err, HC_EINVAL, "chunks", "chunks: missing");
     if (checkpoint && (!checkpoint->data || checkpoint->size == 0
@@ -268,34 +239,24 @@ int hc_store_append(hc_store *db, int64_t job_id,
             goto fail;
     }
     if (checkpoint) {
-        sqlite3_stmt *st = hc__stmt(db, sql_ckpt, err);
-        if (!st) {
-            rc = err ? err->code : HC_EIO;
-            goto fail;
-        }
-        sqlite3_bind_int64(st, 1, job_id);
-        sqlite3_bind_int64(st, 2, checkpoint->step);
-        sqlite3_bind_int64(st, 3, hc_store_now_us());
-        rc = hc__bind_blob(db, st, 4, checkpoint->data, checkpoint->size,
-                           "checkpoint", err);
-        if (rc == HC_OK)
-            rc = hc__exec_stmt(db, st, "store checkpoint", err);
-        sqlite3_clear_bindings(st);
+        hc__query q;
+        hc__q_open(&q, db, HC__STMT_CHECKPOINT_PUT, err);
+        hc__q_i64(&q, ":job_id", job_id);
+        hc__q_i64(&q, ":step", checkpoint->step);
+        hc__q_i64(&q, ":now_us", hc_store_now_us());
+        hc__q_blob(&q, ":data", checkpoint->data, checkpoint->size,
+                   "checkpoint");
+        rc = hc__q_exec(&q, "store checkpoint");
+        if (q.st)
+            sqlite3_clear_bindings(q.st);
         if (rc != HC_OK)
             goto fail;
         const hc_job_progress *p = checkpoint->progress;
         if (p) {
-            st = hc__stmt(db, sql_prog, err);
-            if (!st) {
-                rc = err ? err->code : HC_EIO;
-                goto fail;
-            }
-            sqlite3_bind_int64(st, 1, job_id);
-            if (hc__bind_progress(st, 2, p) != SQLITE_OK) {
-                rc = hc__sql_error(db, "progress", err);
-                goto fail;
-            }
-            if ((rc = hc__exec_stmt(db, st, "store progress", err)) != HC_OK)
+            hc__q_open(&q, db, HC__STMT_JOB_PROGRESS_SET, err);
+            hc__q_i64(&q, ":id", job_id);
+            hc__q_progress(&q, p);
+            if ((rc = hc__q_exec(&q, "store progress")) != HC_OK)
                 goto fail;
         }
     }
@@ -309,17 +270,16 @@ fail:
 int hc_store_checkpoint_get(hc_store *db, int64_t job_id, void **data,
                             size_t *size, int64_t *step, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT step, data FROM checkpoints WHERE job_id = ?";
     *data = NULL;
     *size = 0;
     *step = -1;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, job_id);
+    hc__query q;
+    int status = hc__q_open_id(&q, db, HC__STMT_CHECKPOINT_GET, ":job_id",
+                               job_id, err);
+    if (status != HC_OK)
+        return status;
+    sqlite3_stmt *st = q.st;
     int rc = sqlite3_step(st);
-    int status = HC_OK;
     if (rc == SQLITE_ROW) {
         const void *blob = sqlite3_column_blob(st, 1);
         size_t n = (size_t)sqlite3_column_bytes(st, 1);
@@ -342,30 +302,30 @@ int hc_store_checkpoint_get(hc_store *db, int64_t job_id, void **data,
 int hc_store_truncate(hc_store *db, int64_t job_id, int64_t keep_step,
                       hc_error *err)
 {
-    static const char sql_chunks[] =
-        "DELETE FROM chunks WHERE job_id = ? AND step_from > ?";
-    static const char sql_curves[] = "DELETE FROM curves WHERE job_id = ?";
-    static const char sql_results[] =
-        "UPDATE jobs SET results_json = NULL WHERE id = ?";
-    static const char sql_ckpt[] = "DELETE FROM checkpoints WHERE job_id = ?";
     if (keep_step < -1)
         return hc_error_set(err, HC_EINVAL, "keep_step",
                             "keep_step: must be >= -1");
-    int rc = hc__begin(db, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_CHUNKS_TRUNCATE, err);
     if (rc != HC_OK)
         return rc;
-    const char *sqls[] = {sql_chunks, sql_curves, sql_results, sql_ckpt};
-    size_t nsql = keep_step < 0 ? 4 : 3;
-    for (size_t i = 0; i < nsql; i++) {
-        sqlite3_stmt *st = hc__stmt(db, sqls[i], err);
-        if (!st) {
-            rc = err ? err->code : HC_EIO;
-            goto fail;
-        }
-        sqlite3_bind_int64(st, 1, job_id);
-        if (i == 0)
-            sqlite3_bind_int64(st, 2, keep_step);
-        if ((rc = hc__exec_stmt(db, st, "truncate", err)) != HC_OK)
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":keep_step", keep_step);
+    if ((rc = hc__q_exec(&q, "truncate")) != HC_OK)
+        goto fail;
+    /* The results and curves are remade by the resumed run; the
+     * checkpoint goes only when nothing is kept. */
+    static const struct {
+        hc__stmt_id id;
+        const char *name;
+    } also[] = {{HC__STMT_CURVES_DELETE, ":job_id"},
+                {HC__STMT_JOB_RESULTS_CLEAR, ":id"},
+                {HC__STMT_JOB_CHECKPOINT_DELETE, ":job_id"}};
+    size_t nalso = keep_step < 0 ? 3 : 2;
+    for (size_t i = 0; i < nalso; i++) {
+        hc__q_open(&q, db, also[i].id, err);
+        hc__q_i64(&q, also[i].name, job_id);
+        if ((rc = hc__q_exec(&q, "truncate")) != HC_OK)
             goto fail;
     }
     return hc__commit(db, err);
@@ -379,7 +339,7 @@ fail:
 
 struct hc_store_cursor {
     hc_store *db;
-    sqlite3_stmt *st;       /* chunks of the stream by seq; own statement */
+    hc__query q;            /* chunks of the stream by seq; own statement */
     hc__chunk_decoder *dec;
     int stream;
     size_t ncols;
@@ -395,15 +355,15 @@ struct hc_store_cursor {
 static int stream_info(hc_store *db, int64_t job_id, int stream,
                        size_t *ncols, char **names, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT ncols, columns FROM streams WHERE job_id = ? AND stream = ?";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, job_id);
-    sqlite3_bind_int(st, 2, stream);
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_STREAM_INFO, err);
+    hc__q_i64(&q, ":job_id", job_id);
+    hc__q_i64(&q, ":stream", stream);
+    int status = hc__q_ready(&q);
+    if (status != HC_OK)
+        return status;
+    sqlite3_stmt *st = q.st;
     int rc = sqlite3_step(st);
-    int status = HC_OK;
     if (rc == SQLITE_ROW) {
         *ncols = (size_t)sqlite3_column_int64(st, 0);
         if (names) {
@@ -451,7 +411,7 @@ static int reserve_rows(int64_t **steps, double **data, size_t *cap,
  * format) into its buffers. */
 static int decode_chunk(struct hc_store_cursor *c, hc_error *err)
 {
-    sqlite3_stmt *st = c->st;
+    sqlite3_stmt *st = c->q.st;
     size_t nrows = (size_t)sqlite3_column_int64(st, 0);
     const void *steps = sqlite3_column_blob(st, 1);
     size_t nsteps = (size_t)sqlite3_column_bytes(st, 1);
@@ -491,17 +451,11 @@ hc_store_cursor *hc_store_cursor_new(hc_store *db, int64_t job_id, int stream,
     c->stream = stream;
     if (stream_info(db, job_id, stream, &c->ncols, NULL, err) != HC_OK)
         goto fail;
-    if (sqlite3_prepare_v2(db->db,
-                           "SELECT c.nrows, c.steps, c.data,"
-                           " coalesce(m.format, 0) FROM chunks c"
-                           " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
-                           " WHERE c.job_id = ? AND c.stream = ? ORDER BY c.seq",
-                           -1, &c->st, NULL) != SQLITE_OK) {
-        hc__sql_error(db, "read chunks", err);
+    hc__q_prepare(&c->q, db, HC__STMT_CHUNKS_OF_STREAM, err);
+    hc__q_i64(&c->q, ":job_id", job_id);
+    hc__q_i64(&c->q, ":stream", stream);
+    if (hc__q_ready(&c->q) != HC_OK)
         goto fail;
-    }
-    sqlite3_bind_int64(c->st, 1, job_id);
-    sqlite3_bind_int(c->st, 2, stream);
     return c;
 
 fail:
@@ -517,7 +471,7 @@ int hc_store_cursor_next(hc_store_cursor *c, int64_t *step,
     while (c->row >= c->nrows) {
         if (c->done)
             return HC_OK;
-        int rc = sqlite3_step(c->st);
+        int rc = sqlite3_step(c->q.st);
         if (rc == SQLITE_DONE) {
             c->done = true;
             return HC_OK;
@@ -537,7 +491,7 @@ void hc_store_cursor_free(hc_store_cursor *c)
 {
     if (!c)
         return;
-    sqlite3_finalize(c->st);
+    hc__q_finalize(&c->q);
     hc__chunk_decoder_free(c->dec);
     free(c->steps);
     free(c->data);
@@ -590,9 +544,9 @@ typedef struct window {
     int stream;
     size_t ncols;
     double from, to;
-    sqlite3_stmt *list;     /* chunks in the window, in seq order */
-    sqlite3_stmt *list_sum; /* the same with their summaries */
-    sqlite3_stmt *blob;     /* a chunk's steps and data by id */
+    hc__query list;         /* chunks in the window, in seq order */
+    hc__query list_sum;     /* the same with their summaries */
+    hc__query blob;         /* a chunk's steps and data by id */
     hc__chunk_decoder *dec;
     double *rows;           /* a decoded chunk, row-major */
     size_t cap_rows;
@@ -602,9 +556,9 @@ typedef struct window {
 
 static void window_close(window *w)
 {
-    sqlite3_finalize(w->list);
-    sqlite3_finalize(w->list_sum);
-    sqlite3_finalize(w->blob);
+    hc__q_finalize(&w->list);
+    hc__q_finalize(&w->list_sum);
+    hc__q_finalize(&w->blob);
     hc__chunk_decoder_free(w->dec);
     free(w->rows);
     free(w->col);
@@ -624,43 +578,31 @@ static int window_open(window *w, hc_store *db, int64_t data_id, int stream,
     w->to = to;
     if (!(w->dec = hc__chunk_decoder_new()))
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    /* Summaries are read only by decimation: the other passes must not
-     * pull their pages through the cache. */
-    static const char sql_list[] =
-        "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"
-        " NULL FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
-        " WHERE c.job_id = ? AND c.stream = ? AND c.t_to_us >= ?"
-        " AND c.t_from_us <= ? ORDER BY c.seq";
-    static const char sql_list_sum[] =
-        "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"
-        " m.summary FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
-        " WHERE c.job_id = ? AND c.stream = ? AND c.t_to_us >= ?"
-        " AND c.t_from_us <= ? ORDER BY c.seq";
-    if (sqlite3_prepare_v2(db->db, sql_list, -1, &w->list, NULL) != SQLITE_OK
-        || sqlite3_prepare_v2(db->db, sql_list_sum, -1, &w->list_sum, NULL)
-               != SQLITE_OK
-        || sqlite3_prepare_v2(db->db,
-                              "SELECT steps, data FROM chunks WHERE id = ?",
-                              -1, &w->blob, NULL) != SQLITE_OK) {
-        int rc = hc__sql_error(db, "read chunks", err);
-        window_close(w);
-        return rc;
-    }
     /* SQLite compares REAL with ±inf correctly; clamp for safety. */
+    hc__query *lists[] = {&w->list, &w->list_sum};
     for (int i = 0; i < 2; i++) {
-        sqlite3_stmt *st = i ? w->list_sum : w->list;
-        sqlite3_bind_int64(st, 1, data_id);
-        sqlite3_bind_int(st, 2, stream);
-        sqlite3_bind_double(st, 3, from < -1e300 ? -1e300 : from);
-        sqlite3_bind_double(st, 4, to > 1e300 ? 1e300 : to);
+        hc__q_prepare(lists[i], db, i ? HC__STMT_CHUNKS_IN_WINDOW_SUMMARIES
+                                      : HC__STMT_CHUNKS_IN_WINDOW, err);
+        hc__q_i64(lists[i], ":job_id", data_id);
+        hc__q_i64(lists[i], ":stream", stream);
+        hc__q_f64(lists[i], ":from_us", from < -1e300 ? -1e300 : from);
+        hc__q_f64(lists[i], ":to_us", to > 1e300 ? 1e300 : to);
+        int rc = hc__q_ready(lists[i]);
+        if (rc != HC_OK) {
+            window_close(w);
+            return rc;
+        }
     }
-    return HC_OK;
+    int rc = hc__q_prepare(&w->blob, db, HC__STMT_CHUNK_BLOBS, err);
+    if (rc != HC_OK)
+        window_close(w);
+    return rc;
 }
 
 static void window_rewind(window *w)
 {
-    sqlite3_reset(w->list);
-    sqlite3_reset(w->list_sum);
+    sqlite3_reset(w->list.st);
+    sqlite3_reset(w->list_sum.st);
 }
 
 /* The next chunk of the window (with its summary when sum): *got false at
@@ -668,7 +610,7 @@ static void window_rewind(window *w)
 static int window_next_in(window *w, bool sum, chunk_ref *ch, bool *got,
                           hc_error *err)
 {
-    sqlite3_stmt *list = sum ? w->list_sum : w->list;
+    sqlite3_stmt *list = sum ? w->list_sum.st : w->list.st;
     int rc = sqlite3_step(list);
     *got = false;
     if (rc == SQLITE_DONE)
@@ -700,18 +642,22 @@ static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
 static int window_blobs(window *w, const chunk_ref *ch, const void **data,
                         size_t *len, hc_error *err)
 {
-    sqlite3_reset(w->blob);
-    sqlite3_bind_int64(w->blob, 1, ch->id);
-    int rc = sqlite3_step(w->blob);
+    hc__q_rebind(&w->blob, err);
+    hc__q_i64(&w->blob, ":id", ch->id);
+    int rc = hc__q_ready(&w->blob);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = w->blob.st;
+    rc = sqlite3_step(st);
     if (rc != SQLITE_ROW) {
-        sqlite3_reset(w->blob);
+        sqlite3_reset(st);
         return rc == SQLITE_DONE
                    ? hc_error_set(err, HC_EIO, NULL, "database: chunk %lld "
                                   "vanished", (long long)ch->id)
                    : hc__sql_error(w->db, "read chunk", err);
     }
-    *data = sqlite3_column_blob(w->blob, 1);
-    *len = (size_t)sqlite3_column_bytes(w->blob, 1);
+    *data = sqlite3_column_blob(st, 1);
+    *len = (size_t)sqlite3_column_bytes(st, 1);
     return HC_OK;
 }
 
@@ -727,7 +673,7 @@ static int window_decode_rows(window *w, const chunk_ref *ch, hc_error *err)
     if (rc == HC_OK)
         rc = hc__chunk_decode_rows(w->dec, ch->format, data, len, ch->nrows,
                                    w->ncols, w->rows, err);
-    sqlite3_reset(w->blob);
+    sqlite3_reset(w->blob.st);
     return rc;
 }
 
@@ -756,7 +702,7 @@ static int window_decode_col(window *w, const chunk_ref *ch, size_t col,
     if (rc == HC_OK && !ch->inside)
         rc = hc__chunk_decode_column(w->dec, ch->format, data, len, ch->nrows,
                                      w->ncols, 0, w->tcol, err);
-    sqlite3_reset(w->blob);
+    sqlite3_reset(w->blob.st);
     return rc;
 }
 

@@ -344,36 +344,6 @@ int hc__sql_error(hc_store *db, const char *context, hc_error *err)
     return hc_error_set(err, code, NULL, "database: %s: %s", context, msg);
 }
 
-sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err)
-{
-    int free_slot = -1;
-    for (int i = 0; i < HC__LEGACY_STMT_CACHE; i++) {
-        if (db->legacy[i].sql == sql) {
-            sqlite3_reset(db->legacy[i].stmt);
-            sqlite3_clear_bindings(db->legacy[i].stmt);
-            return db->legacy[i].stmt;
-        }
-        if (!db->legacy[i].sql && free_slot < 0)
-            free_slot = i;
-    }
-    sqlite3_stmt *st = NULL;
-    if (sqlite3_prepare_v3(db->db, sql, -1, SQLITE_PREPARE_PERSISTENT, &st,
-                           NULL) != SQLITE_OK) {
-        hc__sql_error(db, "prepare", err);
-        return NULL;
-    }
-    if (free_slot >= 0) {
-        db->legacy[free_slot].sql = sql;
-        db->legacy[free_slot].stmt = st;
-        return st;
-    }
-    /* Sized for chunks.c's statements; running out is a programming error,
-     * reported rather than leaked. */
-    sqlite3_finalize(st);
-    hc_error_set(err, HC_EINTERNAL, NULL, "database: statement cache full");
-    return NULL;
-}
-
 /* ---- the statement idiom (store_internal.h) ------------------------- */
 
 static const char *const k_stmt_sql[HC__STMT_COUNT] = {
@@ -421,6 +391,49 @@ int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
     }
     q->st = st;
     return HC_OK;
+}
+
+int hc__q_prepare(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
+{
+    memset(q, 0, sizeof *q);
+    q->db = db;
+    q->id = id;
+    q->err = err;
+    if ((int)id < 0 || id >= HC__STMT_COUNT)
+        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
+                                    "database: no statement %d", (int)id);
+    sqlite3_stmt *st = NULL;
+    if (sqlite3_prepare_v2(db->db, k_stmt_sql[id], -1, &st, NULL) != SQLITE_OK) {
+        char context[64];
+        snprintf(context, sizeof context, "prepare %s", k_stmt_name[id]);
+        sqlite3_finalize(st);
+        return q->rc = hc__sql_error(db, context, err);
+    }
+    if (sqlite3_bind_parameter_count(st) > 64) {
+        sqlite3_finalize(st);
+        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
+                                    "database: statement %s has more than "
+                                    "64 parameters", k_stmt_name[id]);
+    }
+    q->st = st;
+    return HC_OK;
+}
+
+void hc__q_rebind(hc__query *q, hc_error *err)
+{
+    q->err = err;
+    q->bound = 0;
+    if (!q->st)
+        return;     /* the failed prepare stays the failure */
+    q->rc = HC_OK;
+    sqlite3_reset(q->st);
+    sqlite3_clear_bindings(q->st);
+}
+
+void hc__q_finalize(hc__query *q)
+{
+    sqlite3_finalize(q->st);
+    q->st = NULL;
 }
 
 int hc__q_open_id(hc__query *q, hc_store *db, hc__stmt_id id,
@@ -570,19 +583,6 @@ int hc__begin(hc_store *db, hc_error *err)
     return rc == HC_OK ? hc__q_exec(&q, "begin") : rc;
 }
 
-int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
-                   hc_error *err)
-{
-    int rc = hc__begin(db, err);
-    if (rc != HC_OK)
-        return rc;
-    if (!(*st = hc__stmt(db, sql, err))) {
-        hc__rollback(db);
-        return err ? err->code : HC_EIO;
-    }
-    return HC_OK;
-}
-
 int hc__commit(hc_store *db, hc_error *err)
 {
     hc__query q;
@@ -611,36 +611,6 @@ int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
         status = hc__sql_error(db, context, err);
     sqlite3_reset(st);
     return status;
-}
-
-int hc__bind_progress(sqlite3_stmt *st, int first, const hc_job_progress *p)
-{
-    int rc = sqlite3_bind_int64(st, first, p->steps);
-    if (rc == SQLITE_OK)
-        rc = sqlite3_bind_int64(st, first + 1, p->steps_total);
-    const double reals[] = {p->fraction, p->t_us, p->steps_per_s, p->eta_s,
-                            p->energy_rel_error};
-    for (int k = 0; rc == SQLITE_OK && k < 5; k++)
-        rc = sqlite3_bind_double(st, first + 2 + k, reals[k]);
-    return rc;
-}
-
-int hc__bind_text(hc_store *db, sqlite3_stmt *st, int i, const char *text,
-                  const char *field, hc_error *err)
-{
-    if (sqlite3_bind_text(st, i, text, -1, SQLITE_TRANSIENT) != SQLITE_OK)
-        return hc__sql_error(db, field, err);
-    return HC_OK;
-}
-
-int hc__bind_blob(hc_store *db, sqlite3_stmt *st, int i, const void *data,
-                  size_t size, const char *field, hc_error *err)
-{
-    /* SQLITE_STATIC: the caller keeps data alive until the statement is
-     * stepped and its bindings cleared. */
-    if (sqlite3_bind_blob64(st, i, data, size, SQLITE_STATIC) != SQLITE_OK)
-        return hc__sql_error(db, field, err);
-    return HC_OK;
 }
 
 char *hc__column_strdup(sqlite3_stmt *st, int i, int *oom)
@@ -880,8 +850,6 @@ void hc_store_close(hc_store *db)
         return;
     for (int i = 0; i < HC__STMT_COUNT; i++)
         sqlite3_finalize(db->stmts[i]);     /* NULL is a no-op */
-    for (int i = 0; i < HC__LEGACY_STMT_CACHE; i++)
-        sqlite3_finalize(db->legacy[i].stmt);
     if (db->db)
         sqlite3_close(db->db);
     free(db->path);

@@ -191,13 +191,120 @@
       "UPDATE sweeps SET cancelled_us = coalesce(cancelled_us, :now_us)"      \
       " WHERE id = :id")
 
-/* Every listed statement.  chunks.c joins here when it moves to the
- * idiom. */
+/* chunks.c: recorded streams, chunks, checkpoints.  The last four are
+ * prepared per reader (hc__q_prepare): a cursor or a window keeps them
+ * across the calls of a streamed reply. */
+#define HC__CHUNKS_STATEMENTS(X)                                              \
+    X(STREAM_INFO,                                                            \
+      "SELECT ncols, columns FROM streams"                                    \
+      " WHERE job_id = :job_id AND stream = :stream")                         \
+    X(STREAM_DECLARE,                                                         \
+      "INSERT INTO streams(job_id, stream, ncols, columns)"                   \
+      " VALUES (:job_id, :stream, :ncols, :columns)")                         \
+    /* The stream's width and the next chunk's seq. */                        \
+    X(STREAM_NEXT_SEQ,                                                        \
+      "SELECT ncols, (SELECT coalesce(max(seq), -1) + 1 FROM chunks"          \
+      " WHERE job_id = :job_id AND stream = :stream)"                         \
+      " FROM streams WHERE job_id = :job_id AND stream = :stream")            \
+    X(CHUNK_INSERT,                                                           \
+      "INSERT INTO chunks(job_id, stream, seq, step_from, step_to,"           \
+      " t_from_us, t_to_us, nrows, steps, data) VALUES (:job_id, :stream,"    \
+      " :seq, :step_from, :step_to, :t_from_us, :t_to_us, :nrows, :steps,"    \
+      " :data)")                                                              \
+    X(CHUNK_META_INSERT,                                                      \
+      "INSERT INTO chunk_meta(chunk_id, format, summary)"                     \
+      " VALUES (:chunk_id, :format, :summary)")                               \
+    X(CHECKPOINT_PUT,                                                         \
+      "INSERT OR REPLACE INTO checkpoints(job_id, step, saved_us, data)"      \
+      " VALUES (:job_id, :step, :now_us, :data)")                             \
+    X(JOB_PROGRESS_SET, "UPDATE jobs SET " HC__PROGRESS_SET " WHERE id = :id") \
+    X(CHECKPOINT_GET,                                                         \
+      "SELECT step, data FROM checkpoints WHERE job_id = :job_id")            \
+    /* A resume keeps the chunks up to its checkpoint (:keep_step; -1:    \
+     * none). */                                                              \
+    X(CHUNKS_TRUNCATE,                                                        \
+      "DELETE FROM chunks WHERE job_id = :job_id AND step_from > :keep_step") \
+    X(CURVES_DELETE, "DELETE FROM curves WHERE job_id = :job_id")             \
+    X(JOB_RESULTS_CLEAR, "UPDATE jobs SET results_json = NULL WHERE id = :id") \
+    X(CHUNKS_OF_STREAM,                                                       \
+      "SELECT c.nrows, c.steps, c.data, coalesce(m.format, 0) FROM chunks c"  \
+      " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"                          \
+      " WHERE c.job_id = :job_id AND c.stream = :stream ORDER BY c.seq")      \
+    /* Summaries are read only by decimation: the other passes must not   \
+     * pull their pages through the cache. */                                 \
+    X(CHUNKS_IN_WINDOW,                                                       \
+      "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
+      " NULL FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"       \
+      " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
+      " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
+    X(CHUNKS_IN_WINDOW_SUMMARIES,                                             \
+      "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
+      " m.summary FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"  \
+      " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
+      " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
+    X(CHUNK_BLOBS, "SELECT steps, data FROM chunks WHERE id = :id")
+
+/* usage.c: storage accounting, quotas, deletion, pruning. */
+#define HC__USAGE_STATEMENTS(X)                                               \
+    /* Reserved: what queued and running jobs may still store. */             \
+    X(USER_USAGE,                                                             \
+      "SELECT coalesce(sum(stored_bytes), 0),"                                \
+      " coalesce(sum(CASE WHEN state IN ('queued', 'running')"                \
+      "   AND predicted_bytes > stored_bytes"                                 \
+      "   THEN predicted_bytes - stored_bytes ELSE 0 END), 0),"               \
+      " coalesce(sum(cpu_seconds), 0),"                                       \
+      " coalesce(sum(state = 'queued'), 0),"                                  \
+      " coalesce(sum(state = 'running'), 0), count(*),"                       \
+      " (SELECT storage_quota_bytes FROM users WHERE id = :user_id),"         \
+      " (SELECT count(*) FROM users WHERE id = :user_id)"                     \
+      " FROM jobs WHERE owner_id = :user_id")                                 \
+    X(TOTAL_BYTES, "SELECT coalesce(sum(stored_bytes), 0) FROM jobs")         \
+    /* A NULL :quota_bytes is the daemon's default. */                        \
+    X(USER_SET_QUOTA,                                                         \
+      "UPDATE users SET storage_quota_bytes = :quota_bytes"                   \
+      " WHERE name = :name")                                                  \
+    X(JOB_ADD_CPU,                                                            \
+      "UPDATE jobs SET cpu_seconds = cpu_seconds + :seconds WHERE id = :id")  \
+    X(JOB_STATE, "SELECT state FROM jobs WHERE id = :id")                     \
+    /* The oldest cache hit of :id inherits its rows (:heir_id). */          \
+    X(JOB_HEIR, "SELECT min(id) FROM jobs WHERE cached_from = :id")           \
+    X(STREAMS_COPY,                                                           \
+      "INSERT INTO streams(job_id, stream, ncols, columns)"                   \
+      " SELECT :heir_id, stream, ncols, columns FROM streams"                 \
+      " WHERE job_id = :id")                                                  \
+    X(CHUNKS_MOVE, "UPDATE chunks SET job_id = :heir_id WHERE job_id = :id")  \
+    X(CURVES_MOVE, "UPDATE curves SET job_id = :heir_id WHERE job_id = :id")  \
+    X(JOB_HEIR_SOURCE,                                                        \
+      "UPDATE jobs SET cached_from = NULL"                                    \
+      " WHERE id = :heir_id AND cached_from = :id")                           \
+    X(JOB_REPOINT,                                                            \
+      "UPDATE jobs SET cached_from = :heir_id WHERE cached_from = :id")       \
+    X(SWEEP_RUNS_UNLINK,                                                      \
+      "UPDATE sweep_runs SET job_id = NULL, error_code = :error_code,"        \
+      " error = 'the job was deleted' WHERE job_id = :id")                    \
+    X(CHUNKS_DELETE, "DELETE FROM chunks WHERE job_id = :job_id")             \
+    X(STREAMS_DELETE, "DELETE FROM streams WHERE job_id = :job_id")           \
+    X(JOB_DELETE, "DELETE FROM jobs WHERE id = :id")                          \
+    X(SWEEP_EXISTS, "SELECT count(*) FROM sweeps WHERE id = :id")             \
+    X(SWEEP_JOB_IDS,                                                          \
+      "SELECT job_id FROM sweep_runs WHERE sweep_id = :sweep_id"              \
+      " AND job_id IS NOT NULL ORDER BY run")                                 \
+    X(SWEEP_RUNS_DELETE, "DELETE FROM sweep_runs WHERE sweep_id = :sweep_id") \
+    X(SWEEP_DELETE, "DELETE FROM sweeps WHERE id = :id")                      \
+    X(JOBS_TO_PRUNE,                                                          \
+      "SELECT id, state FROM jobs WHERE state IN ('succeeded', 'failed',"     \
+      " 'cancelled') AND coalesce(finished_us, created_us) < :before_us"      \
+      " ORDER BY id")
+
+/* Every listed statement: the store runs no other SQL but PRAGMAs and
+ * the read transactions of its snapshot readers. */
 #define HC__STORE_STATEMENTS(X)                                               \
     HC__DB_STATEMENTS(X)                                                      \
     HC__USERS_STATEMENTS(X)                                                   \
     HC__JOBS_STATEMENTS(X)                                                    \
-    HC__SWEEPS_STATEMENTS(X)
+    HC__SWEEPS_STATEMENTS(X)                                                  \
+    HC__CHUNKS_STATEMENTS(X)                                                  \
+    HC__USAGE_STATEMENTS(X)
 
 typedef enum hc__stmt_id {
 #define HC__STMT_ENUM(name, sql) HC__STMT_##name,

@@ -12,21 +12,12 @@
 #include "store/statements.h"
 #include "store/store.h"
 
-/* chunks.c's statements, until it joins the statement list: keyed by the
- * address of their static SQL text.  It uses 13 of them (room for the
- * chunk work in progress to add some). */
-#define HC__LEGACY_STMT_CACHE 32
-
 struct hc_store {
     sqlite3 *db;
     char *path;
     /* One prepared statement per listed statement (statements.h), made on
      * first use: sized at compile time, it cannot overflow. */
     sqlite3_stmt *stmts[HC__STMT_COUNT];
-    struct {
-        const char *sql;
-        sqlite3_stmt *stmt;
-    } legacy[HC__LEGACY_STMT_CACHE];
 };
 
 /* ---- the statement idiom --------------------------------------------
@@ -60,6 +51,15 @@ int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
  * On failure nothing is left open (rolled back) and the status returned. */
 int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
 
+/* A listed statement prepared for the caller alone (a reader that keeps
+ * it across calls while other queries use the connection's cached
+ * ones): binds and readiness as hc__q_open's; hc__q_rebind empties it
+ * for the next use (err: where its failures go now); hc__q_finalize
+ * releases it (accepts one that failed to prepare). */
+int hc__q_prepare(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err);
+void hc__q_rebind(hc__query *q, hc_error *err);
+void hc__q_finalize(hc__query *q);
+
 /* hc__q_open, hc__q_i64(name, v), hc__q_ready: the opening of every
  * statement keyed by one id.  HC_OK with q ready to step, or the status. */
 int hc__q_open_id(hc__query *q, hc_store *db, hc__stmt_id id,
@@ -87,11 +87,6 @@ int hc__q_ready(hc__query *q);
  * SQLite error) and reset. */
 int hc__q_exec(hc__query *q, const char *context);
 
-/* chunks.c only (see HC__LEGACY_STMT_CACHE): the cached statement for sql
- * (a string literal, compared by address), reset and unbound; NULL with
- * err filled on failure. */
-sqlite3_stmt *hc__stmt(hc_store *db, const char *sql, hc_error *err);
-
 /* Fill err from the connection's last SQLite error (context names the
  * operation) and return the matching status: HC_STORE_EBUSY for
  * SQLITE_BUSY/LOCKED, HC_ENOMEM for SQLITE_NOMEM, else HC_EIO. */
@@ -100,37 +95,12 @@ int hc__sql_error(hc_store *db, const char *context, hc_error *err);
 /* BEGIN IMMEDIATE / COMMIT / ROLLBACK.  rollback never fails (it is the
  * unwinding path) and is a no-op outside a transaction. */
 int hc__begin(hc_store *db, hc_error *err);
-/* chunks.c only, until it joins the statement list (use hc__q_begin):
- * hc__begin, then the cached statement for sql into *st.  On failure
- * nothing is left open (rolled back) and the status is returned. */
-int hc__begin_stmt(hc_store *db, const char *sql, sqlite3_stmt **st,
-                   hc_error *err);
 int hc__commit(hc_store *db, hc_error *err);
 void hc__rollback(hc_store *db);
 
 /* Run a statement that returns no rows: step until DONE.  Resets it. */
 int hc__exec_stmt(hc_store *db, sqlite3_stmt *st, const char *context,
                   hc_error *err);
-
-/* chunks.c only, until it joins the statement list (use hc__q_progress,
- * hc__q_text, hc__q_blob).
- * Bind the seven fields of p (steps, steps_total, fraction, t_us,
- * steps_per_s, eta_s, energy_rel_error) to parameters first .. first+6:
- * the job-progress columns, in that order, wherever they are written.
- * SQLITE_OK, or the code of the first bind that failed. */
-int hc__bind_progress(sqlite3_stmt *st, int first, const hc_job_progress *p);
-
-/* sqlite3_bind_text / _blob64 with SQLITE_TRANSIENT or SQLITE_STATIC
- * copy or reference caller data and are the binds that can fail at run
- * time (SQLITE_NOMEM, SQLITE_TOOBIG over SQLITE_LIMIT_LENGTH); a failed
- * bind leaves the parameter NULL, which would store a job without its
- * results.  These check it and fill err naming field: HC_OK or the
- * status of hc__sql_error.  (Integer and double binds fail only for a
- * wrong index, which every test exercises.) */
-int hc__bind_text(hc_store *db, sqlite3_stmt *st, int i, const char *text,
-                  const char *field, hc_error *err);
-int hc__bind_blob(hc_store *db, sqlite3_stmt *st, int i, const void *data,
-                  size_t size, const char *field, hc_error *err);
 
 /* A malloc'ed copy of the text column i, or NULL for SQL NULL. The caller
  * frees it.  *oom is set when the copy failed for a non-NULL value. */

@@ -23,25 +23,16 @@
 int hc_store_user_usage(hc_store *db, int64_t user_id, hc_user_usage *out,
                         hc_error *err)
 {
-    static const char sql[] =
-        "SELECT coalesce(sum(stored_bytes), 0),"
-        " coalesce(sum(CASE WHEN state IN ('queued', 'running')"
-        "   AND predicted_bytes > stored_bytes"
-        "   THEN predicted_bytes - stored_bytes ELSE 0 END), 0),"
-        " coalesce(sum(cpu_seconds), 0),"
-        " coalesce(sum(state = 'queued'), 0), coalesce(sum(state = 'running'), 0),"
-        " count(*),"
-        " (SELECT storage_quota_bytes FROM users WHERE id = ?1),"
-        " (SELECT count(*) FROM users WHERE id = ?1)"
-        " FROM jobs WHERE owner_id = ?1";
     memset(out, 0, sizeof *out);
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, user_id);
+    hc__query q;
+    int rc = hc__q_open_id(&q, db, HC__STMT_USER_USAGE, ":user_id", user_id,
+                           err);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
     int step = sqlite3_step(st);
     if (step != SQLITE_ROW) {
-        int rc = hc__sql_error(db, "read usage", err);
+        rc = hc__sql_error(db, "read usage", err);
         sqlite3_reset(st);
         return rc;
     }
@@ -63,37 +54,38 @@ int hc_store_user_usage(hc_store *db, int64_t user_id, hc_user_usage *out,
 
 int hc_store_total_bytes(hc_store *db, int64_t *bytes, hc_error *err)
 {
-    static const char sql[] = "SELECT coalesce(sum(stored_bytes), 0) FROM jobs";
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    int step = sqlite3_step(st);
-    *bytes = step == SQLITE_ROW ? sqlite3_column_int64(st, 0) : 0;
-    sqlite3_reset(st);
+    hc__query q;
+    *bytes = 0;
+    int rc = hc__q_open(&q, db, HC__STMT_TOTAL_BYTES, err);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st);
+    if (step == SQLITE_ROW)
+        *bytes = sqlite3_column_int64(q.st, 0);
+    sqlite3_reset(q.st);
     return step == SQLITE_ROW ? HC_OK : hc__sql_error(db, "read usage", err);
 }
 
 int hc_store_user_set_quota(hc_store *db, const char *name,
                             int64_t quota_bytes, hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE users SET storage_quota_bytes = ?2 WHERE name = ?1";
     if (quota_bytes < -1)
         return hc_error_set(err, HC_EINVAL, "/storage_quota_bytes",
                             "/storage_quota_bytes: must be >= 0 (or -1 for "
                             "the daemon's default), got %lld",
                             (long long)quota_bytes);
-    sqlite3_stmt *st;
-    int rc = hc__begin_stmt(db, sql, &st, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_USER_SET_QUOTA, err);
     if (rc != HC_OK)
         return rc;
-    if ((rc = hc__bind_text(db, st, 1, name ? name : "", "/name", err)) != HC_OK)
-        goto fail;
+    hc__q_text(&q, ":name", name ? name : "", "/name");
     if (quota_bytes < 0)
-        sqlite3_bind_null(st, 2);
+        hc__q_null(&q, ":quota_bytes");
     else
-        sqlite3_bind_int64(st, 2, quota_bytes);
-    if ((rc = hc__exec_stmt(db, st, "set quota", err)) != HC_OK)
+        hc__q_i64(&q, ":quota_bytes", quota_bytes);
+    if ((rc = hc__q_exec(&q, "set quota")) != HC_OK)
         goto fail;
     if (sqlite3_changes(db->db) != 1) {
         rc = hc_error_set(err, HC_STORE_ENOTFOUND, "/name",
@@ -104,23 +96,6 @@ int hc_store_user_set_quota(hc_store *db, const char *name,
 fail:
     hc__rollback(db);
     return rc;
-}
-
-/* One UPDATE of a job's column in its own transaction. */
-static int job_update(hc_store *db, const char *sql, int64_t id, double v,
-                      hc_error *err)
-{
-    sqlite3_stmt *st;
-    int rc = hc__begin_stmt(db, sql, &st, err);
-    if (rc != HC_OK)
-        return rc;
-    sqlite3_bind_int64(st, 1, id);
-    sqlite3_bind_double(st, 2, v);
-    if ((rc = hc__exec_stmt(db, st, "update job", err)) != HC_OK) {
-        hc__rollback(db);
-        return rc;
-    }
-    return hc__commit(db, err);
 }
 
 int hc_store_job_set_predicted(hc_store *db, int64_t id, int64_t bytes,
@@ -139,28 +114,57 @@ int hc_store_job_set_predicted(hc_store *db, int64_t id, int64_t bytes,
 int hc_store_job_add_cpu(hc_store *db, int64_t id, double seconds,
                          hc_error *err)
 {
-    static const char sql[] =
-        "UPDATE jobs SET cpu_seconds = cpu_seconds + ?2 WHERE id = ?1";
     if (!(seconds > 0))
         return HC_OK;
-    return job_update(db, sql, id, seconds, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_JOB_ADD_CPU, err);
+    if (rc != HC_OK)
+        return rc;
+    hc__q_i64(&q, ":id", id);
+    hc__q_f64(&q, ":seconds", seconds);
+    if ((rc = hc__q_exec(&q, "update job")) != HC_OK) {
+        hc__rollback(db);
+        return rc;
+    }
+    return hc__commit(db, err);
 }
 
 /* ------------------------------------------------------------------ */
 /* Deletion                                                             */
 
-/* Run a statement binding ?1 = a and, when it has one, ?2 = b; HC_OK or
- * the SQL error. */
-static int exec2(hc_store *db, const char *sql, int64_t a, int64_t b,
-                 const char *context, hc_error *err)
+/* Run statement id binding name = a and, when heir > 0, :heir_id = heir;
+ * HC_OK or the SQL error. */
+static int exec_id(hc_store *db, hc__stmt_id id, const char *name, int64_t a,
+                   int64_t heir, const char *context, hc_error *err)
 {
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, a);
-    if (sqlite3_bind_parameter_count(st) >= 2)
-        sqlite3_bind_int64(st, 2, b);
-    return hc__exec_stmt(db, st, context, err);
+    hc__query q;
+    hc__q_open(&q, db, id, err);
+    hc__q_i64(&q, name, a);
+    if (heir > 0)
+        hc__q_i64(&q, ":heir_id", heir);
+    return hc__q_exec(&q, context);
+}
+
+/* One integer of a one-row query keyed by name = v: *out (0 for NULL) and
+ * whether a row came. */
+static int one_int(hc_store *db, hc__stmt_id id, const char *name, int64_t v,
+                   const char *context, int64_t *out, bool *row,
+                   hc_error *err)
+{
+    hc__query q;
+    *out = 0;
+    *row = false;
+    int rc = hc__q_open_id(&q, db, id, name, v, err);
+    if (rc != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st);
+    if (step == SQLITE_ROW) {
+        *row = true;
+        *out = sqlite3_column_int64(q.st, 0);
+    }
+    sqlite3_reset(q.st);
+    return step == SQLITE_ROW || step == SQLITE_DONE
+               ? HC_OK : hc__sql_error(db, context, err);
 }
 
 /* Inside a transaction: delete one job that is in a final state, after
@@ -168,39 +172,16 @@ static int exec2(hc_store *db, const char *sql, int64_t a, int64_t b,
  * HC_STORE_ENOTFOUND, HC_STORE_ECONFLICT when it is queued or running. */
 static int delete_job_locked(hc_store *db, int64_t id, hc_error *err)
 {
-    static const char sql_state[] = "SELECT state FROM jobs WHERE id = ?";
-    static const char sql_heir[] =
-        "SELECT min(id) FROM jobs WHERE cached_from = ?";
-    static const char sql_copy_streams[] =
-        "INSERT INTO streams(job_id, stream, ncols, columns)"
-        " SELECT ?2, stream, ncols, columns FROM streams WHERE job_id = ?1";
-    static const char sql_move_chunks[] =
-        "UPDATE chunks SET job_id = ?2 WHERE job_id = ?1";
-    static const char sql_move_curves[] =
-        "UPDATE curves SET job_id = ?2 WHERE job_id = ?1";
-    static const char sql_heir_source[] =
-        "UPDATE jobs SET cached_from = NULL WHERE id = ?2 AND cached_from = ?1";
-    static const char sql_repoint[] =
-        "UPDATE jobs SET cached_from = ?2 WHERE cached_from = ?1";
-    static const char sql_runs[] =
-        "UPDATE sweep_runs SET job_id = NULL, error_code = ?2,"
-        " error = 'the job was deleted' WHERE job_id = ?1";
-    static const char *const sql_delete[] = {
-        "DELETE FROM checkpoints WHERE job_id = ?1",
-        "DELETE FROM chunks WHERE job_id = ?1",
-        "DELETE FROM curves WHERE job_id = ?1",
-        "DELETE FROM streams WHERE job_id = ?1",
-        "DELETE FROM jobs WHERE id = ?1",
-    };
-    sqlite3_stmt *st = hc__stmt(db, sql_state, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, id);
-    int step = sqlite3_step(st);
+    hc__query q;
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_STATE, ":id", id, err);
+    if (rc != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st);
     int state = step == SQLITE_ROW
-                    ? hc_job_state_from_name((const char *)sqlite3_column_text(st, 0))
+                    ? hc_job_state_from_name(
+                          (const char *)sqlite3_column_text(q.st, 0))
                     : -1;
-    sqlite3_reset(st);
+    sqlite3_reset(q.st);
     if (step != SQLITE_ROW && step != SQLITE_DONE)
         return hc__sql_error(db, "read job", err);
     if (step == SQLITE_DONE)
@@ -210,30 +191,38 @@ static int delete_job_locked(hc_store *db, int64_t id, hc_error *err)
         return hc_error_set(err, HC_STORE_ECONFLICT, NULL,
                             "job %lld is %s: cancel it before deleting it",
                             (long long)id, hc_job_state_name(state));
-    st = hc__stmt(db, sql_heir, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, id);
-    step = sqlite3_step(st);
-    int64_t heir = step == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL
-                       ? sqlite3_column_int64(st, 0) : 0;
-    sqlite3_reset(st);
-    if (step != SQLITE_ROW)
-        return hc__sql_error(db, "find cache hits", err);
-    int rc = HC_OK;
-    if (heir > 0) {
-        if ((rc = exec2(db, sql_copy_streams, id, heir, "move streams", err)) ||
-            (rc = exec2(db, sql_move_chunks, id, heir, "move chunks", err)) ||
-            (rc = exec2(db, sql_move_curves, id, heir, "move curves", err)) ||
-            (rc = exec2(db, sql_heir_source, id, heir, "move cache", err)) ||
-            (rc = exec2(db, sql_repoint, id, heir, "move cache", err)))
-            return rc;
-    }
-    if ((rc = exec2(db, sql_runs, id, HC_STORE_ENOTFOUND, "unlink sweep run",
-                    err)))
+    int64_t heir;
+    bool row;
+    if ((rc = one_int(db, HC__STMT_JOB_HEIR, ":id", id, "find cache hits",
+                      &heir, &row, err)) != HC_OK)
         return rc;
-    for (size_t i = 0; i < sizeof sql_delete / sizeof sql_delete[0]; i++)
-        if ((rc = exec2(db, sql_delete[i], id, 0, "delete job", err)))
+    if (heir > 0) {
+        static const hc__stmt_id moves[] = {
+            HC__STMT_STREAMS_COPY, HC__STMT_CHUNKS_MOVE, HC__STMT_CURVES_MOVE,
+            HC__STMT_JOB_HEIR_SOURCE, HC__STMT_JOB_REPOINT};
+        for (size_t i = 0; i < sizeof moves / sizeof moves[0]; i++)
+            if ((rc = exec_id(db, moves[i], ":id", id, heir,
+                              "move to the oldest cache hit", err)))
+                return rc;
+    }
+    hc__q_open(&q, db, HC__STMT_SWEEP_RUNS_UNLINK, err);
+    hc__q_i64(&q, ":id", id);
+    hc__q_i64(&q, ":error_code", HC_STORE_ENOTFOUND);
+    if ((rc = hc__q_exec(&q, "unlink sweep run")))
+        return rc;
+    static const struct {
+        hc__stmt_id id;
+        const char *name;
+    } deletes[] = {
+        {HC__STMT_JOB_CHECKPOINT_DELETE, ":job_id"},
+        {HC__STMT_CHUNKS_DELETE, ":job_id"},
+        {HC__STMT_CURVES_DELETE, ":job_id"},
+        {HC__STMT_STREAMS_DELETE, ":job_id"},
+        {HC__STMT_JOB_DELETE, ":id"},
+    };
+    for (size_t i = 0; i < sizeof deletes / sizeof deletes[0]; i++)
+        if ((rc = exec_id(db, deletes[i].id, deletes[i].name, id, 0,
+                          "delete job", err)))
             return rc;
     return HC_OK;
 }
@@ -250,78 +239,73 @@ int hc_store_job_delete(hc_store *db, int64_t id, hc_error *err)
     return hc__commit(db, err);
 }
 
+/* The ids of the rows of a one-column query keyed by name = v, in its
+ * order: *ids malloc'ed (the caller frees it, also after a failure). */
+static int list_ids(hc_store *db, hc__stmt_id id, const char *name, int64_t v,
+                    const char *context, int64_t **ids, size_t *count,
+                    hc_error *err)
+{
+    *ids = NULL;
+    *count = 0;
+    hc__query q;
+    int rc = hc__q_open_id(&q, db, id, name, v, err);
+    if (rc != HC_OK)
+        return rc;
+    size_t cap = 0;
+    int step;
+    while ((step = sqlite3_step(q.st)) == SQLITE_ROW) {
+        if (*count == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            int64_t *g = realloc(*ids, nc * sizeof *g);
+            if (!g) {
+                sqlite3_reset(q.st);
+                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            }
+            *ids = g;
+            cap = nc;
+        }
+        (*ids)[(*count)++] = sqlite3_column_int64(q.st, 0);
+    }
+    sqlite3_reset(q.st);
+    return step == SQLITE_DONE ? HC_OK : hc__sql_error(db, context, err);
+}
+
 int hc_store_sweep_delete(hc_store *db, int64_t sweep_id, hc_error *err)
 {
-    static const char sql_exists[] = "SELECT count(*) FROM sweeps WHERE id = ?";
-    static const char sql_jobs[] =
-        "SELECT job_id FROM sweep_runs WHERE sweep_id = ? AND job_id IS NOT NULL"
-        " ORDER BY run";
-    static const char sql_runs[] = "DELETE FROM sweep_runs WHERE sweep_id = ?1";
-    static const char sql_sweep[] = "DELETE FROM sweeps WHERE id = ?1";
     int rc = hc__begin(db, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = hc__stmt(db, sql_exists, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
+    int64_t n, *ids = NULL;
+    size_t count = 0;
+    bool row;
+    if ((rc = one_int(db, HC__STMT_SWEEP_EXISTS, ":id", sweep_id,
+                      "read sweep", &n, &row, err)) != HC_OK)
         goto fail;
-    }
-    sqlite3_bind_int64(st, 1, sweep_id);
-    int step = sqlite3_step(st);
-    int64_t n = step == SQLITE_ROW ? sqlite3_column_int64(st, 0) : 0;
-    sqlite3_reset(st);
-    if (step != SQLITE_ROW) {
-        rc = hc__sql_error(db, "read sweep", err);
-        goto fail;
-    }
     if (n == 0) {
         rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "no sweep %lld",
                           (long long)sweep_id);
         goto fail;
     }
     /* The run ids first (deleting a job rewrites sweep_runs). */
-    int64_t *ids = NULL;
-    size_t count = 0, cap = 0;
-    st = hc__stmt(db, sql_jobs, err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
+    if ((rc = list_ids(db, HC__STMT_SWEEP_JOB_IDS, ":sweep_id", sweep_id,
+                       "read sweep runs", &ids, &count, err)) != HC_OK)
         goto fail;
-    }
-    sqlite3_bind_int64(st, 1, sweep_id);
-    while ((step = sqlite3_step(st)) == SQLITE_ROW) {
-        if (count == cap) {
-            size_t nc = cap ? 2 * cap : 64;
-            int64_t *g = realloc(ids, nc * sizeof *g);
-            if (!g) {
-                sqlite3_reset(st);
-                free(ids);
-                rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-                goto fail;
-            }
-            ids = g;
-            cap = nc;
-        }
-        ids[count++] = sqlite3_column_int64(st, 0);
-    }
-    sqlite3_reset(st);
-    if (step != SQLITE_DONE) {
-        free(ids);
-        rc = hc__sql_error(db, "read sweep runs", err);
-        goto fail;
-    }
     for (size_t i = 0; i < count && rc == HC_OK; i++) {
         rc = delete_job_locked(db, ids[i], err);
         /* A run's job already deleted on its own is gone: fine. */
         if (rc == HC_STORE_ENOTFOUND)
             rc = HC_OK;
     }
-    free(ids);
     if (rc != HC_OK ||
-        (rc = exec2(db, sql_runs, sweep_id, 0, "delete sweep", err)) ||
-        (rc = exec2(db, sql_sweep, sweep_id, 0, "delete sweep", err)))
+        (rc = exec_id(db, HC__STMT_SWEEP_RUNS_DELETE, ":sweep_id", sweep_id, 0,
+                      "delete sweep", err)) ||
+        (rc = exec_id(db, HC__STMT_SWEEP_DELETE, ":id", sweep_id, 0,
+                      "delete sweep", err)))
         goto fail;
+    free(ids);
     return hc__commit(db, err);
 fail:
+    free(ids);
     hc__rollback(db);
     return rc;
 }
@@ -330,15 +314,14 @@ int hc_store_job_ids_to_prune(hc_store *db, int64_t finished_before_us,
                               unsigned state_mask, int64_t **ids,
                               size_t *count, hc_error *err)
 {
-    static const char sql[] =
-        "SELECT id, state FROM jobs WHERE state IN ('succeeded', 'failed',"
-        " 'cancelled') AND coalesce(finished_us, created_us) < ? ORDER BY id";
     *ids = NULL;
     *count = 0;
-    sqlite3_stmt *st = hc__stmt(db, sql, err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, finished_before_us);
+    hc__query q;
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOBS_TO_PRUNE, ":before_us",
+                           finished_before_us, err);
+    if (rc != HC_OK)
+        return rc;
+    sqlite3_stmt *st = q.st;
     size_t cap = 0;
     int step;
     while ((step = sqlite3_step(st)) == SQLITE_ROW) {

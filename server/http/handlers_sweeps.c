@@ -24,27 +24,26 @@
 #include "sweep/scenes.h"
 #include "sweep/sweep.h"
 
-/* Loads sweep rq->id when the caller may see it (owner or admin); else
- * replies 404 (another user's sweep answers like a missing one). */
-static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
-                         enum MHD_Result *ret)
+/* For handlers that act on sweep rq->id: true when it exists and the
+ * caller may see it (owner or admin); else false with the reply in *ret:
+ * 404 (another user's sweep answers like a missing one) or the store's
+ * error. */
+static bool require_visible(hc__request *rq, enum MHD_Result *ret)
 {
+    hc_sweep_row row;
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_get(rq->db, rq->id, with_json, row, &err);
-    if (rc == HC_STORE_ENOTFOUND ||
-        (rc == HC_OK && !hc__caller_may_see(rq, row->owner_id))) {
-        hc_sweep_row_clear(row);
+    int rc = hc_store_sweep_get(rq->db, rq->id, false, &row, &err);
+    bool visible = rc == HC_OK && hc__caller_may_see(rq, row.owner_id);
+    hc_sweep_row_clear(&row);
+    if (visible)
+        return true;
+    if (rc == HC_OK || rc == HC_STORE_ENOTFOUND)
         *ret = hc__reply_error(rq, 404, "not_found", NULL, "no sweep %lld",
                                (long long)rq->id);
-        return false;
-    }
-    if (rc != HC_OK) {
-        hc_sweep_row_clear(row);
+    else
         *ret = hc__reply_store_error(rq, rc, &err);
-        return false;
-    }
-    return true;
+    return false;
 }
 
 /* Reply with the full sweep object of id (status 200 or 201), streamed.
@@ -144,10 +143,8 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
     if (!hc__query_choice(rq, "format", formats, hc__accepts_csv(rq) ? 1 : 0,
                           &format, &ret))
         return ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, false, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    hc_sweep_row_clear(&row);
     if (format == 0)
         return reply_sweep(rq, 200, rq->id, false, NULL);
     hc_sweep_view v;
@@ -205,10 +202,8 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
 enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
 {
     enum MHD_Result ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, false, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    hc_sweep_row_clear(&row);
     hc_error err;
     hc_error_clear(&err);
     int rc = hc_sweep_cancel(rq->srv->pool, rq->db, rq->id, &err);
@@ -222,10 +217,8 @@ enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
 enum MHD_Result hc__handle_sweep_delete(hc__request *rq)
 {
     enum MHD_Result ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, false, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    hc_sweep_row_clear(&row);
     hc_error err;
     hc_error_clear(&err);
     int rc = hc_pool_sweep_delete(rq->srv->pool, rq->db, rq->id, &err);

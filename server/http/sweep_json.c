@@ -104,6 +104,18 @@ static void write_head(sweep_doc *d, hc__textbuf *b)
     hc__textbuf_puts(b, ",\"points\":[");
 }
 
+/* A run's ,"job_id":…,"state":… members (null for a refused run). */
+static void put_job_state(hc__textbuf *b, const hc_sweep_run_row *r)
+{
+    hc__textbuf_puts(b, ",\"job_id\":");
+    if (r->job_id > 0)
+        hc__json_put_int(b, r->job_id);
+    else
+        hc__textbuf_puts(b, "null");
+    hc__textbuf_puts(b, ",\"state\":");
+    hc__json_put_string(b, hc_sweep_run_state(r));
+}
+
 /* Point p: the table's row, its state and its runs. */
 static void write_point(sweep_doc *d, size_t p, hc__textbuf *b)
 {
@@ -120,13 +132,7 @@ static void write_point(sweep_doc *d, size_t p, hc__textbuf *b)
         const hc_sweep_run_row *r = &runs[k];
         hc__textbuf_puts(b, k ? ",{\"replica\":" : "{\"replica\":");
         hc__json_put_int(b, (int64_t)k);
-        hc__textbuf_puts(b, ",\"job_id\":");
-        if (r->job_id > 0)
-            hc__json_put_int(b, r->job_id);
-        else
-            hc__textbuf_puts(b, "null");
-        hc__textbuf_puts(b, ",\"state\":");
-        hc__json_put_string(b, hc_sweep_run_state(r));
+        put_job_state(b, r);
         hc__textbuf_puts(b, ",\"error\":");
         hc__json_put_string(b, r->error);
         hc__textbuf_puts(b, ",\"link\":");
@@ -154,13 +160,7 @@ static void write_tail(sweep_doc *d, hc__textbuf *b)
         hc__json_put_int(b, (int64_t)(i / reps));
         hc__textbuf_puts(b, ",\"replica\":");
         hc__json_put_int(b, (int64_t)(i % reps));
-        hc__textbuf_puts(b, ",\"job_id\":");
-        if (r->job_id > 0)
-            hc__json_put_int(b, r->job_id);
-        else
-            hc__textbuf_puts(b, "null");
-        hc__textbuf_puts(b, ",\"state\":");
-        hc__json_put_string(b, hc_sweep_run_state(r));
+        put_job_state(b, r);
         hc__textbuf_puts(b, ",\"error\":");
         hc__json_put_string(b, r->error ? r->error : "(no message)");
         hc__textbuf_append(b, "}", 1);

@@ -358,65 +358,64 @@ static const char *const k_stmt_name[HC__STMT_COUNT] = {
 #undef HC__STMT_NAME
 };
 
-int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
+/* A fresh prepared statement of listed statement id (persistent when it
+ * goes into the connection's cache) into *st; HC_OK or the failure. */
+static int prepare_listed(hc_store *db, hc__stmt_id id, bool cached,
+                          sqlite3_stmt **st, hc_error *err)
+{
+    *st = NULL;
+    if ((int)id < 0 || id >= HC__STMT_COUNT)
+        return hc_error_set(err, HC_EINTERNAL, NULL,
+                            "database: no statement %d", (int)id);
+    if (sqlite3_prepare_v3(db->db, k_stmt_sql[id], -1,
+                           cached ? SQLITE_PREPARE_PERSISTENT : 0, st,
+                           NULL) != SQLITE_OK) {
+        char context[64];
+        snprintf(context, sizeof context, "prepare %s", k_stmt_name[id]);
+        sqlite3_finalize(*st);
+        *st = NULL;
+        return hc__sql_error(db, context, err);
+    }
+    /* The bound mask has 64 bits. */
+    if (sqlite3_bind_parameter_count(*st) > 64) {
+        sqlite3_finalize(*st);
+        *st = NULL;
+        return hc_error_set(err, HC_EINTERNAL, NULL,
+                            "database: statement %s has more than 64 "
+                            "parameters", k_stmt_name[id]);
+    }
+    return HC_OK;
+}
+
+/* q empty, for statement id, failures to err. */
+static void q_init(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
 {
     memset(q, 0, sizeof *q);
     q->db = db;
     q->id = id;
     q->err = err;
-    if ((int)id < 0 || id >= HC__STMT_COUNT)
-        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
-                                    "database: no statement %d", (int)id);
-    sqlite3_stmt *st = db->stmts[id];
-    if (!st) {
-        if (sqlite3_prepare_v3(db->db, k_stmt_sql[id], -1,
-                               SQLITE_PREPARE_PERSISTENT, &st,
-                               NULL) != SQLITE_OK) {
-            char context[64];
-            snprintf(context, sizeof context, "prepare %s", k_stmt_name[id]);
-            return q->rc = hc__sql_error(db, context, err);
-        }
-        /* The bound mask has 64 bits. */
-        if (sqlite3_bind_parameter_count(st) > 64) {
-            sqlite3_finalize(st);
-            return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
-                                        "database: statement %s has more "
-                                        "than 64 parameters",
-                                        k_stmt_name[id]);
-        }
-        db->stmts[id] = st;
-    } else {
-        sqlite3_reset(st);
-        sqlite3_clear_bindings(st);
+}
+
+int hc__q_open(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
+{
+    q_init(q, db, id, err);
+    if ((int)id >= 0 && id < HC__STMT_COUNT && db->stmts[id]) {
+        q->st = db->stmts[id];
+        sqlite3_reset(q->st);
+        sqlite3_clear_bindings(q->st);
+        return HC_OK;
     }
-    q->st = st;
+    int rc = prepare_listed(db, id, true, &q->st, err);
+    if (rc != HC_OK)
+        return q->rc = rc;
+    db->stmts[id] = q->st;
     return HC_OK;
 }
 
 int hc__q_prepare(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
 {
-    memset(q, 0, sizeof *q);
-    q->db = db;
-    q->id = id;
-    q->err = err;
-    if ((int)id < 0 || id >= HC__STMT_COUNT)
-        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
-                                    "database: no statement %d", (int)id);
-    sqlite3_stmt *st = NULL;
-    if (sqlite3_prepare_v2(db->db, k_stmt_sql[id], -1, &st, NULL) != SQLITE_OK) {
-        char context[64];
-        snprintf(context, sizeof context, "prepare %s", k_stmt_name[id]);
-        sqlite3_finalize(st);
-        return q->rc = hc__sql_error(db, context, err);
-    }
-    if (sqlite3_bind_parameter_count(st) > 64) {
-        sqlite3_finalize(st);
-        return q->rc = hc_error_set(err, HC_EINTERNAL, NULL,
-                                    "database: statement %s has more than "
-                                    "64 parameters", k_stmt_name[id]);
-    }
-    q->st = st;
-    return HC_OK;
+    q_init(q, db, id, err);
+    return q->rc = prepare_listed(db, id, false, &q->st, err);
 }
 
 void hc__q_rebind(hc__query *q, hc_error *err)

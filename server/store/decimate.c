@@ -191,56 +191,48 @@ int hc__decim_block(hc__decim *d, uint64_t first, uint64_t n,
     return HC_OK;
 }
 
+/* The row ids of the smallest and the largest value of keys k0..k1-1
+ * over units a..b-1, appended to ids[n..]; returns the new n. */
+static size_t bin_extremes(const hc__decim *d, size_t a, size_t b, size_t k0,
+                           size_t k1, uint64_t *ids, size_t n)
+{
+    size_t nk = d->nkeys;
+    double lo = 0, hi = 0;
+    uint64_t loi = HC__DECIM_NONE, hii = HC__DECIM_NONE;
+    for (size_t u = a; u < b; u++)
+        for (size_t k = k0; k < k1; k++) {
+            size_t s = u * nk + k;
+            if (d->mini[s] != HC__DECIM_NONE
+                && beats_min(d->minv[s], d->mini[s], lo, loi)) {
+                lo = d->minv[s];
+                loi = d->mini[s];
+            }
+            if (d->maxi[s] != HC__DECIM_NONE
+                && beats_max(d->maxv[s], d->maxi[s], hi, hii)) {
+                hi = d->maxv[s];
+                hii = d->maxi[s];
+            }
+        }
+    if (loi != HC__DECIM_NONE)
+        ids[n++] = loi;
+    if (hii != HC__DECIM_NONE)
+        ids[n++] = hii;
+    return n;
+}
+
 /* The rows bin [a, b) of units keeps, into ids (room for 2 * nkeys + 1),
  * sorted and distinct; returns how many. */
 static size_t bin_rows(const hc__decim *d, size_t a, size_t b, bool wide,
                        uint64_t *ids)
 {
     size_t nk = d->nkeys, n = 0;
-    if (wide) {
-        double lo = 0, hi = 0;
-        uint64_t loi = HC__DECIM_NONE, hii = HC__DECIM_NONE;
-        for (size_t u = a; u < b; u++)
-            for (size_t k = 0; k < nk; k++) {
-                size_t s = u * nk + k;
-                if (d->mini[s] != HC__DECIM_NONE
-                    && beats_min(d->minv[s], d->mini[s], lo, loi)) {
-                    lo = d->minv[s];
-                    loi = d->mini[s];
-                }
-                if (d->maxi[s] != HC__DECIM_NONE
-                    && beats_max(d->maxv[s], d->maxi[s], hi, hii)) {
-                    hi = d->maxv[s];
-                    hii = d->maxi[s];
-                }
-            }
-        if (loi != HC__DECIM_NONE)
-            ids[n++] = loi;
-        if (hii != HC__DECIM_NONE)
-            ids[n++] = hii;
-    } else {
-        for (size_t k = 0; k < nk; k++) {
-            double lo = 0, hi = 0;
-            uint64_t loi = HC__DECIM_NONE, hii = HC__DECIM_NONE;
-            for (size_t u = a; u < b; u++) {
-                size_t s = u * nk + k;
-                if (d->mini[s] != HC__DECIM_NONE
-                    && beats_min(d->minv[s], d->mini[s], lo, loi)) {
-                    lo = d->minv[s];
-                    loi = d->mini[s];
-                }
-                if (d->maxi[s] != HC__DECIM_NONE
-                    && beats_max(d->maxv[s], d->maxi[s], hi, hii)) {
-                    hi = d->maxv[s];
-                    hii = d->maxi[s];
-                }
-            }
-            if (loi != HC__DECIM_NONE)
-                ids[n++] = loi;
-            if (hii != HC__DECIM_NONE)
-                ids[n++] = hii;
-        }
-    }
+    /* Wide: one minimum and one maximum over every key; else one of each
+     * per key. */
+    if (wide)
+        n = bin_extremes(d, a, b, 0, nk, ids, n);
+    else
+        for (size_t k = 0; k < nk; k++)
+            n = bin_extremes(d, a, b, k, k + 1, ids, n);
     if (n == 0) {
         ids[0] = d->first[a];
         return 1;

@@ -293,11 +293,10 @@ int hc_store_job_get(hc_store *db, int64_t id, bool with_spec, hc_job *out,
 {
     memset(out, 0, sizeof *out);
     hc__query q;
-    int rc = hc__q_open(&q, db, with_spec ? HC__STMT_JOB_GET_WITH_SPEC
-                                          : HC__STMT_JOB_GET, err);
-    hc__q_i64(&q, ":id", id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db,
+                           with_spec ? HC__STMT_JOB_GET_WITH_SPEC
+                                     : HC__STMT_JOB_GET,
+                           ":id", id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -380,10 +379,8 @@ int hc_store_job_counts(hc_store *db, int64_t owner_id,
     for (int i = 0; i < HC_JOB_STATE_COUNT; i++)
         counts[i] = 0;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_COUNT_BY_STATE, err);
-    hc__q_i64(&q, ":owner_id", owner_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_COUNT_BY_STATE, ":owner_id",
+                           owner_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -403,10 +400,8 @@ int hc_store_job_queued_count(hc_store *db, int64_t owner_id,
 {
     *count = 0;
     hc__query q;
-    int status = hc__q_open(&q, db, HC__STMT_JOB_QUEUED_COUNT, err);
-    hc__q_i64(&q, ":owner_id", owner_id);
-    if (status == HC_OK)
-        status = hc__q_ready(&q);
+    int status = hc__q_open_id(&q, db, HC__STMT_JOB_QUEUED_COUNT, ":owner_id",
+                               owner_id, err);
     if (status != HC_OK)
         return status;
     sqlite3_stmt *st = q.st;
@@ -586,10 +581,8 @@ int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
                  hc_error *err)
 {
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_DATA_ID, err);
-    hc__q_i64(&q, ":job_id", job_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_DATA_ID, ":job_id",
+                           job_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -634,10 +627,8 @@ int hc_store_results_get(hc_store *db, int64_t job_id, char **json,
 {
     *json = NULL;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_RESULTS_GET, err);
-    hc__q_i64(&q, ":job_id", job_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_RESULTS_GET, ":job_id",
+                           job_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;

@@ -4,25 +4,21 @@
 
 #include <stdio.h>
 
-/* The collector gets the analyses' samples only, as in the daemon. */
-typedef struct feed {
-    hc_collector *c;
-    const hc_sim *sim;
-} feed;
-
-static int on_series(void *ctx, const hc_sample *s)
+/* See the header. */
+int hcta_on_series(void *ctx, const hc_sample *s)
 {
-    feed *f = ctx;
+    hcta_feed *f = ctx;
     if (!(hc_sim_sample_purpose(f->sim, HC_STREAM_SERIES, s->step) &
           HC_PURPOSE_ANALYSE))
         return 0;
     return hc_collector_series(f->c, s);
 }
 
-static int on_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
-                     const double *values, size_t count)
+/* See the header. */
+int hcta_on_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
+                   const double *values, size_t count)
 {
-    feed *f = ctx;
+    hcta_feed *f = ctx;
     if (!(hc_sim_sample_purpose(f->sim, stream, step) & HC_PURPOSE_ANALYSE))
         return 0;
     return hc_collector_vector(f->c, stream, step, t_us, values, count);
@@ -50,8 +46,9 @@ hc_analysis_results *hcta_run(const hc_spec *spec, hc_run_summary *sum)
         fprintf(stderr, "# hc_collector_new: %s\n", err.message);
         goto done;
     }
-    feed f = {c, sim};
-    hc_sink sink = {.ctx = &f, .series = on_series, .vector = on_vector};
+    hcta_feed f = {c, sim};
+    hc_sink sink = {.ctx = &f, .series = hcta_on_series,
+                    .vector = hcta_on_vector};
     int rc = hc_sim_run(sim, &sink, &err);
     if (rc != HC_OK) {
         fprintf(stderr, "# hc_sim_run: %s\n", err.message);

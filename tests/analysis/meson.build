@@ -21,14 +21,15 @@ test('analysis_collector', exe, protocol : 'tap', env : cmocka_env,
 
 # The collector's checkpoint: interrupted and resumed runs give the same
 # results, bit for bit.
+analysis_run_lib = static_library('hc_test_analysis_run', files('analysis_run.c'),
+  include_directories : inc, dependencies : [hc_analysis_dep])
 exe = executable('test_analysis_collector_state', 'test_collector_state.c',
+  link_with : analysis_run_lib,
   dependencies : [hc_analysis_dep, hc_json_dep, cmocka_dep, gsl_dep, jansson_dep, m_dep, thread_dep])
 test('analysis_collector_state', exe, protocol : 'tap', env : cmocka_env,
   suite : 'analysis', timeout : 120)
 
 # Real engine runs (a few seconds each at tolerance 1e-6).
-analysis_run_lib = static_library('hc_test_analysis_run', files('analysis_run.c'),
-  include_directories : inc, dependencies : [hc_analysis_dep])
 exe = executable('test_analysis_real_runs', 'test_real_runs.c',
   link_with : analysis_run_lib,
   dependencies : [hc_analysis_dep, hc_test_util_dep, cmocka_dep, m_dep, thread_dep])

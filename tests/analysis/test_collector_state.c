@@ -16,34 +16,18 @@
 
 #include <jansson.h>
 
+#include "analysis_run.h"
 #include "hertzchain/analysis.h"
 #include "json/spec_json.h"
 
+/* The feed first: the sink's ctx is the runner, read as its feed by the
+ * shared callbacks (analysis_run.h). */
 typedef struct runner {
+    hcta_feed feed;           /* the collector and the sim */
     const hc_spec *spec;
     hc_record_plan plan;
-    hc_sim *sim;
-    hc_collector *col;
     int calls, stop_at;       /* stop at this progress call (0: never) */
 } runner;
-
-static int on_series(void *ctx, const hc_sample *s)
-{
-    runner *r = ctx;
-    if (!(hc_sim_sample_purpose(r->sim, HC_STREAM_SERIES, s->step) &
-          HC_PURPOSE_ANALYSE))
-        return 0;
-    return hc_collector_series(r->col, s);
-}
-
-static int on_vector(void *ctx, hc_stream stream, int64_t step, double t_us,
-                     const double *values, size_t count)
-{
-    runner *r = ctx;
-    if (!(hc_sim_sample_purpose(r->sim, stream, step) & HC_PURPOSE_ANALYSE))
-        return 0;
-    return hc_collector_vector(r->col, stream, step, t_us, values, count);
-}
 
 static int on_progress(void *ctx, struct hc_sim *sim, const hc_progress *p)
 {
@@ -59,19 +43,19 @@ static void open_run(runner *r, const hc_spec *spec)
     r->spec = spec;
     assert_int_equal(hc_record_plan_from_spec(spec, &r->plan, NULL), HC_OK);
     hc_analysis_extend_plan(spec, &r->plan);
-    r->sim = hc_sim_new(spec, &r->plan, &err);
-    assert_non_null(r->sim);
-    r->col = hc_collector_new(spec, hc_sim_system(r->sim), hc_sim_plan(r->sim),
+    r->feed.sim = hc_sim_new(spec, &r->plan, &err);
+    assert_non_null(r->feed.sim);
+    r->feed.c = hc_collector_new(spec, hc_sim_system(r->feed.sim), hc_sim_plan(r->feed.sim),
                               &err);
-    assert_non_null(r->col);
+    assert_non_null(r->feed.c);
 }
 
 static void close_run(runner *r)
 {
-    hc_collector_free(r->col);
-    hc_sim_free(r->sim);
-    r->col = NULL;
-    r->sim = NULL;
+    hc_collector_free(r->feed.c);
+    hc_sim_free(r->feed.sim);
+    r->feed.c = NULL;
+    r->feed.sim = NULL;
 }
 
 /* results.json of a finished run, without the timings (wall seconds). */
@@ -79,10 +63,10 @@ static char *results_text(runner *r)
 {
     hc_error err;
     hc_analysis_results *res = NULL;
-    assert_int_equal(hc_analysis_run(r->col, hc_sim_summary(r->sim), &res,
+    assert_int_equal(hc_analysis_run(r->feed.c, hc_sim_summary(r->feed.sim), &res,
                                      &err), HC_OK);
-    json_t *j = hc_results_to_json(r->spec, hc_sim_system(r->sim),
-                                   hc_sim_summary(r->sim), res);
+    json_t *j = hc_results_to_json(r->spec, hc_sim_system(r->feed.sim),
+                                   hc_sim_summary(r->feed.sim), res);
     assert_non_null(j);
     json_object_del(j, "wall_seconds");
     json_object_del(j, "ns_per_grain_step");
@@ -133,12 +117,12 @@ static void resumed_collector_gives_identical_results(void **state)
     hc_spec *spec = malloc(sizeof *spec);
     hc_error err;
     assert_int_equal(hc_spec_from_text(text, strlen(text), spec, &err), HC_OK);
-    hc_sink sink = {NULL, on_series, on_vector, on_progress, 2000};
+    hc_sink sink = {NULL, hcta_on_series, hcta_on_vector, on_progress, 2000};
 
     runner whole = {0};
     open_run(&whole, spec);
     sink.ctx = &whole;
-    assert_int_equal(hc_sim_run(whole.sim, &sink, &err), HC_OK);
+    assert_int_equal(hc_sim_run(whole.feed.sim, &sink, &err), HC_OK);
     char *want = clean(results_text(&whole));
     int total_calls = whole.calls;
     close_run(&whole);
@@ -151,28 +135,28 @@ static void resumed_collector_gives_identical_results(void **state)
         open_run(&a, spec);
         a.stop_at = stops[k];
         sink.ctx = &a;
-        assert_int_equal(hc_sim_run(a.sim, &sink, &err), HC_ECANCELLED);
-        size_t ss = hc_sim_checkpoint_size(a.sim);
-        size_t cs = hc_collector_state_size(a.col);
+        assert_int_equal(hc_sim_run(a.feed.sim, &sink, &err), HC_ECANCELLED);
+        size_t ss = hc_sim_checkpoint_size(a.feed.sim);
+        size_t cs = hc_collector_state_size(a.feed.c);
         unsigned char *sb = malloc(ss), *cb = malloc(cs);
-        assert_int_equal(hc_sim_checkpoint_save(a.sim, sb, ss), HC_OK);
-        assert_int_equal(hc_collector_state_save(a.col, cb, cs), HC_OK);
+        assert_int_equal(hc_sim_checkpoint_save(a.feed.sim, sb, ss), HC_OK);
+        assert_int_equal(hc_collector_state_save(a.feed.c, cb, cs), HC_OK);
         /* Too small a buffer is refused, not overrun. */
-        assert_int_equal(hc_collector_state_save(a.col, cb, cs - 1), HC_EINVAL);
+        assert_int_equal(hc_collector_state_save(a.feed.c, cb, cs - 1), HC_EINVAL);
         close_run(&a);
 
         runner b = {0};
         open_run(&b, spec);
-        assert_int_equal(hc_sim_checkpoint_load(b.sim, sb, ss, &err), HC_OK);
+        assert_int_equal(hc_sim_checkpoint_load(b.feed.sim, sb, ss, &err), HC_OK);
         /* Truncated or altered bytes are refused. */
         runner bad = {0};
         open_run(&bad, spec);
-        assert_int_equal(hc_collector_state_load(bad.col, cb, cs - 8, &err),
+        assert_int_equal(hc_collector_state_load(bad.feed.c, cb, cs - 8, &err),
                          HC_ECHECKPOINT);
         close_run(&bad);
-        assert_int_equal(hc_collector_state_load(b.col, cb, cs, &err), HC_OK);
+        assert_int_equal(hc_collector_state_load(b.feed.c, cb, cs, &err), HC_OK);
         sink.ctx = &b;
-        assert_int_equal(hc_sim_run(b.sim, &sink, &err), HC_OK);
+        assert_int_equal(hc_sim_run(b.feed.sim, &sink, &err), HC_OK);
         char *got = clean(results_text(&b));
         assert_string_equal(got, want);
         free(got);
@@ -184,14 +168,14 @@ static void resumed_collector_gives_identical_results(void **state)
     /* A collector of another configuration refuses the state. */
     runner a = {0};
     open_run(&a, spec);
-    size_t cs = hc_collector_state_size(a.col);
+    size_t cs = hc_collector_state_size(a.feed.c);
     unsigned char *cb = malloc(cs);
-    assert_int_equal(hc_collector_state_save(a.col, cb, cs), HC_OK);
+    assert_int_equal(hc_collector_state_save(a.feed.c, cb, cs), HC_OK);
     close_run(&a);
     spec->n = 13;
     runner other = {0};
     open_run(&other, spec);
-    assert_int_equal(hc_collector_state_load(other.col, cb, cs, &err),
+    assert_int_equal(hc_collector_state_load(other.feed.c, cb, cs, &err),
                      HC_ECHECKPOINT);
     close_run(&other);
     free(cb);

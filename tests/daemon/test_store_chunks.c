@@ -21,20 +21,7 @@
 #include "store/store.h"
 #include "test_store_common.h"
 
-static const char HASH[] =
-    "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
-
 typedef tsc_fixture fixture;
-
-static int setup(void **state)
-{
-    if (tsc_setup_users(state) != 0)
-        return -1;
-    fixture *f = *state;
-    hc_error err;
-    return hc_store_job_insert(f->db, f->alice.id, "j", "{\"n\":5}", HASH, true,
-                               100, &f->job, &err) == HC_OK ? 0 : -1;
-}
 
 /* A small deterministic generator (the test's data must not depend on the
  * C library's rand). */
@@ -198,7 +185,7 @@ static void test_old_format_reads_after_migration(void **state)
     char sql[512];
     snprintf(sql, sizeof sql, "INSERT INTO jobs(id, owner_id, name, state,"
              " created_us, spec_hash, cache, size, spec_json) VALUES (1, 1, 'o',"
-             " 'succeeded', 1, '%s', 1, 1, '{}')", HASH);
+             " 'succeeded', 1, '%s', 1, 1, '{}')", TSC_HASH);
     exec_ok(raw, sql);
     exec_ok(raw, "INSERT INTO streams VALUES (1, 0, 3, 't_us' || char(10) ||"
                  " 'a' || char(10) || 'b')");
@@ -453,7 +440,7 @@ static void test_decimation_keeps_its_promise(void **state)
             /* A fresh job per row count. */
             int64_t job;
             assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "d", "{}",
-                                                 HASH, true, 1, &job, &err),
+                                                 TSC_HASH, true, 1, &job, &err),
                              HC_OK);
             f->job = job;
             assert_int_equal(hc_store_stream_declare(f->db, job, 0, series, nc,
@@ -611,16 +598,16 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_compressed_roundtrip_every_bit,
-                                        setup, tsc_teardown),
+                                        tsc_setup_users_job, tsc_teardown),
         cmocka_unit_test(test_old_format_reads_after_migration),
         cmocka_unit_test_setup_teardown(test_decimation_keeps_its_promise,
-                                        setup, tsc_teardown),
+                                        tsc_setup_users_job, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_decimation_5001_rows_2000_points,
-                                        setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_decimation_wide_and_windows, setup,
+                                        tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_wide_and_windows, tsc_setup_users_job,
                                         tsc_teardown),
         cmocka_unit_test_setup_teardown(test_reader_snapshot_survives_deletion,
-                                        setup, tsc_teardown),
+                                        tsc_setup_users_job, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

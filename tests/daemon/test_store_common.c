@@ -124,6 +124,17 @@ int tsc_setup_users(void **state)
     return 0;
 }
 
+int tsc_setup_users_job(void **state)
+{
+    if (tsc_setup_users(state) != 0)
+        return -1;
+    tsc_fixture *f = *state;
+    hc_error err;
+    return hc_store_job_insert(f->db, f->alice.id, "j", "{\"n\":5}",
+                               TSC_HASH, true, 100, &f->job, &err) == HC_OK
+               ? 0 : -1;
+}
+
 int tsc_teardown(void **state)
 {
     tsc_fixture *f = *state;

@@ -9,6 +9,10 @@
 
 #include "store/store.h"
 
+/* A valid cache key (64 hex characters) for jobs whose spec is not run. */
+#define TSC_HASH \
+    "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
+
 typedef struct tsc_dir {
     char dir[256];
     char db[300];
@@ -41,6 +45,9 @@ typedef struct tsc_fixture {
  * tsc_teardown); -1 when the store cannot be opened or a user added. */
 int tsc_setup_store(void **state);
 int tsc_setup_users(void **state);
+/* tsc_setup_users, then one queued job of alice's ("j", spec {"n":5},
+ * hash TSC_HASH, size 100) in job. */
+int tsc_setup_users_job(void **state);
 /* cmocka teardown of both: close the store, remove the directory. */
 int tsc_teardown(void **state);
 

@@ -15,21 +15,7 @@
 #include "store/store.h"
 #include "test_store_common.h"
 
-static const char HASH[] =
-    "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
-
 typedef tsc_fixture fixture;
-
-/* The shared fixture plus one queued job of alice's in f->job. */
-static int setup(void **state)
-{
-    if (tsc_setup_users(state) != 0)
-        return -1;
-    fixture *f = *state;
-    hc_error err;
-    return hc_store_job_insert(f->db, f->alice.id, "j", "{\"n\":5}", HASH, true,
-                               100, &f->job, &err) == HC_OK ? 0 : -1;
-}
 
 static const char *const COLS3[] = {"t_us", "a", "b"};
 
@@ -393,16 +379,16 @@ static void test_bad_appends_leave_db_unchanged(void **state)
 
     /* Bad job inserts insert nothing. */
     int64_t id;
-    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "", HASH, true, 1, &id,
+    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "", TSC_HASH, true, 1, &id,
                                          &err), HC_EINVAL);
     assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "{}", "short", true, 1,
                                          &id, &err), HC_EINVAL);
-    assert_int_equal(hc_store_job_insert(f->db, 9999, "x", "{}", HASH, true, 1, &id,
+    assert_int_equal(hc_store_job_insert(f->db, 9999, "x", "{}", TSC_HASH, true, 1, &id,
                                          &err), HC_STORE_ENOTFOUND);
-    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "{}", HASH, true, NAN,
+    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "x", "{}", TSC_HASH, true, NAN,
                                          &id, &err), HC_EINVAL);
     assert_int_equal(hc_store_user_revoke(f->db, "bob", NULL, &err), HC_OK);
-    assert_int_equal(hc_store_job_insert(f->db, f->bob.id, "x", "{}", HASH, true, 1, &id,
+    assert_int_equal(hc_store_job_insert(f->db, f->bob.id, "x", "{}", TSC_HASH, true, 1, &id,
                                          &err), HC_STORE_ECONFLICT);
     assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), 1);
 }
@@ -438,11 +424,11 @@ static void test_transitions_and_cache_reference(void **state)
                                          "{\"engine\":\"e\"}", 0, NULL, &p, &err), HC_OK);
 
     int64_t from;
-    assert_int_equal(hc_store_job_find_cached(f->db, HASH, &from, &err), HC_OK);
+    assert_int_equal(hc_store_job_find_cached(f->db, TSC_HASH, &from, &err), HC_OK);
     assert_int_equal(from, f->job);
     int64_t hit;
     assert_int_equal(hc_store_job_insert_cached(f->db, f->bob.id, "again", "{\"n\":5}",
-                                                HASH, 100, from, &hit, &err), HC_OK);
+                                                TSC_HASH, 100, from, &hit, &err), HC_OK);
     hc_job job;
     assert_int_equal(hc_store_job_get(f->db, hit, true, &job, &err), HC_OK);
     assert_int_equal(job.state, HC_JOB_SUCCEEDED);
@@ -474,13 +460,13 @@ static void test_transitions_and_cache_reference(void **state)
     free(r);
     assert_int_equal(hc_store_curve_get(f->db, hit, "nope", &r, &err), HC_STORE_ENOTFOUND);
     /* A cache hit is never itself a cache source. */
-    assert_int_equal(hc_store_job_find_cached(f->db, HASH, &from, &err), HC_OK);
+    assert_int_equal(hc_store_job_find_cached(f->db, TSC_HASH, &from, &err), HC_OK);
     assert_int_equal(from, f->job);
     /* Only a succeeded job can be a source. */
     int64_t q;
-    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "q", "{}", HASH, true, 1, &q,
+    assert_int_equal(hc_store_job_insert(f->db, f->alice.id, "q", "{}", TSC_HASH, true, 1, &q,
                                          &err), HC_OK);
-    assert_int_equal(hc_store_job_insert_cached(f->db, f->alice.id, "x", "{}", HASH, 1, q,
+    assert_int_equal(hc_store_job_insert_cached(f->db, f->alice.id, "x", "{}", TSC_HASH, 1, q,
                                                 &hit, &err), HC_STORE_ECONFLICT);
     assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM jobs"), 3);
 }
@@ -493,7 +479,7 @@ static void test_list_pages(void **state)
     ids[0] = f->job;
     for (int i = 1; i < 7; i++)
         assert_int_equal(hc_store_job_insert(f->db, i % 2 ? f->bob.id : f->alice.id,
-                                             "j", "{}", HASH, true, 1, &ids[i], &err),
+                                             "j", "{}", TSC_HASH, true, 1, &ids[i], &err),
                          HC_OK);
     assert_int_equal(hc_store_job_cancel_queued(f->db, ids[3], &err), HC_OK);
     /* Everyone, pages of 3, newest first, covering every job once. */
@@ -544,14 +530,14 @@ static void test_list_pages(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_roundtrip_bit_exact, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_window, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_decimation_keeps_extremes, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_decimation_wide_stream, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_checkpoint_and_truncate, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_bad_appends_leave_db_unchanged, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_transitions_and_cache_reference, setup, tsc_teardown),
-        cmocka_unit_test_setup_teardown(test_list_pages, setup, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_roundtrip_bit_exact, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_window, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_keeps_extremes, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_wide_stream, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_checkpoint_and_truncate, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_bad_appends_leave_db_unchanged, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_transitions_and_cache_reference, tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_list_pages, tsc_setup_users_job, tsc_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

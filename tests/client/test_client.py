@@ -174,7 +174,9 @@ class OfflineTest(unittest.TestCase):
 
     def test_csv_and_json_together_are_refused(self):
         self.assertUsage(self.hc("series", "3", "--csv", "--json"),
-                         "--csv or --json")
+                         "one of --csv, --json and --npy")
+        self.assertUsage(self.hc("series", "3", "--npy", "--json"),
+                         "one of --csv, --json and --npy")
 
     def test_non_http_server_url_is_a_usage_error(self):
         self.assertUsage(self.hc("--server", "ftp://example", "health"),
@@ -952,7 +954,16 @@ class ServerTest(unittest.TestCase):
         # The same columns in the same order as `hertzchaind user list`
         # (issue 16), asked of the daemon on a database of its own.
         other = os.path.join(self.tmp, "users-only.db")
+        # A --db that names nothing is a usage error (a typo never makes
+        # an empty database) until --init asks for one.
         add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other],
+                             capture_output=True, text=True, env=self.env,
+                             timeout=60)
+        self.assertEqual(add.returncode, 2, add.stderr)
+        self.assertIn(other, add.stderr)
+        self.assertFalse(os.path.exists(other))
+        add = subprocess.run([DAEMON, "user", "add", "zed", "--db", other,
+                              "--init"],
                              capture_output=True, text=True, env=self.env,
                              timeout=60)
         self.assertEqual(add.returncode, 0, add.stderr)

@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "common/clock.h"
 #include "cmd_paths.h"
 #include "commands.h"
 #include "hc_config.h"
@@ -309,14 +310,6 @@ static unsigned fit_connections(unsigned asked)
     return fit;
 }
 
-/* Seconds on the monotonic clock. */
-static double monotonic_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The bounded start-up check: PRAGMA quick_check for at most this long
  * (about 1 GiB of database on this machine; a larger one is checked in
  * part and the full check left to `hertzchaind check`). */
@@ -328,7 +321,7 @@ static bool check_at_start(const char *db_path)
     hc_error err;
     hc_error_clear(&err);
     bool finished = false;
-    double t0 = monotonic_s();
+    double t0 = hc__now_monotonic();
     if (hc_store_check_integrity(db_path, HC_START_CHECK_S, &finished,
                                  &err) != HC_OK) {
         fprintf(stderr, "hertzchaind serve: %s\n", err.message);
@@ -340,9 +333,9 @@ static bool check_at_start(const char *db_path)
                         "hertzchaind check --db %s (daemon stopped) for the "
                         "full check\n",
                 db_path, HC_START_CHECK_S, db_path);
-    else if (monotonic_s() - t0 > 1.0)
+    else if (hc__now_monotonic() - t0 > 1.0)
         fprintf(stderr, "hertzchaind serve: quick_check of %s: ok (%.1f s)\n",
-                db_path, monotonic_s() - t0);
+                db_path, hc__now_monotonic() - t0);
     return true;
 }
 

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "common/clock.h"
 #include "store/migrations.h"
 #include "store/store_internal.h"
 
@@ -256,9 +257,7 @@ int hc_store_check_file(const char *path, hc_store_file_mode mode,
 static int past_deadline(void *arg)
 {
     const double *deadline = arg;
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec > *deadline;
+    return hc__now_monotonic() > *deadline;
 }
 
 int hc_store_check_integrity(const char *path, double max_seconds,
@@ -275,9 +274,7 @@ int hc_store_check_integrity(const char *path, double max_seconds,
     }
     double deadline = 0;
     if (max_seconds > 0) {
-        struct timespec ts;
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        deadline = (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec + max_seconds;
+        deadline = hc__now_monotonic() + max_seconds;
         sqlite3_progress_handler(db, 10000, past_deadline, &deadline);
     }
     sqlite3_stmt *q = NULL;

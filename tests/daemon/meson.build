@@ -22,17 +22,13 @@ endif
 
 # Unit tests of the store and the job pool (owned by the store/jobs
 # module): cmocka, real SQLite files in a temporary directory.
-test_store_common = static_library('test_store_common',
-  files('test_store_common.c'),
-  include_directories : inc,
-  dependencies : [hc_store_dep, sqlite_dep])
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
              'test_store_stmts', 'test_store_chunks',
              'test_jobs_pool', 'test_jobs_resume']
   exe = executable(t, files(t + '.c'),
     include_directories : inc,
-    link_with : test_store_common,
-    dependencies : [hc_jobs_dep, hc_store_dep, hc_test_util_dep, cmocka_dep,
+    dependencies : [test_store_common_dep, hc_jobs_dep, hc_store_dep,
+                    hc_test_util_dep, cmocka_dep,
                     jansson_dep, sqlite_dep])
   test(t, exe, protocol : 'tap', env : cmocka_env, suite : 'store',
     timeout : 120, is_parallel : false)

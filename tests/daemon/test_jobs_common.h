@@ -1,4 +1,5 @@
-/* Helpers of the job-pool tests (header only, static functions). */
+/* Helpers of the job-pool tests and the fault test (header only, static
+ * inline functions: a file uses the ones it needs). */
 #ifndef TEST_JOBS_COMMON_H
 #define TEST_JOBS_COMMON_H
 
@@ -18,7 +19,7 @@
 #include "jobs/jobs.h"
 #include "store/store.h"
 
-static void tj_sleep_ms(int ms)
+static inline void tj_sleep_ms(int ms)
 {
     struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
     nanosleep(&ts, NULL);
@@ -26,7 +27,7 @@ static void tj_sleep_ms(int ms)
 
 /* A chain of n steel grains between steel walls, t_end µs, dt from the
  * default tolerance, only the series recorded (every 1 µs). */
-static hc_spec *tj_spec(int n, double t_end_us)
+static inline hc_spec *tj_spec(int n, double t_end_us)
 {
     hc_spec *s = hct_spec(n, "stainless_steel", t_end_us, 0, 0);
     snprintf(s->name, sizeof s->name, "test chain n=%d", n);
@@ -35,7 +36,7 @@ static hc_spec *tj_spec(int n, double t_end_us)
 
 /* Poll the job until it is in a final state or timeout_s passes; returns
  * the state (or -1 on timeout). */
-static int tj_wait_final(hc_store *db, int64_t id, double timeout_s)
+static inline int tj_wait_final(hc_store *db, int64_t id, double timeout_s)
 {
     double end = hc__now_monotonic() + timeout_s;
     while (hc__now_monotonic() < end) {
@@ -53,7 +54,7 @@ static int tj_wait_final(hc_store *db, int64_t id, double timeout_s)
 }
 
 /* A pool config on path with the test's knobs. */
-static hc_pool_config tj_config(const char *path, int workers, bool paused)
+static inline hc_pool_config tj_config(const char *path, int workers, bool paused)
 {
     hc_pool_config cfg;
     hc_pool_config_init(&cfg);
@@ -65,7 +66,7 @@ static hc_pool_config tj_config(const char *path, int workers, bool paused)
 
 /* A pool of one worker on path, started paused or not; the test fails
  * when it cannot be made.  The caller frees it (hc_pool_free). */
-static hc_pool *tj_pool(const char *path, bool paused)
+static inline hc_pool *tj_pool(const char *path, bool paused)
 {
     hc_pool_config cfg = tj_config(path, 1, paused);
     hc_error err;

@@ -41,9 +41,11 @@
 #include <jansson.h>
 #include <sqlite3.h>
 
+#include "common/clock.h"
 #include "fault_vfs.h"
 #include "hc_config.h"
 #include "hc_test_util.h"
+#include "test_jobs_common.h"
 #include "http/http_server.h"
 #include "jobs/jobs.h"
 #include "json/spec_json.h"
@@ -92,19 +94,6 @@ typedef struct tally {
     char sample[160];           /* one failed job's message */
 } tally;
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void sleep_ms(int ms)
-{
-    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
 /* Job B: 5 steel grains for 1500 µs (≈ 7e5 steps, a few ms), series
  * every 1 µs, so it writes chunks at several checkpoints. */
 static hc_spec *spec_b(void)
@@ -137,24 +126,6 @@ static hc_store *open_db(const char *path)
     if (!db)
         fail_msg("hc_store_open(%s): %s", path, err.message);
     return db;
-}
-
-/* Poll the database until job id is final; its state, or -1. */
-static int wait_final(hc_store *db, int64_t id, double timeout_s)
-{
-    double end = now_s() + timeout_s;
-    while (now_s() < end) {
-        hc_job job;
-        hc_error err;
-        if (hc_store_job_get(db, id, false, &job, &err) != HC_OK)
-            return -1;
-        int st = job.state;
-        hc_job_clear(&job);
-        if (hc_job_state_final(st))
-            return st;
-        sleep_ms(5);
-    }
-    return -1;
 }
 
 static size_t series_rows(hc_store *db, int64_t id, double **last, size_t *ncols)
@@ -209,7 +180,7 @@ static int64_t run_b(const char *path, hc_store *db)
     int64_t id = 0;
     if (hc_pool_submit(pool, db, &alice, s, &id, &err) != HC_OK)
         fail_msg("submit: %s", err.message);
-    assert_int_equal(wait_final(db, id, 60), HC_JOB_SUCCEEDED);
+    assert_int_equal(tj_wait_final(db, id, 60), HC_JOB_SUCCEEDED);
     hc_pool_free(pool);
     free(s);
     return id;
@@ -301,7 +272,7 @@ static const struct ref *ref_for(fx *f, hc_store *db, int64_t id)
     int64_t rid = 0;
     if (hc_pool_submit(pool, rdb, &alice, s, &rid, &err) != HC_OK)
         fail_msg("reference submit: %s", err.message);
-    assert_int_equal(wait_final(rdb, rid, 60), HC_JOB_SUCCEEDED);
+    assert_int_equal(tj_wait_final(rdb, rid, 60), HC_JOB_SUCCEEDED);
     hc_pool_free(pool);
     struct ref *r = &f->refs[f->nrefs++];
     memcpy(r->hash, job.spec_hash, sizeof r->hash);
@@ -326,7 +297,7 @@ static void check_job(fx *f, hc_store *db, int64_t id, bool *restarted,
         /* Left queued or running by the fault: a restart resumes it. */
         hc_job_clear(&job);
         hc_pool *pool = pool_on(f->path);
-        int st = wait_final(db, id, 60);
+        int st = tj_wait_final(db, id, 60);
         hc_pool_free(pool);
         if (st < 0)
             fail_msg("job %lld did not finish after a restart", (long long)id);
@@ -416,9 +387,9 @@ static long job_life(fx *f, hcf_kind kind, long n, bool persistent, int rc,
     int src = hc_pool_submit(pool, db, &alice, s, &id, &err);
     if (src == HC_OK) {
         hc_job_live live;
-        double end = now_s() + 30;
-        while (hc_pool_live(pool, id, &live) && now_s() < end)
-            sleep_ms(1);
+        double end = hc__now_monotonic() + 30;
+        while (hc_pool_live(pool, id, &live) && hc__now_monotonic() < end)
+            tj_sleep_ms(1);
     } else if (!err.message[0]) {
         fail_msg("%s fault %ld: submission refused without a message",
                  hcf_kind_name(kind), n);
@@ -462,13 +433,13 @@ static void sweep_kind(fx *f, hcf_kind kind, bool persistent, int rc,
     memset(&t, 0, sizeof t);
     assert_true(total > 0);
     long stride = stride_for(total);
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     for (long n = 1; n <= total; n += stride) {
-        double ti = now_s();
+        double ti = hc__now_monotonic();
         long inj = job_life(f, kind, n, persistent, rc, &t);
         if (getenv("HC_FAULT_VERBOSE"))
             fprintf(stderr, "%s %ld/%ld: %ld injected, %.3f s\n",
-                    hcf_kind_name(kind), n, total, inj, now_s() - ti);
+                    hcf_kind_name(kind), n, total, inj, hc__now_monotonic() - ti);
         t.positions++;
         t.injected += inj > 0;
     }
@@ -477,7 +448,7 @@ static void sweep_kind(fx *f, hcf_kind kind, bool persistent, int rc,
            "%d resumed after a restart; %.1f s%s%s\n",
            hcf_kind_name(kind), rc_name, persistent ? "from N on" : "once",
            total, t.positions, stride, t.injected, t.refused, t.failed,
-           t.succeeded, t.resumed, now_s() - t0, t.sample[0] ? "; e.g. " : "",
+           t.succeeded, t.resumed, hc__now_monotonic() - t0, t.sample[0] ? "; e.g. " : "",
            t.sample);
     /* The faults really bit somewhere. */
     assert_true(t.injected > 0);
@@ -517,13 +488,13 @@ static void test_job_life_json_allocation_failures(void **state)
 /* Wait, without touching the database, until the pool holds no job. */
 static void wait_pool_idle(hc_pool *pool, double timeout_s)
 {
-    double end = now_s() + timeout_s;
-    while (now_s() < end) {
+    double end = hc__now_monotonic() + timeout_s;
+    while (hc__now_monotonic() < end) {
         hc_pool_stats st;
         hc_pool_stats_get(pool, &st);
         if (st.running == 0 && st.queued == 0)
             return;
-        sleep_ms(2);
+        tj_sleep_ms(2);
     }
 }
 
@@ -694,7 +665,7 @@ static void sweep_submit_kind(fx *f, hcf_kind kind, bool persistent, int rc,
     memset(&t, 0, sizeof t);
     assert_true(total > 0);
     long stride = stride_for(total);
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     for (long n = 1; n <= total; n += stride) {
         t.injected += sweep_submit(f, kind, n, persistent, rc, &t) > 0;
         t.positions++;
@@ -704,7 +675,7 @@ static void sweep_submit_kind(fx *f, hcf_kind kind, bool persistent, int rc,
            "resumed; %.1f s\n", hcf_kind_name(kind), rc_name,
            persistent ? "from N on" : "once", total, t.positions, stride,
            t.injected, t.refused, t.failed, t.succeeded, t.resumed,
-           now_s() - t0);
+           hc__now_monotonic() - t0);
     assert_true(t.injected > 0);
 }
 

@@ -27,5 +27,5 @@ endif
 # The store's sweep tables on a real SQLite file.
 test_store_sweeps = executable('test_store_sweeps', 'test_store_sweeps.c',
   include_directories : inc,
-  dependencies : [hc_store_dep, sqlite_dep, cmocka_dep])
+  dependencies : [test_store_common_dep, hc_store_dep, sqlite_dep, cmocka_dep])
 test('store_sweeps', test_store_sweeps, protocol : 'tap', env : cmocka_env, suite : 'sweep')

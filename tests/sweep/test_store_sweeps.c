@@ -23,50 +23,11 @@
 
 #include "store/store.h"
 #include "store/sweeps.h"
+#include "test_store_common.h"
 
-typedef struct fixture {
-    char dir[64];
-    char path[128];
-    hc_store *db;
-    hc_user alice, bob;
-} fixture;
+typedef tsc_fixture fixture;
 
-static int setup(void **state)
-{
-    fixture *f = calloc(1, sizeof *f);
-    snprintf(f->dir, sizeof f->dir, "/tmp/hc-sweeps-XXXXXX");
-    if (!mkdtemp(f->dir))
-        return -1;
-    snprintf(f->path, sizeof f->path, "%s/t.db", f->dir);
-    hc_error err;
-    f->db = hc_store_open(f->path, &err);
-    if (!f->db)
-        return -1;
-    char tok[HC_TOKEN_HEX_LEN + 1];
-    if (hc_store_user_add(f->db, "alice", false, tok, &f->alice, &err) ||
-        hc_store_user_add(f->db, "bob", false, tok, &f->bob, &err))
-        return -1;
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    fixture *f = *state;
-    hc_store_close(f->db);
-    char p[192];
-    const char *suffix[] = {"", "-wal", "-shm"};
-    for (int i = 0; i < 3; i++) {
-        snprintf(p, sizeof p, "%s%s", f->path, suffix[i]);
-        unlink(p);
-    }
-    rmdir(f->dir);
-    free(f);
-    return 0;
-}
-
-static const char k_hash[] =
-    "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+static const char k_hash[] = TSC_HASH;
 static const char k_hash2[] =
     "fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210";
 
@@ -117,7 +78,7 @@ static int64_t count_rows(fixture *f, const char *table)
 {
     (void)f;
     sqlite3 *raw;
-    assert_int_equal(sqlite3_open(f->path, &raw), SQLITE_OK);
+    assert_int_equal(sqlite3_open(f->d.db, &raw), SQLITE_OK);
     char sql[64];
     snprintf(sql, sizeof sql, "SELECT count(*) FROM %s", table);
     sqlite3_stmt *st;
@@ -366,12 +327,12 @@ static void test_list_pages(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_insert_runs_and_join, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_failed_insert_leaves_nothing, setup,
-                                        teardown),
-        cmocka_unit_test_setup_teardown(test_cancel_and_missing, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_refusals_store_nothing, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_list_pages, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_insert_runs_and_join, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_failed_insert_leaves_nothing,
+                                        tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_cancel_and_missing, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_refusals_store_nothing, tsc_setup_users, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_list_pages, tsc_setup_users, tsc_teardown),
     };
     return cmocka_run_group_tests_name("store_sweeps", tests, NULL, NULL);
 }

@@ -502,14 +502,7 @@ static void test_decimation_wide_and_windows(void **state)
     fixture *f = *state;
     hc_error err;
     enum { NC = 101, N = 20000 };
-    char *names[NC];
-    for (int c = 0; c < NC; c++) {
-        names[c] = malloc(16);
-        snprintf(names[c], 16, c ? "g%d" : "t_us", c);
-    }
-    assert_int_equal(hc_store_stream_declare(f->db, f->job, 1,
-                                             (const char *const *)names, NC, &err),
-                     HC_OK);
+    assert_int_equal(tsc_declare_wide(f->db, f->job, 1, NC), HC_OK);
     double *data = malloc((size_t)N * NC * sizeof *data);
     fill_like_series(data, N, NC, 7);
     store_irregular(f, 1, data, N, NC);
@@ -527,8 +520,6 @@ static void test_decimation_wide_and_windows(void **state)
         check_promise(&rows, data, 1235, rows.total_rows, Ks[k]);
         hc_store_rows_clear(&rows);
     }
-    for (int c = 0; c < NC; c++)
-        free(names[c]);
     free(data);
 }
 

@@ -237,14 +237,7 @@ static void test_decimation_wide_stream(void **state)
     fixture *f = *state;
     hc_error err;
     enum { NC = 201, ROWS = 3000 };
-    char *names[NC];
-    for (int c = 0; c < NC; c++) {
-        names[c] = malloc(16);
-        snprintf(names[c], 16, c ? "g%d" : "t_us", c);
-    }
-    assert_int_equal(hc_store_stream_declare(f->db, f->job, 1,
-                                             (const char *const *)names, NC, &err),
-                     HC_OK);
+    assert_int_equal(tsc_declare_wide(f->db, f->job, 1, NC), HC_OK);
     int64_t *steps = malloc(ROWS * sizeof *steps);
     double *data = malloc((size_t)ROWS * NC * sizeof *data);
     for (int r = 0; r < ROWS; r++) {
@@ -271,8 +264,6 @@ static void test_decimation_wide_stream(void **state)
     assert_true(saw_min);
     assert_string_equal(rows.columns[77], "g77");
     hc_store_rows_clear(&rows);
-    for (int c = 0; c < NC; c++)
-        free(names[c]);
     free(steps);
     free(data);
 }

@@ -135,6 +135,28 @@ int tsc_setup_users_job(void **state)
                ? 0 : -1;
 }
 
+int tsc_declare_wide(hc_store *db, int64_t job, int stream, int ncols)
+{
+    char **names = calloc((size_t)ncols, sizeof *names);
+    int rc = names ? HC_OK : HC_ENOMEM;
+    for (int c = 0; c < ncols && rc == HC_OK; c++) {
+        names[c] = malloc(16);
+        if (!names[c])
+            rc = HC_ENOMEM;
+        else
+            snprintf(names[c], 16, c ? "g%d" : "t_us", c);
+    }
+    hc_error err;
+    if (rc == HC_OK)
+        rc = hc_store_stream_declare(db, job, stream,
+                                     (const char *const *)names,
+                                     (size_t)ncols, &err);
+    for (int c = 0; names && c < ncols; c++)
+        free(names[c]);
+    free(names);
+    return rc;
+}
+
 int tsc_teardown(void **state)
 {
     tsc_fixture *f = *state;

@@ -48,6 +48,11 @@ int tsc_setup_users(void **state);
 /* tsc_setup_users, then one queued job of alice's ("j", spec {"n":5},
  * hash TSC_HASH, size 100) in job. */
 int tsc_setup_users_job(void **state);
+/* Declare stream of job with ncols columns "t_us", "g1" … "g<ncols-1>":
+ * hc_store_stream_declare's status (HC_ENOMEM when the names cannot be
+ * made). */
+int tsc_declare_wide(hc_store *db, int64_t job, int stream, int ncols);
+
 /* cmocka teardown of both: close the store, remove the directory. */
 int tsc_teardown(void **state);
 

@@ -22,22 +22,32 @@
 #include "sweep/sweep.h"
 
 /* Submit the sweep request (schema/api-v1.md, "Sweeps and scenes") for
- * user.  In order, changing nothing on failure:
+ * user: the one place a sweep is admitted and stored.  In order, changing
+ * nothing on failure:
  *   1. parse and expand it (hc_sweep_request_from_json, hc_sweep_expand:
  *      every point's spec is checked; HC_EINVAL naming the field);
  *   2. refuse it whole when the pool is stopping (HC_JOBS_ESTOPPING);
  *   3. prepare every run as hc_pool_submit would (its spec parsed once,
- *      the per-job size limit, canonical text and cache key); a run over a
- *      limit is kept as refused with the limit's message;
- *   4. store the sweep, its jobs and its runs in ONE transaction
- *      (hc_store_sweep_insert), deciding in it per run, as hc_pool_submit
- *      does: a cache hit, else the per-user queue limit, else a queued job;
+ *      its storage predicted -- a prediction that fails refuses the sweep
+ *      with its HC_EINVAL --, the per-job size limit, canonical text and
+ *      cache key); a run over the size limit is kept as refused with the
+ *      limit's message;
+ *   4. under the pool's submission lock, check the sweep's storage as a
+ *      whole (hc_pool_storage_check over every run: HC_JOBS_EQUOTA,
+ *      HC_JOBS_EDISK, or for a one-run sweep HC_JOBS_ESTORAGE -- the 413s
+ *      quota_exceeded, insufficient_storage, storage_limit), then store
+ *      the sweep, its jobs and its runs in ONE transaction
+ *      (hc_store_sweep_insert), deciding in it per run as hc_pool_submit
+ *      does: a cache hit, else the per-job storage limit and the per-user
+ *      queue limit (a refused run, with the job's own message), else a
+ *      queued job reserving its predicted bytes;
  *   5. queue the new jobs in memory.
  * A crash before 4 commits leaves nothing; after, the whole sweep (its
  * queued jobs are loaded by the next start).  *sweep_id gets the id and,
  * when ex_out is not NULL, *ex_out the expansion as stored (the caller
  * frees it with hc_sweep_expansion_free; NULL on failure), which spares a
- * reply reading it back. */
+ * reply reading it back (hc_sweep_view_load's given).  request is the
+ * caller's (not stolen); a scene's request is built by the caller. */
 int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                     const json_t *request, int64_t *sweep_id,
                     hc_sweep_expansion **ex_out, hc_error *err);

@@ -14,4 +14,5 @@ subdir('client')
 subdir('python')     # the Python client against the real daemon
 subdir('install')    # what meson install puts in a prefix works from there
 subdir('web')
+subdir('slurm')      # the Slurm executor against a real one-node cluster
 subdir('bench')

@@ -20,6 +20,7 @@
  *    (ckpt_header); a resume loads all three, and the run goes on exactly
  *    as an uninterrupted one: bit-identical results and rows.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,7 +32,9 @@
 #include "hertzchain/sim.h"
 #include "json/json_build.h"
 #include "json/spec_json.h"
+#include "jobs/checkpoint.h"
 #include "jobs/jobs_internal.h"
+#include "jobs/run_files.h"
 
 /* Chunks hold at most this many rows and about this many bytes, but at
  * least HC__CHUNK_MIN_ROWS rows, so that a wide stream (ke_density of a
@@ -81,8 +84,7 @@ typedef struct run_ctx {
     hc_collector *col;
     hc_series_envelope env; /* vmax since the last stored series row */
     stream_buf bufs[HC_STORE_STREAM_COUNT];
-    void *ckpt;
-    size_t ckpt_size, ckpt_used;
+    hc_job_ckpt ckpt;       /* the last checkpoint built (checkpoint.h) */
     double last_ckpt_s;
     double hz;
     int64_t every;          /* progress_every_steps in use */
@@ -170,82 +172,6 @@ static int check_limits(run_ctx *c, double bytes)
     return HC_OK;
 }
 
-/* A job's checkpoint: this header, the integrator's checkpoint
- * (hc_sim_checkpoint_save) and the collector's state
- * (hc_collector_state_save), back to back. */
-#define CKPT_MAGIC 0x4b524348u /* "HCRK" */
-#define CKPT_VERSION 1u
-typedef struct ckpt_header {
-    uint32_t magic, version;
-    uint64_t sim_bytes, collector_bytes;
-    double env_vmax_mm_us;
-    int64_t env_vmax_grain;
-} ckpt_header;
-
-/* Compose the checkpoint of sim and c->col into c->ckpt (grown as needed;
- * c->ckpt_used its length). */
-static int checkpoint_build(run_ctx *c, const hc_sim *sim, hc_error *err)
-{
-    size_t ssize = hc_sim_checkpoint_size(sim);
-    size_t csize = hc_collector_state_size(c->col);
-    size_t size = sizeof(ckpt_header) + ssize + csize;
-    if (size > c->ckpt_size) {
-        void *grown = realloc(c->ckpt, size);
-        if (!grown)
-            return hc_error_set(err, HC_ENOMEM, NULL,
-                                "out of memory for a checkpoint of %zu bytes",
-                                size);
-        c->ckpt = grown;
-        c->ckpt_size = size;
-    }
-    ckpt_header h;
-    memset(&h, 0, sizeof h);
-    h.magic = CKPT_MAGIC;
-    h.version = CKPT_VERSION;
-    h.sim_bytes = ssize;
-    h.collector_bytes = csize;
-    h.env_vmax_mm_us = c->env.vmax_mm_us;
-    h.env_vmax_grain = c->env.vmax_grain;
-    unsigned char *p = c->ckpt;
-    memcpy(p, &h, sizeof h);
-    int rc = hc_sim_checkpoint_save(sim, p + sizeof h, ssize);
-    if (rc == HC_OK)
-        rc = hc_collector_state_save(c->col, p + sizeof h + ssize, csize);
-    if (rc != HC_OK)
-        return hc_error_set(err, rc, NULL, "cannot save a checkpoint");
-    c->ckpt_used = size;
-    return HC_OK;
-}
-
-/* Load a checkpoint built by checkpoint_build into a fresh sim and
- * collector.  HC_ECHECKPOINT when it does not fit them (another engine
- * build, another format, damage): the caller starts over. */
-static int checkpoint_load(run_ctx *c, hc_sim *sim, const void *data,
-                           size_t size, hc_error *err)
-{
-    ckpt_header h;
-    if (size < sizeof h)
-        return hc_error_set(err, HC_ECHECKPOINT, NULL,
-                            "checkpoint of %zu bytes is too short", size);
-    memcpy(&h, data, sizeof h);
-    if (h.magic != CKPT_MAGIC || h.version != CKPT_VERSION ||
-        h.sim_bytes > size - sizeof h ||
-        h.collector_bytes != size - sizeof h - h.sim_bytes)
-        return hc_error_set(err, HC_ECHECKPOINT, NULL,
-                            "not a job checkpoint of version %u",
-                            CKPT_VERSION);
-    const unsigned char *p = (const unsigned char *)data + sizeof h;
-    int rc = hc_sim_checkpoint_load(sim, p, (size_t)h.sim_bytes, err);
-    if (rc == HC_OK)
-        rc = hc_collector_state_load(c->col, p + h.sim_bytes,
-                                     (size_t)h.collector_bytes, err);
-    if (rc != HC_OK)
-        return rc;
-    c->env.vmax_mm_us = h.env_vmax_mm_us;
-    c->env.vmax_grain = (int)h.env_vmax_grain;
-    return HC_OK;
-}
-
 /* Write every pending row and, when ckpt_step >= 0, the checkpoint of sim
  * at that step, in one transaction. */
 static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
@@ -267,12 +193,12 @@ static int flush(run_ctx *c, const hc_sim *sim, int64_t ckpt_step,
     hc_store_checkpoint cp;
     hc_store_checkpoint *cpp = NULL;
     if (ckpt_step >= 0) {
-        int rc = checkpoint_build(c, sim, err);
+        int rc = hc_job_checkpoint_build(&c->ckpt, sim, c->col, &c->env, err);
         if (rc != HC_OK)
             return rc;
         cp.step = ckpt_step;
-        cp.data = c->ckpt;
-        cp.size = c->ckpt_used;
+        cp.data = c->ckpt.data;
+        cp.size = c->ckpt.used;
         cp.progress = &c->progress;
         cpp = &cp;
     }
@@ -632,7 +558,8 @@ static hc_sim *open_sim(run_ctx *c, const hc_spec *spec,
     if (data) {
         hc_error lerr;
         hc_error_clear(&lerr);
-        if (checkpoint_load(c, sim, data, size, &lerr) == HC_OK) {
+        if (hc_job_checkpoint_load(sim, c->col, &c->env, data, size, &lerr)
+            == HC_OK) {
             *resumed = true;
         } else {
             /* Another engine build or a damaged checkpoint: start over
@@ -708,6 +635,11 @@ void hc__run_job(hc__worker *w, int64_t id)
     if (job.state != HC_JOB_QUEUED || hc_store_job_start(c.db, id, &err) != HC_OK)
         goto out;
     started = true;
+    /* Handed to Slurm by an earlier daemon, run here now: the job object
+     * says where it actually runs. */
+    if (job.executor != HC_EXECUTOR_LOCAL &&
+        hc_store_job_executor_local(c.db, id, &err) != HC_OK)
+        goto failed;
     /* Until the first progress call, show what the database knows (a
      * resumed job starts from its checkpoint's figures, not from 0). */
     c.progress = job.progress;
@@ -827,8 +759,195 @@ out:
     hc_collector_free(c.col);
     hc_sim_free(sim);
     free(spec);
-    free(c.ckpt);
+    hc_job_checkpoint_free(&c.ckpt);
     for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
         buf_free(&c.bufs[s]);
     hc_job_clear(&job);
+}
+
+/* ------------------------------------------------------------------ */
+/* Import of a run done elsewhere (a Slurm job)                          */
+
+/* Read DIR/name as JSON and dump it as the pool stores its own documents
+ * (compact, shortest round-trip reals): text that parses to the same
+ * doubles dumps to the same text, so what is stored is what a local run
+ * would have stored.  NULL with err filled. */
+static char *import_json(const char *dir, const char *name, json_t **doc_out,
+                         hc_error *err)
+{
+    char path[4096];
+    if (!hc_run_path(path, sizeof path, dir, name)) {
+        hc_error_set(err, HC_EIO, NULL, "%s: path too long", dir);
+        return NULL;
+    }
+    json_error_t je;
+    json_t *doc = json_load_file(path, 0, &je);
+    if (!doc) {
+        hc_error_set(err, HC_EIO, NULL, "cannot read %s: %s", path, je.text);
+        return NULL;
+    }
+    char *text = hc__json_dumps_shortest(doc, JSON_COMPACT);
+    if (!text)
+        hc_error_set(err, HC_ENOMEM, NULL, "out of memory for %s", path);
+    if (doc_out && text)
+        *doc_out = doc;
+    else
+        json_decref(doc);
+    return text;
+}
+
+/* Every record of DIR/rows.bin into the job's streams, through the same
+ * chunk buffers (and storage checks) as a local run's sink. */
+static int import_rows(run_ctx *c, const char *dir, hc_error *err)
+{
+    char path[4096];
+    if (!hc_run_path(path, sizeof path, dir, HC_RUN_ROWS_FILE))
+        return hc_error_set(err, HC_EIO, NULL, "%s: path too long", dir);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return hc_error_set(err, HC_EIO, NULL, "cannot open %s: %s", path,
+                            strerror(errno));
+    setvbuf(f, NULL, _IOFBF, 1u << 20);
+    char magic[8];
+    uint32_t bom = 0;
+    int rc = HC_OK;
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, HC_RUN_ROWS_MAGIC, 8) ||
+        fread(&bom, sizeof bom, 1, f) != 1 || bom != HC_RUN_BOM) {
+        rc = hc_error_set(err, HC_EIO, NULL,
+                          "%s is not a rows file of this format and byte "
+                          "order", path);
+        goto out;
+    }
+    for (uint64_t n = 0;; n++) {
+        hc_run_row_header h;
+        size_t got = fread(&h, 1, sizeof h, f);
+        if (got == 0 && feof(f))
+            break;
+        int s = h.stream;
+        if (got != sizeof h || s < 0 || s >= HC_STORE_STREAM_COUNT ||
+            !c->bufs[s].on || h.ncols != c->bufs[s].ncols) {
+            rc = hc_error_set(err, HC_EIO, NULL,
+                              "%s: record %llu (stream %d, %u columns) does "
+                              "not fit the job's streams", path,
+                              (unsigned long long)n, s, (unsigned)h.ncols);
+            goto out;
+        }
+        double *row = reserve_row(c, s, h.step);
+        if (!row) {
+            *err = c->err;
+            rc = c->err.code ? c->err.code : HC_EIO;
+            goto out;
+        }
+        if (fread(row, sizeof *row, h.ncols, f) != h.ncols) {
+            rc = hc_error_set(err, HC_EIO, NULL, "%s is truncated in record "
+                              "%llu", path, (unsigned long long)n);
+            goto out;
+        }
+    }
+    if (ferror(f))
+        rc = hc_error_set(err, HC_EIO, NULL, "cannot read %s: %s", path,
+                          strerror(errno));
+    else
+        rc = flush(c, NULL, -1, err);
+out:
+    fclose(f);
+    return rc;
+}
+
+/* Curves of DIR/curves.json ({name: curve}) into the store. */
+static int import_curves(run_ctx *c, const char *dir, hc_error *err)
+{
+    json_t *doc = NULL;
+    char *all = import_json(dir, HC_RUN_CURVES_FILE, &doc, err);
+    if (!all)
+        return err->code ? err->code : HC_EIO;
+    free(all);
+    int rc = HC_OK;
+    if (!json_is_object(doc))
+        rc = hc_error_set(err, HC_EIO, NULL, "%s/%s is not an object", dir,
+                          HC_RUN_CURVES_FILE);
+    const char *name;
+    json_t *cv;
+    json_object_foreach(doc, name, cv) {
+        if (rc != HC_OK)
+            break;
+        char *ct = hc__json_dumps_shortest(cv, JSON_COMPACT);
+        if (!ct)
+            rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory for a curve");
+        else
+            rc = hc_store_curve_put(c->db, c->id, name, ct, err);
+        free(ct);
+    }
+    json_decref(doc);
+    return rc;
+}
+
+hc_job_state hc__import_job(hc_pool *pool, hc_store *db, int64_t id,
+                            const char *dir, double *cpu_s)
+{
+    run_ctx c;
+    memset(&c, 0, sizeof c);
+    c.pool = pool;
+    c.db = db;
+    c.id = id;
+    *cpu_s = 0;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_job job;
+    hc_spec *spec = NULL;
+    hc_sim *sim = NULL;
+    char *results = NULL;
+    hc_job_state state = HC_JOB_FAILED;
+    if (hc_store_job_get(db, id, true, &job, &err) != HC_OK) {
+        fprintf(stderr, "hertzchaind: job %lld: cannot import %s: %s\n",
+                (long long)id, dir, err.message);
+        return HC_JOB_FAILED;
+    }
+    c.owner_id = job.owner_id;
+    c.owner = job.owner;
+    c.progress = job.progress;
+    hc_run_progress rp;
+    hc_error perr;
+    if (hc_run_progress_read(dir, &rp, &perr) == HC_OK) {
+        c.progress = rp.p;
+        *cpu_s = rp.cpu_s;
+    }
+    if (!(spec = malloc(sizeof *spec))) {
+        hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
+        goto failed;
+    }
+    hc_record_plan plan;
+    if (hc_spec_from_text(job.spec_json, strlen(job.spec_json), spec, &err)
+            != HC_OK ||
+        hc_record_plan_from_spec(spec, &plan, &err) != HC_OK)
+        goto failed;
+    hc_analysis_extend_plan(spec, &plan);
+    /* The sim only names the streams and their columns (as for a local
+     * run); it is never advanced. */
+    if (!(sim = hc_sim_new(spec, &plan, &err)))
+        goto failed;
+    c.sim = sim;
+    if (hc_store_truncate(db, id, -1, &err) != HC_OK ||
+        declare_streams(&c, sim, &err) != HC_OK ||
+        import_rows(&c, dir, &err) != HC_OK ||
+        import_curves(&c, dir, &err) != HC_OK ||
+        !(results = import_json(dir, HC_RUN_RESULTS_FILE, NULL, &err)))
+        goto failed;
+    c.progress.fraction = 1.0;
+    c.progress.eta_s = 0;
+    finish(&c, HC_JOB_SUCCEEDED, results, 0, NULL);
+    state = HC_JOB_SUCCEEDED;
+    goto out;
+
+failed:
+    finish(&c, HC_JOB_FAILED, NULL, err.code ? err.code : HC_EIO,
+           err.message[0] ? err.message : "the import failed");
+out:
+    free(results);
+    hc_sim_free(sim);
+    free(spec);
+    for (int s = 0; s < HC_STORE_STREAM_COUNT; s++)
+        buf_free(&c.bufs[s]);
+    hc_job_clear(&job);
+    return state;
 }

@@ -243,9 +243,10 @@ static json_t *scene_summary(const hc_scene *s, const json_t *scene)
     if (req_json && hc_sweep_request_from_json(req_json, &req, &err) == HC_OK) {
         json_object_set_new(o, "points",
                             json_integer((json_int_t)hc_sweep_point_count(req)));
+        /* One job per point (its replicas an ensemble inside it). */
         json_object_set_new(o, "runs",
-                            json_integer((json_int_t)(hc_sweep_point_count(req) *
-                                                      (size_t)req->replicas)));
+                            json_integer((json_int_t)hc_sweep_point_count(req)));
+        json_object_set_new(o, "replicas", json_integer(req->replicas));
     }
     hc_sweep_request_free(req);
     json_decref(req_json);

@@ -99,7 +99,13 @@ static void write_head(sweep_doc *d, hc__textbuf *b)
             hc__textbuf_append(b, ",", 1);
         hc__json_put_string(b, ex->axis_labels[a]);
     }
+    /* replicas: the request's K (each point's job an ensemble of K);
+     * runs_per_point: the jobs of a point (1; K in sweeps stored before
+     * replicas became ensembles). */
     hc__textbuf_puts(b, "],\"replicas\":");
+    hc__json_put_int(b, ex->ensemble_replicas > 1 ? ex->ensemble_replicas
+                                                  : ex->replicas);
+    hc__textbuf_puts(b, ",\"runs_per_point\":");
     hc__json_put_int(b, ex->replicas);
     hc__textbuf_puts(b, ",\"points\":[");
 }

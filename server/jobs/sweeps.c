@@ -106,14 +106,15 @@ static int sweep_texts(const json_t *request, const hc_sweep_expansion *ex,
  * cancelled in the database too, so that nothing claims it will run. */
 static void queue_stored(hc_pool *pool, hc_store *db, const hc_user *user,
                          int64_t sweep_id, const hc_sweep_job_in *jobs,
-                         size_t n)
+                         const prepared_run *runs, size_t n)
 {
     int64_t hits = 0;
     for (size_t r = 0; r < n; r++) {
         if (jobs[r].outcome == HC_SWEEP_RUN_CACHED)
             hits++;
         if (jobs[r].outcome != HC_SWEEP_RUN_QUEUED ||
-            hc__pool_enqueue(pool, user->id, jobs[r].job_id) == HC_OK)
+            hc__pool_enqueue(pool, user->id, jobs[r].job_id,
+                             runs[r].job.replicas) == HC_OK)
             continue;
         hc_error e2;
         if (hc_store_job_cancel_queued(db, jobs[r].job_id, &e2) != HC_OK)
@@ -199,7 +200,7 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                                    (int64_t)ex->n_points, ex->replicas, jobs,
                                    admit_run, &actx, &id, err);
     if (rc == HC_OK)
-        queue_stored(pool, db, user, id, jobs, ex->n_runs);
+        queue_stored(pool, db, user, id, jobs, runs, ex->n_runs);
     pthread_mutex_unlock(&pool->submit_mu);
     if (rc == HC_OK && sweep_id)
         *sweep_id = id;

@@ -24,7 +24,7 @@ endif
 # module): cmocka, real SQLite files in a temporary directory.
 foreach t : ['test_store_db', 'test_store_users', 'test_store_rows',
              'test_store_stmts', 'test_store_chunks',
-             'test_jobs_pool', 'test_jobs_resume']
+             'test_jobs_pool', 'test_jobs_resume', 'test_jobs_ensemble']
   exe = executable(t, files(t + '.c'),
     include_directories : inc,
     dependencies : [test_store_common_dep, hc_jobs_dep, hc_store_dep,

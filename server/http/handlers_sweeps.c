@@ -54,19 +54,30 @@ static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
     hc_sweep_view v;
     hc_error err;
     hc_error_clear(&err);
+    char path[64];
+    snprintf(path, sizeof path, "/v1/sweeps/%lld", (long long)id);
     int rc = hc_sweep_view_load(rq->srv->pool, rq->db, id, true, ex, &v, &err);
-    if (rc != HC_OK) {
+    struct MHD_Response *resp = NULL;
+    if (rc == HC_OK) {
+        resp = hc__sweep_doc_response(&v);
+        if (!resp)
+            return MHD_NO;
+    } else {
         hc_sweep_view_clear(&v);
-        return hc__reply_store_error(rq, rc, &err);
+        /* Created already (committed): the reply must still say so, not
+         * suggest that nothing was stored, when only reading it back
+         * failed. */
+        if (!location)
+            return hc__reply_store_error(rq, rc, &err);
+        resp = hc__json_response(json_pack(
+            "{s:I, s:s, s:{s:s}}", "id", (json_int_t)id, "warning",
+            "the sweep is stored; reading it back for this reply failed: "
+            "GET its link", "links", "self", path));
+        if (!resp)
+            return MHD_NO;
     }
-    struct MHD_Response *resp = hc__sweep_doc_response(&v);
-    if (!resp)
-        return MHD_NO;
-    if (location) {
-        char path[64];
-        snprintf(path, sizeof path, "/v1/sweeps/%lld", (long long)id);
+    if (location)
         MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, path);
-    }
     return hc__reply(rq, status, resp);
 }
 

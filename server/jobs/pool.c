@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "hertzchain/canonical.h"
 #include "hertzchain/sim.h"
 #include "hertzchain/system.h"
 #include "json/json_build.h"
@@ -189,8 +190,25 @@ static void *worker_main(void *arg)
     hc_pool *pool = w->pool;
     for (;;) {
         pthread_mutex_lock(&pool->mu);
-        while (!pool->stopping && (pool->paused || pool->sched.total == 0))
-            pthread_cond_wait(&pool->work_cv, &pool->mu);
+        while (!pool->stopping && (pool->paused || pool->sched.total == 0)) {
+            if (pool->sched.nparked == 0) {
+                pthread_cond_wait(&pool->work_cv, &pool->mu);
+                continue;
+            }
+            /* Parked jobs wait for a run of their system, which a local
+             * worker's finish normally announces; look again after a
+             * while in any case (a run elsewhere, a cancelled source). */
+            struct timespec until;
+            clock_gettime(CLOCK_REALTIME, &until);
+            until.tv_nsec += 500000000L;
+            if (until.tv_nsec >= 1000000000L) {
+                until.tv_sec++;
+                until.tv_nsec -= 1000000000L;
+            }
+            if (pthread_cond_timedwait(&pool->work_cv, &pool->mu, &until) ==
+                ETIMEDOUT)
+                hc__sched_unpark(&pool->sched);
+        }
         int64_t task = 0, owner = 0;
         bool got = !pool->stopping &&
                    hc__sched_pop(&pool->sched, &task, &owner);
@@ -207,9 +225,48 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        hc__run_task(w, task);
+        /* A single job (a task of replica 0 whose job has a canonical
+         * key; ensembles get none) may be derived from a run of its
+         * system, or wait for one being run (derive.c). */
+        int64_t id = hc__task_job(task), source = 0;
+        hc__pick pick = hc__task_replica(task) == 0
+                            ? hc__derive_decide(w, id, &source)
+                            : HC__PICK_RUN;
+        if (pick == HC__PICK_DEFER) {
+            pthread_mutex_lock(&pool->mu);
+            hc__live *e = hc__live_find(pool, id);
+            if (e) {
+                if (e->running > 0)
+                    e->running--;
+                e->state = HC_JOB_QUEUED;
+                hc__live_touch(pool, e);
+            }
+            pool->running--;
+            pool->counters.jobs_started--;
+            bool parked = hc__sched_park(&pool->sched, owner, task) == HC_OK;
+            pthread_mutex_unlock(&pool->mu);
+            if (parked)
+                continue;
+            pick = HC__PICK_RUN;   /* no memory to park it: just run it */
+            pthread_mutex_lock(&pool->mu);
+            e = hc__live_find(pool, id);
+            if (e) {
+                e->state = HC_JOB_RUNNING;
+                e->running++;
+            }
+            pool->running++;
+            pool->counters.jobs_started++;
+            pthread_mutex_unlock(&pool->mu);
+        }
+        if (pick != HC__PICK_DERIVE || !hc__derive_job(w, id, source))
+            hc__run_task(w, task);
         pthread_mutex_lock(&pool->mu);
         pool->running--;
+        /* A finished run may be the source parked jobs wait for. */
+        if (pool->sched.nparked > 0) {
+            hc__sched_unpark(&pool->sched);
+            pthread_cond_broadcast(&pool->work_cv);
+        }
         pthread_mutex_unlock(&pool->mu);
     }
     return NULL;
@@ -546,6 +603,15 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
         hc__job_prepared_clear(out);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     }
+    /* The dimensionless form (issue 15): a job of a system that has run,
+     * or runs, in other units is served from that run (derive.c).  A
+     * spec without one, or one that says "cache": false, just runs. */
+    hc_canonical dimless;
+    hc_error cerr;
+    if (spec->cache && hc_canonical_of(spec, &dimless, &cerr) == HC_OK &&
+        dimless.defined)
+        snprintf(out->canonical_key, sizeof out->canonical_key, "%s",
+                 dimless.key);
     out->cache = spec->cache;
     return HC_OK;
 }
@@ -569,7 +635,8 @@ bool hc__pool_stopping(hc_pool *pool)
     return stopping;
 }
 
-int hc__pool_enqueue(hc_pool *pool, int64_t owner, int64_t id, int replicas)
+int hc__pool_enqueue(hc_pool *pool, int64_t owner, int64_t id, int replicas,
+                     const char *canonical_key)
 {
     int k = replicas > 1 ? replicas : 1;
     int reps[HC_ENSEMBLE_MAX_REPLICAS];
@@ -577,6 +644,14 @@ int hc__pool_enqueue(hc_pool *pool, int64_t owner, int64_t id, int replicas)
         reps[r] = r;
     pthread_mutex_lock(&pool->mu);
     int rc = enqueue_locked(pool, owner, id, k, reps, (size_t)k);
+    /* Its canonical key, so that the pick needs no database read for a
+     * job without one (derive.c). */
+    hc__live *le = rc == HC_OK ? hc__live_find(pool, id) : NULL;
+    if (le) {
+        le->canon_known = true;
+        if (canonical_key && canonical_key[0])
+            snprintf(le->canon, sizeof le->canon, "%s", canonical_key);
+    }
     pthread_mutex_unlock(&pool->mu);
     return rc;
 }
@@ -637,6 +712,12 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         goto out;
     /* Reserved against the quota from now on (under submit_mu, so the
      * next submission's check sees it). */
+    /* Without its key the job still runs correctly, only directly. */
+    hc_error cerr;
+    if (job.canonical_key[0] &&
+        hc_store_job_canonical_set(db, id, job.canonical_key, &cerr) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: canonical key not stored: %s\n",
+                (long long)id, cerr.message);
     if ((rc = hc_store_job_set_predicted(db, id,
                                          (int64_t)ceil(job.cost.total_bytes),
                                          err)) != HC_OK) {
@@ -644,7 +725,8 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
         hc_store_job_cancel_queued(db, id, &e2);
         goto out;
     }
-    if ((rc = hc__pool_enqueue(pool, user->id, id, job.replicas)) != HC_OK) {
+    if ((rc = hc__pool_enqueue(pool, user->id, id, job.replicas,
+                               job.canonical_key)) != HC_OK) {
         /* Not in memory: take it out of the queue in the database too, so
          * that nothing claims it will run. */
         hc_error e2;

@@ -114,7 +114,8 @@ static void queue_stored(hc_pool *pool, hc_store *db, const hc_user *user,
             hits++;
         if (jobs[r].outcome != HC_SWEEP_RUN_QUEUED ||
             hc__pool_enqueue(pool, user->id, jobs[r].job_id,
-                             runs[r].job.replicas) == HC_OK)
+                             runs[r].job.replicas,
+                             runs[r].job.canonical_key) == HC_OK)
             continue;
         hc_error e2;
         if (hc_store_job_cancel_queued(db, jobs[r].job_id, &e2) != HC_OK)
@@ -175,6 +176,7 @@ int hc_sweep_submit(hc_pool *pool, hc_store *db, const hc_user *user,
             .size = p->job.size,
             .cache = p->job.cache,
             .predicted_bytes = (int64_t)ceil(p->job.cost.total_bytes),
+            .canonical_key = p->job.canonical_key,
             .error_code = p->code,
             .error = p->code ? p->message : NULL,
         };

@@ -97,8 +97,15 @@ static int read_job(sqlite3_stmt *st, bool with_spec, hc_job *out,
     const char *sid = (const char *)sqlite3_column_text(st, 23);
     snprintf(out->slurm_job_id, sizeof out->slurm_job_id, "%s",
              sid ? sid : "");
+    const char *ckey = (const char *)sqlite3_column_text(st, 24);
+    snprintf(out->canonical_key, sizeof out->canonical_key, "%s",
+             ckey ? ckey : "");
+    out->derived_from = sqlite3_column_int64(st, 25);
+    const char *scales = (const char *)sqlite3_column_text(st, 26);
+    snprintf(out->derived_scales, sizeof out->derived_scales, "%s",
+             scales ? scales : "");
     if (with_spec)
-        out->spec_json = hc__column_strdup(st, 24, &oom);
+        out->spec_json = hc__column_strdup(st, 27, &oom);
     if (oom) {
         hc_job_clear(out);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");

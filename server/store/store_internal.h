@@ -117,6 +117,10 @@ int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
                              const char *spec_hash, bool cache, double size,
                              int64_t predicted_bytes, int64_t *id_out,
                              hc_error *err);
+/* Inside the caller's transaction: set job id's canonical key (64 hex;
+ * hc_store_job_canonical_set without a transaction of its own). */
+int hc__job_canonical_set_tx(hc_store *db, int64_t id, const char *key,
+                             hc_error *err);
 /* Inside the caller's transaction: set job id's predicted_bytes. */
 int hc__job_set_predicted_tx(hc_store *db, int64_t id, int64_t bytes,
                              hc_error *err);

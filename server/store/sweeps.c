@@ -107,6 +107,10 @@ static int insert_run_job(hc_store *db, int64_t owner_id, size_t r,
     rc = hc__job_insert_queued_tx(db, owner_id, j->name, j->spec_json,
                                   j->spec_hash, j->cache, j->size,
                                   j->predicted_bytes, &j->job_id, err);
+    /* The key the same job alone gets (hc_pool_submit), in the same
+     * transaction. */
+    if (rc == HC_OK && j->canonical_key && j->canonical_key[0])
+        rc = hc__job_canonical_set_tx(db, j->job_id, j->canonical_key, err);
     if (rc == HC_OK) {
         j->outcome = HC_SWEEP_RUN_QUEUED;
         (*queued)++;

@@ -65,6 +65,8 @@ typedef struct hc_sweep_job_in {
     double size;                 /* grains × steps */
     bool cache;                  /* may be served from (and feed) the cache */
     int64_t predicted_bytes;     /* reserved against the quota when queued */
+    const char *canonical_key;   /* a queued job's dimensionless key (64
+                                    hex), or NULL / "" for none */
     int error_code;              /* spec_json NULL: the refusal's code */
     const char *error;           /*   and message */
     /* out */

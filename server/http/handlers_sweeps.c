@@ -2,14 +2,14 @@
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
- * A sweep is a batch of ordinary jobs.  POST validates the whole request
- * and expands it (every point spec checked by the spec parser) before
- * anything is stored; then the sweep row goes in, and each run is
- * submitted through the pool's normal path (hc_pool_submit: size limit,
- * cache, per-user queue limit, fair scheduling).  A run the pool refuses
- * is recorded with its error and counts as failed; the others go on.
- * The sweep's state, progress, table and fits are computed from its jobs
- * on every read, so they can never disagree with the jobs.
+ * A sweep is a batch of ordinary jobs.  Submitting and cancelling one, and
+ * what state it is in, belong to the jobs layer (jobs/sweeps.h:
+ * hc_sweep_submit stores the sweep and all its jobs in one transaction,
+ * each run admitted as the same job alone would be; a run refused by a
+ * limit is recorded with its error and counts as failed).  The handlers
+ * parse, authorize, make one call and reply; the sweep's state, progress,
+ * table and fits are computed from its jobs on every read, so they can
+ * never disagree with the jobs.
  */
 #include <math.h>
 #include <stdio.h>
@@ -17,275 +17,67 @@
 #include <string.h>
 
 #include "http/handlers.h"
+#include "http/sweep_json.h"
+#include "jobs/sweeps.h"
 #include "json/spec_json.h"
 #include "store/sweeps.h"
 #include "sweep/scenes.h"
 #include "sweep/sweep.h"
 
-/* Loads sweep rq->id when the caller may see it (owner or admin); else
- * replies 404 (another user's sweep answers like a missing one). */
-static bool load_visible(hc__request *rq, bool with_json, hc_sweep_row *row,
-                         enum MHD_Result *ret)
-{
-    hc_error err;
-    hc_error_clear(&err);
-    int rc = hc_store_sweep_get(rq->db, rq->id, with_json, row, &err);
-    if (rc == HC_STORE_ENOTFOUND ||
-        (rc == HC_OK && !hc__caller_may_see(rq, row->owner_id))) {
-        hc_sweep_row_clear(row);
-        *ret = hc__reply_error(rq, 404, "not_found", NULL, "no sweep %lld",
-                               (long long)rq->id);
-        return false;
-    }
-    if (rc != HC_OK) {
-        hc_sweep_row_clear(row);
-        *ret = hc__reply_store_error(rq, rc, &err);
-        return false;
-    }
-    return true;
-}
-
-/* A run's live state: the pool's view while it holds the job, else the
- * stored one. */
-static void overlay_live(hc__request *rq, hc_sweep_run_row *r)
-{
-    hc_job_live live;
-    if (r->job_id > 0 && r->job_state >= 0 && !hc_job_state_final(r->job_state) &&
-        hc_pool_live(rq->srv->pool, r->job_id, &live)) {
-        r->job_state = live.state;
-        r->fraction = live.progress.fraction;
-    }
-}
-
-typedef struct sweep_counts {
-    int64_t queued, running, succeeded, failed, cancelled, refused;
-    double fraction;
-} sweep_counts;
-
-/* Counts runs by state and the overall finished fraction. */
-static sweep_counts count_runs(const hc_sweep_run_row *runs, size_t n)
-{
-    sweep_counts c = {0};
-    double done = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        switch (runs[i].job_state) {
-        case HC_JOB_QUEUED: c.queued++; break;
-        case HC_JOB_RUNNING:
-            c.running++;
-            done += runs[i].fraction;
-            break;
-        case HC_JOB_SUCCEEDED: c.succeeded++; break;
-        case HC_JOB_FAILED: c.failed++; break;
-        case HC_JOB_CANCELLED: c.cancelled++; break;
-        default: c.refused++; break;
-        }
-    }
-    done += (double)(c.succeeded + c.failed + c.cancelled + c.refused);
-    c.fraction = n ? done / (double)n : 1.0;
-    return c;
-}
-
-/* The sweep's state from its runs' (see schema/api-v1.md). */
-static const char *sweep_state(const sweep_counts *c, bool cancelled)
-{
-    if (c->queued || c->running) {
-        if (cancelled)
-            return "cancelling";
-        return c->running || c->succeeded || c->failed ? "running" : "queued";
-    }
-    if (cancelled && c->cancelled)
-        return "cancelled";
-    if (!c->failed && !c->refused && !c->cancelled)
-        return "succeeded";
-    return c->succeeded ? "partial" : "failed";
-}
-
-/* The "progress" object of a sweep (a new reference). */
-static json_t *progress_json(const sweep_counts *c, size_t n_runs)
-{
-    return json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I, s:f}", "runs",
-                     (json_int_t)n_runs, "queued", (json_int_t)c->queued,
-                     "running", (json_int_t)c->running, "succeeded",
-                     (json_int_t)c->succeeded, "failed",
-                     (json_int_t)(c->failed + c->refused), "cancelled",
-                     (json_int_t)c->cancelled, "done",
-                     (json_int_t)(c->succeeded + c->failed + c->refused +
-                                  c->cancelled),
-                     "fraction", c->fraction);
-}
-
-/* An ISO time string, or null for 0 ("not yet"); a new reference. */
-static json_t *iso_or_null(int64_t t_us)
-{
-    char buf[HC_STORE_TIME_ISO_LEN];
-    return t_us ? json_string(hc_store_time_iso(t_us, buf)) : json_null();
-}
-
-/* The short form of a sweep (lists): no points. */
-static json_t *sweep_summary(const hc_sweep_row *row, const sweep_counts *c)
-{
-    char self[64], table[80], cancel[80];
-    snprintf(self, sizeof self, "/v1/sweeps/%lld", (long long)row->id);
-    snprintf(table, sizeof table, "%s?format=csv", self);
-    snprintf(cancel, sizeof cancel, "%s/cancel", self);
-    return json_pack("{s:I, s:s, s:s, s:s, s:o, s:o, s:I, s:I, s:o, s:{s:s, s:s, s:s}}",
-                     "id", (json_int_t)row->id, "name", row->name, "owner",
-                     row->owner, "state", sweep_state(c, row->cancelled_us != 0),
-                     "created_at", iso_or_null(row->created_us), "cancelled_at",
-                     iso_or_null(row->cancelled_us), "n_points",
-                     (json_int_t)row->n_points, "n_runs", (json_int_t)row->n_runs,
-                     "progress", progress_json(c, (size_t)row->n_runs), "links",
-                     "self", self, "table_csv", table, "cancel", cancel);
-}
-
-/* Everything a full view needs: the expansion, the runs, their results. */
-typedef struct sweep_view {
-    hc_sweep_expansion *ex;
-    hc_sweep_run_row *runs;
-    size_t n_runs;
-    json_t **results;            /* [n_runs], NULL where none */
-} sweep_view;
-
-/* Frees everything a view loaded. */
-static void view_clear(sweep_view *v)
-{
-    for (size_t i = 0; v->results && i < v->n_runs; i++)
-        json_decref(v->results[i]);
-    free(v->results);
-    hc_sweep_runs_free(v->runs, v->n_runs);
-    hc_sweep_expansion_free(v->ex);
-    memset(v, 0, sizeof *v);
-}
-
-/* Reads the runs (live state overlaid) and, when ex_json is given, the
- * expansion and every succeeded run's results.  HC_OK or a store status. */
-static int view_load(hc__request *rq, const hc_sweep_row *row, bool full,
-                     sweep_view *v, hc_error *err)
-{
-    memset(v, 0, sizeof *v);
-    int rc = hc_store_sweep_runs(rq->db, row->id, &v->runs, &v->n_runs, err);
-    if (rc != HC_OK)
-        return rc;
-    for (size_t i = 0; i < v->n_runs; i++)
-        overlay_live(rq, &v->runs[i]);
-    if (!full)
-        return HC_OK;
-    json_error_t jerr;
-    json_t *ej = json_loads(row->expansion_json ? row->expansion_json : "", 0,
-                            &jerr);
-    rc = ej ? hc_sweep_expansion_from_json(ej, &v->ex, err)
-            : hc_error_set(err, HC_EINTERNAL, NULL,
-                           "sweep %lld: stored expansion unreadable: %s",
-                           (long long)row->id, jerr.text);
-    json_decref(ej);
-    if (rc != HC_OK)
-        return rc;
-    if (v->ex->n_runs != v->n_runs)
-        return hc_error_set(err, HC_EINTERNAL, NULL,
-                            "sweep %lld: %zu runs stored, %zu expanded",
-                            (long long)row->id, v->n_runs, v->ex->n_runs);
-    v->results = calloc(v->n_runs ? v->n_runs : 1, sizeof *v->results);
-    if (!v->results)
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    for (size_t i = 0; i < v->n_runs; i++) {
-        if (v->runs[i].job_state != HC_JOB_SUCCEEDED)
-            continue;
-        char *text = NULL;
-        hc_error rerr;
-        if (hc_store_results_get(rq->db, v->runs[i].job_id, &text, &rerr) == HC_OK) {
-            v->results[i] = json_loads(text, 0, NULL);
-            free(text);
-        }
-    }
-    return HC_OK;
-}
-
-/* The full sweep document. */
-static json_t *sweep_full(const hc_sweep_row *row, const sweep_view *v)
-{
-    sweep_counts c = count_runs(v->runs, v->n_runs);
-    json_t *doc = sweep_summary(row, &c);
-    const hc_sweep_expansion *ex = v->ex;
-    json_t *axes = json_array();
-    for (size_t a = 0; a < ex->n_axes; a++)
-        json_array_append_new(axes, json_string(ex->axis_labels[a]));
-    json_object_set_new(doc, "axes", axes);
-    /* replicas: the request's K (each point's job an ensemble of K);
-     * runs_per_point: the jobs of a point (1; K in sweeps stored before
-     * replicas became ensembles). */
-    json_object_set_new(doc, "replicas",
-                        json_integer(ex->ensemble_replicas > 1
-                                         ? ex->ensemble_replicas
-                                         : ex->replicas));
-    json_object_set_new(doc, "runs_per_point", json_integer(ex->replicas));
-
-    json_t *table = hc_sweep_table_json(ex, v->results);
-    json_t *failed = json_array();
-    for (size_t p = 0; table && p < ex->n_points; p++) {
-        json_t *row_j = json_array_get(table, p);
-        json_t *runs = json_array();
-        sweep_counts pc = count_runs(&v->runs[p * (size_t)ex->replicas],
-                                     (size_t)ex->replicas);
-        for (int k = 0; k < ex->replicas; k++) {
-            const hc_sweep_run_row *r = &v->runs[p * (size_t)ex->replicas + (size_t)k];
-            const char *state = r->job_state >= 0 ? hc_job_state_name(r->job_state)
-                                                  : "refused";
-            char link[64];
-            snprintf(link, sizeof link, "/v1/jobs/%lld", (long long)r->job_id);
-            json_t *rj = json_pack("{s:i, s:o, s:s, s:o, s:o}", "replica", k, "job_id",
-                                   r->job_id > 0 ? json_integer(r->job_id)
-                                                 : json_null(),
-                                   "state", state, "error",
-                                   r->error ? json_string(r->error) : json_null(),
-                                   "link",
-                                   r->job_id > 0 ? json_string(link) : json_null());
-            json_array_append_new(runs, rj);
-            if (r->job_state == HC_JOB_FAILED || r->job_state < 0)
-                json_array_append_new(
-                    failed, json_pack("{s:I, s:i, s:o, s:s, s:s}", "point",
-                                      (json_int_t)p, "replica", k, "job_id",
-                                      r->job_id > 0 ? json_integer(r->job_id)
-                                                    : json_null(),
-                                      "state", state, "error",
-                                      r->error ? r->error : "(no message)"));
-        }
-        json_object_set_new(row_j, "state", json_string(sweep_state(&pc, false)));
-        json_object_set_new(row_j, "runs", runs);
-    }
-    json_object_set_new(doc, "points", table ? table : json_array());
-    json_object_set_new(doc, "failed", failed);
-    json_t *fits = hc_sweep_fits_json(ex, v->results);
-    json_object_set_new(doc, "fits", fits ? fits : json_array());
-    return doc;
-}
-
-/* Reply with the sweep id's full view (status 200 or 201). */
-static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
-                                   bool location)
+/* For handlers that act on sweep rq->id: true when it exists and the
+ * caller may see it (owner or admin); else false with the reply in *ret:
+ * 404 (another user's sweep answers like a missing one) or the store's
+ * error. */
+static bool require_visible(hc__request *rq, enum MHD_Result *ret)
 {
     hc_sweep_row row;
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_get(rq->db, id, true, &row, &err);
-    if (rc != HC_OK)
-        return hc__reply_store_error(rq, rc, &err);
-    sweep_view v;
-    rc = view_load(rq, &row, true, &v, &err);
-    if (rc != HC_OK) {
-        view_clear(&v);
-        hc_sweep_row_clear(&row);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-    struct MHD_Response *resp = hc__json_response(sweep_full(&row, &v));
-    view_clear(&v);
+    int rc = hc_store_sweep_get(rq->db, rq->id, false, &row, &err);
+    bool visible = rc == HC_OK && hc__caller_may_see(rq, row.owner_id);
     hc_sweep_row_clear(&row);
-    if (!resp)
-        return MHD_NO;
-    if (location) {
-        char path[64];
-        snprintf(path, sizeof path, "/v1/sweeps/%lld", (long long)id);
-        MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, path);
+    if (visible)
+        return true;
+    if (rc == HC_OK || rc == HC_STORE_ENOTFOUND)
+        *ret = hc__reply_error(rq, 404, "not_found", NULL, "no sweep %lld",
+                               (long long)rq->id);
+    else
+        *ret = hc__reply_store_error(rq, rc, &err);
+    return false;
+}
+
+/* Reply with the full sweep object of id (status 200 or 201), streamed.
+ * ex, when not NULL, is its expansion as just stored (taken over). */
+static enum MHD_Result reply_sweep(hc__request *rq, unsigned status, int64_t id,
+                                   bool location, hc_sweep_expansion *ex)
+{
+    hc_sweep_view v;
+    hc_error err;
+    hc_error_clear(&err);
+    char path[64];
+    snprintf(path, sizeof path, "/v1/sweeps/%lld", (long long)id);
+    int rc = hc_sweep_view_load(rq->srv->pool, rq->db, id, true, ex, &v, &err);
+    struct MHD_Response *resp = NULL;
+    if (rc == HC_OK) {
+        resp = hc__sweep_doc_response(&v);
+        if (!resp)
+            return MHD_NO;
+    } else {
+        hc_sweep_view_clear(&v);
+        /* Created already (committed): the reply must still say so, not
+         * suggest that nothing was stored, when only reading it back
+         * failed. */
+        if (!location)
+            return hc__reply_store_error(rq, rc, &err);
+        resp = hc__json_response(json_pack(
+            "{s:I, s:s, s:{s:s}}", "id", (json_int_t)id, "warning",
+            "the sweep is stored; reading it back for this reply failed: "
+            "GET its link", "links", "self", path));
+        if (!resp)
+            return MHD_NO;
     }
+    if (location)
+        MHD_add_response_header(resp, MHD_HTTP_HEADER_LOCATION, path);
     return hc__reply(rq, status, resp);
 }
 
@@ -322,8 +114,8 @@ static json_t *scene_request(hc__request *rq, const json_t *body,
     return req;
 }
 
-/* POST /v1/sweeps: validate and expand everything, store the sweep, submit
- * each run through the pool, reply 201 with the sweep. */
+/* POST /v1/sweeps: the request (or the scene's), one call that stores the
+ * sweep and all its jobs, reply 201 with the sweep. */
 enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
 {
     enum MHD_Result ret = MHD_NO;
@@ -335,110 +127,22 @@ enum MHD_Result hc__handle_sweep_submit(hc__request *rq)
                            : json_incref(body);
     if (!req_json)
         return ret;
-
-    hc_error err;
-    hc_error_clear(&err);
-    hc_sweep_request *req = NULL;
-    hc_sweep_expansion *ex = NULL;
-    int rc = hc_sweep_request_from_json(req_json, &req, &err);
-    if (rc == HC_OK)
-        rc = hc_sweep_expand(req, &ex, &err);
-    if (rc != HC_OK) {
-        hc_sweep_request_free(req);
-        json_decref(req_json);
-        if (rc == HC_EINVAL)
-            return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
-                                   err.message);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-
-    /* A stopping pool would refuse every run: refuse the sweep instead of
-     * storing one whose runs all failed. */
-    hc_pool_stats ps;
-    hc_pool_stats_get(rq->srv->pool, &ps);
-    if (ps.stopping) {
-        hc_sweep_request_free(req);
-        hc_sweep_expansion_free(ex);
-        json_decref(req_json);
-        return hc__reply_error(rq, 503, "unavailable", NULL,
-                               "the server is shutting down; submit again later");
-    }
-
-    /* The sweep's storage as a whole, before anything is stored. */
-    hc_user caller;
-    hc__caller_as_user(rq, &caller);
-    hc_job_cost *costs = calloc(ex->n_runs ? ex->n_runs : 1, sizeof *costs);
-    hc_spec *cspec = malloc(sizeof *cspec);
-    rc = costs && cspec ? HC_OK
-                        : hc_error_set(&err, HC_ENOMEM, NULL, "out of memory");
-    for (size_t r = 0; r < ex->n_runs && rc == HC_OK; r++) {
-        rc = hc_spec_from_json(ex->runs[r].spec, cspec, &err);
-        if (rc == HC_OK)
-            rc = hc_job_cost_predict(cspec, &costs[r], &err);
-    }
-    if (rc == HC_OK) {
-        char what[64];
-        snprintf(what, sizeof what, "the sweep's %zu runs", ex->n_runs);
-        rc = hc_pool_storage_check(rq->srv->pool, rq->db, &caller, costs,
-                                   ex->n_runs, what, &err);
-    }
-    free(costs);
-    free(cspec);
-    if (rc != HC_OK) {
-        hc_sweep_request_free(req);
-        hc_sweep_expansion_free(ex);
-        json_decref(req_json);
-        if (rc == HC_EINVAL)
-            return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
-                                   err.message);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-
-    json_t *stored = hc_sweep_expansion_to_json(ex);
-    char *req_text = json_dumps(req_json, JSON_COMPACT);
-    char *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;
-    json_decref(stored);
-    json_decref(req_json);
-    int64_t id = 0;
-    if (!req_text || !ex_text)
-        rc = hc_error_set(&err, HC_ENOMEM, NULL, "out of memory");
-    else
-        rc = hc_store_sweep_insert(rq->db, rq->user.id, ex->name, req_text,
-                                   ex_text, (int64_t)ex->n_points, ex->replicas,
-                                   &id, &err);
-    free(req_text);
-    free(ex_text);
-    hc_sweep_request_free(req);
-    if (rc != HC_OK) {
-        hc_sweep_expansion_free(ex);
-        return hc__reply_store_error(rq, rc, &err);
-    }
-
-    /* One job per run through the normal path; a refusal is recorded for
-     * that run and the others go on. */
     hc_user me;
     hc__caller_as_user(rq, &me);
-    hc_spec *spec = malloc(sizeof *spec);
-    for (size_t r = 0; r < ex->n_runs; r++) {
-        int64_t job_id = 0;
-        hc_error serr;
-        hc_error_clear(&serr);
-        int src = spec ? hc_spec_from_json(ex->runs[r].spec, spec, &serr)
-                       : hc_error_set(&serr, HC_ENOMEM, NULL, "out of memory");
-        if (src == HC_OK)
-            src = hc_pool_submit(rq->srv->pool, rq->db, &me, spec, &job_id, &serr);
-        hc_error werr;
-        int wrc = hc_store_sweep_run_set(rq->db, id, (int64_t)r,
-                                         src == HC_OK ? job_id : 0,
-                                         src == HC_OK ? 0 : src,
-                                         src == HC_OK ? NULL : serr.message, &werr);
-        if (wrc != HC_OK)
-            fprintf(stderr, "hertzchaind: sweep %lld run %zu: %s\n", (long long)id, r,
-                    werr.message);
-    }
-    free(spec);
-    hc_sweep_expansion_free(ex);
-    return reply_sweep(rq, 201, id, true);
+    hc_error err;
+    hc_error_clear(&err);
+    int64_t id = 0;
+    hc_sweep_expansion *ex = NULL;
+    int rc = hc_sweep_submit(rq->srv->pool, rq->db, &me, req_json, &id, &ex,
+                             &err);
+    json_decref(req_json);
+    /* A sweep's input error is always about its spec (named or not). */
+    if (rc == HC_EINVAL)
+        return hc__reply_error(rq, 400, "invalid_spec", err.field, "%s",
+                               err.message);
+    if (rc != HC_OK)
+        return hc__reply_store_error(rq, rc, &err);
+    return reply_sweep(rq, 201, id, true, ex);
 }
 
 /* GET /v1/sweeps/{id}: the sweep object, or its table as CSV. */
@@ -450,27 +154,21 @@ enum MHD_Result hc__handle_sweep_get(hc__request *rq)
     if (!hc__query_choice(rq, "format", formats, hc__accepts_csv(rq) ? 1 : 0,
                           &format, &ret))
         return ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, true, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    if (format == 0) {
-        hc_sweep_row_clear(&row);
-        return reply_sweep(rq, 200, rq->id, false);
-    }
-    sweep_view v;
+    if (format == 0)
+        return reply_sweep(rq, 200, rq->id, false, NULL);
+    hc_sweep_view v;
     hc_error err;
     hc_error_clear(&err);
-    int rc = view_load(rq, &row, true, &v, &err);
-    hc_sweep_row_clear(&row);
+    int rc = hc_sweep_view_load(rq->srv->pool, rq->db, rq->id, true, NULL, &v,
+                                &err);
     if (rc != HC_OK) {
-        view_clear(&v);
+        hc_sweep_view_clear(&v);
         return hc__reply_store_error(rq, rc, &err);
     }
-    char *csv = hc_sweep_table_csv(v.ex, v.results);
-    view_clear(&v);
-    if (!csv)
-        return hc__reply_error(rq, 500, "internal", NULL, "out of memory");
-    return hc__reply_owned(rq, 200, "text/csv; charset=utf-8", csv, strlen(csv));
+    struct MHD_Response *resp = hc__sweep_csv_response(&v);
+    return resp ? hc__reply(rq, 200, resp) : MHD_NO;
 }
 
 /* GET /v1/sweeps: a page of the caller's sweeps (everyone's for admins). */
@@ -492,17 +190,18 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
         return hc__reply_store_error(rq, rc, &err);
     json_t *arr = json_array();
     for (size_t i = 0; i < count; i++) {
-        sweep_view v;
-        rc = view_load(rq, &rows[i], false, &v, &err);
+        hc_sweep_run_row *runs = NULL;
+        size_t n = 0;
+        rc = hc_sweep_runs_live(rq->srv->pool, rq->db, rows[i].id, &runs, &n,
+                                &err);
         if (rc != HC_OK) {
-            view_clear(&v);
             hc_sweep_list_free(rows, count);
             json_decref(arr);
             return hc__reply_store_error(rq, rc, &err);
         }
-        sweep_counts c = count_runs(v.runs, v.n_runs);
-        json_array_append_new(arr, sweep_summary(&rows[i], &c));
-        view_clear(&v);
+        hc_sweep_counts c = hc_sweep_count_runs(runs, n);
+        hc_sweep_runs_free(runs, n);
+        json_array_append_new(arr, hc__sweep_summary_json(&rows[i], &c));
     }
     hc_sweep_list_free(rows, count);
     json_t *doc = json_pack("{s:o}", "sweeps", arr);
@@ -514,33 +213,14 @@ enum MHD_Result hc__handle_sweep_list(hc__request *rq)
 enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
 {
     enum MHD_Result ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, false, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    hc_sweep_row_clear(&row);
     hc_error err;
     hc_error_clear(&err);
-    int rc = hc_store_sweep_mark_cancelled(rq->db, rq->id, &err);
-    hc_sweep_run_row *runs = NULL;
-    size_t n = 0;
-    if (rc == HC_OK)
-        rc = hc_store_sweep_runs(rq->db, rq->id, &runs, &n, &err);
+    int rc = hc_sweep_cancel(rq->srv->pool, rq->db, rq->id, &err);
     if (rc != HC_OK)
         return hc__reply_store_error(rq, rc, &err);
-    /* Queued jobs become cancelled at once, running ones stop at their next
-     * progress call; finished ones stay as they are. */
-    for (size_t i = 0; i < n; i++) {
-        if (runs[i].job_id <= 0 || runs[i].job_state < 0 ||
-            hc_job_state_final(runs[i].job_state))
-            continue;
-        hc_error cerr;
-        int crc = hc_pool_cancel(rq->srv->pool, rq->db, runs[i].job_id, &cerr);
-        if (crc != HC_OK && crc != HC_STORE_ECONFLICT)
-            fprintf(stderr, "hertzchaind: cancel sweep %lld job %lld: %s\n",
-                    (long long)rq->id, (long long)runs[i].job_id, cerr.message);
-    }
-    hc_sweep_runs_free(runs, n);
-    return reply_sweep(rq, 200, rq->id, false);
+    return reply_sweep(rq, 200, rq->id, false, NULL);
 }
 
 /* DELETE /v1/sweeps/{id}: owner or admin; its runs are cancelled, then
@@ -548,10 +228,8 @@ enum MHD_Result hc__handle_sweep_cancel(hc__request *rq)
 enum MHD_Result hc__handle_sweep_delete(hc__request *rq)
 {
     enum MHD_Result ret;
-    hc_sweep_row row;
-    if (!load_visible(rq, false, &row, &ret))
+    if (!require_visible(rq, &ret))
         return ret;
-    hc_sweep_row_clear(&row);
     hc_error err;
     hc_error_clear(&err);
     int rc = hc_pool_sweep_delete(rq->srv->pool, rq->db, rq->id, &err);

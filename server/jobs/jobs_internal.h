@@ -105,6 +105,11 @@ const char *hc__bytes_text(double b, char buf[64]);
 /* Bytes free to unprivileged users on the file system of the database's
  * directory; -1 when it cannot be told (then no check is made). */
 double hc__free_disk_bytes(const char *db_path);
+/* The per-job storage limit alone: HC_OK, or HC_JOBS_ESTORAGE naming c's
+ * largest stream, who ("the job") and the limit -- hc_pool_storage_check's
+ * own message, so a sweep's run is refused exactly as the job alone. */
+int hc__job_storage_limit(const struct hc_pool *pool, const hc_job_cost *c,
+                          const char *who, hc_error *err);
 
 /* ------------------------------------------------------------------ */
 /* The pool (pool.c) */
@@ -187,6 +192,50 @@ void hc__ensemble_maybe_finish(struct hc_pool *pool, hc_store *db,
                                int64_t id);
 
 /* ------------------------------------------------------------------ */
+/* Submission, shared by one job (hc_pool_submit) and a sweep's many
+ * (hc_sweep_submit), so that a run of a sweep is admitted exactly as the
+ * same job alone would be. */
+
+/* What a submission computes once from a valid spec. */
+typedef struct hc__job_prepared {
+    char *spec_json;        /* canonical (shortest round-trip reals), malloc'd */
+    char hash[65];          /* the cache key */
+    double size;            /* grains × steps */
+    bool cache;
+    hc_job_cost cost;       /* the predicted storage (hc_job_cost_predict) */
+    int replicas;           /* K of an ensemble, 1 for a single job */
+    char canonical_key[65]; /* the dimensionless form's key (derive.c), or
+                               "" (none, or "cache": false) */
+} hc__job_prepared;
+
+/* Predict spec's cost (hc_job_cost_predict: HC_EINVAL naming the field),
+ * check it against the per-job size limit (over max_job_size:
+ * HC_JOBS_ETOO_LARGE naming /t_end_us, or /ensemble/replicas for an
+ * ensemble; an ensemble on the Slurm executor: HC_EINVAL naming
+ * /ensemble) and compute its canonical text and
+ * hash into *out (cleared with hc__job_prepared_clear, also after a
+ * failure).  The storage limits are hc_pool_storage_check's. */
+int hc__job_prepare(struct hc_pool *pool, const hc_spec *spec,
+                    hc__job_prepared *out, hc_error *err);
+void hc__job_prepared_clear(hc__job_prepared *p);
+
+/* The per-user queue limit: HC_OK, or HC_JOBS_ETOO_MANY with the message
+ * stating it, for a user who has queued jobs queued now. */
+int hc__job_admit(struct hc_pool *pool, const hc_user *user, int64_t queued,
+                  hc_error *err);
+
+/* Whether the pool is stopping (submissions are refused). */
+bool hc__pool_stopping(struct hc_pool *pool);
+
+/* Queue a stored queued job in memory with the tasks of its replicas
+ * (K of an ensemble, 1 for a single job) and its canonical key (NULL or
+ * "" for none; takes pool->mu); HC_ENOMEM. */
+int hc__pool_enqueue(struct hc_pool *pool, int64_t owner, int64_t id,
+                     int replicas, const char *canonical_key);
+
+/* Count n cache hits in the pool's counters. */
+void hc__pool_count_cache_hits(struct hc_pool *pool, int64_t n);
+
 /* The runner (runner.c): run a task (one replica of a job) on a worker
  * from pick to its final state (or, on a graceful stop, to a checkpoint
  * left 'running'); the last replica of an ensemble to end finishes the

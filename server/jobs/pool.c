@@ -549,17 +549,24 @@ void hc_pool_resume(hc_pool *pool)
 /* ------------------------------------------------------------------ */
 /* Submission                                                            */
 
-int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
-                   const hc_spec *spec, int64_t *job_id, hc_error *err)
+void hc__job_prepared_clear(hc__job_prepared *p)
 {
-    if (!user || !spec || !db)
-        return hc_error_set(err, HC_EINVAL, NULL, "submit: missing argument");
-    hc_job_cost cost;
-    int rc = hc_job_cost_predict(spec, &cost, err);
+    if (!p)
+        return;
+    free(p->spec_json);
+    memset(p, 0, sizeof *p);
+}
+
+int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
+                    hc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int rc = hc_job_cost_predict(spec, &out->cost, err);
     if (rc != HC_OK)
         return rc;
-    double size = cost.record.grain_steps;
+    out->size = out->cost.record.grain_steps;
     int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
+    out->replicas = k;
     /* The Slurm executor runs one trajectory per Slurm job (hertzchaind
      * run); an ensemble's replicas, their checkpoints and the aggregate are
      * the local workers'. */
@@ -570,62 +577,119 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
                             "trajectories; ensembles run on the local "
                             "executor (submit the %d replicas as single jobs, "
                             "or use a daemon with --executor local)", k);
-    if (size > pool->cfg.max_job_size && k > 1)
+    if (out->size > pool->cfg.max_job_size && k > 1)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
                             "the job has %.3g grain-steps (n = %d grains x "
                             "%.3g steps x %d replicas), over the limit of "
                             "%.3g per job",
-                            size, spec->n, size / spec->n / k, k,
+                            out->size, spec->n, out->size / spec->n / k, k,
                             pool->cfg.max_job_size);
-    if (size > pool->cfg.max_job_size)
+    if (out->size > pool->cfg.max_job_size)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/t_end_us",
                             "the job has %.3g grain-steps (n = %d grains x "
                             "%.3g steps), over the limit of %.3g per job",
-                            size, spec->n, size / spec->n,
+                            out->size, spec->n, out->size / spec->n,
                             pool->cfg.max_job_size);
     json_t *canon = hc_spec_to_json(spec);
     /* Reals in their shortest round-trip spelling ("1e-6"): the same
      * doubles, and what a reader of the job's spec expects to see. */
-    char *spec_json = canon ? hc__json_dumps_shortest(canon, JSON_COMPACT)
-                            : NULL;
+    out->spec_json = canon ? hc__json_dumps_shortest(canon, JSON_COMPACT)
+                           : NULL;
     json_decref(canon);
-    if (!spec_json)
+    if (!out->spec_json)
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    char hash[65];
-    hc_spec_canonical_hash(spec, hash);
+    hc_spec_canonical_hash(spec, out->hash);
+    if (!out->hash[0]) {
+        hc__job_prepared_clear(out);
+        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    }
     /* The dimensionless form (issue 15): a job of a system that has run,
      * or runs, in other units is served from that run (derive.c).  A
      * spec without one, or one that says "cache": false, just runs. */
     hc_canonical dimless;
     hc_error cerr;
-    if (!spec->cache || hc_canonical_of(spec, &dimless, &cerr) != HC_OK)
-        dimless.defined = false;
-    if (!hash[0]) {
-        free(spec_json);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
+    if (spec->cache && hc_canonical_of(spec, &dimless, &cerr) == HC_OK &&
+        dimless.defined)
+        snprintf(out->canonical_key, sizeof out->canonical_key, "%s",
+                 dimless.key);
+    out->cache = spec->cache;
+    return HC_OK;
+}
 
-    pthread_mutex_lock(&pool->submit_mu);
+int hc__job_admit(hc_pool *pool, const hc_user *user, int64_t queued,
+                  hc_error *err)
+{
+    if (queued >= pool->cfg.max_queued_per_user)
+        return hc_error_set(err, HC_JOBS_ETOO_MANY, NULL,
+                            "user '%s' has %lld queued jobs, the limit is %lld",
+                            user->name, (long long)queued,
+                            (long long)pool->cfg.max_queued_per_user);
+    return HC_OK;
+}
+
+bool hc__pool_stopping(hc_pool *pool)
+{
     pthread_mutex_lock(&pool->mu);
     bool stopping = pool->stopping;
     pthread_mutex_unlock(&pool->mu);
+    return stopping;
+}
+
+int hc__pool_enqueue(hc_pool *pool, int64_t owner, int64_t id, int replicas,
+                     const char *canonical_key)
+{
+    int k = replicas > 1 ? replicas : 1;
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    for (int r = 0; r < k; r++)
+        reps[r] = r;
+    pthread_mutex_lock(&pool->mu);
+    int rc = enqueue_locked(pool, owner, id, k, reps, (size_t)k);
+    /* Its canonical key, so that the pick needs no database read for a
+     * job without one (derive.c). */
+    hc__live *le = rc == HC_OK ? hc__live_find(pool, id) : NULL;
+    if (le) {
+        le->canon_known = true;
+        if (canonical_key && canonical_key[0])
+            snprintf(le->canon, sizeof le->canon, "%s", canonical_key);
+    }
+    pthread_mutex_unlock(&pool->mu);
+    return rc;
+}
+
+void hc__pool_count_cache_hits(hc_pool *pool, int64_t n)
+{
+    pthread_mutex_lock(&pool->mu);
+    pool->counters.cache_hits += n;
+    pthread_mutex_unlock(&pool->mu);
+}
+
+int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
+                   const hc_spec *spec, int64_t *job_id, hc_error *err)
+{
+    if (!user || !spec || !db)
+        return hc_error_set(err, HC_EINVAL, NULL, "submit: missing argument");
+    hc__job_prepared job;
+    int rc = hc__job_prepare(pool, spec, &job, err);
+    if (rc != HC_OK)
+        return rc;
+
+    pthread_mutex_lock(&pool->submit_mu);
     int64_t id = 0;
-    if (stopping) {
+    if (hc__pool_stopping(pool)) {
         rc = hc_error_set(err, HC_JOBS_ESTOPPING, NULL,
                           "the server is shutting down; submit again later");
         goto out;
     }
-    if (spec->cache) {
+    if (job.cache) {
         int64_t from = 0;
-        if ((rc = hc_store_job_find_cached(db, hash, &from, err)) != HC_OK)
+        if ((rc = hc_store_job_find_cached(db, job.hash, &from, err)) != HC_OK)
             goto out;
         if (from > 0) {
-            rc = hc_store_job_insert_cached(db, user->id, spec->name, spec_json,
-                                            hash, size, from, &id, err);
+            rc = hc_store_job_insert_cached(db, user->id, spec->name,
+                                            job.spec_json, job.hash, job.size,
+                                            from, &id, err);
             if (rc == HC_OK) {
-                pthread_mutex_lock(&pool->mu);
-                pool->counters.cache_hits++;
-                pthread_mutex_unlock(&pool->mu);
+                hc__pool_count_cache_hits(pool, 1);
                 goto done;
             }
             /* The source vanished between lookup and insert: run it. */
@@ -635,50 +699,34 @@ int hc_pool_submit(hc_pool *pool, hc_store *db, const hc_user *user,
     }
     /* Before anything is written: the storage it would take (a cache hit
      * above stores only its results copy). */
-    if ((rc = hc_pool_storage_check(pool, db, user, &cost, 1, "the job",
+    if ((rc = hc_pool_storage_check(pool, db, user, &job.cost, 1, "the job",
                                     err)) != HC_OK)
         goto out;
     int64_t queued = 0;
-    if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK)
+    if ((rc = hc_store_job_queued_count(db, user->id, &queued, err)) != HC_OK ||
+        (rc = hc__job_admit(pool, user, queued, err)) != HC_OK)
         goto out;
-    if (queued >= pool->cfg.max_queued_per_user) {
-        rc = hc_error_set(err, HC_JOBS_ETOO_MANY, NULL,
-                          "user '%s' has %lld queued jobs, the limit is %lld",
-                          user->name, (long long)queued,
-                          (long long)pool->cfg.max_queued_per_user);
-        goto out;
-    }
-    if ((rc = hc_store_job_insert(db, user->id, spec->name, spec_json, hash,
-                                  spec->cache, size, &id, err)) != HC_OK)
+    if ((rc = hc_store_job_insert(db, user->id, spec->name, job.spec_json,
+                                  job.hash, job.cache, job.size, &id, err))
+        != HC_OK)
         goto out;
     /* Reserved against the quota from now on (under submit_mu, so the
      * next submission's check sees it). */
     /* Without its key the job still runs correctly, only directly. */
-    if (dimless.defined &&
-        hc_store_job_canonical_set(db, id, dimless.key, &cerr) != HC_OK)
+    hc_error cerr;
+    if (job.canonical_key[0] &&
+        hc_store_job_canonical_set(db, id, job.canonical_key, &cerr) != HC_OK)
         fprintf(stderr, "hertzchaind: job %lld: canonical key not stored: %s\n",
                 (long long)id, cerr.message);
-    if ((rc = hc_store_job_set_predicted(db, id, (int64_t)ceil(cost.total_bytes),
+    if ((rc = hc_store_job_set_predicted(db, id,
+                                         (int64_t)ceil(job.cost.total_bytes),
                                          err)) != HC_OK) {
         hc_error e2;
         hc_store_job_cancel_queued(db, id, &e2);
         goto out;
     }
-    int reps[HC_ENSEMBLE_MAX_REPLICAS];
-    for (int r = 0; r < k; r++)
-        reps[r] = r;
-    pthread_mutex_lock(&pool->mu);
-    rc = enqueue_locked(pool, user->id, id, k, reps, (size_t)k);
-    /* Its canonical key, so that the pick needs no database read for a
-     * job without one (derive.c). */
-    hc__live *le = rc == HC_OK ? hc__live_find(pool, id) : NULL;
-    if (le) {
-        le->canon_known = true;
-        if (dimless.defined)
-            memcpy(le->canon, dimless.key, sizeof le->canon);
-    }
-    pthread_mutex_unlock(&pool->mu);
-    if (rc != HC_OK) {
+    if ((rc = hc__pool_enqueue(pool, user->id, id, job.replicas,
+                               job.canonical_key)) != HC_OK) {
         /* Not in memory: take it out of the queue in the database too, so
          * that nothing claims it will run. */
         hc_error e2;
@@ -692,7 +740,7 @@ done:
     rc = HC_OK;
 out:
     pthread_mutex_unlock(&pool->submit_mu);
-    free(spec_json);
+    hc__job_prepared_clear(&job);
     return rc;
 }
 

@@ -110,6 +110,24 @@ double hc__free_disk_bytes(const char *db_path)
     return (double)vf.f_bavail * (double)vf.f_frsize;
 }
 
+int hc__job_storage_limit(const hc_pool *pool, const hc_job_cost *c,
+                          const char *who, hc_error *err)
+{
+    if (!(c->total_bytes > pool->cfg.max_job_storage_bytes))
+        return HC_OK;
+    char b1[64], b2[64], b3[64];
+    const hc_stream_cost *s = &c->record.streams[c->largest];
+    return hc_error_set(
+        err, HC_JOBS_ESTORAGE, c->field,
+        "%s: %s would store %s, over the per-job storage limit of "
+        "%s (--max-job-storage-mb); its %s stream alone is %s "
+        "(%lld rows of %zu values)",
+        c->field, who, hc__bytes_text(c->total_bytes, b1),
+        hc__bytes_text(pool->cfg.max_job_storage_bytes, b2),
+        hc_stream_name(c->largest), hc__bytes_text(s->bytes, b3),
+        (long long)s->rows, s->ncols);
+}
+
 int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
                           const hc_job_cost *costs, size_t n,
                           const char *what, hc_error *err)
@@ -122,7 +140,7 @@ int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
         bool alone_too_big = c->total_bytes > pool->cfg.max_job_storage_bytes ||
                              c->record.grain_steps > pool->cfg.max_job_size;
         /* A sweep's run over a per-job limit is refused on its own when
-         * the pool submits it (a failed run; the others go on), so it
+         * the sweep is stored (a failed run; the others go on), so it
          * neither counts towards the sweep's total nor sinks the sweep. */
         if (n > 1 && alone_too_big)
             continue;
@@ -130,21 +148,12 @@ int hc_pool_storage_check(hc_pool *pool, hc_store *db, const hc_user *user,
         if (worst == n || c->total_bytes > costs[worst].total_bytes)
             worst = i;
         if (c->total_bytes > pool->cfg.max_job_storage_bytes) {
-            const hc_stream_cost *s = &c->record.streams[c->largest];
             char who[96];
             if (n > 1)
                 snprintf(who, sizeof who, "run %zu of %s", i, what);
             else
                 snprintf(who, sizeof who, "%s", what);
-            return hc_error_set(
-                err, HC_JOBS_ESTORAGE, c->field,
-                "%s: %s would store %s, over the per-job storage limit of "
-                "%s (--max-job-storage-mb); its %s stream alone is %s "
-                "(%lld rows of %zu values)",
-                c->field, who, hc__bytes_text(c->total_bytes, b1),
-                hc__bytes_text(pool->cfg.max_job_storage_bytes, b2),
-                hc_stream_name(c->largest), hc__bytes_text(s->bytes, b3),
-                (long long)s->rows, s->ncols);
+            return hc__job_storage_limit(pool, c, who, err);
         }
     }
     if (worst == n)

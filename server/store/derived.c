@@ -15,21 +15,27 @@
 int hc_store_job_canonical_set(hc_store *db, int64_t id, const char *key,
                                hc_error *err)
 {
-    if (!key || strlen(key) != 64)
-        return hc_error_set(err, HC_EINVAL, "canonical_key",
-                            "canonical_key: must be 64 hex characters");
-    hc__query q;
-    int rc = hc__q_begin(&q, db, HC__STMT_JOB_CANONICAL_SET, err);
+    int rc = hc__begin(db, err);
     if (rc != HC_OK)
         return rc;
-    hc__q_text(&q, ":canonical_key", key, "canonical_key");
-    hc__q_i64(&q, ":id", id);
-    rc = hc__q_exec(&q, "set canonical key");
-    if (rc != HC_OK) {
+    if ((rc = hc__job_canonical_set_tx(db, id, key, err)) != HC_OK) {
         hc__rollback(db);
         return rc;
     }
     return hc__commit(db, err);
+}
+
+int hc__job_canonical_set_tx(hc_store *db, int64_t id, const char *key,
+                             hc_error *err)
+{
+    if (!key || strlen(key) != 64)
+        return hc_error_set(err, HC_EINVAL, "canonical_key",
+                            "canonical_key: must be 64 hex characters");
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_JOB_CANONICAL_SET, err);
+    hc__q_text(&q, ":canonical_key", key, "canonical_key");
+    hc__q_i64(&q, ":id", id);
+    return hc__q_exec(&q, "set canonical key");
 }
 
 /* One id from a statement with :canonical_key and :id, 0 when no row. */

@@ -146,25 +146,22 @@ static int check_insert_args(const char *name, const char *spec_json,
     return HC_OK;
 }
 
-/* The two inserts' common part, in one transaction: check the arguments
- * and the owner, run JOB_INSERT (cache: the job's cache flag) or, when
+/* The two inserts' common part, inside the caller's transaction: check
+ * the arguments, run JOB_INSERT (cache: the job's cache flag) or, when
  * from_id > 0, JOB_INSERT_CACHED (a cache hit copying job from_id), and
  * return the new id.  A cached insert of no row means the source is not a
- * succeeded job: HC_STORE_ECONFLICT.  Any failure rolls the transaction
- * back. */
-static int insert_job(hc_store *db, int64_t owner_id, const char *name,
-                      const char *spec_json, const char *spec_hash,
-                      double size, bool cache, int64_t from_id,
-                      int64_t *id_out, hc_error *err)
+ * succeeded job: HC_STORE_ECONFLICT.  The owner is the caller's to check
+ * (once per transaction). */
+static int insert_job_tx(hc_store *db, int64_t owner_id, const char *name,
+                         const char *spec_json, const char *spec_hash,
+                         double size, bool cache, int64_t from_id,
+                         int64_t predicted_bytes, int64_t *id_out,
+                         hc_error *err)
 {
     bool copies = from_id > 0;
     int rc = check_insert_args(name, spec_json, spec_hash, size, err);
     if (rc != HC_OK)
         return rc;
-    if ((rc = hc__begin(db, err)) != HC_OK)
-        return rc;
-    if ((rc = check_owner(db, owner_id, err)) != HC_OK)
-        goto fail;
     hc__query q;
     hc__q_open(&q, db, copies ? HC__STMT_JOB_INSERT_CACHED
                               : HC__STMT_JOB_INSERT, err);
@@ -174,20 +171,40 @@ static int insert_job(hc_store *db, int64_t owner_id, const char *name,
     hc__q_text(&q, ":spec_hash", spec_hash, "spec_hash");
     hc__q_f64(&q, ":size", size);
     hc__q_text(&q, ":spec_json", spec_json, "spec_json");
-    if (copies)
+    if (copies) {
         hc__q_i64(&q, ":from_id", from_id);
-    else
+    } else {
         hc__q_i64(&q, ":cache", cache ? 1 : 0);
+        hc__q_i64(&q, ":predicted_bytes", predicted_bytes);
+    }
     if ((rc = hc__q_exec(&q, copies ? "insert cached job" : "insert job"))
         != HC_OK)
+        return rc;
+    if (copies && sqlite3_changes(db->db) != 1)
+        return hc_error_set(err, HC_STORE_ECONFLICT, NULL,
+                            "job %lld is not a succeeded job",
+                            (long long)from_id);
+    *id_out = sqlite3_last_insert_rowid(db->db);
+    return HC_OK;
+}
+
+/* insert_job_tx in a transaction of its own, with the owner checked; any
+ * failure rolls it back. */
+static int insert_job(hc_store *db, int64_t owner_id, const char *name,
+                      const char *spec_json, const char *spec_hash,
+                      double size, bool cache, int64_t from_id,
+                      int64_t *id_out, hc_error *err)
+{
+    int rc = check_insert_args(name, spec_json, spec_hash, size, err);
+    if (rc != HC_OK)
+        return rc;
+    if ((rc = hc__begin(db, err)) != HC_OK)
+        return rc;
+    int64_t id = 0;
+    if ((rc = check_owner(db, owner_id, err)) != HC_OK
+        || (rc = insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
+                               cache, from_id, 0, &id, err)) != HC_OK)
         goto fail;
-    if (copies && sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "job %lld is not a succeeded job",
-                          (long long)from_id);
-        goto fail;
-    }
-    int64_t id = sqlite3_last_insert_rowid(db->db);
     if ((rc = hc__commit(db, err)) != HC_OK)
         return rc;
     if (id_out)
@@ -222,6 +239,44 @@ int hc_store_job_insert_cached(hc_store *db, int64_t owner_id,
                       from_id, id_out, err);
 }
 
+int hc__job_insert_queued_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, bool cache, double size,
+                             int64_t predicted_bytes, int64_t *id_out,
+                             hc_error *err)
+{
+    return insert_job_tx(db, owner_id, name, spec_json, spec_hash, size,
+                         cache, 0, predicted_bytes, id_out, err);
+}
+
+int hc__job_set_predicted_tx(hc_store *db, int64_t id, int64_t bytes,
+                             hc_error *err)
+{
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_JOB_SET_PREDICTED, err);
+    hc__q_i64(&q, ":id", id);
+    hc__q_i64(&q, ":predicted_bytes", bytes);
+    return hc__q_exec(&q, "reserve job storage");
+}
+
+int hc__job_insert_cached_tx(hc_store *db, int64_t owner_id,
+                             const char *name, const char *spec_json,
+                             const char *spec_hash, double size,
+                             int64_t from_id, int64_t *id_out, hc_error *err)
+{
+    if (from_id <= 0)
+        return hc_error_set(err, HC_EINVAL, "from_id",
+                            "from_id: %lld is not a job id",
+                            (long long)from_id);
+    return insert_job_tx(db, owner_id, name, spec_json, spec_hash, size, true,
+                         from_id, 0, id_out, err);
+}
+
+int hc__check_owner(hc_store *db, int64_t owner_id, hc_error *err)
+{
+    return check_owner(db, owner_id, err);
+}
+
 int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
                              int64_t *id_out, hc_error *err)
 {
@@ -251,11 +306,10 @@ int hc_store_job_get(hc_store *db, int64_t id, bool with_spec, hc_job *out,
 {
     memset(out, 0, sizeof *out);
     hc__query q;
-    int rc = hc__q_open(&q, db, with_spec ? HC__STMT_JOB_GET_WITH_SPEC
-                                          : HC__STMT_JOB_GET, err);
-    hc__q_i64(&q, ":id", id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db,
+                           with_spec ? HC__STMT_JOB_GET_WITH_SPEC
+                                     : HC__STMT_JOB_GET,
+                           ":id", id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -338,10 +392,8 @@ int hc_store_job_counts(hc_store *db, int64_t owner_id,
     for (int i = 0; i < HC_JOB_STATE_COUNT; i++)
         counts[i] = 0;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_COUNT_BY_STATE, err);
-    hc__q_i64(&q, ":owner_id", owner_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_COUNT_BY_STATE, ":owner_id",
+                           owner_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -361,10 +413,8 @@ int hc_store_job_queued_count(hc_store *db, int64_t owner_id,
 {
     *count = 0;
     hc__query q;
-    int status = hc__q_open(&q, db, HC__STMT_JOB_QUEUED_COUNT, err);
-    hc__q_i64(&q, ":owner_id", owner_id);
-    if (status == HC_OK)
-        status = hc__q_ready(&q);
+    int status = hc__q_open_id(&q, db, HC__STMT_JOB_QUEUED_COUNT, ":owner_id",
+                               owner_id, err);
     if (status != HC_OK)
         return status;
     sqlite3_stmt *st = q.st;
@@ -544,10 +594,8 @@ int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
                  hc_error *err)
 {
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_DATA_ID, err);
-    hc__q_i64(&q, ":job_id", job_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_DATA_ID, ":job_id",
+                           job_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;
@@ -592,10 +640,8 @@ int hc_store_results_get(hc_store *db, int64_t job_id, char **json,
 {
     *json = NULL;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_RESULTS_GET, err);
-    hc__q_i64(&q, ":job_id", job_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_RESULTS_GET, ":job_id",
+                           job_id, err);
     if (rc != HC_OK)
         return rc;
     sqlite3_stmt *st = q.st;

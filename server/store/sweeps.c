@@ -3,7 +3,9 @@
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
  * Every write is one BEGIN IMMEDIATE transaction (hc__begin), so a sweep
- * and all its run rows appear together or not at all.
+ * and all its run rows appear together or not at all.  Statements are the
+ * listed ones (statements.h, HC__SWEEPS_STATEMENTS) with every bind
+ * checked (hc__q_*).
  */
 #include "store/sweeps.h"
 
@@ -12,30 +14,6 @@
 #include <string.h>
 
 #include "store/store_internal.h"
-
-/* Prepare a statement for one call; NULL with err filled. */
-static sqlite3_stmt *prepare(hc_store *db, const char *sql, hc_error *err)
-{
-    sqlite3_stmt *st = NULL;
-    if (sqlite3_prepare_v2(db->db, sql, -1, &st, NULL) != SQLITE_OK) {
-        hc__sql_error(db, "prepare", err);
-        sqlite3_finalize(st);
-        return NULL;
-    }
-    return st;
-}
-
-/* Step a statement that returns no rows, then finalize it. */
-static int exec_once(hc_store *db, sqlite3_stmt *st, const char *context,
-                     hc_error *err)
-{
-    int rc;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW)
-        ;
-    int status = rc == SQLITE_DONE ? HC_OK : hc__sql_error(db, context, err);
-    sqlite3_finalize(st);
-    return status;
-}
 
 /* Frees the strings of a sweep row and zeroes it; accepts NULL. */
 void hc_sweep_row_clear(hc_sweep_row *row)
@@ -67,137 +45,152 @@ void hc_sweep_list_free(hc_sweep_row *rows, size_t count)
     free(rows);
 }
 
-/* Inserts the sweep row and its run rows in one transaction. */
+/* The run row of run r (job_id 0: NULL, with the error). */
+static int insert_run_row(hc_store *db, int64_t sweep_id, int64_t r,
+                          int replicas, int64_t job_id, int error_code,
+                          const char *error, hc_error *err)
+{
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_SWEEP_RUN_INSERT, err);
+    hc__q_i64(&q, ":sweep_id", sweep_id);
+    hc__q_i64(&q, ":run", r);
+    hc__q_i64(&q, ":point", r / replicas);
+    hc__q_i64(&q, ":replica", r % replicas);
+    if (job_id > 0)
+        hc__q_i64(&q, ":job_id", job_id);
+    else
+        hc__q_null(&q, ":job_id");
+    hc__q_i64(&q, ":error_code", error_code);
+    hc__q_text(&q, ":error", error, "error");
+    return hc__q_exec(&q, "insert sweep run");
+}
+
+/* The job of one run, inside the transaction; fills j->job_id and
+ * j->outcome and, for a refusal, *code and msg (of HC_ERROR_MESSAGE_MAX). */
+static int insert_run_job(hc_store *db, int64_t owner_id, size_t r,
+                          hc_sweep_job_in *j, int64_t *queued,
+                          hc_sweep_admit_fn admit, void *admit_ctx,
+                          int *code, const char **msg, hc_error *refusal,
+                          hc_error *err)
+{
+    j->job_id = 0;
+    j->outcome = HC_SWEEP_RUN_REFUSED;
+    if (!j->spec_json) {
+        *code = j->error_code ? j->error_code : HC_EINTERNAL;
+        *msg = j->error ? j->error : hc_server_status_message(*code);
+        return HC_OK;
+    }
+    int rc;
+    if (j->cache) {
+        int64_t from = 0;
+        if ((rc = hc_store_job_find_cached(db, j->spec_hash, &from, err)) != HC_OK)
+            return rc;
+        /* The source is a succeeded job read in this same transaction:
+         * the copy cannot miss it. */
+        if (from > 0) {
+            rc = hc__job_insert_cached_tx(db, owner_id, j->name, j->spec_json,
+                                          j->spec_hash, j->size, from,
+                                          &j->job_id, err);
+            if (rc == HC_OK)
+                j->outcome = HC_SWEEP_RUN_CACHED;
+            return rc;
+        }
+    }
+    hc_error_clear(refusal);
+    int arc = admit ? admit(admit_ctx, r, *queued, refusal) : HC_OK;
+    if (arc != HC_OK) {
+        *code = arc;
+        *msg = refusal->message[0] ? refusal->message
+                                   : hc_server_status_message(arc);
+        return HC_OK;
+    }
+    rc = hc__job_insert_queued_tx(db, owner_id, j->name, j->spec_json,
+                                  j->spec_hash, j->cache, j->size,
+                                  j->predicted_bytes, &j->job_id, err);
+    /* The key the same job alone gets (hc_pool_submit), in the same
+     * transaction. */
+    if (rc == HC_OK && j->canonical_key && j->canonical_key[0])
+        rc = hc__job_canonical_set_tx(db, j->job_id, j->canonical_key, err);
+    if (rc == HC_OK) {
+        j->outcome = HC_SWEEP_RUN_QUEUED;
+        (*queued)++;
+    }
+    return rc;
+}
+
+/* Inserts the sweep row, its jobs and its run rows in one transaction. */
 int hc_store_sweep_insert(hc_store *db, int64_t owner_id, const char *name,
                           const char *request_json,
                           const char *expansion_json, int64_t n_points,
-                          int replicas, int64_t *id_out, hc_error *err)
+                          int replicas, hc_sweep_job_in *jobs,
+                          hc_sweep_admit_fn admit, void *admit_ctx,
+                          int64_t *id_out, hc_error *err)
 {
     if (!name || !*name || strlen(name) >= HC_SWEEP_ROW_NAME_MAX)
         return hc_error_set(err, HC_EINVAL, "/name",
                             "/name: 1 to %d bytes", HC_SWEEP_ROW_NAME_MAX - 1);
-    if (!request_json || !expansion_json || n_points < 1 || replicas < 1)
+    if (!request_json || !expansion_json || n_points < 1 || replicas < 1 ||
+        !jobs)
         return hc_error_set(err, HC_EINVAL, NULL,
-                            "sweep insert: missing request or expansion");
+                            "sweep insert: missing request, expansion or runs");
+    int64_t n_runs = n_points * replicas;
     int rc = hc__begin(db, err);
     if (rc != HC_OK)
         return rc;
-    hc_user user;
-    if ((rc = hc_store_user_get_by_id(db, owner_id, &user, err)) != HC_OK)
+    int64_t queued = 0;
+    if ((rc = hc__check_owner(db, owner_id, err)) != HC_OK ||
+        (rc = hc_store_job_queued_count(db, owner_id, &queued, err)) != HC_OK)
         goto fail;
-    if (user.revoked) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL, "user '%s' is revoked",
-                          user.name);
-        goto fail;
-    }
-    sqlite3_stmt *st = prepare(
-        db,
-        "INSERT INTO sweeps(owner_id, name, created_us, n_points, n_runs,"
-        " request_json, expansion_json) VALUES (?, ?, ?, ?, ?, ?, ?)",
-        err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    int64_t n_runs = n_points * replicas;
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_text(st, 2, name, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(st, 3, hc_store_now_us());
-    sqlite3_bind_int64(st, 4, n_points);
-    sqlite3_bind_int64(st, 5, n_runs);
-    sqlite3_bind_text(st, 6, request_json, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 7, expansion_json, -1, SQLITE_TRANSIENT);
-    if ((rc = exec_once(db, st, "insert sweep", err)) != HC_OK)
+    hc__query q;
+    hc__q_open(&q, db, HC__STMT_SWEEP_INSERT, err);
+    hc__q_i64(&q, ":owner_id", owner_id);
+    hc__q_text(&q, ":name", name, "/name");
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    hc__q_i64(&q, ":n_points", n_points);
+    hc__q_i64(&q, ":n_runs", n_runs);
+    hc__q_text(&q, ":request_json", request_json, "request_json");
+    hc__q_text(&q, ":expansion_json", expansion_json, "expansion_json");
+    if ((rc = hc__q_exec(&q, "insert sweep")) != HC_OK)
         goto fail;
     int64_t id = sqlite3_last_insert_rowid(db->db);
 
-    st = prepare(db,
-                 "INSERT INTO sweep_runs(sweep_id, run, point, replica)"
-                 " VALUES (?, ?, ?, ?)",
-                 err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
+    hc_error refusal;
     for (int64_t r = 0; r < n_runs; r++) {
-        sqlite3_reset(st);
-        sqlite3_bind_int64(st, 1, id);
-        sqlite3_bind_int64(st, 2, r);
-        sqlite3_bind_int64(st, 3, r / replicas);
-        sqlite3_bind_int64(st, 4, r % replicas);
-        if (sqlite3_step(st) != SQLITE_DONE) {
-            rc = hc__sql_error(db, "insert sweep run", err);
-            sqlite3_finalize(st);
+        int code = 0;
+        const char *msg = NULL;
+        if ((rc = insert_run_job(db, owner_id, (size_t)r, &jobs[r], &queued,
+                                 admit, admit_ctx, &code, &msg, &refusal,
+                                 err)) != HC_OK ||
+            (rc = insert_run_row(db, id, r, replicas, jobs[r].job_id, code,
+                                 msg, err)) != HC_OK)
             goto fail;
-        }
     }
-    sqlite3_finalize(st);
     if ((rc = hc__commit(db, err)) != HC_OK)
-        return rc;
+        goto fail_outcomes;
     if (id_out)
         *id_out = id;
     return HC_OK;
 fail:
     hc__rollback(db);
+fail_outcomes:
+    /* Nothing of the sweep exists: no outcome may claim a job. */
+    for (int64_t r = 0; r < n_runs; r++) {
+        jobs[r].job_id = 0;
+        jobs[r].outcome = HC_SWEEP_RUN_REFUSED;
+    }
     return rc;
 }
 
-/* Records a run's job id or the refusal of its submission. */
-int hc_store_sweep_run_set(hc_store *db, int64_t sweep_id, int64_t run,
-                           int64_t job_id, int error_code, const char *error,
-                           hc_error *err)
-{
-    int rc = hc__begin(db, err);
-    if (rc != HC_OK)
-        return rc;
-    sqlite3_stmt *st = prepare(
-        db,
-        "UPDATE sweep_runs SET job_id = ?3, error_code = ?4, error = ?5"
-        " WHERE sweep_id = ?1 AND run = ?2",
-        err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, sweep_id);
-    sqlite3_bind_int64(st, 2, run);
-    if (job_id > 0)
-        sqlite3_bind_int64(st, 3, job_id);
-    else
-        sqlite3_bind_null(st, 3);
-    sqlite3_bind_int(st, 4, error_code);
-    if (error)
-        sqlite3_bind_text(st, 5, error, -1, SQLITE_TRANSIENT);
-    else
-        sqlite3_bind_null(st, 5);
-    if ((rc = exec_once(db, st, "set sweep run", err)) != HC_OK)
-        goto fail;
-    if (sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL,
-                          "sweep %lld has no run %lld", (long long)sweep_id,
-                          (long long)run);
-        goto fail;
-    }
-    return hc__commit(db, err);
-fail:
-    hc__rollback(db);
-    return rc;
-}
-
-#define SWEEP_COLUMNS                                                         \
-    "s.id, s.owner_id, u.name, s.name, s.created_us, s.cancelled_us,"         \
-    " s.n_points, s.n_runs"
-
-/* Fills row from the SWEEP_COLUMNS (+ the two JSON texts when with_json). */
+/* Fills row from HC__SWEEP_COLUMNS (+ the two JSON texts when with_json). */
 static int read_row(sqlite3_stmt *st, bool with_json, hc_sweep_row *row)
 {
     memset(row, 0, sizeof *row);
     row->id = sqlite3_column_int64(st, 0);
     row->owner_id = sqlite3_column_int64(st, 1);
-    snprintf(row->owner, sizeof row->owner, "%s",
-             (const char *)sqlite3_column_text(st, 2));
-    snprintf(row->name, sizeof row->name, "%s",
-             (const char *)sqlite3_column_text(st, 3));
+    const char *owner = (const char *)sqlite3_column_text(st, 2);
+    snprintf(row->owner, sizeof row->owner, "%s", owner ? owner : "");
+    const char *name = (const char *)sqlite3_column_text(st, 3);
+    snprintf(row->name, sizeof row->name, "%s", name ? name : "");
     row->created_us = sqlite3_column_int64(st, 4);
     row->cancelled_us = sqlite3_column_int64(st, 5);
     row->n_points = sqlite3_column_int64(st, 6);
@@ -219,30 +212,24 @@ int hc_store_sweep_get(hc_store *db, int64_t id, bool with_json,
                        hc_sweep_row *out, hc_error *err)
 {
     memset(out, 0, sizeof *out);
-    sqlite3_stmt *st = prepare(
-        db,
-        with_json ? "SELECT " SWEEP_COLUMNS ", s.request_json, s.expansion_json"
-                    " FROM sweeps s JOIN users u ON u.id = s.owner_id"
-                    " WHERE s.id = ?"
-                  : "SELECT " SWEEP_COLUMNS
-                    " FROM sweeps s JOIN users u ON u.id = s.owner_id"
-                    " WHERE s.id = ?",
-        err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, id);
-    int rc = sqlite3_step(st), status;
-    if (rc == SQLITE_ROW) {
-        status = read_row(st, with_json, out);
+    hc__query q;
+    int rc = hc__q_open_id(&q, db, with_json ? HC__STMT_SWEEP_GET_WITH_JSON
+                                             : HC__STMT_SWEEP_GET,
+                           ":id", id, err);
+    if (rc != HC_OK)
+        return rc;
+    int step = sqlite3_step(q.st), status;
+    if (step == SQLITE_ROW) {
+        status = read_row(q.st, with_json, out);
         if (status == HC_ENOMEM)
             hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    } else if (rc == SQLITE_DONE) {
+    } else if (step == SQLITE_DONE) {
         status = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "no sweep %lld",
                               (long long)id);
     } else {
         status = hc__sql_error(db, "read sweep", err);
     }
-    sqlite3_finalize(st);
+    sqlite3_reset(q.st);
     return status;
 }
 
@@ -252,21 +239,15 @@ int hc_store_sweep_runs(hc_store *db, int64_t sweep_id,
 {
     *out = NULL;
     *count = 0;
-    sqlite3_stmt *st = prepare(
-        db,
-        "SELECT r.run, r.point, r.replica, r.job_id,"
-        " CASE WHEN r.job_id IS NULL THEN r.error_code ELSE j.error_code END,"
-        " CASE WHEN r.job_id IS NULL THEN r.error ELSE j.error END,"
-        " j.state, j.fraction"
-        " FROM sweep_runs r LEFT JOIN jobs j ON j.id = r.job_id"
-        " WHERE r.sweep_id = ? ORDER BY r.run",
-        err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, sweep_id);
+    hc__query q;
+    int status = hc__q_open_id(&q, db, HC__STMT_SWEEP_RUNS, ":sweep_id",
+                               sweep_id, err);
+    if (status != HC_OK)
+        return status;
+    sqlite3_stmt *st = q.st;
     size_t cap = 0, n = 0;
     hc_sweep_run_row *rows = NULL;
-    int rc, status = HC_OK;
+    int rc;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         if (n == cap) {
             size_t nc = cap ? 2 * cap : 64;
@@ -298,7 +279,7 @@ int hc_store_sweep_runs(hc_store *db, int64_t sweep_id,
     }
     if (status == HC_OK && rc != SQLITE_DONE)
         status = hc__sql_error(db, "read sweep runs", err);
-    sqlite3_finalize(st);
+    sqlite3_reset(st);
     if (status != HC_OK) {
         hc_sweep_runs_free(rows, n);
         return status;
@@ -320,31 +301,29 @@ int hc_store_sweep_list(hc_store *db, int64_t owner_id, size_t limit,
         limit = 50;
     if (limit > 200)
         return hc_error_set(err, HC_EINVAL, "limit", "limit: 1 to 200");
-    sqlite3_stmt *st = prepare(
-        db,
-        "SELECT " SWEEP_COLUMNS " FROM sweeps s JOIN users u ON u.id = s.owner_id"
-        " WHERE (?1 = 0 OR s.owner_id = ?1) AND (?2 = 0 OR s.id < ?2)"
-        " ORDER BY s.id DESC LIMIT ?3",
-        err);
-    if (!st)
-        return err ? err->code : HC_EIO;
-    sqlite3_bind_int64(st, 1, owner_id);
-    sqlite3_bind_int64(st, 2, cursor);
+    hc__query q;
+    int rc = hc__q_open(&q, db, HC__STMT_SWEEP_LIST, err);
+    hc__q_i64(&q, ":owner_id", owner_id);
+    hc__q_i64(&q, ":cursor", cursor);
     /* One more than asked tells whether another page follows. */
-    sqlite3_bind_int64(st, 3, (int64_t)limit + 1);
+    hc__q_i64(&q, ":limit", (int64_t)limit + 1);
+    if (rc == HC_OK)
+        rc = hc__q_ready(&q);
+    if (rc != HC_OK)
+        return rc;
     hc_sweep_row *rows = calloc(limit + 1, sizeof *rows);
     if (!rows) {
-        sqlite3_finalize(st);
+        sqlite3_reset(q.st);
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     }
     size_t n = 0;
-    int rc;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW && n < limit + 1)
-        read_row(st, false, &rows[n++]);
-    int status = rc == SQLITE_DONE || rc == SQLITE_ROW
+    int step;
+    while ((step = sqlite3_step(q.st)) == SQLITE_ROW && n < limit + 1)
+        read_row(q.st, false, &rows[n++]);
+    int status = step == SQLITE_DONE || step == SQLITE_ROW
                      ? HC_OK
                      : hc__sql_error(db, "list sweeps", err);
-    sqlite3_finalize(st);
+    sqlite3_reset(q.st);
     if (status != HC_OK) {
         hc_sweep_list_free(rows, n);
         return status;
@@ -362,21 +341,13 @@ int hc_store_sweep_list(hc_store *db, int64_t owner_id, size_t limit,
 /* Records the first cancel time of a sweep, in one transaction. */
 int hc_store_sweep_mark_cancelled(hc_store *db, int64_t id, hc_error *err)
 {
-    int rc = hc__begin(db, err);
+    hc__query q;
+    int rc = hc__q_begin(&q, db, HC__STMT_SWEEP_MARK_CANCELLED, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = prepare(
-        db,
-        "UPDATE sweeps SET cancelled_us = coalesce(cancelled_us, ?2)"
-        " WHERE id = ?1",
-        err);
-    if (!st) {
-        rc = err ? err->code : HC_EIO;
-        goto fail;
-    }
-    sqlite3_bind_int64(st, 1, id);
-    sqlite3_bind_int64(st, 2, hc_store_now_us());
-    if ((rc = exec_once(db, st, "cancel sweep", err)) != HC_OK)
+    hc__q_i64(&q, ":id", id);
+    hc__q_i64(&q, ":now_us", hc_store_now_us());
+    if ((rc = hc__q_exec(&q, "cancel sweep")) != HC_OK)
         goto fail;
     if (sqlite3_changes(db->db) != 1) {
         rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "no sweep %lld",

@@ -25,6 +25,15 @@ store_bench = executable('store_bench', 'store_bench.c',
   dependencies : [hc_store_dep])
 benchmark('store', store_bench, suite : 'store', timeout : 300)
 
+# A 10 000-run sweep POST against the real daemon: one transaction for the
+# sweep and all its jobs (meson test --benchmark --suite sweep).
+if python3.found()
+  benchmark('sweep_submit', python3,
+    args : [files('sweep_submit_bench.py'), hertzchaind],
+    suite : 'sweep',
+    timeout : 600)
+endif
+
 # Stored and streamed series: compression ratio of a full-rate job, four
 # concurrent full downloads (RSS, MB/s), decimated reads of 10^6 rows, RSS
 # after the load test (meson test --benchmark --suite stream).

@@ -356,6 +356,48 @@ def test_old_database_switches_to_incremental_vacuum(exe, tmp):
     con.close()
 
 
+def test_sweep_runs_admitted_as_jobs_alone(exe, tmp):
+    """A sweep's runs meet the storage limits exactly as the same jobs
+    submitted alone (hc_sweep_submit holds the one check): a run over the
+    per-job limit is a refused run with the job's own message while the
+    others go on, and every queued run reserves the bytes the job alone
+    reserves."""
+    d = Daemon(exe, tmp, extra=["--max-job-storage-mb", "8"]).start()
+    lengths = [1000.0, 2000.0, 400000.0]
+    alone = []
+    for t in lengths:
+        st, _, doc = d.request("POST", "/v1/jobs",
+                               spec(n=10, t_end_us=t, cache=False),
+                               d.admin_token)
+        alone.append((st, doc))
+    check([st for st, _ in alone] == [201, 201, 413],
+          "alone: the two short jobs fit 8 MiB, the long one does not: %r"
+          % [st for st, _ in alone])
+    con = sqlite3.connect(d.db, timeout=10)
+    alone_bytes = [con.execute("SELECT predicted_bytes FROM jobs WHERE id = ?",
+                               (doc["id"],)).fetchone()[0]
+                   for st, doc in alone if st == 201]
+    sweep = {"base": spec(n=10, cache=False),
+             "axes": [{"paths": ["t_end_us"], "values": lengths}]}
+    sw = d.api("POST", "/v1/sweeps", sweep, expect=201)
+    runs = [p["runs"][0] for p in sw["points"]]
+    check([r["state"] for r in runs[:2]] != ["refused", "refused"] and
+          runs[2]["state"] == "refused" and runs[2]["job_id"] is None,
+          "the long run alone is refused: %r" % runs)
+    check(runs[2]["error"] == error_of(alone[2][1])["message"],
+          "the run's refusal is the job's own: %r vs %r"
+          % (runs[2]["error"], error_of(alone[2][1])["message"]))
+    swept_bytes = [con.execute("SELECT predicted_bytes FROM jobs WHERE id = ?",
+                               (r["job_id"],)).fetchone()[0]
+                   for r in runs[:2]]
+    con.close()
+    print("# predicted bytes alone %r, in the sweep %r"
+          % (alone_bytes, swept_bytes))
+    check(swept_bytes == alone_bytes and all(b > 0 for b in swept_bytes),
+          "each run reserves what the job alone does")
+    d.stop()
+
+
 if __name__ == "__main__":
     run_tests([test_runaway_requests_refused_unchanged,
                test_usage_accounting_and_delete,
@@ -363,4 +405,5 @@ if __name__ == "__main__":
                test_cache_hits_keep_their_results_when_the_source_goes,
                test_delete_and_resubmit_does_not_grow_the_file,
                test_sweep_delete_and_prune,
+               test_sweep_runs_admitted_as_jobs_alone,
                test_old_database_switches_to_incremental_vacuum], sys.argv[1])

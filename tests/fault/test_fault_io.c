@@ -1,7 +1,8 @@
 /* Injected faults, SQLite-style: the N-th read, write or sync of the
  * database files fails (SQLITE_IOERR_* or SQLITE_FULL, once or from then
  * on), or the N-th allocation of SQLite or jansson does, for every N along
- * a job's life (submit, run, checkpoints, finish) and over the spec parser.
+ * a job's life (submit, run, checkpoints, finish), along a sweep submission
+ * through the real HTTP handler, and over the spec parser.
  *
  * Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
  *
@@ -14,7 +15,9 @@
  *     spec (as many rows, the last one bit for bit: runs are
  *     deterministic), or failed with a message;
  *   - a refused submission said why, and left no job behind it that does
- *     not finish.
+ *     not finish;
+ *   - a sweep is stored whole (every run with its job or its refusal) or
+ *     not at all, and a refused one said why.
  * N runs from 1 to the number of calls an undisturbed life makes (counted
  * first) with a stride, 8 positions per kind and mode by default so that
  * the file takes well under a minute on a quiet machine; HC_FAULT_POSITIONS
@@ -34,15 +37,20 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <curl/curl.h>
 #include <jansson.h>
 #include <sqlite3.h>
 
+#include "common/clock.h"
 #include "fault_vfs.h"
 #include "hc_config.h"
 #include "hc_test_util.h"
+#include "test_jobs_common.h"
+#include "http/http_server.h"
 #include "jobs/jobs.h"
 #include "json/spec_json.h"
 #include "store/store.h"
+#include "store/sweeps.h"
 
 /* Fault positions per kind and mode: at most this many, evenly strided
  * over the life's calls (fewer under the sanitizers, which make each life
@@ -86,19 +94,6 @@ typedef struct tally {
     char sample[160];           /* one failed job's message */
 } tally;
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void sleep_ms(int ms)
-{
-    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
 /* Job B: 5 steel grains for 1500 µs (≈ 7e5 steps, a few ms), series
  * every 1 µs, so it writes chunks at several checkpoints. */
 static hc_spec *spec_b(void)
@@ -131,24 +126,6 @@ static hc_store *open_db(const char *path)
     if (!db)
         fail_msg("hc_store_open(%s): %s", path, err.message);
     return db;
-}
-
-/* Poll the database until job id is final; its state, or -1. */
-static int wait_final(hc_store *db, int64_t id, double timeout_s)
-{
-    double end = now_s() + timeout_s;
-    while (now_s() < end) {
-        hc_job job;
-        hc_error err;
-        if (hc_store_job_get(db, id, false, &job, &err) != HC_OK)
-            return -1;
-        int st = job.state;
-        hc_job_clear(&job);
-        if (hc_job_state_final(st))
-            return st;
-        sleep_ms(5);
-    }
-    return -1;
 }
 
 static size_t series_rows(hc_store *db, int64_t id, double **last, size_t *ncols)
@@ -203,7 +180,7 @@ static int64_t run_b(const char *path, hc_store *db)
     int64_t id = 0;
     if (hc_pool_submit(pool, db, &alice, s, &id, &err) != HC_OK)
         fail_msg("submit: %s", err.message);
-    assert_int_equal(wait_final(db, id, 60), HC_JOB_SUCCEEDED);
+    assert_int_equal(tj_wait_final(db, id, 60), HC_JOB_SUCCEEDED);
     hc_pool_free(pool);
     free(s);
     return id;
@@ -295,7 +272,7 @@ static const struct ref *ref_for(fx *f, hc_store *db, int64_t id)
     int64_t rid = 0;
     if (hc_pool_submit(pool, rdb, &alice, s, &rid, &err) != HC_OK)
         fail_msg("reference submit: %s", err.message);
-    assert_int_equal(wait_final(rdb, rid, 60), HC_JOB_SUCCEEDED);
+    assert_int_equal(tj_wait_final(rdb, rid, 60), HC_JOB_SUCCEEDED);
     hc_pool_free(pool);
     struct ref *r = &f->refs[f->nrefs++];
     memcpy(r->hash, job.spec_hash, sizeof r->hash);
@@ -320,7 +297,7 @@ static void check_job(fx *f, hc_store *db, int64_t id, bool *restarted,
         /* Left queued or running by the fault: a restart resumes it. */
         hc_job_clear(&job);
         hc_pool *pool = pool_on(f->path);
-        int st = wait_final(db, id, 60);
+        int st = tj_wait_final(db, id, 60);
         hc_pool_free(pool);
         if (st < 0)
             fail_msg("job %lld did not finish after a restart", (long long)id);
@@ -410,9 +387,9 @@ static long job_life(fx *f, hcf_kind kind, long n, bool persistent, int rc,
     int src = hc_pool_submit(pool, db, &alice, s, &id, &err);
     if (src == HC_OK) {
         hc_job_live live;
-        double end = now_s() + 30;
-        while (hc_pool_live(pool, id, &live) && now_s() < end)
-            sleep_ms(1);
+        double end = hc__now_monotonic() + 30;
+        while (hc_pool_live(pool, id, &live) && hc__now_monotonic() < end)
+            tj_sleep_ms(1);
     } else if (!err.message[0]) {
         fail_msg("%s fault %ld: submission refused without a message",
                  hcf_kind_name(kind), n);
@@ -456,13 +433,13 @@ static void sweep_kind(fx *f, hcf_kind kind, bool persistent, int rc,
     memset(&t, 0, sizeof t);
     assert_true(total > 0);
     long stride = stride_for(total);
-    double t0 = now_s();
+    double t0 = hc__now_monotonic();
     for (long n = 1; n <= total; n += stride) {
-        double ti = now_s();
+        double ti = hc__now_monotonic();
         long inj = job_life(f, kind, n, persistent, rc, &t);
         if (getenv("HC_FAULT_VERBOSE"))
             fprintf(stderr, "%s %ld/%ld: %ld injected, %.3f s\n",
-                    hcf_kind_name(kind), n, total, inj, now_s() - ti);
+                    hcf_kind_name(kind), n, total, inj, hc__now_monotonic() - ti);
         t.positions++;
         t.injected += inj > 0;
     }
@@ -471,7 +448,7 @@ static void sweep_kind(fx *f, hcf_kind kind, bool persistent, int rc,
            "%d resumed after a restart; %.1f s%s%s\n",
            hcf_kind_name(kind), rc_name, persistent ? "from N on" : "once",
            total, t.positions, stride, t.injected, t.refused, t.failed,
-           t.succeeded, t.resumed, now_s() - t0, t.sample[0] ? "; e.g. " : "",
+           t.succeeded, t.resumed, hc__now_monotonic() - t0, t.sample[0] ? "; e.g. " : "",
            t.sample);
     /* The faults really bit somewhere. */
     assert_true(t.injected > 0);
@@ -504,6 +481,216 @@ static void test_job_life_sqlite_allocation_failures(void **state)
 static void test_job_life_json_allocation_failures(void **state)
 {
     sweep_kind(*state, HCF_JSON_MALLOC, false, 0, "NULL");
+}
+
+/* ---- a sweep submission through the real handler --------------------- */
+
+/* Wait, without touching the database, until the pool holds no job. */
+static void wait_pool_idle(hc_pool *pool, double timeout_s)
+{
+    double end = hc__now_monotonic() + timeout_s;
+    while (hc__now_monotonic() < end) {
+        hc_pool_stats st;
+        hc_pool_stats_get(pool, &st);
+        if (st.running == 0 && st.queued == 0)
+            return;
+        tj_sleep_ms(2);
+    }
+}
+
+typedef struct body_buf {
+    char data[65536];
+    size_t len;
+} body_buf;
+
+static size_t on_body(char *p, size_t size, size_t nmemb, void *ud)
+{
+    body_buf *b = ud;
+    size_t n = size * nmemb;
+    size_t room = sizeof b->data - 1 - b->len;
+    memcpy(b->data + b->len, p, n < room ? n : room);
+    b->len += n < room ? n : room;
+    b->data[b->len] = '\0';
+    return n;
+}
+
+/* POST body to url with the token: the status (0 when no reply came),
+ * the reply in *out, *complete whether it arrived whole (a streamed reply
+ * cut by a fault after its status line is not). */
+static long post(const char *url, const char *token, const char *body,
+                 body_buf *out, bool *complete)
+{
+    CURL *c = curl_easy_init();
+    char auth[128];
+    snprintf(auth, sizeof auth, "Authorization: Bearer %s", token);
+    struct curl_slist *h = curl_slist_append(NULL, auth);
+    h = curl_slist_append(h, "Content-Type: application/json");
+    out->len = 0;
+    out->data[0] = '\0';
+    curl_easy_setopt(c, CURLOPT_URL, url);
+    curl_easy_setopt(c, CURLOPT_HTTPHEADER, h);
+    curl_easy_setopt(c, CURLOPT_POSTFIELDS, body);
+    curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_body);
+    curl_easy_setopt(c, CURLOPT_WRITEDATA, out);
+    curl_easy_setopt(c, CURLOPT_TIMEOUT, 60L);
+    long status = 0;
+    *complete = curl_easy_perform(c) == CURLE_OK;
+    curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &status);
+    curl_slist_free_all(h);
+    curl_easy_cleanup(c);
+    return status;
+}
+
+/* Two points of job B's chain, so that both runs store rows. */
+static const char k_sweep[] =
+    "{\"name\": \"fault sweep\", \"base\": {\"chain\": {\"n\": 5, \"material\": "
+    "\"stainless_steel\"}, \"t_end_us\": 1500, \"cache\": false}, \"axes\": "
+    "[{\"paths\": [\"walls.left.d_prefactor\", \"walls.right.d_prefactor\"], "
+    "\"values\": [5, 19]}]}";
+#define K_SWEEP_RUNS 2
+
+/* How many rows of table the database at path holds (a plain
+ * connection). */
+static int64_t count_rows(const char *path, const char *table)
+{
+    sqlite3 *db = NULL;
+    assert_int_equal(sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL),
+                     SQLITE_OK);
+    char sql[96];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM %s", table);
+    sqlite3_stmt *st = NULL;
+    assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &st, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+    int64_t n = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return n;
+}
+
+/* One iteration: fault kind at position n during POST /v1/sweeps (and the
+ * runs it queues).  The sweep is stored whole or not at all: a 201 (whole
+ * or cut after its status line) means one sweep whose every run has its
+ * job or its refusal; any other answer is an error that says why and
+ * leaves no sweep and no job.  Returns the faults injected. */
+static long sweep_submit(fx *f, hcf_kind kind, long n, bool persistent, int rc,
+                         tally *t)
+{
+    remove_db(f->path);
+    copy_file(f->base, f->path);
+    int64_t jobs_before = count_rows(f->path, "jobs");
+    hc_store *db = open_db(f->path);
+    char token[HC_TOKEN_HEX_LEN + 1];
+    hc_error err;
+    assert_int_equal(hc_store_token_new(db, "alice", token, &err), HC_OK);
+    hc_pool *pool = pool_on(f->path);
+    hc_http_config cfg = {.listen = "127.0.0.1:0", .db_path = f->path,
+                          .pool = pool};
+    hc_http_server *srv = hc_http_server_new(&cfg, &err);
+    if (!srv)
+        fail_msg("server: %s", err.message);
+    char url[512];
+    snprintf(url, sizeof url, "%s/v1/sweeps", hc_http_server_url(srv));
+    body_buf reply;
+    bool complete;
+    hcf_arm(kind, n, persistent, rc);
+    long status = post(url, token, k_sweep, &reply, &complete);
+    wait_pool_idle(pool, 30);
+    long injected = hcf_injected();
+    hcf_disarm();
+    f->calls = hcf_count(kind);
+    hc_http_server_free(srv);
+    hc_pool_free(pool);
+    hc_store_close(db);
+
+    /* No reply at all (0): an allocation failed where only closing the
+     * connection was left; the sweep may or may not have been stored. */
+    if (status != 201 && status != 0) {
+        json_t *j = json_loads(reply.data, 0, NULL);
+        const char *msg = json_string_value(
+            json_object_get(json_object_get(j, "error"), "message"));
+        if (status < 400 || !complete || !msg || !msg[0])
+            fail_msg("%s fault %ld: POST /v1/sweeps answered %ld%s: %s",
+                     hcf_kind_name(kind), n, status,
+                     complete ? "" : " (cut)", reply.data);
+        json_decref(j);
+        t->refused++;
+    }
+    assert_integrity(f->path);
+    int64_t sweeps = count_rows(f->path, "sweeps");
+    if (sweeps == 0 &&
+        (count_rows(f->path, "sweep_runs") != 0 ||
+         count_rows(f->path, "jobs") != jobs_before))
+        fail_msg("%s fault %ld: no sweep (POST answered %ld) but %lld runs, "
+                 "%lld jobs (%lld before) stored", hcf_kind_name(kind), n,
+                 status, (long long)count_rows(f->path, "sweep_runs"),
+                 (long long)count_rows(f->path, "jobs"),
+                 (long long)jobs_before);
+    if ((status == 201 && sweeps != 1) || (status != 201 && status != 0 &&
+                                           sweeps != 0) || sweeps > 1)
+        fail_msg("%s fault %ld: POST answered %ld and %lld sweeps are stored",
+                 hcf_kind_name(kind), n, status, (long long)sweeps);
+    db = open_db(f->path);
+    check_before(f, db);
+    bool restarted = false;
+    check_other_jobs(f, db, t, &restarted);
+    /* The stored sweep: every run has its job or its refusal. */
+    hc_sweep_row *rows = NULL;
+    size_t nrows = 0;
+    int64_t next;
+    assert_int_equal(hc_store_sweep_list(db, 0, 200, 0, &rows, &nrows, &next, &err),
+                     HC_OK);
+    for (size_t i = 0; i < nrows; i++) {
+        hc_sweep_run_row *runs = NULL;
+        size_t nr = 0;
+        assert_int_equal(hc_store_sweep_runs(db, rows[i].id, &runs, &nr, &err), HC_OK);
+        assert_int_equal(nr, K_SWEEP_RUNS);
+        for (size_t r = 0; r < nr; r++)
+            if (runs[r].job_id == 0 && !(runs[r].error && runs[r].error[0]))
+                fail_msg("%s fault %ld: sweep %lld run %zu has neither a job "
+                         "nor a refusal (POST answered %ld)", hcf_kind_name(kind),
+                         n, (long long)rows[i].id, r, status);
+        hc_sweep_runs_free(runs, nr);
+    }
+    hc_sweep_list_free(rows, nrows);
+    hc_store_close(db);
+    return injected;
+}
+
+static void sweep_submit_kind(fx *f, hcf_kind kind, bool persistent, int rc,
+                              const char *rc_name)
+{
+    tally t = {0};
+    (void)sweep_submit(f, kind, 0, false, 0, &t);
+    long total = f->calls;
+    memset(&t, 0, sizeof t);
+    assert_true(total > 0);
+    long stride = stride_for(total);
+    double t0 = hc__now_monotonic();
+    for (long n = 1; n <= total; n += stride) {
+        t.injected += sweep_submit(f, kind, n, persistent, rc, &t) > 0;
+        t.positions++;
+    }
+    printf("# sweep submission, %s %s %s: %ld calls, %d positions (stride "
+           "%ld), %d faulted: %d refused, runs %d failed, %d succeeded, %d "
+           "resumed; %.1f s\n", hcf_kind_name(kind), rc_name,
+           persistent ? "from N on" : "once", total, t.positions, stride,
+           t.injected, t.refused, t.failed, t.succeeded, t.resumed,
+           hc__now_monotonic() - t0);
+    assert_true(t.injected > 0);
+}
+
+static void test_sweep_submission_io_faults(void **state)
+{
+    sweep_submit_kind(*state, HCF_WRITE, false, SQLITE_FULL, "SQLITE_FULL");
+    sweep_submit_kind(*state, HCF_SYNC, false, 0, "SQLITE_IOERR_FSYNC");
+    sweep_submit_kind(*state, HCF_READ, false, 0, "SQLITE_IOERR_READ");
+    sweep_submit_kind(*state, HCF_READ, true, 0, "SQLITE_IOERR_READ");
+}
+
+static void test_sweep_submission_allocation_failures(void **state)
+{
+    sweep_submit_kind(*state, HCF_SQLITE_MALLOC, false, 0, "NULL");
+    sweep_submit_kind(*state, HCF_JSON_MALLOC, false, 0, "NULL");
 }
 
 /* ---- the spec parser under an allocation countdown -------------------- */
@@ -570,6 +757,7 @@ int main(void)
         return 1;
     }
     hcf_json_alloc_install();
+    curl_global_init(CURL_GLOBAL_DEFAULT);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_spec_parser_allocation_countdown),
         cmocka_unit_test(test_job_life_write_faults),
@@ -577,6 +765,10 @@ int main(void)
         cmocka_unit_test(test_job_life_read_faults),
         cmocka_unit_test(test_job_life_sqlite_allocation_failures),
         cmocka_unit_test(test_job_life_json_allocation_failures),
+        cmocka_unit_test(test_sweep_submission_io_faults),
+        cmocka_unit_test(test_sweep_submission_allocation_failures),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    int rc = cmocka_run_group_tests(tests, group_setup, group_teardown);
+    curl_global_cleanup();
+    return rc;
 }

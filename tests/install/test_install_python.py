@@ -38,7 +38,9 @@ print(hertzchain.__file__)
 
 def test_installed_python_fetches_series_equal_to_csv(exe, tmp):
     dest = os.path.join(tmp, "dest")
-    r = subprocess.run(["meson", "install", "-C", BUILD, "--no-rebuild",
+    # Without --no-rebuild: libhertzchain and the man pages may not be
+    # built yet when this test runs before tests/install's other test.
+    r = subprocess.run(["meson", "install", "-C", BUILD,
                         "--destdir", dest], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
     check(r.returncode == 0, "meson install: %s" % r.stdout[-2000:])

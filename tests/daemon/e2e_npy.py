@@ -258,7 +258,12 @@ def test_npy_million_rows_stream_in_bounded_memory(exe, tmp):
     print("# 1e6 rows: %.1f MB of .npy; daemon RSS %.1f MB before, +%.1f MB"
           " peak" % (length / 1e6, base / 1024, rise / 1024))
     # The reply is 96 MB; the daemon holds one chunk and a 64 KiB piece.
-    check(rise < 16 * 1024, "daemon RSS rose by %d KiB" % rise)
+    # Under AddressSanitizer freed blocks wait in its quarantine before
+    # reuse, so each chunk decoded costs fresh pages: 30 MB measured in
+    # .ci/run's ASan build; the native bound is the requirement.
+    limit = 64 if "ASAN_OPTIONS" in os.environ else 16
+    check(rise < limit * 1024, "daemon RSS rose by %d KiB (limit %d MB)"
+          % (rise, limit))
     # A window of it, cut by the server, is the same records as the CSV
     # and the same bits as that slice of the whole download.
     win, _ = check_npy_reply(d, job, "series",

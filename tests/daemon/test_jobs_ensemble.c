@@ -469,10 +469,12 @@ static void stop_or_kill_and_resume(bool kill9)
     hc_job_clear(&job);
     int64_t ckpts = tsc_sql_int(d.db, "SELECT count(*) FROM job_replicas"
                                       " WHERE checkpoint IS NOT NULL");
+    char *states = tsc_sql_text(d.db, "SELECT group_concat(state, ' ') FROM"
+                                      " job_replicas");
     printf("# %s with %lld replica checkpoint(s), replicas %s\n",
            kill9 ? "killed (SIGKILL)" : "stopped", (long long)ckpts,
-           tsc_sql_text(d.db, "SELECT group_concat(state, ' ') FROM"
-                              " job_replicas"));
+           states ? states : "?");
+    free(states);
     assert_true(ckpts >= 1);
     pool = pool_of(d.db, 2, false);
     assert_int_equal(tj_wait_final(db, id, 300), HC_JOB_SUCCEEDED);

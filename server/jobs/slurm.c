@@ -59,7 +59,9 @@
  * hc__slurm_new bounds (ROOT_MAX) so that every path built from it fits;
  * messages quoting paths may be cut short, which is harmless.  GCC cannot
  * see the bound, hence: */
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wformat-truncation"
+#endif
 #define PATH_LEN 4096
 #define ROOT_MAX 3000
 /* Seconds a Slurm command may take before it is killed. */

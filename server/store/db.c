@@ -440,6 +440,31 @@ int hc__q_open_id(hc__query *q, hc_store *db, hc__stmt_id id,
     return hc__q_ready(q);
 }
 
+int hc__q_rows_end(hc__query *q, int step, int oom, const char *context)
+{
+    sqlite3_reset(q->st);
+    if (oom)
+        return hc_error_set(q->err, HC_ENOMEM, NULL, "out of memory");
+    if (step != SQLITE_DONE)
+        return hc__sql_error(q->db, context, q->err);
+    return HC_OK;
+}
+
+int hc__q_scalar_i64(hc__query *q, const char *context, int64_t *v,
+                     bool *found)
+{
+    int step = sqlite3_step(q->st);
+    int rc = HC_OK;
+    if (step == SQLITE_ROW)
+        *v = sqlite3_column_int64(q->st, 0);
+    else if (step != SQLITE_DONE)
+        rc = hc__sql_error(q->db, context, q->err);
+    if (found)
+        *found = step == SQLITE_ROW;
+    sqlite3_reset(q->st);
+    return rc;
+}
+
 int hc__q_begin(hc__query *q, hc_store *db, hc__stmt_id id, hc_error *err)
 {
     int rc = hc__begin(db, err);

@@ -51,14 +51,7 @@ static int one_id(hc_store *db, hc__stmt_id sid, const char *key,
         rc = hc__q_ready(&q);
     if (rc != HC_OK)
         return rc;
-    int step = sqlite3_step(q.st);
-    int status = HC_OK;
-    if (step == SQLITE_ROW)
-        *out = sqlite3_column_int64(q.st, 0);
-    else if (step != SQLITE_DONE)
-        status = hc__sql_error(db, "canonical lookup", err);
-    sqlite3_reset(q.st);
-    return status;
+    return hc__q_scalar_i64(&q, "canonical lookup", out, NULL);
 }
 
 int hc_store_job_canonical_source(hc_store *db, const char *key,

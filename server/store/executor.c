@@ -122,17 +122,8 @@ int hc_store_job_sweep_of(hc_store *db, int64_t id, int64_t *sweep_id,
 {
     *sweep_id = 0;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_SWEEP_OF, err);
-    hc__q_i64(&q, ":job_id", id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_SWEEP_OF, ":job_id", id, err);
     if (rc != HC_OK)
         return rc;
-    int step = sqlite3_step(q.st);
-    if (step == SQLITE_ROW)
-        *sweep_id = sqlite3_column_int64(q.st, 0);
-    else if (step != SQLITE_DONE)
-        rc = hc__sql_error(db, "find a job's sweep", err);
-    sqlite3_reset(q.st);
-    return rc;
+    return hc__q_scalar_i64(&q, "find a job's sweep", sweep_id, NULL);
 }

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/grow.h"
 #include "store/store_internal.h"
 
 static const char *const state_names[HC_JOB_STATE_COUNT] = {
@@ -290,15 +291,7 @@ int hc_store_job_find_cached(hc_store *db, const char *spec_hash,
         rc = hc__q_ready(&q);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = q.st;
-    rc = sqlite3_step(st);
-    int status = HC_OK;
-    if (rc == SQLITE_ROW)
-        *id_out = sqlite3_column_int64(st, 0);
-    else if (rc != SQLITE_DONE)
-        status = hc__sql_error(db, "cache lookup", err);
-    sqlite3_reset(st);
-    return status;
+    return hc__q_scalar_i64(&q, "cache lookup", id_out, NULL);
 }
 
 int hc_store_job_get(hc_store *db, int64_t id, bool with_spec, hc_job *out,
@@ -445,33 +438,27 @@ int hc_store_job_ids_in_state(hc_store *db, hc_job_state state,
         return rc;
     sqlite3_stmt *st = q.st;
     int64_t *a = NULL, *b = NULL;
-    size_t n = 0, cap = 0;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-        if (n == cap) {
-            size_t ncap = cap ? 2 * cap : 64;
-            int64_t *na = realloc(a, ncap * sizeof *na);
-            if (na)
-                a = na;
-            int64_t *nb = na ? realloc(b, ncap * sizeof *nb) : NULL;
-            if (nb)
-                b = nb;
+    size_t n = 0, cap_a = 0, cap_b = 0;
+    int step, oom = 0;
+    while ((step = sqlite3_step(st)) == SQLITE_ROW) {
+        if (n == cap_a) {
+            int64_t *na = hc__grow(a, &cap_a, sizeof *a, 64);
+            int64_t *nb = na ? hc__grow(b, &cap_b, sizeof *b, 64) : NULL;
+            a = na ? na : a;
+            b = nb ? nb : b;
             if (!na || !nb) {
-                free(a);
-                free(b);
-                sqlite3_reset(st);
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                oom = 1;
+                break;
             }
-            cap = ncap;
         }
         a[n] = sqlite3_column_int64(st, 0);
         b[n] = sqlite3_column_int64(st, 1);
         n++;
     }
-    sqlite3_reset(st);
-    if (rc != SQLITE_DONE) {
+    if ((rc = hc__q_rows_end(&q, step, oom, "list job ids")) != HC_OK) {
         free(a);
         free(b);
-        return hc__sql_error(db, "list job ids", err);
+        return rc;
     }
     *ids = a;
     if (owners)
@@ -704,29 +691,23 @@ int hc_store_curve_list(hc_store *db, int64_t job_id, char ***names,
     char **list = NULL;
     size_t n = 0, cap = 0;
     int oom = 0;
-    while (!oom && (rc = sqlite3_step(st)) == SQLITE_ROW) {
+    int step = SQLITE_ROW;
+    while (!oom && (step = sqlite3_step(st)) == SQLITE_ROW) {
         if (n == cap) {
-            size_t ncap = cap ? 2 * cap : 16;
-            char **grown = realloc(list, ncap * sizeof *grown);
+            char **grown = hc__grow(list, &cap, sizeof *list, 16);
             if (!grown) {
                 oom = 1;
                 break;
             }
             list = grown;
-            cap = ncap;
         }
         list[n] = hc__column_strdup(st, 0, &oom);
         if (!oom)
             n++;
     }
-    sqlite3_reset(st);
-    if (oom) {
+    if ((rc = hc__q_rows_end(&q, step, oom, "list curves")) != HC_OK) {
         hc_store_names_free(list, n);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
-    if (rc != SQLITE_DONE) {
-        hc_store_names_free(list, n);
-        return hc__sql_error(db, "list curves", err);
+        return rc;
     }
     *names = list;
     *count = n;

@@ -4,9 +4,11 @@
  */
 #include "store/replicas.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/grow.h"
 #include "store/store_internal.h"
 
 int hc_store_replicas_create(hc_store *db, int64_t job_id, int k,
@@ -63,12 +65,9 @@ int hc_store_replicas_get(hc_store *db, int64_t job_id, bool with_results,
     *rows = NULL;
     *n = 0;
     hc__query q;
-    int rc = hc__q_open(&q, db, with_results ? HC__STMT_REPLICAS_GET
-                                             : HC__STMT_REPLICAS_GET_LEAN,
-                        err);
-    hc__q_i64(&q, ":job_id", job_id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, with_results ? HC__STMT_REPLICAS_GET
+                                                : HC__STMT_REPLICAS_GET_LEAN,
+                           ":job_id", job_id, err);
     if (rc != HC_OK)
         return rc;
     hc_replica_row *out = NULL;
@@ -77,14 +76,12 @@ int hc_store_replicas_get(hc_store *db, int64_t job_id, bool with_results,
     int oom = 0;
     while ((step = sqlite3_step(q.st)) == SQLITE_ROW) {
         if (len == cap) {
-            size_t ncap = cap ? 2 * cap : 8;
-            hc_replica_row *grown = realloc(out, ncap * sizeof *grown);
+            hc_replica_row *grown = hc__grow(out, &cap, sizeof *out, 8);
             if (!grown) {
                 oom = 1;
                 break;
             }
             out = grown;
-            cap = ncap;
         }
         hc_replica_row *r = &out[len++];
         memset(r, 0, sizeof *r);
@@ -107,18 +104,31 @@ int hc_store_replicas_get(hc_store *db, int64_t job_id, bool with_results,
         if (oom)
             break;
     }
-    sqlite3_reset(q.st);
-    if (oom) {
+    if ((rc = hc__q_rows_end(&q, step, oom, "read replicas")) != HC_OK) {
         hc_replica_rows_free(out, len);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
-    if (step != SQLITE_DONE) {
-        hc_replica_rows_free(out, len);
-        return hc__sql_error(db, "read replicas", err);
+        return rc;
     }
     *rows = out;
     *n = len;
     return HC_OK;
+}
+
+/* Run the bound write q (its transaction begun by hc__q_begin); with
+ * need_change, no row changed is HC_STORE_ECONFLICT "replica R of job
+ * J<conflict>".  HC_OK with the transaction still open, or the failure
+ * with it rolled back. */
+static int replica_exec(hc__query *q, int64_t job_id, int replica,
+                        bool need_change, const char *what,
+                        const char *conflict)
+{
+    int rc = hc__q_exec(q, what);
+    if (rc == HC_OK && need_change && sqlite3_changes(q->db->db) != 1)
+        rc = hc_error_set(q->err, HC_STORE_ECONFLICT, NULL,
+                          "replica %d of job %lld%s", replica,
+                          (long long)job_id, conflict);
+    if (rc != HC_OK)
+        hc__rollback(q->db);
+    return rc;
 }
 
 /* One guarded UPDATE of job_id's replicas in its own transaction;
@@ -135,18 +145,12 @@ static int replica_update(hc_store *db, hc__stmt_id stmt, int64_t job_id,
     hc__q_i64(&q, ":job_id", job_id);
     if (replica >= 0)
         hc__q_i64(&q, ":replica", replica);
-    if ((rc = hc__q_exec(&q, what)) != HC_OK)
-        goto fail;
-    if (need_change && sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "replica %d of job %lld: cannot %s from its state",
-                          replica, (long long)job_id, what);
-        goto fail;
-    }
+    char conflict[64];
+    snprintf(conflict, sizeof conflict, ": cannot %s from its state", what);
+    if ((rc = replica_exec(&q, job_id, replica, need_change, what,
+                           conflict)) != HC_OK)
+        return rc;
     return hc__commit(db, err);
-fail:
-    hc__rollback(db);
-    return rc;
 }
 
 int hc_store_replica_start(hc_store *db, int64_t job_id, int replica,
@@ -189,18 +193,11 @@ int hc_store_replica_checkpoint_put(hc_store *db, int64_t job_id, int replica,
     hc__q_i64(&q, ":step", step);
     hc__q_blob(&q, ":data", data, size, "checkpoint");
     hc__q_progress(&q, progress);
-    if ((rc = hc__q_exec(&q, "store replica checkpoint")) != HC_OK)
-        goto fail;
-    if (sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "replica %d of job %lld is not running", replica,
-                          (long long)job_id);
-        goto fail;
-    }
+    if ((rc = replica_exec(&q, job_id, replica, true,
+                           "store replica checkpoint", " is not running"))
+        != HC_OK)
+        return rc;
     return hc__commit(db, err);
-fail:
-    hc__rollback(db);
-    return rc;
 }
 
 int hc_store_replica_checkpoint_get(hc_store *db, int64_t job_id, int replica,
@@ -268,14 +265,9 @@ int hc_store_replica_finish(hc_store *db, int64_t job_id, int replica,
                                       : "failed",
                "error_message");
     hc__q_progress(&q, progress);
-    if ((rc = hc__q_exec(&q, "finish replica")) != HC_OK)
-        goto fail;
-    if (sqlite3_changes(db->db) != 1) {
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "replica %d of job %lld is not running", replica,
-                          (long long)job_id);
-        goto fail;
-    }
+    if ((rc = replica_exec(&q, job_id, replica, true, "finish replica",
+                           " is not running")) != HC_OK)
+        return rc;
     if (replica == 0) {
         hc__q_open(&q, db, HC__STMT_JOB_CHECKPOINT_DELETE, err);
         hc__q_i64(&q, ":job_id", job_id);

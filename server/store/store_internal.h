@@ -87,6 +87,17 @@ int hc__q_ready(hc__query *q);
  * SQLite error) and reset. */
 int hc__q_exec(hc__query *q, const char *context);
 
+/* The end of a row loop over the ready q: resets it; HC_OK when the loop
+ * ended at SQLITE_DONE (step: the last sqlite3_step result) with no copy
+ * failed (oom), else HC_ENOMEM, or the SQLite error naming context. */
+int hc__q_rows_end(hc__query *q, int step, int oom, const char *context);
+/* Step the ready q once and reset it: the first row's integer column 0 in
+ * *v (and *found true), or *found false and *v untouched when there is no
+ * row; a step error is the SQLite error naming context.  found may be NULL
+ * where no row is no answer to tell apart. */
+int hc__q_scalar_i64(hc__query *q, const char *context, int64_t *v,
+                     bool *found);
+
 /* Fill err from the connection's last SQLite error (context names the
  * operation) and return the matching status: HC_STORE_EBUSY for
  * SQLITE_BUSY/LOCKED, HC_ENOMEM for SQLITE_NOMEM, else HC_EIO. */

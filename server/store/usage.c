@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/grow.h"
 #include "store/store_internal.h"
 
 int hc_store_user_usage(hc_store *db, int64_t user_id, hc_user_usage *out,
@@ -61,11 +62,11 @@ int hc_store_total_bytes(hc_store *db, int64_t *bytes, hc_error *err)
         rc = hc__q_ready(&q);
     if (rc != HC_OK)
         return rc;
-    int step = sqlite3_step(q.st);
-    if (step == SQLITE_ROW)
-        *bytes = sqlite3_column_int64(q.st, 0);
-    sqlite3_reset(q.st);
-    return step == SQLITE_ROW ? HC_OK : hc__sql_error(db, "read usage", err);
+    bool found;
+    if ((rc = hc__q_scalar_i64(&q, "read usage", bytes, &found)) != HC_OK)
+        return rc;
+    /* An aggregate always has its row. */
+    return found ? HC_OK : hc__sql_error(db, "read usage", err);
 }
 
 int hc_store_user_set_quota(hc_store *db, const char *name,
@@ -323,34 +324,27 @@ int hc_store_job_ids_to_prune(hc_store *db, int64_t finished_before_us,
         return rc;
     sqlite3_stmt *st = q.st;
     size_t cap = 0;
-    int step;
+    int step, oom = 0;
     while ((step = sqlite3_step(st)) == SQLITE_ROW) {
         int state = hc_job_state_from_name((const char *)sqlite3_column_text(st, 1));
         if (state < 0 || !(state_mask & (1u << (unsigned)state)))
             continue;
         if (*count == cap) {
-            size_t nc = cap ? 2 * cap : 256;
-            int64_t *g = realloc(*ids, nc * sizeof *g);
+            int64_t *g = hc__grow(*ids, &cap, sizeof *g, 256);
             if (!g) {
-                sqlite3_reset(st);
-                free(*ids);
-                *ids = NULL;
-                *count = 0;
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                oom = 1;
+                break;
             }
             *ids = g;
-            cap = nc;
         }
         (*ids)[(*count)++] = sqlite3_column_int64(st, 0);
     }
-    sqlite3_reset(st);
-    if (step != SQLITE_DONE) {
+    if ((rc = hc__q_rows_end(&q, step, oom, "list jobs to prune")) != HC_OK) {
         free(*ids);
         *ids = NULL;
         *count = 0;
-        return hc__sql_error(db, "list jobs to prune", err);
     }
-    return HC_OK;
+    return rc;
 }
 
 /* ------------------------------------------------------------------ */

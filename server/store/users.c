@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "common/sha256.h"
+#include "common/grow.h"
 #include "store/store_internal.h"
 
 int hc_store_user_name_check(const char *name, const char *field,
@@ -236,27 +237,23 @@ int hc_store_user_list(hc_store *db, hc_user **out, size_t *count,
         rc = hc__q_ready(&q);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = q.st;
     hc_user *users = NULL;
     size_t n = 0, cap = 0;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    int step, oom = 0;
+    while ((step = sqlite3_step(q.st)) == SQLITE_ROW) {
         if (n == cap) {
-            size_t ncap = cap ? 2 * cap : 16;
-            hc_user *grown = realloc(users, ncap * sizeof *grown);
+            hc_user *grown = hc__grow(users, &cap, sizeof *users, 16);
             if (!grown) {
-                free(users);
-                sqlite3_reset(st);
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                oom = 1;
+                break;
             }
             users = grown;
-            cap = ncap;
         }
-        read_user(st, &users[n++]);
+        read_user(q.st, &users[n++]);
     }
-    sqlite3_reset(st);
-    if (rc != SQLITE_DONE) {
+    if ((rc = hc__q_rows_end(&q, step, oom, "list users")) != HC_OK) {
         free(users);
-        return hc__sql_error(db, "list users", err);
+        return rc;
     }
     *out = users;
     *count = n;
@@ -399,20 +396,17 @@ int hc_store_job_owner_revoked(hc_store *db, int64_t id, bool *revoked,
 {
     *revoked = false;
     hc__query q;
-    int rc = hc__q_open(&q, db, HC__STMT_JOB_OWNER_REVOKED, err);
-    hc__q_i64(&q, ":id", id);
-    if (rc == HC_OK)
-        rc = hc__q_ready(&q);
+    int rc = hc__q_open_id(&q, db, HC__STMT_JOB_OWNER_REVOKED, ":id", id, err);
     if (rc != HC_OK)
         return rc;
-    int step = sqlite3_step(q.st);
-    if (step == SQLITE_ROW)
-        *revoked = sqlite3_column_int(q.st, 0) != 0;
-    else if (step == SQLITE_DONE)
-        rc = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "job %lld not found",
-                          (long long)id);
-    else
-        rc = hc__sql_error(db, "read the job's owner", err);
-    sqlite3_reset(q.st);
-    return rc;
+    int64_t v = 0;
+    bool found;
+    if ((rc = hc__q_scalar_i64(&q, "read the job's owner", &v, &found))
+        != HC_OK)
+        return rc;
+    if (!found)
+        return hc_error_set(err, HC_STORE_ENOTFOUND, NULL,
+                            "job %lld not found", (long long)id);
+    *revoked = v != 0;
+    return HC_OK;
 }

@@ -36,9 +36,7 @@ int hc_cmd_check(int argc, char **argv)
         }
     }
     char path[4096];
-    if (db)
-        snprintf(path, sizeof path, "%s", db);
-    else if (!hc__default_db_path(path, sizeof path))
+    if (!hc__command_db_path("check", db, path, sizeof path))
         return HC_EXIT_USAGE;
     hc_error err;
     hc_error_clear(&err);

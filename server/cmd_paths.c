@@ -150,18 +150,24 @@ int hc__write_token_file(const char *path, const char *token)
     return rc;
 }
 
+bool hc__command_db_path(const char *cmd, const char *db_arg, char *path,
+                         size_t len)
+{
+    if (!db_arg)
+        return hc__default_db_path(path, len);
+    if ((size_t)snprintf(path, len, "%s", db_arg) >= len) {
+        fprintf(stderr, "hertzchaind %s: --db: path too long\n", cmd);
+        return false;
+    }
+    return true;
+}
+
 hc_store *hc__open_command_db(const char *cmd, const char *db_arg, bool init,
                               char *path, size_t len, int *exit_code)
 {
     *exit_code = HC_EXIT_USAGE;
-    if (db_arg) {
-        if ((size_t)snprintf(path, len, "%s", db_arg) >= len) {
-            fprintf(stderr, "hertzchaind %s: --db: path too long\n", cmd);
-            return NULL;
-        }
-    } else if (!hc__default_db_path(path, len)) {
+    if (!hc__command_db_path(cmd, db_arg, path, len))
         return NULL;
-    }
     hc_error err;
     hc_error_clear(&err);
     bool is_new = false;

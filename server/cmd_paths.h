@@ -40,6 +40,13 @@ bool hc__server_token_file_path(const char *url, char *buf, size_t len);
  * (left as it was), -1 error (message on stderr). */
 int hc__write_token_file(const char *path, const char *token);
 
+/* The database path an offline command works on: db_arg (its --db) or
+ * the default path, into path (len bytes).  False with the message on
+ * stderr ("hertzchaind CMD: ...") when it is too long or no default is
+ * known. */
+bool hc__command_db_path(const char *cmd, const char *db_arg, char *path,
+                         size_t len);
+
 /* Open the database an offline command works on (`user`, `token`,
  * `prune`, …), by the same rule as `serve`: an explicit --db PATH
  * (db_arg) must already hold a hertzchain database — a typo never makes

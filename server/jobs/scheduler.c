@@ -140,14 +140,20 @@ void hc__sched_unpark(hc__sched *s)
     s->nparked = kept;
 }
 
+/* Parked entry i out of the list (order of the rest kept). */
+static void unpark_at(hc__sched *s, size_t i)
+{
+    memmove(&s->parked[i], &s->parked[i + 1],
+            (s->nparked - i - 1) * sizeof *s->parked);
+    s->nparked--;
+}
+
 bool hc__sched_remove(hc__sched *s, int64_t id)
 {
     for (size_t i = 0; i < s->nparked; i++) {
         if (s->parked[i][1] != id)
             continue;
-        memmove(&s->parked[i], &s->parked[i + 1],
-                (s->nparked - i - 1) * sizeof *s->parked);
-        s->nparked--;
+        unpark_at(s, i);
         return true;
     }
     for (size_t o = 0; o < s->nowners; o++) {
@@ -195,9 +201,7 @@ bool hc__sched_take_owner(hc__sched *s, int64_t owner, int64_t *id)
         if (s->parked[i][0] != owner)
             continue;
         *id = s->parked[i][1];
-        memmove(&s->parked[i], &s->parked[i + 1],
-                (s->nparked - i - 1) * sizeof *s->parked);
-        s->nparked--;
+        unpark_at(s, i);
         return true;
     }
     for (size_t o = 0; o < s->nowners; o++) {

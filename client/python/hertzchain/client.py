@@ -229,32 +229,39 @@ class Client:
             return job
         return self.wait(job["id"], progress=progress, timeout=timeout)
 
-    def wait(self, job_id, progress=None, timeout=None, check=True):
-        """Poll the job until it has finished; its final job object.
-        check: raise JobFailed unless it succeeded."""
-        job_id = _id(job_id)
-        report = _progress_printer() if progress is True else progress
+    def _poll(self, get, what, final_states, interval, report, timeout):
+        """get() every interval seconds until its "state" is final; that
+        object.  A daemon out of reach is retried WAIT_RETRIES times in a
+        row (a restart); past timeout seconds, HertzchainError "timeout"."""
         deadline = None if timeout is None else time.monotonic() + timeout
         misses = 0
         while True:
             try:
-                job = self.job(job_id)
+                obj = get()
                 misses = 0
             except HertzchainError as e:
                 misses += 1
                 if e.code != "unreachable" or misses > WAIT_RETRIES:
                     raise
-                time.sleep(POLL_S)
+                time.sleep(interval)
                 continue
             if report:
-                report(job)
-            if job["state"] in FINAL_JOB_STATES:
-                break
+                report(obj)
+            if obj["state"] in final_states:
+                return obj
             if deadline is not None and time.monotonic() > deadline:
-                raise HertzchainError("job %d is still %s after %g s"
-                                      % (job_id, job["state"], timeout),
+                raise HertzchainError("%s is still %s after %g s"
+                                      % (what, obj["state"], timeout),
                                       code="timeout")
-            time.sleep(POLL_S)
+            time.sleep(interval)
+
+    def wait(self, job_id, progress=None, timeout=None, check=True):
+        """Poll the job until it has finished; its final job object.
+        check: raise JobFailed unless it succeeded."""
+        job_id = _id(job_id)
+        report = _progress_printer() if progress is True else progress
+        job = self._poll(lambda: self.job(job_id), "job %d" % job_id,
+                         FINAL_JOB_STATES, POLL_S, report, timeout)
         if check and job["state"] != "succeeded":
             raise JobFailed(job)
         return job
@@ -436,27 +443,8 @@ class Client:
         "table"."""
         sweep_id = _id(sweep_id)
         report = _progress_printer("sweep") if progress is True else progress
-        deadline = None if timeout is None else time.monotonic() + timeout
-        misses = 0
-        while True:
-            try:
-                sw = self.sweep_get(sweep_id)
-                misses = 0
-            except HertzchainError as e:
-                misses += 1
-                if e.code != "unreachable" or misses > WAIT_RETRIES:
-                    raise
-                time.sleep(SWEEP_POLL_S)
-                continue
-            if report:
-                report(sw)
-            if sw["state"] in FINAL_SWEEP_STATES:
-                break
-            if deadline is not None and time.monotonic() > deadline:
-                raise HertzchainError("sweep %d is still %s after %g s"
-                                      % (sweep_id, sw["state"], timeout),
-                                      code="timeout")
-            time.sleep(SWEEP_POLL_S)
+        sw = self._poll(lambda: self.sweep_get(sweep_id), "sweep %d" % sweep_id,
+                        FINAL_SWEEP_STATES, SWEEP_POLL_S, report, timeout)
         sw["table"] = self.sweep_table(sweep_id)
         return sw
 

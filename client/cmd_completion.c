@@ -7,7 +7,9 @@
  * prints: a command's options are the --words of its usage text, and a
  * command takes job ids when its usage line has the argument ID.  So an
  * option added to a command's help is completed with no other change, and
- * one that is not in its help is not offered.  Job ids are asked from the
+ * one that is not in its help is not offered.  A command's subcommands
+ * are the lowercase words after its name on its usage lines ("hertzchain
+ * sweep show ID" → show), offered as the word after the command.  Job ids are asked from the
  * server only when TAB is pressed on an ID argument (`completion job-ids`,
  * one page of the user's newest jobs, with the --server/--token/--cacert
  * given on the line); a server that does not answer completes nothing.
@@ -78,6 +80,35 @@ static bool takes_ids(const char *usage)
     return false;
 }
 
+/* The subcommands of command name from its usage text, blank-separated
+ * into buf: the lowercase word that follows "hertzchain NAME " on a line. */
+static void collect_subcommands(char *buf, size_t cap, const char *name,
+                                const char *usage)
+{
+    char lead[64];
+    int k = snprintf(lead, sizeof lead, "hertzchain %s ", name);
+    if (k < 0 || (size_t)k >= sizeof lead)
+        return;
+    buf[0] = '\0';
+    for (const char *p = usage; (p = strstr(p, lead)); p += (size_t)k) {
+        const char *w = p + k;
+        size_t n = 0;
+        while (w[n] >= 'a' && w[n] <= 'z')
+            n++;
+        if (n == 0 || (w[n] != ' ' && w[n] != '\n' && w[n] != '\0'))
+            continue;   /* SPEC.json, ID, [--flag]: not a subcommand */
+        char word[40];
+        if (n + 3 > sizeof word)
+            continue;
+        snprintf(word, sizeof word, " %.*s ", (int)n, w);
+        char padded[1024];
+        snprintf(padded, sizeof padded, " %s ", buf);
+        if (!strstr(padded, word) && strlen(buf) + n + 2 < cap)
+            snprintf(buf + strlen(buf), cap - strlen(buf), "%s%.*s",
+                     buf[0] ? " " : "", (int)n, w);
+    }
+}
+
 /* The script: one case arm per command, from the table. */
 static void print_bash(void)
 {
@@ -89,7 +120,7 @@ static void print_bash(void)
            "completion bash`\n"
            "# from each command's help text (hertzchain %s).\n"
            "_hertzchain() {\n"
-           "    local cur=${COMP_WORDS[COMP_CWORD]} cmd='' i\n"
+           "    local cur=${COMP_WORDS[COMP_CWORD]} cmd='' sub='' i\n"
            "    local -a pass=()\n"
            "    for ((i = 1; i < COMP_CWORD; i++)); do\n"
            "        case ${COMP_WORDS[i]} in\n"
@@ -97,7 +128,8 @@ static void print_bash(void)
            "                pass+=(\"${COMP_WORDS[i]}\" "
            "\"${COMP_WORDS[i+1]}\"); ((i++)) ;;\n"
            "            -*) ;;\n"
-           "            *) [[ -z $cmd ]] && cmd=${COMP_WORDS[i]} ;;\n"
+           "            *) if [[ -z $cmd ]]; then cmd=${COMP_WORDS[i]}; "
+           "elif [[ -z $sub ]]; then sub=${COMP_WORDS[i]}; fi ;;\n"
            "        esac\n"
            "    done\n"
            "    local global='%s'\n"
@@ -106,7 +138,7 @@ static void print_bash(void)
            "        --cacert) COMPREPLY=($(compgen -f -- \"$cur\")); "
            "return ;;\n"
            "    esac\n"
-           "    local opts='' ids=''\n"
+           "    local opts='' ids='' subs=''\n"
            "    case $cmd in\n"
            "        '')\n"
            "            if [[ $cur == -* ]]; then\n"
@@ -129,12 +161,18 @@ static void print_bash(void)
         size_t len = strlen(opts);
         if (len > 1)
             opts[len - 1] = '\0';
-        printf("        %s) opts='%s'%s ;;\n", cmds[i].name, opts + 1,
-               takes_ids(cmds[i].usage) ? "; ids=1" : "");
+        char subs[512];
+        collect_subcommands(subs, sizeof subs, cmds[i].name, cmds[i].usage);
+        printf("        %s) opts='%s'%s%s%s%s ;;\n", cmds[i].name, opts + 1,
+               takes_ids(cmds[i].usage) ? "; ids=1" : "",
+               subs[0] ? "; subs='" : "", subs, subs[0] ? "'" : "");
     }
     printf("    esac\n"
            "    if [[ $cur == -* ]]; then\n"
            "        COMPREPLY=($(compgen -W \"$opts $global\" -- \"$cur\"))\n"
+           "    elif [[ -n $subs && -z $sub ]]; then\n"
+           "        COMPREPLY=($(compgen -W \"$subs\" -- \"$cur\") "
+           "$(compgen -f -- \"$cur\"))\n"
            "    elif [[ -n $ids ]]; then\n"
            "        COMPREPLY=($(compgen -W \"$(hertzchain \"${pass[@]}\" "
            "completion job-ids 2>/dev/null)\" -- \"$cur\"))\n"

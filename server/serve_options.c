@@ -159,7 +159,7 @@ const hc__serve_option hc__serve_options[] = {
      "files; a binary run from the build tree serves the source tree's "
      "web/)", "static files served at /", F(web), parse_text, 0, BOTH},
     {"max-queued", "N", "1000", NULL,
-     "queued jobs per user; more answer 429", F(max_queued), parse_positive,
+     "queued jobs per user; more answer 429", F(max_queued), parse_whole,
      1e9, BOTH},
     {"max-job-size", "GRAIN_STEPS", "1e11", NULL,
      "grains x steps per job; more answer 413", F(max_job_size),
@@ -178,10 +178,10 @@ const hc__serve_option hc__serve_options[] = {
      parse_positive, 1e12, BOTH},
     {"max-connections", "N", "2048", NULL,
      "open connections at once (capped by the descriptor limit); more get "
-     "503 at once", F(max_connections), parse_positive, 1e6, BOTH},
+     "503 at once", F(max_connections), parse_whole, 1e6, BOTH},
     {"max-connections-per-address", "N", "128", NULL,
      "of them from one client address; more are closed at once",
-     F(max_per_address), parse_positive, 1e6, BOTH},
+     F(max_per_address), parse_whole, 1e6, BOTH},
     {"header-timeout", "S", "10", NULL,
      "a request's headers must be complete S seconds after the connection "
      "opened or its previous reply", F(header_timeout_s), parse_positive,
@@ -203,7 +203,7 @@ const hc__serve_option hc__serve_options[] = {
     {"slurm-partition", "P", NULL, "the cluster's", "sbatch --partition",
      F(slurm_partition), parse_text, 0, BOTH},
     {"slurm-max-in-flight", "K", NULL, "256", "jobs handed to Slurm at once",
-     F(slurm_max_in_flight), parse_positive, 100000, BOTH},
+     F(slurm_max_in_flight), parse_whole, 100000, BOTH},
     {"slurm-poll-s", "S", NULL, "5", "least seconds between squeue calls",
      F(slurm_poll_s), parse_poll, 3600, BOTH},
     {"slurm-sbatch-arg", "ARG", NULL, NULL,

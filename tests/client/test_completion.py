@@ -71,6 +71,30 @@ def test_commands_and_options(exe, tmp):
           "help lists them" % len(listed))
 
 
+def test_subcommands(exe, tmp):
+    """The word after a command with subcommands completes to the ones its
+    help's usage lines name ("hertzchain sweep show ID" -> show), and only
+    there: after a subcommand, files again."""
+    for cmd in ("sweep", "user"):
+        usage = help_of(cmd)
+        named = sorted(set(re.findall(r"hertzchain %s ([a-z]+)(?=[ \n])"
+                                      % cmd, usage)))
+        check(len(named) >= 3, "%s help names %s" % (cmd, named))
+        got, _ = complete(["hertzchain", cmd, ""], env=dict(os.environ))
+        check(set(named) <= set(got), "%s <TAB>: help names %s, completion "
+              "offers %s" % (cmd, named, got))
+        got, _ = complete(["hertzchain", cmd, named[0][:2]])
+        check(named[0] in got and all(g.startswith(named[0][:2])
+                                      for g in got),
+              "%s %s<TAB>: %s" % (cmd, named[0][:2], got))
+    os.mkdir(os.path.join(tmp, "specdir"))
+    got, _ = complete(["hertzchain", "sweep", "show",
+                       os.path.join(tmp, "spe")])
+    check(got == [os.path.join(tmp, "specdir")],
+          "sweep show <TAB> after the subcommand: %s" % got)
+    print("# sweep and user complete their subcommands")
+
+
 def test_job_ids_from_the_server(exe, tmp):
     d = Daemon(exe, tmp, workers=1).start()
     url = "http://127.0.0.1:%d" % d.port
@@ -99,5 +123,6 @@ def test_job_ids_from_the_server(exe, tmp):
 
 
 if __name__ == "__main__":
-    run_tests([test_commands_and_options, test_job_ids_from_the_server],
+    run_tests([test_commands_and_options, test_subcommands,
+               test_job_ids_from_the_server],
               sys.argv[2])

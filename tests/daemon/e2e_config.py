@@ -96,6 +96,25 @@ def test_every_flag_is_a_key(exe, tmp):
     print("# %d keys refuse a bad value naming file, line and key" % keys)
 
 
+def test_counts_are_whole(exe, tmp):
+    """Every option that counts something (metavar N or K: workers, queued
+    jobs, connections, jobs in flight) refuses a fraction rather than cut
+    it short, and names the option."""
+    out = subprocess.run([exe, "serve", "--help"], capture_output=True,
+                         text=True, timeout=30)
+    counts = re.findall(r"^  --([a-z-]+) [NK](?:\s|$)", out.stdout, re.M)
+    check(len(counts) >= 5, "count options in --help: %s" % counts)
+    db = os.path.join(tmp, "never.db")
+    for name in counts:
+        rc, err = serve(exe, tmp, ["--" + name, "2.5", "--db", db, "--init",
+                                   "--listen", "127.0.0.1:0"])
+        check(rc == 2 and ("--%s" % name) in err
+              and "'2.5' is not a whole number" in err,
+              "--%s 2.5: rc %d, %r" % (name, rc, err))
+        check(not os.path.exists(db), "a refused start created %s" % db)
+    print("# %d count options refuse 2.5: %s" % (len(counts), counts))
+
+
 def banner(exe, env, args):
     """The start-up banner line ("hertzchaind VERSION: database ...") of
     serve with args; stops the daemon."""
@@ -205,4 +224,5 @@ def test_listen_host_names(exe, tmp):
 
 if __name__ == "__main__":
     run_tests([test_every_flag_is_a_key, test_file_values_and_flag_override,
-               test_file_errors, test_listen_host_names], sys.argv[1])
+               test_file_errors, test_listen_host_names,
+               test_counts_are_whole], sys.argv[1])

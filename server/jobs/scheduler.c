@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/grow.h"
 #include "jobs/jobs_internal.h"
 
 /* An empty queue. */
@@ -41,12 +42,11 @@ static hc__owner_queue *owner_queue(hc__sched *s, int64_t owner)
     if (lo < s->nowners && s->owners[lo].owner == owner)
         return &s->owners[lo];
     if (s->nowners == s->cap) {
-        size_t ncap = s->cap ? 2 * s->cap : 8;
-        hc__owner_queue *grown = realloc(s->owners, ncap * sizeof *grown);
+        hc__owner_queue *grown = hc__grow(s->owners, &s->cap,
+                                          sizeof *grown, 8);
         if (!grown)
             return NULL;
         s->owners = grown;
-        s->cap = ncap;
     }
     memmove(&s->owners[lo + 1], &s->owners[lo],
             (s->nowners - lo) * sizeof *s->owners);
@@ -66,12 +66,10 @@ int hc__sched_push(hc__sched *s, int64_t owner, int64_t id)
         q->head = 0;
     }
     if (q->head + q->len == q->cap) {
-        size_t ncap = q->cap ? 2 * q->cap : 16;
-        int64_t *grown = realloc(q->ids, ncap * sizeof *grown);
+        int64_t *grown = hc__grow(q->ids, &q->cap, sizeof *grown, 16);
         if (!grown)
             return HC_ENOMEM;
         q->ids = grown;
-        q->cap = ncap;
     }
     /* Ids normally arrive ascending; keep the order when they do not
      * (start-up re-queues) by inserting in place. */
@@ -114,12 +112,11 @@ bool hc__sched_pop(hc__sched *s, int64_t *id, int64_t *owner)
 int hc__sched_park(hc__sched *s, int64_t owner, int64_t id)
 {
     if (s->nparked == s->cap_parked) {
-        size_t ncap = s->cap_parked ? 2 * s->cap_parked : 16;
-        int64_t(*grown)[2] = realloc(s->parked, ncap * sizeof *grown);
+        int64_t(*grown)[2] = hc__grow(s->parked, &s->cap_parked,
+                                      sizeof *grown, 16);
         if (!grown)
             return HC_ENOMEM;
         s->parked = grown;
-        s->cap_parked = ncap;
     }
     s->parked[s->nparked][0] = owner;
     s->parked[s->nparked][1] = id;

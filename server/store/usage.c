@@ -253,22 +253,20 @@ static int list_ids(hc_store *db, hc__stmt_id id, const char *name, int64_t v,
     if (rc != HC_OK)
         return rc;
     size_t cap = 0;
-    int step;
+    int step, oom = 0;
     while ((step = sqlite3_step(q.st)) == SQLITE_ROW) {
         if (*count == cap) {
-            size_t nc = cap ? 2 * cap : 64;
-            int64_t *g = realloc(*ids, nc * sizeof *g);
+            int64_t *g = hc__grow(*ids, &cap, sizeof *g, 64);
             if (!g) {
-                sqlite3_reset(q.st);
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                oom = 1;
+                break;
             }
             *ids = g;
-            cap = nc;
         }
         (*ids)[(*count)++] = sqlite3_column_int64(q.st, 0);
     }
-    sqlite3_reset(q.st);
-    return step == SQLITE_DONE ? HC_OK : hc__sql_error(db, context, err);
+    /* On failure *ids stays the caller's to free. */
+    return hc__q_rows_end(&q, step, oom, context);
 }
 
 int hc_store_sweep_delete(hc_store *db, int64_t sweep_id, hc_error *err)

@@ -194,9 +194,8 @@ enum MHD_Result hc__handle_job_results(hc__request *rq)
 }
 
 /* GET /v1/jobs/{id}/replicas: the replicas of an ensemble job, each with
- * its state, stored progress, error and (when it succeeded) results; an
- * empty list for a single job or a cache hit (whose results carry the
- * ensemble section of its source). */
+ * its state, stored progress, error and (when it succeeded) results (a
+ * cache hit shows its source's); an empty list for a single job. */
 enum MHD_Result hc__handle_job_replicas(hc__request *rq)
 {
     enum MHD_Result ret;

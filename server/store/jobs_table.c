@@ -585,18 +585,12 @@ int hc__data_job(hc_store *db, int64_t job_id, int64_t *data_id,
                            job_id, err);
     if (rc != HC_OK)
         return rc;
-    sqlite3_stmt *st = q.st;
-    rc = sqlite3_step(st);
-    int status = HC_OK;
-    if (rc == SQLITE_ROW)
-        *data_id = sqlite3_column_int64(st, 0);
-    else if (rc == SQLITE_DONE)
-        status = hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "no job %lld",
-                              (long long)job_id);
-    else
-        status = hc__sql_error(db, "read job", err);
-    sqlite3_reset(st);
-    return status;
+    bool found;
+    if ((rc = hc__q_scalar_i64(&q, "read job", data_id, &found)) != HC_OK)
+        return rc;
+    return found ? HC_OK
+                 : hc_error_set(err, HC_STORE_ENOTFOUND, NULL, "no job %lld",
+                                (long long)job_id);
 }
 
 int hc_store_curve_put(hc_store *db, int64_t job_id, const char *name,

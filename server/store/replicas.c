@@ -65,9 +65,14 @@ int hc_store_replicas_get(hc_store *db, int64_t job_id, bool with_results,
     *rows = NULL;
     *n = 0;
     hc__query q;
-    int rc = hc__q_open_id(&q, db, with_results ? HC__STMT_REPLICAS_GET
-                                                : HC__STMT_REPLICAS_GET_LEAN,
-                           ":job_id", job_id, err);
+    /* A cache hit's replicas are its source's (as its streams are). */
+    int64_t data_id;
+    int rc = hc__data_job(db, job_id, &data_id, err);
+    if (rc != HC_OK)
+        return rc;
+    rc = hc__q_open_id(&q, db, with_results ? HC__STMT_REPLICAS_GET
+                                            : HC__STMT_REPLICAS_GET_LEAN,
+                       ":job_id", data_id, err);
     if (rc != HC_OK)
         return rc;
     hc_replica_row *out = NULL;

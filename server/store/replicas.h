@@ -36,8 +36,9 @@ typedef struct hc_replica_row {
 int hc_store_replicas_create(hc_store *db, int64_t job_id, int k,
                              bool *created, hc_error *err);
 
-/* Every row of job_id in replica order (*n = 0 when none yet); results
- * only when with_results.  Free with hc_replica_rows_free. */
+/* Every row of job_id in replica order (*n = 0 when none yet; a cache hit
+ * reads its source's, as its streams); results only when with_results.
+ * HC_STORE_ENOTFOUND for no such job.  Free with hc_replica_rows_free. */
 int hc_store_replicas_get(hc_store *db, int64_t job_id, bool with_results,
                           hc_replica_row **rows, size_t *n, hc_error *err);
 void hc_replica_rows_free(hc_replica_row *rows, size_t n); /* accepts NULL */

@@ -282,6 +282,8 @@
       " WHERE job_id = :id")                                                  \
     X(CHUNKS_MOVE, "UPDATE chunks SET job_id = :heir_id WHERE job_id = :id")  \
     X(CURVES_MOVE, "UPDATE curves SET job_id = :heir_id WHERE job_id = :id")  \
+    X(REPLICAS_MOVE,                                                          \
+      "UPDATE job_replicas SET job_id = :heir_id WHERE job_id = :id")         \
     X(JOB_HEIR_SOURCE,                                                        \
       "UPDATE jobs SET cached_from = NULL"                                    \
       " WHERE id = :heir_id AND cached_from = :id")                           \

@@ -10,8 +10,8 @@
  *
  * Cache hits of a deleted job keep their results: a cache hit reads its
  * streams and curves through cached_from, so before its source goes, the
- * oldest hit inherits the source's rows (chunks, streams, curves move to
- * it; the triggers move their bytes to its owner's account) and the other
+ * oldest hit inherits the source's rows (chunks, streams, curves and an
+ * ensemble's replicas move to it; the triggers move their bytes to its owner's account) and the other
  * hits point at the heir.  No user ever loses data by another's delete.
  */
 #include <stdio.h>
@@ -200,7 +200,7 @@ static int delete_job_locked(hc_store *db, int64_t id, hc_error *err)
     if (heir > 0) {
         static const hc__stmt_id moves[] = {
             HC__STMT_STREAMS_COPY, HC__STMT_CHUNKS_MOVE, HC__STMT_CURVES_MOVE,
-            HC__STMT_JOB_HEIR_SOURCE, HC__STMT_JOB_REPOINT};
+            HC__STMT_REPLICAS_MOVE, HC__STMT_JOB_HEIR_SOURCE, HC__STMT_JOB_REPOINT};
         for (size_t i = 0; i < sizeof moves / sizeof moves[0]; i++)
             if ((rc = exec_id(db, moves[i], ":id", id, heir,
                               "move to the oldest cache hit", err)))

@@ -247,6 +247,39 @@ def test_cache_hits_keep_their_results_when_the_source_goes(exe, tmp):
           "the heir is charged for what it inherited: %r" % me)
     again = d.api("POST", "/v1/jobs", s, expect=201)
     check(again["cached"] is True, "the heir is the cache's new source")
+
+    # An ensemble: its hit lists the source's replicas, and keeps them (and
+    # the bytes they hold, charged to the heir's owner) when it goes.
+    e = dict(spec(n=12, t_end_us=2000.0),
+             ensemble={"replicas": 3, "perturbation": 1e-6})
+    esrc = d.api("POST", "/v1/jobs", e, expect=201)
+    d.wait_state(esrc["id"], ("succeeded",))
+    reps = d.api("GET", "/v1/jobs/%d/replicas" % esrc["id"])["replicas"]
+    check([r["replica"] for r in reps] == [0, 1, 2] and
+          all(r["state"] == "succeeded" and r["results"] for r in reps),
+          "the source's replicas: %r" % reps)
+    ehit = d.api("POST", "/v1/jobs", e, token=bob, expect=201)
+    check(ehit["cached"] is True, "ensemble served from the cache: %r" % ehit)
+    path = "/v1/jobs/%d/replicas" % ehit["id"]
+    check(d.api("GET", path, token=bob)["replicas"] == reps,
+          "the hit shows its source's replicas")
+    before = d.api("GET", "/v1/me", token=bob)["storage"]["stored_bytes"]
+    d.api("DELETE", "/v1/jobs/%d" % esrc["id"])
+    check(d.api("GET", path, token=bob)["replicas"] == reps,
+          "the hit keeps the replicas when its source goes")
+    con = sqlite3.connect(d.db, timeout=10)
+    try:
+        rep_bytes = con.execute(
+            "SELECT sum(coalesce(length(checkpoint), 0) + "
+            "coalesce(length(results_json), 0)) FROM job_replicas "
+            "WHERE job_id = ?", (ehit["id"],)).fetchone()[0]
+    finally:
+        con.close()
+    after = d.api("GET", "/v1/me", token=bob)["storage"]["stored_bytes"]
+    check(rep_bytes > 0 and after == held_bytes(d.db, ehit["id"]) + rep_bytes
+          + held_bytes(d.db, hit["id"]) and after > before,
+          "the heir's owner is charged exactly for the replicas it inherited:"
+          " %d -> %d, replicas %r" % (before, after, rep_bytes))
     d.stop()
 
 

@@ -572,8 +572,8 @@ static void ensure_tasks(hc_pool *pool, int64_t id, int64_t owner, int k)
 }
 
 /* The worker's CPU time on this attempt, for the owner's account: once,
- * before an ensemble's job can be finished (so its cpu_seconds are whole
- * when it is final). */
+ * before the job (or an ensemble's last replica) is recorded final, so a
+ * job seen final has its whole cpu_seconds. */
 static void add_cpu(run_ctx *c)
 {
     if (c->cpu_added)
@@ -618,6 +618,7 @@ static void finish(run_ctx *c, hc_job_state state, const char *results,
         hc__ensemble_maybe_finish(c->pool, c->db, c->id);
         return;
     }
+    add_cpu(c);
     if (hc_store_job_finish(c->db, c->id, state, results, code, message,
                             &c->progress, &e) != HC_OK)
         fprintf(stderr, "hertzchaind: job %lld: cannot record state %s: %s\n",

@@ -22,7 +22,11 @@
  *   analysed clocks, the late window's first step), t_end/T, the late
  *   fraction, the listed grains, the selected analyses and their options
  *   in units of T (τ of κ, the DCT window, cut and smoothing × T, bins,
- *   the rebound fraction).
+ *   the rebound fraction); for an ensemble (K > 1 replicas) also K, the
+ *   replica mode and its perturbation eps, which is relative (a nudge of
+ *   r·eps × the largest kick, or kicks × (1 + r·eps); hc_spec_replica) and
+ *   so already dimensionless: replica r of two ensembles of one form are
+ *   one system, and one set of factors (the base spec's) maps all K.
  * Two specs with the same canonical form are one system in two unit
  * systems: every quantity of one is the other's times a power of the
  * scale factors below (time T_B/T_A, velocity v₀B/v₀A, mass m_B/m_A;

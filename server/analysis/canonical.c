@@ -97,11 +97,6 @@ int hc_canonical_text(const hc_spec *spec, hc_canonical *out, char **text_out,
     int rc = hc_spec_check(spec, err);
     if (rc != HC_OK)
         return rc;
-    /* An ensemble job (issue 14) runs and stores its replicas itself; it
-     * is never derived (derive.c copies a single run's rows, curves and
-     * results). */
-    if (spec->ensemble.replicas > 1)
-        return undefined(out, "an ensemble job runs its replicas itself");
     if (spec->n_kicks < 1 || !(fabs(spec->kicks[0].velocity_mm_us) > 0))
         return undefined(out, "the first kick is zero: no velocity scale");
     hc_record_plan plan;
@@ -207,6 +202,20 @@ int hc_canonical_text(const hc_spec *spec, hc_canonical *out, char **text_out,
              put_real(&b, o->rebound_fraction);
 #undef SEL
     ok = ok && hc__textbuf_puts(&b, "\n");
+    /* An ensemble (issue 14): replica r of it is hc_spec_replica(spec, r),
+     * whose extra velocity is r·eps times the largest kick (nudge) or
+     * whose kicks are × (1 + r·eps) (scale) — relative, so eps is already a
+     * pure number, and the largest kick and the middle grain are fixed by
+     * the kick ratios and n above.  Two ensembles with this line equal are
+     * therefore K replicas of one system each, replica by replica.  A
+     * single run (K = 1) has no line: its text is the one it always had. */
+    if (spec->ensemble.replicas > 1)
+        ok = ok && hc__textbuf_printf(&b, "ensemble replicas=%d mode=%s eps=",
+                                      spec->ensemble.replicas,
+                                      spec->ensemble.mode == HC_REPLICA_SCALE
+                                          ? "scale" : "nudge") &&
+             put_real(&b, spec->ensemble.perturbation) &&
+             hc__textbuf_puts(&b, "\n");
     hc_system_free(sys);
     size_t len = 0;
     char *text = ok ? hc__textbuf_take(&b, &len) : NULL;

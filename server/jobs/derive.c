@@ -45,38 +45,49 @@
 #include "hertzchain/canonical.h"
 #include "hertzchain/system.h"
 #include "jobs/jobs_internal.h"
+#include "store/replicas.h"
 #include "json/derive_json.h"
 #include "json/json_build.h"
 #include "json/spec_json.h"
 
 #define DERIVE_CHUNK_ROWS 4096
 
-hc__pick hc__derive_decide(hc__worker *w, int64_t id, int64_t *source)
+hc__pick hc__derive_decide(hc__worker *w, int64_t task, int64_t *source)
 {
     *source = 0;
+    int64_t id = hc__task_job(task);
     hc_error err;
     hc_error_clear(&err);
     char key[65] = "";
     bool known = false;
+    int k = 1, others = 0;
     pthread_mutex_lock(&w->pool->mu);
     hc__live *le = hc__live_find(w->pool, id);
     if (le && le->canon_known) {
         known = true;
         memcpy(key, le->canon, sizeof key);
     }
+    if (le) {
+        k = le->replicas;
+        others = le->running - 1;   /* the pick counted this task */
+    }
     pthread_mutex_unlock(&w->pool->mu);
     /* No key: run at once (no database read between the pick and the
-     * runner's start, which the per-user queued count sees). */
-    if (known && !key[0])
+     * runner's start, which the per-user queued count sees).  A single
+     * job is its replica 0 alone. */
+    if ((known && !key[0]) || (k <= 1 && hc__task_replica(task) != 0))
         return HC__PICK_RUN;
     if (!known) {
         hc_job job;
         if (hc_store_job_get(w->db, id, false, &job, &err) != HC_OK)
             return HC__PICK_RUN;
         snprintf(key, sizeof key, "%s", job.canonical_key);
-        bool queued = job.state == HC_JOB_QUEUED;
+        /* An ensemble is running from its first replica's start on; its
+         * other replicas still wait to be run or derived. */
+        bool waiting = job.state == HC_JOB_QUEUED ||
+                       (k > 1 && job.state == HC_JOB_RUNNING);
         hc_job_clear(&job);
-        if (!queued)
+        if (!waiting)
             return HC__PICK_RUN;
     }
     if (strlen(key) != 64)
@@ -89,6 +100,11 @@ hc__pick hc__derive_decide(hc__worker *w, int64_t id, int64_t *source)
         *source = src;
         return HC__PICK_DERIVE;
     }
+    /* An ensemble some of whose replicas this pool runs already runs them
+     * all: none is parked behind another job (it would hold the others'
+     * results back for nothing). */
+    if (k > 1 && others > 0)
+        return HC__PICK_RUN;
     /* Being run by another worker (the database may not say so yet: the
      * runner marks it running a moment after the pick). */
     hc_pool *pool = w->pool;
@@ -276,41 +292,23 @@ static int copy_streams(hc_store *db, hc_store *rd, int64_t id, int64_t source,
     return rc;
 }
 
-/* Everything but the final transition; HC_OK or the failure. */
-static int derive(hc__worker *w, int64_t id, int64_t source, const hc_job *job,
-                  const hc_job *src, char **results, hc_error *err)
+/* The source's curves and stored streams into id, rescaled: what a
+ * single job and an ensemble's replica 0 store as the job's. */
+static int copy_job_data(hc__worker *w, hc_store *rd, int64_t id,
+                         int64_t source, const hc_canonical_factors *f,
+                         const hc_spec *sj, const hc_system *sys,
+                         hc_error *err)
 {
-    hc_canonical cj, cs;
-    hc_spec *sj = job_spec(job, &cj, err);
-    hc_spec *ss = sj ? job_spec(src, &cs, err) : NULL;
-    hc_system *sys = ss ? hc_system_new(sj, err) : NULL;
-    hc_store *rd = NULL;
-    char *src_results = NULL, **names = NULL, *scales = NULL;
+    char **names = NULL;
     size_t nnames = 0;
-    int rc = sys ? HC_OK : (err->code ? err->code : HC_EINVAL);
-    if (rc == HC_OK && (!cj.defined || !cs.defined || strcmp(cj.key, cs.key) != 0))
-        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
-                          "job %lld is not of job %lld's system", (long long)id,
-                          (long long)source);
-    hc_canonical_factors f;
-    if (rc == HC_OK)
-        hc_canonical_factors_between(&cs.scales, &cj.scales, &f);
-    if (rc == HC_OK && !(rd = hc_store_open(w->pool->db_path, err)))
-        rc = err->code ? err->code : HC_EIO;
-    if (rc == HC_OK)
-        rc = hc_store_results_get(rd, source, &src_results, err);
-    if (rc == HC_OK && !(*results = rescaled_text(src_results, false, &f, sj,
-                                                  sys, err)))
-        rc = err->code;
-    if (rc == HC_OK)
-        rc = hc_store_curve_list(rd, source, &names, &nnames, err);
+    int rc = hc_store_curve_list(rd, source, &names, &nnames, err);
     char **texts = nnames ? calloc(nnames, sizeof *texts) : NULL;
     if (rc == HC_OK && nnames && !texts)
         rc = hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     for (size_t i = 0; i < nnames && rc == HC_OK; i++) {
         char *ct = NULL;
         rc = hc_store_curve_get(rd, source, names[i], &ct, err);
-        if (rc == HC_OK && !(texts[i] = rescaled_text(ct, true, &f, sj, sys, err)))
+        if (rc == HC_OK && !(texts[i] = rescaled_text(ct, true, f, sj, sys, err)))
             rc = err->code;
         free(ct);
     }
@@ -320,26 +318,228 @@ static int derive(hc__worker *w, int64_t id, int64_t source, const hc_job *job,
     for (size_t i = 0; texts && i < nnames; i++)
         free(texts[i]);
     free(texts);
-    if (rc == HC_OK)
-        rc = copy_streams(w->db, rd, id, source, &f, err);
-    if (rc == HC_OK) {
-        json_t *fj = hc_canonical_factors_to_json(&f);
-        scales = fj ? hc__json_dumps_shortest(fj, JSON_COMPACT) : NULL;
-        json_decref(fj);
-        rc = scales ? hc_store_job_derived_set(w->db, id, source, scales, err)
-                    : hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
-    free(scales);
     hc_store_names_free(names, nnames);
+    if (rc == HC_OK)
+        rc = copy_streams(w->db, rd, id, source, f, err);
+    return rc;
+}
+
+/* The mark on the job: derived_from and the factors (job running). */
+static int mark_derived(hc__worker *w, int64_t id, int64_t source,
+                        const hc_canonical_factors *f, hc_error *err)
+{
+    json_t *fj = hc_canonical_factors_to_json(f);
+    char *scales = fj ? hc__json_dumps_shortest(fj, JSON_COMPACT) : NULL;
+    json_decref(fj);
+    int rc = scales ? hc_store_job_derived_set(w->db, id, source, scales, err)
+                    : hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+    free(scales);
+    return rc;
+}
+
+/* Both jobs' specs and canonical forms, checked to be one system; the
+ * factors from source to job.  HC_OK or the failure (specs freed). */
+static int one_system(const hc_job *job, const hc_job *src, int64_t id,
+                      int64_t source, hc_spec **sj, hc_canonical_factors *f,
+                      hc_error *err)
+{
+    hc_canonical cj, cs;
+    *sj = job_spec(job, &cj, err);
+    hc_spec *ss = *sj ? job_spec(src, &cs, err) : NULL;
+    int rc = ss ? HC_OK : (err->code ? err->code : HC_EINVAL);
+    if (rc == HC_OK && (!cj.defined || !cs.defined || strcmp(cj.key, cs.key) != 0))
+        rc = hc_error_set(err, HC_STORE_ECONFLICT, NULL,
+                          "job %lld is not of job %lld's system", (long long)id,
+                          (long long)source);
+    if (rc == HC_OK)
+        hc_canonical_factors_between(&cs.scales, &cj.scales, f);
+    free(ss);
+    if (rc != HC_OK) {
+        free(*sj);
+        *sj = NULL;
+    }
+    return rc;
+}
+
+/* Everything but the final transition; HC_OK or the failure. */
+static int derive(hc__worker *w, int64_t id, int64_t source, const hc_job *job,
+                  const hc_job *src, char **results, hc_error *err)
+{
+    hc_spec *sj = NULL;
+    hc_canonical_factors f;
+    int rc = one_system(job, src, id, source, &sj, &f, err);
+    hc_system *sys = rc == HC_OK ? hc_system_new(sj, err) : NULL;
+    hc_store *rd = NULL;
+    char *src_results = NULL;
+    if (rc == HC_OK && !sys)
+        rc = err->code ? err->code : HC_EINVAL;
+    if (rc == HC_OK && !(rd = hc_store_open(w->pool->db_path, err)))
+        rc = err->code ? err->code : HC_EIO;
+    if (rc == HC_OK)
+        rc = hc_store_results_get(rd, source, &src_results, err);
+    if (rc == HC_OK && !(*results = rescaled_text(src_results, false, &f, sj,
+                                                  sys, err)))
+        rc = err->code;
+    if (rc == HC_OK)
+        rc = copy_job_data(w, rd, id, source, &f, sj, sys, err);
+    if (rc == HC_OK)
+        rc = mark_derived(w, id, source, &f, err);
     free(src_results);
     hc_store_close(rd);
     hc_system_free(sys);
-    free(ss);
     free(sj);
     return rc;
 }
 
-bool hc__derive_job(hc__worker *w, int64_t id, int64_t source)
+/* CPU seconds of this thread since *cpu0. */
+static double cpu_since(const struct timespec *cpu0)
+{
+    struct timespec cpu1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+    return (double)(cpu1.tv_sec - cpu0->tv_sec) +
+           1e-9 * (double)(cpu1.tv_nsec - cpu0->tv_nsec);
+}
+
+/* Replica r of ensemble job id from replica r of source (one canonical
+ * form, which holds K, the replica mode and eps: replica r of each is one
+ * system, include/hertzchain/canonical.h).  Every read and the rescaling
+ * come first, so that a source deleted meanwhile or a read error leaves
+ * the replica untouched (queued) and it is run.  Then, as the runner
+ * does: the job started (if queued), its replica rows, replica r started
+ * (the one guard against two workers serving it), for r = 0 the job's
+ * rows and curves from scratch, the mark, the replica's end and the
+ * job's end check.  A failure after the start hands the replica back to
+ * the queue (running is always correct).  Returns true when the task is
+ * done. */
+static bool derive_replica(hc__worker *w, int64_t id, int r, int64_t source,
+                           const hc_job *job, const hc_job *src,
+                           const struct timespec *cpu0)
+{
+    hc_pool *pool = w->pool;
+    hc_error err;
+    hc_error_clear(&err);
+    hc_spec *sj = NULL, *rep = NULL;
+    hc_canonical_factors f;
+    hc_system *sys = NULL;
+    hc_store *rd = NULL;
+    hc_replica_row *rows = NULL;
+    size_t nrows = 0;
+    char *results = NULL;
+    bool done = false, started = false;
+    int rc = one_system(job, src, id, source, &sj, &f, &err);
+    if (rc == HC_OK && (sj->ensemble.replicas <= 1 || r >= sj->ensemble.replicas))
+        rc = hc_error_set(&err, HC_EINVAL, NULL, "replica %d of a job of %d",
+                          r, sj->ensemble.replicas);
+    if (rc == HC_OK && !(rep = malloc(sizeof *rep)))
+        rc = hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for a spec");
+    if (rc == HC_OK)
+        rc = hc_spec_replica(sj, sj->ensemble.mode, r, sj->ensemble.perturbation,
+                             rep, &err);
+    if (rc == HC_OK && !(sys = hc_system_new(rep, &err)))
+        rc = err.code ? err.code : HC_EINVAL;
+    if (rc == HC_OK && !(rd = hc_store_open(pool->db_path, &err)))
+        rc = err.code ? err.code : HC_EIO;
+    if (rc == HC_OK)
+        rc = hc_store_replicas_get(rd, source, true, &rows, &nrows, &err);
+    const hc_replica_row *from = NULL;
+    for (size_t i = 0; rc == HC_OK && i < nrows && !from; i++)
+        if (rows[i].replica == r)
+            from = &rows[i];
+    if (rc == HC_OK && (!from || from->state != HC_JOB_SUCCEEDED ||
+                        !from->results_json))
+        rc = hc_error_set(&err, HC_STORE_ENOTFOUND, NULL,
+                          "job %lld has no results of replica %d",
+                          (long long)source, r);
+    if (rc == HC_OK &&
+        !(results = rescaled_text(from->results_json, false, &f, rep, sys, &err)))
+        rc = err.code ? err.code : HC_ENOMEM;
+    if (rc != HC_OK)
+        goto out;
+
+    if (job->state == HC_JOB_QUEUED &&
+        hc_store_job_start(w->db, id, &err) != HC_OK) {
+        hc_job now;
+        hc_error e2;
+        bool running = hc_store_job_get(w->db, id, false, &now, &e2) == HC_OK &&
+                       now.state == HC_JOB_RUNNING;
+        hc_job_clear(&now);
+        if (!running) {   /* cancelled or finished meanwhile */
+            done = true;
+            goto out;
+        }
+    }
+    bool created;
+    if (hc_store_replicas_create(w->db, id, sj->ensemble.replicas, &created,
+                                 &err) != HC_OK)
+        goto out;
+    if (created)
+        hc__ensemble_ensure_tasks(pool, id, job->owner_id,
+                                  sj->ensemble.replicas);
+    if (hc_store_replica_start(w->db, id, r, &err) != HC_OK) {
+        /* Final already (cancelled while queued, or served before a
+         * crash): only the job's end to check, as the runner does. */
+        hc__ensemble_maybe_finish(pool, w->db, id);
+        done = true;
+        goto out;
+    }
+    started = true;
+    hc_job_progress p = from->progress;
+    p.t_us *= f.time;
+    p.fraction = 1.0;
+    p.steps_per_s = 0;
+    p.eta_s = 0;
+    rc = HC_OK;
+    /* Replica 0 stores the job's rows: none from an earlier attempt. */
+    if (r == 0 && (rc = hc_store_truncate(w->db, id, -1, &err)) == HC_OK)
+        rc = copy_job_data(w, rd, id, source, &f, rep, sys, &err);
+    if (rc == HC_OK)
+        rc = mark_derived(w, id, source, &f, &err);
+    if (rc == HC_OK)
+        rc = hc_store_replica_finish(w->db, id, r, HC_JOB_SUCCEEDED, results, 0,
+                                     NULL, &p, &err);
+    if (rc != HC_OK)
+        goto out;
+    done = true;
+    pthread_mutex_lock(&pool->mu);
+    hc__live *le = hc__live_find(pool, id);
+    if (le && le->reps && r < le->replicas) {
+        le->reps[r] = p;
+        hc__live_sum(le);
+        hc__live_touch(pool, le);
+    }
+    pthread_mutex_unlock(&pool->mu);
+    hc_error cerr;
+    hc_store_job_add_cpu(w->db, id, cpu_since(cpu0), &cerr);
+    hc__ensemble_maybe_finish(pool, w->db, id);
+
+out:
+    if (!done && started) {
+        fprintf(stderr, "hertzchaind: job %lld replica %d: not derived from job "
+                "%lld (%s); running it\n", (long long)id, r, (long long)source,
+                err.message);
+        hc_error e2;
+        if (hc_store_replica_requeue(w->db, id, r, &e2) != HC_OK)
+            done = true;   /* not ours to run any more */
+    }
+    if (done) {
+        /* The task is over, as the runner's end says (the job's entry goes
+         * when the job is final: hc__ensemble_maybe_finish). */
+        pthread_mutex_lock(&pool->mu);
+        hc__live *e = hc__live_find(pool, id);
+        if (e && e->running > 0)
+            e->running--;
+        pthread_mutex_unlock(&pool->mu);
+    }
+    free(results);
+    hc_replica_rows_free(rows, nrows);
+    hc_store_close(rd);
+    hc_system_free(sys);
+    free(rep);
+    free(sj);
+    return done;
+}
+
+static bool derive_job(hc__worker *w, int64_t id, int64_t source)
 {
     hc_pool *pool = w->pool;
     hc_error err;
@@ -378,12 +578,8 @@ bool hc__derive_job(hc__worker *w, int64_t id, int64_t source)
         pool->counters.jobs_succeeded++;
         hc__live_remove(pool, id);
         pthread_mutex_unlock(&pool->mu);
-        struct timespec cpu1;
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
-        double cpu = (double)(cpu1.tv_sec - cpu0.tv_sec) +
-                     1e-9 * (double)(cpu1.tv_nsec - cpu0.tv_nsec);
         hc_error cerr;
-        hc_store_job_add_cpu(w->db, id, cpu, &cerr);
+        hc_store_job_add_cpu(w->db, id, cpu_since(&cpu0), &cerr);
     } else {
         /* Back to the queue's state, everything it wrote goes when the
          * runner starts it from scratch (hc_store_truncate). */
@@ -394,6 +590,34 @@ bool hc__derive_job(hc__worker *w, int64_t id, int64_t source)
     }
 out:
     free(results);
+    hc_job_clear(&job);
+    hc_job_clear(&src);
+    return done;
+}
+
+bool hc__derive_task(hc__worker *w, int64_t task, int64_t source)
+{
+    int64_t id = hc__task_job(task);
+    int r = hc__task_replica(task);
+    int k = 1;
+    pthread_mutex_lock(&w->pool->mu);
+    hc__live *le = hc__live_find(w->pool, id);
+    if (le)
+        k = le->replicas;
+    pthread_mutex_unlock(&w->pool->mu);
+    if (k <= 1)
+        return r == 0 && derive_job(w, id, source);
+    struct timespec cpu0;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
+    hc_error err;
+    hc_job job, src;
+    memset(&job, 0, sizeof job);
+    memset(&src, 0, sizeof src);
+    bool done = false;
+    if (hc_store_job_get(w->db, id, true, &job, &err) == HC_OK &&
+        hc_store_job_get(w->db, source, true, &src, &err) == HC_OK &&
+        !hc_job_state_final(job.state) && src.state == HC_JOB_SUCCEEDED)
+        done = derive_replica(w, id, r, source, &job, &src, &cpu0);
     hc_job_clear(&job);
     hc_job_clear(&src);
     return done;

@@ -87,15 +87,22 @@ typedef enum hc__pick {
     HC__PICK_DERIVE = 1,    /* *source holds the same system: rescale */
     HC__PICK_DEFER = 2      /* the same system is running now: wait for it */
 } hc__pick;
-/* Decide for a job just popped (its state still queued in the database):
- * one read of the job and one canonical lookup on the worker's
- * connection.  Any failure says HC__PICK_RUN (running is always right). */
-hc__pick hc__derive_decide(struct hc__worker *w, int64_t id, int64_t *source);
-/* Serve job id from source: start it, copy the source's rows, curves and
- * results rescaled, mark it derived and succeeded.  Returns true when the
- * job reached a final state; false when it could not be derived and was
- * left queued for hc__run_job (which then runs it from scratch). */
-bool hc__derive_job(struct hc__worker *w, int64_t id, int64_t source);
+/* Decide for a task just popped (a single job's, its state still queued
+ * in the database, or one replica of an ensemble's): one read of the job
+ * and one canonical lookup on the worker's connection.  Any failure says
+ * HC__PICK_RUN (running is always right). */
+hc__pick hc__derive_decide(struct hc__worker *w, int64_t task,
+                           int64_t *source);
+/* Serve the task from source.  A single job: start it, copy the source's
+ * rows, curves and results rescaled, mark it derived and succeeded.  A
+ * replica r of an ensemble: start it (and the job), replica r's results
+ * from the source's replica r rescaled (for r = 0 also the job's rows and
+ * curves), mark the job derived, finish the replica and, with the last,
+ * the job (its aggregate over the derived replicas).  Returns true when
+ * the task is done (final, or found final); false when it could not be
+ * derived and was left queued for hc__run_task (which then runs it from
+ * scratch). */
+bool hc__derive_task(struct hc__worker *w, int64_t task, int64_t source);
 
 /* ------------------------------------------------------------------ */
 /* Storage (storage.c) */
@@ -188,6 +195,10 @@ void hc__live_sum(hc__live *e);
  * the last replica final is followed by a check that sees it (two
  * finishing at once: the second gets a conflict, ignored). */
 void hc__ensemble_stop_rest(struct hc_pool *pool, hc_store *db, int64_t id);
+/* The replicas' rows of job id were just made by its first task: queue
+ * replicas 1 … k−1 if the job was queued as one task (runner.c). */
+void hc__ensemble_ensure_tasks(struct hc_pool *pool, int64_t id,
+                               int64_t owner, int k);
 void hc__ensemble_maybe_finish(struct hc_pool *pool, hc_store *db,
                                int64_t id);
 

@@ -225,20 +225,21 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        /* A single job (a task of replica 0 whose job has a canonical
-         * key; ensembles get none) may be derived from a run of its
+        /* A task of a job with a canonical key (a single job, or one
+         * replica of an ensemble) may be derived from a run of its
          * system, or wait for one being run (derive.c). */
         int64_t id = hc__task_job(task), source = 0;
-        hc__pick pick = hc__task_replica(task) == 0
-                            ? hc__derive_decide(w, id, &source)
-                            : HC__PICK_RUN;
+        hc__pick pick = hc__derive_decide(w, task, &source);
         if (pick == HC__PICK_DEFER) {
             pthread_mutex_lock(&pool->mu);
             hc__live *e = hc__live_find(pool, id);
             if (e) {
                 if (e->running > 0)
                     e->running--;
-                e->state = HC_JOB_QUEUED;
+                /* (derive.c defers a replica only while none of its
+                 * job's other replicas runs) */
+                if (e->running == 0)
+                    e->state = HC_JOB_QUEUED;
                 hc__live_touch(pool, e);
             }
             pool->running--;
@@ -258,7 +259,7 @@ static void *worker_main(void *arg)
             pool->counters.jobs_started++;
             pthread_mutex_unlock(&pool->mu);
         }
-        if (pick != HC__PICK_DERIVE || !hc__derive_job(w, id, source))
+        if (pick != HC__PICK_DERIVE || !hc__derive_task(w, task, source))
             hc__run_task(w, task);
         pthread_mutex_lock(&pool->mu);
         pool->running--;

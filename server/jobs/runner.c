@@ -550,7 +550,7 @@ out:
  * left queued with no task to run it (the job would never finish).  A
  * task queued twice is harmless: the second finds its replica no longer
  * queued and only checks the job's end. */
-static void ensure_tasks(hc_pool *pool, int64_t id, int64_t owner, int k)
+void hc__ensemble_ensure_tasks(hc_pool *pool, int64_t id, int64_t owner, int k)
 {
     pthread_mutex_lock(&pool->mu);
     hc__live *e = hc__live_find(pool, id);
@@ -786,7 +786,8 @@ void hc__run_task(hc__worker *w, int64_t task)
         }
         hc_error_clear(&err);
         if (created)
-            ensure_tasks(pool, id, c.owner_id, spec->ensemble.replicas);
+            hc__ensemble_ensure_tasks(pool, id, c.owner_id,
+                                      spec->ensemble.replicas);
         if (hc_store_replica_start(c.db, id, c.replica, &err) != HC_OK) {
             hc__ensemble_maybe_finish(pool, c.db, id);
             goto out;

@@ -156,6 +156,13 @@ int hc_store_replica_start(hc_store *db, int64_t job_id, int replica,
                           "start", err);
 }
 
+int hc_store_replica_requeue(hc_store *db, int64_t job_id, int replica,
+                             hc_error *err)
+{
+    return replica_update(db, HC__STMT_REPLICA_REQUEUE, job_id, replica, true,
+                          "requeue", err);
+}
+
 int hc_store_replicas_requeue(hc_store *db, int64_t job_id, hc_error *err)
 {
     return replica_update(db, HC__STMT_REPLICAS_REQUEUE, job_id, -1, false,

@@ -45,6 +45,10 @@ void hc_replica_rows_free(hc_replica_row *rows, size_t n); /* accepts NULL */
 /* queued → running (HC_STORE_ECONFLICT: it is running or final). */
 int hc_store_replica_start(hc_store *db, int64_t job_id, int replica,
                            hc_error *err);
+/* running → queued for one replica: a derivation that could not finish
+ * (derive.c) hands it back to be run (HC_STORE_ECONFLICT: not running). */
+int hc_store_replica_requeue(hc_store *db, int64_t job_id, int replica,
+                             hc_error *err);
 /* Start-up recovery: every running replica of job_id back to queued. */
 int hc_store_replicas_requeue(hc_store *db, int64_t job_id, hc_error *err);
 /* Cancel or a failed sibling: every queued replica of job_id cancelled. */

@@ -323,6 +323,9 @@
     X(REPLICA_START,                                                          \
       "UPDATE job_replicas SET state = 'running'"                             \
       " WHERE job_id = :job_id AND replica = :replica AND state = 'queued'")  \
+    X(REPLICA_REQUEUE,                                                        \
+      "UPDATE job_replicas SET state = 'queued', steps_per_s = 0"             \
+      " WHERE job_id = :job_id AND replica = :replica AND state = 'running'") \
     X(REPLICAS_REQUEUE,                                                       \
       "UPDATE job_replicas SET state = 'queued', steps_per_s = 0"             \
       " WHERE job_id = :job_id AND state = 'running'")                        \

@@ -9,6 +9,9 @@
  *  - the 18 homogeneous materials of the paper (times in each material's
  *    own unit) share one form, and its time unit goes as (ρD)^(2/5) and as
  *    v₀^(−1/5) (the paper's Figs. 4c–d), exponents to 10⁻⁹;
+ *  - two ensembles of one form are K pairs of one system: replica r of
+ *    each shares a form and the ensembles' factors, and derives within
+ *    the same 2× bound (nudge and scale modes, with and without walls);
  *  - what must split a system does: another n, a mass ratio off by 10⁻⁶,
  *    a run length not scaled, a listed grain, the DCT at another time
  *    scale;
@@ -399,6 +402,87 @@ static void test_results_units(void **state)
     free(s);
 }
 
+/* Ensembles (issue 14's "ensemble": {replicas K, perturbation eps}):
+ * eps is relative, so two ensembles of one canonical form are K pairs of
+ * one system: replica r of each (hc_spec_replica, the runner's own rule)
+ * has one form, its factors are the ensembles' (the base specs'), and the
+ * derived replica agrees with a direct run of it in K(t) over the first
+ * 3000 µs within 2× the direct run's own discretisation error.  Both
+ * replica modes; K, eps or the mode changed split the form, and an
+ * ensemble never shares a single run's. */
+static void check_ensemble(hc_replica_mode mode, double d_w)
+{
+    const int k = 3;
+    const double eps = 1e-6;
+    hc_spec *a = hct_spec(38, "diamond", 1000, 0, 1e-6);
+    hc_spec *b = hct_spec(38, "stainless_steel", 1000, 0, 1e-6);
+    if (d_w > 0) {
+        /* walls of one D_w in each chain's own units: the ratio a_wall /
+         * a_contact must be the same, i.e. D_w/D_grain */
+        hct_walls_prefactor(b, d_w);
+        double db = hc_contact_d(&b->material, &b->material);
+        double da = hc_contact_d(&a->material, &a->material);
+        hct_walls_prefactor(a, d_w * da / db);
+    }
+    double r = canon(a).scales.time_us / canon(b).scales.time_us;
+    set_times(b, 3000.0, 1.0, 1.0);
+    set_times(a, 3000.0, 1.0, r);
+    char single[65];
+    snprintf(single, sizeof single, "%s", canon(b).key);
+    a->ensemble = b->ensemble =
+        (hc_ensemble){.replicas = k, .perturbation = eps, .mode = mode};
+    hc_canonical ca = canon(a), cb = canon(b);
+    assert_string_equal(ca.key, cb.key);
+    assert_string_not_equal(cb.key, single);
+    hc_canonical_factors fe;
+    hc_canonical_factors_between(&ca.scales, &cb.scales, &fe);
+
+    hc_spec *x = malloc(sizeof *x);
+    *x = *b;
+    x->ensemble.replicas = k + 1;
+    assert_string_not_equal(canon(x).key, cb.key);
+    *x = *b;
+    x->ensemble.perturbation = 2 * eps;
+    assert_string_not_equal(canon(x).key, cb.key);
+    *x = *b;
+    x->ensemble.mode = mode == HC_REPLICA_NUDGE ? HC_REPLICA_SCALE
+                                                : HC_REPLICA_NUDGE;
+    assert_string_not_equal(canon(x).key, cb.key);
+    free(x);
+
+    hc_spec *ra = malloc(sizeof *ra), *rb = malloc(sizeof *rb);
+    hc_error err;
+    for (int rep = 0; rep < k; rep++) {
+        assert_int_equal(hc_spec_replica(a, mode, rep, eps, ra, &err), HC_OK);
+        assert_int_equal(hc_spec_replica(b, mode, rep, eps, rb, &err), HC_OK);
+        hc_canonical cra = canon(ra), crb = canon(rb);
+        assert_string_equal(cra.key, crb.key);
+        if (rep > 0)   /* the nudge is another system: its own key */
+            assert_string_not_equal(crb.key, single);
+        hc_canonical_factors fr;
+        hc_canonical_factors_between(&cra.scales, &crb.scales, &fr);
+        assert_true(fabs(fr.time - fe.time) <= 1e-13 * fe.time);
+        assert_true(fabs(fr.energy - fe.energy) <= 1e-13 * fe.energy);
+        assert_true(fabs(fr.force - fe.force) <= 1e-13 * fe.force);
+        char what[96];
+        snprintf(what, sizeof what, "ensemble (%s, D_w %g) replica %d",
+                 mode == HC_REPLICA_NUDGE ? "nudge" : "scale", d_w, rep);
+        check_derived(ra, rb, what);
+    }
+    free(ra);
+    free(rb);
+    free(a);
+    free(b);
+}
+
+static void test_derived_ensemble(void **state)
+{
+    (void)state;
+    check_ensemble(HC_REPLICA_NUDGE, 0);
+    check_ensemble(HC_REPLICA_NUDGE, 19.0);
+    check_ensemble(HC_REPLICA_SCALE, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -407,6 +491,7 @@ int main(void)
         cmocka_unit_test(test_results_units),
         cmocka_unit_test(test_derived_material),
         cmocka_unit_test(test_derived_kick_speed),
+        cmocka_unit_test(test_derived_ensemble),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

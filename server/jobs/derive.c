@@ -32,6 +32,24 @@
  * stream, each number × the factor of its unit (hc_canonical_factor_of),
  * into the derived job's own rows: the derived job owns its data (quota,
  * deletion) and does not depend on the source afterwards.
+ *
+ * Ensembles.  The canonical form of an ensemble holds K, the replica mode
+ * and eps (relative, so already a pure number): replica r of two
+ * ensembles of one form are one system, with the base specs' factors
+ * (canonical.h).  Each replica is a task and is decided and served on its
+ * own, as the runner runs it: its results are the source's replica r ×
+ * the factors, replica 0 also copies the job's rows and curves, and the
+ * last replica's end builds the job's aggregate (hc__ensemble_maybe_finish)
+ * over the derived replicas — each statistic the source's × its factor up
+ * to the round-off of recomputing it (pure numbers: bit for bit).  The
+ * same rules as a single job: a source must hold its own run (neither
+ * derived nor a cache hit); a replica whose source went (deleted) or
+ * cannot be read is handed back to the queue and run; a crash mid-way
+ * leaves the replica running, which the restart re-queues and serves
+ * again from scratch (replica 0 truncates the job's rows first); cancel
+ * acts on replicas as on run ones (a derivation is short and not
+ * interrupted; the queued ones are cancelled).  A replica of an ensemble
+ * some of whose replicas this pool already runs is never parked.
  */
 #include <math.h>
 #include <stdio.h>
@@ -437,10 +455,12 @@ static bool derive_replica(hc__worker *w, int64_t id, int r, int64_t source,
                              rep, &err);
     if (rc == HC_OK && !(sys = hc_system_new(rep, &err)))
         rc = err.code ? err.code : HC_EINVAL;
-    if (rc == HC_OK && !(rd = hc_store_open(pool->db_path, &err)))
+    /* Replica 0 reads the source's rows on a connection of its own while
+     * it writes the job's (copy_streams); the others read only results. */
+    if (rc == HC_OK && r == 0 && !(rd = hc_store_open(pool->db_path, &err)))
         rc = err.code ? err.code : HC_EIO;
     if (rc == HC_OK)
-        rc = hc_store_replicas_get(rd, source, true, &rows, &nrows, &err);
+        rc = hc_store_replicas_get(w->db, source, true, &rows, &nrows, &err);
     const hc_replica_row *from = NULL;
     for (size_t i = 0; rc == HC_OK && i < nrows && !from; i++)
         if (rows[i].replica == r)
@@ -492,7 +512,10 @@ static bool derive_replica(hc__worker *w, int64_t id, int r, int64_t source,
     /* Replica 0 stores the job's rows: none from an earlier attempt. */
     if (r == 0 && (rc = hc_store_truncate(w->db, id, -1, &err)) == HC_OK)
         rc = copy_job_data(w, rd, id, source, &f, rep, sys, &err);
-    if (rc == HC_OK)
+    /* The mark once (a durable commit each): by the first replica served,
+     * whichever it is, so that the job says so even when another of its
+     * replicas had to be run (its source deleted meanwhile). */
+    if (rc == HC_OK && job->derived_from != source)
         rc = mark_derived(w, id, source, &f, &err);
     if (rc == HC_OK)
         rc = hc_store_replica_finish(w->db, id, r, HC_JOB_SUCCEEDED, results, 0,

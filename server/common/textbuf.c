@@ -58,6 +58,20 @@ bool hc__textbuf_append(hc__textbuf *b, const char *s, size_t len)
     return true;
 }
 
+char *hc__textbuf_room(hc__textbuf *b, size_t n)
+{
+    if (!reserve(b, n))
+        return NULL;
+    return b->data + b->len;
+}
+
+void hc__textbuf_commit(hc__textbuf *b, size_t k)
+{
+    /* reserve() kept a byte past the n of hc__textbuf_room for the NUL. */
+    b->len += k;
+    b->data[b->len] = '\0';
+}
+
 bool hc__textbuf_puts(hc__textbuf *b, const char *s)
 {
     return hc__textbuf_append(b, s, strlen(s));

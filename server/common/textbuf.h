@@ -33,6 +33,15 @@ void hc__textbuf_init(hc__textbuf *b, size_t max);
 /* Append len bytes of s; false (and b->failed) past max or out of memory. */
 bool hc__textbuf_append(hc__textbuf *b, const char *s, size_t len);
 
+/* Room for n more bytes at the end, for a writer that formats in place
+ * (numbers, binary records): a pointer to write at most n bytes at, or
+ * NULL (and b->failed) past max or out of memory.  hc__textbuf_commit then
+ * counts the k <= n bytes written.  The maximum holds as for an append. */
+char *hc__textbuf_room(hc__textbuf *b, size_t n);
+
+/* Count k bytes written at hc__textbuf_room's pointer (k <= its n). */
+void hc__textbuf_commit(hc__textbuf *b, size_t k);
+
 /* Append the NUL-terminated s. */
 bool hc__textbuf_puts(hc__textbuf *b, const char *s);
 

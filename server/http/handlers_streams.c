@@ -45,6 +45,7 @@
 #include <strings.h>
 
 #include "common/npy.h"
+#include "common/textbuf.h"
 #include "http/handlers.h"
 #include "http/job_json.h"
 
@@ -78,57 +79,55 @@ typedef struct stream_reply {
     bool first_value;       /* JSON: no value of the column yet */
     const double *batch;    /* rows or values not yet written */
     size_t batch_n, batch_at;
-    char *text;             /* produced, not yet sent: [sent, len) */
-    size_t len, sent, cap;
+    hc__textbuf out;        /* produced text, not yet sent from `sent` */
+    size_t sent;
 } stream_reply;
 
-/* Append n bytes (the caller made room). */
-static void put(stream_reply *sr, const char *s, size_t n)
+/* The most text one step of produce() writes past HC_STREAM_PIECE: the
+ * opening (every column name escaped, or the .npy header) or one row (ncols
+ * numbers, commas, a newline) or the closing.  produce() stops once a piece
+ * is full, so PIECE + this bounds the reply's text buffer (its textbuf
+ * maximum): memory per download stays bounded whatever the row count. */
+static size_t step_bound(const hc_store_rows *info, const char *stream)
 {
-    memcpy(sr->text + sr->len, s, n);
-    sr->len += n;
+    size_t b = 256 + 6 * strlen(stream);
+    for (size_t c = 0; c < info->ncols; c++)
+        b += 6 * strlen(info->columns[c]) + 3;
+    size_t npy = hc__npy_header_size((const char *const *)info->columns,
+                                     info->ncols, info->nrows);
+    size_t row = info->ncols * (HC_NUM_TEXT_MAX + 1) + 1;
+    if (npy > b)
+        b = npy;
+    return row > b ? row : b;
 }
 
-/* Append a double: %.17g, or null (JSON) / nothing (CSV) when not finite. */
-static void put_number(stream_reply *sr, double x)
+/* The reply's text could not grow: out of memory, or (a fault of
+ * step_bound) past its maximum. */
+static int text_failed(const stream_reply *sr, hc_error *err)
+{
+    if (sr->out.over_max)
+        return hc_error_set(err, HC_EINTERNAL, NULL,
+                            "reply text past its bound of %zu bytes",
+                            sr->out.max);
+    return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+}
+
+/* Append n bytes; false when the buffer failed. */
+static bool put(stream_reply *sr, const char *s, size_t n)
+{
+    return hc__textbuf_append(&sr->out, s, n);
+}
+
+/* Write a double at o: %.17g, or null (JSON) / nothing (CSV) when not
+ * finite; at most HC_NUM_TEXT_MAX bytes, returns how many. */
+static size_t format_number(const stream_reply *sr, double x, char *o)
 {
     if (isfinite(x))
-        sr->len += hc__format_g17(x, sr->text + sr->len);
-    else if (!sr->csv)
-        put(sr, "null", 4);
-}
-
-/* Make room for n more bytes of text. */
-static bool room(stream_reply *sr, size_t n)
-{
-    if (sr->len + n <= sr->cap)
-        return true;
-    size_t cap = sr->cap ? sr->cap : HC_STREAM_PIECE;
-    while (cap < sr->len + n)
-        cap *= 2;
-    char *t = realloc(sr->text, cap);
-    if (!t)
-        return false;
-    sr->text = t;
-    sr->cap = cap;
-    return true;
-}
-
-/* Append s as a JSON string (column names: plain identifiers, but quote
- * and backslash are escaped all the same). */
-static bool put_json_string(stream_reply *sr, const char *s)
-{
-    if (!room(sr, 2 * strlen(s) + 2))
-        return false;
-    put(sr, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            put(sr, "\\", 1);
-        if ((unsigned char)*s >= 0x20)
-            put(sr, s, 1);
-    }
-    put(sr, "\"", 1);
-    return true;
+        return hc__format_g17(x, o);
+    if (sr->csv)
+        return 0;
+    memcpy(o, "null", 4);
+    return 4;
 }
 
 /* The opening: CSV's header row, the .npy header, or the JSON document up
@@ -139,62 +138,43 @@ static bool produce_head(stream_reply *sr)
     if (sr->fmt == FMT_NPY) {
         const char *const *names = (const char *const *)info->columns;
         size_t n = hc__npy_header_size(names, info->ncols, info->nrows);
-        if (!n || !room(sr, n))
+        char *o = n ? hc__textbuf_room(&sr->out, n) : NULL;
+        if (!o)
             return false;
-        sr->len += hc__npy_header_write(sr->text + sr->len, names,
-                                        info->ncols, info->nrows);
+        hc__textbuf_commit(&sr->out, hc__npy_header_write(
+                                         o, names, info->ncols, info->nrows));
         return true;
     }
     if (sr->csv) {
         for (size_t c = 0; c < info->ncols; c++) {
-            size_t n = strlen(info->columns[c]);
-            if (!room(sr, n + 1))
-                return false;
             if (c)
                 put(sr, ",", 1);
-            put(sr, info->columns[c], n);
+            hc__textbuf_puts(&sr->out, info->columns[c]);
         }
-        if (!room(sr, 1))
-            return false;
-        put(sr, "\n", 1);
-        return true;
+        return put(sr, "\n", 1);
     }
-    char head[96];
-    int n = snprintf(head, sizeof head, "{\"job_id\":%lld,\"stream\":",
-                     (long long)sr->job_id);
-    if (!room(sr, (size_t)n + 16))
-        return false;
-    put(sr, head, (size_t)n);
-    if (!put_json_string(sr, sr->stream) || !room(sr, 16))
-        return false;
+    /* Column names are plain identifiers; they are escaped all the same. */
+    hc__textbuf_printf(&sr->out, "{\"job_id\":%lld,\"stream\":",
+                       (long long)sr->job_id);
+    hc__textbuf_json_string(&sr->out, sr->stream);
     put(sr, ",\"columns\":[", 12);
     for (size_t c = 0; c < info->ncols; c++) {
-        if (!room(sr, 1))
-            return false;
         if (c)
             put(sr, ",", 1);
-        if (!put_json_string(sr, info->columns[c]))
-            return false;
+        hc__textbuf_json_string(&sr->out, info->columns[c]);
     }
-    if (!room(sr, 16))
-        return false;
-    put(sr, "],\"data\":[", 10);
-    return true;
+    return put(sr, "],\"data\":[", 10);
 }
 
 /* The closing of the JSON document. */
 static bool produce_tail(stream_reply *sr)
 {
     const hc_store_rows *info = hc_store_reader_info(sr->rd);
-    char tail[128];
-    int n = snprintf(tail, sizeof tail,
-                     "],\"points\":%zu,\"total_points\":%zu,"
-                     "\"decimated\":%s}", info->nrows, info->total_rows,
-                     info->decimated ? "true" : "false");
-    if (!room(sr, (size_t)n))
-        return false;
-    put(sr, tail, (size_t)n);
-    return true;
+    return hc__textbuf_printf(&sr->out,
+                              "],\"points\":%zu,\"total_points\":%zu,"
+                              "\"decimated\":%s}", info->nrows,
+                              info->total_rows,
+                              info->decimated ? "true" : "false");
 }
 
 /* Produce about a piece of text (or everything that is left).  Returns
@@ -203,10 +183,10 @@ static int produce(stream_reply *sr, hc_error *err)
 {
     const hc_store_rows *info = hc_store_reader_info(sr->rd);
     size_t ncols = info->ncols;
-    while (sr->len < HC_STREAM_PIECE && sr->ph != PHASE_DONE) {
+    while (sr->out.len < HC_STREAM_PIECE && sr->ph != PHASE_DONE) {
         if (sr->ph == PHASE_HEAD) {
             if (!produce_head(sr))
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                return text_failed(sr, err);
             sr->ph = PHASE_BODY;
             continue;
         }
@@ -218,7 +198,7 @@ static int produce(stream_reply *sr, hc_error *err)
                                     (unsigned long long)sr->rows_out,
                                     info->nrows);
             if (sr->fmt == FMT_JSON && !produce_tail(sr))
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+                return text_failed(sr, err);
             sr->ph = PHASE_DONE;
             continue;
         }
@@ -239,9 +219,8 @@ static int produce(stream_reply *sr, hc_error *err)
                 continue;
             }
             if (!sr->col_open) {
-                if (!room(sr, 2))
-                    return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-                put(sr, sr->col ? ",[" : "[", sr->col ? 2 : 1);
+                if (!put(sr, sr->col ? ",[" : "[", sr->col ? 2 : 1))
+                    return text_failed(sr, err);
                 sr->col_open = true;
                 sr->first_value = true;
             }
@@ -250,9 +229,8 @@ static int produce(stream_reply *sr, hc_error *err)
             if (rc != HC_OK)
                 return rc;
             if (sr->batch_n == 0) {
-                if (!room(sr, 1))
-                    return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-                put(sr, "]", 1);
+                if (!put(sr, "]", 1))
+                    return text_failed(sr, err);
                 sr->col++;
                 sr->col_open = false;
             }
@@ -265,34 +243,42 @@ static int produce(stream_reply *sr, hc_error *err)
                 return hc_error_set(err, HC_EINTERNAL, NULL,
                                     "more rows than the %zu the .npy header "
                                     "announced", info->nrows);
-            if (!room(sr, 8 * ncols))
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            unsigned char *o =
+                (unsigned char *)hc__textbuf_room(&sr->out, 8 * ncols);
+            if (!o)
+                return text_failed(sr, err);
             const double *row = sr->batch + sr->batch_at * ncols;
-            unsigned char *o = (unsigned char *)sr->text + sr->len;
             for (size_t c = 0; c < ncols; c++)
                 hc__npy_put_f8(o + 8 * c, isfinite(row[c]) ? row[c] : NAN);
-            sr->len += 8 * ncols;
+            hc__textbuf_commit(&sr->out, 8 * ncols);
             sr->batch_at++;
             sr->rows_out++;
         } else if (sr->csv) {
             /* One row: ncols numbers of at most 24 bytes, commas, newline. */
-            if (!room(sr, ncols * (HC_NUM_TEXT_MAX + 1) + 1))
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            char *o0 = hc__textbuf_room(&sr->out,
+                                        ncols * (HC_NUM_TEXT_MAX + 1) + 1);
+            if (!o0)
+                return text_failed(sr, err);
+            char *o = o0;
             const double *row = sr->batch + sr->batch_at * ncols;
             for (size_t c = 0; c < ncols; c++) {
                 if (c)
-                    put(sr, ",", 1);
-                put_number(sr, row[c]);
+                    *o++ = ',';
+                o += format_number(sr, row[c], o);
             }
-            put(sr, "\n", 1);
+            *o++ = '\n';
+            hc__textbuf_commit(&sr->out, (size_t)(o - o0));
             sr->batch_at++;
         } else {
-            if (!room(sr, HC_NUM_TEXT_MAX + 1))
-                return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
+            char *o0 = hc__textbuf_room(&sr->out, HC_NUM_TEXT_MAX + 1);
+            if (!o0)
+                return text_failed(sr, err);
+            char *o = o0;
             if (!sr->first_value)
-                put(sr, ",", 1);
+                *o++ = ',';
             sr->first_value = false;
-            put_number(sr, sr->batch[sr->batch_at++]);
+            o += format_number(sr, sr->batch[sr->batch_at++], o);
+            hc__textbuf_commit(&sr->out, (size_t)(o - o0));
         }
     }
     return HC_OK;
@@ -304,8 +290,9 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
 {
     (void)pos;
     stream_reply *sr = cls;
-    if (sr->sent == sr->len) {
-        sr->len = sr->sent = 0;
+    if (sr->sent == sr->out.len) {
+        hc__textbuf_reset(&sr->out);
+        sr->sent = 0;
         if (sr->ph == PHASE_DONE)
             return MHD_CONTENT_READER_END_OF_STREAM;
         hc_error err;
@@ -315,13 +302,13 @@ static ssize_t stream_read(void *cls, uint64_t pos, char *buf, size_t max)
                     (long long)sr->job_id, sr->stream, err.message);
             return MHD_CONTENT_READER_END_WITH_ERROR;
         }
-        if (sr->len == 0)
+        if (sr->out.len == 0)
             return MHD_CONTENT_READER_END_OF_STREAM;
     }
-    size_t n = sr->len - sr->sent;
+    size_t n = sr->out.len - sr->sent;
     if (n > max)
         n = max;
-    memcpy(buf, sr->text + sr->sent, n);
+    memcpy(buf, sr->out.data + sr->sent, n);
     sr->sent += n;
     return (ssize_t)n;
 }
@@ -333,7 +320,7 @@ static void stream_free(void *cls)
     stream_reply *sr = cls;
     hc_store_reader_close(sr->rd);
     hc_store_pool_put(sr->dbs, sr->db);
-    free(sr->text);
+    hc__textbuf_finish(&sr->out);
     free(sr);
 }
 
@@ -393,6 +380,9 @@ static enum MHD_Result reply_stream(hc__request *rq, int stream)
     sr->csv = sr->fmt == FMT_CSV;
     sr->job_id = rq->id;
     sr->stream = hc_store_stream_name(stream);
+    hc__textbuf_init(&sr->out, HC_STREAM_PIECE +
+                                   step_bound(hc_store_reader_info(rd),
+                                              sr->stream) + 1);
     /* The reply owns the connection from here (dispatch skips NULL). */
     rq->db = NULL;
     uint64_t size = MHD_SIZE_UNKNOWN;

@@ -155,6 +155,36 @@ static void printf_and_growth_keep_every_byte(void **state)
     hc__textbuf_finish(&b);
 }
 
+/* In-place writing (room, then commit) keeps the same maximum as an
+ * append: the room a writer may fill is never more than max - 1 bytes of
+ * text, and a refused room fails the buffer like an append. */
+static void room_and_commit_keep_the_maximum(void **state)
+{
+    (void)state;
+    hc__textbuf b;
+    hc__textbuf_init(&b, 16);
+    char *o = hc__textbuf_room(&b, 10);
+    assert_non_null(o);
+    memcpy(o, "0123456789", 10);
+    hc__textbuf_commit(&b, 4);          /* wrote 10, kept 4 */
+    assert_int_equal(b.len, 4);
+    assert_string_equal(b.data, "0123");
+    assert_true(hc__textbuf_append(&b, "abc", 3));
+    assert_string_equal(b.data, "0123abc");
+    o = hc__textbuf_room(&b, 8);        /* 7 + 8 + NUL = 16: fits */
+    assert_non_null(o);
+    hc__textbuf_commit(&b, 0);
+    assert_string_equal(b.data, "0123abc");
+    assert_null(hc__textbuf_room(&b, 9));   /* 7 + 9 + NUL > 16 */
+    assert_true(b.failed);
+    assert_true(b.over_max);
+    assert_false(hc__textbuf_append(&b, "x", 1));
+    assert_null(hc__textbuf_room(&b, 0));   /* failure sticks */
+    hc__textbuf_reset(&b);
+    assert_non_null(hc__textbuf_room(&b, 15));
+    hc__textbuf_finish(&b);
+}
+
 static void the_monotonic_clock_never_goes_back(void **state)
 {
     (void)state;
@@ -173,6 +203,7 @@ int main(void)
         cmocka_unit_test(json_strings_parse_back_as_written),
         cmocka_unit_test(the_maximum_is_hard_and_failure_sticks),
         cmocka_unit_test(printf_and_growth_keep_every_byte),
+        cmocka_unit_test(room_and_commit_keep_the_maximum),
         cmocka_unit_test(the_monotonic_clock_never_goes_back),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

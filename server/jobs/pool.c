@@ -590,19 +590,11 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
                             "%.3g steps), over the limit of %.3g per job",
                             out->size, spec->n, out->size / spec->n,
                             pool->cfg.max_job_size);
-    json_t *canon = hc_spec_to_json(spec);
-    /* Reals in their shortest round-trip spelling ("1e-6"): the same
-     * doubles, and what a reader of the job's spec expects to see. */
-    out->spec_json = canon ? hc__json_dumps_shortest(canon, JSON_COMPACT)
-                           : NULL;
-    json_decref(canon);
-    if (!out->spec_json)
+    /* The stored text (reals in their shortest round-trip spelling,
+     * "1e-6": the same doubles, and what a reader of the job's spec
+     * expects to see) and the cache hash, from one printing. */
+    if (hc_spec_canonical_text(spec, &out->spec_json, out->hash) != HC_OK)
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    hc_spec_canonical_hash(spec, out->hash);
-    if (!out->hash[0]) {
-        hc__job_prepared_clear(out);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
     /* The dimensionless form (issue 15): a job of a system that has run,
      * or runs, in other units is served from that run (derive.c).  A
      * spec without one, or one that says "cache": false, just runs. */

@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "jobs/jobs_internal.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 #include "sweep/sweep.h"
 
@@ -90,8 +91,9 @@ static int sweep_texts(const json_t *request, const hc_sweep_expansion *ex,
                        char **req_text, char **ex_text, hc_error *err)
 {
     json_t *stored = hc_sweep_expansion_to_json(ex);
-    *req_text = json_dumps(request, JSON_COMPACT);
-    *ex_text = stored ? json_dumps(stored, JSON_COMPACT) : NULL;
+    /* Shortest round-trip reals: the same doubles read back. */
+    *req_text = hc__json_dumps_shortest(request, JSON_COMPACT);
+    *ex_text = stored ? hc__json_dumps_shortest(stored, JSON_COMPACT) : NULL;
     json_decref(stored);
     if (*req_text && *ex_text)
         return HC_OK;

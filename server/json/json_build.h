@@ -33,6 +33,12 @@ json_t *hc__json_real_or_null(double x);
  * Newly allocated (free), NULL when out of memory. */
 char *hc__json_dumps_shortest(const json_t *doc, size_t flags);
 
+/* The same text the long way: jansson's json_dumps with %.17g reals, each
+ * real then rewritten in its shortest spelling.  hc__json_dumps_shortest
+ * uses it for the flags its direct writer does not serve (indentation,
+ * sorted keys); the tests hold the direct writer to it byte for byte. */
+char *hc__json_dumps_rewritten(const json_t *doc, size_t flags);
+
 /* The shortest of %.15g, %.16g, %.17g that reads back as the finite x, in
  * jansson's spelling (no '+' or leading zeros in the exponent, ".0" when
  * it would otherwise read back as an integer) into buf (at least 32

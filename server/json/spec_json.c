@@ -925,10 +925,6 @@ json_t *hc_spec_to_json(const hc_spec *s)
     return hc__json_built(root, ok);
 }
 
-/* SHA-256 over the canonical text (sorted keys, compact, %.17g reals, no
- * "name" or "cache": they change neither the physics nor the recorded
- * numbers) followed by the engine version, so that an engine change never
- * serves a stale cached result. */
 /* A custom material whose three constants are exactly a table entry's is
  * that entry: the grains and every recorded number are the same. */
 static void name_table_material(hc_material *m)
@@ -944,38 +940,88 @@ static void name_table_material(hc_material *m)
         }
 }
 
-void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
+/* Whether naming table materials changes m's JSON (material_to_json):
+ * its constants are a table entry's and it is not written as that entry's
+ * name already. */
+static bool material_renamed(const hc_material *m)
 {
-    /* Materials are hashed by name where they are table materials, however
-     * they were written.  The spec is large: normalise a heap copy, and
-     * fall back to the spec as given if there is no memory for one. */
+    hc_material t = *m;
+    name_table_material(&t);
+    return strcmp(t.name, m->name) != 0;
+}
+
+/* A heap copy of spec with its materials named (name_table_material), or
+ * NULL when that changes nothing (the spec's own JSON is canonical) or
+ * there is no memory (*oom). */
+static hc_spec *named_copy(const hc_spec *spec, bool *oom)
+{
+    *oom = false;
+    bool renamed = material_renamed(&spec->material);
+    for (int i = 0; !renamed && i < spec->n_segments; i++)
+        renamed = spec->segments[i].has_material &&
+                  material_renamed(&spec->segments[i].material);
+    renamed = renamed ||
+              (spec->left.kind == HC_WALL_MATERIAL &&
+               material_renamed(&spec->left.material)) ||
+              (spec->right.kind == HC_WALL_MATERIAL &&
+               material_renamed(&spec->right.material));
+    if (!renamed)
+        return NULL;
     hc_spec *norm = malloc(sizeof *norm);
-    if (norm) {
-        *norm = *spec;
-        name_table_material(&norm->material);
-        for (int i = 0; i < norm->n_segments; i++)
-            if (norm->segments[i].has_material)
-                name_table_material(&norm->segments[i].material);
-        if (norm->left.kind == HC_WALL_MATERIAL)
-            name_table_material(&norm->left.material);
-        if (norm->right.kind == HC_WALL_MATERIAL)
-            name_table_material(&norm->right.material);
+    if (!norm) {
+        *oom = true;
+        return NULL;
     }
-    json_t *j = hc_spec_to_json(norm ? norm : spec);
-    free(norm);
+    *norm = *spec;
+    name_table_material(&norm->material);
+    for (int i = 0; i < norm->n_segments; i++)
+        if (norm->segments[i].has_material)
+            name_table_material(&norm->segments[i].material);
+    if (norm->left.kind == HC_WALL_MATERIAL)
+        name_table_material(&norm->left.material);
+    if (norm->right.kind == HC_WALL_MATERIAL)
+        name_table_material(&norm->right.material);
+    return norm;
+}
+
+/* hc_spec_to_json(s) without "name" and "cache", printed (shortest reals,
+ * compact); and, when the pieces are asked for, the printed "name" string
+ * and "ensemble" object that the stored text puts back (NULL when the spec
+ * has no ensemble).  NULL out of memory (and nothing allocated). */
+static char *print_body(const hc_spec *s, char **name_text, char **ens_text)
+{
+    json_t *j = hc_spec_to_json(s);
+    if (!j)
+        return NULL;
+    char *name = NULL, *ens = NULL;
+    bool ok = true;
+    if (name_text) {
+        name = hc__json_dumps_shortest(json_object_get(j, "name"),
+                                       JSON_COMPACT | JSON_ENCODE_ANY);
+        const json_t *e = json_object_get(j, "ensemble");
+        ens = e ? hc__json_dumps_shortest(e, JSON_COMPACT) : NULL;
+        ok = name && (!e || ens);
+    }
     json_object_del(j, "name");
     json_object_del(j, "cache");
-    char *text = j ? json_dumps(j, JSON_SORT_KEYS | JSON_COMPACT |
-                                       JSON_REAL_PRECISION(17) |
-                                       JSON_ENSURE_ASCII)
-                   : NULL;
+    char *body = ok ? hc__json_dumps_shortest(j, JSON_COMPACT) : NULL;
     json_decref(j);
-    /* Without the text every spec would hash alike (engine version only)
-     * and a cache lookup could serve another spec's results: no hash. */
-    if (!text) {
-        hex[0] = '\0';
-        return;
+    if (!body) {
+        free(name);
+        free(ens);
+        return NULL;
     }
+    if (name_text) {
+        *name_text = name;
+        *ens_text = ens;
+    }
+    return body;
+}
+
+/* SHA-256 of text then the engine version, so that an engine change never
+ * serves a stale cached result. */
+static void hash_body(const char *text, char hex[65])
+{
     hc_sha256_ctx ctx;
     unsigned char digest[HC_SHA256_DIGEST_SIZE];
     hc_sha256_init(&ctx);
@@ -983,6 +1029,82 @@ void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
     hc_sha256_update(&ctx, HC_ENGINE_VERSION, strlen(HC_ENGINE_VERSION));
     hc_sha256_final(&ctx, digest);
     hc_sha256_hex(digest, hex);
+}
+
+/* The stored text from the printed body and pieces.  hc_spec_to_json's
+ * members are "name" first, then the body's members, with "cache" after
+ * "analysis_options" and before the optional "ensemble", which is last:
+ *   {"name":N,<body members up to ensemble>,"cache":B[,"ensemble":E]}
+ * The body is {<members>[,"ensemble":E]}, so "cache" goes in just before
+ * the ensemble member (whose printed length is known) or the final '}'.
+ * test_spec_json checks the result against the whole printing. */
+static char *stored_text(const char *body, const char *name, const char *ens,
+                         bool cache)
+{
+    size_t lb = strlen(body), ln = strlen(name);
+    size_t tail = 1 + (ens ? strlen(",\"ensemble\":") + strlen(ens) : 0);
+    const char *cache_m = cache ? ",\"cache\":true" : ",\"cache\":false";
+    size_t lc = strlen(cache_m);
+    /* A spec's body has members (chain, t_end_us, ...) before any
+     * ensemble: "{" + members + tail. */
+    if (lb < tail + 2)
+        return NULL;
+    char *out = malloc(8 + ln + 1 + lb + lc + 1);
+    if (!out)
+        return NULL;
+    char *o = out;
+    memcpy(o, "{\"name\":", 8);
+    o += 8;
+    memcpy(o, name, ln);
+    o += ln;
+    *o++ = ',';
+    /* The body's members before the ensemble (without its '{'). */
+    size_t mid = lb - 1 - tail;
+    memcpy(o, body + 1, mid);
+    o += mid;
+    memcpy(o, cache_m, lc);
+    o += lc;
+    memcpy(o, body + lb - tail, tail + 1);   /* ensemble, '}', NUL */
+    return out;
+}
+
+int hc_spec_canonical_text(const hc_spec *spec, char **text, char hex[65])
+{
+    *text = NULL;
+    hex[0] = '\0';
+    bool oom;
+    hc_spec *norm = named_copy(spec, &oom);
+    if (oom)
+        return HC_ENOMEM;
+    char *name = NULL, *ens = NULL;
+    char *body = print_body(spec, &name, &ens);
+    char *stored = body ? stored_text(body, name, ens, spec->cache) : NULL;
+    /* The hash's text: the body itself unless a material was renamed (a
+     * custom material with a table entry's constants), then the renamed
+     * spec's body. */
+    bool renamed = norm != NULL;
+    char *hbody = renamed && stored ? print_body(norm, NULL, NULL) : NULL;
+    free(norm);
+    const char *hashed = renamed ? hbody : body;
+    if (stored && hashed)
+        hash_body(hashed, hex);
+    free(hbody);
+    free(body);
+    free(name);
+    free(ens);
+    if (!hex[0]) {
+        free(stored);
+        return HC_ENOMEM;
+    }
+    *text = stored;
+    return HC_OK;
+}
+
+void hc_spec_canonical_hash(const hc_spec *spec, char hex[65])
+{
+    char *text = NULL;
+    if (hc_spec_canonical_text(spec, &text, hex) != HC_OK)
+        hex[0] = '\0';
     free(text);
 }
 

@@ -31,12 +31,22 @@ int hc_spec_from_text(const char *text, size_t len, hc_spec *out,
 json_t *hc_spec_to_json(const hc_spec *spec);
 
 /* Canonical hash of a spec for the result cache: SHA-256 (hex, 64 chars +
- * NUL) over the canonical JSON (sorted keys, numbers normalised by %.17g,
- * "name" and "cache" left out, a material given by the constants of a table
- * entry hashed as that entry's name) followed by HC_ENGINE_VERSION.
- * Out of memory, hex is "" (no 64-character hash: it matches no job and
- * the store refuses it), never the hash of a partial text. */
+ * NUL) over the canonical JSON -- hc_spec_to_json's text (fixed key order,
+ * every default written, reals in their shortest round-trip spelling) with
+ * "name" and "cache" left out and a material given by the constants of a
+ * table entry written as that entry's name -- followed by
+ * HC_ENGINE_VERSION.  Out of memory, hex is "" (no 64-character hash: it
+ * matches no job and the store refuses it), never the hash of a partial
+ * text. */
 void hc_spec_canonical_hash(const hc_spec *spec, char hex[65]);
+
+/* The job's stored text and its canonical hash from one printing: *text
+ * is byte for byte hc__json_dumps_shortest(hc_spec_to_json(spec),
+ * JSON_COMPACT) (newly allocated), hex is hc_spec_canonical_hash(spec).
+ * The hashed text is that printing without its "name" and "cache"
+ * members, so a sweep of 10 000 runs prints each spec once, not twice.
+ * HC_OK, or HC_ENOMEM with *text NULL and hex "". */
+int hc_spec_canonical_text(const hc_spec *spec, char **text, char hex[65]);
 
 /* results.json: the run figures of summary and sys, and, when analyses is
  * not NULL, one section per computed analysis.  New reference. */

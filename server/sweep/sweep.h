@@ -90,7 +90,8 @@ typedef struct hc_sweep_derived {
 typedef struct hc_sweep_run {
     size_t point;
     int replica;
-    json_t *spec;                    /* the full point spec, owned */
+    json_t *spec;                    /* the full point spec, owned; NULL
+                                        when read back from the store */
 } hc_sweep_run;
 
 typedef struct hc_sweep_point {
@@ -122,9 +123,14 @@ int hc_sweep_expand(const hc_sweep_request *req, hc_sweep_expansion **out,
                     hc_error *err);
 void hc_sweep_expansion_free(hc_sweep_expansion *ex);  /* accepts NULL */
 
-/* The expansion as stored: {"name", "replicas", "axes": [labels],
- * "points": [{"values", "derived"}], "runs": [{"point","replica","spec"}]},
- * and back.  New reference / new expansion. */
+/* The expansion as stored: {"format": 2, "name", "replicas",
+ * "ensemble_replicas"?, "axes": [labels], "points": [{"values",
+ * "derived": [n, rho, D, rho D, D_w left, right, rho D_w left, right,
+ * homogeneous]}]}, and back.  No run specs: each run's job row holds its own
+ * (and the request is stored beside the expansion), so an expansion read
+ * back has runs[r].spec NULL.  Sweeps stored before format 2 also have
+ * "runs": [{"point","replica","spec"}] and still read (their derived
+ * quantities recomputed from the specs).  New reference / new expansion. */
 json_t *hc_sweep_expansion_to_json(const hc_sweep_expansion *ex);
 int hc_sweep_expansion_from_json(const json_t *root, hc_sweep_expansion **out,
                                  hc_error *err);

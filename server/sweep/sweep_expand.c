@@ -380,13 +380,34 @@ json_t *hc__sweep_derived_to_json(const hc_sweep_derived *d)
     return o;
 }
 
-/* The stored form; see sweep.h. */
+/* A point's derived quantities as stored in format 2: an array in the
+ * order of hc_sweep_derived (n, rho, D, rho D, D_w left and right, rho D_w
+ * left and right, homogeneous), NAN as null.  Half the size of the API's
+ * named object, 10 000 times over. */
+static json_t *derived_to_stored(const hc_sweep_derived *d)
+{
+    return json_pack("[i,o,o,o,o,o,o,o,b]", d->n,
+                     hc__json_real_or_null(d->rho_mg_mm3),
+                     hc__json_real_or_null(d->d_grain),
+                     hc__json_real_or_null(d->rho_d),
+                     hc__json_real_or_null(d->d_w_left),
+                     hc__json_real_or_null(d->d_w_right),
+                     hc__json_real_or_null(d->rho_d_w_left),
+                     hc__json_real_or_null(d->rho_d_w_right),
+                     (int)d->homogeneous);
+}
+
+/* The stored form; see sweep.h.  Format 2 keeps no run specs: every run's
+ * job row carries its own spec already, and for 10 000 runs the copies
+ * were 17 MB of text printed, written to the WAL and parsed back on every
+ * GET.  A point keeps its axis values and derived quantities (a few
+ * hundred bytes); a run is implied by its index (point r / replicas). */
 json_t *hc_sweep_expansion_to_json(const hc_sweep_expansion *ex)
 {
-    json_t *root = json_object(), *axes = json_array(), *points = json_array(),
-           *runs = json_array();
-    if (!root || !axes || !points || !runs)
+    json_t *root = json_object(), *axes = json_array(), *points = json_array();
+    if (!root || !axes || !points)
         goto fail;
+    json_object_set_new(root, "format", json_integer(2));
     json_object_set_new(root, "name", json_string(ex->name));
     json_object_set_new(root, "replicas", json_integer(ex->replicas));
     if (ex->ensemble_replicas > 1)
@@ -398,29 +419,64 @@ json_t *hc_sweep_expansion_to_json(const hc_sweep_expansion *ex)
         json_array_append_new(
             points, json_pack("{s:O, s:o}", "values", ex->points[p].values,
                               "derived",
-                              hc__sweep_derived_to_json(&ex->points[p].derived)));
-    for (size_t r = 0; r < ex->n_runs; r++)
-        json_array_append_new(
-            runs, json_pack("{s:I, s:i, s:O}", "point",
-                            (json_int_t)ex->runs[r].point, "replica",
-                            ex->runs[r].replica, "spec", ex->runs[r].spec));
-    if (json_array_size(points) != ex->n_points ||
-        json_array_size(runs) != ex->n_runs)
+                              derived_to_stored(&ex->points[p].derived)));
+    if (json_array_size(points) != ex->n_points)
         goto fail;
-    json_object_set_new(root, "axes", axes);
-    json_object_set_new(root, "points", points);
-    json_object_set_new(root, "runs", runs);
+    /* set_new takes each member over, released when it fails. */
+    int bad = json_object_set_new(root, "axes", axes);
+    bad |= json_object_set_new(root, "points", points);
+    if (bad) {
+        json_decref(root);
+        return NULL;
+    }
     return root;
 fail:
     json_decref(root);
     json_decref(axes);
     json_decref(points);
-    json_decref(runs);
     return NULL;
 }
 
-/* Reads the stored form back; the derived quantities are recomputed from
- * each point's replica-0 spec rather than trusted. */
+/* A stored derived number: a real or integer, null for NAN. */
+static bool derived_number(const json_t *a, size_t i, double *out)
+{
+    const json_t *v = json_array_get(a, i);
+    if (json_is_null(v)) {
+        *out = NAN;
+        return true;
+    }
+    if (!json_is_number(v))
+        return false;
+    *out = json_number_value(v);
+    return true;
+}
+
+/* The derived quantities of a format-2 point, as derived_to_stored wrote
+ * them. */
+static bool derived_from_stored(const json_t *a, hc_sweep_derived *d)
+{
+    memset(d, 0, sizeof *d);
+    const json_t *n = json_array_get(a, 0);
+    const json_t *h = json_array_get(a, 8);
+    if (!json_is_array(a) || json_array_size(a) != 9 || !json_is_integer(n) ||
+        !json_is_boolean(h) || json_integer_value(n) < 1 ||
+        json_integer_value(n) > HC_MAX_GRAINS)
+        return false;
+    d->n = (int)json_integer_value(n);
+    d->homogeneous = json_is_true(h);
+    return derived_number(a, 1, &d->rho_mg_mm3) &&
+           derived_number(a, 2, &d->d_grain) &&
+           derived_number(a, 3, &d->rho_d) &&
+           derived_number(a, 4, &d->d_w_left) &&
+           derived_number(a, 5, &d->d_w_right) &&
+           derived_number(a, 6, &d->rho_d_w_left) &&
+           derived_number(a, 7, &d->rho_d_w_right);
+}
+
+/* Reads the stored form back.  Format 2 (no "runs"): the derived
+ * quantities as stored with the points, the runs implied.  Sweeps stored
+ * before it keep every run's spec in "runs"; their derived quantities are
+ * recomputed from each point's replica-0 spec, as they always were. */
 int hc_sweep_expansion_from_json(const json_t *root, hc_sweep_expansion **out,
                                  hc_error *err)
 {
@@ -429,12 +485,19 @@ int hc_sweep_expansion_from_json(const json_t *root, hc_sweep_expansion **out,
     const json_t *points = json_object_get(root, "points");
     const json_t *runs = json_object_get(root, "runs");
     const json_t *rep = json_object_get(root, "replicas");
+    const json_t *format = json_object_get(root, "format");
+    /* Format 2 has "format": 2 and no runs; the first format has runs and
+     * no "format". */
+    bool v2 = json_is_integer(format) && json_integer_value(format) == 2 &&
+              !runs;
     if (!json_is_object(root) || !json_is_array(axes) ||
-        !json_is_array(points) || !json_is_array(runs) ||
+        !json_is_array(points) || (!v2 && (format || !json_is_array(runs))) ||
         !json_is_integer(rep) || json_integer_value(rep) < 1 ||
+        json_integer_value(rep) > HC_SWEEP_MAX_RUNS ||
         json_array_size(axes) > HC_SWEEP_MAX_AXES ||
-        json_array_size(runs) !=
-            json_array_size(points) * (size_t)json_integer_value(rep))
+        json_array_size(points) > HC_SWEEP_MAX_RUNS ||
+        (!v2 && json_array_size(runs) !=
+                    json_array_size(points) * (size_t)json_integer_value(rep)))
         return hc_error_set(err, HC_EINVAL, "", "not a stored sweep expansion");
     hc_sweep_expansion *ex = calloc(1, sizeof *ex);
     if (!ex)
@@ -456,11 +519,33 @@ int hc_sweep_expansion_from_json(const json_t *root, hc_sweep_expansion **out,
             goto nomem;
     }
     ex->n_points = json_array_size(points);
-    ex->n_runs = json_array_size(runs);
+    ex->n_runs = v2 ? ex->n_points * (size_t)ex->replicas
+                    : json_array_size(runs);
     ex->points = calloc(ex->n_points ? ex->n_points : 1, sizeof *ex->points);
     ex->runs = calloc(ex->n_runs ? ex->n_runs : 1, sizeof *ex->runs);
     if (!ex->points || !ex->runs)
         goto nomem;
+    if (v2) {
+        for (size_t r = 0; r < ex->n_runs; r++) {
+            ex->runs[r].point = r / (size_t)ex->replicas;
+            ex->runs[r].replica = (int)(r % (size_t)ex->replicas);
+        }
+        for (size_t p = 0; p < ex->n_points; p++) {
+            const json_t *jp = json_array_get(points, p);
+            json_t *v = json_object_get(jp, "values");
+            ex->points[p].values = json_is_array(v) ? json_incref(v)
+                                                    : json_array();
+            if (!derived_from_stored(json_object_get(jp, "derived"),
+                                   &ex->points[p].derived)) {
+                rc = hc_error_set(err, HC_EINVAL, "",
+                                  "stored point %zu: no derived quantities",
+                                  p);
+                goto fail;
+            }
+        }
+        *out = ex;
+        return HC_OK;
+    }
     for (size_t r = 0; r < ex->n_runs; r++) {
         const json_t *jr = json_array_get(runs, r);
         json_t *spec = json_object_get(jr, "spec");

@@ -17,8 +17,12 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <float.h>
 #include <math.h>
 
+#include "common/sha256.h"
+#include "hertzchain/sim.h"
+#include "json/json_build.h"
 #include "json/spec_json.h"
 
 /* Single quotes to double quotes, in a buffer owned by the caller. */
@@ -729,6 +733,164 @@ static void hash_of(const char *single_quoted, char hex[65])
     free(s);
 }
 
+/* hc_spec_canonical_text prints a spec once and cuts the hashed text out
+ * of that printing.  Checked against the long way: the stored text must be
+ * byte for byte the shortest printing of hc_spec_to_json, and the hash the
+ * SHA-256 of the same tree with "name" and "cache" deleted (by jansson, not
+ * by cutting text) -- of the spec with its materials named, when a custom
+ * material has a table entry's constants -- then the engine version. */
+static void test_canonical_text_is_one_printing(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *spec;
+        const char *named;   /* the same spec with table names, or NULL */
+    } cases[] = {
+        {"{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100}", NULL},
+        {"{'name': 'q\\u00e9 \\\\ \\' , x', 'cache': false, "
+         "'chain': {'n': 7, 'material': 'pyrex'}, 't_end_us': 1e-1}", NULL},
+        {"{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100, "
+         "'ensemble': {'replicas': 3, 'perturbation': 1e-9}}", NULL},
+        {"{'cache': false, 'chain': {'n': 5, 'material': 'pyrex'}, "
+         "'t_end_us': 100, 'ensemble': {'replicas': 2, 'mode': 'scale', "
+         "'perturbation': 1e-6}}", NULL},
+        {"{'chain': {'n': 5, 'material': {'youngs_modulus_gpa': 67, "
+         "'poisson_ratio': 0.2, 'density_mg_mm3': 2.23}}, 't_end_us': 100}",
+         "{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100}"},
+        {"{'chain': {'n': 5, 'material': {'youngs_modulus_gpa': 67, "
+         "'poisson_ratio': 0.2, 'density_mg_mm3': 2.25}}, 't_end_us': 100}",
+         NULL},
+        {"{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100, "
+         "'walls': {'right': {'material': {'youngs_modulus_gpa': 67, "
+         "'poisson_ratio': 0.2, 'density_mg_mm3': 2.23}}}}",
+         "{'chain': {'n': 5, 'material': 'pyrex'}, 't_end_us': 100, "
+         "'walls': {'right': {'material': 'pyrex'}}}"},
+        {issue_example, NULL},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        hc_spec *s = parse_ok(cases[i].spec);
+        char *text = NULL, hex[65];
+        assert_int_equal(hc_spec_canonical_text(s, &text, hex), HC_OK);
+        json_t *j = hc_spec_to_json(s);
+        char *whole = hc__json_dumps_shortest(j, JSON_COMPACT);
+        assert_non_null(whole);
+        if (strcmp(text, whole) != 0)
+            fail_msg("case %zu: stored text\n%s\nis not the printing\n%s",
+                     i, text, whole);
+
+        hc_spec *h = cases[i].named ? parse_ok(cases[i].named) : s;
+        json_t *hj = hc_spec_to_json(h);
+        json_object_del(hj, "name");
+        json_object_del(hj, "cache");
+        char *hashed = hc__json_dumps_shortest(hj, JSON_COMPACT);
+        hc_sha256_ctx ctx;
+        unsigned char digest[HC_SHA256_DIGEST_SIZE];
+        char want[65], again[65];
+        hc_sha256_init(&ctx);
+        hc_sha256_update(&ctx, hashed, strlen(hashed));
+        hc_sha256_update(&ctx, HC_ENGINE_VERSION, strlen(HC_ENGINE_VERSION));
+        hc_sha256_final(&ctx, digest);
+        hc_sha256_hex(digest, want);
+        if (strcmp(hex, want) != 0)
+            fail_msg("case %zu: hash %s, the hashed text's is %s", i, hex,
+                     want);
+        hc_spec_canonical_hash(s, again);
+        assert_string_equal(again, hex);
+        free(hashed);
+        json_decref(hj);
+        if (h != s)
+            free(h);
+        free(whole);
+        json_decref(j);
+        free(text);
+        free(s);
+    }
+}
+
+/* The direct writer of hc__json_dumps_shortest writes what jansson's own
+ * printing, reals rewritten, writes (hc__json_dumps_rewritten) -- byte for
+ * byte, for every flag set it serves -- and every real reads back as the
+ * same double. */
+static void expect_same_text(const json_t *doc, size_t flags, const char *what)
+{
+    char *fast = hc__json_dumps_shortest(doc, flags);
+    char *slow = hc__json_dumps_rewritten(doc, flags);
+    if (!fast || !slow)
+        fail_msg("%s (flags %#zx): direct %s, jansson %s", what, flags,
+                 fast ? "a text" : "NULL", slow ? "a text" : "NULL");
+    size_t at = 0;
+    while (fast[at] && fast[at] == slow[at])
+        at++;
+    if (fast[at] || slow[at])
+        fail_msg("%s (flags %#zx): from byte %zu, direct <%.60s>, jansson "
+                 "<%.60s>", what, flags, at, fast + (at > 20 ? at - 20 : 0),
+                 slow + (at > 20 ? at - 20 : 0));
+    json_t *back = json_loads(fast, JSON_DECODE_ANY | JSON_ALLOW_NUL, NULL);
+    if (!back || !json_equal(back, doc))
+        fail_msg("%s: %s does not read back as the document", what, fast);
+    json_decref(back);
+    free(fast);
+    free(slow);
+}
+
+static void test_direct_writer_matches_jansson(void **state)
+{
+    (void)state;
+    static const size_t flag_sets[] = {
+        JSON_COMPACT, JSON_COMPACT | JSON_ENSURE_ASCII,
+        JSON_COMPACT | JSON_ENSURE_ASCII | JSON_ENCODE_ANY,
+        JSON_COMPACT | JSON_ENCODE_ANY};
+    const double reals[] = {
+        0.0, -0.0, 1.0, -1.0, 100.0, 38.0, 0.1, 0.2, 2.23, 1e-6, 9.899e-5,
+        1.0 / 3.0, 2.0 / 3.0, 1e300, -1e-300, 5e-324, DBL_MAX, DBL_MIN,
+        123456789012345.0, 999999999999999.0, 1e15, 1e16, 1e17, 1e22,
+        4503599627370496.5, -2.5, 6.000000000001, 0.30000000000000004,
+        1e21, 12345.678, 7e-7, 1.5e-5};
+    json_t *doc = json_object();
+    json_t *arr = json_array();
+    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
+        json_array_append_new(arr, json_real(reals[i]));
+    /* Doubles of every magnitude and digit count (a fixed LCG). */
+    uint64_t x = 0x9e3779b97f4a7c15u;
+    for (int i = 0; i < 3000; i++) {
+        x = x * 6364136223846793005u + 1442695040888963407u;
+        double d;
+        uint64_t bits = x;
+        memcpy(&d, &bits, sizeof d);
+        if (isfinite(d))
+            json_array_append_new(arr, json_real(d));
+        json_array_append_new(arr, json_real((double)(x >> 40) / 1024.0));
+    }
+    json_object_set_new(doc, "reals", arr);
+    json_object_set_new(doc, "ints",
+                        json_pack("[I,I,I,I]", (json_int_t)0, (json_int_t)-7,
+                                  (json_int_t)INT64_MAX, (json_int_t)INT64_MIN));
+    json_object_set_new(doc, "strings",
+                        json_pack("[s,s,s,s,s,s]", "plain", "q\"u\\o/te",
+                                  "tab\tnl\ncr\r\x01\x1f\x7f", "\xc2\xb5s \xcf\x81" "D",
+                                  "\xf0\x9f\x98\x80 emoji", ""));
+    json_array_append_new(json_object_get(doc, "strings"),
+                          json_stringn("nul\0inside", 11));
+    json_object_set_new(doc, "k\"ey \xc2\xb5", json_true());
+    json_object_set_new(doc, "empty", json_pack("{s:[], s:{}, s:n, s:b}", "a",
+                                                "o", "z", "f", 0));
+    json_object_set_new(doc, "nested",
+                        json_pack("[[[{s:[f,i]}]]]", "deep", 1.25, 3));
+    hc_spec *spec = parse_ok(issue_example);
+    json_object_set_new(doc, "spec", hc_spec_to_json(spec));
+    free(spec);
+    for (size_t f = 0; f < sizeof flag_sets / sizeof flag_sets[0]; f++) {
+        expect_same_text(doc, flag_sets[f], "document");
+        expect_same_text(json_object_get(doc, "spec"), flag_sets[f], "spec");
+    }
+    /* Scalars need JSON_ENCODE_ANY, as for json_dumps. */
+    json_t *r = json_real(0.1);
+    assert_null(hc__json_dumps_shortest(r, JSON_COMPACT));
+    expect_same_text(r, JSON_COMPACT | JSON_ENCODE_ANY, "a real");
+    json_decref(r);
+    json_decref(doc);
+}
+
 static void test_canonical_hash(void **state)
 {
     (void)state;
@@ -1091,6 +1253,8 @@ int main(void)
         cmocka_unit_test(test_document_level),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_canonical_hash),
+        cmocka_unit_test(test_canonical_text_is_one_printing),
+        cmocka_unit_test(test_direct_writer_matches_jansson),
         cmocka_unit_test(test_to_json_shape),
         cmocka_unit_test(test_results_json),
         cmocka_unit_test(test_mutations),

@@ -826,6 +826,22 @@ static void test_fits_weighted_by_replica_errors(void **state)
     hc_sweep_expansion_free(ex);
 }
 
+/* Two derived records are the same numbers (NaN where absent). */
+static void assert_derived_equal(const hc_sweep_derived *a,
+                                 const hc_sweep_derived *b)
+{
+    const double x[] = {a->rho_mg_mm3, a->d_grain, a->rho_d, a->d_w_left,
+                        a->d_w_right, a->rho_d_w_left, a->rho_d_w_right};
+    const double y[] = {b->rho_mg_mm3, b->d_grain, b->rho_d, b->d_w_left,
+                        b->d_w_right, b->rho_d_w_left, b->rho_d_w_right};
+    assert_int_equal(a->n, b->n);
+    assert_int_equal(a->homogeneous, b->homogeneous);
+    for (size_t i = 0; i < sizeof x / sizeof x[0]; i++)
+        if (!(x[i] == y[i] || (isnan(x[i]) && isnan(y[i]))))
+            fail_msg("derived quantity %zu: %.17g, expected %.17g", i, x[i],
+                     y[i]);
+}
+
 /* The stored form reads back to the same runs and derived quantities. */
 static void test_stored_round_trip(void **state)
 {
@@ -837,7 +853,7 @@ static void test_stored_round_trip(void **state)
     json_t *stored = hc_sweep_expansion_to_json(ex);
     char *text = json_dumps(stored, JSON_COMPACT);
     json_t *back_j = json_loads(text, 0, NULL);
-    hc_sweep_expansion *back = NULL;
+    hc_sweep_expansion *back = NULL, *none_yet = NULL;
     hc_error err;
     assert_int_equal(hc_sweep_expansion_from_json(back_j, &back, &err), HC_OK);
     assert_int_equal(back->n_points, 4);
@@ -845,16 +861,51 @@ static void test_stored_round_trip(void **state)
     assert_int_equal(back->replicas, 1);
     assert_int_equal(back->ensemble_replicas, 2);
     assert_string_equal(back->axis_labels[1], "chain.n");
+    /* Format 2 stores no run specs (each run's job has its own). */
+    assert_null(json_object_get(stored, "runs"));
     for (size_t r = 0; r < 4; r++) {
-        assert_true(json_equal(back->runs[r].spec, ex->runs[r].spec));
+        assert_null(back->runs[r].spec);
+        assert_int_equal(back->runs[r].point, ex->runs[r].point);
         assert_int_equal(back->runs[r].replica, ex->runs[r].replica);
     }
     for (size_t p = 0; p < 4; p++) {
         assert_true(json_equal(back->points[p].values, ex->points[p].values));
-        assert_int_equal(back->points[p].derived.n, ex->points[p].derived.n);
-        assert_double_equal(back->points[p].derived.rho_d_w_left,
-                            ex->points[p].derived.rho_d_w_left, 0);
+        assert_derived_equal(&back->points[p].derived,
+                             &ex->points[p].derived);
     }
+
+    /* A sweep stored before format 2 (every run's spec in "runs") still
+     * reads, its derived quantities recomputed from the specs. */
+    json_t *old = json_deep_copy(stored);
+    json_t *old_points = json_array(), *old_runs = json_array();
+    json_object_del(old, "format");
+    for (size_t p = 0; p < 4; p++)
+        json_array_append_new(old_points, json_pack("{s:O}", "values",
+                                                    ex->points[p].values));
+    for (size_t r = 0; r < 4; r++)
+        json_array_append_new(old_runs, json_pack("{s:I, s:i, s:O}", "point",
+                                                  (json_int_t)r, "replica", 0,
+                                                  "spec", ex->runs[r].spec));
+    json_object_set_new(old, "points", old_points);
+    json_object_set_new(old, "runs", old_runs);
+    hc_sweep_expansion *was = NULL;
+    assert_int_equal(hc_sweep_expansion_from_json(old, &was, &err), HC_OK);
+    assert_int_equal(was->n_runs, 4);
+    for (size_t p = 0; p < 4; p++) {
+        assert_true(json_equal(was->runs[p].spec, ex->runs[p].spec));
+        assert_derived_equal(&was->points[p].derived, &ex->points[p].derived);
+    }
+    hc_sweep_expansion_free(was);
+    json_decref(old);
+
+    /* A format-2 point without its derived quantities is refused. */
+    json_t *lame = json_deep_copy(stored);
+    json_object_del(json_array_get(json_object_get(lame, "points"), 1),
+                    "derived");
+    assert_int_equal(hc_sweep_expansion_from_json(lame, &none_yet, &err),
+                     HC_EINVAL);
+    assert_null(none_yet);
+    json_decref(lame);
     json_t *bad = parse("{\"axes\": [], \"points\": [], \"runs\": [1]}");
     hc_sweep_expansion *none = NULL;
     assert_int_equal(hc_sweep_expansion_from_json(bad, &none, &err), HC_EINVAL);

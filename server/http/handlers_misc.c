@@ -26,11 +26,12 @@ enum MHD_Result hc__handle_health(hc__request *rq)
     if (doc && st.executor == HC_EXECUTOR_SLURM)
         json_object_set_new(
             doc, "slurm",
-            json_pack("{s:I, s:I, s:I, s:I, s:f}", "in_flight",
+            json_pack("{s:I, s:I, s:I, s:I, s:I, s:f}", "in_flight",
                       (json_int_t)st.slurm_in_flight, "sbatch_calls",
                       (json_int_t)st.slurm_sbatch_calls, "squeue_calls",
                       (json_int_t)st.slurm_squeue_calls, "scancel_calls",
-                      (json_int_t)st.slurm_scancel_calls, "poll_interval_s",
+                      (json_int_t)st.slurm_scancel_calls, "sacct_calls",
+                      (json_int_t)st.slurm_sacct_calls, "poll_interval_s",
                       st.slurm_poll_interval_s));
     return hc__reply_json(rq, 200, doc);
 }
@@ -124,13 +125,15 @@ enum MHD_Result hc__handle_metrics(hc__request *rq)
             "hertzchain_slurm_calls_total{command=\"sbatch\"} %lld\n"
             "hertzchain_slurm_calls_total{command=\"squeue\"} %lld\n"
             "hertzchain_slurm_calls_total{command=\"scancel\"} %lld\n"
+            "hertzchain_slurm_calls_total{command=\"sacct\"} %lld\n"
             "# HELP hertzchain_slurm_poll_interval_seconds The squeue "
             "interval now (>= --slurm-poll-s, >= 5x the last call).\n"
             "# TYPE hertzchain_slurm_poll_interval_seconds gauge\n"
             "hertzchain_slurm_poll_interval_seconds %.6g\n",
             (long long)st.slurm_in_flight, (long long)st.slurm_sbatch_calls,
             (long long)st.slurm_squeue_calls,
-            (long long)st.slurm_scancel_calls, st.slurm_poll_interval_s);
+            (long long)st.slurm_scancel_calls,
+            (long long)st.slurm_sacct_calls, st.slurm_poll_interval_s);
     hc__conn_stats cs;
     hc__conn_guard_stats(rq->srv->guard, &cs);
     hc__textbuf_printf(

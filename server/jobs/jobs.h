@@ -202,7 +202,8 @@ typedef struct hc_pool_stats {
     bool stopping, paused;
     hc_job_executor executor;
     /* Slurm: client calls since the start, and the poll interval now. */
-    int64_t slurm_sbatch_calls, slurm_squeue_calls, slurm_scancel_calls;
+    int64_t slurm_sbatch_calls, slurm_squeue_calls, slurm_scancel_calls,
+        slurm_sacct_calls;
     double slurm_poll_interval_s;
     int64_t slurm_in_flight;
 } hc_pool_stats;

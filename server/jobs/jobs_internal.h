@@ -211,8 +211,7 @@ typedef struct hc__job_prepared {
 /* Predict spec's cost (hc_job_cost_predict: HC_EINVAL naming the field),
  * check it against the per-job size limit (over max_job_size:
  * HC_JOBS_ETOO_LARGE naming /t_end_us, or /ensemble/replicas for an
- * ensemble; an ensemble on the Slurm executor: HC_EINVAL naming
- * /ensemble) and compute its canonical text and
+ * ensemble) and compute its canonical text and
  * hash into *out (cleared with hc__job_prepared_clear, also after a
  * failure).  The storage limits are hc_pool_storage_check's. */
 int hc__job_prepare(struct hc_pool *pool, const hc_spec *spec,
@@ -246,11 +245,25 @@ void hc__run_task(hc__worker *w, int64_t task);
 /* Import the outputs a run left in dir (`hertzchaind run --import-files`,
  * results.json present) as job id's rows, curves and results, through the
  * same chunk buffers, storage checks and store calls as a local run, so
- * that what is stored is byte for byte what a local run stores.  The job
- * (running) ends succeeded, or failed with the reason (a missing or bad
- * file, a storage limit); the final state is returned and *cpu_s receives
- * the run's CPU seconds (its progress file). */
+ * that what is stored is byte for byte what a local run stores.  replica
+ * -1: a single job, which (running) ends succeeded, or failed with the
+ * reason (a missing or bad file, a storage limit).  replica r >= 0: that
+ * replica of an ensemble job (`run --replica r`; running), which ends as a
+ * local worker's replica does (hc__replica_end): replica 0 with the job's
+ * rows and curves, every replica with its results; the last replica to end
+ * finishes the job with the aggregate.  The run's CPU seconds (its
+ * progress file) are added to the job.  Returns the (replica's) state. */
 hc_job_state hc__import_job(struct hc_pool *pool, hc_store *db, int64_t id,
-                            const char *dir, double *cpu_s);
+                            int replica, const char *dir);
+
+/* One replica of ensemble job id ends (running → state, with its results
+ * or error and its final progress): recorded, shown in the live view; a
+ * failure stops the other replicas (hc__ensemble_stop_rest); then the job
+ * is finished if this was its last replica (hc__ensemble_maybe_finish).
+ * The local runner and the Slurm executor both end replicas here. */
+void hc__replica_end(struct hc_pool *pool, hc_store *db, int64_t id,
+                     int replica, hc_job_state state, const char *results,
+                     int code, const char *message,
+                     const hc_job_progress *progress);
 
 #endif

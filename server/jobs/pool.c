@@ -567,16 +567,6 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
     out->size = out->cost.record.grain_steps;
     int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
     out->replicas = k;
-    /* The Slurm executor runs one trajectory per Slurm job (hertzchaind
-     * run); an ensemble's replicas, their checkpoints and the aggregate are
-     * the local workers'. */
-    if (k > 1 && pool->cfg.executor == HC_EXECUTOR_SLURM)
-        return hc_error_set(err, HC_EINVAL, "/ensemble",
-                            "/ensemble: this daemon runs jobs on Slurm "
-                            "(--executor slurm), which runs single "
-                            "trajectories; ensembles run on the local "
-                            "executor (submit the %d replicas as single jobs, "
-                            "or use a daemon with --executor local)", k);
     if (out->size > pool->cfg.max_job_size && k > 1)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
                             "the job has %.3g grain-steps (n = %d grains x "

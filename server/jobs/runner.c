@@ -589,6 +589,31 @@ static void add_cpu(run_ctx *c)
                 "seconds: %s\n", (long long)c->id, cpu, cerr.message);
 }
 
+void hc__replica_end(hc_pool *pool, hc_store *db, int64_t id, int replica,
+                     hc_job_state state, const char *results, int code,
+                     const char *message, const hc_job_progress *progress)
+{
+    hc_error e;
+    hc_error_clear(&e);
+    if (hc_store_replica_finish(db, id, replica, state, results, code,
+                                message, progress, &e) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld replica %d: cannot record "
+                "state %s: %s\n", (long long)id, replica,
+                hc_job_state_name(state), e.message);
+    pthread_mutex_lock(&pool->mu);
+    hc__live *le = hc__live_find(pool, id);
+    if (le && le->reps && replica < le->replicas) {
+        le->reps[replica] = *progress;
+        le->reps[replica].steps_per_s = 0;
+        hc__live_sum(le);
+        hc__live_touch(pool, le);
+    }
+    pthread_mutex_unlock(&pool->mu);
+    if (state == HC_JOB_FAILED)
+        hc__ensemble_stop_rest(pool, db, id);
+    hc__ensemble_maybe_finish(pool, db, id);
+}
+
 /* Record the final state; a failure here is logged (there is nowhere else
  * to put it) and the job is left for the next start to re-run. */
 static void finish(run_ctx *c, hc_job_state state, const char *results,
@@ -597,25 +622,11 @@ static void finish(run_ctx *c, hc_job_state state, const char *results,
     hc_error e;
     hc_error_clear(&e);
     if (c->ensemble) {
-        /* One replica's end; the job's is hc__ensemble_maybe_finish's. */
-        if (hc_store_replica_finish(c->db, c->id, c->replica, state, results,
-                                    code, message, &c->progress, &e) != HC_OK)
-            fprintf(stderr, "hertzchaind: job %lld replica %d: cannot record "
-                    "state %s: %s\n", (long long)c->id, c->replica,
-                    hc_job_state_name(state), e.message);
-        pthread_mutex_lock(&c->pool->mu);
-        hc__live *le = hc__live_find(c->pool, c->id);
-        if (le && le->reps && c->replica < le->replicas) {
-            le->reps[c->replica] = c->progress;
-            le->reps[c->replica].steps_per_s = 0;
-            hc__live_sum(le);
-            hc__live_touch(c->pool, le);
-        }
-        pthread_mutex_unlock(&c->pool->mu);
+        /* The CPU first, so that the job's cpu_seconds are whole when the
+         * replica's end finishes it. */
         add_cpu(c);
-        if (state == HC_JOB_FAILED)
-            hc__ensemble_stop_rest(c->pool, c->db, c->id);
-        hc__ensemble_maybe_finish(c->pool, c->db, c->id);
+        hc__replica_end(c->pool, c->db, c->id, c->replica, state, results,
+                        code, message, &c->progress);
         return;
     }
     if (hc_store_job_finish(c->db, c->id, state, results, code, message,
@@ -1186,14 +1197,19 @@ static int import_curves(run_ctx *c, const char *dir, hc_error *err)
 }
 
 hc_job_state hc__import_job(hc_pool *pool, hc_store *db, int64_t id,
-                            const char *dir, double *cpu_s)
+                            int replica, const char *dir)
 {
     run_ctx c;
     memset(&c, 0, sizeof c);
     c.pool = pool;
     c.db = db;
     c.id = id;
-    *cpu_s = 0;
+    /* An ensemble's replica ends as a local worker's does (finish →
+     * hc__replica_end); its CPU is the run's, from its progress file, never
+     * this thread's. */
+    c.ensemble = replica >= 0;
+    c.replica = replica > 0 ? replica : 0;
+    c.cpu_added = true;
     hc_error err;
     hc_error_clear(&err);
     hc_job job;
@@ -1213,7 +1229,11 @@ hc_job_state hc__import_job(hc_pool *pool, hc_store *db, int64_t id,
     hc_error perr;
     if (hc_run_progress_read(dir, &rp, &perr) == HC_OK) {
         c.progress = rp.p;
-        *cpu_s = rp.cpu_s;
+        hc_error cerr;
+        if (rp.cpu_s > 0 &&
+            hc_store_job_add_cpu(db, id, rp.cpu_s, &cerr) != HC_OK)
+            fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
+                    "seconds: %s\n", (long long)id, rp.cpu_s, cerr.message);
     }
     if (!(spec = malloc(sizeof *spec))) {
         hc_error_set(&err, HC_ENOMEM, NULL, "out of memory for the spec");
@@ -1230,10 +1250,14 @@ hc_job_state hc__import_job(hc_pool *pool, hc_store *db, int64_t id,
     if (!(sim = hc_sim_new(spec, &plan, &err)))
         goto failed;
     c.sim = sim;
-    if (hc_store_truncate(db, id, -1, &err) != HC_OK ||
-        declare_streams(&c, sim, &err) != HC_OK ||
-        import_rows(&c, dir, &err) != HC_OK ||
-        import_curves(&c, dir, &err) != HC_OK ||
+    /* Replica r >= 1 stores its results only, as a local worker's
+     * replica does; a single job and replica 0 store the job's streams and
+     * curves. */
+    if ((c.replica == 0 &&
+         (hc_store_truncate(db, id, -1, &err) != HC_OK ||
+          declare_streams(&c, sim, &err) != HC_OK ||
+          import_rows(&c, dir, &err) != HC_OK ||
+          import_curves(&c, dir, &err) != HC_OK)) ||
         !(results = import_json(dir, HC_RUN_RESULTS_FILE, NULL, &err)))
         goto failed;
     c.progress.fraction = 1.0;

@@ -54,6 +54,7 @@
 #include "jobs/jobs_internal.h"
 #include "jobs/run_files.h"
 #include "jobs/slurm.h"
+#include "store/replicas.h"
 
 /* Paths are built in PATH_LEN buffers from the spool root, whose length
  * hc__slurm_new bounds (ROOT_MAX) so that every path built from it fits;
@@ -75,13 +76,19 @@
 /* Polls a job with a known id may be missing from squeue before it is
  * judged gone (squeue can miss a job for a moment around its end). */
 #define MISSING_POLLS 3
+/* sbatch: tries on a transient failure, the first pause (doubled after
+ * each): 4 tries within 0.5 + 1 + 2 = 3.5 s of pauses. */
+#define SBATCH_TRIES 4
+#define SBATCH_BACKOFF_S 0.5
 
-/* A job in flight. */
+/* A job in flight, or one replica of an ensemble job in flight (each
+ * replica is one task of the job's array, its index the replica). */
 typedef struct flight {
     int64_t id;
     int64_t owner_id;
     char name[96];          /* Slurm job name */
     int task;               /* array index, -1 for a single job */
+    bool ensemble;          /* a replica (task) of an ensemble job */
     char job_id[32];        /* "" until known */
     char dir[PATH_LEN];     /* the job's directory in the spool */
     int missing;            /* consecutive polls without it */
@@ -106,8 +113,15 @@ struct hc__slurm {
     flight *f;
     size_t n, cap;
     double last_call_s;         /* duration of the last squeue */
+    /* An ensemble taken from the fair queue that does not fit in flight
+     * yet (its K tasks > the room left): held, first in line, until it
+     * fits or nothing else is in flight. */
+    bool held;
+    int64_t held_task, held_owner;
+    int held_k;
     double next_poll_s;         /* monotonic time of the next poll */
     bool poll_now;              /* re-attached jobs: poll at once */
+    bool sacct_off;             /* sacct said accounting is disabled */
 };
 
 /* ------------------------------------------------------------------ */
@@ -288,14 +302,18 @@ static flight *flight_add(hc__slurm *s)
     return fl;
 }
 
-/* The job left flight (final in the database): out of the live view. */
+/* The job left flight (final in the database): out of the live view.  A
+ * replica's job leaves it when its last replica ends
+ * (hc__ensemble_maybe_finish). */
 static void flight_drop(hc__slurm *s, size_t i)
 {
     int64_t id = s->f[i].id;
+    bool ensemble = s->f[i].ensemble;
     s->f[i] = s->f[--s->n];
     hc_pool *pool = s->pool;
     pthread_mutex_lock(&pool->mu);
-    hc__live_remove(pool, id);
+    if (!ensemble)
+        hc__live_remove(pool, id);
     pool->running--;
     pool->counters.slurm_in_flight = (int64_t)s->n;
     pthread_mutex_unlock(&pool->mu);
@@ -427,11 +445,19 @@ static int prepare_dir(hc__slurm *s, int64_t id, const char *spec_json,
     return 0;
 }
 
+/* What a job script runs: one job, a sweep's jobs as an array (task i a
+ * link to job i's directory), or an ensemble's replicas as an array (task r
+ * runs replica r into the job's replica-<r>). */
+typedef enum script_kind {
+    SCRIPT_JOB, SCRIPT_SWEEP_ARRAY, SCRIPT_ENSEMBLE
+} script_kind;
+
 /* The batch script: fixed text and the daemon's own paths; `d` is the job
- * directory (for an array, ARRAY/task-$SLURM_ARRAY_TASK_ID, a link to it).
+ * directory (for a sweep's array, ARRAY/task-$SLURM_ARRAY_TASK_ID, a link
+ * to it).  SLURM_ARRAY_TASK_ID is Slurm's, a number.
  */
 static int write_script(hc__slurm *s, const char *path, const char *dir,
-                        bool array, const char *what)
+                        script_kind kind, const char *what)
 {
     char text[3 * PATH_LEN];
     int n = snprintf(text, sizeof text,
@@ -440,10 +466,17 @@ static int write_script(hc__slurm *s, const char *path, const char *dir,
                      "# Nothing here comes from a job's spec: the spec is "
                      "the file spec.json.\n"
                      "d='%s'%s\n"
-                     "exec '%s' run \"$d/spec.json\" --out \"$d\" --quiet "
+                     "exec '%s' run \"$d/spec.json\" %s --quiet "
                      "--import-files --checkpoint-every %.17g\n",
                      what, s->server, dir,
-                     array ? "/task-\"$SLURM_ARRAY_TASK_ID\"" : "", s->exe,
+                     kind == SCRIPT_SWEEP_ARRAY
+                         ? "/task-\"$SLURM_ARRAY_TASK_ID\""
+                         : kind == SCRIPT_ENSEMBLE
+                               ? "\nr=\"$SLURM_ARRAY_TASK_ID\"" : "",
+                     s->exe,
+                     kind == SCRIPT_ENSEMBLE
+                         ? "--out \"$d/replica-$r\" --replica \"$r\""
+                         : "--out \"$d\"",
                      s->cfg->run_checkpoint_s);
     if (n < 0 || n >= (int)sizeof text) {
         errno = ENAMETOOLONG;
@@ -452,11 +485,57 @@ static int write_script(hc__slurm *s, const char *path, const char *dir,
     return write_file(path, text, 0755);
 }
 
-/* sbatch's argument vector for a job or an array of n tasks (n > 1). */
+/* sbatch's failures worth another try: the controller busy, restarting
+ * or unreachable for a moment (Slurm's own messages for those; sbatch
+ * already retries some itself).  Anything else (an invalid partition,
+ * account or option) is the configuration's: a retry cannot help. */
+static bool sbatch_transient(const char *msg)
+{
+    static const char *const words[] = {
+        "timed out", "temporarily", "Unable to contact", "not responding",
+        "Connection refused", "connect failure", "Zero Bytes",
+        "Communication connection failure", "try again", "Transaction blocked",
+        "Slurmctld is busy", "Socket"};
+    for (size_t i = 0; i < sizeof words / sizeof words[0]; i++)
+        if (strstr(msg, words[i]))
+            return true;
+    return false;
+}
+
+/* Whether a Slurm job named name is known to Slurm (a failed sbatch that
+ * went through after all); its id (an array's id) into job_id.  One squeue
+ * call, only on sbatch's retry path. */
+static bool submitted_as(hc__slurm *s, const char *name, char job_id[32])
+{
+    char nflag[128], uflag[96];
+    snprintf(nflag, sizeof nflag, "--name=%s", name);
+    snprintf(uflag, sizeof uflag, "--user=%s", s->user);
+    const char *argv[] = {"squeue", "--noheader", "--states=all", uflag, nflag,
+                          "--format=%F", NULL};
+    hc__slurm_out o;
+    hc_error e;
+    int rc = hc__slurm_run(argv, CMD_TIMEOUT_S, 1u << 20, &o, &e);
+    count_call(s, &s->pool->counters.slurm_squeue_calls);
+    bool found = false;
+    if (rc == HC_OK && o.exit_status == 0) {
+        const char *p = o.out.data + strspn(o.out.data, " \n");
+        size_t digits = strspn(p, "0123456789");
+        if (digits > 0 && digits < 24) {
+            memcpy(job_id, p, digits);
+            job_id[digits] = '\0';
+            found = true;
+        }
+    }
+    hc__slurm_out_clear(&o);
+    return found;
+}
+
+/* sbatch's argument vector for a job (array NULL) or a job array (array
+ * the index list, "0-19" or "0,2-4", which gets the throttle). */
 static int sbatch(hc__slurm *s, const char *name, const char *script,
-                  const char *out_pattern, const char *chdir_to, size_t n,
-                  const char *account, char job_id[32], char *why,
-                  size_t len)
+                  const char *out_pattern, const char *chdir_to,
+                  const char *array, const char *account, char job_id[32],
+                  char *why, size_t len)
 {
     const hc_slurm_config *cfg = s->cfg;
     size_t max = 16 + cfg->n_sbatch_args;
@@ -466,7 +545,7 @@ static int sbatch(hc__slurm *s, const char *name, const char *script,
         return -1;
     }
     char a_name[128], a_out[PATH_LEN + 16], a_dir[PATH_LEN + 16],
-        a_part[160], a_acct[96], a_array[64];
+        a_part[160], a_acct[96], a_array[512];
     size_t k = 0;
     argv[k++] = "sbatch";
     argv[k++] = "--parsable";
@@ -488,8 +567,8 @@ static int sbatch(hc__slurm *s, const char *name, const char *script,
         snprintf(a_acct, sizeof a_acct, "--account=%s", account);
         argv[k++] = a_acct;
     }
-    if (n > 1) {
-        snprintf(a_array, sizeof a_array, "--array=0-%zu%%%d", n - 1,
+    if (array) {
+        snprintf(a_array, sizeof a_array, "--array=%s%%%d", array,
                  cfg->max_in_flight);
         argv[k++] = a_array;
     }
@@ -497,34 +576,68 @@ static int sbatch(hc__slurm *s, const char *name, const char *script,
         argv[k++] = cfg->sbatch_args[i];
     argv[k++] = script;
     argv[k] = NULL;
-    hc__slurm_out o;
-    hc_error err;
-    int rc = hc__slurm_run(argv, CMD_TIMEOUT_S, 4096, &o, &err);
-    free(argv);
-    count_call(s, &s->pool->counters.slurm_sbatch_calls);
     int status = -1;
-    if (rc != HC_OK) {
-        snprintf(why, len, "sbatch: %s", err.message);
-    } else if (o.exit_status != 0) {
-        char *e = o.err.data;
-        size_t el = strlen(e);
-        while (el > 0 && (e[el - 1] == '\n' || e[el - 1] == ' '))
-            e[--el] = '\0';
-        snprintf(why, len, "sbatch refused the job (exit %d): %.400s",
-                 o.exit_status, e);
-    } else {
-        /* "1234" or "1234;cluster". */
-        char *p = o.out.data;
-        size_t digits = strspn(p, "0123456789");
-        if (digits == 0 || digits >= 24) {
-            snprintf(why, len, "sbatch printed no job id: %.200s", p);
+    char last[600] = "";
+    double waited = 0;
+    int tries = 0;
+    for (;;) {
+        hc__slurm_out o;
+        hc_error err;
+        int rc = hc__slurm_run(argv, CMD_TIMEOUT_S, 4096, &o, &err);
+        count_call(s, &s->pool->counters.slurm_sbatch_calls);
+        tries++;
+        bool transient = false;
+        if (rc != HC_OK) {
+            /* Could not start, or no answer in time: the controller may
+             * have accepted it all the same (looked up below). */
+            snprintf(last, sizeof last, "%.500s", err.message);
+            transient = true;
+        } else if (o.exit_status != 0) {
+            char *e = o.err.data;
+            size_t el = strlen(e);
+            while (el > 0 && (e[el - 1] == '\n' || e[el - 1] == ' '))
+                e[--el] = '\0';
+            snprintf(last, sizeof last, "exit %d: %.500s", o.exit_status, e);
+            transient = sbatch_transient(e);
         } else {
-            memcpy(job_id, p, digits);
-            job_id[digits] = '\0';
-            status = 0;
+            /* "1234" or "1234;cluster". */
+            char *p = o.out.data;
+            size_t digits = strspn(p, "0123456789");
+            if (digits == 0 || digits >= 24) {
+                snprintf(why, len, "sbatch printed no job id: %.200s", p);
+            } else {
+                memcpy(job_id, p, digits);
+                job_id[digits] = '\0';
+                status = 0;
+            }
+            hc__slurm_out_clear(&o);
+            break;
         }
+        hc__slurm_out_clear(&o);
+        if (!transient || tries >= SBATCH_TRIES) {
+            if (!transient)
+                snprintf(why, len, "sbatch refused the job (%s)", last);
+            else
+                snprintf(why, len, "sbatch failed %d times over %.1f s, "
+                         "giving up (the last: %s)", tries, waited, last);
+            break;
+        }
+        /* Back off, then make sure the failed call did not submit it
+         * after all (a timeout after the controller accepted the job):
+         * the name is ours alone, so squeue by name tells. */
+        double pause = SBATCH_BACKOFF_S * (double)(1 << (tries - 1));
+        struct timespec ts = {(time_t)pause,
+                              (long)((pause - (double)(time_t)pause) * 1e9)};
+        nanosleep(&ts, NULL);
+        waited += pause;
+        if (submitted_as(s, name, job_id)) {
+            status = 0;
+            break;
+        }
+        fprintf(stderr, "hertzchaind: sbatch of %s failed (%s); trying again "
+                "(%d of %d)\n", name, last, tries + 1, SBATCH_TRIES);
     }
-    hc__slurm_out_clear(&o);
+    free(argv);
     return status;
 }
 
@@ -600,7 +713,9 @@ static void hand_over(hc__slurm *s, const int64_t *ids, size_t n)
         if (symlink(target, link) != 0)
             bad = 1;
     }
-    if (!bad && write_script(s, script, base, m > 1, what) != 0)
+    if (!bad && write_script(s, script, base,
+                             m > 1 ? SCRIPT_SWEEP_ARRAY : SCRIPT_JOB,
+                             what) != 0)
         bad = 1;
     if (bad)
         snprintf(why, sizeof why, "cannot write the job script in the spool "
@@ -621,8 +736,9 @@ static void hand_over(hc__slurm *s, const int64_t *ids, size_t n)
     }
     if (!bad && handed == 0)
         goto out;
-    char jid[32] = "";
-    if (!bad && sbatch(s, name, script, outp, base, m,
+    char jid[32] = "", range[32];
+    snprintf(range, sizeof range, "0-%zu", m - 1);
+    if (!bad && sbatch(s, name, script, outp, base, m > 1 ? range : NULL,
                        s->cfg->account_per_user ? owner_name[0] : NULL, jid,
                        why, sizeof why) != 0)
         bad = 1;
@@ -675,6 +791,237 @@ out:
     free(owner_name);
 }
 
+/* ------------------------------------------------------------------ */
+/* Ensembles: one job array per ensemble job, task r = replica r         */
+
+/* A job that will get no flight leaves the pool's memory (it is final, or
+ * was cancelled while it was being handed over). */
+static void drop_live(hc__slurm *s, int64_t id)
+{
+    pthread_mutex_lock(&s->pool->mu);
+    bool in = false;
+    for (size_t j = 0; j < s->n && !in; j++)
+        in = s->f[j].id == id;
+    if (!in)
+        hc__live_remove(s->pool, id);
+    pthread_mutex_unlock(&s->pool->mu);
+}
+
+/* Job id's directory of replica r. */
+static void replica_dir(const hc__slurm *s, int64_t id, int r,
+                        char out[PATH_LEN])
+{
+    snprintf(out, PATH_LEN, "%s/job-%lld/replica-%d", s->root, (long long)id,
+             r);
+}
+
+/* The replica rows of a running ensemble job (made when missing, all
+ * queued), and every replica that is not final started (queued →
+ * running: a restart left them queued) into reps[], ascending.  -1 with
+ * why on a database failure. */
+static int start_replicas(hc__slurm *s, int64_t id, int k, int *reps,
+                          size_t *nr, char *why, size_t len)
+{
+    hc_error e;
+    bool created;
+    hc_replica_row *rows = NULL;
+    size_t n = 0;
+    *nr = 0;
+    if (hc_store_replicas_create(s->db, id, k, &created, &e) != HC_OK ||
+        hc_store_replicas_get(s->db, id, false, &rows, &n, &e) != HC_OK) {
+        snprintf(why, len, "cannot record the replicas: %s", e.message);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (rows[i].replica >= k || hc_job_state_final(rows[i].state))
+            continue;
+        if (rows[i].state == HC_JOB_QUEUED &&
+            hc_store_replica_start(s->db, id, rows[i].replica, &e) != HC_OK)
+            continue;   /* cancelled meanwhile */
+        reps[(*nr)++] = rows[i].replica;
+    }
+    hc_replica_rows_free(rows, n);
+    return 0;
+}
+
+/* Slurm's index list of reps[0 … n-1] (ascending): "0-4", "1,3-5". */
+static void index_list(const int *reps, size_t n, char *out, size_t len)
+{
+    size_t used = 0;
+    out[0] = '\0';
+    for (size_t i = 0; i < n && used + 16 < len;) {
+        size_t j = i;
+        while (j + 1 < n && reps[j + 1] == reps[j] + 1)
+            j++;
+        int w = j > i ? snprintf(out + used, len - used, "%s%d-%d",
+                                 used ? "," : "", reps[i], reps[j])
+                      : snprintf(out + used, len - used, "%s%d",
+                                 used ? "," : "", reps[i]);
+        used += (size_t)w;
+        i = j + 1;
+    }
+}
+
+/* In flight: the replicas reps[] of job id, tasks of Slurm job array
+ * array_id ("" when not known yet: found by name and index). */
+static void add_replica_flights(hc__slurm *s, int64_t id, int64_t owner,
+                                const char *name, const char *array_id,
+                                const int *reps, size_t nr)
+{
+    for (size_t i = 0; i < nr; i++) {
+        flight *fl = flight_add(s);
+        if (!fl) {
+            hc_job_progress none;
+            memset(&none, 0, sizeof none);
+            hc__replica_end(s->pool, s->db, id, reps[i], HC_JOB_FAILED, NULL,
+                            HC_ENOMEM, "out of memory", &none);
+            continue;
+        }
+        fl->id = id;
+        fl->owner_id = owner;
+        fl->ensemble = true;
+        fl->task = reps[i];
+        snprintf(fl->name, sizeof fl->name, "%s", name);
+        if (array_id[0])
+            snprintf(fl->job_id, sizeof fl->job_id, "%s_%d", array_id,
+                     reps[i]);
+        replica_dir(s, id, reps[i], fl->dir);
+        pthread_mutex_lock(&s->pool->mu);
+        s->pool->running++;
+        s->pool->counters.jobs_started++;
+        pthread_mutex_unlock(&s->pool->mu);
+    }
+    pthread_mutex_lock(&s->pool->mu);
+    s->pool->counters.slurm_in_flight = (int64_t)s->n;
+    pthread_mutex_unlock(&s->pool->mu);
+}
+
+/* Hand one ensemble job of k replicas over: one job array named
+ * hc-<server>-<id> whose task r runs replica r (`run --replica r`) into
+ * job-<id>/replica-<r>, for every replica that is not final (all k the
+ * first time).  The name is recorded before sbatch, the array's id after,
+ * as for a single job. */
+static void hand_over_ensemble(hc__slurm *s, int64_t id, int k)
+{
+    char why[1024], dir[PATH_LEN], name[96], owner_name[HC_USER_NAME_MAX];
+    hc_error e;
+    hc_job job;
+    if (hc_store_job_get(s->db, id, true, &job, &e) != HC_OK) {
+        fprintf(stderr, "hertzchaind: job %lld: %s\n", (long long)id,
+                e.message);
+        drop_live(s, id);
+        return;
+    }
+    if (job.state != HC_JOB_QUEUED) {
+        hc_job_clear(&job);
+        drop_live(s, id);
+        return;
+    }
+    int64_t owner = job.owner_id;
+    snprintf(owner_name, sizeof owner_name, "%s", job.owner);
+    int rc = prepare_dir(s, id, job.spec_json, dir, why, sizeof why);
+    hc_job_clear(&job);
+    if (rc != 0) {
+        if (hc_store_job_start(s->db, id, &e) == HC_OK)
+            end_job(s, id, HC_JOB_FAILED, HC_EIO, why);
+        drop_live(s, id);
+        return;
+    }
+    snprintf(name, sizeof name, "%s%lld", s->prefix, (long long)id);
+    if (hc_store_job_slurm_handover(s->db, id, name, -1, &e) != HC_OK) {
+        drop_live(s, id);   /* cancelled meanwhile */
+        return;
+    }
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    size_t nr = 0;
+    if (start_replicas(s, id, k, reps, &nr, why, sizeof why) != 0) {
+        end_job(s, id, HC_JOB_FAILED, HC_EIO, why);
+        drop_live(s, id);
+        return;
+    }
+    if (nr == 0) {
+        /* Every replica final (a cancel raced the hand-over, or a crash
+         * came between the last replica's end and the job's). */
+        hc__ensemble_maybe_finish(s->pool, s->db, id);
+        return;
+    }
+    bool bad = false;
+    for (size_t i = 0; i < nr && !bad; i++) {
+        char rd[PATH_LEN];
+        replica_dir(s, id, reps[i], rd);
+        if (ensure_dir(rd) != 0) {
+            snprintf(why, sizeof why, "cannot make %s in the spool directory "
+                     "(%s): %s", rd, s->cfg->spool_dir, strerror(errno));
+            bad = true;
+        }
+    }
+    char script[PATH_LEN + 32], outp[PATH_LEN + 32], what[64], list[400];
+    snprintf(script, sizeof script, "%s/run.sh", dir);
+    snprintf(outp, sizeof outp, "%s/replica-%%a/slurm.out", dir);
+    snprintf(what, sizeof what, "ensemble job %lld (%d replicas)",
+             (long long)id, k);
+    if (!bad && write_script(s, script, dir, SCRIPT_ENSEMBLE, what) != 0) {
+        snprintf(why, sizeof why, "cannot write the job script in the spool "
+                 "directory (%s) at %s: %s", s->cfg->spool_dir, script,
+                 strerror(errno));
+        bad = true;
+    }
+    index_list(reps, nr, list, sizeof list);
+    char jid[32] = "";
+    if (!bad && sbatch(s, name, script, outp, dir, list,
+                       s->cfg->account_per_user ? owner_name : NULL, jid, why,
+                       sizeof why) != 0)
+        bad = true;
+    if (bad) {
+        /* Each replica handed over fails with the reason; the last one
+         * fails the job ("replica r of K failed: …"). */
+        hc_job_progress none;
+        memset(&none, 0, sizeof none);
+        for (size_t i = 0; i < nr; i++)
+            hc__replica_end(s->pool, s->db, id, reps[i], HC_JOB_FAILED, NULL,
+                            HC_EIO, why, &none);
+        return;
+    }
+    if (hc_store_job_slurm_set_id(s->db, id, jid, &e) != HC_OK)
+        fprintf(stderr, "hertzchaind: job %lld: cannot record Slurm id %s: "
+                "%s\n", (long long)id, jid, e.message);
+    add_replica_flights(s, id, owner, name, jid, reps, nr);
+}
+
+/* An ensemble job handed over before a restart: its replicas that are not
+ * final in flight again (tasks of its recorded array, or found by name and
+ * index), without sbatch.  false when it was never handed over. */
+static bool reattach_ensemble(hc__slurm *s, int64_t id, int k)
+{
+    hc_job_slurm js;
+    hc_job job;
+    hc_error e;
+    if (hc_store_job_slurm_get(s->db, id, &js, &e) != HC_OK ||
+        js.executor != HC_EXECUTOR_SLURM || !js.name[0])
+        return false;
+    if (hc_store_job_get(s->db, id, false, &job, &e) != HC_OK)
+        return false;
+    int64_t owner = job.owner_id;
+    hc_job_clear(&job);
+    if (hc_store_job_slurm_attach(s->db, id, &e) != HC_OK)
+        return false;
+    int reps[HC_ENSEMBLE_MAX_REPLICAS];
+    size_t nr = 0;
+    char why[512];
+    if (start_replicas(s, id, k, reps, &nr, why, sizeof why) != 0) {
+        end_job(s, id, HC_JOB_FAILED, HC_EIO, why);
+        drop_live(s, id);
+        return true;
+    }
+    if (nr == 0) {
+        hc__ensemble_maybe_finish(s->pool, s->db, id);
+        return true;
+    }
+    add_replica_flights(s, id, owner, js.name, js.job_id, reps, nr);
+    s->poll_now = true;
+    return true;
+}
+
 /* A picked job that was handed over before a restart: in flight again,
  * without sbatch.  false when it was not (hand it over). */
 static bool reattach(hc__slurm *s, int64_t id)
@@ -700,37 +1047,86 @@ static bool reattach(hc__slurm *s, int64_t id)
     return true;
 }
 
+/* Whether the ensemble held back fits in flight now: its K tasks within
+ * the room left, or alone (nothing else in flight; its array's throttle
+ * then bounds what runs at once). */
+static bool held_fits(const hc__slurm *s)
+{
+    size_t max = (size_t)s->pool->cfg.slurm.max_in_flight;
+    return s->n == 0 || (max > s->n && (size_t)s->held_k <= max - s->n);
+}
+
 /* Take what the fair queue offers (room for it in flight) and hand it
- * over: re-attached jobs first, then one array per sweep, single jobs. */
+ * over: re-attached jobs first, then one array per sweep, single jobs, and
+ * one array per ensemble.  Room counts tasks (one per job, one per
+ * replica of an ensemble), so that at most --slurm-max-in-flight tasks are
+ * in Slurm at a time; an ensemble goes whole or waits, first in line. */
 static void take_jobs(hc__slurm *s)
 {
     hc_pool *pool = s->pool;
-    size_t room = (size_t)pool->cfg.slurm.max_in_flight > s->n
-                      ? (size_t)pool->cfg.slurm.max_in_flight - s->n : 0;
-    if (room == 0)
+    size_t max = (size_t)pool->cfg.slurm.max_in_flight;
+    size_t room = max > s->n ? max - s->n : 0;
+    if (room == 0 && !(s->held && s->n == 0))
         return;
-    int64_t *ids = malloc(room * sizeof *ids);
-    if (!ids)
+    int64_t *ids = malloc((room + 1) * sizeof *ids);
+    int64_t *eids = malloc((room + 1) * sizeof *eids);
+    int *ek = malloc((room + 1) * sizeof *ek);
+    if (!ids || !eids || !ek) {
+        free(ids);
+        free(eids);
+        free(ek);
         return;
-    size_t n = 0;
+    }
+    size_t n = 0, ne = 0, taken = 0;
     pthread_mutex_lock(&pool->mu);
-    int64_t task, owner;
-    while (n < room && !pool->stopping && !pool->paused &&
-           hc__sched_pop(&pool->sched, &task, &owner)) {
-        /* The queue holds tasks (jobs_internal.h); the Slurm executor runs
-         * single jobs only (an ensemble is refused at submission), so a
-         * task is its job's replica 0. */
+    while ((taken < room || (s->held && s->n == 0 && taken == 0)) &&
+           !pool->stopping && !pool->paused) {
+        int64_t task, owner;
+        if (s->held) {
+            task = s->held_task;
+            owner = s->held_owner;
+            s->held = false;
+        } else if (!hc__sched_pop(&pool->sched, &task, &owner)) {
+            break;
+        }
+        /* The queue holds tasks (jobs_internal.h): a single job's replica
+         * 0, or any replica of an ensemble, which stands for the whole
+         * ensemble here (its other tasks leave the queue with it). */
         int64_t id = hc__task_job(task);
         hc__live *e = hc__live_find(pool, id);
-        if (e) {
+        if (!e)
+            continue;   /* cancelled while it was held */
+        if (e->replicas > 1) {
+            size_t k = (size_t)e->replicas;
+            if (!(s->n == 0 && taken == 0) && k > room - taken) {
+                s->held = true;
+                s->held_task = task;
+                s->held_owner = owner;
+                s->held_k = e->replicas;
+                break;
+            }
+            hc__sched_remove_range(&pool->sched, hc__task(id, 0),
+                                   hc__task(id, HC__TASK_SLOTS - 1));
             e->state = HC_JOB_RUNNING;
             hc__live_touch(pool, e);
+            eids[ne] = id;
+            ek[ne++] = e->replicas;
+            taken += k;
+            continue;
         }
+        e->state = HC_JOB_RUNNING;
+        hc__live_touch(pool, e);
         pool->running++;
         pool->counters.jobs_started++;
         ids[n++] = id;
+        taken++;
     }
     pthread_mutex_unlock(&pool->mu);
+    for (size_t i = 0; i < ne; i++)
+        if (!reattach_ensemble(s, eids[i], ek[i]))
+            hand_over_ensemble(s, eids[i], ek[i]);
+    free(eids);
+    free(ek);
     if (n == 0) {
         free(ids);
         return;
@@ -867,7 +1263,13 @@ static void read_progress(hc__slurm *s, flight *fl)
     fl->progress_written_us = rp.written_us;
     pthread_mutex_lock(&s->pool->mu);
     hc__live *le = hc__live_find(s->pool, fl->id);
-    if (le) {
+    if (le && fl->ensemble && le->reps && fl->task >= 0 &&
+        fl->task < le->replicas) {
+        /* The job's progress is the sum over its replicas, as local. */
+        le->reps[fl->task] = rp.p;
+        hc__live_sum(le);
+        hc__live_touch(s->pool, le);
+    } else if (le && !fl->ensemble) {
         le->progress = rp.p;
         hc__live_touch(s->pool, le);
     }
@@ -914,18 +1316,65 @@ static void clean_dir(const flight *fl, bool keep_diagnosis)
     rmdir(fl->dir);
 }
 
-/* Import a finished job's outputs; the flight ends either way. */
+/* An ensemble job with no replica in flight any more: its directory's
+ * spec and script go, and the directory, once no replica kept a
+ * diagnosis there (a failed or cancelled replica's directory stays). */
+static void clean_job_dir(hc__slurm *s, int64_t id)
+{
+    for (size_t j = 0; j < s->n; j++)
+        if (s->f[j].id == id)
+            return;
+    char dir[PATH_LEN], path[PATH_LEN + 64];
+    if (!job_dir(s, id, dir))
+        return;
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    bool kept = false;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        kept |= strncmp(e->d_name, "replica-", 8) == 0;
+    closedir(d);
+    if (kept)
+        return;
+    static const char *const files[] = {"spec.json", "run.sh"};
+    for (size_t k = 0; k < sizeof files / sizeof files[0]; k++) {
+        snprintf(path, sizeof path, "%s/%s", dir, files[k]);
+        unlink(path);
+    }
+    rmdir(dir);
+}
+
+/* Import a finished job's (or replica's) outputs; the flight ends either
+ * way. */
 static void import(hc__slurm *s, size_t i)
 {
     flight *fl = &s->f[i];
-    double cpu = 0;
-    hc_job_state st = hc__import_job(s->pool, s->db, fl->id, fl->dir, &cpu);
+    int64_t id = fl->id;
+    bool ensemble = fl->ensemble;
+    hc_job_state st = hc__import_job(s->pool, s->db, id,
+                                     ensemble ? fl->task : -1, fl->dir);
     clean_dir(fl, st != HC_JOB_SUCCEEDED);
-    hc_error e;
-    if (cpu > 0 && hc_store_job_add_cpu(s->db, fl->id, cpu, &e) != HC_OK)
-        fprintf(stderr, "hertzchaind: job %lld: cannot record %.3g CPU "
-                "seconds: %s\n", (long long)fl->id, cpu, e.message);
     flight_drop(s, i);
+    if (ensemble)
+        clean_job_dir(s, id);
+}
+
+/* End a flight's job, or its replica (with the progress its run last
+ * wrote), in a final state. */
+static void end_flight(hc__slurm *s, const flight *fl, hc_job_state state,
+                       int code, const char *message)
+{
+    if (!fl->ensemble) {
+        end_job(s, fl->id, state, code, message);
+        return;
+    }
+    hc_run_progress rp;
+    hc_error e;
+    if (hc_run_progress_read(fl->dir, &rp, &e) != HC_OK)
+        memset(&rp, 0, sizeof rp);
+    hc__replica_end(s->pool, s->db, fl->id, fl->task, state, NULL, code,
+                    message, &rp.p);
 }
 
 /* A job Slurm ended without results: failed with Slurm's word for it. */
@@ -942,7 +1391,10 @@ static void slurm_failed(hc__slurm *s, size_t i, const char *state,
                                      ? " (reason: " : "",
              reason && *reason && strcmp(reason, "None") ? reason : "",
              reason && *reason && strcmp(reason, "None") ? ")" : "",
-             "");
+             state ? "" : s->sacct_off
+                              ? " (Slurm accounting is disabled: judged from "
+                                "its output directory)"
+                              : "");
     size_t len = strlen(msg);
     /* A full spool also swallows the run's own message (slurm.out is on
      * it): say so from here. */
@@ -963,9 +1415,52 @@ static void slurm_failed(hc__slurm *s, size_t i, const char *state,
     else if (!state)
         snprintf(msg + len, sizeof msg - len,
                  "; its output (%s/slurm.out) says nothing", fl->dir);
-    end_job(s, fl->id, HC_JOB_FAILED, HC_EIO, msg);
+    int64_t id = fl->id;
+    bool ensemble = fl->ensemble;
+    /* A replica that failed stops its siblings (hc__replica_end: their
+     * array is cancelled at the next turn) and fails the job. */
+    end_flight(s, fl, HC_JOB_FAILED, HC_EIO, msg);
     clean_dir(fl, true);
     flight_drop(s, i);
+    if (ensemble)
+        clean_job_dir(s, id);
+}
+
+/* An ensemble none of whose tasks Slurm knows and none of which left
+ * results (a crash between recording its name and sbatch): every replica
+ * of it back to the queue, the job handed over afresh as one array. */
+static void resubmit_ensemble(hc__slurm *s, int64_t id)
+{
+    hc_pool *pool = s->pool;
+    pthread_mutex_lock(&pool->mu);
+    for (size_t j = s->n; j-- > 0;)
+        if (s->f[j].id == id) {
+            s->f[j] = s->f[--s->n];
+            pool->running--;
+        }
+    pool->counters.slurm_in_flight = (int64_t)s->n;
+    pthread_mutex_unlock(&pool->mu);
+    hc_error e;
+    hc_job job;
+    if (hc_store_job_executor_local(s->db, id, &e) != HC_OK ||
+        hc_store_replicas_requeue(s->db, id, &e) != HC_OK ||
+        hc_store_job_requeue(s->db, id, &e) != HC_OK ||
+        hc_store_job_get(s->db, id, false, &job, &e) != HC_OK) {
+        end_job(s, id, HC_JOB_FAILED, HC_EIO, e.message);
+        drop_live(s, id);
+        return;
+    }
+    pthread_mutex_lock(&pool->mu);
+    hc__live *le = hc__live_find(pool, id);
+    if (le) {
+        le->state = HC_JOB_QUEUED;
+        hc__live_touch(pool, le);
+    }
+    /* One task stands for the ensemble (take_jobs). */
+    if (hc__sched_push(&pool->sched, job.owner_id, hc__task(id, 0)) != HC_OK)
+        hc__live_remove(pool, id);
+    pthread_mutex_unlock(&pool->mu);
+    hc_job_clear(&job);
 }
 
 /* Not in Slurm's queue and no results: never accepted (a crash between
@@ -999,6 +1494,99 @@ static void resubmit(hc__slurm *s, size_t i)
     hc_job_clear(&job);
 }
 
+/* A job in flight that left Slurm's queue without results. */
+typedef struct gone_job {
+    int64_t id;
+    int task;
+    char state[32], exit_code[16];   /* sacct's, "" when unknown */
+} gone_job;
+
+/* The final states of gone jobs from sacct (one call for all of them),
+ * unless accounting is known to be disabled (the one-node CI cluster:
+ * AccountingStorageType=accounting_storage/none): then, and whenever sacct
+ * fails, each is judged from its output directory alone.  A disabled
+ * accounting is learnt from sacct's own answer, once. */
+static void settle_gone(hc__slurm *s, gone_job *g, size_t n)
+{
+    if (!s->sacct_off) {
+        hc__textbuf ids;
+        hc__textbuf_init(&ids, 1u << 20);
+        hc__textbuf_append(&ids, "--jobs=", 7);
+        for (size_t k = 0; k < n; k++)
+            for (size_t i = 0; i < s->n; i++)
+                if (s->f[i].id == g[k].id && s->f[i].task == g[k].task)
+                    hc__textbuf_printf(&ids, "%s%s", k ? "," : "",
+                                       s->f[i].job_id);
+        const char *argv[] = {"sacct", "--noheader", "--parsable2",
+                              "--allocations", ids.data ? ids.data : "",
+                              "--format=JobID,State,ExitCode", NULL};
+        hc__slurm_out o;
+        hc_error e;
+        int rc = ids.failed ? HC_ENOMEM
+                            : hc__slurm_run(argv, CMD_TIMEOUT_S, 1u << 20, &o,
+                                            &e);
+        if (rc != HC_ENOMEM)
+            count_call(s, &s->pool->counters.slurm_sacct_calls);
+        if (rc == HC_OK && o.exit_status == 0) {
+            for (char *line = o.out.data; line && *line;) {
+                char *next = strchr(line, '\n');
+                if (next)
+                    *next++ = '\0';
+                char *f1 = strchr(line, '|'), *f2 = f1 ? strchr(f1 + 1, '|')
+                                                       : NULL;
+                if (f2) {
+                    *f1++ = '\0';
+                    *f2++ = '\0';
+                    for (size_t k = 0; k < n; k++)
+                        for (size_t i = 0; i < s->n; i++)
+                            if (s->f[i].id == g[k].id &&
+                                s->f[i].task == g[k].task &&
+                                strcmp(s->f[i].job_id, line) == 0) {
+                                /* "CANCELLED by 0": the first word. */
+                                snprintf(g[k].state, sizeof g[k].state,
+                                         "%.*s", (int)strcspn(f1, " "), f1);
+                                snprintf(g[k].exit_code,
+                                         sizeof g[k].exit_code, "%s", f2);
+                            }
+                }
+                line = next;
+            }
+        } else if (rc == HC_OK && (strstr(o.err.data, "accounting storage "
+                                          "is disabled") ||
+                                   strstr(o.out.data, "accounting storage "
+                                          "is disabled"))) {
+            s->sacct_off = true;
+            fprintf(stderr, "hertzchaind: Slurm accounting is disabled (sacct: "
+                    "%s); jobs that leave the queue are judged from their "
+                    "output directories\n", "accounting storage is disabled");
+        } else if (rc != HC_ENOMEM) {
+            fprintf(stderr, "hertzchaind: sacct failed (%s); judging from "
+                    "the output directories\n",
+                    rc != HC_OK ? e.message : o.err.data);
+        }
+        if (rc != HC_ENOMEM)
+            hc__slurm_out_clear(&o);
+        hc__textbuf_finish(&ids);
+    }
+    for (size_t k = 0; k < n; k++) {
+        for (size_t i = 0; i < s->n; i++) {
+            if (s->f[i].id != g[k].id || s->f[i].task != g[k].task)
+                continue;
+            if (has_results(&s->f[i])) {
+                import(s, i);
+            } else if (g[k].state[0]) {
+                char why[64];
+                snprintf(why, sizeof why, "exit code %s, from sacct",
+                         g[k].exit_code);
+                slurm_failed(s, i, g[k].state, why);
+            } else {
+                slurm_failed(s, i, NULL, NULL);
+            }
+            break;
+        }
+    }
+}
+
 /* One squeue for every job in flight, then each job resolved. */
 static void poll_jobs(hc__slurm *s)
 {
@@ -1021,17 +1609,35 @@ static void poll_jobs(hc__slurm *s)
     }
     sq_line *lines = NULL;
     size_t nl = parse_squeue(s, o.out.data, &lines);
+    /* Found by name after a restart: ids recorded now.  An ensemble's
+     * array is one sbatch: one task found names its siblings' ids too (a
+     * sibling then missing from the listing has left Slurm). */
+    for (size_t i = 0; i < s->n; i++) {
+        flight *fl = &s->f[i];
+        sq_line *l = fl->job_id[0] ? NULL : find_line(fl, lines, nl);
+        if (!l)
+            continue;
+        snprintf(fl->job_id, sizeof fl->job_id, "%s", l->job_id);
+        char base[32];
+        snprintf(base, sizeof base, "%.*s", (int)strcspn(l->job_id, "_"),
+                 l->job_id);
+        if (hc_store_job_slurm_set_id(s->db, fl->id,
+                                      fl->ensemble ? base : fl->job_id, &e)
+            != HC_OK)
+            fprintf(stderr, "hertzchaind: job %lld: %s\n",
+                    (long long)fl->id, e.message);
+        for (size_t j = 0; fl->ensemble && j < s->n; j++)
+            if (s->f[j].id == fl->id && !s->f[j].job_id[0])
+                snprintf(s->f[j].job_id, sizeof s->f[j].job_id, "%s_%d",
+                         base, s->f[j].task);
+    }
+    int64_t again[16];
+    size_t nagain = 0;
+    gone_job gone[256];
+    size_t ngone = 0;
     for (size_t i = s->n; i-- > 0;) {
         flight *fl = &s->f[i];
         sq_line *l = find_line(fl, lines, nl);
-        if (l && !fl->job_id[0]) {
-            /* Found by name after a restart: its id is recorded now. */
-            snprintf(fl->job_id, sizeof fl->job_id, "%s", l->job_id);
-            if (hc_store_job_slurm_set_id(s->db, fl->id, fl->job_id, &e)
-                != HC_OK)
-                fprintf(stderr, "hertzchaind: job %lld: %s\n",
-                        (long long)fl->id, e.message);
-        }
         if (l) {
             fl->missing = 0;
             snprintf(fl->state, sizeof fl->state, "%s", l->state);
@@ -1048,12 +1654,28 @@ static void poll_jobs(hc__slurm *s)
         }
         if (has_results(fl)) {
             import(s, i);
-        } else if (!fl->job_id[0]) {
+        } else if (!fl->job_id[0] && !fl->ensemble) {
             resubmit(s, i);
-        } else if (++fl->missing >= MISSING_POLLS) {
-            slurm_failed(s, i, NULL, NULL);
+        } else if (!fl->job_id[0]) {
+            /* Handed over afresh as a whole, after this loop. */
+            bool listed = false;
+            for (size_t k = 0; k < nagain && !listed; k++)
+                listed = again[k] == fl->id;
+            if (!listed && nagain < sizeof again / sizeof again[0])
+                again[nagain++] = fl->id;
+        } else if (++fl->missing >= MISSING_POLLS &&
+                   ngone < sizeof gone / sizeof gone[0]) {
+            /* Gone from the queue without results: settled below, by
+             * sacct where accounting is enabled (one call for all). */
+            memset(&gone[ngone], 0, sizeof gone[ngone]);
+            gone[ngone].id = fl->id;
+            gone[ngone++].task = fl->task;
         }
     }
+    for (size_t k = 0; k < nagain; k++)
+        resubmit_ensemble(s, again[k]);
+    if (ngone > 0)
+        settle_gone(s, gone, ngone);
     free(lines);
     hc__slurm_out_clear(&o);
 }
@@ -1069,7 +1691,17 @@ static void cancel_jobs(hc__slurm *s)
         pthread_mutex_unlock(&s->pool->mu);
         if (!cancel || !fl->job_id[0])
             continue;   /* an unknown id is learnt at the next poll */
-        const char *argv[] = {"scancel", fl->job_id, NULL};
+        /* An ensemble: one scancel of its array ends every replica. */
+        char target[32];
+        snprintf(target, sizeof target, "%.*s",
+                 fl->ensemble ? (int)strcspn(fl->job_id, "_")
+                              : (int)strlen(fl->job_id), fl->job_id);
+        bool all_known = true;
+        for (size_t j = 0; fl->ensemble && j < s->n; j++)
+            all_known &= s->f[j].id != fl->id || s->f[j].job_id[0] != '\0';
+        if (!all_known)
+            continue;
+        const char *argv[] = {"scancel", target, NULL};
         hc__slurm_out o;
         hc_error e;
         int rc = hc__slurm_run(argv, CMD_TIMEOUT_S, 4096, &o, &e);
@@ -1085,12 +1717,25 @@ static void cancel_jobs(hc__slurm *s)
         } else {
             hc__slurm_out_clear(&o);
         }
-        end_job(s, fl->id, HC_JOB_CANCELLED, 0, NULL);
         /* The run may write for a moment after scancel: its small files
          * stay, the big ones are unlinked (their space freed when it
          * exits). */
-        clean_dir(fl, true);
-        flight_drop(s, i);
+        if (!fl->ensemble) {
+            end_job(s, fl->id, HC_JOB_CANCELLED, 0, NULL);
+            clean_dir(fl, true);
+            flight_drop(s, i);
+            continue;
+        }
+        int64_t id = fl->id;
+        for (size_t j = s->n; j-- > 0;) {
+            if (s->f[j].id != id)
+                continue;
+            end_flight(s, &s->f[j], HC_JOB_CANCELLED, 0, NULL);
+            clean_dir(&s->f[j], true);
+            flight_drop(s, j);
+        }
+        clean_job_dir(s, id);
+        i = s->n;   /* flights moved: look at them all again */
     }
 }
 
@@ -1116,7 +1761,8 @@ void *hc__slurm_main(void *arg)
         double now = hc__now_monotonic();
         pthread_mutex_lock(&pool->mu);
         bool stopping = pool->stopping;
-        int64_t total = pool->paused ? 0 : pool->sched.total;
+        bool paused = pool->paused;
+        int64_t total = paused ? 0 : pool->sched.total;
         bool cancels = cancel_pending(s);
         pthread_mutex_unlock(&pool->mu);
         if (stopping)
@@ -1136,7 +1782,13 @@ void *hc__slurm_main(void *arg)
             waiting_since = 0;
         }
         seen_total = total;
-        if (hand && (size_t)pool->cfg.slurm.max_in_flight > s->n) {
+        /* An ensemble held back goes first, once it fits; until then
+         * nothing behind it is handed over (it would never fit). */
+        bool room = (size_t)pool->cfg.slurm.max_in_flight > s->n &&
+                    (!s->held || held_fits(s));
+        if (s->held && held_fits(s) && !paused)
+            hand = true;
+        if (hand && room) {
             take_jobs(s);
             waiting_since = 0;
             seen_total = -1;
@@ -1164,7 +1816,7 @@ void *hc__slurm_main(void *arg)
             double settle = changed_s + SETTLE_S;
             double cap = waiting_since + SETTLE_MAX_S;
             double t = settle < cap ? settle : cap;
-            if ((size_t)pool->cfg.slurm.max_in_flight > s->n && t < until)
+            if (room && t < until)
                 until = t;
         }
         if (until < now + 0.01)

@@ -11,6 +11,28 @@ if python3.found()
     is_parallel : false)
 endif
 
+# Ensembles on Slurm (one job array per ensemble job, task r = replica r):
+# bytes and aggregates equal the local executor's, progress, cancel, kill -9
+# re-attach, a sweep with replicas within the throttle.
+if python3.found()
+  test('e2e_slurm_ensemble', python3,
+    args : [files('e2e_slurm_ensemble.py'), hertzchaind],
+    suite : 'slurm',
+    timeout : 600,
+    is_parallel : false)
+endif
+
+# Slurm's commands counted and disturbed through PATH wrappers: sbatch
+# retried on a transient failure, one squeue per poll interval whatever the
+# jobs in flight, sacct disabled (the fallback) and enabled (a double).
+if python3.found()
+  test('e2e_slurm_calls', python3,
+    args : [files('e2e_slurm_calls.py'), hertzchaind],
+    suite : 'slurm',
+    timeout : 600,
+    is_parallel : false)
+endif
+
 # The benchmark (meson test --benchmark --suite slurm -v): a 200-run sweep
 # through Slurm vs the local pool, and Slurm client calls per minute.
 if python3.found()

@@ -34,6 +34,7 @@
 #include "analysis/analysis_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_cdf.h>
@@ -220,7 +221,36 @@ double hc__tau_int(const double *r, size_t n, size_t *window)
     return tau > 0.5 ? tau : 0.5;
 }
 
-/* See analysis_internal.h. */
+/* G = sum_i g_i g_{i+lag}^T over the m = n - lag pairs of the scores
+ * g_i = r_i J_i (n x P row-major), for a fixed P: the P² sums stay in
+ * registers, each one summed in i order (deterministic, whatever the
+ * compiler vectorises across the sums). */
+#define HAC_LAG(P)                                                            \
+    static void hac_lag_##P(const double *g, size_t m, size_t lag,            \
+                            double G[HC__NLIN_MAX_P][HC__NLIN_MAX_P])         \
+    {                                                                         \
+        double acc[P][P] = {{0}};                                             \
+        const double *a = g, *c = g + lag * P;                                \
+        for (size_t i = 0; i < m; i++, a += P, c += P)                        \
+            for (int k = 0; k < P; k++)                                       \
+                for (int l = 0; l < P; l++)                                   \
+                    acc[k][l] += a[k] * c[l];                                 \
+        for (int k = 0; k < P; k++)                                           \
+            for (int l = 0; l < P; l++)                                       \
+                G[k][l] = acc[k][l];                                          \
+    }
+HAC_LAG(1)
+HAC_LAG(2)
+HAC_LAG(3)
+HAC_LAG(4)
+#undef HAC_LAG
+
+/* See analysis_internal.h.  S = sum over lags of the Bartlett weight w
+ * times sum_i r_i r_{i+l} (J_i^T J_{i+l} + J_{i+l}^T J_i), i.e. with the
+ * scores g_i = r_i J_i and G(l) = sum_i g_i g_{i+l}^T:
+ *     S = G(0) + sum_{l >= 1} w(l) (G(l) + G(l)^T),
+ * P² multiply-adds per pair and lag instead of the 4 P² of the direct
+ * form (the erfc fit's HAC was 20-30 % of a scene run's CPU). */
 size_t hc__hac_covariance(const double *J, const double *r, size_t n, size_t p,
                           double A[HC__NLIN_MAX_P][HC__NLIN_MAX_P],
                           double out[HC__NLIN_MAX_P][HC__NLIN_MAX_P])
@@ -231,15 +261,39 @@ size_t hc__hac_covariance(const double *J, const double *r, size_t n, size_t p,
     if (L > n / 4)
         L = n / 4;
     double S[HC__NLIN_MAX_P][HC__NLIN_MAX_P] = {{0}};
-    for (size_t lag = 0; lag <= L; lag++) {
-        double w = lag == 0 ? 1.0 : 1.0 - (double)lag / (double)(L + 1);
-        for (size_t i = 0; i + lag < n; i++) {
-            double ri = r[i] * r[i + lag] * w;
-            const double *a = J + i * p, *c = J + (i + lag) * p;
+    double *g = p >= 1 && p <= HC__NLIN_MAX_P && n > 0
+                    ? malloc(n * p * sizeof *g) : NULL;
+    if (g) {
+        for (size_t i = 0; i < n; i++)
+            for (size_t k = 0; k < p; k++)
+                g[i * p + k] = r[i] * J[i * p + k];
+        for (size_t lag = 0; lag <= L && lag < n; lag++) {
+            double G[HC__NLIN_MAX_P][HC__NLIN_MAX_P];
+            size_t m = n - lag;
+            switch (p) {
+            case 1: hac_lag_1(g, m, lag, G); break;
+            case 2: hac_lag_2(g, m, lag, G); break;
+            case 3: hac_lag_3(g, m, lag, G); break;
+            default: hac_lag_4(g, m, lag, G); break;
+            }
+            double w = lag == 0 ? 1.0 : 1.0 - (double)lag / (double)(L + 1);
             for (size_t k = 0; k < p; k++)
                 for (size_t l = 0; l < p; l++)
-                    S[k][l] += ri * (lag == 0 ? a[k] * c[l]
-                                              : a[k] * c[l] + c[k] * a[l]);
+                    S[k][l] += lag == 0 ? G[k][l] : w * (G[k][l] + G[l][k]);
+        }
+        free(g);
+    } else {
+        /* No memory for the scores: the direct form. */
+        for (size_t lag = 0; lag <= L; lag++) {
+            double w = lag == 0 ? 1.0 : 1.0 - (double)lag / (double)(L + 1);
+            for (size_t i = 0; i + lag < n; i++) {
+                double ri = r[i] * r[i + lag] * w;
+                const double *a = J + i * p, *c = J + (i + lag) * p;
+                for (size_t k = 0; k < p; k++)
+                    for (size_t l = 0; l < p; l++)
+                        S[k][l] += ri * (lag == 0 ? a[k] * c[l]
+                                                  : a[k] * c[l] + c[k] * a[l]);
+            }
         }
     }
     double T[HC__NLIN_MAX_P][HC__NLIN_MAX_P] = {{0}};

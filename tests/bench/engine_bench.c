@@ -54,6 +54,14 @@ static hc_spec *reference(double t_end, double dt)
     return s;
 }
 
+/* This process's CPU seconds. */
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static hc_run_summary run(hc_spec *s, kt_sink *k, double floor_rel)
 {
     hc_record_plan plan;
@@ -148,12 +156,15 @@ int main(void)
     /* Default tolerance: the speed goal (<= 1.5 ns, aim < 1). */
     hc_spec *s = reference(T_END, 0);
     kt_sink k = {calloc(cap, sizeof(double)), 0, cap, 0};
+    double c0 = cpu_now();
     hc_run_summary d = run(s, &k, -1);
+    double dcpu = cpu_now() - c0;
     printf("reference scene: steel N=38, D_w=19, t_end=%g us, series every 1 us\n", T_END);
     printf("default tolerance 1e-8: dt = %.4g us, %lld steps, %.3f s, "
-           "%.3f ns per grain-step, max energy error %.2e\n\n",
+           "%.3f ns per grain-step (CPU %.3f s, %.3f ns per grain-step), max "
+           "energy error %.2e\n\n",
            d.dt_us, (long long)d.steps, d.wall_seconds, d.ns_per_grain_step,
-           d.max_rel_error);
+           dcpu, dcpu * 1e9 / (38.0 * (double)d.steps), d.max_rel_error);
     free(s);
 
     /* The finest run: the paper's dt over the comparison window. */
@@ -166,20 +177,26 @@ int main(void)
            r.ns_per_grain_step, T_END, paper_cost, T_CMP, r.wall_seconds);
 
     const double dts[] = {1e-4, 1e-3, 1e-2, 1e-1, 0.5};
+    /* CPU seconds beside the wall: on a shared machine the wall time
+     * counts the other processes too, the CPU time (nearly) not. */
     printf("| dt (us) | steps | max rel. energy error | wall time (s) | "
-           "ns/grain-step | max |K - K_ref|/E0, first %g us |\n", T_CMP);
-    printf("|---|---|---|---|---|---|\n");
+           "ns/grain-step | CPU time (s) | ns/grain-step (CPU) | "
+           "max |K - K_ref|/E0, first %g us |\n", T_CMP);
+    printf("|---|---|---|---|---|---|---|---|\n");
     for (size_t i = 0; i < sizeof dts / sizeof dts[0]; i++) {
         s = reference(T_END, dts[i]);
         k.n = 0;
+        double x0 = cpu_now();
         hc_run_summary x = run(s, &k, -1);
+        double cpu = cpu_now() - x0;
         double dev = 0;
         size_t m = k.n < ref.n ? k.n : ref.n;
         for (size_t j = 0; j < m; j++)
             dev = fmax(dev, fabs(k.k[j] - ref.k[j]) / x.initial_energy_j);
-        printf("| %g | %lld | %.2e | %.2f | %.3f | %.2e |\n", dts[i],
-               (long long)x.steps, x.max_rel_error, x.wall_seconds,
-               x.ns_per_grain_step, dev);
+        printf("| %g | %lld | %.2e | %.2f | %.3f | %.2f | %.3f | %.2e |\n",
+               dts[i], (long long)x.steps, x.max_rel_error, x.wall_seconds,
+               x.ns_per_grain_step, cpu, cpu * 1e9 / (38.0 * (double)x.steps),
+               dev);
         free(s);
     }
 

@@ -69,7 +69,7 @@ def run_scene(d, name, timeout=3600):
             else:
                 ran += 1
     return (wall, cpu_seconds(d) - cpu0, sw["state"], sw["n_runs"], ran,
-            cached, derived)
+            cached, derived, sw["n_runs"] * max(1, sw.get("replicas", 1)))
 
 
 def main():
@@ -91,19 +91,21 @@ def main():
     tmp = tempfile.mkdtemp(prefix="hc-scenes-bench-")
     d = Daemon(exe, tmp, workers=workers).start()
     print("scenes_bench: %d workers, load average at start %s" % (workers, load()))
-    print("\n| scene | runs | ran | cached | derived | state | wall (s) | "
-          "worker CPU (s) |")
-    print("|---|---|---|---|---|---|---|---|")
+    # runs: the sweep's jobs (an ensemble job per point when the scene has
+    # replicas); trajectories: runs x replicas.
+    print("\n| scene | runs | trajectories | ran | cached | derived | state | "
+          "wall (s) | worker CPU (s) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     total = cpu = 0.0
     ok = True
     try:
         for name in names:
-            wall, c, state, n, ran, cached, derived = run_scene(d, name)
+            wall, c, state, n, ran, cached, derived, traj = run_scene(d, name)
             total += wall
             cpu += c
             ok = ok and state == "succeeded"
-            print("| %s | %d | %d | %d | %d | %s | %.1f | %.1f |"
-                  % (name, n, ran, cached, derived, state, wall, c))
+            print("| %s | %d | %d | %d | %d | %d | %s | %.1f | %.1f |"
+                  % (name, n, traj, ran, cached, derived, state, wall, c))
             sys.stdout.flush()
     finally:
         d.stop()

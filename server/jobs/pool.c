@@ -568,16 +568,6 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
     out->size = out->cost.record.grain_steps;
     int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
     out->replicas = k;
-    /* The Slurm executor runs one trajectory per Slurm job (hertzchaind
-     * run); an ensemble's replicas, their checkpoints and the aggregate are
-     * the local workers'. */
-    if (k > 1 && pool->cfg.executor == HC_EXECUTOR_SLURM)
-        return hc_error_set(err, HC_EINVAL, "/ensemble",
-                            "/ensemble: this daemon runs jobs on Slurm "
-                            "(--executor slurm), which runs single "
-                            "trajectories; ensembles run on the local "
-                            "executor (submit the %d replicas as single jobs, "
-                            "or use a daemon with --executor local)", k);
     if (out->size > pool->cfg.max_job_size && k > 1)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
                             "the job has %.3g grain-steps (n = %d grains x "
@@ -591,19 +581,11 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
                             "%.3g steps), over the limit of %.3g per job",
                             out->size, spec->n, out->size / spec->n,
                             pool->cfg.max_job_size);
-    json_t *canon = hc_spec_to_json(spec);
-    /* Reals in their shortest round-trip spelling ("1e-6"): the same
-     * doubles, and what a reader of the job's spec expects to see. */
-    out->spec_json = canon ? hc__json_dumps_shortest(canon, JSON_COMPACT)
-                           : NULL;
-    json_decref(canon);
-    if (!out->spec_json)
+    /* The stored text (reals in their shortest round-trip spelling,
+     * "1e-6": the same doubles, and what a reader of the job's spec
+     * expects to see) and the cache hash, from one printing. */
+    if (hc_spec_canonical_text(spec, &out->spec_json, out->hash) != HC_OK)
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    hc_spec_canonical_hash(spec, out->hash);
-    if (!out->hash[0]) {
-        hc__job_prepared_clear(out);
-        return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
-    }
     /* The dimensionless form (issue 15): a job of a system that has run,
      * or runs, in other units is served from that run (derive.c).  A
      * spec without one, or one that says "cache": false, just runs. */

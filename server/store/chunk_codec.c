@@ -84,6 +84,7 @@ void hc__chunk_blobs_free(hc__chunk_blobs *b)
     free(b->steps);
     free(b->data);
     free(b->summary);
+    free(b->coarse);
     memset(b, 0, sizeof *b);
 }
 
@@ -131,14 +132,19 @@ static void track(double v, uint32_t row, double *minv, uint32_t *mini,
     }
 }
 
-/* Build the raw summary of a chunk into a malloc'ed buffer. */
+/* Build the raw summary of a chunk into a malloc'ed buffer: blocks of the
+ * fine block length, or (coarse) one block of the whole chunk -- its
+ * length the power of two >= max(nrows, the fine length). */
 static int build_summary(const double *data, size_t nrows, size_t ncols,
-                         unsigned char **out, size_t *out_len, hc_error *err)
+                         bool coarse, unsigned char **out, size_t *out_len,
+                         hc_error *err)
 {
     size_t m = ncols - 1;
     size_t nkeys = m <= HC__SUMMARY_MAX_KEYS ? m : 1;
     bool wide = m > HC__SUMMARY_MAX_KEYS;
     uint32_t R = block_rows_for(wide ? 0 : nkeys);
+    while (coarse && R < nrows)
+        R *= 2;
     size_t nblocks = (nrows + R - 1) / R;
     size_t per_row = 4 + 8 * ncols;
     /* Each block keeps at most min(2 nkeys, its rows) rows (1 when none). */
@@ -288,13 +294,16 @@ int hc__chunk_encode(const int64_t *steps, const double *data, size_t nrows,
     out->data = dbuf;
     out->data_len = at;
     dbuf = NULL;
-    if (ncols > 1) {
+    for (int coarse = 0; ncols > 1 && coarse < 2 && rc == HC_OK; coarse++) {
         unsigned char *raw = NULL;
         size_t raw_len = 0;
-        if ((rc = build_summary(data, nrows, ncols, &raw, &raw_len, err))
-            != HC_OK)
+        if ((rc = build_summary(data, nrows, ncols, coarse, &raw, &raw_len,
+                                err)) != HC_OK)
             goto out;
-        rc = compress_new(raw, raw_len, &out->summary, &out->summary_len, err);
+        rc = coarse ? compress_new(raw, raw_len, &out->coarse,
+                                   &out->coarse_len, err)
+                    : compress_new(raw, raw_len, &out->summary,
+                                   &out->summary_len, err);
         free(raw);
     }
 out:

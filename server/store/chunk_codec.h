@@ -39,6 +39,12 @@
  *   nd * ncols f64 (the rows).
  * R is a power of two of at least 16 * nkeys (64 for a wide summary), so a
  * summary holds at most one row in eight.
+ *
+ * Coarse summary (chunk_meta.coarse, migration 8; written with every
+ * summary since): the same layout with one block of the whole chunk (R the
+ * power of two >= max(nrows, the fine R)): the rows of the chunk's
+ * extremes, at most 2 * nkeys of them.  A decimated read of a long window
+ * bins whole chunks from these alone (chunks.c).
  */
 #ifndef HC_STORE_CHUNK_CODEC_H
 #define HC_STORE_CHUNK_CODEC_H
@@ -66,12 +72,14 @@
 
 /* The encoded blobs of one chunk, malloc'ed (hc__chunk_blobs_free). */
 typedef struct hc__chunk_blobs {
-    unsigned char *steps, *data, *summary;
+    unsigned char *steps, *data, *summary, *coarse;
     size_t steps_len, data_len, summary_len;   /* summary NULL: none */
+    size_t coarse_len;                         /* coarse NULL: none */
 } hc__chunk_blobs;
 
 /* Encode nrows rows of ncols doubles (row-major) and their steps in the
- * current format, with the summary.  HC_ENOMEM or HC_EIO (zstd failed). */
+ * current format, with the summary and the coarse summary (both NULL when
+ * the stream has only t_us).  HC_ENOMEM or HC_EIO (zstd failed). */
 int hc__chunk_encode(const int64_t *steps, const double *data, size_t nrows,
                      size_t ncols, hc__chunk_blobs *out, hc_error *err);
 void hc__chunk_blobs_free(hc__chunk_blobs *b);

@@ -204,6 +204,10 @@ static int append_chunk(hc_store *db, int64_t job_id, const hc_store_chunk *c,
         hc__q_blob(&q, ":summary", b.summary, b.summary_len, "chunks: summary");
     else
         hc__q_null(&q, ":summary");
+    if (b.coarse)
+        hc__q_blob(&q, ":coarse", b.coarse, b.coarse_len, "chunks: coarse");
+    else
+        hc__q_null(&q, ":coarse");
     rc = hc__q_exec(&q, "append chunk summary");
     if (q.st)
         sqlite3_clear_bindings(q.st);
@@ -530,10 +534,15 @@ typedef struct chunk_ref {
     int64_t id;
     size_t nrows;
     int format;
-    const void *summary;    /* valid until the list statement moves on */
+    const void *summary;    /* the list's summary (fine or coarse), valid
+                               until the list statement moves on */
     size_t summary_len;
+    bool has_coarse;        /* a coarse summary is stored (migration 8) */
     bool inside;
 } chunk_ref;
+
+/* Which list a pass walks: no summaries, the fine ones, the coarse ones. */
+typedef enum { LIST_PLAIN, LIST_FINE, LIST_COARSE } list_kind;
 
 /* The statements and buffers of reads over one window.  The statements
  * are the window's own (prepared, not cached): a reader keeps them across
@@ -546,6 +555,9 @@ typedef struct window {
     double from, to;
     hc__query list;         /* chunks in the window, in seq order */
     hc__query list_sum;     /* the same with their summaries */
+    hc__query list_coarse;  /* the same with their coarse summaries */
+    size_t n_inside;        /* window_count: chunks inside the window */
+    bool inside_coarse;     /* ... every one of them with a coarse summary */
     hc__query blob;         /* a chunk's steps and data by id */
     hc__chunk_decoder *dec;
     double *rows;           /* a decoded chunk, row-major */
@@ -558,6 +570,7 @@ static void window_close(window *w)
 {
     hc__q_finalize(&w->list);
     hc__q_finalize(&w->list_sum);
+    hc__q_finalize(&w->list_coarse);
     hc__q_finalize(&w->blob);
     hc__chunk_decoder_free(w->dec);
     free(w->rows);
@@ -579,10 +592,12 @@ static int window_open(window *w, hc_store *db, int64_t data_id, int stream,
     if (!(w->dec = hc__chunk_decoder_new()))
         return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
     /* SQLite compares REAL with ±inf correctly; clamp for safety. */
-    hc__query *lists[] = {&w->list, &w->list_sum};
-    for (int i = 0; i < 2; i++) {
-        hc__q_prepare(lists[i], db, i ? HC__STMT_CHUNKS_IN_WINDOW_SUMMARIES
-                                      : HC__STMT_CHUNKS_IN_WINDOW, err);
+    hc__query *lists[] = {&w->list, &w->list_sum, &w->list_coarse};
+    const int stmts[] = {HC__STMT_CHUNKS_IN_WINDOW,
+                         HC__STMT_CHUNKS_IN_WINDOW_SUMMARIES,
+                         HC__STMT_CHUNKS_IN_WINDOW_COARSE};
+    for (int i = 0; i < 3; i++) {
+        hc__q_prepare(lists[i], db, stmts[i], err);
         hc__q_i64(lists[i], ":job_id", data_id);
         hc__q_i64(lists[i], ":stream", stream);
         hc__q_f64(lists[i], ":from_us", from < -1e300 ? -1e300 : from);
@@ -603,14 +618,17 @@ static void window_rewind(window *w)
 {
     sqlite3_reset(w->list.st);
     sqlite3_reset(w->list_sum.st);
+    sqlite3_reset(w->list_coarse.st);
 }
 
-/* The next chunk of the window (with its summary when sum): *got false at
- * the end.  A pass uses one of the two lists throughout. */
-static int window_next_in(window *w, bool sum, chunk_ref *ch, bool *got,
+/* The next chunk of the window (with the summary of that kind): *got
+ * false at the end.  A pass uses one of the lists throughout. */
+static int window_next_in(window *w, list_kind kind, chunk_ref *ch, bool *got,
                           hc_error *err)
 {
-    sqlite3_stmt *list = sum ? w->list_sum.st : w->list.st;
+    sqlite3_stmt *list = kind == LIST_FINE     ? w->list_sum.st
+                         : kind == LIST_COARSE ? w->list_coarse.st
+                                               : w->list.st;
     int rc = sqlite3_step(list);
     *got = false;
     if (rc == SQLITE_DONE)
@@ -624,6 +642,7 @@ static int window_next_in(window *w, bool sum, chunk_ref *ch, bool *got,
     ch->format = sqlite3_column_int(list, 4);
     ch->summary = sqlite3_column_blob(list, 5);
     ch->summary_len = (size_t)sqlite3_column_bytes(list, 5);
+    ch->has_coarse = sqlite3_column_int(list, 6) != 0;
     if (n < 1)
         return hc_error_set(err, HC_EIO, NULL, "database: a %s chunk has %lld "
                             "rows", stream_names[w->stream], (long long)n);
@@ -635,7 +654,7 @@ static int window_next_in(window *w, bool sum, chunk_ref *ch, bool *got,
 
 static int window_next(window *w, chunk_ref *ch, bool *got, hc_error *err)
 {
-    return window_next_in(w, false, ch, got, err);
+    return window_next_in(w, LIST_PLAIN, ch, got, err);
 }
 
 /* Fetch a chunk's blobs (valid until the blob statement is reset). */
@@ -707,11 +726,15 @@ static int window_decode_col(window *w, const chunk_ref *ch, size_t col,
 }
 
 /* Rows of the window: every row of the chunks inside it, t_us tested in
- * the (at most two) chunks at its edges. */
+ * the (at most two) chunks at its edges.  Also counts the chunks inside
+ * and whether they all have coarse summaries (w->n_inside,
+ * w->inside_coarse). */
 static int window_count(window *w, size_t *total, hc_error *err)
 {
     window_rewind(w);
     size_t n = 0;
+    w->n_inside = 0;
+    w->inside_coarse = true;
     for (;;) {
         chunk_ref ch;
         bool got;
@@ -722,6 +745,9 @@ static int window_count(window *w, size_t *total, hc_error *err)
             break;
         if (ch.inside) {
             n += ch.nrows;
+            w->n_inside++;
+            w->inside_coarse = w->inside_coarse && ch.has_coarse &&
+                               ch.format == HC__CHUNK_FORMAT_Z1;
             continue;
         }
         if ((rc = window_decode_col(w, &ch, 0, err)) != HC_OK)
@@ -754,13 +780,16 @@ typedef struct kept_summary {
 } kept_summary;
 
 /* Whether a chunk is fed to the decimator from its summary: it is inside
- * the window, has one with the keys wanted, and its blocks are no longer
- * than a unit (so that units stay <= 2 unit_rows and >= K/2 of them). */
+ * the window, has one with the keys wanted, and (fine summaries) its
+ * blocks are no longer than a unit, so that units stay <= 2 unit_rows and
+ * there are >= K/2 of them.  A coarse pass bins whole chunks: its units
+ * are the chunks, and whether they suffice is what it finds out. */
 static bool use_summary(const window *w, const chunk_ref *ch,
-                        const hc__summary *s, bool percol, uint64_t unit_rows)
+                        const hc__summary *s, bool percol, bool coarse,
+                        uint64_t unit_rows)
 {
     return ch->inside && ch->format == HC__CHUNK_FORMAT_Z1 && ch->summary
-           && s->block_rows <= unit_rows
+           && (coarse || s->block_rows <= unit_rows)
            && (!percol || s->nkeys == w->ncols - 1);
 }
 
@@ -881,19 +910,16 @@ static bool collect_summary(const window *w, hc__summary *s, uint64_t base,
     return true;
 }
 
-/* Pass 1: feed the window to a decimator; pass 2: fetch the kept rows. */
-static int window_decimate(window *w, size_t total, size_t K,
-                           hc_store_rows *out, hc_error *err)
+/* Pass 1: feed the window to a decimator; pass 2: fetch the kept rows.
+ * coarse: from the chunks' coarse summaries, with per-column keys; when
+ * their bins cannot keep ceil(K/2) rows, *reached is false and out is left
+ * as it was (the caller decimates from the fine summaries instead). */
+static int decimate_pass(window *w, size_t total, size_t K, bool percol,
+                         bool coarse, hc_store_rows *out, bool *reached_out,
+                         hc_error *err)
 {
     size_t ncols = w->ncols, m = ncols - 1;
-    if (K > HC__DECIM_VALUES_MAX / ncols)
-        return hc_error_set(err, HC_EINVAL, "max_points",
-                            "max_points: %zu points of %zu columns is over "
-                            "the limit of %zu values for a decimated read; "
-                            "ask for at most %zu, or max_points=0 for every "
-                            "row (streamed)", K, ncols, HC__DECIM_VALUES_MAX,
-                            HC__DECIM_VALUES_MAX / ncols);
-    bool percol = m >= 1 && 2 * m <= K && K <= HC__DECIM_KEYS_MAX / m;
+    list_kind kind = coarse ? LIST_COARSE : LIST_FINE;
     uint64_t unit_rows = total / K ? total / K : 1;
     hc__decim *d = hc__decim_new(ncols, !percol, unit_rows);
     size_t dk = percol ? m : 1;
@@ -914,7 +940,7 @@ static int window_decimate(window *w, size_t total, size_t K,
     for (;;) {
         chunk_ref ch;
         bool got;
-        if ((rc = window_next_in(w, true, &ch, &got, err)) != HC_OK)
+        if ((rc = window_next_in(w, kind, &ch, &got, err)) != HC_OK)
             goto out;
         if (!got)
             break;
@@ -935,7 +961,7 @@ static int window_decimate(window *w, size_t total, size_t K,
             && (rc = hc__summary_open(w->dec, ch.summary, ch.summary_len,
                                       ch.nrows, ncols, &s, err)) != HC_OK)
             goto out;
-        if (use_summary(w, &ch, &s, percol, unit_rows)) {
+        if (use_summary(w, &ch, &s, percol, coarse, unit_rows)) {
             size_t len = (size_t)(s.end - s.p);
             if (kept_bytes + len <= HC__DECIM_CACHE_MAX
                 && (ks->bytes = malloc(len ? len : 1))) {
@@ -967,6 +993,10 @@ static int window_decimate(window *w, size_t total, size_t K,
     if ((rc = hc__decim_choose(d, K, false, &keep, &nkeep, &bins, &nbins,
                                &reached, err)) != HC_OK)
         goto out;
+    if (reached_out)
+        *reached_out = reached;
+    if (coarse && !reached)
+        goto out;
     out->wide = !percol;
     if (!reached && percol) {
         out->wide = true;
@@ -989,7 +1019,8 @@ static int window_decimate(window *w, size_t total, size_t K,
         chunk_ref ch;
         bool got;
         /* The summaries again only when pass 1 could not keep them all. */
-        if ((rc = window_next_in(w, missed, &ch, &got, err)) != HC_OK)
+        if ((rc = window_next_in(w, missed ? kind : LIST_PLAIN, &ch, &got,
+                                 err)) != HC_OK)
             goto out;
         if (!got)
             break;
@@ -1007,7 +1038,7 @@ static int window_decimate(window *w, size_t total, size_t K,
                                              &s, err)) != HC_OK) {
             goto out;
         }
-        if (from_kept || use_summary(w, &ch, &s, percol, unit_rows)) {
+        if (from_kept || use_summary(w, &ch, &s, percol, coarse, unit_rows)) {
             size_t ki0 = ki, at0 = at;
             if (collect_summary(w, &s, base, keep, nkeep, &ki, out->data, &at)) {
                 base += ch.nrows;
@@ -1037,6 +1068,7 @@ static int window_decimate(window *w, size_t total, size_t K,
     }
     out->nrows = nkeep;
     out->decimated = true;
+    out->coarse = coarse;
     out->bin_first = bins;
     out->nbins = nbins;
     bins = NULL;
@@ -1053,6 +1085,34 @@ out:
     free(keep);
     free(bins);
     return rc;
+}
+
+/* A decimated read: from the coarse summaries when the window is long
+ * enough for whole chunks to be the bins (10^6 rows to 2000 points: 245
+ * chunks of 11 columns' extremes), which reads ~2 KiB per chunk instead
+ * of its fine summary (~1/11 of its rows); else, or when the chunks' bins
+ * fall short of ceil(K/2) rows, from the fine summaries as always.  Both
+ * keep the promise of decimate.h: the bins differ, not the rule. */
+static int window_decimate(window *w, size_t total, size_t K,
+                           hc_store_rows *out, hc_error *err)
+{
+    size_t ncols = w->ncols, m = ncols - 1;
+    if (K > HC__DECIM_VALUES_MAX / ncols)
+        return hc_error_set(err, HC_EINVAL, "max_points",
+                            "max_points: %zu points of %zu columns is over "
+                            "the limit of %zu values for a decimated read; "
+                            "ask for at most %zu, or max_points=0 for every "
+                            "row (streamed)", K, ncols, HC__DECIM_VALUES_MAX,
+                            HC__DECIM_VALUES_MAX / ncols);
+    bool percol = m >= 1 && 2 * m <= K && K <= HC__DECIM_KEYS_MAX / m;
+    /* Chunks as bins keep up to 2m rows each; ask for half of that. */
+    if (percol && w->inside_coarse && w->n_inside * m >= K) {
+        bool reached = false;
+        int rc = decimate_pass(w, total, K, true, true, out, &reached, err);
+        if (rc != HC_OK || reached)
+            return rc;
+    }
+    return decimate_pass(w, total, K, percol, false, out, NULL, err);
 }
 
 /* Every row of the window into out->data (total rows). */

@@ -12,6 +12,7 @@ hc_migration_files = files(
   '../../schema/migrations/0005_executor.sql',
   '../../schema/migrations/0006_replicas.sql',
   '../../schema/migrations/0007_derived.sql',
+  '../../schema/migrations/0008_coarse_summary.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',

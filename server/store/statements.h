@@ -220,8 +220,8 @@
       " :seq, :step_from, :step_to, :t_from_us, :t_to_us, :nrows, :steps,"    \
       " :data)")                                                              \
     X(CHUNK_META_INSERT,                                                      \
-      "INSERT INTO chunk_meta(chunk_id, format, summary)"                     \
-      " VALUES (:chunk_id, :format, :summary)")                               \
+      "INSERT INTO chunk_meta(chunk_id, format, summary, coarse)"             \
+      " VALUES (:chunk_id, :format, :summary, :coarse)")                      \
     X(CHECKPOINT_PUT,                                                         \
       "INSERT OR REPLACE INTO checkpoints(job_id, step, saved_us, data)"      \
       " VALUES (:job_id, :step, :now_us, :data)")                             \
@@ -240,14 +240,25 @@
       " WHERE c.job_id = :job_id AND c.stream = :stream ORDER BY c.seq")      \
     /* Summaries are read only by decimation: the other passes must not   \
      * pull their pages through the cache. */                                 \
+    /* Column 6: whether the chunk has a coarse summary (its length comes \
+     * from the record header; the blob's pages are not read). */             \
     X(CHUNKS_IN_WINDOW,                                                       \
       "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
-      " NULL FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"       \
+      " NULL, length(m.coarse) IS NOT NULL FROM chunks c"                     \
+      " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"                          \
       " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
       " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
     X(CHUNKS_IN_WINDOW_SUMMARIES,                                             \
       "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
-      " m.summary FROM chunks c LEFT JOIN chunk_meta m ON m.chunk_id = c.id"  \
+      " m.summary, length(m.coarse) IS NOT NULL FROM chunks c"                \
+      " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"                          \
+      " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
+      " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
+    /* The coarse summaries in column 5 (migration 8). */                     \
+    X(CHUNKS_IN_WINDOW_COARSE,                                                \
+      "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
+      " m.coarse, length(m.coarse) IS NOT NULL FROM chunks c"                 \
+      " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"                          \
       " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
       " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
     X(CHUNK_BLOBS, "SELECT steps, data FROM chunks WHERE id = :id")

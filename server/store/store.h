@@ -553,6 +553,8 @@ typedef struct hc_store_rows {
     size_t total_rows;      /* rows in the window before decimation */
     bool decimated;
     bool wide;              /* decimated with one key: any column */
+    bool coarse;            /* decimated from the chunks' coarse summaries
+                               (whole chunks as the smallest bins) */
     size_t nbins;           /* decimated: the bins, each given by the */
     uint64_t *bin_first;    /* number of its first row in the window
                                (rows counted from 0), malloc'ed */

@@ -52,7 +52,8 @@ def stored_ratio(db_path, job):
     rows = db.execute(
         "SELECT c.stream, sum(c.nrows * (s.ncols + 1) * 8),"
         " sum(length(c.steps) + length(c.data)),"
-        " sum(coalesce(length(m.summary), 0)), sum(c.nrows), s.ncols"
+        " sum(coalesce(length(m.summary), 0) + coalesce(length(m.coarse), 0)),"
+        " sum(c.nrows), s.ncols"
         " FROM chunks c JOIN streams s ON s.job_id = c.job_id"
         " AND s.stream = c.stream LEFT JOIN chunk_meta m ON m.chunk_id = c.id"
         " WHERE c.job_id = ? GROUP BY c.stream ORDER BY c.stream",

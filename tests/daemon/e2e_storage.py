@@ -51,7 +51,8 @@ def held_bytes(db, job_id):
     try:
         q = [("SELECT coalesce(sum(length(steps) + length(data)), 0) FROM "
               "chunks WHERE job_id = ?"),
-             ("SELECT coalesce(sum(length(m.summary)), 0) FROM chunk_meta m "
+             ("SELECT coalesce(sum(coalesce(length(m.summary), 0) + "
+              "coalesce(length(m.coarse), 0)), 0) FROM chunk_meta m "
               "JOIN chunks c ON c.id = m.chunk_id WHERE c.job_id = ?"),
              "SELECT coalesce(sum(length(json)), 0) FROM curves WHERE job_id = ?",
              "SELECT coalesce(sum(length(data)), 0) FROM checkpoints WHERE job_id = ?",

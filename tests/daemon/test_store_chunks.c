@@ -523,6 +523,96 @@ static void test_decimation_wide_and_windows(void **state)
     free(data);
 }
 
+/* The stored bytes of a job (the accounting triggers' figure) against the
+ * bytes of its rows, fine and coarse summaries included. */
+static void check_stored_bytes(const char *db, int64_t job)
+{
+    char sql[512];
+    snprintf(sql, sizeof sql, "SELECT stored_bytes FROM jobs WHERE id = %lld",
+             (long long)job);
+    int64_t counted = tsc_sql_int(db, sql);
+    snprintf(sql, sizeof sql,
+             "SELECT (SELECT sum(length(steps) + length(data)) FROM chunks"
+             " WHERE job_id = %lld) + (SELECT coalesce(sum(coalesce("
+             "length(m.summary), 0) + coalesce(length(m.coarse), 0)), 0)"
+             " FROM chunk_meta m JOIN chunks c ON c.id = m.chunk_id"
+             " WHERE c.job_id = %lld)", (long long)job, (long long)job);
+    assert_int_equal(counted, tsc_sql_int(db, sql));
+}
+
+/* Long windows are decimated from the chunks' coarse summaries (whole
+ * chunks as the smallest bins, migration 8), and keep the same promise,
+ * checked against the raw rows; chunks without a coarse summary (written
+ * before migration 8) make the read take the fine summaries, with the same
+ * promise. */
+static void test_decimation_from_coarse_summaries(void **state)
+{
+    fixture *f = *state;
+    hc_error err;
+    static const char *const cols[] = {"t_us", "c1", "c2", "c3", "c4", "c5",
+                                       "c6", "c7", "c8", "c9", "c10", "c11"};
+    enum { NC = 12, N = 120000 };
+    assert_int_equal(hc_store_stream_declare(f->db, f->job, 0, cols, NC, &err),
+                     HC_OK);
+    double *data = malloc((size_t)N * NC * sizeof *data);
+    fill_like_series(data, N, NC, 99);
+    store_irregular(f, 0, data, N, NC);
+    int64_t nchunks = tsc_sql_int(f->d.db, "SELECT count(*) FROM chunks");
+    assert_int_equal(tsc_sql_int(f->d.db, "SELECT count(*) FROM chunk_meta"
+                                          " WHERE coarse IS NOT NULL"),
+                     nchunks);
+    check_stored_bytes(f->d.db, f->job);
+    /* 55 chunks of 11 keys: whole chunks suffice up to K = 605. */
+    size_t Ks[] = {22, 23, 100, 301, 600};
+    for (size_t k = 0; k < sizeof Ks / sizeof Ks[0]; k++) {
+        hc_store_rows rows;
+        assert_int_equal(hc_store_rows_read(f->db, f->job, 0, -INFINITY,
+                                            INFINITY, Ks[k], &rows, &err),
+                         HC_OK);
+        check_promise(&rows, data, 0, N, Ks[k]);
+        if (!rows.coarse || rows.wide)
+            fail_msg("K %zu: not decimated from the coarse summaries", Ks[k]);
+        hc_store_rows_clear(&rows);
+        /* A window cut inside chunks: rows 1235..100000. */
+        assert_int_equal(hc_store_rows_read(f->db, f->job, 0, 1234.5,
+                                            100000.25, Ks[k], &rows, &err),
+                         HC_OK);
+        assert_int_equal(rows.total_rows, 100000 - 1235 + 1);
+        check_promise(&rows, data, 1235, rows.total_rows, Ks[k]);
+        /* Its 44 chunks inside: whole chunks are tried up to K = 484. */
+        if (Ks[k] <= 301 && !rows.coarse)
+            fail_msg("window, K %zu: not decimated from the coarse "
+                     "summaries", Ks[k]);
+        hc_store_rows_clear(&rows);
+    }
+    /* More points than whole chunks can give: the fine summaries. */
+    hc_store_rows rows;
+    assert_int_equal(hc_store_rows_read(f->db, f->job, 0, -INFINITY, INFINITY,
+                                        2000, &rows, &err), HC_OK);
+    check_promise(&rows, data, 0, N, 2000);
+    assert_false(rows.coarse);
+    hc_store_rows_clear(&rows);
+
+    /* Every third chunk as written before migration 8: no coarse summary.
+     * The accounting follows the update; reads take the fine summaries. */
+    sqlite3 *raw = NULL;
+    assert_int_equal(sqlite3_open(f->d.db, &raw), SQLITE_OK);
+    sqlite3_busy_timeout(raw, 10000);
+    exec_ok(raw, "UPDATE chunk_meta SET coarse = NULL WHERE chunk_id IN"
+                 " (SELECT id FROM chunks WHERE seq % 3 = 0)");
+    sqlite3_close(raw);
+    check_stored_bytes(f->d.db, f->job);
+    for (size_t k = 0; k < sizeof Ks / sizeof Ks[0]; k++) {
+        assert_int_equal(hc_store_rows_read(f->db, f->job, 0, -INFINITY,
+                                            INFINITY, Ks[k], &rows, &err),
+                         HC_OK);
+        check_promise(&rows, data, 0, N, Ks[k]);
+        assert_false(rows.coarse);
+        hc_store_rows_clear(&rows);
+    }
+    free(data);
+}
+
 /* A reader's snapshot outlives a deletion: a download that started before
  * its job's rows were deleted (another connection, as DELETE /v1/jobs/{id}
  * or a resume's truncation does it) still gets every row it counted, in
@@ -594,6 +684,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_decimation_keeps_its_promise,
                                         tsc_setup_users_job, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_decimation_5001_rows_2000_points,
+                                        tsc_setup_users_job, tsc_teardown),
+        cmocka_unit_test_setup_teardown(test_decimation_from_coarse_summaries,
                                         tsc_setup_users_job, tsc_teardown),
         cmocka_unit_test_setup_teardown(test_decimation_wide_and_windows, tsc_setup_users_job,
                                         tsc_teardown),

@@ -225,20 +225,21 @@ static void *worker_main(void *arg)
         pthread_mutex_unlock(&pool->mu);
         if (!got)
             break;
-        /* A single job (a task of replica 0 whose job has a canonical
-         * key; ensembles get none) may be derived from a run of its
+        /* A task of a job with a canonical key (a single job, or one
+         * replica of an ensemble) may be derived from a run of its
          * system, or wait for one being run (derive.c). */
         int64_t id = hc__task_job(task), source = 0;
-        hc__pick pick = hc__task_replica(task) == 0
-                            ? hc__derive_decide(w, id, &source)
-                            : HC__PICK_RUN;
+        hc__pick pick = hc__derive_decide(w, task, &source);
         if (pick == HC__PICK_DEFER) {
             pthread_mutex_lock(&pool->mu);
             hc__live *e = hc__live_find(pool, id);
             if (e) {
                 if (e->running > 0)
                     e->running--;
-                e->state = HC_JOB_QUEUED;
+                /* (derive.c defers a replica only while none of its
+                 * job's other replicas runs) */
+                if (e->running == 0)
+                    e->state = HC_JOB_QUEUED;
                 hc__live_touch(pool, e);
             }
             pool->running--;
@@ -258,7 +259,7 @@ static void *worker_main(void *arg)
             pool->counters.jobs_started++;
             pthread_mutex_unlock(&pool->mu);
         }
-        if (pick != HC__PICK_DERIVE || !hc__derive_job(w, id, source))
+        if (pick != HC__PICK_DERIVE || !hc__derive_task(w, task, source))
             hc__run_task(w, task);
         pthread_mutex_lock(&pool->mu);
         pool->running--;
@@ -567,16 +568,6 @@ int hc__job_prepare(hc_pool *pool, const hc_spec *spec, hc__job_prepared *out,
     out->size = out->cost.record.grain_steps;
     int k = spec->ensemble.replicas > 1 ? spec->ensemble.replicas : 1;
     out->replicas = k;
-    /* The Slurm executor runs one trajectory per Slurm job (hertzchaind
-     * run); an ensemble's replicas, their checkpoints and the aggregate are
-     * the local workers'. */
-    if (k > 1 && pool->cfg.executor == HC_EXECUTOR_SLURM)
-        return hc_error_set(err, HC_EINVAL, "/ensemble",
-                            "/ensemble: this daemon runs jobs on Slurm "
-                            "(--executor slurm), which runs single "
-                            "trajectories; ensembles run on the local "
-                            "executor (submit the %d replicas as single jobs, "
-                            "or use a daemon with --executor local)", k);
     if (out->size > pool->cfg.max_job_size && k > 1)
         return hc_error_set(err, HC_JOBS_ETOO_LARGE, "/ensemble/replicas",
                             "the job has %.3g grain-steps (n = %d grains x "

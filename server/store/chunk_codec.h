@@ -40,7 +40,7 @@
  * R is a power of two of at least 16 * nkeys (64 for a wide summary), so a
  * summary holds at most one row in eight.
  *
- * Coarse summary (chunk_meta.coarse, migration 8; written with every
+ * Coarse summary (chunk_meta.coarse, migration 9; written with every
  * summary since): the same layout with one block of the whole chunk (R the
  * power of two >= max(nrows, the fine R)): the rows of the chunk's
  * extremes, at most 2 * nkeys of them.  A decimated read of a long window

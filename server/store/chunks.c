@@ -537,7 +537,7 @@ typedef struct chunk_ref {
     const void *summary;    /* the list's summary (fine or coarse), valid
                                until the list statement moves on */
     size_t summary_len;
-    bool has_coarse;        /* a coarse summary is stored (migration 8) */
+    bool has_coarse;        /* a coarse summary is stored (migration 9) */
     bool inside;
 } chunk_ref;
 

@@ -254,7 +254,7 @@
       " LEFT JOIN chunk_meta m ON m.chunk_id = c.id"                          \
       " WHERE c.job_id = :job_id AND c.stream = :stream"                      \
       " AND c.t_to_us >= :from_us AND c.t_from_us <= :to_us ORDER BY c.seq")  \
-    /* The coarse summaries in column 5 (migration 8). */                     \
+    /* The coarse summaries in column 5 (migration 9). */                     \
     X(CHUNKS_IN_WINDOW_COARSE,                                                \
       "SELECT c.id, c.t_from_us, c.t_to_us, c.nrows, coalesce(m.format, 0),"  \
       " m.coarse, length(m.coarse) IS NOT NULL FROM chunks c"                 \
@@ -293,6 +293,8 @@
       " WHERE job_id = :id")                                                  \
     X(CHUNKS_MOVE, "UPDATE chunks SET job_id = :heir_id WHERE job_id = :id")  \
     X(CURVES_MOVE, "UPDATE curves SET job_id = :heir_id WHERE job_id = :id")  \
+    X(REPLICAS_MOVE,                                                          \
+      "UPDATE job_replicas SET job_id = :heir_id WHERE job_id = :id")         \
     X(JOB_HEIR_SOURCE,                                                        \
       "UPDATE jobs SET cached_from = NULL"                                    \
       " WHERE id = :heir_id AND cached_from = :id")                           \
@@ -334,6 +336,9 @@
     X(REPLICA_START,                                                          \
       "UPDATE job_replicas SET state = 'running'"                             \
       " WHERE job_id = :job_id AND replica = :replica AND state = 'queued'")  \
+    X(REPLICA_REQUEUE,                                                        \
+      "UPDATE job_replicas SET state = 'queued', steps_per_s = 0"             \
+      " WHERE job_id = :job_id AND replica = :replica AND state = 'running'") \
     X(REPLICAS_REQUEUE,                                                       \
       "UPDATE job_replicas SET state = 'queued', steps_per_s = 0"             \
       " WHERE job_id = :job_id AND state = 'running'")                        \

@@ -541,9 +541,9 @@ static void check_stored_bytes(const char *db, int64_t job)
 }
 
 /* Long windows are decimated from the chunks' coarse summaries (whole
- * chunks as the smallest bins, migration 8), and keep the same promise,
+ * chunks as the smallest bins, migration 9), and keep the same promise,
  * checked against the raw rows; chunks without a coarse summary (written
- * before migration 8) make the read take the fine summaries, with the same
+ * before migration 9) make the read take the fine summaries, with the same
  * promise. */
 static void test_decimation_from_coarse_summaries(void **state)
 {
@@ -593,7 +593,7 @@ static void test_decimation_from_coarse_summaries(void **state)
     assert_false(rows.coarse);
     hc_store_rows_clear(&rows);
 
-    /* Every third chunk as written before migration 8: no coarse summary.
+    /* Every third chunk as written before migration 9: no coarse summary.
      * The accounting follows the update; reads take the fine summaries. */
     sqlite3 *raw = NULL;
     assert_int_equal(sqlite3_open(f->d.db, &raw), SQLITE_OK);

@@ -1,4 +1,4 @@
--- hertzchain daemon schema, migration 8: a coarse summary per chunk.
+-- hertzchain daemon schema, migration 9: a coarse summary per chunk.
 --
 -- chunk_meta.coarse holds a second, coarser min/max summary of the chunk:
 -- the same layout as chunk_meta.summary (server/store/chunk_codec.h) with

@@ -871,7 +871,12 @@ static void print_paper(const char *scene, const json_t *sw)
         x = points_mean_err(sw, "kappa_final", &e);
         claim("kappa(t->inf) ~ 15 % for N = 38", x, e, 0.145, 0.155, "kappa_final");
         x = points_mean_err(sw, "ke_ratio", &e);
-        claim("N kT/2 = measured KE (ratio 1, Fig. 6b)", x, e, 1.0, 1.0, "ke_ratio");
+        /* Fig. 6b shows the two "in agreement" as overlapping markers,
+         * no closer than ~2 %.  With the ML temperature the ratio is
+         * 1 - N wbar^2/2<K> on the same snapshots (the chain's drift), so
+         * its replica error is tiny and a bare 1 would call a real 5e-4
+         * drift a disagreement with the paper. */
+        claim("N kT/2 = measured KE (ratio 1, Fig. 6b)", x, e, 0.98, 1.02, "ke_ratio");
         claim_fit("tau* grows as the walls soften (Fig. 4b)", sw, "tau_star_vs_rho_d_w",
                   0.0, INFINITY);
         claim_fit("sigma grows as the walls soften (Fig. 4a)", sw, "sigma_vs_rho_d_w",
@@ -884,7 +889,8 @@ static void print_paper(const char *scene, const json_t *sw)
         claim_fit("tau* ~ (rho D)^(2/5) (Fig. 4d)", sw, "tau_star_vs_rho_d", 0.4, 0.4);
         claim_fit("sigma ~ (rho D)^(2/5) (Fig. 4c)", sw, "sigma_vs_rho_d", 0.4, 0.4);
         double x = points_mean_err(sw, "ke_ratio", &e);
-        claim("N kT/2 = measured KE (ratio 1, Fig. 6d)", x, e, 1.0, 1.0, "ke_ratio");
+        /* As Fig. 6b's (above): overlapping markers, ~2 %. */
+        claim("N kT/2 = measured KE (ratio 1, Fig. 6d)", x, e, 0.98, 1.02, "ke_ratio");
     } else if (strncmp(scene, "chain-length", 12) == 0) {
         /* "approximately": the paper's lines have slope -1/2; +-0.05. */
         claim_fit("kappa(t->inf) ~ N^-0.5 (Fig. 5b/d)", sw, "kappa_final_vs_n", -0.55, -0.45);

@@ -164,6 +164,9 @@ test('the wall-softness claims read the table’s mean ± stderr (D_w = 19 for t
   assert.equal(by('ke_fraction').x, 0.56);                   // the points' mean
   assert.equal(by('ke_fraction').err, Math.sqrt(0.003 ** 2 + 0.004 ** 2) / 2);
   assert.equal(by('ke_fraction').agrees, 'yes');
+  // 0.995 ± 0.0014: a drift of 0.5 % is within Fig. 6b's ~2 %, not a
+  // disagreement (a bare ratio of 1 said 'no').
+  assert.equal(by('ke_ratio').agrees, 'yes');
   const fits = cs.filter((c) => c.what === 'exponent');
   assert.equal(fits[0].agrees, 'yes');                       // 0.05 ± 0.01 > 0
   assert.equal(fits[1].agrees, '-');

@@ -58,7 +58,8 @@ export function claimsFor(scene, sweep) {
       claim('rebound delay ~1600 µs for D_w = 19 (Fig. 1)', 'dwell_us', atDw(sweep, 19, 'dwell_us'), 1440, 1760),
       claim('late K/E = 5/9 = 0.556', 'ke_fraction', pointsMeanErr(sweep, 'ke_fraction'), 5 / 9, 5 / 9),
       claim('κ(t→∞) ~ 15 % for N = 38', 'kappa_final', pointsMeanErr(sweep, 'kappa_final'), 0.145, 0.155),
-      claim('N kT/2 = measured KE (ratio 1, Fig. 6b)', 'ke_ratio', pointsMeanErr(sweep, 'ke_ratio'), 1, 1),
+      // Fig. 6b: overlapping markers, ~2 % (as hertzchain report, cmd_sweep.c).
+      claim('N kT/2 = measured KE (ratio 1, Fig. 6b)', 'ke_ratio', pointsMeanErr(sweep, 'ke_ratio'), 0.98, 1.02),
       claimFit('τ* grows as the walls soften (Fig. 4b)', sweep, 'tau_star_vs_rho_d_w', 0, Infinity),
       claimFit('σ grows as the walls soften (Fig. 4a)', sweep, 'sigma_vs_rho_d_w', 0, Infinity),
       claimFit('impulse slope falls as the walls soften (7b)', sweep, 'impulse_slope_vs_d_w', -Infinity, 0),
@@ -68,7 +69,7 @@ export function claimsFor(scene, sweep) {
     return [
       claimFit('τ* ~ (ρD)^(2/5) (Fig. 4d)', sweep, 'tau_star_vs_rho_d', 0.4, 0.4),
       claimFit('σ ~ (ρD)^(2/5) (Fig. 4c)', sweep, 'sigma_vs_rho_d', 0.4, 0.4),
-      claim('N kT/2 = measured KE (ratio 1, Fig. 6d)', 'ke_ratio', pointsMeanErr(sweep, 'ke_ratio'), 1, 1),
+      claim('N kT/2 = measured KE (ratio 1, Fig. 6d)', 'ke_ratio', pointsMeanErr(sweep, 'ke_ratio'), 0.98, 1.02),
     ];
   }
   if (scene && scene.startsWith('chain-length')) {

@@ -40,4 +40,10 @@ if python3.found()
     args : [files('slurm_bench.py'), hertzchaind],
     suite : 'slurm',
     timeout : 1800)
+  # Fig. 4 with error bars: 28 points x 5 replicas, an ensemble job (one
+  # Slurm array) per point; short runs, so the executor's own cost shows.
+  benchmark('slurm_bench_fig4', python3,
+    args : [files('slurm_bench.py'), hertzchaind, '28', '5', '5000'],
+    suite : 'slurm',
+    timeout : 1800)
 endif

@@ -6,7 +6,9 @@
 #
 # Copyright (C) 2026 The hertzchain authors. GPL-3.0-or-later.
 #
-# usage: slurm_bench.py HERTZCHAIND [RUNS]
+# usage: slurm_bench.py HERTZCHAIND [POINTS [REPLICAS [T_END_US]]]
+# With REPLICAS > 1 each point is an ensemble job (one Slurm array each):
+# 28 points x 5 replicas is the paper's Fig. 4 with error bars (140 runs).
 # Prints figures; fails (exit 1) only when a sweep does not complete or the
 # squeue rate grows with the jobs in flight.  Uses SLURM_CONF's cluster or
 # starts one (tests/slurm/cluster.sh) like the e2e test.
@@ -24,12 +26,16 @@ from e2e_util import Daemon, Failure, check  # noqa: E402
 from slurm_util import ensure_cluster  # noqa: E402
 
 
-def sweep_request(runs, tag):
+def sweep_request(points, tag, replicas=1, t_end_us=20000.0):
     # Small, distinct runs (cache off): ~0.1-0.3 s of engine time each.
-    return {"name": "bench-%s" % tag,
-            "base": {"chain": {"n": 30}, "t_end_us": 20000.0, "cache": False},
-            "axes": [{"paths": ["chain.radius_mm"],
-                      "values": [3.0 + 0.01 * k for k in range(runs)]}]}
+    req = {"name": "bench-%s" % tag,
+           "base": {"chain": {"n": 30}, "t_end_us": t_end_us, "cache": False},
+           "axes": [{"paths": ["chain.radius_mm"],
+                     "values": [3.0 + 0.01 * k for k in range(points)]}]}
+    if replicas > 1:
+        req["replicas"] = replicas
+        req["replica_perturbation"] = 1e-6
+    return req
 
 
 def metrics(d):
@@ -45,10 +51,11 @@ def metrics(d):
     return out
 
 
-def run_sweep(d, runs, tag, sample=None):
+def run_sweep(d, req, sample=None):
     """Submit, wait, return (wall seconds, samples of (t, metrics))."""
+    tag = req["name"]
     t0 = time.time()
-    sw = d.api("POST", "/v1/sweeps", sweep_request(runs, tag), expect=201)
+    sw = d.api("POST", "/v1/sweeps", req, expect=201)
     samples = []
     while True:
         sw = d.api("GET", "/v1/sweeps/%d" % sw["id"])
@@ -76,7 +83,10 @@ def squeue_rate(samples, pick):
 
 def main():
     exe = sys.argv[1]
-    runs = int(sys.argv[2]) if len(sys.argv) > 2 else 200
+    points = int(sys.argv[2]) if len(sys.argv) > 2 else 200
+    replicas = int(sys.argv[3]) if len(sys.argv) > 3 else 1
+    t_end = float(sys.argv[4]) if len(sys.argv) > 4 else 20000.0
+    runs = points * replicas
     ensure_cluster()
     tmp = tempfile.mkdtemp(prefix="hc-slurm-bench-")
     try:
@@ -84,7 +94,8 @@ def main():
         local = Daemon(exe, os.path.join(tmp, "local"), workers=ncpu)
         os.makedirs(local.tmpdir)
         local.start()
-        t_local, _ = run_sweep(local, runs, "local")
+        t_local, _ = run_sweep(local, sweep_request(points, "local",
+                                                     replicas, t_end))
         local.stop()
 
         poll_s = 1.0
@@ -96,7 +107,9 @@ def main():
             str(runs)])
         slurm.start()
         m0 = metrics(slurm)
-        t_slurm, samples = run_sweep(slurm, runs, "slurm", metrics)
+        t_slurm, samples = run_sweep(slurm, sweep_request(points, "slurm",
+                                                          replicas, t_end),
+                                     metrics)
         m1 = metrics(slurm)
         slurm.stop()
 
@@ -107,10 +120,14 @@ def main():
         lo, lo_dt = squeue_rate(samples, lambda n: 0 < n < runs * 0.25)
         print("machine: %d CPUs (shared; figures under contention vary), "
               "one-node Slurm cluster with %d CPUs" % (ncpu, ncpu))
-        print("%d-run sweep, local pool (%d workers): %.1f s" %
-              (runs, ncpu, t_local))
-        print("%d-run sweep, Slurm executor (one job array, poll %.1f s): "
-              "%.1f s" % (runs, poll_s, t_slurm))
+        what = ("%d-run sweep" % runs if replicas == 1 else
+                "%d-run sweep (%d points x %d replicas, an ensemble job "
+                "per point)" % (runs, points, replicas))
+        print("%s of %.0f us runs, local pool (%d workers): %.1f s" %
+              (what, t_end, ncpu, t_local))
+        print("%s, Slurm executor (%s, poll %.1f s): %.1f s"
+              % (what, "one job array" if replicas == 1 else
+                 "one job array per point", poll_s, t_slurm))
         print("wall time ratio Slurm / local: %.2f" % (t_slurm / t_local))
         print("Slurm client calls: sbatch %d, squeue %d, scancel %d over "
               "%.1f min = %.1f calls/min (squeue %.1f/min; the poll allows "
@@ -125,7 +142,9 @@ def main():
                             hi / lo))
             check(hi <= lo * 1.5 + 1,
                   "the squeue rate does not grow with the jobs in flight")
-        check(calls["sbatch"] == 1, "the sweep was one sbatch (one array)")
+        arrays = 1 if replicas == 1 else points
+        check(calls["sbatch"] == arrays,
+              "the sweep was %d sbatch (one array each)" % arrays)
         check(calls["squeue"] / minutes <= 60.0 / poll_s + 1,
               "at most one squeue per poll interval")
     except Failure as e:

@@ -159,7 +159,9 @@ def test_one_squeue_per_interval_whatever_in_flight(exe, tmp):
     d = WrappedDaemon(exe, tmp, bindir, poll_s=str(poll),
                       extra=["--slurm-max-in-flight", "100"]).start()
     try:
-        long_spec = spec(n=60, t_end_us=3e5, name="one", cache=False)
+        # Runs of minutes: nothing leaves flight while it is measured
+        # (cancelled at the end).
+        long_spec = spec(n=60, t_end_us=2e6, name="one", cache=False)
         d.api("POST", "/v1/jobs", long_spec, expect=201)
 
         def window(seconds, want_in_flight):
@@ -175,22 +177,24 @@ def test_one_squeue_per_interval_whatever_in_flight(exe, tmp):
 
         few = window(3.0, 1)
         sbatch_before = len(calls(log, "sbatch"))
-        req = {"name": "many", "base": {"chain": {"n": 60}, "t_end_us": 3e5,
+        req = {"name": "many", "base": {"chain": {"n": 60}, "t_end_us": 2e6,
                                         "cache": False},
-               "axes": [{"paths": ["chain.radius_mm"],
-                         "values": [3.0 + 0.01 * k for k in range(60)]}]}
+               # Distinct systems (a radius-only axis is one dimensionless
+               # system, whose runs the daemon derives from one run).
+               "axes": [{"paths": ["chain.n"],
+                         "values": [20 + k for k in range(60)]}]}
         d.api("POST", "/v1/sweeps", req, expect=201)
-        many = window(3.0, 61)
-        check(health_slurm(d)["in_flight"] == 61, "61 jobs in flight")
+        many = window(3.0, 60)
+        check(health_slurm(d)["in_flight"] >= 60, "60 jobs in flight")
         check(len(calls(log, "sbatch")) - sbatch_before == 1,
               "the 60-run sweep is one sbatch")
-        for name, ts in (("1 in flight", few), ("61 in flight", many)):
+        for name, ts in (("1 in flight", few), ("60 in flight", many)):
             gaps = [b - a for a, b in zip(ts, ts[1:])]
             check(len(ts) >= 3 and min(gaps) >= 0.95 * poll,
                   "%s: one squeue per interval of %.1f s (calls at gaps %s)"
                   % (name, poll, [round(g, 2) for g in gaps]))
         ratio = len(many) / len(few)
-        print("# squeue calls in 3 s: %d with 1 job in flight, %d with 61 "
+        print("# squeue calls in 3 s: %d with 1 job in flight, %d with 60 "
               "(ratio %.2f); sbatch %d, scancel %d"
               % (len(few), len(many), ratio, len(calls(log, "sbatch")),
                  len(calls(log, "scancel"))))

@@ -13,6 +13,7 @@ hc_migration_files = files(
   '../../schema/migrations/0006_replicas.sql',
   '../../schema/migrations/0007_derived.sql',
   '../../schema/migrations/0008_replica_heirs.sql',
+  '../../schema/migrations/0009_coarse_summary.sql',
 )
 
 hc_migrations_c = custom_target('hc_migrations_c',

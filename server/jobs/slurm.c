@@ -807,6 +807,21 @@ static void drop_live(hc__slurm *s, int64_t id)
     pthread_mutex_unlock(&s->pool->mu);
 }
 
+/* Job id back in the fair queue, handed over afresh at the next take (one
+ * task stands for an ensemble, take_jobs); without memory to queue it, it
+ * leaves the pool's memory, queued in the database for a restart.
+ * pool->mu held. */
+static void queue_again_locked(hc_pool *pool, int64_t id, int64_t owner)
+{
+    hc__live *le = hc__live_find(pool, id);
+    if (le) {
+        le->state = HC_JOB_QUEUED;
+        hc__live_touch(pool, le);
+    }
+    if (hc__sched_push(&pool->sched, owner, hc__task(id, 0)) != HC_OK)
+        hc__live_remove(pool, id);
+}
+
 /* Job id's directory of replica r. */
 static void replica_dir(const hc__slurm *s, int64_t id, int r,
                         char out[PATH_LEN])
@@ -1451,14 +1466,7 @@ static void resubmit_ensemble(hc__slurm *s, int64_t id)
         return;
     }
     pthread_mutex_lock(&pool->mu);
-    hc__live *le = hc__live_find(pool, id);
-    if (le) {
-        le->state = HC_JOB_QUEUED;
-        hc__live_touch(pool, le);
-    }
-    /* One task stands for the ensemble (take_jobs). */
-    if (hc__sched_push(&pool->sched, job.owner_id, hc__task(id, 0)) != HC_OK)
-        hc__live_remove(pool, id);
+    queue_again_locked(pool, id, job.owner_id);
     pthread_mutex_unlock(&pool->mu);
     hc_job_clear(&job);
 }
@@ -1482,13 +1490,7 @@ static void resubmit(hc__slurm *s, size_t i)
     hc_pool *pool = s->pool;
     pthread_mutex_lock(&pool->mu);
     pool->running--;
-    hc__live *le = hc__live_find(pool, id);
-    if (le) {
-        le->state = HC_JOB_QUEUED;
-        hc__live_touch(pool, le);
-    }
-    if (hc__sched_push(&pool->sched, job.owner_id, hc__task(id, 0)) != HC_OK)
-        hc__live_remove(pool, id);
+    queue_again_locked(pool, id, job.owner_id);
     pool->counters.slurm_in_flight = (int64_t)s->n;
     pthread_mutex_unlock(&pool->mu);
     hc_job_clear(&job);

@@ -59,6 +59,7 @@
 
 #include <jansson.h>
 
+#include "common/grow.h"
 #include "common/unconst.h"
 #include "hertzchain/canonical.h"
 #include "hertzchain/system.h"
@@ -215,15 +216,13 @@ static int batch_add(hc_store *db, int64_t id, batch *b, int stream,
                      hc_error *err)
 {
     if (b->n == b->cap) {
-        size_t ncap = b->cap ? 2 * b->cap : 8;
-        hc_store_chunk *g = realloc(b->chunks, ncap * sizeof *g);
+        hc_store_chunk *g = hc__grow(b->chunks, &b->cap, sizeof *g, 8);
         if (!g) {
             free(steps);
             free(data);
             return hc_error_set(err, HC_ENOMEM, NULL, "out of memory");
         }
         b->chunks = g;
-        b->cap = ncap;
     }
     b->chunks[b->n++] = (hc_store_chunk){stream, ncols, nrows, steps, data};
     b->bytes += nrows * (ncols + 1) * 8;

@@ -50,6 +50,7 @@
 #include <unistd.h>
 
 #include "common/clock.h"
+#include "common/grow.h"
 #include "common/sha256.h"
 #include "jobs/jobs_internal.h"
 #include "jobs/run_files.h"
@@ -289,12 +290,10 @@ static void count_call(hc__slurm *s, int64_t *counter)
 static flight *flight_add(hc__slurm *s)
 {
     if (s->n == s->cap) {
-        size_t ncap = s->cap ? 2 * s->cap : 64;
-        flight *g = realloc(s->f, ncap * sizeof *g);
+        flight *g = hc__grow(s->f, &s->cap, sizeof *g, 64);
         if (!g)
             return NULL;
         s->f = g;
-        s->cap = ncap;
     }
     flight *fl = &s->f[s->n++];
     memset(fl, 0, sizeof *fl);
@@ -1210,12 +1209,10 @@ static size_t parse_squeue(hc__slurm *s, char *text, sq_line **lines)
         }
         if (f[3] && strncmp(f[3], s->prefix, strlen(s->prefix)) == 0) {
             if (n == cap) {
-                size_t ncap = cap ? 2 * cap : 64;
-                sq_line *g = realloc(*lines, ncap * sizeof *g);
+                sq_line *g = hc__grow(*lines, &cap, sizeof *g, 64);
                 if (!g)
                     break;
                 *lines = g;
-                cap = ncap;
             }
             (*lines)[n++] = (sq_line){f[0], f[1], f[2], f[3]};
         }
